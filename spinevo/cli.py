@@ -1,0 +1,114 @@
+"""Command-line entry point ``spinevo``.
+
+Subcommands are thin: they parse arguments, resolve names to the library or validation code that
+does the work, and turn :class:`spinevo.errors.SpinevoError` into a one-paragraph message and a
+non-zero exit status instead of a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import importlib.util
+import pkgutil
+import sys
+from pathlib import Path
+
+from spinevo import __version__
+from spinevo.errors import SpinevoError
+
+
+def validation_root() -> Path:
+    """Folder holding the ``validation/<claim>/run.py`` scripts (the source checkout's)."""
+    return Path(__file__).resolve().parent.parent / "validation"
+
+
+def validation_names() -> list[str]:
+    """Names accepted by ``spinevo validate``: folders of ``validation/`` with a ``run.py``."""
+    root = validation_root()
+    if not root.is_dir():
+        return []
+    return sorted(p.parent.name.replace("_", "-") for p in root.glob("*/run.py"))
+
+
+def load_validation(name: str):
+    """Import ``validation/<name>/run.py`` as a module (names use ``-`` or ``_``)."""
+    folder = validation_root() / name.replace("-", "_")
+    script = folder / "run.py"
+    if not script.is_file():
+        known = ", ".join(validation_names()) or "(none found)"
+        raise SpinevoError(
+            f"unknown validation {name!r}: no file {script}. Known validations: {known}. "
+            "The validation scripts live in the source checkout; install with `pip install -e .`."
+        )
+    spec = importlib.util.spec_from_file_location(f"spinevo_validation_{folder.name}", script)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def benchmark_names() -> list[str]:
+    import spinevo.benchmarks as pkg
+
+    return sorted(m.name for m in pkgutil.iter_modules(pkg.__path__) if not m.name.startswith("_"))
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    names = args.names or validation_names()
+    for name in names:
+        module = load_validation(name)
+        out = Path(args.out) / name.replace("-", "_") if args.out else None
+        print(f"== validate {name}{' (fast)' if args.fast else ''}", flush=True)
+        module.main(fast=args.fast, out=out)
+    return 0
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    known = benchmark_names()
+    if args.name not in known:
+        raise SpinevoError(f"unknown benchmark {args.name!r}; expected one of: {', '.join(known)}")
+    module = importlib.import_module(f"spinevo.benchmarks.{args.name}")
+    module.main(quick=args.quick)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="spinevo",
+        description="Spin evolution of defunct satellites with Bouc-Wen structural dissipation feedback.",
+    )
+    parser.add_argument("--version", action="version", version=f"spinevo {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    p = sub.add_parser("validate", help="run validation claims (seed paper, analytic checks, ...)")
+    p.add_argument("names", nargs="*", metavar="NAME",
+                   help="validation names (default: all); known: " + (", ".join(validation_names()) or "none"))
+    p.add_argument("--fast", action="store_true", help="reduced version (each under a minute)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: validation/<name>/output)")
+    p.set_defaults(func=_cmd_validate)
+
+    p = sub.add_parser("bench", help="print benchmark timings and ratios against an in-process baseline")
+    p.add_argument("name", metavar="NAME", help="benchmark name")
+    p.add_argument("--quick", action="store_true", help="shorter problem, for smoke testing")
+    p.set_defaults(func=_cmd_bench)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 0
+    try:
+        return args.func(args)
+    except SpinevoError as exc:
+        print(f"spinevo: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("spinevo: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
