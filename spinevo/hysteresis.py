@@ -1,0 +1,743 @@
+r"""Bouc–Wen hysteresis with an explicit yield scale, integrated along the displacement path.
+
+The model (seed eqs. 11–13, written with a yield displacement :math:`u_y`)
+
+.. math::
+
+    \dot z = A\,\dot u - \beta\,|\dot u|\,|\bar z|^{n-1}\,\bar z
+             - \gamma\,\dot u\,|\bar z|^{n},\qquad \bar z = z/u_y,
+
+    F = a\,k\,u + (1-a)\,k\,z .
+
+Equivalently, in the dimensionless variables :math:`\bar u = u/u_y` and :math:`\bar z = z/u_y`,
+:math:`\dot{\bar z} = A\dot{\bar u} - \beta|\dot{\bar u}||\bar z|^{n-1}\bar z - \gamma\dot{\bar u}|\bar z|^n`,
+which is the seed's eq. 11.  ``z`` therefore carries the units of ``u`` (m, or rad for a joint
+rotation) and saturates at
+
+.. math:: z_{max} = u_y\,\bigl(A/(\beta+\gamma)\bigr)^{1/n}.
+
+The seed's normalisation (eq. 14, Table 3: :math:`A = 1`, :math:`\beta+\gamma = 1`, :math:`n = 1`,
+:math:`a = 0.5`, :math:`\beta \in \{1, 5, 10, 20\}`, :math:`\gamma = 1-\beta`) only fixes the shape;
+it makes z saturate at 1 *in the units of u*, so a physical model needs the yield scale
+:math:`u_y` (DESIGN §4).  :meth:`BoucWen.seed` with ``u_y = 1`` is the seed case.
+
+Admissibility.  For :math:`A > 0` the state stays bounded for every input, with
+:math:`|z(t)| \le z_{max}` whenever :math:`|z(0)| \le z_{max}`, if and only if
+:math:`\beta + \gamma > 0` and :math:`\beta - \gamma \ge 0` (Ikhouane, Mañosa & Rodellar 2007;
+Ismail, Ikhouane & Rodellar 2009, §4).  Both together imply :math:`\beta > 0`.  The seed's sets
+have :math:`\beta + \gamma = 1` and :math:`\beta - \gamma = 2\beta - 1 \ge 1`: admissible.
+
+Rate independence.  :math:`\dot z` is homogeneous of degree one in :math:`\dot u`, so along a
+monotone piece of path with direction :math:`s = \operatorname{sign}(\dot u)` the state obeys an
+autonomous ODE in :math:`v = |\bar u - \bar u_0|`.  With :math:`y = s\bar z`,
+
+.. math::
+
+    \frac{dy}{dv} = g(y) = A - \beta\,|y|^{n-1}y - \gamma\,|y|^{n}
+    = \begin{cases} A - (\beta+\gamma)\,y^n, & y \ge 0,\\
+                    A + (\beta-\gamma)\,|y|^n, & y < 0. \end{cases}
+
+y moves monotonically toward its fixed point :math:`(A/(\beta+\gamma))^{1/n}` and crosses
+:math:`y = 0` at most once.  Paths are therefore split at velocity reversals (where the
+right-hand side is non-smooth); time never enters.
+
+Exact increment for n = 1.  Each branch is linear, :math:`dy/dv = A - c\,y` with
+:math:`c = \beta+\gamma` (y ≥ 0) or :math:`c = \beta-\gamma` (y < 0), so
+
+.. math::
+
+    y(v) = y_0 e^{-cv} + A\,v\,h(cv),\qquad h(x) = (1 - e^{-x})/x,
+
+    v^* = \ln\!\bigl(1 - y_0 (\beta-\gamma)/A\bigr)/(\beta-\gamma)
+    \quad (\text{crossing of } y = 0 \text{ from } y_0 < 0),
+
+and the work integral on a branch is
+:math:`\int_0^v y\,dv' = y_0 v\,h(cv) + A v^2 q(cv)`, :math:`q(x) = (x - 1 + e^{-x})/x^2`.
+Since :math:`z = u_y s y` and :math:`du = u_y s\,dv`, :math:`\int z\,du = u_y^2 \int y\,dv`.
+The limits :math:`c \to 0` are taken analytically (:math:`h \to 1`, :math:`q \to 1/2`).
+
+Absorbed energy (seed eq. 15): :math:`\varepsilon(t) = (1-a)\,k\int z\,du`.  Over a closed cycle
+the elastic part of F integrates to zero, so :math:`\oint F\,du = (1-a)k\oint z\,du`, the loop
+area.  For a small amplitude X the steady loop area is, to leading order,
+:math:`\oint z\,du \simeq u_y^2\,\tfrac{4\beta A^n}{n+2}\,(X/u_y)^{n+2}` (linearise z about
+:math:`A u`: the two branches separate at rate :math:`2\beta A^n|u|^n`), so pure Bouc–Wen
+damping vanishes faster than viscous damping (∝ X²) at small deflection.
+
+References
+----------
+.. [1] Bouc R. (1967), Forced vibration of mechanical systems with hysteresis, Proc. 4th Conf.
+   on Nonlinear Oscillation, Prague.
+.. [2] Wen Y.-K. (1976), Method for random vibration of hysteretic systems, J. Eng. Mech. Div.
+   ASCE 102(2), 249–263.
+.. [3] Ikhouane F., Mañosa V., Rodellar J. (2007), Dynamic properties of the hysteretic
+   Bouc–Wen model, Systems & Control Letters 56(3), 197–205.
+.. [4] Ismail M., Ikhouane F., Rodellar J. (2009), The hysteresis Bouc–Wen model, a survey,
+   Arch. Comput. Methods Eng. 16, 161–188.
+.. [5] Seed paper ``shared/seed/000_f43217e5d26f47f9.txt`` (AMOS 2019), eqs. 11–15, Tables 2–3.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import KW_ONLY, dataclass
+
+import numba
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from spinevo.errors import check
+
+__all__ = [
+    "BoucWen",
+    "loop_area",
+    "increment_n1",
+    "work_n1",
+]
+
+#: Relative tolerance of the ODE-in-u integration used for n != 1.
+ODE_RTOL = 1e-12
+#: Absolute tolerance (in units of u_y) of the ODE-in-u integration used for n != 1.
+ODE_ATOL = 1e-14
+#: Tolerance on A/(beta+gamma) == 1 when ``normalised=True`` (seed eq. 14).
+NORMALISATION_TOL = 1e-12
+
+
+# --------------------------------------------------------------------------------------------
+# Compiled scalar kernels for n = 1 (plain floats, no Python objects: callable from other njit
+# code and from Exudyn post-step functions).
+# --------------------------------------------------------------------------------------------
+
+
+@numba.njit(cache=True)
+def _h(x):
+    """(1 - exp(-x))/x, with its limit 1 at x = 0."""
+    if x == 0.0:
+        return 1.0
+    return -math.expm1(-x) / x
+
+
+@numba.njit(cache=True)
+def _q(x):
+    """(x - 1 + exp(-x))/x**2, with a series where the closed form cancels."""
+    if abs(x) < 1e-3:
+        # truncation error x**5/5040 relative to 1/2 stays below 1e-18 here
+        return 0.5 + x * (-1.0 / 6.0 + x * (1.0 / 24.0 + x * (-1.0 / 120.0 + x / 720.0)))
+    return (x + math.expm1(-x)) / (x * x)
+
+
+@numba.njit(cache=True)
+def _crossing(y0, A, c):
+    """v at which y reaches 0 on the branch dy/dv = A - c y from y0 < 0 (c >= 0)."""
+    x = -y0 * c / A
+    if x == 0.0:
+        return -y0 / A
+    return (-y0 / A) * (math.log1p(x) / x)
+
+
+@numba.njit(cache=True)
+def _branch(y0, v, A, c):
+    """y(v) on dy/dv = A - c y."""
+    return y0 * math.exp(-c * v) + A * v * _h(c * v)
+
+
+@numba.njit(cache=True)
+def _branch_work(y0, v, A, c):
+    """Integral of y over [0, v] on dy/dv = A - c y."""
+    return y0 * v * _h(c * v) + A * v * v * _q(c * v)
+
+
+@numba.njit(cache=True)
+def increment_n1(z0, du, A, beta, gamma, u_y):
+    """z after a monotonic change ``du`` of u, exact for n = 1 (scalar, compiled).
+
+    Parameters
+    ----------
+    z0 : float
+        Hysteretic state at the start of the increment, units of u.
+    du : float
+        Monotonic change of u, units of u (sign gives the direction).
+    A, beta, gamma : float
+        Bouc–Wen shape parameters (admissible: A > 0, beta + gamma > 0, beta - gamma >= 0;
+        not checked here — validate with :class:`BoucWen`).
+    u_y : float
+        Yield scale (> 0), units of u.
+
+    Returns
+    -------
+    float
+        z after the increment, units of u.
+
+    Notes
+    -----
+    With s = sign(du), v = |du|/u_y, y = s z/u_y: dy/dv = A - (beta+gamma) y for y >= 0 and
+    A - (beta-gamma) y for y < 0; both are solved in closed form (module docstring).
+    """
+    if du == 0.0:
+        return z0
+    s = 1.0 if du > 0.0 else -1.0
+    v = abs(du) / u_y
+    y0 = s * z0 / u_y
+    c1 = beta + gamma
+    c2 = beta - gamma
+    if y0 >= 0.0:
+        y = _branch(y0, v, A, c1)
+    else:
+        vstar = _crossing(y0, A, c2)
+        if v <= vstar:
+            y = _branch(y0, v, A, c2)
+        else:
+            y = _branch(0.0, v - vstar, A, c1)
+    return s * y * u_y
+
+
+@numba.njit(cache=True)
+def work_n1(z0, du, A, beta, gamma, u_y):
+    """Exact integral of z du over a monotonic change ``du`` of u from state z0, n = 1 (scalar).
+
+    Parameters are as for :func:`increment_n1`.  Returns the integral in units of u²;
+    the absorbed energy of the increment is ``(1 - a) * k * work_n1(...)``.
+
+    Notes
+    -----
+    int z du = u_y**2 int_0^v y dv', with the branch integrals y0 v h(cv) + A v**2 q(cv).
+    """
+    if du == 0.0:
+        return 0.0
+    s = 1.0 if du > 0.0 else -1.0
+    v = abs(du) / u_y
+    y0 = s * z0 / u_y
+    c1 = beta + gamma
+    c2 = beta - gamma
+    if y0 >= 0.0:
+        w = _branch_work(y0, v, A, c1)
+    else:
+        vstar = _crossing(y0, A, c2)
+        if v <= vstar:
+            w = _branch_work(y0, v, A, c2)
+        else:
+            w = _branch_work(y0, vstar, A, c2) + _branch_work(0.0, v - vstar, A, c1)
+    return u_y * u_y * w
+
+
+@numba.njit(cache=True)
+def _increment_n1_flat(z0, du, A, beta, gamma, u_y):
+    out = np.empty(z0.shape[0])
+    for i in range(z0.shape[0]):
+        out[i] = increment_n1(z0[i], du[i], A, beta, gamma, u_y)
+    return out
+
+
+@numba.njit(cache=True)
+def _work_n1_flat(z0, du, A, beta, gamma, u_y):
+    out = np.empty(z0.shape[0])
+    for i in range(z0.shape[0]):
+        out[i] = work_n1(z0[i], du[i], A, beta, gamma, u_y)
+    return out
+
+
+@numba.njit(cache=True)
+def _response_n1(u, z0, A, beta, gamma, u_y):
+    z = np.empty(u.shape[0])
+    z[0] = z0
+    for i in range(1, u.shape[0]):
+        z[i] = increment_n1(z[i - 1], u[i] - u[i - 1], A, beta, gamma, u_y)
+    return z
+
+
+# --------------------------------------------------------------------------------------------
+# General n: ODE in the path variable v on each monotone run.
+# --------------------------------------------------------------------------------------------
+
+
+def _g(y, A, beta, gamma, n):
+    """dy/dv along a monotone run (vectorised), dimensionless."""
+    ay = np.abs(y)
+    return A - beta * ay ** (n - 1.0) * y - gamma * ay**n
+
+
+def _run_general(y0, v_eval, A, beta, gamma, n, v_centre=0.0):
+    """Integrate one monotone run from y0 and return y at ``v_eval`` and the work integral.
+
+    The run is split at the (at most one) crossing of y = 0 so each piece has a smooth
+    right-hand side.  The second state accumulates int (y - A (v - v_centre)) dv, which removes
+    the large odd part of the integrand analytically (it integrates to
+    A (v_end**2/2 - v_centre v_end)) and keeps the small-amplitude loop area accurate.
+
+    Returns ``(y_at_v_eval, work)`` with work = int_0^{v_end} y dv, v_end = v_eval[-1].
+    """
+    v_eval = np.asarray(v_eval, dtype=float)
+    v_end = float(v_eval[-1]) if v_eval.size else 0.0
+    y_out = np.full(v_eval.shape, float(y0))
+    if v_end <= 0.0:
+        return y_out, 0.0
+
+    def rhs(v, state):
+        y = state[0]
+        return np.array([_g(y, A, beta, gamma, n), y - A * (v - v_centre)])
+
+    def hits_zero(v, state):
+        return state[0]
+
+    hits_zero.terminal = True
+    hits_zero.direction = 1.0
+
+    v_start, state = 0.0, np.array([float(y0), 0.0])
+    for _ in range(2):  # y crosses 0 at most once per run (it moves monotonically)
+        crossing = state[0] < 0.0
+        sol = solve_ivp(rhs, (v_start, v_end), state, method="DOP853", rtol=ODE_RTOL,
+                        atol=ODE_ATOL, dense_output=True, events=hits_zero if crossing else None)
+        if not sol.success:
+            raise RuntimeError(f"Bouc-Wen path integration failed: {sol.message}")
+        v_stop = sol.t[-1]
+        sel = (v_eval >= v_start) & (v_eval <= v_stop)
+        if np.any(sel):
+            y_out[sel] = sol.sol(v_eval[sel])[0]
+        state = sol.y[:, -1].copy()
+        if sol.status == 1 and v_stop < v_end:
+            state[0] = 0.0  # restart exactly on the other branch
+            v_start = v_stop
+            continue
+        break
+    work = state[1] + A * (0.5 * v_end**2 - v_centre * v_end)
+    return y_out, float(work)
+
+
+def _as_float_array(x, name):
+    arr = np.asarray(x, dtype=float)
+    check(bool(np.all(np.isfinite(arr))), name, x, "finite values")
+    return arr
+
+
+@dataclass(frozen=True)
+class BoucWen:
+    r"""Bouc–Wen hysteretic spring with explicit yield scale (validated, immutable).
+
+    Parameters
+    ----------
+    k : float
+        Pre-yield stiffness, > 0 (N/m, or N·m/rad for a rotational joint).
+    beta, gamma : float
+        Shape parameters; admissible (bounded z) iff beta + gamma > 0 and beta - gamma >= 0.
+    a : float, keyword-only
+        Ratio of post- to pre-yield stiffness, 0 < a < 1 (seed: 0.5).
+    A : float, keyword-only
+        Initial tangent of z(u), > 0 (seed: 1).
+    n : float, keyword-only
+        Sharpness of yield, >= 1 (seed: 1).
+    u_y : float, keyword-only
+        Yield scale, > 0, in the units of u (seed case: 1).
+    normalised : bool, keyword-only
+        If True, additionally require A/(beta+gamma) == 1 (seed eq. 14) within 1e-12.
+
+    Notes
+    -----
+    :math:`\dot z = A\dot u - \beta|\dot u||\bar z|^{n-1}\bar z - \gamma\dot u|\bar z|^n`,
+    :math:`\bar z = z/u_y`,
+    and :math:`F = a k u + (1-a) k z`; see the module docstring for the scaling, the
+    admissibility conditions and the exact n = 1 increments.
+
+    Raises
+    ------
+    spinevo.errors.ParameterError
+        If a parameter is non-finite or outside its admissible range.
+
+    References
+    ----------
+    Ikhouane, Mañosa & Rodellar (2007), Syst. Control Lett. 56, 197–205; Ismail, Ikhouane &
+    Rodellar (2009), Arch. Comput. Methods Eng. 16, 161–188; seed eqs. 11–15, Tables 2–3.
+    """
+
+    k: float
+    beta: float
+    gamma: float
+    _: KW_ONLY
+    a: float = 0.5
+    A: float = 1.0
+    n: float = 1.0
+    u_y: float = 1.0
+    normalised: bool = False
+
+    def __post_init__(self):
+        for name in ("k", "beta", "gamma", "a", "A", "n", "u_y"):
+            value = getattr(self, name)
+            ok = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+                value, bool) and math.isfinite(float(value))
+            check(ok, name, value, "a finite real number")
+            object.__setattr__(self, name, float(value))
+        check(self.k > 0.0, "k", self.k, "k > 0 (stiffness)")
+        check(0.0 < self.a < 1.0, "a", self.a, "0 < a < 1 (post-/pre-yield stiffness ratio)")
+        check(self.A > 0.0, "A", self.A, "A > 0")
+        check(self.n >= 1.0, "n", self.n, "n >= 1 (sharpness of yield)")
+        check(self.u_y > 0.0, "u_y", self.u_y, "u_y > 0 (yield scale in units of u)")
+        ref = "for bounded z (Ikhouane, Mañosa & Rodellar 2007; Ismail et al. 2009)"
+        check(self.beta > 0.0, "beta", self.beta,
+              f"beta > 0, implied by beta + gamma > 0 and beta - gamma >= 0 {ref}")
+        check(self.beta + self.gamma > 0.0, "beta + gamma", self.beta + self.gamma,
+              f"beta + gamma > 0 {ref} (beta = {self.beta!r}, gamma = {self.gamma!r})")
+        check(self.beta - self.gamma >= 0.0, "beta - gamma", self.beta - self.gamma,
+              f"beta - gamma >= 0 {ref} (beta = {self.beta!r}, gamma = {self.gamma!r})")
+        check(isinstance(self.normalised, (bool, np.bool_)), "normalised", self.normalised,
+              "True or False")
+        if self.normalised:
+            ratio = self.A / (self.beta + self.gamma)
+            check(abs(ratio - 1.0) <= NORMALISATION_TOL, "A/(beta + gamma)", ratio,
+                  f"1 within {NORMALISATION_TOL} when normalised=True (seed eq. 14)")
+
+    # ---------------------------------------------------------------- construction helpers
+    @classmethod
+    def seed(cls, beta: float, *, k: float = 1.0, u_y: float = 1.0) -> "BoucWen":
+        """The seed paper's normalised model (Table 3): A = 1, gamma = 1 - beta, n = 1, a = 0.5.
+
+        Parameters
+        ----------
+        beta : float
+            Seed values 1, 5, 10, 20.
+        k : float
+            Stiffness (seed's units; default 1).
+        u_y : float
+            Yield scale in units of u; u_y = 1 is the seed case.
+        """
+        check(isinstance(beta, (int, float, np.integer, np.floating)) and math.isfinite(beta),
+              "beta", beta, "a finite real number")
+        return cls(k, float(beta), 1.0 - float(beta), a=0.5, A=1.0, n=1.0, u_y=u_y,
+                   normalised=True)
+
+    # ---------------------------------------------------------------- point-wise quantities
+    @property
+    def z_max(self) -> float:
+        """Bound on |z| in units of u: u_y (A/(beta+gamma))**(1/n)."""
+        return self.u_y * (self.A / (self.beta + self.gamma)) ** (1.0 / self.n)
+
+    def z_rate(self, u_dot, z):
+        """Time derivative of z (vectorised with numpy broadcasting).
+
+        Parameters
+        ----------
+        u_dot : array_like
+            du/dt, units of u per s.
+        z : array_like
+            Hysteretic state, units of u.
+
+        Returns
+        -------
+        numpy.ndarray
+            dz/dt, units of u per s: A u_dot - beta |u_dot| |zb|^(n-1) zb - gamma u_dot |zb|^n
+            with zb = z/u_y.
+        """
+        u_dot = np.asarray(u_dot, dtype=float)
+        zb = np.asarray(z, dtype=float) / self.u_y
+        azb = np.abs(zb)
+        return (self.A * u_dot - self.beta * np.abs(u_dot) * azb ** (self.n - 1.0) * zb
+                - self.gamma * u_dot * azb**self.n)
+
+    def dz_du(self, z, direction):
+        """Slope dz/du along a path moving in ``direction`` (sign of du), vectorised.
+
+        Parameters
+        ----------
+        z : array_like
+            Hysteretic state, units of u.
+        direction : array_like
+            +1 for increasing u, -1 for decreasing u.
+        """
+        s = np.sign(np.asarray(direction, dtype=float))
+        y = s * np.asarray(z, dtype=float) / self.u_y
+        return _g(y, self.A, self.beta, self.gamma, self.n)
+
+    def force(self, u, z):
+        """Restoring force F = a k u + (1 - a) k z (seed eq. 13), vectorised.
+
+        Parameters
+        ----------
+        u, z : array_like
+            Displacement and hysteretic state, units of u.
+
+        Returns
+        -------
+        numpy.ndarray
+            Force (N, or N·m for a rotational joint).
+        """
+        u = np.asarray(u, dtype=float)
+        z = np.asarray(z, dtype=float)
+        return self.a * self.k * u + (1.0 - self.a) * self.k * z
+
+    # ---------------------------------------------------------------- path integration
+    def increment(self, z0, du):
+        """z after a monotonic change ``du`` of u from ``z0`` (vectorised, broadcasting).
+
+        Exact closed form for n == 1; for n != 1 the ODE dy/dv = g(y) is integrated per
+        element (DOP853, rtol 1e-12, split at y = 0).
+
+        Parameters
+        ----------
+        z0, du : array_like
+            Start state and monotonic displacement change, units of u.
+
+        Returns
+        -------
+        numpy.ndarray
+            z after the increment, broadcast shape of (z0, du).
+        """
+        z0 = _as_float_array(z0, "z0")
+        du = _as_float_array(du, "du")
+        z0b, dub = np.broadcast_arrays(z0, du)
+        shape = z0b.shape
+        zf, df = np.ascontiguousarray(z0b).ravel(), np.ascontiguousarray(dub).ravel()
+        if self.n == 1.0:
+            out = _increment_n1_flat(zf, df, self.A, self.beta, self.gamma, self.u_y)
+        else:
+            out = np.empty(zf.shape)
+            for i in range(zf.size):
+                s = 1.0 if df[i] >= 0.0 else -1.0
+                y, _ = _run_general(s * zf[i] / self.u_y, [abs(df[i]) / self.u_y], self.A,
+                                    self.beta, self.gamma, self.n)
+                out[i] = s * y[-1] * self.u_y
+        return out.reshape(shape)
+
+    def increment_work(self, z0, du):
+        """Integral of z du over a monotonic change ``du`` from ``z0`` (vectorised), units u².
+
+        Exact for n == 1; ODE quadrature (rtol 1e-12) for n != 1.
+        """
+        z0 = _as_float_array(z0, "z0")
+        du = _as_float_array(du, "du")
+        z0b, dub = np.broadcast_arrays(z0, du)
+        shape = z0b.shape
+        zf, df = np.ascontiguousarray(z0b).ravel(), np.ascontiguousarray(dub).ravel()
+        if self.n == 1.0:
+            out = _work_n1_flat(zf, df, self.A, self.beta, self.gamma, self.u_y)
+        else:
+            out = np.empty(zf.shape)
+            for i in range(zf.size):
+                s = 1.0 if df[i] >= 0.0 else -1.0
+                _, w = _run_general(s * zf[i] / self.u_y, [abs(df[i]) / self.u_y], self.A,
+                                    self.beta, self.gamma, self.n)
+                out[i] = self.u_y**2 * w
+        return out.reshape(shape)
+
+    def response(self, u, z0=0.0):
+        """Follow a sampled displacement path: z at every sample.
+
+        The path is taken piecewise linear between samples; the result is exact for n == 1
+        (chained closed-form increments) and tolerance-controlled (DOP853, rtol 1e-12) for
+        n != 1, where each monotone run between reversals is one ODE solve in the path
+        variable.  Time does not enter (rate independence).
+
+        Parameters
+        ----------
+        u : array_like, shape (N,)
+            Displacement samples, units of u.
+        z0 : float
+            State at ``u[0]``, units of u.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N,)
+            z at the samples, units of u.
+        """
+        u = _as_float_array(u, "u")
+        check(u.ndim == 1 and u.size >= 1, "u", f"array of shape {u.shape}", "a 1-D array")
+        z0 = float(_as_float_array(z0, "z0"))
+        if self.n == 1.0:
+            return _response_n1(np.ascontiguousarray(u), z0, self.A, self.beta, self.gamma,
+                                self.u_y)
+        z = np.empty(u.shape)
+        z[0] = z0
+        for i0, i1, s in _monotone_runs(u):
+            v = np.cumsum(np.abs(np.diff(u[i0:i1 + 1]))) / self.u_y
+            y, _ = _run_general(s * z[i0] / self.u_y, v, self.A, self.beta, self.gamma, self.n)
+            z[i0 + 1:i1 + 1] = s * y * self.u_y
+        return z
+
+    def absorbed_energy(self, u, z):
+        """Cumulative absorbed hysteretic energy eps = (1 - a) k int z du (seed eq. 15).
+
+        Parameters
+        ----------
+        u, z : array_like, shape (N,)
+            Displacement samples and the model's state at them (e.g. from :meth:`response`),
+            units of u.
+
+        Returns
+        -------
+        numpy.ndarray, shape (N,)
+            eps at each sample, eps[0] = 0 (J, or N·m·rad for a rotational joint).
+
+        Notes
+        -----
+        n == 1: each segment is integrated exactly from z[i] and du = u[i+1] - u[i]
+        (so only z[:-1] is used, and it must be the model's state).  n != 1: trapezoid with the
+        Euler–Maclaurin end correction du**2 (z'_i - z'_{i+1})/12, using the model's slope
+        dz/du along the segment direction (fourth order in the sampling step on smooth pieces).
+        """
+        u = _as_float_array(u, "u")
+        z = _as_float_array(z, "z")
+        check(u.ndim == 1 and u.shape == z.shape, "z", f"array of shape {z.shape}",
+              f"a 1-D array of the shape of u {u.shape}")
+        du = np.diff(u)
+        if self.n == 1.0:
+            seg = _work_n1_flat(np.ascontiguousarray(z[:-1]), np.ascontiguousarray(du),
+                                self.A, self.beta, self.gamma, self.u_y)
+        else:
+            s = np.sign(du)
+            d0 = self.dz_du(z[:-1], s)
+            d1 = self.dz_du(z[1:], s)
+            seg = 0.5 * (z[:-1] + z[1:]) * du + du**2 * (d0 - d1) / 12.0
+        out = np.zeros(u.shape)
+        out[1:] = np.cumsum(seg)
+        return (1.0 - self.a) * self.k * out
+
+    # ---------------------------------------------------------------- steady cycles
+    def steady_amplitude(self, amplitude):
+        """z at u = +X on the steady cycle of u = X sin(w t) (the loop's tip), units of u.
+
+        The steady loop is point-symmetric, z(-X) = -z(+X) = -Z, so Z solves
+        Z = increment(-Z, 2X); the map is decreasing in Z, so the root in [0, z_max] is
+        unique and is found by Brent's method.
+        """
+        X = self._check_amplitude(amplitude)
+        if X == 0.0:
+            return 0.0
+        xtol = 1e-15 * min(X, self.z_max)
+
+        def residual(Z):
+            return float(self.increment(-Z, 2.0 * X)) - Z
+
+        return brentq(residual, 0.0, self.z_max, xtol=xtol, rtol=4.0 * np.finfo(float).eps,
+                      maxiter=200)
+
+    def steady_loop(self, amplitude, n_points=401):
+        """The steady hysteresis loop of u = X sin(w t) as a closed sampled path.
+
+        Parameters
+        ----------
+        amplitude : float
+            X >= 0, units of u.
+        n_points : int
+            Samples of the closed path (first == last).
+
+        Returns
+        -------
+        u, z : numpy.ndarray, shape (n_points,)
+            u = -X cos(theta), theta in [0, 2 pi], starting at the loop's lower tip.
+        """
+        X = self._check_amplitude(amplitude)
+        check(isinstance(n_points, (int, np.integer)) and n_points >= 5, "n_points", n_points,
+              "an integer >= 5")
+        theta = np.linspace(0.0, 2.0 * np.pi, n_points)
+        u = -X * np.cos(theta)
+        # exact tips so the sampled path reverses exactly at +-X
+        u[0] = u[-1] = -X
+        if n_points % 2 == 1:
+            u[n_points // 2] = X
+        return u, self.response(u, -self.steady_amplitude(X))
+
+    def cycle_energy(self, amplitude, n_per_cycle=None):
+        """Energy dissipated per steady cycle of u = X sin(w t) (independent of w).
+
+        Parameters
+        ----------
+        amplitude : float or array_like
+            X >= 0, units of u.
+        n_per_cycle : int or None
+            None (default): exact steady loop — closed form for n == 1, tight ODE quadrature
+            otherwise.  An integer N >= 4: the loop is sampled at N points per cycle
+            (u_j = -X cos(2 pi j/N) from the exact steady state) and integrated with
+            :func:`loop_area` on F, i.e. what a time-sampled simulation with trapezoidal
+            post-processing measures (for step-size studies).
+
+        Returns
+        -------
+        float or numpy.ndarray
+            (1 - a) k oint z du (J, or N·m·rad), same shape as ``amplitude``.
+
+        Notes
+        -----
+        By the loop's point symmetry oint z du = 2 int_{-X}^{X} z_up du, with z_up the ascending
+        branch from -Z.  Small X: ~ (1-a) k u_y**2 4 beta A**n (X/u_y)**(n+2)/(n+2).
+        """
+        amps = np.asarray(amplitude, dtype=float)
+        out = np.empty(amps.shape)
+        for idx, X in np.ndenumerate(amps):
+            out[idx] = self._cycle_energy_scalar(X, n_per_cycle)
+        return float(out) if out.ndim == 0 else out
+
+    def _cycle_energy_scalar(self, X, n_per_cycle):
+        X = self._check_amplitude(X)
+        if X == 0.0:
+            return 0.0
+        Z = self.steady_amplitude(X)
+        if n_per_cycle is not None:
+            check(isinstance(n_per_cycle, (int, np.integer)) and n_per_cycle >= 4,
+                  "n_per_cycle", n_per_cycle, "None or an integer >= 4")
+            u = -X * np.cos(2.0 * np.pi * np.arange(n_per_cycle + 1) / n_per_cycle)
+            z = self.response(u, -Z)
+            return loop_area(u, self.force(u, z))
+        if self.n == 1.0:
+            w_up = work_n1(-Z, 2.0 * X, self.A, self.beta, self.gamma, self.u_y)
+        else:
+            vX = X / self.u_y
+            _, w = _run_general(-Z / self.u_y, [2.0 * vX], self.A, self.beta, self.gamma,
+                                self.n, v_centre=vX)
+            w_up = self.u_y**2 * w
+        return 2.0 * (1.0 - self.a) * self.k * w_up
+
+    def _check_amplitude(self, amplitude):
+        X = float(np.asarray(amplitude, dtype=float))
+        check(math.isfinite(X) and X >= 0.0, "amplitude", amplitude,
+              "a finite amplitude >= 0 (units of u)")
+        return X
+
+
+def _monotone_runs(u):
+    """Split sample indices into monotone runs: list of (i_start, i_end, direction).
+
+    Zero-length steps join the current run (z is unchanged along them).
+    """
+    du = np.diff(u)
+    runs = []
+    i0, s = 0, 0.0
+    for i, d in enumerate(du):
+        sd = np.sign(d)
+        if sd == 0.0:
+            continue
+        if s == 0.0:
+            s = sd
+        elif sd != s:
+            runs.append((i0, i, s))
+            i0, s = i, sd
+    if du.size:
+        runs.append((i0, du.size, s if s != 0.0 else 1.0))
+    return runs
+
+
+def loop_area(u, F):
+    """Work of F around a closed loop, oint F du, by the trapezoid (shoelace) rule.
+
+    Parameters
+    ----------
+    u : array_like, shape (N,)
+        Displacement samples around the loop, units of u.
+    F : array_like, shape (N,)
+        Force at the samples.  The loop is closed (last point joined to the first) if the
+        first and last samples differ.
+
+    Returns
+    -------
+    float
+        oint F du; positive for a loop traversed clockwise in the (u, F) plane, i.e. energy
+        absorbed by the spring (J for N and m).
+
+    Notes
+    -----
+    sum_i (F_i + F_{i+1})/2 (u_{i+1} - u_i), the shoelace area of the polygon (u_i, F_i).
+    """
+    u = _as_float_array(u, "u")
+    F = _as_float_array(F, "F")
+    check(u.ndim == 1 and u.shape == F.shape and u.size >= 3, "F", f"array of shape {F.shape}",
+          f"a 1-D array of the shape of u {u.shape}, at least 3 samples")
+    if u[0] != u[-1] or F[0] != F[-1]:
+        u = np.append(u, u[0])
+        F = np.append(F, F[0])
+    return float(np.sum(0.5 * (F[:-1] + F[1:]) * np.diff(u)))
