@@ -1,0 +1,452 @@
+"""Dissipation laws: the power P_d >= 0 an internally dissipating body loses at a spin state.
+
+A law maps a body-frame spin state (omega_BN_B, I_B) to the dissipated power P_d in W. Every law
+here vanishes at principal-axis spin (the energy sink of :mod:`spinevo.sink` can do no work there).
+Three laws are provided:
+
+- :class:`ViscousNutationLaw`: P_d = kappa theta^2 (a linear-damper model);
+- :class:`ConstantQLaw`: anelastic dissipation with a frequency-independent quality factor Q,
+  giving the Burns & Safronov (1973) damping time tau ∝ omega^-3;
+- :class:`TabulatedLaw`: a table P_d(|H|, I_d) of **cycle-averaged** powers (e.g. built from
+  flexible-structure runs), with a disk cache keyed by the structure digest.
+
+Each law also exposes :meth:`numba_spec`, a plain-array description evaluated by the compiled
+kernel :func:`law_power_nb` inside the full integrator's right-hand side.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, NamedTuple, Protocol, runtime_checkable
+
+import numba
+import numpy as np
+
+from spinevo.errors import ParameterError, check
+
+__all__ = [
+    "DissipationLaw",
+    "ViscousNutationLaw",
+    "ConstantQLaw",
+    "TabulatedLaw",
+    "LawSpec",
+    "nutation_angle_nb",
+    "law_power_nb",
+    "default_cache_dir",
+]
+
+# Kind codes understood by the compiled kernel.
+KIND_ZERO = 0
+KIND_VISCOUS = 1
+KIND_CONSTANT_Q = 2
+KIND_TABLE = 3
+
+
+class LawSpec(NamedTuple):
+    """Plain-array description of a law for the compiled kernel :func:`law_power_nb`."""
+
+    kind: int
+    params: np.ndarray   # (m,) float64, meaning depends on kind
+    H_grid: np.ndarray   # (nH,) float64, kg m^2/s (table laws; dummy otherwise)
+    Id_grid: np.ndarray  # (nI,) float64, kg m^2
+    P_table: np.ndarray  # (nH, nI) float64, W
+
+
+_EMPTY1 = np.zeros(1)
+_EMPTY2 = np.zeros((1, 1))
+
+
+@runtime_checkable
+class DissipationLaw(Protocol):
+    """A dissipation law: ``power(omega_B, I_B)`` gives P_d in W, zero at principal-axis spin."""
+
+    def power(self, omega_B, I_B) -> np.ndarray:  # pragma: no cover - protocol
+        ...
+
+
+def _check_inertia(I_B) -> np.ndarray:
+    I_B = np.asarray(I_B, dtype=float)
+    check(I_B.shape == (3,), "I_B", I_B, "three principal inertias, shape (3,)")
+    check(bool(np.all(np.isfinite(I_B)) and np.all(I_B > 0)), "I_B", I_B, "finite positive inertias in kg m^2")
+    s = np.sort(I_B)
+    check(bool(s[0] + s[1] >= s[2] * (1 - 1e-12)), "I_B", I_B, "inertias satisfying the triangle inequality")
+    return I_B
+
+
+# ----------------------------------------------------------------------------------------------
+# compiled kernels (scalar, allocation-free)
+# ----------------------------------------------------------------------------------------------
+
+@numba.njit(cache=True, fastmath=False)
+def nutation_angle_nb(w0, w1, w2, I0, I1, I2):
+    """Nutation angle (rad) of H from the principal axis the spin state circulates around.
+
+    SAM (I_d >= I_int): angle between H and the major axis; LAM (I_d < I_int): angle between H and
+    the minor axis. Degenerate (axisymmetric) axes are grouped. Zero at every stable principal spin.
+    """
+    h0 = I0 * w0
+    h1 = I1 * w1
+    h2 = I2 * w2
+    H2 = h0 * h0 + h1 * h1 + h2 * h2
+    T2 = I0 * w0 * w0 + I1 * w1 * w1 + I2 * w2 * w2  # 2T
+    if H2 <= 0.0 or T2 <= 0.0:
+        return 0.0
+    Id = H2 / T2
+    Imax = max(I0, max(I1, I2))
+    Imin = min(I0, min(I1, I2))
+    Iint = I0 + I1 + I2 - Imax - Imin
+    if Id >= Iint:
+        Iref = Imax
+    else:
+        Iref = Imin
+    s = 0.0
+    tol = 1e-12 * Imax
+    if abs(I0 - Iref) <= tol:
+        s += h0 * h0
+    if abs(I1 - Iref) <= tol:
+        s += h1 * h1
+    if abs(I2 - Iref) <= tol:
+        s += h2 * h2
+    c = np.sqrt(s / H2)
+    if c > 1.0:
+        c = 1.0
+    return np.arccos(c)
+
+
+@numba.njit(cache=True)
+def _interp_index(grid, x):
+    n = grid.shape[0]
+    if x <= grid[0]:
+        return 0
+    if x >= grid[n - 1]:
+        return n - 2
+    lo = 0
+    hi = n - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if grid[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
+@numba.njit(cache=True)
+def _lerp_pos(a, b, f):
+    """Interpolate between two non-negative values: geometric if both > 0, else linear."""
+    if a > 0.0 and b > 0.0:
+        return np.exp((1.0 - f) * np.log(a) + f * np.log(b))
+    return (1.0 - f) * a + f * b
+
+
+@numba.njit(cache=True)
+def table_power_nb(H, Id, H_grid, Id_grid, P_table):
+    """P(H, I_d) from a table: power law in H (log-log, extrapolated), geometric/linear in I_d."""
+    if Id <= Id_grid[0] or Id >= Id_grid[Id_grid.shape[0] - 1] or H <= 0.0:
+        return 0.0
+    j = _interp_index(Id_grid, Id)
+    fj = (Id - Id_grid[j]) / (Id_grid[j + 1] - Id_grid[j])
+    if H_grid.shape[0] == 1:
+        return _lerp_pos(P_table[0, j], P_table[0, j + 1], fj)
+    i = _interp_index(H_grid, H)
+    lh0 = np.log(H_grid[i])
+    lh1 = np.log(H_grid[i + 1])
+    fi = (np.log(H) - lh0) / (lh1 - lh0)
+    p0 = _lerp_pos(P_table[i, j], P_table[i, j + 1], fj)
+    p1 = _lerp_pos(P_table[i + 1, j], P_table[i + 1, j + 1], fj)
+    if p0 > 0.0 and p1 > 0.0:
+        return np.exp((1.0 - fi) * np.log(p0) + fi * np.log(p1))
+    p = (1.0 - fi) * p0 + fi * p1
+    return p if p > 0.0 else 0.0
+
+
+@numba.njit(cache=True)
+def law_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2):
+    """Compiled P_d (W) at body rate (w0, w1, w2) rad/s for a law given by its :class:`LawSpec`."""
+    if kind == KIND_VISCOUS:
+        th = nutation_angle_nb(w0, w1, w2, I0, I1, I2)
+        return params[0] * th * th
+    if kind == KIND_CONSTANT_Q:
+        th = nutation_angle_nb(w0, w1, w2, I0, I1, I2)
+        wn2 = w0 * w0 + w1 * w1 + w2 * w2
+        s = np.sin(th)
+        return params[0] * wn2 * wn2 * np.sqrt(wn2) * s * s
+    if kind == KIND_TABLE:
+        h0 = I0 * w0
+        h1 = I1 * w1
+        h2 = I2 * w2
+        H2 = h0 * h0 + h1 * h1 + h2 * h2
+        T2 = I0 * w0 * w0 + I1 * w1 * w1 + I2 * w2 * w2
+        if T2 <= 0.0:
+            return 0.0
+        return table_power_nb(np.sqrt(H2), H2 / T2, H_grid, Id_grid, P_table)
+    return 0.0
+
+
+@numba.njit(cache=True)
+def _power_many_nb(kind, params, H_grid, Id_grid, P_table, omega, I_B, out):
+    for n in range(omega.shape[0]):
+        out[n] = law_power_nb(kind, params, H_grid, Id_grid, P_table,
+                              omega[n, 0], omega[n, 1], omega[n, 2], I_B[0], I_B[1], I_B[2])
+
+
+def _power_from_spec(spec: LawSpec, omega_B, I_B) -> np.ndarray:
+    I_B = _check_inertia(I_B)
+    omega_B = np.asarray(omega_B, dtype=float)
+    check(omega_B.shape[-1:] == (3,), "omega_B", omega_B.shape, "shape (..., 3) in rad/s")
+    flat = np.ascontiguousarray(omega_B.reshape(-1, 3))
+    out = np.empty(flat.shape[0])
+    _power_many_nb(spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table, flat, I_B, out)
+    return out.reshape(omega_B.shape[:-1])
+
+
+# ----------------------------------------------------------------------------------------------
+# analytic laws
+# ----------------------------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class ViscousNutationLaw:
+    """Linear (viscous-like) law P_d = kappa theta^2.
+
+    Parameters
+    ----------
+    kappa : float
+        Damping coefficient in W/rad^2 (> 0).
+
+    Notes
+    -----
+    theta is the nutation angle of H from the axis the spin circulates around (major axis for SAM,
+    minor axis for LAM; see :func:`nutation_angle_nb`). For an axisymmetric body (axial inertia
+    I_a, transverse I_t) at small theta, T = H^2/2 (sin^2 theta / I_t + cos^2 theta / I_a) and
+    dT/dt = -P_d give theta(t) = theta_0 exp(-t/tau) with
+
+        tau = H^2 (I_a - I_t) / (kappa I_a I_t).
+    """
+
+    kappa: float
+    is_cycle_average: bool = field(default=False, init=False)
+
+    def __post_init__(self):
+        check(np.isfinite(self.kappa) and self.kappa >= 0, "kappa", self.kappa, "a finite value >= 0 in W/rad^2")
+
+    def power(self, omega_B, I_B) -> np.ndarray:
+        """P_d in W at omega_B (..., 3) rad/s for principal inertias I_B (3,) kg m^2; shape (...)."""
+        return _power_from_spec(self.numba_spec(), omega_B, I_B)
+
+    def numba_spec(self) -> LawSpec:
+        return LawSpec(KIND_VISCOUS, np.array([float(self.kappa)]), _EMPTY1, _EMPTY1, _EMPTY2)
+
+
+@dataclass(frozen=True)
+class ConstantQLaw:
+    """Anelastic dissipation with a constant quality factor Q (Burns & Safronov 1973).
+
+    Parameters
+    ----------
+    Q : float
+        Quality factor (> 0): energy lost per wobble cycle is 2 pi E_strain / Q.
+    rigidity : float
+        Shear modulus mu in Pa.
+    density : float
+        Density rho in kg/m^3.
+    radius : float
+        Characteristic radius r in m.
+    shape_factor : float, optional
+        Dimensionless factor K of order 0.01-0.1 absorbing the geometry (Burns & Safronov's K_3^2).
+
+    Notes
+    -----
+    The wobble part of the centrifugal stress is sigma ~ rho omega^2 r^2 sin(theta), so the
+    strain energy stored in a body of volume ~r^3 is E_s ~ K rho^2 omega^4 r^7 sin^2(theta) / mu,
+    and with Q = 2 pi E_s / (energy lost per cycle at the wobble frequency ~omega):
+
+        P_d = K rho^2 r^7 |omega|^5 sin^2(theta) / (mu Q).
+
+    For an axisymmetric body near principal spin this is a viscous law with
+    kappa(omega) = K rho^2 r^7 omega^5 / (mu Q), so tau = H^2 (I_a - I_t)/(kappa I_a I_t) with
+    H = I_a omega and I ~ rho r^5 gives tau ~ mu Q / (K rho r^2 omega^3): the Burns & Safronov
+    damping time, scaling as omega^-3.
+
+    References
+    ----------
+    Burns, J. A. & Safronov, V. S. (1973), Asteroid nutation angles, MNRAS 165, 403-411.
+    Harris, A. W. (1994), Tumbling asteroids, Icarus 107, 209-211.
+    """
+
+    Q: float
+    rigidity: float
+    density: float
+    radius: float
+    shape_factor: float = 0.01
+    is_cycle_average: bool = field(default=False, init=False)
+
+    def __post_init__(self):
+        for name in ("Q", "rigidity", "density", "radius", "shape_factor"):
+            v = getattr(self, name)
+            check(np.isfinite(v) and v > 0, name, v, "a finite positive value (SI units)")
+
+    @property
+    def coefficient(self) -> float:
+        """K rho^2 r^7 / (mu Q), in W s^5 (P_d = coefficient |omega|^5 sin^2 theta)."""
+        return self.shape_factor * self.density**2 * self.radius**7 / (self.rigidity * self.Q)
+
+    def power(self, omega_B, I_B) -> np.ndarray:
+        """P_d in W at omega_B (..., 3) rad/s for principal inertias I_B (3,) kg m^2; shape (...)."""
+        return _power_from_spec(self.numba_spec(), omega_B, I_B)
+
+    def numba_spec(self) -> LawSpec:
+        return LawSpec(KIND_CONSTANT_Q, np.array([self.coefficient]), _EMPTY1, _EMPTY1, _EMPTY2)
+
+
+# ----------------------------------------------------------------------------------------------
+# tabulated law
+# ----------------------------------------------------------------------------------------------
+
+def default_cache_dir() -> Path:
+    """``$SPINEVO_CACHE`` if set, else ``~/.cache/spinevo``."""
+    env = os.environ.get("SPINEVO_CACHE")
+    return Path(env) if env else Path.home() / ".cache" / "spinevo"
+
+
+@dataclass(frozen=True, eq=False)
+class TabulatedLaw:
+    """Cycle-averaged dissipated power tabulated over (|H|, I_d).
+
+    Parameters
+    ----------
+    H_grid : array_like, shape (nH,)
+        Increasing angular-momentum magnitudes in kg m^2/s (> 0).
+    Id_grid : array_like, shape (nI,)
+        Increasing dynamic inertias I_d = H^2/(2T) in kg m^2, inside [I_min, I_max].
+    P_table : array_like, shape (nH, nI)
+        Cycle-averaged dissipated power in W (>= 0) at each (H, I_d).
+    I_B : array_like, shape (3,)
+        Principal inertias the table belongs to, kg m^2.
+    digest : str, optional
+        Digest of the structure the table was computed from (provenance, cache key).
+
+    Notes
+    -----
+    The table stores **averages over one torque-free cycle** <P_d>(H, I_d) (I_d < I_int is LAM,
+    I_d > I_int SAM). Because H and I_d are constant along a torque-free orbit, the full
+    integrator evaluates P_d(H, I_d) at the instantaneous state and the averaged integrator uses
+    the table value directly. The principal-axis boundaries I_d = I_min and I_d = I_max are added
+    with P = 0 when absent. Interpolation is log-log in H (a power law, also used to extrapolate
+    beyond the grid) and geometric in I_d between positive nodes, linear next to a zero node.
+    """
+
+    H_grid: np.ndarray
+    Id_grid: np.ndarray
+    P_table: np.ndarray
+    I_B: np.ndarray
+    digest: str = ""
+    is_cycle_average: bool = field(default=True, init=False)
+
+    def __post_init__(self):
+        I_B = _check_inertia(self.I_B)
+        H = np.asarray(self.H_grid, dtype=float).ravel()
+        Id = np.asarray(self.Id_grid, dtype=float).ravel()
+        P = np.asarray(self.P_table, dtype=float)
+        check(H.size >= 1 and bool(np.all(H > 0)) and bool(np.all(np.diff(H) > 0)), "H_grid", H,
+              "strictly increasing positive values in kg m^2/s")
+        check(Id.size >= 1 and bool(np.all(np.diff(Id) > 0)), "Id_grid", Id, "strictly increasing values in kg m^2")
+        Imin, Imax = float(I_B.min()), float(I_B.max())
+        tol = 1e-12 * Imax
+        check(bool(Id[0] >= Imin - tol and Id[-1] <= Imax + tol), "Id_grid", (Id[0], Id[-1]),
+              f"values inside [I_min, I_max] = [{Imin}, {Imax}] kg m^2")
+        check(P.shape == (H.size, Id.size), "P_table", P.shape, f"shape (len(H_grid), len(Id_grid)) = {(H.size, Id.size)}")
+        check(bool(np.all(np.isfinite(P)) and np.all(P >= 0)), "P_table", "min=%g" % np.nanmin(P),
+              "finite values >= 0 in W")
+        Id = np.clip(Id, Imin, Imax)
+        if Id[0] > Imin + tol:
+            Id = np.concatenate([[Imin], Id])
+            P = np.concatenate([np.zeros((H.size, 1)), P], axis=1)
+        else:
+            P = P.copy()
+            P[:, 0] = 0.0
+        if Id[-1] < Imax - tol:
+            Id = np.concatenate([Id, [Imax]])
+            P = np.concatenate([P, np.zeros((H.size, 1))], axis=1)
+        else:
+            P[:, -1] = 0.0
+        for name, val in (("H_grid", H), ("Id_grid", Id), ("P_table", P), ("I_B", I_B)):
+            val = np.ascontiguousarray(val)
+            val.setflags(write=False)
+            object.__setattr__(self, name, val)
+
+    # -- evaluation --------------------------------------------------------------------------
+    def numba_spec(self) -> LawSpec:
+        return LawSpec(KIND_TABLE, _EMPTY1, self.H_grid, self.Id_grid, self.P_table)
+
+    def power(self, omega_B, I_B=None) -> np.ndarray:
+        """P_d in W at omega_B (..., 3) rad/s; I_B (3,) must be the table's inertias (or None)."""
+        if I_B is not None:
+            check(bool(np.allclose(np.asarray(I_B, float), self.I_B, rtol=1e-12)), "I_B", I_B,
+                  f"the inertias the table was built for, {self.I_B.tolist()}")
+        return _power_from_spec(self.numba_spec(), omega_B, self.I_B)
+
+    def power_at(self, H, I_d) -> np.ndarray:
+        """Cycle-averaged P_d (W) at angular momentum H (kg m^2/s) and dynamic inertia I_d (kg m^2)."""
+        H, I_d = np.broadcast_arrays(np.asarray(H, float), np.asarray(I_d, float))
+        out = np.empty(H.shape)
+        for idx in np.ndindex(H.shape):
+            out[idx] = table_power_nb(H[idx], I_d[idx], self.H_grid, self.Id_grid, self.P_table)
+        return out
+
+    # -- construction, persistence -------------------------------------------------------------
+    @classmethod
+    def from_callable(cls, fn: Callable[[float, float], float], H_grid, Id_grid, I_B, *, digest: str = "") -> "TabulatedLaw":
+        """Tabulate ``fn(H, I_d) -> P_d`` (cycle-averaged W) on the grid's interior nodes."""
+        I_B = _check_inertia(I_B)
+        H_grid = np.asarray(H_grid, float)
+        Id_grid = np.asarray(Id_grid, float)
+        P = np.empty((H_grid.size, Id_grid.size))
+        Imin, Imax = I_B.min(), I_B.max()
+        for i, H in enumerate(H_grid):
+            for j, Id in enumerate(Id_grid):
+                on_boundary = Id <= Imin * (1 + 1e-12) or Id >= Imax * (1 - 1e-12)
+                P[i, j] = 0.0 if on_boundary else float(fn(float(H), float(Id)))
+        return cls(H_grid, Id_grid, P, I_B, digest=digest)
+
+    def save(self, path) -> Path:
+        """Write the table to ``path`` (.npz)."""
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp.npz")
+        np.savez(tmp, H_grid=self.H_grid, Id_grid=self.Id_grid, P_table=self.P_table, I_B=self.I_B,
+                 digest=np.array(self.digest))
+        os.replace(tmp, path)
+        return path
+
+    @classmethod
+    def load(cls, path) -> "TabulatedLaw":
+        """Read a table written by :meth:`save`."""
+        path = Path(path)
+        if not path.is_file():
+            raise ParameterError(f"path = {str(path)!r} is invalid: expected an existing .npz table file")
+        with np.load(path, allow_pickle=False) as d:
+            return cls(d["H_grid"], d["Id_grid"], d["P_table"], d["I_B"], digest=str(d["digest"]))
+
+    @classmethod
+    def cached(cls, build: Callable[[], "TabulatedLaw"], key: str, cache_dir=None) -> "TabulatedLaw":
+        """Return the table cached under ``key`` (a structure digest), building and saving it if absent.
+
+        The file is ``<cache_dir>/dissipation/<sha256(key)[:24]>.npz``; ``cache_dir`` defaults to
+        :func:`default_cache_dir`. A cached file whose stored digest differs from ``key`` is rebuilt.
+        """
+        check(isinstance(key, str) and len(key) > 0, "key", key, "a non-empty structure digest string")
+        root = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+        path = root / "dissipation" / (hashlib.sha256(key.encode()).hexdigest()[:24] + ".npz")
+        if path.is_file():
+            law = cls.load(path)
+            if law.digest == key:
+                return law
+        law = build()
+        check(isinstance(law, TabulatedLaw), "build()", type(law).__name__, "a callable returning a TabulatedLaw")
+        if law.digest != key:
+            law = cls(law.H_grid, law.Id_grid, law.P_table, law.I_B, digest=key)
+        law.save(path)
+        return law

@@ -1,0 +1,206 @@
+"""Full integrator: every rotation resolved by a compiled adaptive DOP853 (order 8).
+
+The whole step loop (stages, error control, step-aligned output at the save times, quaternion
+re-normalisation) runs in one numba function with one compiled signature, cached on disk.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numba
+import numpy as np
+
+from spinevo.errors import check
+from spinevo.evolve import tableau as _tab
+from spinevo.evolve.kernels import N_STATE, spin_rhs_nb
+from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
+
+__all__ = ["integrate_full", "full_rhs"]
+
+_A = np.ascontiguousarray(_tab.A)
+_B = np.ascontiguousarray(_tab.B)
+_C = np.ascontiguousarray(_tab.C)
+_E3 = np.ascontiguousarray(_tab.E3)
+_E5 = np.ascontiguousarray(_tab.E5)
+
+STATUS = {0: "ok", 1: "max_steps", 2: "error"}
+
+
+@numba.njit(cache=True)
+def _dop853_spin(y0, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params,
+                 rtol, atol_vec, max_step, h_init, max_steps, fixed, A, B, C, E3, E5):
+    n = y0.shape[0]
+    ns = t_save.shape[0]
+    Y = np.empty((ns, n))
+    P_out = np.empty(ns)
+    K = np.empty((12, n))
+    ytmp = np.empty(n)
+    ynew = np.empty(n)
+    y = y0.copy()
+    t = t_save[0]
+    P = spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0])
+    for i in range(n):
+        Y[0, i] = y[i]
+    P_out[0] = P
+    isave = 1
+    h = h_init
+    n_steps = 0
+    n_rej = 0
+    status = 0
+    turns = 0.0
+    rejected_last = False
+    while isave < ns:
+        if n_steps >= max_steps:
+            status = 1
+            break
+        t_target = t_save[isave]
+        remaining = t_target - t
+        h_use = min(h, max_step)
+        landing = False
+        if h_use >= remaining * (1.0 - 1e-12):
+            h_use = remaining
+            landing = True
+        for s in range(1, 12):
+            for i in range(n):
+                acc = 0.0
+                for j in range(s):
+                    a = A[s, j]
+                    if a != 0.0:
+                        acc += a * K[j, i]
+                ytmp[i] = y[i] + h_use * acc
+            spin_rhs_nb(t + C[s] * h_use, ytmp, I_B, kind, params, H_grid, Id_grid, P_table,
+                        ext_kind, ext_params, K[s])
+        for i in range(n):
+            acc = 0.0
+            for j in range(12):
+                b = B[j]
+                if b != 0.0:
+                    acc += b * K[j, i]
+            ynew[i] = y[i] + h_use * acc
+        errn = 0.0
+        if not fixed:
+            e5 = 0.0
+            e3 = 0.0
+            for i in range(n):
+                sc = atol_vec[i] + rtol * max(abs(y[i]), abs(ynew[i]))
+                a5 = 0.0
+                a3 = 0.0
+                for j in range(12):
+                    a5 += E5[j] * K[j, i]
+                    a3 += E3[j] * K[j, i]
+                e5 += (a5 / sc) ** 2
+                e3 += (a3 / sc) ** 2
+            if e5 > 0.0:
+                errn = abs(h_use) * e5 / np.sqrt(n * (e5 + 0.01 * e3))
+            if not np.isfinite(errn) or errn > 1.0:
+                n_rej += 1
+                fac = 0.2
+                if np.isfinite(errn):
+                    fac = max(0.2, 0.9 * errn ** (-0.125))
+                h = h_use * fac
+                rejected_last = True
+                if h <= 1e-14 * max(abs(t), 1.0):
+                    status = 2
+                    break
+                continue
+        # accept
+        for i in range(n):
+            y[i] = ynew[i]
+        qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
+        for i in range(3, 7):
+            y[i] /= qn
+        wn = np.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
+        turns += wn * h_use / (2.0 * np.pi)
+        if landing:
+            t = t_target
+        else:
+            t = t + h_use
+        n_steps += 1
+        P = spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0])
+        if not np.isfinite(P) or not np.isfinite(y[0] + y[1] + y[2]):
+            status = 2
+            break
+        if landing:
+            for i in range(n):
+                Y[isave, i] = y[i]
+            P_out[isave] = P
+            isave += 1
+        if not fixed:
+            fac = 10.0
+            if errn > 0.0:
+                fac = min(10.0, max(0.2, 0.9 * errn ** (-0.125)))
+            if rejected_last:
+                fac = min(fac, 1.0)
+            rejected_last = False
+            h_new = h_use * fac
+            if landing and h > h_use:
+                # a step shortened to hit a save time must not shrink the next one
+                h_new = max(h_new, h)
+            h = h_new
+    return Y[:isave], P_out[:isave], n_steps, n_rej, status, turns
+
+
+def full_rhs(t, y, I_B, law, external_torque=None) -> np.ndarray:
+    """Evaluate the compiled right-hand side dy/dt (8,) once (for tests and diagnostics)."""
+    spec = law.numba_spec()
+    ext_kind, ext_params = (external_torque or ExternalTorque.none()).as_arrays()
+    dy = np.empty(N_STATE)
+    spin_rhs_nb(float(t), np.asarray(y, float), np.asarray(I_B, float), spec.kind, spec.params,
+                spec.H_grid, spec.Id_grid, spec.P_table, ext_kind, ext_params, dy)
+    return dy
+
+
+def _quat_to_dcm(q):
+    b0, b1, b2, b3 = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    return np.stack([
+        np.stack([b0**2 + b1**2 - b2**2 - b3**2, 2 * (b1 * b2 + b0 * b3), 2 * (b1 * b3 - b0 * b2)], -1),
+        np.stack([2 * (b1 * b2 - b0 * b3), b0**2 - b1**2 + b2**2 - b3**2, 2 * (b2 * b3 + b0 * b1)], -1),
+        np.stack([2 * (b1 * b3 + b0 * b2), 2 * (b2 * b3 - b0 * b1), b0**2 - b1**2 - b2**2 + b3**2], -1),
+    ], -2)
+
+
+def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
+                   external_torque: ExternalTorque | None = None) -> Trajectory:
+    """Integrate the spin state through the save times ``t_save`` (s, increasing, t_save[0] = start).
+
+    Parameters and returns as :func:`spinevo.evolve.evolve`; ``law`` must provide ``numba_spec()``.
+    """
+    check(hasattr(law, "numba_spec"), "law", type(law).__name__,
+          "a law with numba_spec() (ViscousNutationLaw, ConstantQLaw, TabulatedLaw) for the full method")
+    spec = law.numba_spec()
+    ext = external_torque or ExternalTorque.none()
+    ext_kind, ext_params = ext.as_arrays()
+    I_B = np.asarray(I_B, float)
+    omega0_B = np.asarray(omega0_B, float)
+    q0 = np.asarray(q0_BN, float)
+    q0 = q0 / np.linalg.norm(q0)
+    y0 = np.concatenate([omega0_B, q0, [0.0]])
+    w0 = float(np.linalg.norm(omega0_B))
+    T0 = 0.5 * float(omega0_B @ (I_B * omega0_B))
+    atol_vec = settings.atol * np.array([w0, w0, w0, 1.0, 1.0, 1.0, 1.0, max(T0, 1e-300)])
+    t_save = np.ascontiguousarray(t_save, dtype=float)
+    fixed = settings.fixed_step is not None
+    if fixed:
+        h0 = float(settings.fixed_step)
+    else:
+        # a thousandth of a body-rate revolution, refined by the controller within a few steps
+        h0 = min(float(settings.max_step), 2 * np.pi / max(w0, 1e-300) * 1e-3)
+    wall = time.perf_counter()
+    Y, P, n_steps, n_rej, status, turns = _dop853_spin(
+        y0, t_save, I_B, spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table, ext_kind,
+        ext_params, float(settings.rtol), atol_vec, float(settings.max_step), h0, int(settings.max_steps),
+        fixed, _A, _B, _C, _E3, _E5)
+    wall = time.perf_counter() - wall
+    n = Y.shape[0]
+    omega = Y[:, 0:3].copy()
+    q = Y[:, 3:7].copy()
+    H_N = np.einsum("nji,nj->ni", _quat_to_dcm(q), omega * I_B)
+    status_s = STATUS[int(status)]
+    msg = {"ok": "reached t_end",
+           "max_steps": f"step budget max_steps={settings.max_steps} exhausted at t={t_save[n - 1]:.6g} s (last save)",
+           "error": f"step size underflow or non-finite state after t={t_save[n - 1]:.6g} s (last save)"}[status_s]
+    stats = {"n_steps": int(n_steps), "n_rejected": int(n_rej), "n_rotations": float(turns),
+             "wall_s": wall, "method": "full"}
+    return Trajectory(t=t_save[:n].copy(), omega_BN_B=omega, q_BN=q, P_d=P.copy(), E_diss=Y[:, 7].copy(),
+                      H_N=H_N, I_B=I_B, status=status_s, message=msg, stats=stats)

@@ -1,0 +1,150 @@
+"""Small immutable objects of the spin-evolution solvers: settings, external torque, trajectory."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from spinevo.errors import check
+
+__all__ = ["SolverSettings", "ExternalTorque", "Trajectory"]
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """How to integrate (not what): method, tolerances, output cadence.
+
+    Parameters
+    ----------
+    method : {"full", "averaged"}
+        ``"full"`` resolves every rotation (compiled DOP853); ``"averaged"`` steps the slow
+        variables (T, H_N) with the dissipation averaged over the torque-free cycle.
+    rtol, atol : float
+        Relative tolerance; absolute tolerance *relative to each component's natural scale*
+        (|omega0| for omega, 1 for q, T0 for E_diss).
+    max_step : float
+        Largest step in s (full) or in simulated time (averaged).
+    save_every : float or None
+        Output cadence in s (ignored when ``t_save`` is passed to :func:`evolve`); None saves
+        only t = 0 and t_end.
+    max_steps : int
+        Step budget; exhausting it returns status ``"max_steps"`` with the states reached.
+    fixed_step : float or None
+        Full method only: take fixed steps of this size (s) with no error control (for
+        convergence-order tests).
+    panel_width : float
+        Averaged method: width of a Gauss-Legendre panel in the elliptic argument u (the cycle
+        spans 4K(k), which grows like ln(4/k') near the separatrix).
+    n_nodes : int
+        Averaged method: Gauss-Legendre nodes per panel.
+    """
+
+    method: str = "full"
+    rtol: float = 1e-10
+    atol: float = 1e-12
+    max_step: float = np.inf
+    save_every: float | None = None
+    max_steps: int = 100_000_000
+    fixed_step: float | None = None
+    panel_width: float = 1.0
+    n_nodes: int = 8
+
+    def __post_init__(self):
+        check(self.method in ("full", "averaged"), "method", self.method, '"full" or "averaged"')
+        check(0 < self.rtol < 1, "rtol", self.rtol, "a relative tolerance in (0, 1)")
+        check(self.atol > 0, "atol", self.atol, "a positive absolute tolerance")
+        check(self.max_step > 0, "max_step", self.max_step, "a positive step in s")
+        check(self.save_every is None or self.save_every > 0, "save_every", self.save_every, "None or a positive cadence in s")
+        check(int(self.max_steps) >= 1, "max_steps", self.max_steps, "a positive integer")
+        check(self.fixed_step is None or self.fixed_step > 0, "fixed_step", self.fixed_step, "None or a positive step in s")
+        check(self.panel_width > 0, "panel_width", self.panel_width, "a positive width in the elliptic argument")
+        check(2 <= int(self.n_nodes) <= 64, "n_nodes", self.n_nodes, "an integer number of Gauss nodes in [2, 64]")
+
+
+@dataclass(frozen=True)
+class ExternalTorque:
+    """External torque seam: a kind code plus parameters evaluated inside the compiled RHS.
+
+    Kinds: 0 none; 1 constant inertial torque tau_N (params = tau_N, N m), i.e.
+    tau_ext_B = dcm_BN(q) tau_N, for which dH_N/dt = tau_N exactly. Solar radiation / YORP
+    torques will add kinds (with their cycle averages for the averaged integrator).
+    """
+
+    kind: int = 0
+    params: tuple = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        check(self.kind in (0, 1), "external_torque.kind", self.kind, "0 (none) or 1 (constant inertial)")
+        p = np.asarray(self.params, float)
+        check(p.shape == (3,) and bool(np.all(np.isfinite(p))), "external_torque.params", self.params, "three finite numbers")
+
+    @classmethod
+    def none(cls) -> "ExternalTorque":
+        return cls(0, (0.0, 0.0, 0.0))
+
+    @classmethod
+    def constant_inertial(cls, tau_N) -> "ExternalTorque":
+        """A torque fixed in the inertial frame, tau_N (3,) in N m."""
+        tau_N = np.asarray(tau_N, float)
+        check(tau_N.shape == (3,), "tau_N", tau_N, "shape (3,) in N m")
+        return cls(1, tuple(float(x) for x in tau_N))
+
+    @property
+    def tau_N(self) -> np.ndarray:
+        return np.asarray(self.params, float)
+
+    def as_arrays(self):
+        return int(self.kind), np.asarray(self.params, float)
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """Saved states of a spin-evolution run.
+
+    Attributes
+    ----------
+    t : ndarray (N,)
+        Save times in s.
+    omega_BN_B : ndarray (N, 3)
+        Body rates in rad/s. For the averaged method: a representative state on the current
+        torque-free orbit, at elliptic phase u = 0 (not the actual rotation phase).
+    q_BN : ndarray (N, 4)
+        Scalar-first attitude. Averaged method: the attitude that maps H_N onto the
+        representative H_B with the smallest rotation (phase 0; not the actual attitude).
+    P_d : ndarray (N,)
+        Dissipated power in W (averaged method: the cycle average).
+    E_diss : ndarray (N,)
+        Dissipated energy since t[0] in J (integrated alongside the state).
+    H_N : ndarray (N, 3)
+        Inertial angular momentum in kg m^2/s.
+    I_B : ndarray (3,)
+        Principal inertias in kg m^2.
+    status : str
+        ``"ok"``, ``"max_steps"`` or ``"error"``; ``message`` says more.
+    stats : dict
+        ``n_steps``, ``n_rejected``, ``n_rotations`` (body-rate revolutions, ∫|omega| dt / 2 pi),
+        ``wall_s``, ``method``.
+    """
+
+    t: np.ndarray
+    omega_BN_B: np.ndarray
+    q_BN: np.ndarray
+    P_d: np.ndarray
+    E_diss: np.ndarray
+    H_N: np.ndarray
+    I_B: np.ndarray
+    status: str = "ok"
+    message: str = ""
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def kinetic_energy(self) -> np.ndarray:
+        """T = 1/2 omega . I omega in J, shape (N,)."""
+        return 0.5 * np.einsum("ni,i,ni->n", self.omega_BN_B, self.I_B, self.omega_BN_B)
+
+    @property
+    def dynamic_inertia(self) -> np.ndarray:
+        """I_d = |H|^2 / (2T) in kg m^2, shape (N,)."""
+        H_B = self.omega_BN_B * self.I_B
+        return np.einsum("ni,ni->n", H_B, H_B) / (2.0 * self.kinetic_energy)
