@@ -1,0 +1,507 @@
+"""The frozen, validated :class:`Scenario` tree and its physical consistency checks.
+
+A Scenario is built from the canonical content of :mod:`spinevo.scenario.loader`.  Factories
+(``dissipation_law``, ``solver_settings``, ``structure``) import their target modules lazily,
+so loading a scenario never imports Exudyn.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import MappingProxyType
+
+import numpy as np
+
+from spinevo.errors import ParameterError
+from spinevo.scenario import initial as _init
+from spinevo.scenario.loader import (OVERRIDE_SOURCE, Origin, fail, merge_layer, missing,
+                                     overrides_layer, read_layers, validate_raw)
+from spinevo.scenario.schema import FLEXIBLE_MODELS, SCHEMA_VERSION, ScenarioError
+
+#: Largest number of saved states a scenario may ask for.
+MAX_SAVES = 10_000_000
+
+
+@dataclass(frozen=True)
+class BoucWenSpec:
+    """Bouc–Wen element of a joint (SI; see ``spinevo.hysteresis.BoucWen``)."""
+
+    stiffness: float
+    beta: float
+    gamma: float
+    n: float
+    a: float
+    A: float
+    yield_angle: float
+
+    def build(self):
+        """The ``spinevo.hysteresis.BoucWen`` this spec describes."""
+        from spinevo.hysteresis import BoucWen
+        return BoucWen(self.stiffness, self.beta, self.gamma, a=self.a, A=self.A, n=self.n,
+                       u_y=self.yield_angle)
+
+
+@dataclass(frozen=True)
+class JointSpec:
+    """Law of every appendage hinge axis: linear spring, damper, optional Bouc–Wen."""
+
+    stiffness: float
+    damping: float
+    bouc_wen: BoucWenSpec | None
+
+    def build(self):
+        """The ``spinevo.structure.satellite.JointLaw`` this spec describes."""
+        from spinevo.structure.satellite import JointLaw
+        bw = None if self.bouc_wen is None else self.bouc_wen.build()
+        return JointLaw(self.stiffness, self.damping, bouc_wen=bw)
+
+
+@dataclass(frozen=True)
+class SatelliteSpec:
+    model: str
+    inertia: tuple | None
+    mass: float | None
+    joint: JointSpec | None
+
+
+@dataclass(frozen=True)
+class InitialSpec:
+    """Initial spin state as specified (SI): |omega|, nutation or I_d/I_max, regime, attitude."""
+
+    spin_rate: float
+    nutation: float | None
+    dynamic_inertia_ratio: float | None
+    regime: str | None
+    q_BN: tuple
+
+
+@dataclass(frozen=True)
+class DissipationSpec:
+    law: str
+    kappa: float | None = None
+    relaxation_time: float | None = None
+    Q: float | None = None
+    rigidity: float | None = None
+    density: float | None = None
+    radius: float | None = None
+    shape_factor: float | None = None
+
+
+@dataclass(frozen=True)
+class SolverSpec:
+    method: str
+    rtol: float
+    atol: float
+    horizon: float
+    save_every: float
+    max_step: float | None
+
+
+@dataclass(frozen=True)
+class OutputSpec:
+    plots: bool
+    light_curve: bool
+    max_frames: int
+
+
+@dataclass(frozen=True)
+class FlexibleWindow:
+    """A window [start, start + duration] [s] simulated with the flexible (Exudyn) model."""
+
+    start: float
+    duration: float
+
+
+def _freeze(obj):
+    if isinstance(obj, dict):
+        return MappingProxyType({k: _freeze(v) for k, v in obj.items()})
+    if isinstance(obj, list):
+        return tuple(_freeze(v) for v in obj)
+    return obj
+
+
+def _thaw(obj):
+    if isinstance(obj, MappingProxyType | dict):
+        return {k: _thaw(v) for k, v in obj.items()}
+    if isinstance(obj, tuple):
+        return [_thaw(v) for v in obj]
+    return obj
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """A validated scenario (SI units inside).
+
+    Build it with :func:`load_scenario`; derive variants with :meth:`with_overrides`.  Two
+    scenarios are equal when their digests are.
+    """
+
+    name: str
+    description: str
+    source_file: str
+    epoch_utc: str | None
+    satellite: SatelliteSpec
+    initial: InitialSpec
+    dissipation: DissipationSpec
+    solver: SolverSpec
+    output: OutputSpec
+    flexible_windows: tuple
+    _content: MappingProxyType = field(repr=False)
+    _origins: MappingProxyType = field(repr=False)
+    _raw: MappingProxyType = field(repr=False)
+    _provenance: MappingProxyType = field(repr=False)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, Scenario) and other.digest == self.digest
+
+    def __hash__(self) -> int:
+        return hash(self.digest)
+
+    # ------------------------------------------------------------------ content and identity
+    def to_dict(self) -> dict:
+        """Resolved content in SI under suffix-free keys, defaults filled in (a fresh copy)."""
+        return _thaw(self._content)
+
+    @functools.cached_property
+    def digest(self) -> str:
+        """SHA-256 (hex) of the canonical resolved content.
+
+        Independent of key order, comments, the ``extends`` layout and the unit spelling of a
+        key; changed by any value.  The source path is not part of it.
+        """
+        payload = json.dumps({"schema": SCHEMA_VERSION, "content": self.to_dict()},
+                             sort_keys=True, separators=(",", ":"), allow_nan=False)
+        return hashlib.sha256(payload.encode()).hexdigest()
+
+    def with_overrides(self, overrides: dict) -> "Scenario":
+        """A new, re-validated scenario with dotted-key overrides applied.
+
+        Keys are spelled as in a file (``{"initial.spin_period_min": 5}``); an override
+        replaces every other spelling of its quantity, like a file that ``extends`` this one.
+        """
+        layer = overrides_layer(dict(overrides))
+        raw, prov = merge_layer(_thaw(self._raw), dict(self._provenance), layer, OVERRIDE_SOURCE)
+        return _build(raw, prov, self.source_file)
+
+    # ------------------------------------------------------------------ derived quantities
+    @functools.cached_property
+    def I_B(self) -> np.ndarray:
+        """Principal inertias (3,) [kg m^2]: the override, else the structure's (ascending)."""
+        if self.satellite.inertia is not None:
+            return np.array(self.satellite.inertia, dtype=float)
+        return np.asarray(self.structure().principal_inertia()[0], dtype=float).copy()
+
+    @property
+    def t_end(self) -> float:
+        """Simulated horizon [s]."""
+        return self.solver.horizon
+
+    def save_times(self) -> np.ndarray:
+        """Save times (N,) [s]: 0, save_every, 2 save_every, ..., ending exactly at t_end."""
+        dt, t_end = self.solver.save_every, self.solver.horizon
+        n = int(math.floor(t_end / dt * (1.0 + 1e-12)))
+        t = dt * np.arange(n + 1, dtype=float)
+        if t_end - t[-1] > 1e-9 * t_end:
+            t = np.append(t, t_end)
+        else:
+            t[-1] = t_end
+        return t
+
+    def _sin2(self) -> float:
+        ini = self.initial
+        if ini.nutation is not None:
+            return math.sin(ini.nutation) ** 2
+        return _init.sin2_from_inertia_ratio(self.I_B, ini.dynamic_inertia_ratio)
+
+    def initial_state(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(omega0_BN_B (3,) [rad/s], q0_BN (4,))`` of the scenario.
+
+        H is placed in the plane of the major and minor axes at the nutation angle from the
+        major axis (see :mod:`spinevo.scenario.initial`), scaled to the spin rate.
+        """
+        _check_initial(self.I_B, self.initial, self._origins, self.source_file)
+        omega = _init.initial_omega(self.I_B, self.initial.spin_rate, self._sin2())
+        return omega, np.array(self.initial.q_BN, dtype=float)
+
+    @property
+    def kappa(self) -> float | None:
+        """Viscous-law coefficient [W/rad^2] (from relaxation_time if given that way)."""
+        d = self.dissipation
+        if d.law != "viscous":
+            return None
+        if d.kappa is not None:
+            return d.kappa
+        omega, _ = self.initial_state()
+        return _init.kappa_from_relaxation_time(self.I_B, omega, d.relaxation_time)
+
+    # ------------------------------------------------------------------ lazy factories
+    def dissipation_law(self):
+        """The dissipation law object (``spinevo.dissipation``), or None for law = 'none'."""
+        d = self.dissipation
+        if d.law == "none":
+            return None
+        from spinevo import dissipation as _dis
+        if d.law == "viscous":
+            return _dis.ViscousNutationLaw(self.kappa)
+        if d.law == "constant_q":
+            return _dis.ConstantQLaw(d.Q, d.rigidity, d.density, d.radius,
+                                     shape_factor=d.shape_factor)
+        raise ScenarioError(
+            f"{self.source_file}: dissipation.law = 'bouc_wen' cannot be built yet: expected "
+            "the Bouc-Wen dissipation table from the flexible model, which this version of "
+            "spinevo does not provide; use law = 'viscous' or 'constant_q'.",
+            file=self.source_file, key="dissipation.law", value="bouc_wen")
+
+    def solver_settings(self):
+        """``spinevo.evolve.SolverSettings`` for this scenario."""
+        from spinevo.evolve import SolverSettings
+        s = self.solver
+        kwargs = dict(method=s.method, rtol=s.rtol, atol=s.atol, save_every=s.save_every)
+        if s.max_step is not None:
+            kwargs["max_step"] = s.max_step
+        return SolverSettings(**kwargs)
+
+    def structure(self):
+        """The ``spinevo.structure`` satellite, or None for model = 'rigid'."""
+        return _structure(self.satellite, self._origins, self.source_file)
+
+
+@functools.lru_cache(maxsize=32)
+def _structure_cached(model: str, joint: JointSpec):
+    from spinevo.structure.satellite import seed_satellite
+    if model in ("asymmetric", "symmetric"):
+        return seed_satellite(model, joint.build())
+    from spinevo.structure.goes import goes_like_satellite
+    return goes_like_satellite(joint=joint.build())
+
+
+def _structure(sat: SatelliteSpec, origins, source: str):
+    if sat.model == "rigid":
+        return None
+    try:
+        return _structure_cached(sat.model, sat.joint)
+    except ParameterError as exc:
+        origin = origins.get("satellite.joint.stiffness") or Origin(source, "satellite.joint",
+                                                                    "a table")
+        raise fail(origin, "joint parameters the structure accepts", f"({exc})") from None
+
+
+# ---------------------------------------------------------------------- building and checking
+
+def load_scenario(path) -> Scenario:
+    """Load, resolve (``extends``) and validate a scenario file.
+
+    Raises
+    ------
+    ScenarioError
+        One paragraph naming the file, the dotted key, the value and what was expected.
+    """
+    raw, prov = read_layers(path)
+    return _build(raw, prov, str(Path(path).resolve()))
+
+
+def scenario_from_dict(data: dict, *, source: str = "<dict>") -> Scenario:
+    """Validate a scenario given as a dict (file spelling or :meth:`Scenario.to_dict` output)."""
+    raw, prov = merge_layer({}, {}, copy.deepcopy(dict(data)), source)
+    return _build(raw, prov, source)
+
+
+def _get(d: dict, *path):
+    for p in path:
+        if not isinstance(d, dict) or p not in d:
+            return None
+        d = d[p]
+    return d
+
+
+def _build(raw: dict, prov: dict, source: str) -> Scenario:
+    content, origins = validate_raw(raw, prov, source)
+    content.setdefault("name", Path(source).stem)
+    _check_consistency(content, origins, source)
+    sat_c, ini_c, dis_c = content["satellite"], content["initial"], content["dissipation"]
+    sol_c, out_c = content["solver"], content["output"]
+    joint = None
+    if "joint" in sat_c:
+        j = sat_c["joint"]
+        bw = BoucWenSpec(**{k: j["bouc_wen"][k] for k in (
+            "stiffness", "beta", "gamma", "n", "a", "A", "yield_angle")}) if "bouc_wen" in j else None
+        joint = JointSpec(j["stiffness"], j["damping"], bw)
+    sat = SatelliteSpec(sat_c["model"], sat_c.get("inertia"), sat_c.get("mass"), joint)
+    spin_rate = ini_c["spin_rate"] if "spin_rate" in ini_c else 2.0 * math.pi / ini_c["spin_period"]
+    ini = InitialSpec(spin_rate, ini_c.get("nutation"), ini_c.get("dynamic_inertia_ratio"),
+                      ini_c.get("regime"), tuple(ini_c["q_BN"]))
+    dis = DissipationSpec(**dis_c)
+    sol = SolverSpec(sol_c["method"], sol_c["rtol"], sol_c["atol"], sol_c["horizon"],
+                     sol_c["save_every"], sol_c.get("max_step"))
+    out = OutputSpec(out_c["plots"], out_c["light_curve"], out_c["max_frames"])
+    windows = tuple(FlexibleWindow(w["start"], w["duration"])
+                    for w in content.get("flexible_window", []))
+    scn = Scenario(content["name"], content["description"], source, content.get("epoch_utc"),
+                   sat, ini, dis, sol, out, windows, _freeze(content), _freeze(origins),
+                   _freeze(raw), MappingProxyType(dict(prov)))
+    if sat.inertia is not None or sat.model != "rigid":
+        try:
+            I_B = scn.I_B
+        except ImportError:  # structure package absent: checked when I_B is first needed
+            I_B = None
+        if I_B is not None:
+            _check_initial(I_B, ini, origins, source)
+            if dis.law == "viscous" and dis.kappa is None:
+                _check_relaxation(scn, origins)
+    if sat.joint is not None and sat.joint.bouc_wen is not None:
+        _check_bouc_wen_object(sat.joint, origins, source)
+    return scn
+
+
+def _origin(origins, key: str, source: str, fallback_value="a table") -> Origin:
+    return origins.get(key) or Origin(source, key, fallback_value)
+
+
+def _check_consistency(c: dict, origins, source: str) -> None:
+    sat, ini, dis, sol = c["satellite"], c["initial"], c["dissipation"], c["solver"]
+    model = sat["model"]
+    # satellite
+    if model == "rigid":
+        if "inertia" not in sat:
+            raise missing(source, "satellite.inertia", "principal inertias [I_1, I_2, I_3] "
+                          "(kg m^2) for model = 'rigid'")
+        for name in ("joint",):
+            if name in sat:
+                raise fail(_origin(origins, "satellite.joint.stiffness", source),
+                           "no [satellite.joint] table for model = 'rigid' (a rigid body has "
+                           "no joints)")
+        if c.get("flexible_window"):
+            raise fail(_origin(origins, "flexible_window[0].start", source),
+                       "no [[flexible_window]] for model = 'rigid' (flexible windows need a "
+                       "structural model: " + ", ".join(FLEXIBLE_MODELS) + ")")
+    elif "joint" not in sat:
+        raise missing(source, "satellite.joint", f"a [satellite.joint] table for model = "
+                      f"{model!r}")
+    if "inertia" in sat:
+        _check_triangle(sat["inertia"], _origin(origins, "satellite.inertia", source))
+    if "joint" in sat:
+        j = sat["joint"]
+        if j["stiffness"] == 0.0 and "bouc_wen" not in j:
+            raise fail(_origin(origins, "satellite.joint.stiffness", source, 0.0),
+                       "stiffness > 0 or a [satellite.joint.bouc_wen] element (a hinge with "
+                       "no restoring moment is a mechanism)")
+        if "bouc_wen" in j:
+            bw = j["bouc_wen"]
+            if not (bw["beta"] + bw["gamma"] > 0.0 and bw["beta"] - bw["gamma"] >= 0.0):
+                raise fail(_origin(origins, "satellite.joint.bouc_wen.gamma", source),
+                           f"an admissible Bouc-Wen pair: beta + gamma > 0 and beta - gamma "
+                           f">= 0 for bounded hysteresis (beta = {bw['beta']!r}; Ikhouane, "
+                           "Manosa & Rodellar 2007)")
+    # initial
+    for group, keys in (("spin", ("spin_rate", "spin_period")),
+                        ("nutation", ("nutation", "dynamic_inertia_ratio"))):
+        if not any(k in ini for k in keys):
+            raise missing(source, f"initial.{keys[0]}", "one of " + ", ".join(
+                f"'initial.{k}'" for k in keys) + " (with an optional unit suffix)")
+    # dissipation
+    law = dis["law"]
+    allowed = {"none": (), "viscous": ("kappa", "relaxation_time"),
+               "constant_q": ("Q", "rigidity", "density", "radius", "shape_factor"),
+               "bouc_wen": ()}[law]
+    for key in dis:
+        if key != "law" and key not in allowed:
+            raise fail(_origin(origins, f"dissipation.{key}", source),
+                       f"no '{key}' for dissipation.law = {law!r} (it would be ignored)")
+    if law == "viscous" and not any(k in dis for k in allowed):
+        raise missing(source, "dissipation.kappa", "one of 'dissipation.kappa' (W/rad^2) or "
+                      "'dissipation.relaxation_time' (s, or _h/_d/_yr) for law = 'viscous'")
+    if law == "constant_q":
+        for key in ("Q", "rigidity", "density", "radius"):
+            if key not in dis:
+                raise missing(source, f"dissipation.{key}", f"a value for law = 'constant_q'")
+        dis.setdefault("shape_factor", 0.01)
+    if law == "bouc_wen" and (model == "rigid" or "bouc_wen" not in sat.get("joint", {})):
+        raise fail(_origin(origins, "dissipation.law", source),
+                   "a structural model with a [satellite.joint.bouc_wen] element for "
+                   "law = 'bouc_wen'")
+    # solver
+    horizon = sol["horizon"]
+    if "save_every" not in sol:
+        sol["save_every"] = horizon / 1000.0
+    save_o = _origin(origins, "solver.save_every", source, sol["save_every"])
+    if sol["save_every"] > horizon:
+        raise fail(save_o, f"an interval <= the horizon ({horizon:.6g} s)")
+    if horizon / sol["save_every"] > MAX_SAVES:
+        raise fail(save_o, f"at most {MAX_SAVES:.0e} saves over the horizon ({horizon:.6g} s): "
+                   f"an interval >= {horizon / MAX_SAVES:.6g} s")
+    # flexible windows
+    end_prev = -math.inf
+    for i, w in enumerate(c.get("flexible_window", [])):
+        o = _origin(origins, f"flexible_window[{i}].start", source, w["start"])
+        if w["start"] < end_prev:
+            raise fail(o, f"windows in time order without overlap (the previous one ends at "
+                       f"{end_prev:.6g} s)")
+        if w["start"] + w["duration"] > horizon:
+            raise fail(o, f"a window ending within the horizon ({horizon:.6g} s); it ends at "
+                       f"{w['start'] + w['duration']:.6g} s")
+        end_prev = w["start"] + w["duration"]
+
+
+def _check_triangle(I, origin: Origin) -> None:
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        if I[i] > (I[j] + I[k]) * (1.0 + 1e-12):
+            raise fail(origin, "principal inertias obeying the triangle inequality "
+                       f"I_i <= I_j + I_k (here {I[i]:.6g} > {I[j]:.6g} + {I[k]:.6g})")
+
+
+def _check_initial(I_B, ini: InitialSpec, origins, source: str) -> None:
+    """Nutation / I_d within what the inertias and the stated regime allow."""
+    I_B = np.asarray(I_B, dtype=float)
+    i1, _, i3 = _init.principal_order(I_B)
+    if ini.dynamic_inertia_ratio is not None:
+        o = _origin(origins, "initial.dynamic_inertia_ratio", source, ini.dynamic_inertia_ratio)
+        lo = I_B[i1] / I_B[i3]
+        if ini.dynamic_inertia_ratio < lo * (1.0 - 1e-12):
+            raise fail(o, f"a ratio I_d/I_max in [I_min/I_max, 1] = [{lo:.6g}, 1] for "
+                       f"inertias {I_B.tolist()}")
+        sin2 = _init.sin2_from_inertia_ratio(I_B, ini.dynamic_inertia_ratio)
+    else:
+        o = _origin(origins, "initial.nutation", source, ini.nutation)
+        sin2 = math.sin(ini.nutation) ** 2
+    if ini.regime is None:
+        return
+    got = _init.regime_of(I_B, sin2)
+    s2 = _init.separatrix_sin2(I_B)
+    if math.isnan(s2):
+        raise fail(_origin(origins, "initial.regime", source, ini.regime),
+                   "no regime for a spherical inertia (every spin is principal)")
+    theta_s = math.degrees(math.asin(math.sqrt(s2)))
+    ok = got == ini.regime or (got == "principal" and (
+        (ini.regime == "SAM" and sin2 < s2) or (ini.regime == "LAM" and sin2 > s2)))
+    if not ok:
+        side = "below" if ini.regime == "SAM" else "above"
+        raise fail(o, f"a nutation {side} the separatrix angle {theta_s:.6g} deg for "
+                   f"regime {ini.regime!r} with inertias {I_B.tolist()} (this state is "
+                   f"{got}; nutation is measured from the major axis)")
+
+
+def _check_relaxation(scn: Scenario, origins) -> None:
+    I_B = scn.I_B
+    _, i2, i3 = _init.principal_order(I_B)
+    if not I_B[i3] > I_B[i2] * (1.0 + 1e-12):
+        raise fail(_origin(origins, "dissipation.relaxation_time", scn.source_file),
+                   "a body with I_max > I_int to calibrate the viscous law by a relaxation "
+                   "time; give dissipation.kappa instead")
+
+
+def _check_bouc_wen_object(joint: JointSpec, origins, source: str) -> None:
+    """Let BoucWen / JointLaw validate themselves; wrap their ParameterError."""
+    try:
+        joint.build()
+    except ImportError:  # hysteresis/structure packages absent: schema checks only
+        return
+    except ParameterError as exc:
+        raise fail(_origin(origins, "satellite.joint.bouc_wen.beta", source),
+                   "parameters spinevo.hysteresis.BoucWen accepts", f"({exc})") from None

@@ -1,0 +1,391 @@
+"""The scenario file schema: every key, its unit, accepted unit suffixes, default and range.
+
+This table is the single source of truth for the scenario format.  The loader validates against
+it and :func:`reference_markdown` renders it into ``docs/scenario_format.md`` (a test checks that
+the document matches, so the reference cannot drift from the code).
+
+Keys are stored under their SI name (``initial.spin_period`` in s).  A file may instead spell a
+key with a unit suffix (``spin_period_min``); the value is converted to SI on load.  Keys sharing
+a ``group`` are alternatives for one quantity: a table may set at most one of them, and a file
+that sets one replaces whichever member of the group it inherits through ``extends``.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass
+
+from spinevo.errors import SpinevoError
+
+SCHEMA_VERSION = "spinevo.scenario/1"
+
+#: Julian year [s] (IAU): the unit behind every ``_yr`` suffix.
+JULIAN_YEAR_S = 365.25 * 86400.0
+
+#: Unit suffixes accepted on non-SI keys: suffix -> (unit label, factor to the SI unit).
+SUFFIXES: dict[str, tuple[str, float]] = {
+    "_min": ("min", 60.0),
+    "_h": ("h", 3600.0),
+    "_d": ("d", 86400.0),
+    "_yr": ("yr (Julian, 365.25 d)", JULIAN_YEAR_S),
+    "_deg": ("deg", math.pi / 180.0),
+    "_rpm": ("rev/min", 2.0 * math.pi / 60.0),
+    "_deg_s": ("deg/s", math.pi / 180.0),
+}
+
+#: Satellite models a scenario can name.  "rigid" needs explicit principal inertias; the others
+#: are structural models built by ``spinevo.structure`` (inertias derived unless overridden).
+SATELLITE_MODELS = ("rigid", "asymmetric", "symmetric", "goes-like")
+FLEXIBLE_MODELS = ("asymmetric", "symmetric", "goes-like")
+DISSIPATION_LAWS = ("none", "viscous", "constant_q", "bouc_wen")
+
+
+class _Required:
+    def __repr__(self) -> str:
+        return "REQUIRED"
+
+
+REQUIRED = _Required()
+
+
+class ScenarioError(SpinevoError, ValueError):
+    """A scenario file (or override) is invalid.
+
+    The message is one paragraph naming the file, the dotted key, the value received, what was
+    expected and, for a misspelled key, the closest valid key ("did you mean ...?").
+    """
+
+    def __init__(self, message: str, *, file: str = "", key: str = "", value=None,
+                 expected: str = "") -> None:
+        super().__init__(message)
+        self.file = file
+        self.key = key
+        self.value = value
+        self.expected = expected
+
+
+@dataclass(frozen=True)
+class Key:
+    """One scenario key.
+
+    Parameters
+    ----------
+    path : str
+        Dotted SI key, e.g. ``"initial.spin_period"`` (the spelling without suffix).
+    kind : str
+        ``"float"``, ``"int"``, ``"bool"``, ``"str"``, ``"choice"``, ``"vector3"``,
+        ``"quaternion"`` or ``"utc"``.
+    unit : str
+        SI unit of the stored value ("" for dimensionless, "-" for non-numeric).
+    doc : str
+        One-line description (rendered into the reference).
+    default : object
+        ``REQUIRED``, ``None`` (optional, no value) or the default value in SI units.
+    suffixes : tuple of str
+        Accepted unit suffixes (keys of :data:`SUFFIXES`).
+    bare : bool
+        Whether the suffix-less SI spelling is accepted.
+    choices : tuple of str
+        Allowed values for ``kind == "choice"``.
+    minimum, maximum : float or None
+        Bounds of the SI value; ``open_min``/``open_max`` make them strict.
+    group : str
+        Name of a set of alternative keys for one quantity (at most one per table).
+    default_doc : str
+        Text shown as the default when it is computed or conditional.
+    """
+
+    path: str
+    kind: str
+    unit: str
+    doc: str
+    default: object = None
+    suffixes: tuple = ()
+    bare: bool = True
+    choices: tuple = ()
+    minimum: float | None = None
+    maximum: float | None = None
+    open_min: bool = False
+    open_max: bool = False
+    group: str = ""
+    default_doc: str = ""
+
+    @property
+    def section(self) -> str:
+        return self.path.rpartition(".")[0]
+
+    @property
+    def name(self) -> str:
+        return self.path.rpartition(".")[2]
+
+    def spellings(self) -> tuple[str, ...]:
+        """Every key name accepted in a file for this quantity."""
+        names = (self.name,) if self.bare else ()
+        return names + tuple(self.name + s for s in self.suffixes)
+
+    def factor(self, spelling: str) -> float:
+        """Factor converting a value given under ``spelling`` to SI."""
+        suffix = spelling[len(self.name):]
+        return SUFFIXES[suffix][1] if suffix else 1.0
+
+    def unit_of(self, spelling: str) -> str:
+        suffix = spelling[len(self.name):]
+        return SUFFIXES[suffix][0] if suffix else self.unit
+
+    def expectation(self, spelling: str | None = None) -> str:
+        """What a valid value looks like, phrased in the unit of ``spelling``."""
+        spelling = spelling or self.name
+        if self.kind == "choice":
+            return "one of " + ", ".join(repr(c) for c in self.choices)
+        if self.kind == "bool":
+            return "true or false"
+        if self.kind == "str":
+            return "a string"
+        if self.kind == "utc":
+            return "an ISO 8601 UTC time such as '2014-06-01T00:00:00Z'"
+        if self.kind == "vector3":
+            return "an array of 3 finite numbers > 0 [kg m^2]"
+        if self.kind == "quaternion":
+            return ("an array of 4 finite numbers [w, x, y, z] (scalar first) with norm 1 "
+                    "within 1e-6")
+        what = "an integer" if self.kind == "int" else "a finite number"
+        return what + self.range_text(self.factor(spelling)) + _unit_note(self.unit_of(spelling))
+
+    def range_text(self, factor: float = 1.0) -> str:
+        parts = []
+        if self.minimum is not None:
+            parts.append(("> " if self.open_min else ">= ") + _fmt(self.minimum / factor))
+        if self.maximum is not None:
+            parts.append(("< " if self.open_max else "<= ") + _fmt(self.maximum / factor))
+        return (" " + " and ".join(parts)) if parts else ""
+
+
+def _unit_note(unit: str) -> str:
+    return f" [{unit}]" if unit and unit != "-" else ""
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+_HALF_PI = math.pi / 2.0
+_TIME = ("_min", "_h", "_d", "_yr")
+
+#: Every key of the format, in document order.
+KEYS: tuple[Key, ...] = (
+    Key("name", "str", "-", "Short scenario name (recorded in results).", default_doc="file name stem"),
+    Key("description", "str", "-", "Free text.", default=""),
+    Key("epoch_utc", "utc", "-", "Epoch of t = 0 as an ISO 8601 UTC time (normalised to "
+        "'YYYY-MM-DDTHH:MM:SS[.ffffff]Z'); none means times are relative only."),
+    # --- satellite
+    Key("satellite.model", "choice", "-", "Satellite model: 'rigid' (inertias only) or a "
+        "structural model built by spinevo.structure.", default=REQUIRED, choices=SATELLITE_MODELS),
+    Key("satellite.inertia", "vector3", "kg m^2", "Principal inertias (I_1, I_2, I_3) along the "
+        "body axes B; positive and obeying the triangle inequality I_i <= I_j + I_k.",
+        default_doc="required for 'rigid'; otherwise derived from the structure"),
+    Key("satellite.mass", "float", "kg", "Total mass (recorded with the result).",
+        minimum=0.0, open_min=True),
+    Key("satellite.joint.stiffness", "float", "N m/rad", "Linear rotational stiffness k of "
+        "each appendage hinge axis (in parallel with the Bouc-Wen element, if any).",
+        default=0.0, minimum=0.0),
+    Key("satellite.joint.damping", "float", "N m s/rad", "Viscous damping c of each hinge axis.",
+        default=0.0, minimum=0.0),
+    Key("satellite.joint.bouc_wen.stiffness", "float", "N m/rad", "Stiffness k of the Bouc-Wen "
+        "element: moment a k u + (1 - a) k z.", default=REQUIRED, minimum=0.0, open_min=True),
+    Key("satellite.joint.bouc_wen.beta", "float", "", "Bouc-Wen shape parameter beta.",
+        default=REQUIRED),
+    Key("satellite.joint.bouc_wen.gamma", "float", "", "Bouc-Wen shape parameter gamma "
+        "(bounded loops need beta + gamma > 0 and beta - gamma >= 0).", default=REQUIRED),
+    Key("satellite.joint.bouc_wen.n", "float", "", "Bouc-Wen sharpness of yield n.",
+        default=1.0, minimum=1.0),
+    Key("satellite.joint.bouc_wen.a", "float", "", "Ratio a of post-yield to pre-yield "
+        "stiffness.", default=0.5, minimum=0.0, maximum=1.0, open_min=True, open_max=True),
+    Key("satellite.joint.bouc_wen.A", "float", "", "Bouc-Wen amplitude parameter A.",
+        default=1.0, minimum=0.0, open_min=True),
+    Key("satellite.joint.bouc_wen.yield_angle", "float", "rad", "Yield rotation u_y: the hinge "
+        "angle scale at which the hysteretic moment saturates (the seed paper's case is 1 rad).",
+        default=REQUIRED, suffixes=("_deg",), minimum=0.0, open_min=True),
+    # --- initial spin state
+    Key("initial.spin_rate", "float", "rad/s", "Initial angular speed |omega_BN_B|.",
+        suffixes=("_rpm", "_deg_s"), minimum=0.0, open_min=True, group="spin",
+        default_doc="one of spin_rate / spin_period is required"),
+    Key("initial.spin_period", "float", "s", "Initial spin period 2 pi / |omega_BN_B|.",
+        suffixes=("_min", "_h", "_d"), minimum=0.0, open_min=True, group="spin",
+        default_doc="one of spin_rate / spin_period is required"),
+    Key("initial.nutation", "float", "rad", "Initial angle between H and the major "
+        "(largest-inertia) axis, with H in the plane of the major and minor axes.",
+        suffixes=("_deg",), minimum=0.0, maximum=_HALF_PI, group="nutation",
+        default_doc="one of nutation / dynamic_inertia_ratio is required"),
+    Key("initial.dynamic_inertia_ratio", "float", "", "Initial I_d / I_max with I_d = "
+        "|H|^2 / (2 T); must lie in [I_min/I_max, 1].", minimum=0.0, maximum=1.0,
+        open_min=True, group="nutation",
+        default_doc="one of nutation / dynamic_inertia_ratio is required"),
+    Key("initial.regime", "choice", "-", "Expected regime: 'SAM' (short-axis mode, I_d > I_int) "
+        "or 'LAM' (long-axis mode, I_d < I_int); checked against the nutation.",
+        choices=("LAM", "SAM"), default_doc="not checked"),
+    Key("initial.q_BN", "quaternion", "", "Initial attitude, scalar-first quaternion mapping N "
+        "components into B (normalised on load).", default=(1.0, 0.0, 0.0, 0.0)),
+    # --- dissipation
+    Key("dissipation.law", "choice", "-", "Dissipated power law P_d(spin state). Setting it in "
+        "a file discards the [dissipation] table inherited through extends.",
+        default=REQUIRED, choices=DISSIPATION_LAWS),
+    Key("dissipation.kappa", "float", "W/rad^2", "Viscous nutation law P_d = kappa theta^2 "
+        "(law = 'viscous').", minimum=0.0, open_min=True, group="viscous",
+        default_doc="law 'viscous': one of kappa / relaxation_time"),
+    Key("dissipation.relaxation_time", "float", "s", "Viscous law calibrated by its small-angle "
+        "nutation e-folding time tau: kappa = H^2 (I_max - I_int) / (tau I_max I_int) at the "
+        "initial |H| (law = 'viscous').", suffixes=_TIME[1:], minimum=0.0, open_min=True,
+        group="viscous", default_doc="law 'viscous': one of kappa / relaxation_time"),
+    Key("dissipation.Q", "float", "", "Quality factor of the constant-Q anelastic law "
+        "(law = 'constant_q').", minimum=0.0, open_min=True,
+        default_doc="required for law 'constant_q'"),
+    Key("dissipation.rigidity", "float", "Pa", "Shear modulus mu of the constant-Q law.",
+        minimum=0.0, open_min=True, default_doc="required for law 'constant_q'"),
+    Key("dissipation.density", "float", "kg/m^3", "Density rho of the constant-Q law.",
+        minimum=0.0, open_min=True, default_doc="required for law 'constant_q'"),
+    Key("dissipation.radius", "float", "m", "Characteristic radius r of the constant-Q law.",
+        minimum=0.0, open_min=True, default_doc="required for law 'constant_q'"),
+    Key("dissipation.shape_factor", "float", "", "Geometry factor K of the constant-Q law: "
+        "P_d = K rho^2 r^7 omega^5 sin^2(theta) / (mu Q).", minimum=0.0, open_min=True,
+        default_doc="0.01 for law 'constant_q'"),
+    # --- solver
+    Key("solver.method", "choice", "-", "'full' resolves every rotation; 'averaged' steps the "
+        "slow variables over torque-free cycles.", default="full", choices=("full", "averaged")),
+    Key("solver.rtol", "float", "", "Relative tolerance of the integrator.", default=1e-9,
+        minimum=0.0, maximum=1.0, open_min=True, open_max=True),
+    Key("solver.atol", "float", "", "Absolute tolerance of the integrator (state units).",
+        default=1e-12, minimum=0.0, open_min=True),
+    Key("solver.horizon", "float", "s", "Simulated time span t_end.", default=REQUIRED,
+        suffixes=_TIME, minimum=0.0, open_min=True),
+    Key("solver.save_every", "float", "s", "Interval between saved states (at most 1e7 saves).",
+        suffixes=_TIME, minimum=0.0, open_min=True, default_doc="horizon / 1000"),
+    Key("solver.max_step", "float", "s", "Largest integrator step.", suffixes=_TIME,
+        minimum=0.0, open_min=True, default_doc="integrator's choice"),
+    # --- output
+    Key("output.plots", "bool", "-", "Write the standard PNG plots.", default=True),
+    Key("output.light_curve", "bool", "-", "Compute a synthetic light curve.", default=False),
+    Key("output.max_frames", "int", "", "Largest number of frames streamed to Rerun "
+        "(decimation).", default=2000, minimum=2.0),
+    # --- flexible windows (array of tables)
+    Key("flexible_window.start", "float", "s", "Start of a flexible (Exudyn) window after the "
+        "epoch.", default=REQUIRED, suffixes=_TIME, minimum=0.0),
+    Key("flexible_window.duration", "float", "s", "Length of the flexible window.",
+        default=REQUIRED, suffixes=("_min", "_h"), minimum=0.0, open_min=True),
+)
+
+KEY_BY_PATH: dict[str, Key] = {k.path: k for k in KEYS}
+
+#: Tables (dotted) that may appear, and which of them are arrays of tables.
+TABLES = ("", "satellite", "satellite.joint", "satellite.joint.bouc_wen", "initial",
+          "dissipation", "solver", "output", "flexible_window")
+ARRAY_TABLES = ("flexible_window",)
+#: Keys handled by the loader, not stored in the resolved content.
+LOADER_KEYS = ("extends",)
+
+SECTION_TITLES = {
+    "": "Top level",
+    "satellite": "[satellite]",
+    "satellite.joint": "[satellite.joint] (structural models only)",
+    "satellite.joint.bouc_wen": "[satellite.joint.bouc_wen] (optional hysteresis of the joint)",
+    "initial": "[initial]",
+    "dissipation": "[dissipation]",
+    "solver": "[solver]",
+    "output": "[output]",
+    "flexible_window": "[[flexible_window]] (optional, repeatable; structural models only)",
+}
+
+
+def keys_in(section: str) -> tuple[Key, ...]:
+    """Keys whose table is ``section`` (dotted, "" for the top level)."""
+    return tuple(k for k in KEYS if k.section == section)
+
+
+def subtables_of(section: str) -> tuple[str, ...]:
+    """Names of the tables directly below ``section``."""
+    prefix = section + "." if section else ""
+    out = []
+    for t in TABLES:
+        if t and t.startswith(prefix) and "." not in t[len(prefix):]:
+            out.append(t[len(prefix):])
+    return tuple(out)
+
+
+def spelling_map(section: str) -> dict[str, Key]:
+    """Accepted key names in ``section`` -> their :class:`Key`."""
+    return {s: k for k in keys_in(section) for s in k.spellings()}
+
+
+def all_dotted_spellings() -> list[str]:
+    """Every accepted dotted key name of the format (for cross-table suggestions)."""
+    out = []
+    for k in KEYS:
+        for s in k.spellings():
+            out.append(f"{k.section}.{s}" if k.section else s)
+    return out
+
+
+def suggest(name: str, section: str) -> str:
+    """A "did you mean" hint for an unknown key ``name`` in table ``section`` ("" if none)."""
+    local = list(spelling_map(section)) + list(subtables_of(section))
+    if section == "":
+        local += list(LOADER_KEYS)
+    close = difflib.get_close_matches(name, local, n=1, cutoff=0.6)
+    if close:
+        full = f"{section}.{close[0]}" if section else close[0]
+        return f" Did you mean '{full}'?"
+    # The key may belong to another table (e.g. spin_period_min put under [solver]).
+    candidates = all_dotted_spellings()
+    by_leaf = {c.rpartition(".")[2]: c for c in candidates}
+    close = difflib.get_close_matches(name, list(by_leaf), n=1, cutoff=0.75)
+    if close:
+        return f" Did you mean '{by_leaf[close[0]]}'?"
+    return ""
+
+
+def _default_text(k: Key) -> str:
+    if k.default_doc:
+        return k.default_doc
+    if k.default is REQUIRED:
+        return "**required**"
+    if k.default is None:
+        return "none"
+    if isinstance(k.default, bool):
+        return "true" if k.default else "false"
+    if isinstance(k.default, str):
+        return f"'{k.default}'" if k.default else "''"
+    if isinstance(k.default, tuple):
+        return "[" + ", ".join(_fmt(v) for v in k.default) + "]"
+    return _fmt(k.default)
+
+
+def _range_doc(k: Key) -> str:
+    if k.kind == "choice":
+        return ", ".join(f"'{c}'" for c in k.choices)
+    if k.kind in ("float", "int"):
+        text = k.range_text().strip()
+        return text or "any finite"
+    return {"bool": "true / false", "str": "string", "utc": "ISO 8601 UTC",
+            "vector3": "3 numbers > 0, triangle inequality",
+            "quaternion": "4 numbers, norm 1 +- 1e-6"}[k.kind]
+
+
+def reference_markdown() -> str:
+    """Render the key reference (one table per scenario table) as Markdown."""
+    lines = []
+    for section in TABLES:
+        keys = keys_in(section)
+        if not keys:
+            continue
+        lines.append(f"### {SECTION_TITLES[section]}")
+        lines.append("")
+        lines.append("| key | SI unit | unit suffixes | default | range | meaning |")
+        lines.append("|---|---|---|---|---|---|")
+        for k in keys:
+            unit = k.unit if k.unit not in ("", "-") else ("1" if k.unit == "" else "-")
+            sfx = ", ".join(f"`{k.name}{s}` ({SUFFIXES[s][0]})" for s in k.suffixes) or "-"
+            name = f"`{k.name}`" if k.bare else f"`{k.name}{k.suffixes[0]}`"
+            cells = [name, unit, sfx, _default_text(k), _range_doc(k), k.doc]
+            lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+        lines.append("")
+    return "\n".join(lines)
