@@ -1,0 +1,198 @@
+"""The chunked runner: files written, invariants across chunk boundaries, interrupt + resume, CLI.
+
+Most tests drive :func:`spinevo.runner.run_scenario` with the independent scipy integrator and
+duck-typed scenario of ``test_result.py`` (monkeypatched in as the integrator), so the runner's
+bookkeeping is checked on its own; the end-to-end tests use the shipped demo scenario and the
+project's integrator.
+"""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+from numpy.testing import assert_allclose
+
+import spinevo.runner as runner
+from spinevo.errors import SpinevoError
+from spinevo.progress import ChunkProgress, ProgressPrinter
+from spinevo.result import Result
+from test_result import FakeScenario, synthetic_evolve
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+REPO = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture
+def synthetic(monkeypatch):
+    monkeypatch.setattr(runner, "_evolve", lambda: synthetic_evolve)
+    return FakeScenario()
+
+
+def _run(sc, out, **kw):
+    kw.setdefault("progress", False)
+    kw.setdefault("summary", False)
+    kw.setdefault("saves_per_chunk", 5)
+    kw.setdefault("plots", False)  # figures are checked once, on the module-wide full run
+    return runner.run_scenario(sc, out, **kw)
+
+
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("full")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(runner, "_evolve", lambda: synthetic_evolve)
+        return _run(FakeScenario(), out, plots=True), out
+
+
+def test_chunk_slices_cover_every_save_once():
+    """Chunks share their boundary index and together cover 0..n-1 without gaps."""
+    sl = runner.chunk_slices(41, 7)
+    assert sl[0][0] == 0 and sl[-1][1] == 40
+    assert all(b0 == a1 for (_, a1), (b0, _) in zip(sl[:-1], sl[1:]))
+    assert all(0 < b - a <= 7 for a, b in sl)
+
+
+def test_run_writes_netcdf_with_units_and_attributes(full_run):
+    """result.nc reloads with every save time, CF units and the scenario provenance."""
+    result, out = full_run
+    back = Result.load(out / "result.nc")
+    ds = back.dataset
+    assert_allclose(ds["time"].values, FakeScenario().save_times(), rtol=0)  # exactly the save times
+    units = {"q_BN": "1", "omega_BN_B": "rad s-1", "H_N": "N m s", "T": "J", "I_d": "kg m2",
+             "nutation_angle": "rad", "P_d": "W", "E_diss": "J", "period_omega": "s",
+             "period_precession": "s", "E_over_E0": "1"}
+    for name, unit in units.items():
+        assert ds[name].attrs["units"] == unit, name
+    assert back.status == "ok"
+    assert back.provenance["scenario_digest"] == FakeScenario().digest
+    assert back.provenance["n_chunks"] == 8
+    assert "created_utc" in back.provenance  # from the side file
+
+
+def test_run_writes_standard_pngs(full_run):
+    """Five PNG figures are written into plots/."""
+    _, out = full_run
+    pngs = sorted((out / "plots").glob("*.png"))
+    assert [p.stem for p in pngs] == sorted(
+        ["inertia_nutation", "periods", "dissipated_power", "polhode", "energy_ledger"])
+    assert all(p.read_bytes()[:8] == PNG_MAGIC for p in pngs)
+
+
+def test_angular_momentum_is_constant_across_chunks(full_run):
+    """Internal dissipation leaves H_N fixed, also across chunk restarts."""
+    ds = full_run[0].dataset
+    H = ds["H_N"].values
+    # integrator rtol 1e-11 per step, a few 10^3 steps: 1e-8 relative is a generous accumulation bound
+    assert_allclose(H, np.broadcast_to(H[0], H.shape), atol=1e-8 * np.linalg.norm(H[0]))
+
+
+def test_ledger_closes_across_chunks(full_run):
+    """T(0) − T(t) = E_diss(t): the runner carries E_diss over chunk boundaries."""
+    ds = full_run[0].dataset
+    T = ds["T"].values
+    # same accumulation bound as above, relative to T(0)
+    assert_allclose(T[0] - T, ds["E_diss"].values, atol=1e-8 * T[0])
+    assert T[0] - T[-1] > 0.1 * T[0]  # precondition: substantial dissipation happened
+
+
+def test_interrupted_run_leaves_partial_result_and_checkpoint(synthetic, tmp_path):
+    """KeyboardInterrupt after chunk 3 → result.nc with status 'interrupted' up to chunk 3's end."""
+    out = tmp_path / "cut"
+
+    def hook(p: ChunkProgress):
+        if p.chunk == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        _run(synthetic, out, progress=hook)
+    part = Result.load(out / "result.nc")
+    assert part.status == "interrupted"
+    assert part.dataset.sizes["time"] == 4 * 5 + 1
+    ck = runner.Checkpoint.load(out / "checkpoint.json")
+    assert ck.chunks_done == 4
+    assert ck.t == part.dataset["time"].values[-1]
+
+
+def test_resume_equals_uninterrupted_run(synthetic, full_run, tmp_path):
+    """Interrupt after chunk 5 of 8, resume: the result file is byte-identical to the uninterrupted one.
+
+    Exact equality holds because both runs restart the integrator at the same chunk boundaries
+    from the same float64 state (the checkpoint's JSON floats round-trip exactly).
+    """
+    _, full_out = full_run
+    out = tmp_path / "resumed"
+
+    def hook(p):
+        if p.chunk == 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        _run(synthetic, out, progress=hook)
+    resumed = _run(synthetic, out, resume=True)
+    assert resumed.status == "ok"
+    xr.testing.assert_identical(resumed.dataset, Result.load(full_out / "result.nc").dataset)
+    assert (out / "result.nc").read_bytes() == (full_out / "result.nc").read_bytes()
+
+
+def test_rerun_writes_identical_file(synthetic, full_run, tmp_path):
+    """Running the same scenario again gives a byte-identical result.nc."""
+    _, full_out = full_run
+    _run(synthetic, tmp_path / "again")
+    assert (tmp_path / "again" / "result.nc").read_bytes() == (full_out / "result.nc").read_bytes()
+
+
+def test_resume_refuses_a_changed_scenario(synthetic, tmp_path):
+    """A checkpoint written for another digest is refused with a message naming both digests."""
+    out = tmp_path / "x"
+
+    def hook(p):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        _run(synthetic, out, progress=hook)
+    changed = FakeScenario(digest="f" * 64, kappa=0.4)
+    with pytest.raises(SpinevoError, match="scenario digest 0000000000000000.*ffffffffffffffff"):
+        _run(changed, out, resume=True)
+
+
+def test_resume_without_checkpoint_is_a_clear_error(synthetic, tmp_path):
+    with pytest.raises(SpinevoError, match="no checkpoint"):
+        _run(synthetic, tmp_path / "empty", resume=True)
+
+
+def test_summary_reports_relaxation_and_invariants(full_run):
+    """The summary finds the first time I_d ≥ 0.99 I_max and reports tiny invariant errors."""
+    result, _ = full_run
+    s = runner.run_summary(result.dataset)
+    ds = result.dataset
+    ratio = ds["I_d"].values / 1000.0
+    k = int(np.argmax(ratio >= 0.99))
+    assert ratio[k] >= 0.99 and ratio[k - 1] < 0.99  # precondition: relaxation happens inside the run
+    assert s["t_relax"] == ds["time"].values[k]
+    assert s["H_N_rel_error"] < 1e-8  # same bound as the H_N test
+    assert s["regime"] == "SAM"
+    text = runner.summary_text(result)
+    assert "time to relax to I_d = 0.99 I_max" in text and "|ΔH_N|/|H|" in text
+
+
+def test_progress_bar_on_a_terminal_shows_time_eta_and_regime():
+    buf = io.StringIO()
+    ProgressPrinter(buf, tty=True)(ChunkProgress(4, 10, 6.0e7, 1.2e8, "SAM", 0.97, 10.0))
+    line = buf.getvalue()
+    assert line.startswith("\r[") and "50.0 %" in line and "SAM" in line
+    assert "ETA 00:10" in line  # 10 s for the first half → 10 s for the second
+    assert "yr" in line
+
+
+def test_progress_without_terminal_writes_plain_lines():
+    buf = io.StringIO()
+    printer = ProgressPrinter(buf, tty=False)
+    for k in range(10):
+        printer(ChunkProgress(k, 10, (k + 1) * 10.0, 100.0, "LAM", 0.8, 1.0 + k))
+    lines = buf.getvalue().splitlines()
+    assert "\r" not in buf.getvalue()
+    assert len(lines) == 10 and all(ln.startswith("spinevo run:") for ln in lines)
