@@ -294,3 +294,54 @@ def test_bad_fixed_dofs_raise_parameter_error():
     f = _strip(2)
     with pytest.raises(ParameterError, match="fixed_dofs"):
         modal_analysis(*f.assemble(), fixed_dofs=(0, 999))
+
+
+# ---- statics: Hermite elements are nodally exact for end loads ----
+
+@pytest.mark.parametrize("direction", [(1.0, 0.0, 0.0), (0.3, -0.5, 0.8)])
+def test_cantilever_tip_load_matches_beam_theory(direction):
+    """Tip force/torque on a clamped strip: u = PL/EA, w = PL^3/3EI (both planes), phi = TL/GJ, exactly at the nodes."""
+    f = _strip(5, direction)
+    K, _ = f.assemble()
+    R = f.element_rotations()[0]  # all elements share the local axes
+    free = np.setdiff1d(np.arange(f.n_dof), f.node_dofs(0))
+    tip = f.n_nodes - 1
+    P, T = 0.01, 1e-3  # [N], [N m]
+    cases = [  # (local load vector (force, moment), local response index, expected)
+        ((P * R[0], 0 * R[0]), 0, P * L_TOT / (MAT.E * SEC.area)),
+        ((P * R[1], 0 * R[0]), 1, P * L_TOT**3 / (3 * MAT.E * SEC.Iz)),
+        ((P * R[2], 0 * R[0]), 2, P * L_TOT**3 / (3 * MAT.E * SEC.Iy)),
+        ((0 * R[0], T * R[0]), 3, T * L_TOT / (MAT.G * SEC.J)),
+    ]
+    for (force, moment), k, expected in cases:
+        F = np.zeros(f.n_dof)
+        F[6 * tip : 6 * tip + 3] = force
+        F[6 * tip + 3 : 6 * tip + 6] = moment
+        u = np.zeros(f.n_dof)
+        u[free] = np.linalg.solve(K[np.ix_(free, free)], F[free])
+        disp_local = R @ u[6 * tip : 6 * tip + 3]
+        rot_local = R @ u[6 * tip + 3 : 6 * tip + 6]
+        got = disp_local[k] if k < 3 else rot_local[0]
+        assert_allclose(got, expected, rtol=1e-9)  # exact in exact arithmetic; solve roundoff ~ eps * cond(K) ~ 1e-10
+
+
+def _random_tree(seed):
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 9))
+    nodes = rng.uniform(-1, 1, size=(n, 3))
+    parents = [int(rng.integers(0, i)) for i in range(1, n)]
+    elements = np.array([[p, i] for i, p in zip(range(1, n), parents)])
+    return Frame(nodes, elements, MAT, SEC)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 10_000))
+def test_any_connected_frame_has_exactly_six_rigid_modes(seed):
+    """Property: a connected frame with rigid joints has a PSD K with exactly six zero eigenvalues."""
+    f = _random_tree(seed)
+    K, M = f.assemble()
+    ev = np.linalg.eigvalsh(K)
+    assert ev.min() >= -1e-12 * ev.max()  # PSD up to roundoff
+    r = modal_analysis(K, M)
+    # over 300 seeds: smallest elastic omega^2 >= 3.9e-10 of the maximum, roundoff zeros <= 1.6e-15
+    assert count_rigid_body_modes(r, 1e-12) == 6
