@@ -54,7 +54,7 @@ def segment_inertia(p1: np.ndarray, p2: np.ndarray, mass: float) -> np.ndarray:
     return np.trace(S) * np.eye(3) - S
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, repr=False)
 class Frame:
     """An immutable frame structure of identical-section Euler-Bernoulli elements.
 
@@ -165,6 +165,12 @@ class Frame:
         object.__setattr__(self, "node_masses", None if masses is None else _frozen_array(masses))
         object.__setattr__(self, "node_inertias", None if inertias is None else _frozen_array(inertias))
         object.__setattr__(self, "_rotations", _frozen_array(rotations))
+
+    def __repr__(self) -> str:
+        return (
+            f"Frame(n_nodes={self.n_nodes}, n_elements={self.n_elements}, mass={self.mass():.6g} kg, "
+            f"digest={self.digest()[:12]})"
+        )
 
     # ------------------------------------------------------------------ sizes, indexing
     @property

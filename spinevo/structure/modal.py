@@ -56,7 +56,10 @@ class ModalResult:
 
 
 def _free_dofs(n: int, fixed_dofs) -> tuple[np.ndarray, tuple[int, ...]]:
-    fixed = np.unique(np.asarray(tuple(fixed_dofs), dtype=np.int64)) if len(tuple(fixed_dofs)) else np.zeros(0, np.int64)
+    raw = np.ravel(np.asarray(tuple(fixed_dofs), dtype=float))  # accepts generators and arrays
+    check(bool(np.all(raw == np.round(raw))), "fixed_dofs", raw[raw != np.round(raw)][:5].tolist(), "integer DOF indices")
+    listed = tuple(int(i) for i in raw)
+    fixed = np.unique(np.asarray(listed, dtype=np.int64))
     bad = fixed[(fixed < 0) | (fixed >= n)]
     check(bad.size == 0, "fixed_dofs", bad[:5].tolist(), f"DOF indices in [0, {n - 1}]")
     free = np.setdiff1d(np.arange(n), fixed)

@@ -47,7 +47,9 @@ def check_model(model) -> dict:
     res = modal_analysis(K, M)
     n_rigid = count_rigid_body_modes(res)
     assert n_rigid == 6, f"{model.name}: {n_rigid} zero-frequency modes, expected 6"
-    return dict(extent=ext, mass=f.mass(), inertia=f.inertia(), freqs=res.frequency_hz[6:12], res=res)
+    clamped = modal_analysis(K, M, f.node_dofs(model.bus_nodes), n_modes=6)
+    return dict(extent=ext, mass=f.mass(), inertia=f.inertia(), freqs=res.frequency_hz[6:12], res=res,
+                clamped=clamped.frequency_hz)
 
 
 def node_table_markdown(model) -> str:
@@ -149,7 +151,9 @@ def main(fast: bool = False, out: Path | None = None) -> None:
             f"extent {np.round(s['extent'], 4).tolist()} m (seed about {list(SEED_SPEC[name][2])} m), "
             f"mass {s['mass']:.5f} kg\n  inertia about CoM [kg m^2]: diag {np.round(np.diag(I), 6).tolist()}, "
             f"max |off-diag| {np.abs(I - np.diag(np.diag(I))).max():.3e}\n"
-            f"  lowest free-free elastic frequencies [Hz]: {np.round(s['freqs'], 4).tolist()}\n  {model.description}"
+            f"  lowest free-free elastic frequencies [Hz]: {np.round(s['freqs'], 4).tolist()}\n"
+            f"  lowest frequencies with all bus nodes clamped [Hz]: {np.round(s['clamped'], 4).tolist()}\n"
+            f"  {model.description}"
         )
         print(summary[-1])
     (out / "node_tables.md").write_text("\n".join(tables))
