@@ -1,0 +1,17 @@
+"""Free-floating flexible satellite in Exudyn (the only spinevo package importing exudyn).
+
+Public API::
+
+    FlexibleSettings                                  (settings.py)
+    run_flexible, FlexibleRun, state_invariants       (run.py)
+    reduce_satellite, build_system                    (model.py)
+    dissipated_power, quasi_static_power,
+    quasi_static_initial, PowerEstimate               (power.py)
+"""
+
+from spinevo.flexible.model import build_system, reduce_satellite
+from spinevo.flexible.run import FlexibleRun, run_flexible, state_invariants
+from spinevo.flexible.settings import FlexibleSettings
+
+__all__ = ["FlexibleSettings", "FlexibleRun", "run_flexible", "state_invariants",
+           "reduce_satellite", "build_system"]

@@ -1,0 +1,250 @@
+"""Builder of the free-floating Exudyn model: rigid bus + FFRF appendages + hinge joints.
+
+Layout ("modal hinge", DESIGN §5): the bus ``ObjectRigidBody`` and every appendage's
+``ObjectFFRFreducedOrder`` share one ``NodeRigidBodyRotVecLG``, so the floating frame of
+each appendage *is* the bus frame (structure axes S). An appendage's reduced basis is
+Craig–Bampton with respect to its root: the first coordinates are the hinge angles (static
+modes = linearised rigid rotation about the hinge), the rest fixed-interface modes. The
+hinge laws act on those coordinates through ``ObjectConnectorCoordinateSpringDamper``
+objects against a constant ground coordinate (no physical ground: nothing else touches
+it). There is no constraint and no penalty stiffness, so the same model runs with the
+implicit generalized-alpha and the explicit Lie-group solvers. No gravity.
+
+Why this layout rather than a separate FFRF frame node plus a 6-DOF penalty joint: the
+penalty joint makes the system stiff (explicit steps ~1e-4 s) and diverged with Bouc–Wen
+at production steps; the shared node has neither problem and is 6–12x cheaper
+(``shared/notes/exudyn.md`` §2.3–2.4, re-checked here by the conservation tests).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import exudyn as exu
+import numpy as np
+from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2, NodePointGround,
+                                  ObjectConnectorCoordinateSpringDamper, ObjectFFRFreducedOrder,
+                                  ObjectRigidBody, VObjectFFRFreducedOrder, VObjectRigidBody)
+from exudyn.rigidBodyUtilities import GetRigidBodyNode, RigidBodyInertia
+
+from spinevo.errors import check
+from spinevo.flexible.joints import HingeBank, HingeSpec, check_bouc_wen_for_solver
+from spinevo.flexible.pointcloud import PointCloud, ffrf_invariants, point_cloud
+from spinevo.structure.reduction import CraigBamptonBasis
+
+__all__ = ["AppendageModel", "ReducedSatellite", "reduce_satellite", "ExudynSystem",
+           "build_system"]
+
+
+@dataclass(frozen=True, eq=False)
+class AppendageModel:
+    """Reduced appendage: point cloud, CB basis and reduced matrices (numpy only).
+
+    Attributes
+    ----------
+    cloud : PointCloud
+    basis : CraigBamptonBasis
+    Psi : ndarray, shape (3 n_p, n_r)
+        Mode basis at the points (``cloud.T @ basis.Phi``).
+    K_red, M_red : ndarray, shape (n_r, n_r)
+        Reduced stiffness (hinge block zero) and mass.
+    """
+
+    cloud: PointCloud
+    basis: CraigBamptonBasis
+    Psi: np.ndarray
+    K_red: np.ndarray
+    M_red: np.ndarray
+
+    @property
+    def n_hinge(self) -> int:
+        return self.basis.n_hinge
+
+    @property
+    def n_red(self) -> int:
+        return self.Psi.shape[1]
+
+
+@dataclass(frozen=True, eq=False)
+class ReducedSatellite:
+    """Everything the Exudyn model needs, in the structure axes S (numpy only)."""
+
+    structure: object
+    appendages: tuple
+    mass: float
+    center_of_mass: np.ndarray
+    inertia: np.ndarray
+
+
+def reduce_appendage(app) -> AppendageModel:
+    """Point cloud + Craig–Bampton basis of one :class:`Appendage` (cloud-consistent mass)."""
+    cloud = point_cloud(app.frame)
+    K, _ = app.frame.assemble()
+    Mc = cloud.mass_matrix()
+    basis = app.reduce(M=Mc)
+    K_red, M_red = basis.reduced(K, Mc)
+    K_red[:basis.n_hinge, :] = 0.0   # exactly zero in theory (rigid hinge rotation)
+    K_red[:, :basis.n_hinge] = 0.0
+    return AppendageModel(cloud=cloud, basis=basis, Psi=cloud.T @ basis.Phi, K_red=K_red,
+                          M_red=M_red)
+
+
+def reduce_satellite(structure) -> ReducedSatellite:
+    """Reduce every appendage and collect the model's own mass properties.
+
+    The returned inertia is that of the point clouds plus the bus, about the model's
+    centre of mass, in S; it equals ``structure.inertia_B()`` to round-off.
+    """
+    apps = tuple(reduce_appendage(a) for a in structure.appendages)
+    bus = structure.bus
+    m = bus.mass + sum(float(a.cloud.masses.sum()) for a in apps)
+    c = bus.mass * bus.center
+    for a in apps:
+        c = c + a.cloud.masses @ a.cloud.positions
+    c = c / m
+    d = bus.center - c
+    J = bus.inertia + bus.mass * (d @ d * np.eye(3) - np.outer(d, d))
+    for a in apps:
+        r = a.cloud.positions - c
+        J = J + np.einsum("p,pij->ij", a.cloud.masses,
+                          np.einsum("pk,pk->p", r, r)[:, None, None] * np.eye(3)
+                          - r[:, :, None] * r[:, None, :])
+    return ReducedSatellite(structure=structure, appendages=apps, mass=float(m),
+                            center_of_mass=c, inertia=0.5 * (J + J.T))
+
+
+class ExudynSystem:
+    """An assembled Exudyn system of one run and the handles to read it.
+
+    Attributes
+    ----------
+    SC, mbs : Exudyn system container and main system.
+    n_bus, o_bus : int
+        Shared rigid node and bus object.
+    n_mod, o_ffrf : tuple of int
+        Modal node and FFRF object of each appendage.
+    bank : HingeBank
+        Committed Bouc–Wen state and energy accounts.
+    hinge_index : tuple of (int, int)
+        (appendage, coordinate) of each hinge in ``bank.specs`` order.
+    """
+
+    def __init__(self, SC, mbs, n_bus, o_bus, n_mod, o_ffrf, bank, hinge_index, reduced):
+        self.SC = SC
+        self.mbs = mbs
+        self.n_bus = n_bus
+        self.o_bus = o_bus
+        self.n_mod = tuple(n_mod)
+        self.o_ffrf = tuple(o_ffrf)
+        self.bank = bank
+        self.hinge_index = tuple(hinge_index)
+        self.reduced = reduced
+
+    def read_state(self):
+        """(p, R, v, w_loc, [q_k], [qd_k]) of the current configuration."""
+        OV = exu.OutputVariableType
+        g = self.mbs.GetNodeOutput
+        p = np.asarray(g(self.n_bus, OV.Position))
+        R = np.asarray(g(self.n_bus, OV.RotationMatrix)).reshape(3, 3)
+        v = np.asarray(g(self.n_bus, OV.Velocity))
+        w = np.asarray(g(self.n_bus, OV.AngularVelocityLocal))
+        qs = [np.atleast_1d(np.asarray(g(n, OV.Coordinates), dtype=float)) for n in self.n_mod]
+        qds = [np.atleast_1d(np.asarray(g(n, OV.Coordinates_t), dtype=float)) for n in self.n_mod]
+        return p, R, v, w, qs, qds
+
+    def hinge_values(self, qs, qds):
+        u = np.array([qs[a][j] for a, j in self.hinge_index])
+        ud = np.array([qds[a][j] for a, j in self.hinge_index])
+        return u, ud
+
+
+def _matrix_container(A: np.ndarray):
+    mc = exu.MatrixContainer()
+    mc.SetWithDenseMatrix(np.asarray(A, dtype=float), useDenseMatrix=True)
+    return mc
+
+
+def build_system(reduced: ReducedSatellite, omega_S: np.ndarray, R_NS: np.ndarray,
+                 joint_callback: str = "symbolic", q0=None, qd0=None, z0=None) -> ExudynSystem:
+    """Assemble the free-floating system.
+
+    Parameters
+    ----------
+    reduced : ReducedSatellite
+    omega_S : ndarray, shape (3,)
+        Initial angular velocity of the (undeformed) assembly in S [rad/s].
+    R_NS : ndarray, shape (3, 3)
+        Initial attitude, ``v_N = R_NS v_S`` (Exudyn's rotation matrix of the node).
+    joint_callback : {"symbolic", "python"}
+    q0, qd0 : sequence of ndarray, optional
+        Initial reduced coordinates and rates of each appendage (default 0).
+    z0 : sequence of float, optional
+        Initial Bouc–Wen states, one per hinge axis in appendage/axis order.
+
+    Notes
+    -----
+    The model's centre of mass is placed at the inertial origin and the whole assembly
+    starts as a rigid rotation about it: v_node = omega_N x (p_node - 0).
+    """
+    structure = reduced.structure
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    omega_S = np.asarray(omega_S, dtype=float)
+    R_NS = np.asarray(R_NS, dtype=float)
+    omega_N = R_NS @ omega_S
+    p0 = -R_NS @ reduced.center_of_mass
+    node = GetRigidBodyNode(exu.NodeType.RotationRotationVector, position=list(p0),
+                            velocity=list(np.cross(omega_N, p0)), rotationMatrix=R_NS,
+                            angularVelocity=list(omega_N))
+    n_bus = mbs.AddNode(node)
+    bus = structure.bus
+    rbi = RigidBodyInertia(mass=bus.mass, inertiaTensor=bus.inertia, com=bus.center,
+                           inertiaTensorAtCOM=True)
+    o_bus = mbs.AddObject(ObjectRigidBody(nodeNumber=n_bus, mass=bus.mass,
+                                          inertia=list(rbi.GetInertia6D()),
+                                          centerOfMass=list(bus.center),
+                                          visualization=VObjectRigidBody(show=False)))
+    n_ground = mbs.AddNode(NodePointGround(referenceCoordinates=[0.0, 0.0, 0.0]))
+    m_ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_ground, coordinate=0))
+    specs, index, n_mod, o_ffrf = [], [], [], []
+    for k, (app, am) in enumerate(zip(structure.appendages, reduced.appendages)):
+        n_r = am.n_red
+        qk = np.zeros(n_r) if q0 is None else np.asarray(q0[k], dtype=float)
+        qdk = np.zeros(n_r) if qd0 is None else np.asarray(qd0[k], dtype=float)
+        check(qk.shape == (n_r,) and qdk.shape == (n_r,), f"q0/qd0[{k}]", (qk.shape, qdk.shape),
+              f"shape ({n_r},)")
+        nm = mbs.AddNode(NodeGenericODE2(numberOfODE2Coordinates=n_r, referenceCoordinates=[0.0] * n_r,
+                                         initialCoordinates=list(qk), initialCoordinates_t=list(qdk)))
+        inv = ffrf_invariants(am.cloud.positions, am.cloud.masses, am.Psi)
+        of = mbs.AddObject(ObjectFFRFreducedOrder(
+            nodeNumbers=[n_bus, nm], massMatrixReduced=_matrix_container(am.M_red),
+            stiffnessMatrixReduced=_matrix_container(am.K_red), dampingMatrixReduced=[],
+            modeBasis=am.Psi, referencePositions=inv["referencePositions"], mass=inv["mass"],
+            inertia=inv["inertia"], centerOfMass=inv["centerOfMass"],
+            mPsiTildePsi=inv["mPsiTildePsi"], mPsiTildePsiTilde=inv["mPsiTildePsiTilde"],
+            mPhitTPsi=inv["mPhitTPsi"], mPhitTPsiTilde=inv["mPhitTPsiTilde"],
+            mXRefTildePsi=inv["mXRefTildePsi"], mXRefTildePsiTilde=inv["mXRefTildePsiTilde"],
+            computeFFRFterms=True, visualization=VObjectFFRFreducedOrder(show=False)))
+        n_mod.append(nm)
+        o_ffrf.append(of)
+        bw = app.joint.bouc_wen
+        if bw is not None:
+            check_bouc_wen_for_solver(bw, f"appendages[{k}].joint")
+        for j in range(am.n_hinge):
+            specs.append(HingeSpec(appendage=k, axis=j, node=nm, k_el=app.joint.elastic_stiffness,
+                                   c=app.joint.c, bw=bw))
+            index.append((k, j))
+    bank = HingeBank(specs, z0=z0)
+    u_init = np.array([float(q0[a][j]) if q0 is not None else 0.0 for a, j in index])
+    ud_init = np.array([float(qd0[a][j]) if qd0 is not None else 0.0 for a, j in index])
+    bank.set_initial(u_init, ud_init)
+    for i, s in enumerate(specs):
+        m_q = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=s.node, coordinate=s.axis))
+        kwargs = {}
+        if s.bw is not None:
+            kwargs["springForceUserFunction"] = (bank.symbolic_force(mbs, i) if joint_callback == "symbolic"
+                                                 else bank.python_force(i))
+        mbs.AddObject(ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_ground, m_q],
+                                                            stiffness=s.k_el, damping=s.c, **kwargs))
+    mbs.Assemble()
+    return ExudynSystem(SC, mbs, n_bus, o_bus, n_mod, o_ffrf, bank, index, reduced)

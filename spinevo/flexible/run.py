@@ -1,0 +1,279 @@
+"""Solve a free-floating flexible satellite; invariants, energy ledger and run status.
+
+Every run reports, at its save times: the bus angular velocity and attitude in the
+principal frame B of the undeformed satellite, the total angular momentum H_N of bus +
+appendages about the system centre of mass, the total mechanical energy E (rigid and
+elastic kinetic, modal strain energy, joint spring and recoverable hysteretic energy),
+the cumulated hysteretic dissipation E_diss and viscous dissipation E_visc, and the
+ledger E(0) - E(t) - E_diss(t) - E_visc(t), which must stay within
+``settings.ledger_tolerance * E(0)``; otherwise the run's status says so.
+
+H_N and the kinetic energy are computed from the state through the same point cloud that
+defines the FFRF bodies (sum of m_i r_i x v_i), so they are the model's exact invariants;
+Exudyn's own ``KineticEnergy`` output is an independent check (tests).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import exudyn as exu
+import numpy as np
+
+from spinevo.errors import check
+from spinevo.flexible.model import ExudynSystem, ReducedSatellite, build_system, reduce_satellite
+from spinevo.flexible.settings import FlexibleSettings
+from spinevo.rotations import from_exudyn_rotation_matrix, to_exudyn_rotation_matrix
+
+__all__ = ["FlexibleRun", "run_flexible", "state_invariants", "mechanical_energy"]
+
+
+@dataclass(frozen=True, eq=False)
+class FlexibleRun:
+    """Result of :func:`run_flexible` (arrays over the n save times).
+
+    Attributes
+    ----------
+    t : (n,) [s]
+    omega_B : (n, 3) bus angular velocity in B [rad/s]
+    q_BN : (n, 4) scalar-first attitude of B
+    H_N : (n, 3) total angular momentum about the system CoM, inertial [N m s]
+    energy : (n,) total mechanical energy [J]
+    kinetic, elastic, joint : (n,) its parts [J] (joint includes the recoverable
+        hysteretic energy (1-a) k z^2 / 2A)
+    E_diss : (n,) cumulated hysteretic dissipation [J] (non-decreasing)
+    E_visc : (n,) cumulated viscous joint dissipation [J]
+    W_h : (n,) cumulated absorbed hysteretic work (1-a) k int z du [J] (seed eq. 15)
+    ledger : (n,) E(0) - E(t) - E_diss(t) - E_visc(t) [J]
+    hinge_angles : (n, n_hinge) [rad]; z : (n, n_hinge) Bouc–Wen states [rad]
+    modal : tuple of (n, n_r) reduced coordinates per appendage
+    status : "ok" | "ledger" | "momentum" | "solver"
+    message : str
+    wall_time : float [s]; steps : int
+    """
+
+    t: np.ndarray
+    omega_B: np.ndarray
+    q_BN: np.ndarray
+    H_N: np.ndarray
+    energy: np.ndarray
+    kinetic: np.ndarray
+    elastic: np.ndarray
+    joint: np.ndarray
+    E_diss: np.ndarray
+    E_visc: np.ndarray
+    W_h: np.ndarray
+    ledger: np.ndarray
+    hinge_angles: np.ndarray
+    z: np.ndarray
+    modal: tuple
+    status: str
+    message: str
+    wall_time: float
+    steps: int
+    settings: FlexibleSettings = field(default_factory=FlexibleSettings)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    def momentum_drift(self) -> float:
+        """max_t |H_N(t) - H_N(0)| / |H_N(0)|."""
+        return float(np.max(np.linalg.norm(self.H_N - self.H_N[0], axis=1)) / np.linalg.norm(self.H_N[0]))
+
+    def ledger_drift(self) -> float:
+        """max_t |ledger(t)| / E(0)."""
+        return float(np.max(np.abs(self.ledger)) / abs(self.energy[0]))
+
+
+def state_invariants(reduced: ReducedSatellite, p, R, v, w_loc, qs, qds):
+    """Kinetic energy, angular momentum about the CoM, CoM position and velocity.
+
+    Parameters
+    ----------
+    reduced : ReducedSatellite
+    p, v : (3,) node position and velocity, inertial [m, m/s]
+    R : (3, 3) node rotation, v_N = R v_S
+    w_loc : (3,) angular velocity in S [rad/s]
+    qs, qds : sequence of (n_r,) reduced coordinates and rates per appendage
+
+    Returns
+    -------
+    T : float [J]; H_N : (3,) [N m s]; r_cm, v_cm : (3,)
+
+    Notes
+    -----
+    Point i of an appendage: r_i = p + R (x_i + Psi_i q), v_i = v + R (w x (x_i + Psi_i q)
+    + Psi_i q'); bus: r_c = p + R c, v_c = v + R (w x c), H = m r_c x v_c + R J_c w.
+    H about the CoM = sum m r x v - M r_cm x v_cm.
+    """
+    bus = reduced.structure.bus
+    rc = p + R @ bus.center
+    vc = v + R @ np.cross(w_loc, bus.center)
+    T = 0.5 * bus.mass * vc @ vc + 0.5 * w_loc @ bus.inertia @ w_loc
+    H = bus.mass * np.cross(rc, vc) + R @ (bus.inertia @ w_loc)
+    msum = bus.mass
+    mr = bus.mass * rc
+    mv = bus.mass * vc
+    for am, q, qd in zip(reduced.appendages, qs, qds):
+        x = am.cloud.positions + (am.Psi @ q).reshape(-1, 3)
+        vl = np.cross(w_loc, x) + (am.Psi @ qd).reshape(-1, 3)
+        r = p + x @ R.T
+        vv = v + vl @ R.T
+        m = am.cloud.masses
+        T += 0.5 * float(m @ np.einsum("pk,pk->p", vv, vv))
+        H = H + (m[:, None] * np.cross(r, vv)).sum(axis=0)
+        msum += float(m.sum())
+        mr = mr + m @ r
+        mv = mv + m @ vv
+    r_cm, v_cm = mr / msum, mv / msum
+    return T, H - msum * np.cross(r_cm, v_cm), r_cm, v_cm
+
+
+def mechanical_energy(system: ExudynSystem, qs, T: float):
+    """(E, elastic, joint) from the kinetic energy and the reduced coordinates."""
+    el = sum(0.5 * float(q @ am.K_red @ q) for am, q in zip(system.reduced.appendages, qs))
+    u = np.array([qs[a][j] for a, j in system.hinge_index])
+    jt = system.bank.joint_potential(u, system.bank.z)
+    return T + el + jt, el, jt
+
+
+def _simulation_settings(settings: FlexibleSettings, t_end: float, n_steps: int):
+    ss = exu.SimulationSettings()
+    ti = ss.timeIntegration
+    ti.startTime = 0.0
+    ti.endTime = t_end
+    ti.numberOfSteps = n_steps
+    ti.automaticStepSize = False
+    ti.adaptiveStep = False
+    ti.verboseMode = 0
+    ti.generalizedAlpha.spectralRadius = settings.spectral_radius
+    ti.newton.relativeTolerance = settings.newton_tolerance
+    ti.newton.absoluteTolerance = 1e-14
+    ti.newton.maxIterations = 25
+    ss.solution.file.write = False
+    ss.show.statistics = False
+    ss.show.computationTime = False
+    ss.parallel.numberOfThreads = 1
+    return ss
+
+
+_SOLVER_TYPES = {"GA": exu.DynamicSolverType.GeneralizedAlpha, "RK44": exu.DynamicSolverType.RK44,
+                 "RK67": exu.DynamicSolverType.RK67}
+
+
+def _attitude_S(structure, q_BN):
+    """dcm_BS and Exudyn's R_NS from the attitude of B."""
+    _, dcm_BS = structure.principal_inertia()
+    R_NB = to_exudyn_rotation_matrix(np.asarray(q_BN, dtype=float))
+    return dcm_BS, R_NB @ dcm_BS
+
+
+def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 600.0,
+                 settings: FlexibleSettings | None = None, *, save_every: float | None = None,
+                 initial=None, reduced: ReducedSatellite | None = None) -> FlexibleRun:
+    """Integrate the free-floating flexible satellite (torque-free, no gravity).
+
+    Parameters
+    ----------
+    structure : SatelliteStructure
+    omega_B : array_like, shape (3,)
+        Initial angular velocity of the undeformed assembly in B [rad/s].
+    q_BN : array_like, shape (4,)
+        Initial attitude (scalar-first, N -> B).
+    t_end : float
+        Simulated time [s].
+    settings : FlexibleSettings
+    save_every : float, optional
+        Save interval [s] (rounded to whole steps); default ~200 saves.
+    initial : dict, optional
+        ``{"q": [q_k], "qd": [qd_k], "z": [z_j]}`` initial reduced coordinates/rates per
+        appendage and Bouc–Wen states per hinge (default: undeformed, z = 0); see
+        :func:`spinevo.flexible.power.quasi_static_initial`.
+    reduced : ReducedSatellite, optional
+        Pre-computed reduction (reuse across runs of the same structure).
+
+    Returns
+    -------
+    FlexibleRun
+    """
+    settings = FlexibleSettings() if settings is None else settings
+    omega_B = np.asarray(omega_B, dtype=float)
+    check(omega_B.shape == (3,) and np.all(np.isfinite(omega_B)), "omega_B", omega_B, "a finite 3-vector [rad/s]")
+    check(isinstance(t_end, (int, float)) and np.isfinite(t_end) and t_end > 0, "t_end", t_end, "a time > 0 s")
+    n_steps = max(1, int(round(t_end / settings.dt)))
+    dt = t_end / n_steps
+    stride = max(1, n_steps // 200) if save_every is None else max(1, int(round(save_every / dt)))
+    reduced = reduce_satellite(structure) if reduced is None else reduced
+    dcm_BS, R_NS = _attitude_S(structure, q_BN)
+    initial = {} if initial is None else initial
+    system = build_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
+                          q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
+    mbs, bank = system.mbs, system.bank
+    OV = exu.OutputVariableType
+    rec = {k: [] for k in ("t", "w", "R", "H", "E", "T", "el", "jt", "Ed", "Ev", "Wh", "u", "z", "q")}
+
+    def record(t):
+        p, R, v, w, qs, qds = system.read_state()
+        T, H, _, _ = state_invariants(reduced, p, R, v, w, qs, qds)
+        E, el, jt = mechanical_energy(system, qs, T)
+        u, _ = system.hinge_values(qs, qds)
+        for key, val in (("t", t), ("w", w), ("R", R), ("H", H), ("E", E), ("T", T), ("el", el),
+                         ("jt", jt), ("Ed", bank.E_diss), ("Ev", bank.E_visc), ("Wh", bank.W_h),
+                         ("u", u), ("z", bank.z.copy()), ("q", [np.array(q) for q in qs])):
+            rec[key].append(val)
+
+    counter = [0]
+    n_mod = system.n_mod
+    hidx = system.hinge_index
+
+    def post_step(mbs_, t):
+        qs = [np.atleast_1d(mbs_.GetNodeOutput(n, OV.Coordinates)) for n in n_mod]
+        qds = [np.atleast_1d(mbs_.GetNodeOutput(n, OV.Coordinates_t)) for n in n_mod]
+        bank.commit(np.array([qs[a][j] for a, j in hidx]), np.array([qds[a][j] for a, j in hidx]), dt)
+        counter[0] += 1
+        if counter[0] % stride == 0 or counter[0] == n_steps:
+            record(t)
+        return True
+
+    record(0.0)
+    mbs.SetPostStepUserFunction(post_step)
+    ss = _simulation_settings(settings, float(t_end), n_steps)
+    status, message = "ok", ""
+    wall = time.perf_counter()
+    try:
+        mbs.SolveDynamic(ss, solverType=_SOLVER_TYPES[settings.solver])
+    except Exception as exc:  # Exudyn raises plain RuntimeError/ValueError on Newton failure
+        status, message = "solver", f"Exudyn solver failed after {counter[0]} steps: {exc}"
+    wall = time.perf_counter() - wall
+    if counter[0] < n_steps and status == "ok":
+        status, message = "solver", f"solver stopped after {counter[0]} of {n_steps} steps"
+    R_NS_t = np.array(rec["R"])
+    dcm_BN = dcm_BS[None] @ np.swapaxes(R_NS_t, 1, 2)
+    q_out = from_exudyn_rotation_matrix(np.swapaxes(dcm_BN, 1, 2))
+    E = np.array(rec["E"])
+    Ed, Ev = np.array(rec["Ed"]), np.array(rec["Ev"])
+    ledger = E[0] - E - Ed - Ev
+    H = np.array(rec["H"])
+    run = dict(t=np.array(rec["t"]), omega_B=np.array(rec["w"]) @ dcm_BS.T, q_BN=q_out, H_N=H,
+               energy=E, kinetic=np.array(rec["T"]), elastic=np.array(rec["el"]), joint=np.array(rec["jt"]),
+               E_diss=Ed, E_visc=Ev, W_h=np.array(rec["Wh"]), ledger=ledger,
+               hinge_angles=np.array(rec["u"]), z=np.array(rec["z"]),
+               modal=tuple(np.array([q[k] for q in rec["q"]]) for k in range(len(n_mod))),
+               wall_time=wall, steps=counter[0], settings=settings)
+    if status == "ok":
+        led = float(np.max(np.abs(ledger)) / abs(E[0]))
+        dH = float(np.max(np.linalg.norm(H - H[0], axis=1)) / max(np.linalg.norm(H[0]), 1e-300))
+        if not np.all(np.isfinite(E)):
+            status, message = "solver", "non-finite energy: the integration diverged"
+        elif led > settings.ledger_tolerance:
+            status = "ledger"
+            message = (f"energy ledger drifted to {led:.3e} E(0) > tolerance {settings.ledger_tolerance:.1e}: "
+                       f"the step (dt = {dt:.3g} s) does not resolve the motion, or the hysteresis is broken")
+        elif dH > settings.momentum_tolerance:
+            status = "momentum"
+            message = f"|H_N| drift {dH:.3e} > tolerance {settings.momentum_tolerance:.1e}"
+        else:
+            message = f"ledger {led:.2e} E(0), |dH_N|/|H_N| {dH:.2e}"
+    return FlexibleRun(status=status, message=message, **run)

@@ -1,0 +1,57 @@
+"""Solver settings of a flexible run (frozen, validated)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from spinevo.errors import check
+
+__all__ = ["FlexibleSettings", "SOLVERS"]
+
+SOLVERS = ("GA", "RK44", "RK67")
+"""GA: implicit generalized-alpha (production); RK44/RK67: explicit Lie-group Runge–Kutta
+(reference runs; the step must resolve the highest retained mode)."""
+
+
+@dataclass(frozen=True)
+class FlexibleSettings:
+    """How to integrate the free-floating flexible satellite.
+
+    Parameters
+    ----------
+    solver : {"GA", "RK44", "RK67"}
+    dt : float
+        Fixed step [s].
+    spectral_radius : float
+        Generalized-alpha rho_inf. 1.0 = no numerical damping (never Exudyn's default
+        0.9, which damps the appendage modes and fakes dissipation).
+    ledger_tolerance : float
+        A run fails (status "ledger") when |E(0) - E(t) - E_diss(t) - E_visc(t)| exceeds
+        ``ledger_tolerance * E(0)``.
+    momentum_tolerance : float
+        A run fails (status "momentum") when |H_N(t) - H_N(0)| > tol * |H_N(0)|.
+    joint_callback : {"symbolic", "python"}
+        In-step Bouc–Wen force: exudyn.symbolic expression (fast path) or Python.
+    newton_tolerance : float
+        Relative Newton tolerance of GA.
+    """
+
+    solver: str = "GA"
+    dt: float = 0.05
+    spectral_radius: float = 1.0
+    ledger_tolerance: float = 1e-5
+    momentum_tolerance: float = 1e-6
+    joint_callback: str = "symbolic"
+    newton_tolerance: float = 1e-10
+
+    def __post_init__(self) -> None:
+        check(self.solver in SOLVERS, "FlexibleSettings.solver", self.solver, f"one of {SOLVERS}")
+        for name in ("dt", "ledger_tolerance", "momentum_tolerance", "newton_tolerance"):
+            v = getattr(self, name)
+            check(isinstance(v, (int, float)) and math.isfinite(v) and v > 0,
+                  f"FlexibleSettings.{name}", v, "a finite number > 0")
+        check(isinstance(self.spectral_radius, (int, float)) and 0.0 <= self.spectral_radius <= 1.0,
+              "FlexibleSettings.spectral_radius", self.spectral_radius, "a number in [0, 1]")
+        check(self.joint_callback in ("symbolic", "python"), "FlexibleSettings.joint_callback",
+              self.joint_callback, "'symbolic' or 'python'")
