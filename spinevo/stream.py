@@ -1,0 +1,280 @@
+"""Rerun streaming of a run: live to a viewer, or to an ``.rrd`` file. The only module importing rerun.
+
+Layout (see :func:`blueprint`): ``/world/sat`` carries the attitude (a transform from body to
+inertial axes) and its children ``/world/sat/bus`` and ``/world/sat/panel_k`` are static body-frame
+geometry; ``/world/omega`` and ``/world/H`` are inertial arrows; ``/plots/...`` hold the time series
+(T, I_d, nutation angle, P_d, periods, and the light curve when the dataset has one).
+
+Everything is logged in columns (``send_columns``; per-row logging costs ~2 ms a frame, see the
+project notes on Rerun 0.41 §1.5) on two timelines, ``frame`` (sequence) and ``sim_time``
+(duration), and a long run is decimated to at most ``max_frames`` frames so the viewer's memory
+stays bounded. A live viewer is probed with a plain TCP connect before a gRPC sink is attached,
+because attaching to a port where nothing listens stalls for ~5 s twice: a missing viewer costs one
+warning and returns immediately.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+import uuid
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from urllib.parse import urlparse
+
+import numpy as np
+import xarray as xr
+
+import rerun as rr
+import rerun.blueprint as rrb
+
+#: The local viewer's default gRPC address (``rerun`` listens on port 9876).
+DEFAULT_ADDRESS = "rerun+http://127.0.0.1:9876/proxy"
+
+#: Time series logged under ``/plots/<name>``: dataset variable, scale factor, label.
+SERIES = {
+    "energy": ("T", 1.0, "T [J]"),
+    "dynamic_inertia": ("I_d", 1.0, "I_d [kg m²]"),
+    "nutation": ("nutation_angle", 180.0 / np.pi, "θ [deg]"),
+    "power": ("P_d", 1.0, "P_d [W]"),
+    "periods/P_psi": ("period_omega", 1.0 / 60.0, "P_ψ [min]"),
+    "periods/P_phi": ("period_precession", 1.0 / 60.0, "P_φ [min]"),
+}
+
+
+class StreamWarning(UserWarning):
+    """A streaming target is unavailable; the run continues without it."""
+
+
+@dataclass(frozen=True)
+class Panel:
+    """A flat rectangular appendage in body axes: centre and the two half-edge vectors [m]."""
+
+    center_B: tuple = (0.0, 0.0, 0.0)
+    half_u_B: tuple = (1.0, 0.0, 0.0)
+    half_v_B: tuple = (0.0, 0.5, 0.0)
+
+    def mesh(self) -> tuple[np.ndarray, np.ndarray]:
+        """(4, 3) vertices [m] and (2, 3) triangle indices of the rectangle."""
+        c, u, v = (np.asarray(x, dtype=float) for x in (self.center_B, self.half_u_B, self.half_v_B))
+        verts = np.array([c - u - v, c + u - v, c + u + v, c - u + v])
+        return verts, np.array([[0, 1, 2], [0, 2, 3]], dtype=np.uint32)
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """Simple display geometry: a box bus (half extents [m]) and rectangular panels."""
+
+    bus_half_extents_B: tuple = (0.5, 0.5, 0.5)
+    panels: tuple = field(default_factory=tuple)
+
+    @classmethod
+    def from_inertia(cls, I_B, size: float = 1.0) -> "Geometry":
+        """Homogeneous box with the inertia ratios of ``I_B``, largest half extent ``size`` [m].
+
+        Notes
+        -----
+        For a box of half extents (a, b, c), I_x ∝ b² + c² etc., so a² ∝ I_y + I_z − I_x.
+        """
+        I_B = np.asarray(I_B, dtype=float)
+        sq = np.clip(I_B.sum() - 2.0 * I_B, 1e-6 * I_B.sum(), None)
+        half = np.sqrt(sq / sq.max()) * size
+        return cls(tuple(float(x) for x in half), ())
+
+    def to_json(self) -> str:
+        return json.dumps({"bus_half_extents_B": list(self.bus_half_extents_B),
+                           "panels": [[list(p.center_B), list(p.half_u_B), list(p.half_v_B)]
+                                      for p in self.panels]})
+
+    @classmethod
+    def from_json(cls, text: str) -> "Geometry":
+        d = json.loads(text)
+        panels = tuple(Panel(tuple(c), tuple(u), tuple(v)) for c, u, v in d.get("panels", []))
+        return cls(tuple(d["bus_half_extents_B"]), panels)
+
+
+def viewer_listening(address: str = DEFAULT_ADDRESS, timeout: float = 0.2) -> bool:
+    """True if something accepts TCP connections at the host/port of a Rerun gRPC ``address``."""
+    url = urlparse(address.replace("rerun+http", "http", 1))
+    try:
+        with socket.create_connection((url.hostname or "127.0.0.1", url.port or 9876), timeout=timeout):
+            return True
+    except OSError:
+        return False
+
+
+def blueprint(ds: xr.Dataset | None = None) -> rrb.Blueprint:
+    """3D satellite view beside the time-series plots (light curve included when present)."""
+    plots = [rrb.TimeSeriesView(origin="/plots/energy", name="Kinetic energy T"),
+             rrb.TimeSeriesView(origin="/plots/dynamic_inertia", name="Dynamic inertia I_d"),
+             rrb.TimeSeriesView(origin="/plots/nutation", name="Nutation angle"),
+             rrb.TimeSeriesView(origin="/plots/power", name="Dissipated power P_d"),
+             rrb.TimeSeriesView(origin="/plots/periods", name="Periods")]
+    if ds is not None and "light_curve" in ds:
+        plots.append(rrb.TimeSeriesView(origin="/plots/light_curve", name="Light curve"))
+    return rrb.Blueprint(
+        rrb.Horizontal(rrb.Spatial3DView(origin="/world", name="Satellite"), rrb.Vertical(*plots),
+                       column_shares=[3, 2]),
+        collapse_panels=True,
+    )
+
+
+def decimate(n: int, max_frames: int) -> np.ndarray:
+    """Indices of at most ``max_frames`` samples out of ``n``, evenly spread, first and last kept."""
+    if n <= max_frames:
+        return np.arange(n)
+    return np.unique(np.round(np.linspace(0, n - 1, max_frames)).astype(np.int64))
+
+
+class Stream:
+    """An open Rerun recording with the satellite scene set up; feed it datasets with :meth:`send`.
+
+    Use :func:`open_stream` to make one (it returns None when no sink is available).
+    """
+
+    def __init__(self, rec: rr.RecordingStream, geometry: Geometry, arrow_length: float):
+        self.rec = rec
+        self.geometry = geometry
+        self.arrow_length = arrow_length
+        self.frames = 0
+        self._scale = None  # (|ω|0, |H|0) fixed by the first dataset so arrows stay comparable
+
+    def log_static(self, ds: xr.Dataset) -> None:
+        """Static geometry and series styles."""
+        rec = self.rec
+        rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        rec.log("/world/sat/bus", rr.Boxes3D(half_sizes=[self.geometry.bus_half_extents_B],
+                                             colors=[[180, 180, 200]], fill_mode="solid"), static=True)
+        rec.log("/world/sat/axes", rr.TransformAxes3D(self.arrow_length * 0.6), static=True)
+        for k, panel in enumerate(self.geometry.panels):
+            verts, tri = panel.mesh()
+            rec.log(f"/world/sat/panel_{k}", rr.Mesh3D(vertex_positions=verts, triangle_indices=tri,
+                                                      albedo_factor=[60, 60, 200]), static=True)
+        for name, (_, _, label) in SERIES.items():
+            rec.log(f"/plots/{name}", rr.SeriesLines(names=label), static=True)
+        if "light_curve" in ds:
+            rec.log("/plots/light_curve", rr.SeriesLines(names="brightness"), static=True)
+
+    def send(self, ds: xr.Dataset, max_frames: int) -> int:
+        """Log (a decimated copy of) ``ds`` in columns; return the number of frames logged."""
+        n = ds.sizes["time"]
+        if n == 0 or max_frames <= 0:
+            return 0
+        idx = decimate(n, max_frames)
+        t = ds["time"].values[idx]
+        q_BN = ds["q_BN"].values[idx]
+        omega_B = ds["omega_BN_B"].values[idx]
+        H_N = ds["H_N"].values[idx]
+        if self._scale is None:
+            self._scale = (float(np.linalg.norm(omega_B[0])) or 1.0, float(np.linalg.norm(H_N[0])) or 1.0)
+        w_scale, h_scale = self._scale
+        # Rerun's transform maps child (body) to parent (world), i.e. dcm_NB = dcm_BNᵀ. The
+        # passive dcm_BN of q_BN is the transpose of its active (Hamilton) matrix, so dcm_NB is the
+        # active rotation of q_BN itself: no conjugation, only the scalar-last (x, y, z, w) order.
+        q_NB_xyzw = np.column_stack([q_BN[:, 1], q_BN[:, 2], q_BN[:, 3], q_BN[:, 0]])
+        q_NB_xyzw /= np.linalg.norm(q_NB_xyzw, axis=1, keepdims=True)
+        omega_N = _rotate_B_to_N(q_BN, omega_B)
+        frames = np.arange(self.frames, self.frames + idx.size)
+        index = [rr.TimeColumn("frame", sequence=frames),
+                 rr.TimeColumn("sim_time", duration=t)]
+        rec = self.rec
+        rr.send_columns("/world/sat", indexes=index,
+                        columns=rr.Transform3D.columns(quaternion=q_NB_xyzw), recording=rec)
+        rr.send_columns("/world/omega", indexes=index,
+                        columns=rr.Arrows3D.columns(vectors=omega_N / w_scale * self.arrow_length),
+                        recording=rec)
+        rr.send_columns("/world/H", indexes=index,
+                        columns=rr.Arrows3D.columns(vectors=H_N / h_scale * self.arrow_length),
+                        recording=rec)
+        for name, (var, scale, _) in SERIES.items():
+            if var in ds:
+                rr.send_columns(f"/plots/{name}", indexes=index,
+                                columns=rr.Scalars.columns(scalars=ds[var].values[idx] * scale),
+                                recording=rec)
+        if "light_curve" in ds:
+            self._send_light_curve(ds["light_curve"], max_frames)
+        self.frames += idx.size
+        return int(idx.size)
+
+    def _send_light_curve(self, lc: xr.DataArray, max_frames: int) -> None:
+        tdim = lc.dims[0]
+        t_lc = np.asarray(lc[tdim].values, dtype=float)
+        sel = decimate(t_lc.size, max_frames)
+        rr.send_columns("/plots/light_curve", indexes=[rr.TimeColumn("sim_time", duration=t_lc[sel])],
+                        columns=rr.Scalars.columns(scalars=np.asarray(lc.values, dtype=float)[sel]),
+                        recording=self.rec)
+
+    def close(self) -> None:
+        """Flush and close every sink (writes the ``.rrd`` footer)."""
+        self.rec.disconnect()
+
+
+def _rotate_B_to_N(q_BN: np.ndarray, v_B: np.ndarray) -> np.ndarray:
+    from spinevo.rotations import quat_to_dcm
+
+    dcm_BN = quat_to_dcm(q_BN)
+    return np.einsum("nji,nj->ni", dcm_BN, v_B)  # v_N = dcm_BNᵀ v_B
+
+
+def open_stream(ds: xr.Dataset, *, rrd=None, address=None, geometry: Geometry | None = None,
+                recording_id=None, application_id: str = "spinevo") -> Stream | None:
+    """Open a recording to an ``.rrd`` file and/or a live viewer at ``address``.
+
+    Returns None (after one :class:`StreamWarning` when a live viewer was asked for) if no sink
+    is available; the caller then skips all logging.
+    """
+    sinks = []
+    if rrd is not None:
+        Path(rrd).parent.mkdir(parents=True, exist_ok=True)
+        sinks.append(rr.FileSink(str(rrd)))
+    if address is not None:
+        if viewer_listening(address):
+            sinks.append(rr.GrpcSink(address))
+        else:
+            warnings.warn(f"no Rerun viewer listening at {address}; live streaming skipped "
+                          "(start one with `rerun`, or write a file with --rrd)",
+                          StreamWarning, stacklevel=2)
+    if not sinks:
+        return None
+    if recording_id is None:
+        digest = ds.attrs.get("scenario_digest")
+        recording_id = uuid.uuid5(uuid.NAMESPACE_URL, f"spinevo:{digest}") if digest else uuid.uuid4()
+    rec = rr.RecordingStream(application_id, recording_id=recording_id)
+    rec.set_sinks(*sinks, default_blueprint=blueprint(ds))
+    if geometry is None:
+        geometry = (Geometry.from_json(ds.attrs["geometry"]) if "geometry" in ds.attrs
+                    else Geometry.from_inertia(ds["I_B"].values))
+    stream = Stream(rec, geometry, arrow_length=2.0 * max(geometry.bus_half_extents_B))
+    stream.log_static(ds)
+    return stream
+
+
+def stream_result(dataset: xr.Dataset, *, rrd=None, address=None, max_frames: int = 2000,
+                  geometry: Geometry | None = None) -> int:
+    """Stream a whole result dataset; return the number of frames logged (0 if no sink).
+
+    Parameters
+    ----------
+    dataset : xarray.Dataset
+        A :class:`spinevo.result.Result` dataset.
+    rrd : path, optional
+        Write an ``.rrd`` file (open later with ``rerun FILE``).
+    address : str, optional
+        A viewer's gRPC URL, e.g. :data:`DEFAULT_ADDRESS`. Nothing listening → one warning.
+    max_frames : int
+        Upper bound on the number of frames logged (the run is decimated evenly).
+    geometry : Geometry, optional
+        Display geometry; default from the dataset's ``geometry`` attribute or a box with the
+        inertia ratios.
+    """
+    from spinevo.errors import check
+
+    check(int(max_frames) >= 1, "max_frames", max_frames, "an integer >= 1")
+    stream = open_stream(dataset, rrd=rrd, address=address, geometry=geometry)
+    if stream is None:
+        return 0
+    try:
+        return stream.send(dataset, int(max_frames))
+    finally:
+        stream.close()

@@ -1,0 +1,155 @@
+"""Rerun streaming, checked by reading the .rrd back (rerun.chunk.RrdReader); never a GUI."""
+
+from __future__ import annotations
+
+import socket
+import time
+import warnings
+
+import numpy as np
+import pyarrow as pa
+import pytest
+import rerun as rr
+import xarray as xr
+from numpy.testing import assert_allclose
+from rerun.chunk import RrdReader
+from scipy.spatial.transform import Rotation
+
+import spinevo.runner as runner
+from spinevo.stream import SERIES, StreamWarning, decimate, stream_result
+from test_result import FakeScenario, synthetic_evolve, synthetic_result
+
+
+@pytest.fixture(autouse=True)
+def strict_rerun():
+    """Bad archetype input raises instead of being dropped with a warning."""
+    rr.set_strict_mode(True)
+    yield
+    rr.set_strict_mode(False)
+
+
+@pytest.fixture(scope="module")
+def ds():
+    return synthetic_result(n=401).to_dataset()
+
+
+def _column(path, entity, component, index="frame"):
+    stream = RrdReader(path).stream().filter(content=entity, is_static=False, components=component)
+    batches = [c.to_record_batch().select([index, component]) for c in stream]
+    return pa.Table.from_batches(batches).sort_by(index)
+
+
+def _rows(tbl, component):
+    return np.array([row[0] for row in tbl.column(component).to_pylist()], dtype=float)
+
+
+@pytest.fixture(scope="module")
+def rrd(ds, tmp_path_factory):
+    path = tmp_path_factory.mktemp("rrd") / "run.rrd"
+    n = stream_result(ds, rrd=path, max_frames=150)
+    return path, n
+
+
+def test_frame_count_is_bounded_by_max_frames(rrd):
+    """401 samples decimated to 150 frames, first and last kept."""
+    path, n = rrd
+    assert n == 150
+    tbl = _column(path, "/world/sat", "Transform3D:quaternion")
+    assert tbl.num_rows == 150
+    assert tbl.column("frame").to_pylist() == list(range(150))
+
+
+def test_expected_entities_and_timelines(rrd):
+    path, _ = rrd
+    summary = RrdReader(path).store().summary()
+    for entity in ["/world/sat", "/world/omega", "/world/H", "/world/sat/bus"] + [f"/plots/{k}" for k in SERIES]:
+        assert entity in summary, entity
+    tbl = _column(path, "/plots/energy", "Scalars:scalars", index="sim_time")
+    assert tbl.num_rows == 150
+    assert pa.types.is_duration(tbl.schema.field("sim_time").type)
+
+
+def test_blueprint_has_3d_view_and_time_series(rrd):
+    path, _ = rrd
+    reader = RrdReader(path)
+    assert [r.application_id for r in reader.recordings()] == ["spinevo"]
+    bps = reader.blueprints()
+    assert len(bps) == 1
+    chunks = reader.stream(store=bps[0]).filter(components=["ViewBlueprint:class_identifier"])
+    kinds = [v for c in chunks for row in c.to_record_batch().column("ViewBlueprint:class_identifier").to_pylist()
+             for v in (row if isinstance(row, list) else [row])]
+    assert sorted(kinds).count("TimeSeries") == 5 and kinds.count("3D") == 1
+
+
+def test_energy_series_matches_dataset(rrd, ds):
+    """The logged T values are the dataset's T at the decimated indices."""
+    path, _ = rrd
+    idx = decimate(ds.sizes["time"], 150)
+    logged = _rows(_column(path, "/plots/energy", "Scalars:scalars"), "Scalars:scalars")
+    assert_allclose(logged, ds["T"].values[idx], rtol=1e-15)  # float64 scalars are stored exactly
+
+
+def test_logged_attitude_maps_body_momentum_onto_inertial_momentum(rrd, ds):
+    """Applying the logged body→world rotation to H_B gives H_N: the q_BN conjugation is right.
+
+    Independent path: scipy's scalar-last Rotation applied to H_B = I ω, against the dataset's H_N.
+    """
+    path, _ = rrd
+    idx = decimate(ds.sizes["time"], 150)
+    tbl = _column(path, "/world/sat", "Transform3D:quaternion")
+    q_xyzw = np.array([row[0] for row in tbl.column("Transform3D:quaternion").to_pylist()])
+    H_B = ds["omega_BN_B"].values[idx] * ds["I_B"].values
+    H_N = Rotation.from_quat(q_xyzw).apply(H_B)
+    # quaternions are stored as float32: ~1e-7 relative, 1e-6 leaves margin for the rotation
+    assert_allclose(H_N, ds["H_N"].values[idx], atol=1e-6 * np.linalg.norm(H_B[0]))
+
+
+def test_momentum_arrow_is_fixed_in_inertial_space(rrd):
+    """With only internal dissipation the logged H arrow never moves (float32 storage)."""
+    path, _ = rrd
+    tbl = _column(path, "/world/H", "Arrows3D:vectors")
+    vecs = np.array([row[0] for row in tbl.column("Arrows3D:vectors").to_pylist()])
+    assert_allclose(vecs, np.broadcast_to(vecs[0], vecs.shape), atol=1e-6 * np.linalg.norm(vecs[0]))  # float32
+
+
+def test_light_curve_panel_when_present(ds, tmp_path):
+    lc = xr.DataArray(np.cos(ds["time"].values / 7.0) + 2.0, dims=("time",), coords={"time": ds["time"]})
+    path = tmp_path / "lc.rrd"
+    stream_result(ds.assign(light_curve=lc), rrd=path, max_frames=50)
+    assert _column(path, "/plots/light_curve", "Scalars:scalars", index="sim_time").num_rows == 50
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_missing_viewer_is_one_warning_and_a_quick_return(ds):
+    """Nothing listens at the address: one StreamWarning, no frames, well under a second."""
+    address = f"rerun+http://127.0.0.1:{_free_port()}/proxy"
+    t0 = time.perf_counter()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        n = stream_result(ds, address=address)
+    elapsed = time.perf_counter() - t0
+    assert n == 0
+    assert [w.category for w in caught] == [StreamWarning]
+    assert address in str(caught[0].message)
+    assert elapsed < 1.0
+
+
+def test_run_streams_every_chunk_within_the_frame_budget(monkeypatch, tmp_path):
+    """run_scenario(rrd=...) logs each chunk as it completes; frames stay within max_frames."""
+    monkeypatch.setattr(runner, "_evolve", lambda: synthetic_evolve)
+    path = tmp_path / "run.rrd"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        runner.run_scenario(FakeScenario(), tmp_path / "out", rrd=path, stream=f"rerun+http://127.0.0.1:{_free_port()}/proxy",
+                            progress=False, summary=False, plots=False, saves_per_chunk=5, max_frames=24)
+    assert sum(w.category is StreamWarning for w in caught) == 1  # one warning for the whole run
+    tbl = _column(path, "/world/sat", "Transform3D:quaternion", index="sim_time")
+    t = np.array(tbl.column("sim_time").cast(pa.int64()).to_pylist()) * 1e-9
+    assert tbl.num_rows <= 24
+    assert t[0] == 0.0 and t[-1] == pytest.approx(400.0)  # first and last save time present
+    assert np.all(np.diff(t) > 0)
