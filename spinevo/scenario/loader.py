@@ -39,9 +39,12 @@ class Origin:
 
 def fail(origin: Origin, expected: str, hint: str = "") -> ScenarioError:
     """Build the standard one-paragraph error for a bad value."""
-    msg = f"{origin.file}: {origin.key} = {_show(origin.value)} is invalid: expected {expected}."
-    if hint:
-        msg += " " + hint.strip()
+    msg = f"{origin.file}: {origin.key} = {_show(origin.value)} is invalid: expected {expected}"
+    hint = hint.strip()
+    if hint.startswith("("):
+        msg += f" {hint}."
+    else:
+        msg += "." + (f" {hint}" if hint else "")
     return ScenarioError(msg, file=origin.file, key=origin.key, value=origin.value,
                          expected=expected)
 
@@ -52,6 +55,9 @@ def missing(file: str, key: str, expected: str) -> ScenarioError:
 
 
 def _show(value) -> str:
+    """A value as TOML would spell it (true/false, nan, [..], 'text')."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
     if isinstance(value, float):
         return repr(value)
     if isinstance(value, dict):
@@ -138,11 +144,12 @@ def _merge_into(out: dict, prov: dict, child: dict, source: str, section: str) -
             _drop_prov(prov, _dotted(section, name))
             del out[name]
     spellings = spelling_map(section)
+    inherited = set(out)  # only inherited spellings are replaced; two in one layer is an error
     for name, value in child.items():
         dotted = _dotted(section, name)
         key = spellings.get(name)
         if key is not None:
-            for other in list(out):
+            for other in [o for o in out if o in inherited]:
                 okey = spellings.get(other)
                 if other != name and okey is not None and (
                         okey is key or (key.group and okey.group == key.group)):

@@ -329,8 +329,10 @@ def _build(raw: dict, prov: dict, source: str) -> Scenario:
     joint = None
     if "joint" in sat_c:
         j = sat_c["joint"]
-        bw = BoucWenSpec(**{k: j["bouc_wen"][k] for k in (
-            "stiffness", "beta", "gamma", "n", "a", "A", "yield_angle")}) if "bouc_wen" in j else None
+        bw = None
+        if "bouc_wen" in j:
+            bw = BoucWenSpec(**{k: j["bouc_wen"][k] for k in (
+                "stiffness", "beta", "gamma", "n", "a", "A", "yield_angle")})
         joint = JointSpec(j["stiffness"], j["damping"], bw)
     sat = SatelliteSpec(sat_c["model"], sat_c.get("inertia"), sat_c.get("mass"), joint)
     spin_rate = ini_c["spin_rate"] if "spin_rate" in ini_c else 2.0 * math.pi / ini_c["spin_period"]

@@ -28,7 +28,7 @@ SUFFIXES: dict[str, tuple[str, float]] = {
     "_min": ("min", 60.0),
     "_h": ("h", 3600.0),
     "_d": ("d", 86400.0),
-    "_yr": ("yr (Julian, 365.25 d)", JULIAN_YEAR_S),
+    "_yr": ("yr", JULIAN_YEAR_S),  # Julian year
     "_deg": ("deg", math.pi / 180.0),
     "_rpm": ("rev/min", 2.0 * math.pi / 60.0),
     "_deg_s": ("deg/s", math.pi / 180.0),
@@ -174,7 +174,8 @@ _TIME = ("_min", "_h", "_d", "_yr")
 
 #: Every key of the format, in document order.
 KEYS: tuple[Key, ...] = (
-    Key("name", "str", "-", "Short scenario name (recorded in results).", default_doc="file name stem"),
+    Key("name", "str", "-", "Short scenario name (recorded in results).",
+        default_doc="file name stem"),
     Key("description", "str", "-", "Free text.", default=""),
     Key("epoch_utc", "utc", "-", "Epoch of t = 0 as an ISO 8601 UTC time (normalised to "
         "'YYYY-MM-DDTHH:MM:SS[.ffffff]Z'); none means times are relative only."),
@@ -254,7 +255,8 @@ KEYS: tuple[Key, ...] = (
         "slow variables over torque-free cycles.", default="full", choices=("full", "averaged")),
     Key("solver.rtol", "float", "", "Relative tolerance of the integrator.", default=1e-9,
         minimum=0.0, maximum=1.0, open_min=True, open_max=True),
-    Key("solver.atol", "float", "", "Absolute tolerance of the integrator (state units).",
+    Key("solver.atol", "float", "", "Absolute tolerance of the integrator, relative to each state "
+        "component's natural scale (see spinevo.evolve.SolverSettings).",
         default=1e-12, minimum=0.0, open_min=True),
     Key("solver.horizon", "float", "s", "Simulated time span t_end.", default=REQUIRED,
         suffixes=_TIME, minimum=0.0, open_min=True),
@@ -389,3 +391,26 @@ def reference_markdown() -> str:
             lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
         lines.append("")
     return "\n".join(lines)
+
+
+BEGIN_MARK = "<!-- BEGIN GENERATED KEY REFERENCE (python -m spinevo.scenario.schema FILE) -->"
+END_MARK = "<!-- END GENERATED KEY REFERENCE -->"
+
+
+def update_reference(path) -> bool:
+    """Rewrite the generated block of the Markdown file ``path``; True if it changed."""
+    from pathlib import Path
+    p = Path(path)
+    text = p.read_text(encoding="utf-8")
+    head, _, rest = text.partition(BEGIN_MARK)
+    _, _, tail = rest.partition(END_MARK)
+    new = f"{head}{BEGIN_MARK}\n\n{reference_markdown()}\n{END_MARK}{tail}"
+    if new != text:
+        p.write_text(new, encoding="utf-8")
+    return new != text
+
+
+if __name__ == "__main__":  # pragma: no cover - maintenance entry point
+    import sys
+    for arg in sys.argv[1:]:
+        print(arg, "updated" if update_reference(arg) else "unchanged")

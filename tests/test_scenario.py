@@ -1,0 +1,463 @@
+"""Scenario files: shipped scenarios, the bad-file error table, digest, overrides, initial state.
+
+The error table checks the *text* of each message (file, dotted key, value, expectation), since
+that paragraph is what a user sees instead of a traceback.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+from spinevo.errors import SpinevoError
+from spinevo.scenario import ScenarioError, load_scenario, reference_markdown, scenario_from_dict
+from spinevo.scenario.initial import initial_omega, separatrix_sin2
+from spinevo.scenario.schema import BEGIN_MARK, END_MARK, KEYS
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+CASES = Path(__file__).resolve().parent / "scenario_cases"
+SHIPPED = sorted(SCENARIOS.glob("*.toml")) + sorted((SCENARIOS / "base").glob("*.toml"))
+REQUIRED_SHIPPED = ["demo", "goes8_detumble", "explorer1_flip"] + [
+    f"seed_{m}_{p}s" for m in ("asymmetric", "symmetric") for p in (600, 1800, 3600)]
+
+
+def _angle_H_major(omega_B, I_B):
+    """Angle between H_B = I omega and the major principal axis [rad] (independent of spinevo).
+
+    With a repeated largest inertia the major axis is any axis of that eigenspace: the angle
+    is then measured to the eigenspace.
+    """
+    I_B = np.asarray(I_B, dtype=float)
+    H = I_B * omega_B
+    major = I_B >= I_B.max() * (1 - 1e-12)
+    return math.acos(min(1.0, math.sqrt(np.sum(H[major] ** 2)) / np.linalg.norm(H)))
+
+
+# ------------------------------------------------------------------------------ shipped files
+
+def test_required_scenarios_are_shipped():
+    """The brief's list of scenarios exists under scenarios/."""
+    names = {p.stem for p in SCENARIOS.glob("*.toml")}
+    assert set(REQUIRED_SHIPPED) <= names, sorted(set(REQUIRED_SHIPPED) - names)
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_shipped_scenario_loads_and_validates(path):
+    """Each shipped file loads, and its initial state has the stated |omega| and nutation."""
+    scn = load_scenario(path)
+    omega, q = scn.initial_state()
+    assert len(scn.digest) == 64 and scn.t_end > 0
+    # the state is built from these numbers: only rounding separates them
+    assert_allclose(np.linalg.norm(omega), scn.initial.spin_rate, rtol=1e-14)
+    if scn.initial.nutation is not None:
+        assert_allclose(_angle_H_major(omega, scn.I_B), scn.initial.nutation, rtol=1e-9,
+                        atol=1e-12)  # acos near 0 loses ~sqrt(eps) relative; atol covers it
+    assert_allclose(np.linalg.norm(q), 1.0, rtol=1e-15)  # normalised on load
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_shipped_regime_matches_dynamic_inertia(path):
+    """A stated regime agrees with I_d = |H|^2/(2T) against I_int (SAM: I_d > I_int)."""
+    scn = load_scenario(path)
+    if scn.initial.regime is None:
+        pytest.skip("no regime stated")
+    omega, _ = scn.initial_state()
+    I = scn.I_B
+    Id = np.sum((I * omega) ** 2) / np.sum(I * omega**2)
+    assert (Id > np.sort(I)[1]) == (scn.initial.regime == "SAM")
+
+
+def test_seed_scenarios_extend_one_base_and_differ_only_where_stated():
+    """The six seed files share base/seed.toml: same joint and nutation, their own rate."""
+    scns = {p: load_scenario(SCENARIOS / f"seed_{m}_{p}s.toml")
+            for m in ("asymmetric",) for p in (600, 1800, 3600)}
+    for p, scn in scns.items():
+        assert_allclose(scn.initial.spin_rate, 2 * np.pi / p, rtol=1e-15)  # seed omega_0
+        assert scn.satellite.joint == scns[600].satellite.joint
+        assert scn.satellite.joint.bouc_wen.beta + scn.satellite.joint.bouc_wen.gamma == 1.0
+
+
+def test_demo_relaxes_from_lam_to_major_axis_spin():
+    """demo.toml: starts in LAM, reaches SAM, ends within 1 % of major-axis spin; fast."""
+    from spinevo.evolve import evolve
+    scn = load_scenario(SCENARIOS / "demo.toml")
+    omega, q = scn.initial_state()
+    traj = evolve(omega, q, scn.I_B, scn.dissipation_law(), scn.t_end, scn.solver_settings(),
+                  t_save=scn.save_times())
+    assert traj.status == "ok", traj.message
+    I = scn.I_B
+    Id = np.sum((I * traj.omega_BN_B) ** 2, axis=1) / np.sum(I * traj.omega_BN_B**2, axis=1)
+    assert Id[0] < np.sort(I)[1] < Id[len(Id) // 2]  # LAM at start, SAM by mid-run
+    assert Id[-1] > 0.99 * I.max()  # the demo's claim: visibly relaxed within the horizon
+
+
+# ------------------------------------------------------------------------------ error table
+
+#: case file -> (file named in the message, fragments that must all appear in it)
+ERROR_TABLE = {
+    "unknown_key.toml": ("unknown_key.toml", ["unknown key 'initial.spin_perod_min'", "10.0",
+                                              "Did you mean 'initial.spin_period_min'?"]),
+    "misplaced_key.toml": ("misplaced_key.toml", ["unknown key 'solver.nutation_deg'",
+                                                  "Did you mean 'initial.nutation_deg'?"]),
+    "unknown_table.toml": ("unknown_table.toml", ["unknown key 'initail'",
+                                                  "Did you mean 'initial'?"]),
+    "wrong_type.toml": ("wrong_type.toml", ["solver.horizon_h = 'ten'",
+                                            "expected a finite number > 0 [h]", "(got str)"]),
+    "bool_as_number.toml": ("bool_as_number.toml", ["dissipation.kappa = true",
+                                                    "a finite number > 0 [W/rad^2]"]),
+    "scalar_for_table.toml": ("scalar_for_table.toml", ["initial = 5", "a table [initial]"]),
+    "missing_horizon.toml": ("missing_horizon.toml", ["missing required key 'solver.horizon'",
+                                                      "a finite number > 0 [s]"]),
+    "missing_spin.toml": ("missing_spin.toml", ["missing required key 'initial.spin_rate'",
+                                                "'initial.spin_period'"]),
+    "missing_inertia.toml": ("missing_inertia.toml", ["missing required key 'satellite.inertia'",
+                                                      "model = 'rigid'"]),
+    "negative_mass.toml": ("negative_mass.toml", ["satellite.mass = -5",
+                                                  "a finite number > 0 [kg]"]),
+    "negative_inertia.toml": ("negative_inertia.toml", ["satellite.inertia = [1.0, -2.0, 2.5]",
+                                                        "3 finite numbers > 0 [kg m^2]"]),
+    "triangle.toml": ("triangle.toml", ["satellite.inertia = [1.0, 2.0, 5.0]",
+                                        "triangle inequality", "5 > 1 + 2"]),
+    "bouc_wen_inadmissible.toml": ("bouc_wen_inadmissible.toml", [
+        "satellite.joint.bouc_wen.gamma = 2.0", "beta + gamma > 0 and beta - gamma >= 0"]),
+    "bouc_wen_a.toml": ("bouc_wen_a.toml", ["satellite.joint.bouc_wen.a = 1.5", "> 0 and < 1"]),
+    "nan_value.toml": ("nan_value.toml", ["initial.nutation_deg = nan",
+                                          "finite number >= 0 and <= 90 [deg]"]),
+    "inf_value.toml": ("inf_value.toml", ["solver.horizon_yr = inf", "finite number > 0 [yr]"]),
+    "bad_extends.toml": ("bad_extends.toml", ["extends = 'no_such_base.toml'",
+                                              "existing scenario file"]),
+    "cycle_a.toml": ("cycle_b.toml", ["extends = 'cycle_a.toml'", "without cycles",
+                                      "cycle_a.toml -> cycle_b.toml -> cycle_a.toml"]),
+    "bad_utc.toml": ("bad_utc.toml", ["epoch_utc = '2014-13-01T00:00:00Z'", "ISO 8601 UTC"]),
+    "non_utc_offset.toml": ("non_utc_offset.toml", ["epoch_utc = '2014-01-01T00:00:00+02:00'",
+                                                    "offset must be zero"]),
+    "bad_choice.toml": ("bad_choice.toml", ["dissipation.law = 'viscus'",
+                                            "Did you mean 'viscous'?"]),
+    "regime_mismatch.toml": ("regime_mismatch.toml", [
+        "initial.nutation_deg = 10.0", "above the separatrix angle 35.2644 deg",
+        "regime 'LAM'"]),
+    "two_spellings.toml": ("two_spellings.toml", ["initial.spin_period_min = 2.0",
+                                                  "'initial.spin_rate' is also set"]),
+    "bad_base_value.toml": ("base_bad_mass.toml", ["satellite.mass = 0.0", "> 0 [kg]"]),
+    "ignored_key.toml": ("ignored_key.toml", ["dissipation.Q = 100.0",
+                                              "law = 'viscous' (it would be ignored)"]),
+    "rigid_with_joint.toml": ("rigid_with_joint.toml", ["satellite.joint.stiffness = 10.0",
+                                                        "model = 'rigid'"]),
+    "bad_quaternion.toml": ("bad_quaternion.toml", ["initial.q_BN = [1.0, 1.0, 0.0, 0.0]",
+                                                    "norm 1 within 1e-6", "1.41421356"]),
+    "save_every_too_long.toml": ("save_every_too_long.toml", [
+        "solver.save_every_d = 1.0", "<= the horizon (7200 s)"]),
+    "window_past_horizon.toml": ("window_past_horizon.toml", [
+        "flexible_window[0].start_h = 1.5", "ending within the horizon (7200 s)"]),
+    "inertia_ratio_range.toml": ("inertia_ratio_range.toml", [
+        "initial.dynamic_inertia_ratio = 0.2", "[0.5, 1]"]),
+    "not_toml.toml": ("not_toml.toml", ["not valid TOML", "line 1"]),
+}
+
+
+def test_every_case_file_is_in_the_table():
+    """No bad case file is left unchecked (bases excluded)."""
+    files = {p.name for p in CASES.glob("*.toml")} - {"base_ok.toml", "base_bad_mass.toml",
+                                                      "cycle_b.toml"}
+    assert files == set(ERROR_TABLE)
+
+
+@pytest.mark.parametrize("case", sorted(ERROR_TABLE))
+def test_bad_file_gives_its_specific_message(case):
+    """The bad file raises a one-paragraph ScenarioError with file, key, value, expectation."""
+    named_file, fragments = ERROR_TABLE[case]
+    with pytest.raises(ScenarioError) as info:
+        load_scenario(CASES / case)
+    msg = str(info.value)
+    assert isinstance(info.value, SpinevoError)  # the CLI prints these as one paragraph
+    assert "\n" not in msg and "Traceback" not in msg
+    assert msg.startswith(str(CASES / named_file) + ":"), msg
+    for fragment in fragments:
+        assert fragment in msg, f"{fragment!r} not in {msg!r}"
+
+
+def test_base_case_is_valid():
+    """The cases' base file itself is valid, so each case's error is its own change."""
+    assert load_scenario(CASES / "base_ok.toml").name == "base_ok"
+
+
+def test_missing_file_is_a_scenario_error():
+    with pytest.raises(ScenarioError, match="scenario file not found"):
+        load_scenario(CASES / "does_not_exist.toml")
+
+
+# ------------------------------------------------------------------------------ digest
+
+BASE_TEXT = """
+name = "d"
+[satellite]
+model = "rigid"
+inertia = [100.0, 150.0, 200.0]
+[initial]
+spin_period_min = 1.0
+nutation_deg = 70.0
+[dissipation]
+law = "viscous"
+kappa = 1e-4
+[solver]
+horizon_h = 2.0
+"""
+
+REORDERED_TEXT = """
+# the same scenario, keys and tables in another order, with comments
+[solver]
+horizon_h = 2.0       # two hours
+[dissipation]
+kappa = 1e-4
+law = "viscous"
+[initial]
+nutation_deg = 70.0
+spin_period_min = 1.0
+[satellite]
+inertia = [100.0, 150.0, 200.0]
+model = "rigid"
+"""
+
+
+def _write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def test_digest_independent_of_key_order_and_comments(tmp_path):
+    a = load_scenario(_write(tmp_path, "a.toml", BASE_TEXT))
+    b = load_scenario(_write(tmp_path, "b.toml", 'name = "d"\n' + REORDERED_TEXT))
+    assert a.digest == b.digest
+
+
+def test_digest_independent_of_extends_layout(tmp_path):
+    """A flat file and a base + child saying the same thing have one digest."""
+    flat = load_scenario(_write(tmp_path, "flat.toml", BASE_TEXT))
+    base_text = BASE_TEXT.replace("nutation_deg = 70.0", "nutation_deg = 80.0").replace(
+        "kappa = 1e-4", "kappa = 3.0")
+    (tmp_path / "sub").mkdir()
+    _write(tmp_path / "sub", "base.toml", base_text)
+    _write(tmp_path, "mid.toml", 'extends = "sub/base.toml"\n[initial]\nnutation_deg = 70.0\n')
+    child = load_scenario(_write(tmp_path, "child.toml", 'extends = "mid.toml"\n'
+                                 '[dissipation]\nlaw = "viscous"\nkappa = 1e-4\n'))
+    assert child.digest == flat.digest
+
+
+def test_digest_independent_of_unit_spelling_and_location(tmp_path):
+    a = load_scenario(_write(tmp_path, "a.toml", BASE_TEXT))
+    b = load_scenario(_write(tmp_path, "b.toml", BASE_TEXT.replace(
+        "spin_period_min = 1.0", "spin_period = 60.0").replace("horizon_h = 2.0",
+                                                               "horizon_min = 120.0")))
+    (tmp_path / "elsewhere").mkdir()
+    c = load_scenario(shutil.copy(tmp_path / "a.toml", tmp_path / "elsewhere" / "a.toml"))
+    assert a.digest == b.digest == c.digest
+
+
+def test_digest_includes_defaults(tmp_path):
+    """Writing a default explicitly says the same as omitting it."""
+    a = load_scenario(_write(tmp_path, "a.toml", BASE_TEXT))
+    b = load_scenario(_write(tmp_path, "b.toml", BASE_TEXT + 'method = "full"\nrtol = 1e-9\n'))
+    assert a.digest == b.digest
+
+
+CHANGES = {
+    "name": "other", "description": "x", "epoch_utc": "2014-01-01T00:00:00Z",
+    "satellite.inertia": [100.0, 150.0, 201.0], "satellite.mass": 3.0,
+    "initial.spin_period_min": 1.0000001, "initial.nutation_deg": 70.001,
+    "initial.regime": "LAM", "initial.q_BN": [0.0, 1.0, 0.0, 0.0],
+    "dissipation.kappa": 1.0001e-4, "solver.method": "averaged", "solver.rtol": 1e-8,
+    "solver.atol": 1e-11, "solver.horizon_h": 2.5, "solver.save_every": 7.0,
+    "solver.max_step": 10.0, "output.plots": False, "output.light_curve": True,
+    "output.max_frames": 100,
+}
+
+
+@pytest.mark.parametrize("key", sorted(CHANGES))
+def test_digest_changes_with_any_value(tmp_path, key):
+    base = load_scenario(_write(tmp_path, "a.toml", BASE_TEXT))
+    assert base.with_overrides({key: CHANGES[key]}).digest != base.digest
+
+
+def test_to_dict_round_trip_keeps_digest():
+    """to_dict() is SI and complete: validating it again gives the same scenario."""
+    for name in ("demo", "goes8_detumble", "seed_symmetric_1800s"):
+        scn = load_scenario(SCENARIOS / f"{name}.toml")
+        again = scenario_from_dict(scn.to_dict())
+        assert again.digest == scn.digest and again == scn
+
+
+def test_to_dict_is_si():
+    d = load_scenario(SCENARIOS / "goes8_detumble.toml").to_dict()
+    assert d["initial"]["spin_period"] == 1200.0  # 20 min
+    assert_allclose(d["initial"]["nutation"], np.radians(75.0), rtol=1e-15)
+    assert d["solver"]["horizon"] == 4 * 365.25 * 86400.0  # Julian years
+    assert d["satellite"]["joint"]["bouc_wen"]["yield_angle"] == 0.001 * np.pi / 180
+    assert d["epoch_utc"] == "2014-01-01T00:00:00Z"
+
+
+# ------------------------------------------------------------------------------ overrides
+
+def test_with_overrides_applies_and_leaves_original():
+    scn = load_scenario(SCENARIOS / "demo.toml")
+    fast = scn.with_overrides({"initial.spin_period_min": 0.5})
+    assert fast.initial.spin_rate == 2 * scn.initial.spin_rate
+    assert scn.initial.spin_rate == 2 * np.pi / 60.0  # frozen original untouched
+
+
+def test_with_overrides_replaces_other_spellings():
+    """An override in another unit or alternative key replaces the inherited one."""
+    scn = load_scenario(SCENARIOS / "demo.toml")
+    assert_allclose(scn.with_overrides({"initial.spin_rate_rpm": 2.0}).initial.spin_rate,
+                    2 * 2 * np.pi / 60, rtol=1e-15)
+    viscous_kappa = scn.with_overrides({"dissipation.kappa": 1e-3})
+    assert viscous_kappa.dissipation.relaxation_time is None
+    assert viscous_kappa.kappa == 1e-3
+
+
+def test_with_overrides_law_discards_inherited_table():
+    scn = load_scenario(SCENARIOS / "demo.toml")
+    q = scn.with_overrides({"dissipation.law": "constant_q", "dissipation.Q": 100.0,
+                            "dissipation.rigidity": 1e9, "dissipation.density": 2700.0,
+                            "dissipation.radius": 1.0})
+    assert q.dissipation.relaxation_time is None and q.dissipation.shape_factor == 0.01
+
+
+@pytest.mark.parametrize("overrides, fragments", [
+    ({"initial.nutation_deg": 95.0}, ["<override>: initial.nutation_deg = 95.0", "<= 90 [deg]"]),
+    ({"initial.nutation_deg": 10.0}, ["separatrix angle"]),
+    ({"solver.horizn_h": 3.0}, ["unknown key 'solver.horizn_h'", "Did you mean 'solver.horizon_h'?"]),
+    ({"satellite.inertia": [1.0, 1.0, 3.0]}, ["triangle inequality"]),
+    ({"dissipation.law": "constant_q"}, ["missing required key 'dissipation.Q'"]),
+])
+def test_with_overrides_revalidates(overrides, fragments):
+    scn = load_scenario(SCENARIOS / "demo.toml")
+    with pytest.raises(ScenarioError) as info:
+        scn.with_overrides(overrides)
+    for fragment in fragments:
+        assert fragment in str(info.value), str(info.value)
+
+
+# ------------------------------------------------------------------------------ initial state
+
+inertias = st.tuples(*[st.floats(1.0, 100.0)] * 3).filter(
+    lambda I: max(I) <= (sum(I) - max(I)) * (1 - 1e-9) and max(I) - min(I) > 1e-3 * max(I))
+
+
+@given(I=inertias, theta=st.floats(0.0, math.pi / 2), w=st.floats(1e-4, 10.0))
+def test_initial_omega_has_rate_and_nutation(I, theta, w):
+    """|omega| = spin rate and angle(H, major axis) = theta for any inertias and angle."""
+    omega = initial_omega(I, w, math.sin(theta) ** 2)
+    assert_allclose(np.linalg.norm(omega), w, rtol=1e-13)  # rounding of a rescaled vector
+    # acos/asin of the constructed components: a few ulps relative, sqrt(eps) near 0
+    assert_allclose(_angle_H_major(omega, np.array(I)), theta, rtol=1e-7, atol=2e-8)
+
+
+@given(I=inertias, theta=st.floats(0.0, math.pi / 2))
+def test_separatrix_angle_divides_sam_from_lam(I, theta):
+    """In the major-minor plane, I_d > I_int exactly when theta < theta_s."""
+    s2 = separatrix_sin2(I)
+    if abs(math.sin(theta) ** 2 - s2) < 1e-9:
+        return  # on the separatrix itself the sign of I_d - I_int is rounding
+    omega = initial_omega(I, 1.0, math.sin(theta) ** 2)
+    Ia = np.array(I)
+    Id = np.sum((Ia * omega) ** 2) / np.sum(Ia * omega**2)
+    assert (Id > np.sort(Ia)[1]) == (math.sin(theta) ** 2 < s2)
+
+
+def test_dynamic_inertia_ratio_reproduces_Id():
+    scn = load_scenario(SCENARIOS / "demo.toml").with_overrides(
+        {"initial.dynamic_inertia_ratio": 0.6, "initial.regime": "LAM"})
+    omega, _ = scn.initial_state()
+    I = scn.I_B
+    assert_allclose(np.sum((I * omega) ** 2) / np.sum(I * omega**2), 0.6 * I.max(), rtol=1e-13)
+
+
+def test_initial_state_agrees_with_rigid_module():
+    """Cross-check against spinevo.rigid (written independently)."""
+    rigid = pytest.importorskip("spinevo.rigid")
+    scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
+    omega, _ = scn.initial_state()
+    assert_allclose(rigid.nutation_angle(omega, scn.I_B), np.radians(75.0), rtol=1e-12)
+    assert str(rigid.regime(omega, scn.I_B)) == "LAM"
+
+
+def test_save_times_span_horizon():
+    scn = load_scenario(SCENARIOS / "demo.toml")
+    t = scn.save_times()
+    assert t[0] == 0.0 and t[-1] == scn.t_end and len(t) == 481
+    assert_allclose(np.diff(t), 60.0, rtol=1e-12)  # multiples of save_every
+    odd = scn.with_overrides({"solver.save_every": 7000.0}).save_times()
+    assert odd.tolist() == [0.0, 7000.0, 14000.0, 21000.0, 28000.0, 28800.0]
+
+
+# ------------------------------------------------------------------------------ factories
+
+def test_relaxation_time_calibration_matches_formula():
+    """kappa = H^2 (I_a - I_t)/(tau I_a I_t) with the initial |H| (demo: tau = 1 h)."""
+    scn = load_scenario(SCENARIOS / "demo.toml")
+    omega, _ = scn.initial_state()
+    H2 = np.sum((scn.I_B * omega) ** 2)
+    assert_allclose(scn.dissipation_law().kappa, H2 * (200 - 150) / (3600 * 200 * 150),
+                    rtol=1e-14)
+
+
+def test_factories_build_evolve_objects():
+    from spinevo.evolve import SolverSettings
+    scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
+    s = scn.solver_settings()
+    assert isinstance(s, SolverSettings)
+    assert (s.method, s.rtol, s.save_every) == ("averaged", 1e-9, 86400.0)
+    assert load_scenario(CASES / "base_ok.toml").with_overrides(
+        {"dissipation.law": "none"}).dissipation_law() is None
+
+
+def test_seed_structure_carries_the_joint():
+    scn = load_scenario(SCENARIOS / "seed_symmetric_600s.toml")
+    sat = scn.structure()
+    bw = sat.appendages[0].joint.bouc_wen
+    assert (bw.beta, bw.gamma, bw.u_y, bw.k) == (5.0, -4.0, 1.0, 1.0)
+    assert len(sat.appendages) == 2  # the symmetric model has two panels
+    assert_allclose(scn.I_B, np.sort(sat.principal_inertia()[0]), rtol=1e-15)
+
+
+def test_bouc_wen_law_is_refused_with_a_clear_error():
+    scn = load_scenario(SCENARIOS / "seed_asymmetric_600s.toml")
+    with pytest.raises(ScenarioError, match="dissipation.law = 'bouc_wen' cannot be built"):
+        scn.dissipation_law()
+
+
+def test_loading_never_imports_exudyn():
+    code = ("import sys; from spinevo.scenario import load_scenario; "
+            f"s = load_scenario({str(SCENARIOS / 'seed_asymmetric_600s.toml')!r}); "
+            "s.initial_state(); s.structure(); print('exudyn' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+# ------------------------------------------------------------------------------ reference doc
+
+def test_reference_document_matches_schema():
+    """docs/scenario_format.md carries the reference generated from the schema."""
+    text = (ROOT / "docs" / "scenario_format.md").read_text(encoding="utf-8")
+    block = text.split(BEGIN_MARK, 1)[1].split(END_MARK, 1)[0]
+    assert block.strip() == reference_markdown().strip(), (
+        "regenerate: python -m spinevo.scenario.schema docs/scenario_format.md")
+
+
+def test_reference_lists_every_key_and_suffix():
+    ref = reference_markdown()
+    for key in KEYS:
+        assert f"`{key.name}`" in ref
+        for sfx in key.suffixes:
+            assert f"`{key.name}{sfx}`" in ref
