@@ -418,8 +418,9 @@ def test_factories_build_evolve_objects():
     s = scn.solver_settings()
     assert isinstance(s, SolverSettings)
     assert (s.method, s.rtol, s.save_every) == ("averaged", 1e-9, 86400.0)
-    assert load_scenario(CASES / "base_ok.toml").with_overrides(
-        {"dissipation.law": "none"}).dissipation_law() is None
+    none = load_scenario(CASES / "base_ok.toml").with_overrides({"dissipation.law": "none"})
+    omega, _ = none.initial_state()
+    assert none.dissipation_law().power(omega, none.I_B) == 0.0  # law 'none' dissipates nothing
 
 
 def test_seed_structure_carries_the_joint():

@@ -242,11 +242,14 @@ class Scenario:
 
     # ------------------------------------------------------------------ lazy factories
     def dissipation_law(self):
-        """The dissipation law object (``spinevo.dissipation``), or None for law = 'none'."""
+        """The dissipation law object of ``spinevo.dissipation``.
+
+        law = 'none' gives ``ViscousNutationLaw(0.0)``: zero power, accepted by every integrator.
+        """
         d = self.dissipation
-        if d.law == "none":
-            return None
         from spinevo import dissipation as _dis
+        if d.law == "none":
+            return _dis.ViscousNutationLaw(0.0)
         if d.law == "viscous":
             return _dis.ViscousNutationLaw(self.kappa)
         if d.law == "constant_q":
