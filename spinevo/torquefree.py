@@ -60,7 +60,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.special import ellipj, ellipkm1, elliprf, elliprj
+from scipy.special import ellipkm1, elliprf, elliprj
 
 from spinevo.errors import check
 from spinevo.rigid import _inertia, _omega, regime as _regime
@@ -71,17 +71,59 @@ __all__ = ["TorqueFreeMotion"]
 # --------------------------------------------------------------------------------------
 # Elliptic helpers (argument reduced to a quarter period for accuracy near m = 1)
 # --------------------------------------------------------------------------------------
-def _jacobi(u, m, K):
-    """sn, cn, dn of ``u`` (any real), evaluated on [0, K] through the quarter-period symmetries."""
+def _ellipj_quarter(v, m1):
+    """sn, cn, dn of ``v`` in [0, K] for the parameter m = 1 − m1, given m1 (not m).
+
+    Arithmetic–geometric mean started from b0 = √m1 (A&S 16.4), so nothing depends on the
+    rounded value of m: near the separatrix (m1 → 0) scipy's ``ellipj(u, m)`` sees only
+    ``1 − m`` to absolute precision 1e-16, which shifts its quarter period by ~1e-16/(2 m1).
+    On (K/2, K] the quarter-period shift ``sn(K−x) = cn x/dn x``, ``cn(K−x) = √m1 sn x/dn x``,
+    ``dn(K−x) = √m1/dn x`` keeps cn and dn to full relative precision near u = K.
+    """
+    v = np.asarray(v, dtype=float)
+    if m1 == 1.0:  # m = 0: circular functions
+        return np.sin(v), np.cos(v), np.ones_like(v)
+    a, b, c = 1.0, np.sqrt(m1), np.sqrt(1.0 - m1)
+    a_list, c_list = [a], [c]
+    for _ in range(40):
+        if abs(c) <= 1e-17 * a:
+            break
+        a, b, c = 0.5 * (a + b), np.sqrt(a * b), 0.5 * (a - b)
+        a_list.append(a)
+        c_list.append(c)
+    K = 0.5 * np.pi / a
+    x = np.where(v > 0.5 * K, K - v, v)
+
+    N = len(a_list) - 1
+    phi = (2.0**N) * a_list[-1] * x
+    phis = [phi]
+    for j in range(N, 0, -1):
+        phi = 0.5 * (phi + np.arcsin(c_list[j] / a_list[j] * np.sin(phi)))
+        phis.append(phi)
+    phi0 = phis[-1]
+    phi1 = phis[-2] if N >= 1 else phi0
+    sn_x, cn_x = np.sin(phi0), np.cos(phi0)
+    dn_x = cn_x / np.cos(phi1 - phi0) if N >= 1 else np.ones_like(x)
+    dn_x = np.where(x == 0.0, 1.0, dn_x)
+    rm1 = np.sqrt(m1)
+    far = v > 0.5 * K
+    sn = np.where(far, cn_x / dn_x, sn_x)
+    cn = np.where(far, rm1 * sn_x / dn_x, cn_x)
+    dn = np.where(far, rm1 / dn_x, dn_x)
+    return sn, cn, dn
+
+
+def _jacobi(u, m1, K):
+    """sn, cn, dn of ``u`` (any real) for m = 1 − m1, through the quarter-period symmetries."""
     u = np.asarray(u, dtype=float)
     if not np.isfinite(K):  # m == 1: sn = tanh, cn = dn = sech
-        sn, cn, dn, _ = ellipj(u, 1.0)
-        return sn, cn, dn
+        sech = 1.0 / np.cosh(u)
+        return np.tanh(u), sech, sech
     r = np.mod(u, 4.0 * K)
     q = np.minimum(np.floor(r / K).astype(int), 3)
     v = r - q * K
     v = np.where((q == 1) | (q == 3), K - v, v)  # reflect quarters 2 and 4 onto [0, K]
-    sn, cn, dn, _ = ellipj(np.clip(v, 0.0, K), m)
+    sn, cn, dn = _ellipj_quarter(np.clip(v, 0.0, K), m1)
     sgn_sn = np.where(q >= 2, -1.0, 1.0)
     sgn_cn = np.where((q == 1) | (q == 2), -1.0, 1.0)
     return sgn_sn * sn, sgn_cn * cn, dn
@@ -290,7 +332,7 @@ class TorqueFreeMotion:
             P_omega = 4.0 * K / lam if np.isfinite(K) else np.inf
             P_prec = 2.0 * np.pi / _mean_phi_dot(branch, H, I1, I2, I3, k2, k2c)
         w_report = w_S if w_S is not None else np.asarray(
-            _omega_S_formula(branch, amp, sign, s_c, *_jacobi(u0, k2, K)))
+            _omega_S_formula(branch, amp, sign, s_c, *_jacobi(u0, k2c, K)))
         w_B = np.empty(3)
         w_B[list(perm)] = np.asarray(flip) * np.asarray(w_report)
         reg = str(_regime(w_B, I))
@@ -317,7 +359,7 @@ class TorqueFreeMotion:
         if self._stationary is not None:
             u = np.asarray(u, dtype=float)
             return np.broadcast_to(np.asarray(self._stationary), u.shape + (3,)).copy()
-        sn, cn, dn = _jacobi(u, self.k2, self._K)
+        sn, cn, dn = _jacobi(u, self.k2c, self._K)
         return _omega_S_formula(self._branch, self._amp, self.sign, self._s_c, sn, cn, dn)
 
     def omega_B(self, t) -> np.ndarray:
@@ -396,7 +438,7 @@ class TorqueFreeMotion:
             saddles = np.array([[0.0, self.H / I2, 0.0], [0.0, -self.H / I2, 0.0]])
             return np.mean(np.asarray(f(self._to_B(saddles))), axis=0)
         v, wts = _gauss_legendre(int(n_nodes), 0.0, self._K)
-        sn, cn, dn, _ = ellipj(v, self.k2)
+        sn, cn, dn = _ellipj_quarter(v, self.k2c)
         quarters = [(sn, cn), (sn, -cn), (-sn, -cn), (-sn, cn)]  # u = v, 2K−v, 2K+v, 4K−v
         sn4 = np.concatenate([q[0] for q in quarters])
         cn4 = np.concatenate([q[1] for q in quarters])
@@ -446,12 +488,13 @@ class TorqueFreeMotion:
 
     def _dcm_EH(self, u, t):
         I1, I2, I3 = self._I_S
-        sn, cn, dn = _jacobi(u, self.k2, self._K)
+        sn, cn, dn = _jacobi(u, self.k2c, self._K)
         w_S = _omega_S_formula(self._branch, self._amp, self.sign, self._s_c, sn, cn, dn)
         H = self.H
         s, s_c = self.sign, self._s_c
         if self._branch == "SAM":
             hz = I3 * w_S[..., 2] / H
+            hxy = np.hypot(I1 * w_S[..., 0], I2 * w_S[..., 1]) / H
             # ψ from amplitude ratios that stay defined at zero nutation.
             psi = np.arctan2(s_c * np.sqrt(I1 * (I3 - I2)) * cn, s_c * s * np.sqrt(I2 * (I3 - I1)) * sn)
             n = -I3 * (I2 - I1) / (I1 * (I3 - I2)) if I3 > I2 else 0.0
@@ -459,11 +502,12 @@ class TorqueFreeMotion:
             phi = H * t / I3 + coef * (self._G(u, sn, cn, dn, n) - self._G0(n))
         else:
             hz = I1 * w_S[..., 0] / H
+            hxy = np.hypot(I2 * w_S[..., 1], I3 * w_S[..., 2]) / H
             psi = np.arctan2(s_c * s * np.sqrt(I2 * (I3 - I1)) * sn, s_c * np.sqrt(I3 * (I2 - I1)) * cn)
             n = -I1 * (I3 - I2) / (I3 * (I2 - I1))
             coef = H * (I3 - I1) / (I1 * I3 * self.omega_p)
             phi = H * t / I1 - coef * (self._G(u, sn, cn, dn, n) - self._G0(n))
-        theta = np.arccos(np.clip(hz, -1.0, 1.0))
+        theta = np.arctan2(hxy, hz)  # not arccos(hz): that loses θ near principal-axis spin
         return _R3(psi) @ _R1(theta) @ _R3(phi)
 
     def _G(self, u, sn, cn, dn, n):
@@ -480,7 +524,7 @@ class TorqueFreeMotion:
         return 2.0 * j * Pi_c + _incomplete_Pi(sw, np.abs(cw), dn, n)
 
     def _G0(self, n):
-        sn, cn, dn = _jacobi(self._u0, self.k2, self._K)
+        sn, cn, dn = _jacobi(self._u0, self.k2c, self._K)
         return self._G(np.asarray(self._u0), sn, cn, dn, n)
 
 
@@ -507,11 +551,11 @@ def _argument(sn, cn, k2, k2c, K):
     r = np.hypot(sn, cn)
     r = np.where(r > 0.0, r, 1.0)
     s, c = sn / r, cn / r
-    # F on the reduced amplitude in [−π/2, π/2] (cos >= 0), then unwrap by ±2K.
+    # F(β) on the reduced amplitude β = am or ±π − am in [−π/2, π/2]: sin β = s, cos β = |c|
+    # (s is used as given, never rebuilt from c, which would lose it near |c| = 1).
     c_abs = np.abs(c)
-    s_red = np.where(c >= 0.0, s, np.where(s >= 0.0, 1.0, -1.0) * np.sqrt(np.maximum(1.0 - c_abs**2, 0.0)))
-    dn2 = c_abs**2 + k2c * s_red**2
-    F = s_red * elliprf(c_abs**2, dn2, 1.0)
+    dn2 = c_abs**2 + k2c * s**2
+    F = s * elliprf(c_abs**2, dn2, 1.0)
     u = np.where(c >= 0.0, F, np.where(amp > 0.0, 2.0 * K - F, -2.0 * K - F))
     return np.mod(u, 4.0 * K)
 
