@@ -102,18 +102,22 @@ def nutation_angle_nb(w0, w1, w2, I0, I1, I2):
         Iref = Imax
     else:
         Iref = Imin
-    s = 0.0
+    par = 0.0
+    perp = 0.0
     tol = 1e-12 * Imax
     if abs(I0 - Iref) <= tol:
-        s += h0 * h0
+        par += h0 * h0
+    else:
+        perp += h0 * h0
     if abs(I1 - Iref) <= tol:
-        s += h1 * h1
+        par += h1 * h1
+    else:
+        perp += h1 * h1
     if abs(I2 - Iref) <= tol:
-        s += h2 * h2
-    c = np.sqrt(s / H2)
-    if c > 1.0:
-        c = 1.0
-    return np.arccos(c)
+        par += h2 * h2
+    else:
+        perp += h2 * h2
+    return np.arctan2(np.sqrt(perp), np.sqrt(par))
 
 
 @numba.njit(cache=True)
@@ -182,7 +186,15 @@ def law_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2)
         T2 = I0 * w0 * w0 + I1 * w1 * w1 + I2 * w2 * w2
         if T2 <= 0.0:
             return 0.0
-        return table_power_nb(np.sqrt(H2), H2 / T2, H_grid, Id_grid, P_table)
+        # distances of I_d from I_max and I_min without cancellation (exactly 0 on the axes)
+        Imax = max(I0, max(I1, I2))
+        Imin = min(I0, min(I1, I2))
+        d_hi = (I0 * (Imax - I0) * w0 * w0 + I1 * (Imax - I1) * w1 * w1 + I2 * (Imax - I2) * w2 * w2) / T2
+        d_lo = (I0 * (I0 - Imin) * w0 * w0 + I1 * (I1 - Imin) * w1 * w1 + I2 * (I2 - Imin) * w2 * w2) / T2
+        if d_hi <= 0.0 or d_lo <= 0.0:
+            return 0.0
+        Id = Imax - d_hi if d_hi < d_lo else Imin + d_lo
+        return table_power_nb(np.sqrt(H2), Id, H_grid, Id_grid, P_table)
     return 0.0
 
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from spinevo.errors import check
 from spinevo.evolve import tableau as _tab
-from spinevo.evolve.kernels import N_STATE, spin_rhs_nb
+from spinevo.evolve.kernels import EXT_CONSTANT_INERTIAL, N_STATE, dcm_times_nb, spin_rhs_nb
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
 
 __all__ = ["integrate_full", "full_rhs"]
@@ -28,8 +28,69 @@ STATUS = {0: "ok", 1: "max_steps", 2: "error"}
 
 
 @numba.njit(cache=True)
+def _project_invariants(y, H_N_exact, I_B):
+    """Restore |H_B| = |H_N| at fixed T (omega) and the direction of H_N (tilting q).
+
+    The magnitude correction is the minimum-norm delta_omega = x I H_B + y H_B with
+    2 (I H_B).delta = |H_N|^2 - |H_B|^2 and H_B.delta = 0 (T unchanged to first order; the
+    energy ledger is left to the integrator). Near principal-axis spin, where |H| and T are not
+    independent, omega is scaled instead. Returns the relative size of the correction.
+    """
+    I0, I1, I2 = I_B[0], I_B[1], I_B[2]
+    b0 = I0 * y[0]
+    b1 = I1 * y[1]
+    b2 = I2 * y[2]
+    a0 = I0 * b0
+    a1 = I1 * b1
+    a2 = I2 * b2
+    HB2 = b0 * b0 + b1 * b1 + b2 * b2
+    HN2 = H_N_exact[0] ** 2 + H_N_exact[1] ** 2 + H_N_exact[2] ** 2
+    if HB2 <= 0.0 or HN2 <= 0.0:
+        return 0.0
+    aa = a0 * a0 + a1 * a1 + a2 * a2
+    ab = a0 * b0 + a1 * b1 + a2 * b2
+    det = aa * HB2 - ab * ab
+    rel = 0.5 * abs(HN2 / HB2 - 1.0)
+    if det > 1e-8 * aa * HB2:
+        r = 0.5 * (HN2 - HB2)
+        x = r * HB2 / det
+        yy = -r * ab / det
+        y[0] += x * a0 + yy * b0
+        y[1] += x * a1 + yy * b1
+        y[2] += x * a2 + yy * b2
+    else:
+        s = np.sqrt(HN2 / HB2)
+        y[0] *= s
+        y[1] *= s
+        y[2] *= s
+    h0 = I0 * y[0]
+    h1 = I1 * y[1]
+    h2 = I2 * y[2]
+    HB = np.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
+    HN = np.sqrt(HN2)
+    u0, u1, u2 = h0 / HB, h1 / HB, h2 / HB
+    c0, c1, c2 = dcm_times_nb(y[3], y[4], y[5], y[6], H_N_exact)
+    c0 /= HN
+    c1 /= HN
+    c2 /= HN
+    # body-frame tilt increment dtheta = H_B^ x (dcm_BN H_N^): q += 1/2 B(q) dtheta
+    a0 = u1 * c2 - u2 * c1
+    a1 = u2 * c0 - u0 * c2
+    a2 = u0 * c1 - u1 * c0
+    b0, b1, b2, b3 = y[3], y[4], y[5], y[6]
+    y[3] = b0 + 0.5 * (-b1 * a0 - b2 * a1 - b3 * a2)
+    y[4] = b1 + 0.5 * (b0 * a0 - b3 * a1 + b2 * a2)
+    y[5] = b2 + 0.5 * (b3 * a0 + b0 * a1 - b1 * a2)
+    y[6] = b3 + 0.5 * (-b2 * a0 + b1 * a1 + b0 * a2)
+    qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
+    for i in range(3, 7):
+        y[i] /= qn
+    return max(rel, np.sqrt(a0 * a0 + a1 * a1 + a2 * a2))
+
+
+@numba.njit(cache=True)
 def _dop853_spin(y0, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params,
-                 rtol, atol_vec, max_step, h_init, max_steps, fixed, A, B, C, E3, E5):
+                 rtol, atol_vec, max_step, h_init, max_steps, fixed, project, H_N0, A, B, C, E3, E5):
     n = y0.shape[0]
     ns = t_save.shape[0]
     Y = np.empty((ns, n))
@@ -49,6 +110,8 @@ def _dop853_spin(y0, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_ki
     n_rej = 0
     status = 0
     turns = 0.0
+    max_corr = 0.0
+    H_N_exact = H_N0.copy()
     rejected_last = False
     while isave < ns:
         if n_steps >= max_steps:
@@ -117,6 +180,14 @@ def _dop853_spin(y0, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_ki
         else:
             t = t + h_use
         n_steps += 1
+        if project:
+            for i in range(3):
+                H_N_exact[i] = H_N0[i]
+                if ext_kind == EXT_CONSTANT_INERTIAL:
+                    H_N_exact[i] += ext_params[i] * (t - t_save[0])
+            corr = _project_invariants(y, H_N_exact, I_B)
+            if corr > max_corr:
+                max_corr = corr
         P = spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0])
         if not np.isfinite(P) or not np.isfinite(y[0] + y[1] + y[2]):
             status = 2
@@ -138,7 +209,7 @@ def _dop853_spin(y0, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_ki
                 # a step shortened to hit a save time must not shrink the next one
                 h_new = max(h_new, h)
             h = h_new
-    return Y[:isave], P_out[:isave], n_steps, n_rej, status, turns
+    return Y[:isave], P_out[:isave], n_steps, n_rej, status, turns, max_corr
 
 
 def full_rhs(t, y, I_B, law, external_torque=None) -> np.ndarray:
@@ -186,11 +257,14 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
     else:
         # a thousandth of a body-rate revolution, refined by the controller within a few steps
         h0 = min(float(settings.max_step), 2 * np.pi / max(w0, 1e-300) * 1e-3)
+    # H_N(t) is known in closed form for the torque kinds implemented so far (none, constant inertial)
+    project = bool(settings.project_invariants) and ext_kind in (0, EXT_CONSTANT_INERTIAL)
+    H_N0 = _quat_to_dcm(q0).T @ (I_B * omega0_B)
     wall = time.perf_counter()
-    Y, P, n_steps, n_rej, status, turns = _dop853_spin(
+    Y, P, n_steps, n_rej, status, turns, max_corr = _dop853_spin(
         y0, t_save, I_B, spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table, ext_kind,
         ext_params, float(settings.rtol), atol_vec, float(settings.max_step), h0, int(settings.max_steps),
-        fixed, _A, _B, _C, _E3, _E5)
+        fixed, project, H_N0, _A, _B, _C, _E3, _E5)
     wall = time.perf_counter() - wall
     n = Y.shape[0]
     omega = Y[:, 0:3].copy()
@@ -201,6 +275,6 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
            "max_steps": f"step budget max_steps={settings.max_steps} exhausted at t={t_save[n - 1]:.6g} s (last save)",
            "error": f"step size underflow or non-finite state after t={t_save[n - 1]:.6g} s (last save)"}[status_s]
     stats = {"n_steps": int(n_steps), "n_rejected": int(n_rej), "n_rotations": float(turns),
-             "wall_s": wall, "method": "full"}
+             "wall_s": wall, "method": "full", "projected": project, "max_projection": float(max_corr)}
     return Trajectory(t=t_save[:n].copy(), omega_BN_B=omega, q_BN=q, P_d=P.copy(), E_diss=Y[:, 7].copy(),
                       H_N=H_N, I_B=I_B, status=status_s, message=msg, stats=stats)

@@ -33,6 +33,13 @@ class SolverSettings:
     fixed_step : float or None
         Full method only: take fixed steps of this size (s) with no error control (for
         convergence-order tests).
+    project_invariants : bool
+        Full method: after each accepted step restore the exactly known H_N(t) (no torque:
+        H_N0; constant inertial torque: H_N0 + tau_N t): |H_B| by the smallest change of omega
+        at fixed T, the direction by tilting q by the small rotation that re-aligns dcm_NB H_B with H_N (a manifold
+        projection, Hairer, Lubich & Wanner 2006, Geometric Numerical Integration §IV.4). The
+        largest correction is reported as ``stats["max_projection"]`` (it measures the
+        integrator's own drift). Off: H_N is conserved only to the integration accuracy.
     panel_width : float
         Averaged method: width of a Gauss-Legendre panel in the elliptic argument u (the cycle
         spans 4K(k), which grows like ln(4/k') near the separatrix).
@@ -47,6 +54,7 @@ class SolverSettings:
     save_every: float | None = None
     max_steps: int = 100_000_000
     fixed_step: float | None = None
+    project_invariants: bool = True
     panel_width: float = 1.0
     n_nodes: int = 8
 
