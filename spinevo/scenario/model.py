@@ -20,12 +20,11 @@ import numpy as np
 
 from spinevo.errors import ParameterError
 from spinevo.scenario import initial as _init
-from spinevo.scenario.loader import (OVERRIDE_SOURCE, Origin, fail, merge_layer, missing,
+from spinevo.scenario.checks import (check_bouc_wen_object, check_consistency, check_initial,
+                                     check_relaxation)
+from spinevo.scenario.loader import (OVERRIDE_SOURCE, Origin, fail, merge_layer,
                                      overrides_layer, read_layers, validate_raw)
-from spinevo.scenario.schema import FLEXIBLE_MODELS, SCHEMA_VERSION, ScenarioError
-
-#: Largest number of saved states a scenario may ask for.
-MAX_SAVES = 10_000_000
+from spinevo.scenario.schema import SCHEMA_VERSION, ScenarioError
 
 
 @dataclass(frozen=True)
@@ -225,7 +224,7 @@ class Scenario:
         H is placed in the plane of the major and minor axes at the nutation angle from the
         major axis (see :mod:`spinevo.scenario.initial`), scaled to the spin rate.
         """
-        _check_initial(self.I_B, self.initial, self._origins, self.source_file)
+        check_initial(self.I_B, self.initial, self._origins, self.source_file)
         omega = _init.initial_omega(self.I_B, self.initial.spin_rate, self._sin2())
         return omega, np.array(self.initial.q_BN, dtype=float)
 
@@ -315,18 +314,10 @@ def scenario_from_dict(data: dict, *, source: str = "<dict>") -> Scenario:
     return _build(raw, prov, source)
 
 
-def _get(d: dict, *path):
-    for p in path:
-        if not isinstance(d, dict) or p not in d:
-            return None
-        d = d[p]
-    return d
-
-
 def _build(raw: dict, prov: dict, source: str) -> Scenario:
     content, origins = validate_raw(raw, prov, source)
     content.setdefault("name", Path(source).stem)
-    _check_consistency(content, origins, source)
+    check_consistency(content, origins, source)
     sat_c, ini_c, dis_c = content["satellite"], content["initial"], content["dissipation"]
     sol_c, out_c = content["solver"], content["output"]
     joint = None
@@ -356,157 +347,9 @@ def _build(raw: dict, prov: dict, source: str) -> Scenario:
         except ImportError:  # structure package absent: checked when I_B is first needed
             I_B = None
         if I_B is not None:
-            _check_initial(I_B, ini, origins, source)
+            check_initial(I_B, ini, origins, source)
             if dis.law == "viscous" and dis.kappa is None:
-                _check_relaxation(scn, origins)
+                check_relaxation(I_B, origins, source)
     if sat.joint is not None and sat.joint.bouc_wen is not None:
-        _check_bouc_wen_object(sat.joint, origins, source)
+        check_bouc_wen_object(sat.joint, origins, source)
     return scn
-
-
-def _origin(origins, key: str, source: str, fallback_value="a table") -> Origin:
-    return origins.get(key) or Origin(source, key, fallback_value)
-
-
-def _check_consistency(c: dict, origins, source: str) -> None:
-    sat, ini, dis, sol = c["satellite"], c["initial"], c["dissipation"], c["solver"]
-    model = sat["model"]
-    # satellite
-    if model == "rigid":
-        if "inertia" not in sat:
-            raise missing(source, "satellite.inertia", "principal inertias [I_1, I_2, I_3] "
-                          "(kg m^2) for model = 'rigid'")
-        for name in ("joint",):
-            if name in sat:
-                raise fail(_origin(origins, "satellite.joint.stiffness", source),
-                           "no [satellite.joint] table for model = 'rigid' (a rigid body has "
-                           "no joints)")
-        if c.get("flexible_window"):
-            raise fail(_origin(origins, "flexible_window[0].start", source),
-                       "no [[flexible_window]] for model = 'rigid' (flexible windows need a "
-                       "structural model: " + ", ".join(FLEXIBLE_MODELS) + ")")
-    elif "joint" not in sat:
-        raise missing(source, "satellite.joint", f"a [satellite.joint] table for model = "
-                      f"{model!r}")
-    if "inertia" in sat:
-        _check_triangle(sat["inertia"], _origin(origins, "satellite.inertia", source))
-    if "joint" in sat:
-        j = sat["joint"]
-        if j["stiffness"] == 0.0 and "bouc_wen" not in j:
-            raise fail(_origin(origins, "satellite.joint.stiffness", source, 0.0),
-                       "stiffness > 0 or a [satellite.joint.bouc_wen] element (a hinge with "
-                       "no restoring moment is a mechanism)")
-        if "bouc_wen" in j:
-            bw = j["bouc_wen"]
-            if not (bw["beta"] + bw["gamma"] > 0.0 and bw["beta"] - bw["gamma"] >= 0.0):
-                raise fail(_origin(origins, "satellite.joint.bouc_wen.gamma", source),
-                           f"an admissible Bouc-Wen pair: beta + gamma > 0 and beta - gamma "
-                           f">= 0 for bounded hysteresis (beta = {bw['beta']!r}; Ikhouane, "
-                           "Manosa & Rodellar 2007)")
-    # initial
-    for group, keys in (("spin", ("spin_rate", "spin_period")),
-                        ("nutation", ("nutation", "dynamic_inertia_ratio"))):
-        if not any(k in ini for k in keys):
-            raise missing(source, f"initial.{keys[0]}", "one of " + ", ".join(
-                f"'initial.{k}'" for k in keys) + " (with an optional unit suffix)")
-    # dissipation
-    law = dis["law"]
-    allowed = {"none": (), "viscous": ("kappa", "relaxation_time"),
-               "constant_q": ("Q", "rigidity", "density", "radius", "shape_factor"),
-               "bouc_wen": ()}[law]
-    for key in dis:
-        if key != "law" and key not in allowed:
-            raise fail(_origin(origins, f"dissipation.{key}", source),
-                       f"no '{key}' for dissipation.law = {law!r} (it would be ignored)")
-    if law == "viscous" and not any(k in dis for k in allowed):
-        raise missing(source, "dissipation.kappa", "one of 'dissipation.kappa' (W/rad^2) or "
-                      "'dissipation.relaxation_time' (s, or _h/_d/_yr) for law = 'viscous'")
-    if law == "constant_q":
-        for key in ("Q", "rigidity", "density", "radius"):
-            if key not in dis:
-                raise missing(source, f"dissipation.{key}", f"a value for law = 'constant_q'")
-        dis.setdefault("shape_factor", 0.01)
-    if law == "bouc_wen" and (model == "rigid" or "bouc_wen" not in sat.get("joint", {})):
-        raise fail(_origin(origins, "dissipation.law", source),
-                   "a structural model with a [satellite.joint.bouc_wen] element for "
-                   "law = 'bouc_wen'")
-    # solver
-    horizon = sol["horizon"]
-    if "save_every" not in sol:
-        sol["save_every"] = horizon / 1000.0
-    save_o = _origin(origins, "solver.save_every", source, sol["save_every"])
-    if sol["save_every"] > horizon:
-        raise fail(save_o, f"an interval <= the horizon ({horizon:.6g} s)")
-    if horizon / sol["save_every"] > MAX_SAVES:
-        raise fail(save_o, f"at most {MAX_SAVES:.0e} saves over the horizon ({horizon:.6g} s): "
-                   f"an interval >= {horizon / MAX_SAVES:.6g} s")
-    # flexible windows
-    end_prev = -math.inf
-    for i, w in enumerate(c.get("flexible_window", [])):
-        o = _origin(origins, f"flexible_window[{i}].start", source, w["start"])
-        if w["start"] < end_prev:
-            raise fail(o, f"windows in time order without overlap (the previous one ends at "
-                       f"{end_prev:.6g} s)")
-        if w["start"] + w["duration"] > horizon:
-            raise fail(o, f"a window ending within the horizon ({horizon:.6g} s); it ends at "
-                       f"{w['start'] + w['duration']:.6g} s")
-        end_prev = w["start"] + w["duration"]
-
-
-def _check_triangle(I, origin: Origin) -> None:
-    for i in range(3):
-        j, k = (i + 1) % 3, (i + 2) % 3
-        if I[i] > (I[j] + I[k]) * (1.0 + 1e-12):
-            raise fail(origin, "principal inertias obeying the triangle inequality "
-                       f"I_i <= I_j + I_k (here {I[i]:.6g} > {I[j]:.6g} + {I[k]:.6g})")
-
-
-def _check_initial(I_B, ini: InitialSpec, origins, source: str) -> None:
-    """Nutation / I_d within what the inertias and the stated regime allow."""
-    I_B = np.asarray(I_B, dtype=float)
-    i1, _, i3 = _init.principal_order(I_B)
-    if ini.dynamic_inertia_ratio is not None:
-        o = _origin(origins, "initial.dynamic_inertia_ratio", source, ini.dynamic_inertia_ratio)
-        lo = I_B[i1] / I_B[i3]
-        if ini.dynamic_inertia_ratio < lo * (1.0 - 1e-12):
-            raise fail(o, f"a ratio I_d/I_max in [I_min/I_max, 1] = [{lo:.6g}, 1] for "
-                       f"inertias {I_B.tolist()}")
-        sin2 = _init.sin2_from_inertia_ratio(I_B, ini.dynamic_inertia_ratio)
-    else:
-        o = _origin(origins, "initial.nutation", source, ini.nutation)
-        sin2 = math.sin(ini.nutation) ** 2
-    if ini.regime is None:
-        return
-    got = _init.regime_of(I_B, sin2)
-    s2 = _init.separatrix_sin2(I_B)
-    if math.isnan(s2):
-        raise fail(_origin(origins, "initial.regime", source, ini.regime),
-                   "no regime for a spherical inertia (every spin is principal)")
-    theta_s = math.degrees(math.asin(math.sqrt(s2)))
-    ok = got == ini.regime or (got == "principal" and (
-        (ini.regime == "SAM" and sin2 < s2) or (ini.regime == "LAM" and sin2 > s2)))
-    if not ok:
-        side = "below" if ini.regime == "SAM" else "above"
-        raise fail(o, f"a nutation {side} the separatrix angle {theta_s:.6g} deg for "
-                   f"regime {ini.regime!r} with inertias {I_B.tolist()} (this state is "
-                   f"{got}; nutation is measured from the major axis)")
-
-
-def _check_relaxation(scn: Scenario, origins) -> None:
-    I_B = scn.I_B
-    _, i2, i3 = _init.principal_order(I_B)
-    if not I_B[i3] > I_B[i2] * (1.0 + 1e-12):
-        raise fail(_origin(origins, "dissipation.relaxation_time", scn.source_file),
-                   "a body with I_max > I_int to calibrate the viscous law by a relaxation "
-                   "time; give dissipation.kappa instead")
-
-
-def _check_bouc_wen_object(joint: JointSpec, origins, source: str) -> None:
-    """Let BoucWen / JointLaw validate themselves; wrap their ParameterError."""
-    try:
-        joint.build()
-    except ImportError:  # hysteresis/structure packages absent: schema checks only
-        return
-    except ParameterError as exc:
-        raise fail(_origin(origins, "satellite.joint.bouc_wen.beta", source),
-                   "parameters spinevo.hysteresis.BoucWen accepts", f"({exc})") from None

@@ -1,0 +1,169 @@
+"""Physical and cross-key consistency checks of a scenario's canonical content.
+
+Each check raises :class:`~spinevo.scenario.schema.ScenarioError` naming the file and the key as
+it was spelled there (through the ``origins`` map built by the loader).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from spinevo.errors import ParameterError
+from spinevo.scenario import initial as _init
+from spinevo.scenario.loader import Origin, fail, missing
+from spinevo.scenario.schema import FLEXIBLE_MODELS
+
+#: Largest number of saved states a scenario may ask for.
+MAX_SAVES = 10_000_000
+
+
+def origin_of(origins, key: str, source: str, fallback_value="a table") -> Origin:
+    return origins.get(key) or Origin(source, key, fallback_value)
+
+
+def check_consistency(c: dict, origins, source: str) -> None:
+    """Cross-key checks on the canonical content; fills conditional defaults in place."""
+    sat, ini, dis, sol = c["satellite"], c["initial"], c["dissipation"], c["solver"]
+    model = sat["model"]
+    # satellite
+    if model == "rigid":
+        if "inertia" not in sat:
+            raise missing(source, "satellite.inertia", "principal inertias [I_1, I_2, I_3] "
+                          "(kg m^2) for model = 'rigid'")
+        for name in ("joint",):
+            if name in sat:
+                raise fail(origin_of(origins, "satellite.joint.stiffness", source),
+                           "no [satellite.joint] table for model = 'rigid' (a rigid body has "
+                           "no joints)")
+        if c.get("flexible_window"):
+            raise fail(origin_of(origins, "flexible_window[0].start", source),
+                       "no [[flexible_window]] for model = 'rigid' (flexible windows need a "
+                       "structural model: " + ", ".join(FLEXIBLE_MODELS) + ")")
+    elif "joint" not in sat:
+        raise missing(source, "satellite.joint", f"a [satellite.joint] table for model = "
+                      f"{model!r}")
+    if "inertia" in sat:
+        check_triangle(sat["inertia"], origin_of(origins, "satellite.inertia", source))
+    if "joint" in sat:
+        j = sat["joint"]
+        if j["stiffness"] == 0.0 and "bouc_wen" not in j:
+            raise fail(origin_of(origins, "satellite.joint.stiffness", source, 0.0),
+                       "stiffness > 0 or a [satellite.joint.bouc_wen] element (a hinge with "
+                       "no restoring moment is a mechanism)")
+        if "bouc_wen" in j:
+            bw = j["bouc_wen"]
+            if not (bw["beta"] + bw["gamma"] > 0.0 and bw["beta"] - bw["gamma"] >= 0.0):
+                raise fail(origin_of(origins, "satellite.joint.bouc_wen.gamma", source),
+                           f"an admissible Bouc-Wen pair: beta + gamma > 0 and beta - gamma "
+                           f">= 0 for bounded hysteresis (beta = {bw['beta']!r}; Ikhouane, "
+                           "Manosa & Rodellar 2007)")
+    # initial
+    for group, keys in (("spin", ("spin_rate", "spin_period")),
+                        ("nutation", ("nutation", "dynamic_inertia_ratio"))):
+        if not any(k in ini for k in keys):
+            raise missing(source, f"initial.{keys[0]}", "one of " + ", ".join(
+                f"'initial.{k}'" for k in keys) + " (with an optional unit suffix)")
+    # dissipation
+    law = dis["law"]
+    allowed = {"none": (), "viscous": ("kappa", "relaxation_time"),
+               "constant_q": ("Q", "rigidity", "density", "radius", "shape_factor"),
+               "bouc_wen": ()}[law]
+    for key in dis:
+        if key != "law" and key not in allowed:
+            raise fail(origin_of(origins, f"dissipation.{key}", source),
+                       f"no '{key}' for dissipation.law = {law!r} (it would be ignored)")
+    if law == "viscous" and not any(k in dis for k in allowed):
+        raise missing(source, "dissipation.kappa", "one of 'dissipation.kappa' (W/rad^2) or "
+                      "'dissipation.relaxation_time' (s, or _h/_d/_yr) for law = 'viscous'")
+    if law == "constant_q":
+        for key in ("Q", "rigidity", "density", "radius"):
+            if key not in dis:
+                raise missing(source, f"dissipation.{key}", f"a value for law = 'constant_q'")
+        dis.setdefault("shape_factor", 0.01)
+    if law == "bouc_wen" and (model == "rigid" or "bouc_wen" not in sat.get("joint", {})):
+        raise fail(origin_of(origins, "dissipation.law", source),
+                   "a structural model with a [satellite.joint.bouc_wen] element for "
+                   "law = 'bouc_wen'")
+    # solver
+    horizon = sol["horizon"]
+    if "save_every" not in sol:
+        sol["save_every"] = horizon / 1000.0
+    save_o = origin_of(origins, "solver.save_every", source, sol["save_every"])
+    if sol["save_every"] > horizon:
+        raise fail(save_o, f"an interval <= the horizon ({horizon:.6g} s)")
+    if horizon / sol["save_every"] > MAX_SAVES:
+        raise fail(save_o, f"at most {MAX_SAVES:.0e} saves over the horizon ({horizon:.6g} s): "
+                   f"an interval >= {horizon / MAX_SAVES:.6g} s")
+    # flexible windows
+    end_prev = -math.inf
+    for i, w in enumerate(c.get("flexible_window", [])):
+        o = origin_of(origins, f"flexible_window[{i}].start", source, w["start"])
+        if w["start"] < end_prev:
+            raise fail(o, f"windows in time order without overlap (the previous one ends at "
+                       f"{end_prev:.6g} s)")
+        if w["start"] + w["duration"] > horizon:
+            raise fail(o, f"a window ending within the horizon ({horizon:.6g} s); it ends at "
+                       f"{w['start'] + w['duration']:.6g} s")
+        end_prev = w["start"] + w["duration"]
+
+
+def check_triangle(I, origin: Origin) -> None:
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        if I[i] > (I[j] + I[k]) * (1.0 + 1e-12):
+            raise fail(origin, "principal inertias obeying the triangle inequality "
+                       f"I_i <= I_j + I_k (here {I[i]:.6g} > {I[j]:.6g} + {I[k]:.6g})")
+
+
+def check_initial(I_B, ini, origins, source: str) -> None:
+    """Nutation / I_d within what the inertias and the stated regime allow."""
+    I_B = np.asarray(I_B, dtype=float)
+    i1, _, i3 = _init.principal_order(I_B)
+    if ini.dynamic_inertia_ratio is not None:
+        o = origin_of(origins, "initial.dynamic_inertia_ratio", source, ini.dynamic_inertia_ratio)
+        lo = I_B[i1] / I_B[i3]
+        if ini.dynamic_inertia_ratio < lo * (1.0 - 1e-12):
+            raise fail(o, f"a ratio I_d/I_max in [I_min/I_max, 1] = [{lo:.6g}, 1] for "
+                       f"inertias {I_B.tolist()}")
+        sin2 = _init.sin2_from_inertia_ratio(I_B, ini.dynamic_inertia_ratio)
+    else:
+        o = origin_of(origins, "initial.nutation", source, ini.nutation)
+        sin2 = math.sin(ini.nutation) ** 2
+    if ini.regime is None:
+        return
+    got = _init.regime_of(I_B, sin2)
+    s2 = _init.separatrix_sin2(I_B)
+    if math.isnan(s2):
+        raise fail(origin_of(origins, "initial.regime", source, ini.regime),
+                   "no regime for a spherical inertia (every spin is principal)")
+    theta_s = math.degrees(math.asin(math.sqrt(s2)))
+    ok = got == ini.regime or (got == "principal" and (
+        (ini.regime == "SAM" and sin2 < s2) or (ini.regime == "LAM" and sin2 > s2)))
+    if not ok:
+        side = "below" if ini.regime == "SAM" else "above"
+        raise fail(o, f"a nutation {side} the separatrix angle {theta_s:.6g} deg for "
+                   f"regime {ini.regime!r} with inertias {I_B.tolist()} (this state is "
+                   f"{got}; nutation is measured from the major axis)")
+
+
+def check_relaxation(I_B, origins, source: str) -> None:
+    """A relaxation-time calibration needs I_max > I_int."""
+    I_B = np.asarray(I_B, dtype=float)
+    _, i2, i3 = _init.principal_order(I_B)
+    if not I_B[i3] > I_B[i2] * (1.0 + 1e-12):
+        raise fail(origin_of(origins, "dissipation.relaxation_time", source),
+                   "a body with I_max > I_int to calibrate the viscous law by a relaxation "
+                   "time; give dissipation.kappa instead")
+
+
+def check_bouc_wen_object(joint, origins, source: str) -> None:
+    """Let BoucWen / JointLaw validate themselves; wrap their ParameterError."""
+    try:
+        joint.build()
+    except ImportError:  # hysteresis/structure packages absent: schema checks only
+        return
+    except ParameterError as exc:
+        raise fail(origin_of(origins, "satellite.joint.bouc_wen.beta", source),
+                   "parameters spinevo.hysteresis.BoucWen accepts", f"({exc})") from None
