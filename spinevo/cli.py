@@ -72,6 +72,33 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    from spinevo.runner import run_scenario
+
+    out = Path(args.out) if args.out else Path("results") / Path(args.scenario).stem
+    try:
+        run_scenario(args.scenario, out, stream=args.stream, rrd=args.rrd, resume=args.resume,
+                     max_frames=args.max_frames)
+    except KeyboardInterrupt:
+        print(f"spinevo: interrupted; the partial result and a checkpoint are in {out}; continue with "
+              f"`spinevo run {args.scenario} -o {out} --resume`", file=sys.stderr)
+        return 130
+    print(f"results in {out}: result.nc, plots/*.png" + (f", {args.rrd}" if args.rrd else ""))
+    return 0
+
+
+def _cmd_stream(args: argparse.Namespace) -> int:
+    from spinevo.result import Result
+    from spinevo.stream import DEFAULT_ADDRESS, stream_result
+
+    result = Result.load(args.result)
+    address = None if args.rrd else (args.address or DEFAULT_ADDRESS)
+    n = stream_result(result.to_dataset(), rrd=args.rrd, address=address, max_frames=args.max_frames)
+    where = args.rrd if args.rrd else address
+    print(f"streamed {n} frames to {where}" if n else "nothing streamed")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="spinevo",
@@ -91,6 +118,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("name", metavar="NAME", help="benchmark name")
     p.add_argument("--quick", action="store_true", help="shorter problem, for smoke testing")
     p.set_defaults(func=_cmd_bench)
+
+    p = sub.add_parser("run", help="run a scenario: result netCDF, standard plots, summary, optional live view",
+                       description="Integrate a scenario in checkpointed chunks; write result.nc, plots/*.png "
+                                   "and a checkpoint into OUT, and print a summary.")
+    p.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
+    p.add_argument("-o", "--out", metavar="OUT", help="output folder (default: results/<scenario file stem>)")
+    p.add_argument("--stream", nargs="?", const=True, default=None, metavar="ADDR",
+                   help="stream live to a Rerun viewer (default address rerun+http://127.0.0.1:9876/proxy; "
+                        "start one with `rerun`); a missing viewer is a warning")
+    p.add_argument("--rrd", metavar="FILE", help="also write the Rerun recording to FILE (open with `rerun FILE`)")
+    p.add_argument("--resume", action="store_true", help="continue an interrupted run from OUT/checkpoint.json")
+    p.add_argument("--max-frames", type=int, default=None, metavar="N",
+                   help="Rerun frame budget (default: the scenario's output.max_frames)")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("stream", help="replay a saved result in a Rerun viewer or into an .rrd file")
+    p.add_argument("result", metavar="RESULT.nc", help="result file written by `spinevo run`")
+    target = p.add_mutually_exclusive_group()
+    target.add_argument("--rrd", metavar="FILE", help="write a Rerun recording file instead of streaming live")
+    target.add_argument("--address", metavar="ADDR",
+                        help="viewer gRPC address (default rerun+http://127.0.0.1:9876/proxy)")
+    p.add_argument("--max-frames", type=int, default=2000, metavar="N", help="frame budget (default 2000)")
+    p.set_defaults(func=_cmd_stream)
     return parser
 
 

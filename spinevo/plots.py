@@ -157,9 +157,13 @@ def plot_polhode(ds: xr.Dataset, n_reference: int = 7) -> plt.Figure:
     for I_d in (I_sorted[1] - eps, I_sorted[1] + eps):
         for curve in reference_polhode(I_B, I_d):
             ax.plot(*curve.T, color="k", linewidth=0.8, ls="--")
-    ax.plot(*h.T, color="tab:red", linewidth=1.0, label="H_B/|H| (run)")
-    ax.scatter(*h[0], color="tab:green", s=25, label="start")
-    ax.scatter(*h[-1], color="tab:blue", s=25, label="end")
+    # Points, not a line: saves are often coarser than a rotation, and chords between them would
+    # cut through the sphere; the colour shows the progression in time.
+    t, unit = time_axis(ds["time"].values)
+    pts = ax.scatter(*h.T, c=t, cmap="viridis", s=4, depthshade=False, label="H_B/|H| (run)")
+    ax.scatter(*h[0], color="tab:red", s=40, marker="^", label="start")
+    ax.scatter(*h[-1], color="k", s=40, marker="s", label="end")
+    fig.colorbar(pts, ax=ax, shrink=0.6, pad=0.08, label=f"time [{unit}]")
     ax.set_xlabel("h_x [-]")
     ax.set_ylabel("h_y [-]")
     ax.set_zlabel("h_z [-]")

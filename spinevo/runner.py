@@ -108,8 +108,8 @@ def _save_times(scenario) -> np.ndarray:
 
 
 def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = False, progress=True,
-                 saves_per_chunk: int | None = None, max_frames: int = 2000, plots: bool = True,
-                 summary: bool = True) -> Result:
+                 saves_per_chunk: int | None = None, max_frames: int | None = None,
+                 plots: bool | None = None, summary: bool = True) -> Result:
     """Run a scenario in checkpointed chunks; write result, plots and summary into ``out_dir``.
 
     Parameters
@@ -131,10 +131,12 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
     saves_per_chunk : int, optional
         Save intervals per chunk (default: about 50 chunks). Part of the checkpoint: a resume
         must use the same value.
-    max_frames : int
-        Frame budget of the Rerun stream.
-    plots, summary : bool
-        Write the standard PNGs; print the summary to stdout.
+    max_frames : int, optional
+        Frame budget of the Rerun stream (default: the scenario's ``output.max_frames``, else 2000).
+    plots : bool, optional
+        Write the standard PNGs (default: the scenario's ``output.plots``, else True).
+    summary : bool
+        Print the summary to stdout.
 
     Returns
     -------
@@ -151,6 +153,12 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
     ts = _save_times(scenario)
     spc = int(saves_per_chunk) if saves_per_chunk is not None else default_saves_per_chunk(ts.size)
     slices = chunk_slices(ts.size, spc)
+    output = getattr(scenario, "output", None)
+    if max_frames is None:
+        max_frames = int(getattr(output, "max_frames", 2000) or 2000)
+    if plots is None:
+        plots = bool(getattr(output, "plots", True))
+    check(int(max_frames) >= 1, "max_frames", max_frames, "an integer >= 1")
     law = scenario.dissipation_law()
     settings = scenario.solver_settings()
     evolve = _evolve()

@@ -196,3 +196,93 @@ def test_progress_without_terminal_writes_plain_lines():
     lines = buf.getvalue().splitlines()
     assert "\r" not in buf.getvalue()
     assert len(lines) == 10 and all(ln.startswith("spinevo run:") for ln in lines)
+
+
+# --- end to end: shipped demo scenario, project integrator, CLI ---------------------------------
+
+DEMO = REPO / "scenarios" / "demo.toml"
+
+
+@pytest.fixture(scope="module")
+def demo_run(tmp_path_factory):
+    from spinevo.cli import main
+
+    out = tmp_path_factory.mktemp("demo")
+    code = main(["run", str(DEMO), "-o", str(out)])
+    return code, out
+
+
+def test_cli_run_demo_writes_result_and_plots(demo_run):
+    """`spinevo run scenarios/demo.toml -o OUT` exits 0 with result.nc, checkpoint and five PNGs."""
+    code, out = demo_run
+    assert code == 0
+    assert (out / "result.nc").is_file() and (out / "checkpoint.json").is_file()
+    assert len(list((out / "plots").glob("*.png"))) == 5
+
+
+def test_demo_result_variables_units_and_provenance(demo_run):
+    """On reload: every time series with its CF units, the scenario digest and package versions."""
+    from spinevo.scenario import load_scenario
+
+    _, out = demo_run
+    back = Result.load(out / "result.nc")
+    sc = load_scenario(DEMO)
+    ds = back.dataset
+    assert back.status == "ok"
+    assert_allclose(ds["time"].values, sc.save_times(), rtol=0)  # exactly the scenario's save times
+    assert ds["q_BN"].dims == ("time", "quat") and list(ds["quat"].values) == ["w", "x", "y", "z"]
+    assert ds["omega_BN_B"].attrs["units"] == "rad s-1" and ds["P_d"].attrs["units"] == "W"
+    assert back.provenance["scenario_digest"] == sc.digest
+    assert back.provenance["scenario_name"] == "demo"
+    assert back.provenance["solver_settings"]["method"] == "full"
+    assert back.provenance["spinevo_version"] and back.provenance["exudyn_version"]
+
+
+def test_demo_invariants_hold(demo_run):
+    """H_N constant and T(0) − T = E_diss within n_rotations × rtol, and the demo relaxes.
+
+    An rtol-controlled integration loses at most about rtol of an invariant per rotation, so
+    n_rotations · rtol bounds the global drift (the demo makes ~300 rotations at rtol 1e-9).
+    """
+    _, out = demo_run
+    back = Result.load(out / "result.nc")
+    s = runner.run_summary(back.dataset)
+    bound = back.provenance["solver_stats"]["n_rotations"] * back.provenance["solver_settings"]["rtol"]
+    assert s["H_N_rel_error"] < bound
+    assert s["ledger_rel_error"] < bound
+    assert np.isfinite(s["t_relax"]) and s["regime"] == "SAM"  # the demo's point: LAM → SAM → relaxed
+
+
+def test_cli_stream_replays_a_result_into_an_rrd(demo_run, tmp_path):
+    from rerun.chunk import RrdReader
+
+    from spinevo.cli import main
+
+    _, out = demo_run
+    rrd = tmp_path / "demo.rrd"
+    assert main(["stream", str(out / "result.nc"), "--rrd", str(rrd), "--max-frames", "100"]) == 0
+    assert "/world/sat" in RrdReader(rrd).store().summary()
+
+
+def test_cli_run_missing_scenario_is_a_clear_error(capsys, tmp_path):
+    from spinevo.cli import main
+
+    assert main(["run", str(tmp_path / "nope.toml"), "-o", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "nope.toml" in err and "Traceback" not in err
+
+
+@pytest.mark.slow
+def test_demo_resume_equals_uninterrupted_run(demo_run, tmp_path):
+    """With the project's compiled integrator too, interrupt + resume gives a byte-identical file."""
+    _, full_out = demo_run
+    out = tmp_path / "demo_cut"
+
+    def hook(p):
+        if p.chunk == 20:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_scenario(DEMO, out, progress=hook, summary=False, plots=False)
+    runner.run_scenario(DEMO, out, resume=True, progress=False, summary=False, plots=False)
+    assert (out / "result.nc").read_bytes() == (full_out / "result.nc").read_bytes()
