@@ -101,6 +101,50 @@ def test_demo_relaxes_from_lam_to_major_axis_spin():
     assert Id[-1] > 0.99 * I.max()  # the demo's claim: visibly relaxed within the horizon
 
 
+def _evolve_Id(scn, **overrides):
+    from spinevo.evolve import evolve
+    scn = scn.with_overrides(overrides) if overrides else scn
+    omega, q = scn.initial_state()
+    traj = evolve(omega, q, scn.I_B, scn.dissipation_law(), scn.t_end, scn.solver_settings(),
+                  t_save=scn.save_times())
+    assert traj.status == "ok", traj.message
+    I = scn.I_B
+    w = traj.omega_BN_B
+    return traj.t, np.sum((I * w) ** 2, axis=1) / np.sum(I * w**2, axis=1) / I.max()
+
+
+@pytest.mark.slow
+def test_goes8_relaxes_from_tumbling_within_a_few_years():
+    """goes8_detumble.toml: LAM at the start, I_d > 0.99 I_max between 1 and 4 yr."""
+    scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
+    t, ratio = _evolve_Id(scn)
+    I_int = np.sort(scn.I_B)[1] / scn.I_B.max()
+    t_relax = t[np.argmax(ratio > 0.99)] / (365.25 * 86400)
+    assert ratio[0] < I_int and ratio[-1] > 0.999
+    assert 1.0 < t_relax < 4.0, t_relax  # "a few years", within the horizon
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["full", "averaged"])
+def test_explorer1_flips_within_the_first_orbit(method):
+    """explorer1_flip.toml: minor-axis start, major-axis (flat) spin before 115 min."""
+    scn = load_scenario(SCENARIOS / "explorer1_flip.toml")
+    t, ratio = _evolve_Id(scn, **{"solver.method": method})
+    assert ratio[0] < 0.01  # spinning about the minor axis: I_d ~ I_min
+    assert t[np.argmax(ratio > 0.999)] < 115 * 60  # Explorer 1's orbital period, ~115 min
+
+
+@pytest.mark.slow  # ~5 s: the CLI imports the whole run stack (xarray, matplotlib, ...)
+def test_cli_prints_one_paragraph_for_a_bad_scenario(tmp_path):
+    """`spinevo run bad.toml` exits 2 with the ScenarioError paragraph, no traceback."""
+    out = subprocess.run([sys.executable, "-m", "spinevo.cli", "run",
+                          str(CASES / "unknown_key.toml"), "-o", str(tmp_path)],
+                         capture_output=True, text=True)
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr and out.stderr.strip().count("\n") == 0
+    assert "Did you mean 'initial.spin_period_min'?" in out.stderr
+
+
 # ------------------------------------------------------------------------------ error table
 
 #: case file -> (file named in the message, fragments that must all appear in it)
