@@ -30,7 +30,8 @@ class FlexibleSettings:
         A run fails (status "ledger") when |E(0) - E(t) - E_diss(t) - E_visc(t)| exceeds
         ``ledger_tolerance * E(0)``.
     momentum_tolerance : float
-        A run fails (status "momentum") when |H_N(t) - H_N(0)| > tol * |H_N(0)|.
+        A run fails (status "momentum") when |H_N(t) - H_N(0)| > tol * |H_N(0)|. GA
+        conserves H_N only to ~(omega dt)^2 per radian turned; RK44 to ~1e-11.
     joint_callback : {"symbolic", "python"}
         In-step Bouc–Wen force: exudyn.symbolic expression (fast path) or Python.
     newton_tolerance : float
@@ -41,7 +42,7 @@ class FlexibleSettings:
     dt: float = 0.05
     spectral_radius: float = 1.0
     ledger_tolerance: float = 1e-5
-    momentum_tolerance: float = 1e-6
+    momentum_tolerance: float = 1e-4
     joint_callback: str = "symbolic"
     newton_tolerance: float = 1e-10
 
