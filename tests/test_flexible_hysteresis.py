@@ -15,7 +15,7 @@ from spinevo.hysteresis import BoucWen
 from spinevo.structure.satellite import JointLaw, seed_satellite
 
 AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
-W = 2 * np.pi / 20.0 * AXIS  # tumbling, body-rate period ~79 s, far below the 0.9 Hz hinge mode
+W = 2 * np.pi / 20.0 * AXIS  # tumbling, body-rate period ~79 s, 1/40 of the lowest hinge frequency
 BW = BoucWen.seed(5.0, k=2.0, u_y=2e-4)
 
 
