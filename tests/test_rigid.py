@@ -62,7 +62,7 @@ def test_torque_free_invariants_conserved_over_100_rotations(name):
 
 
 def test_euler_rhs_matches_component_form():
-    """I1 ω̇1 = (I2 − I3) ω2 ω3 + τ1 and cyclic permutations (Landau & Lifshitz eq. 36.5)."""
+    """I1 ω̇1 = (I2 − I3) ω2 ω3 + τ1 and cyclic permutations (Landau & Lifshitz, Mechanics, §36)."""
     I = np.array([2.0, 3.0, 5.0])
     w = np.array([0.3, -0.2, 0.7])
     tau = np.array([0.1, 0.0, -0.4])
@@ -83,7 +83,7 @@ def test_euler_rhs_vectorised():
 
 def test_axisymmetric_body_frame_precession_rate():
     """Oblate axisymmetric body (I_t, I_t, I_a): ω_⊥ rotates in B at Ω = (I_a − I_t)/I_t · ω_a
-    (Kaplan, Modern Spacecraft Dynamics and Control, §2.3)."""
+    (M. H. Kaplan, Modern Spacecraft Dynamics and Control, 1976, ch. 2)."""
     It, Ia = 600.0, 1000.0
     I = np.array([It, It, Ia])
     w0 = np.array([0.01, 0.0, 0.04])
@@ -97,22 +97,22 @@ def test_axisymmetric_body_frame_precession_rate():
 
 
 def test_intermediate_axis_growth_rate():
-    """Spin ω about the intermediate axis with a 1e-9 rad/s perturbation: the perturbation
+    """Spin ω about the intermediate axis with a 1e-15 ω perturbation: the perturbation
     grows as exp(σ t), σ = ω sqrt((I2−I1)(I3−I2)/(I1 I3)) (linearised Euler equations).
-    Measured from the growth of the transverse amplitude between σt = 8 and 16, while the
-    perturbation is still < 1e-5 ω."""
+    Measured from the growth of the transverse amplitude between σt = 10 and 20, while the
+    perturbation is still < 1e-6 ω."""
     I1, I2, I3 = 1.0, 2.0, 3.5
     I = np.array([I2, I3, I1])  # any order: the intermediate axis is x here
     w = 0.5
     sigma = w * np.sqrt((I2 - I1) * (I3 - I2) / (I1 * I3))
-    w0 = np.array([w, 1e-13, 1e-13])
-    t1, t2 = 8.0 / sigma, 16.0 / sigma
-    sol = solve_ivp(lambda t, x: euler_rhs(x, I), (0, t2), w0, method="DOP853", rtol=1e-12, atol=1e-25,
+    w0 = np.array([w, 1e-15 * w, 1e-15 * w])
+    t1, t2 = 10.0 / sigma, 20.0 / sigma
+    sol = solve_ivp(lambda t, x: euler_rhs(x, I), (0, t2), w0, method="DOP853", rtol=1e-12, atol=1e-30,
                     dense_output=True)
     amp = lambda t: np.hypot(*(sol.sol(t)[1:] * np.sqrt(I[1:])))
     measured = np.log(amp(t2) / amp(t1)) / (t2 - t1)
-    # Decaying mode after t1 is e^{-16} of the growing one; nonlinearity (ε/ω)² < 1e-11; solver 1e-12.
-    assert_allclose(measured, sigma, rtol=1e-6)
+    # The decaying mode biases log-amplitudes by O(e^{-2σ t1}) = 2e-9; nonlinearity (ε/ω)² < 1e-12.
+    assert_allclose(measured, sigma, rtol=5e-8)
 
 
 def test_dynamic_inertia_and_energy_ratio_at_principal_spin():

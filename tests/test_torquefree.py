@@ -150,7 +150,7 @@ def test_mean_precession_rate_closed_form_vs_quadrature(name):
 
 @pytest.mark.parametrize("I_B", [np.array([600.0, 600.0, 1000.0]), np.array([1000.0, 600.0, 1000.0])])
 def test_axisymmetric_periods_textbook(I_B):
-    """Axisymmetric body (I_a symmetry axis, I_t transverse), Kaplan §2.3 / Landau §33:
+    """Axisymmetric body (I_a symmetry axis, I_t transverse), M. H. Kaplan 1976 ch. 2 / Landau & Lifshitz §33:
     body-frame rate (I_a − I_t)/I_t · ω_a ⇒ P_ψ = 2π I_t/|(I_a − I_t) ω_a|, and inertial
     precession rate H/I_t ⇒ P_φ = 2π I_t/H. Oblate (SAM, k² = 0) and prolate (LAM, k² = 0)."""
     a = int(np.argmin(I_B)) if np.sum(I_B == I_B.max()) == 2 else int(np.argmax(I_B))
