@@ -26,45 +26,98 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from spinevo.evolve.cycle import cycle_average, orbit_rates
+from spinevo.evolve.cycle import _gauss_legendre, cycle_average
+from spinevo.dissipation import table_power_nb
+from spinevo.evolve.cycle_nb import averaged_power_nb
 from spinevo.evolve.full import _quat_to_dcm
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
 
-__all__ = ["integrate_averaged", "averaged_power", "representative_attitude"]
+__all__ = ["integrate_averaged", "averaged_power", "averaged_power_function", "phase0_rates",
+           "representative_attitude"]
+
+
+def averaged_power_function(law, I_B, settings: SolverSettings | None = None):
+    """Return ``f(H, I_d) -> <P_d>`` (W), the cycle-averaged power on the torque-free orbit (H, I_d).
+
+    Table laws already hold cycle averages; compiled laws use :func:`averaged_power_nb`; any
+    other law object with ``power(omega_B, I_B)`` uses :func:`spinevo.evolve.cycle.cycle_average`.
+    """
+    I_B = np.ascontiguousarray(I_B, dtype=float)
+    Imin, Imax = float(I_B.min()), float(I_B.max())
+    panel_width = float(settings.panel_width) if settings else 1.0
+    n_nodes = int(settings.n_nodes) if settings else 8
+    if getattr(law, "is_cycle_average", False):
+        spec = law.numba_spec()
+
+        def f(H, I_d):
+            if I_d >= Imax or I_d <= Imin:
+                return 0.0
+            return table_power_nb(float(H), float(I_d), spec.H_grid, spec.Id_grid, spec.P_table)
+    elif hasattr(law, "numba_spec"):
+        spec = law.numba_spec()
+        x, w = _gauss_legendre(n_nodes)
+
+        def f(H, I_d):
+            return averaged_power_nb(spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table,
+                                     float(H), float(I_d), I_B, x, w, panel_width)
+    else:
+        def f(H, I_d):
+            if I_d >= Imax or I_d <= Imin:
+                return 0.0
+            return cycle_average(lambda om: law.power(om, I_B), H, I_d, I_B,
+                                 panel_width=panel_width, n_nodes=n_nodes)
+    return f
 
 
 def averaged_power(law, H, I_d, I_B, settings: SolverSettings | None = None) -> float:
     """Cycle-averaged dissipated power <P_d> in W on the torque-free orbit (H, I_d)."""
+    return float(averaged_power_function(law, I_B, settings)(H, I_d))
+
+
+def phase0_rates(H, I_d, I_B) -> np.ndarray:
+    """Body rates (n, 3) rad/s at elliptic phase u = 0 of the orbits (H (n,), I_d (n,)).
+
+    With sn = 0, cn = dn = 1 both branches give omega = (a_1, 0, a_3) in sorted axes, with
+    a_1^2 = H^2 (I_3 - I_d)/(I_d I_1 (I_3 - I_1)) and a_3^2 = H^2 (I_d - I_1)/(I_d I_3 (I_3 - I_1)).
+    """
     I_B = np.asarray(I_B, float)
-    if I_d >= I_B.max() or I_d <= I_B.min():
-        return 0.0
-    if getattr(law, "is_cycle_average", False):
-        return float(law.power_at(H, I_d))
-    s = settings or SolverSettings(method="averaged")
-    return cycle_average(lambda om: law.power(om, I_B), H, I_d, I_B,
-                         panel_width=s.panel_width, n_nodes=s.n_nodes)
+    H = np.atleast_1d(np.asarray(H, float))
+    I_d = np.atleast_1d(np.asarray(I_d, float))
+    order = np.argsort(I_B, kind="stable")
+    I1, _, I3 = I_B[order]
+    out = np.zeros((H.size, 3))
+    if I3 - I1 <= 1e-15 * I3:  # sphere: any axis
+        out[:, order[2]] = H / I3
+        return out
+    out[:, order[0]] = H * np.sqrt(np.clip((I3 - I_d) / (I_d * I1 * (I3 - I1)), 0.0, None))
+    out[:, order[2]] = H * np.sqrt(np.clip((I_d - I1) / (I_d * I3 * (I3 - I1)), 0.0, None))
+    return out
 
 
 def representative_attitude(H_N, H_B) -> np.ndarray:
-    """Scalar-first q_BN of the smallest rotation with dcm_BN H_N/|H_N| = H_B/|H_B|."""
-    a = np.asarray(H_N, float) / np.linalg.norm(H_N)
-    b = np.asarray(H_B, float) / np.linalg.norm(H_B)
+    """Scalar-first q_BN (..., 4) of the smallest rotation with dcm_BN H_N/|H_N| = H_B/|H_B|.
+
+    H_N, H_B : (..., 3). A passive dcm about e by angle phi turns vectors actively by -phi, so the
+    axis is e = -(a x b)/|a x b| with a = H_N^, b = H_B^ (antiparallel: a half turn about a
+    perpendicular axis).
+    """
+    a = np.asarray(H_N, float)
+    b = np.asarray(H_B, float)
+    a = a / np.linalg.norm(a, axis=-1, keepdims=True)
+    b = b / np.linalg.norm(b, axis=-1, keepdims=True)
     axis = np.cross(a, b)
-    s = np.linalg.norm(axis)
-    c = float(np.clip(a @ b, -1.0, 1.0))
-    if s < 1e-15:
-        if c > 0:
-            return np.array([1.0, 0.0, 0.0, 0.0])
-        # antiparallel: half turn about any axis perpendicular to a
-        perp = np.cross(a, [1.0, 0.0, 0.0])
-        if np.linalg.norm(perp) < 1e-8:
-            perp = np.cross(a, [0.0, 1.0, 0.0])
-        perp /= np.linalg.norm(perp)
-        return np.concatenate([[0.0], perp])
+    s = np.linalg.norm(axis, axis=-1)
+    c = np.clip(np.sum(a * b, axis=-1), -1.0, 1.0)
     angle = np.arctan2(s, c)
-    # a passive dcm about e by angle phi turns vectors actively by -phi: use e = -(a x b)/|a x b|
-    e = -axis / s
-    return np.concatenate([[np.cos(angle / 2)], e * np.sin(angle / 2)])
+    e = -axis / np.where(s > 0, s, 1.0)[..., None]
+    anti = (s < 1e-15) & (c < 0)
+    if np.any(anti):
+        trial = np.cross(a, [1.0, 0.0, 0.0])
+        trial = np.where((np.linalg.norm(trial, axis=-1) < 1e-8)[..., None], np.cross(a, [0.0, 1.0, 0.0]), trial)
+        trial /= np.linalg.norm(trial, axis=-1, keepdims=True)
+        e = np.where(anti[..., None], trial, e)
+        angle = np.where(anti, np.pi, angle)
+    return np.concatenate([np.cos(angle / 2)[..., None], e * np.sin(angle / 2)[..., None]], axis=-1)
 
 
 def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
@@ -81,6 +134,7 @@ def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettin
     T0 = 0.5 * float(omega0_B @ H_B0)
     Imax = float(I_B.max())
     has_ext = bool(np.any(tau_N != 0.0))
+    power = averaged_power_function(law, I_B, settings)
     n_rhs = [0]
 
     def rhs(t, y):
@@ -90,7 +144,7 @@ def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettin
         H2 = float(H_N @ H_N)
         H = np.sqrt(H2)
         T_floor = H2 / (2.0 * Imax)
-        P = 0.0 if T <= T_floor * (1 + 1e-15) else averaged_power(law, H, H2 / (2.0 * T), I_B, settings)
+        P = 0.0 if T <= T_floor * (1 + 1e-15) else power(H, H2 / (2.0 * T))
         ext_power = (2.0 * T / H2) * float(H_N @ tau_N) if has_ext else 0.0
         return np.array([-P + ext_power, tau_N[0], tau_N[1], tau_N[2], P])
 
@@ -106,15 +160,13 @@ def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettin
     omega = np.empty((n, 3))
     q = np.empty((n, 4))
     P = np.empty(n)
+    H2 = np.sum(Y[:, 1:4] ** 2, axis=1)
+    H = np.sqrt(H2)
+    I_d = np.minimum(H2 / (2.0 * Y[:, 0]), Imax)
+    omega[:] = phase0_rates(H, I_d, I_B)
+    q[:] = representative_attitude(Y[:, 1:4], I_B * omega)
     for i in range(n):
-        T = Y[i, 0]
-        H_N = Y[i, 1:4]
-        H2 = float(H_N @ H_N)
-        H = np.sqrt(H2)
-        I_d = min(H2 / (2.0 * T), Imax)
-        omega[i] = orbit_rates(H, I_d, I_B, np.zeros(1))[0]
-        q[i] = representative_attitude(H_N, I_B * omega[i])
-        P[i] = averaged_power(law, H, I_d, I_B, settings)
+        P[i] = power(H[i], I_d[i])
     status = "ok" if sol.status == 0 else "error"
     # mean rate about H is 2T/|H|: count of revolutions about H
     rate = 2.0 * Y[:, 0] / np.linalg.norm(Y[:, 1:4], axis=1)

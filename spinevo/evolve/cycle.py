@@ -18,7 +18,10 @@ LAM (I_d < I_2), circulating about the minor axis:
 The body-rate period is 4 K(k)/lambda. A time average over one period is a uniform average over
 u in [0, 4K]. Near the separatrix (k -> 1) K grows like ln(4/k') and the rates sit near the
 intermediate axis for most of the cycle; the average is computed with Gauss-Legendre panels of
-fixed width in u, so the cost grows only like K and no part of the cycle is skipped.
+fixed width in u, so the cost grows only like K and no part of the cycle is skipped. Within
+1 - k^2 < 1e-9 of the separatrix (where scipy's ``ellipj`` loses accuracy) the average is taken
+by :meth:`spinevo.torquefree.TorqueFreeMotion.cycle_average`, which is exact up to k = 1 and
+gives the saddle-point value on the separatrix itself.
 
 References
 ----------
@@ -35,8 +38,10 @@ from spinevo.errors import check
 
 __all__ = ["orbit_rates", "cycle_average", "orbit_period", "K_SEPARATRIX_MIN"]
 
-#: smallest 1 - k^2 used (the exact separatrix has an infinite period; this is k' ~ 1e-7)
+#: smallest 1 - k^2 used by :func:`orbit_rates` (the exact separatrix has an infinite period)
 K_SEPARATRIX_MIN = 1e-14
+#: for 1 - k^2 below this, :func:`cycle_average` delegates to :class:`spinevo.torquefree.TorqueFreeMotion`
+SEPARATRIX_DELEGATE = 1e-9
 
 
 def _sorted(I_B):
@@ -142,6 +147,13 @@ def cycle_average(fn, H, I_d, I_B, *, panel_width: float = 1.0, n_nodes: int = 8
     if par is None:
         return float(np.asarray(fn(orbit_rates(H, I_d, I_B, np.zeros(1)))).reshape(-1)[0])
     _, _, m, _ = par
+    if m > 1.0 - SEPARATRIX_DELEGATE:
+        # scipy's ellipj loses the quarter period this close to the separatrix: use the rigid
+        # module's AGM-based Jacobi functions (slower, exact up to m = 1)
+        from spinevo.torquefree import TorqueFreeMotion
+
+        tf = TorqueFreeMotion.from_invariants(H, I_d, np.asarray(I_B, float))
+        return float(np.asarray(tf.cycle_average(lambda om: np.asarray(fn(om), float), 64)))
     span = 4.0 * ellipk(m)
     n_pan = max(4, int(np.ceil(span / panel_width)))
     x, w = _gauss_legendre(int(n_nodes))
