@@ -46,7 +46,7 @@ def _evolve():
     return evolve
 
 
-def default_saves_per_chunk(n_save: int, target_chunks: int = 50) -> int:
+def default_saves_per_chunk(n_save: int, target_chunks: int = 20) -> int:
     """Save intervals per chunk so a run has about ``target_chunks`` chunks (>= 1 interval)."""
     return max(1, math.ceil((n_save - 1) / target_chunks))
 
@@ -129,8 +129,8 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
         True: bar on a terminal, log lines otherwise (stderr); False: silent; a callable is
         called with a :class:`spinevo.progress.ChunkProgress` after each checkpointed chunk.
     saves_per_chunk : int, optional
-        Save intervals per chunk (default: about 50 chunks). Part of the checkpoint: a resume
-        must use the same value.
+        Save intervals per chunk (default: about 20 chunks, so a crash loses at most ~5 % of the
+        run). Part of the checkpoint: a resume must use the same value.
     max_frames : int, optional
         Frame budget of the Rerun stream (default: the scenario's ``output.max_frames``, else 2000).
     plots : bool, optional

@@ -40,7 +40,7 @@ def test_torque_free_run_stays_on_its_reference_polhode():
     H = traj.omega_BN_B * I_TEST
     h = H / np.linalg.norm(H, axis=1, keepdims=True)
     I_d0 = np.sum(H[0] ** 2) / np.sum(I_TEST * omega0**2)
-    # integrator rtol 1e-11; 1e-9 is a generous bound on the drift of the energy invariant
+    # integrator rtol 1e-10; 1e-9 is a generous bound on the drift of the energy invariant
     assert_allclose(np.sum(h**2 / I_TEST, axis=1), 1.0 / I_d0, rtol=1e-9)
 
 

@@ -49,8 +49,8 @@ def synthetic_evolve(omega0_B, q0_BN, I_B, law, t_end, settings, *, t_save=None,
     I_B = np.asarray(I_B, dtype=float)
     t_save = np.linspace(0.0, t_end, 11) if t_save is None else np.asarray(t_save, dtype=float)
     y0 = np.concatenate([omega0_B, q0_BN, [0.0]])
-    sol = solve_ivp(_sink_rhs, (0.0, t_end), y0, method="DOP853", t_eval=t_save, rtol=1e-11,
-                    atol=1e-13, args=(I_B, float(law), int(np.argmax(I_B))))
+    sol = solve_ivp(_sink_rhs, (0.0, t_end), y0, method="DOP853", t_eval=t_save, rtol=1e-10,
+                    atol=1e-12, args=(I_B, float(law), int(np.argmax(I_B))))
     omega, q = sol.y[:3].T, sol.y[3:7].T
     q = q / np.linalg.norm(q, axis=1, keepdims=True)
     theta = nutation_angle(omega, I_B)
@@ -85,7 +85,7 @@ class FakeScenario:
         return self.kappa
 
     def solver_settings(self):
-        return {"method": "synthetic-dop853", "rtol": 1e-11}
+        return {"method": "synthetic-dop853", "rtol": 1e-10}
 
 
 def synthetic_result(n: int = 41, t_end: float = 400.0) -> Result:
@@ -134,7 +134,7 @@ def test_netcdf_round_trip_is_identical(result, tmp_path):
     xr.testing.assert_identical(result.dataset, back.dataset)
     assert back.status == result.status
     assert back.provenance["scenario_digest"] == result.provenance["scenario_digest"]
-    assert back.provenance["solver_settings"] == {"method": "synthetic-dop853", "rtol": 1e-11}
+    assert back.provenance["solver_settings"] == {"method": "synthetic-dop853", "rtol": 1e-10}
 
 
 def test_volatile_provenance_stays_out_of_the_file(result, tmp_path):
@@ -172,7 +172,7 @@ def test_derived_dataset_rejects_nothing_silently():
 def test_synthetic_run_closes_the_ledger(result):
     """Precondition check of the test integrator: T(0) − T(t) = E_diss(t) to ~solver tolerance."""
     T = result.dataset["T"].values
-    # rtol = 1e-11 per step over ~10^3 steps; 1e-8 of T(0) leaves a wide margin for accumulation
+    # rtol = 1e-10 per step over ~10^3 steps; 1e-8 of T(0) leaves a wide margin for accumulation
     assert_allclose(T[0] - T, result.dataset["E_diss"].values, atol=1e-8 * T[0])
     assert T[-1] < 0.99 * T[0]  # the sink actually removed energy (the test is not vacuous)
 

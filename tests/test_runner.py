@@ -9,6 +9,7 @@ project's integrator.
 from __future__ import annotations
 
 import io
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +36,7 @@ def synthetic(monkeypatch):
 def _run(sc, out, **kw):
     kw.setdefault("progress", False)
     kw.setdefault("summary", False)
-    kw.setdefault("saves_per_chunk", 5)
+    kw.setdefault("saves_per_chunk", 8)
     kw.setdefault("plots", False)  # figures are checked once, on the module-wide full run
     return runner.run_scenario(sc, out, **kw)
 
@@ -69,7 +70,7 @@ def test_run_writes_netcdf_with_units_and_attributes(full_run):
         assert ds[name].attrs["units"] == unit, name
     assert back.status == "ok"
     assert back.provenance["scenario_digest"] == FakeScenario().digest
-    assert back.provenance["n_chunks"] == 8
+    assert back.provenance["n_chunks"] == 5
     assert "created_utc" in back.provenance  # from the side file
 
 
@@ -86,7 +87,7 @@ def test_angular_momentum_is_constant_across_chunks(full_run):
     """Internal dissipation leaves H_N fixed, also across chunk restarts."""
     ds = full_run[0].dataset
     H = ds["H_N"].values
-    # integrator rtol 1e-11 per step, a few 10^3 steps: 1e-8 relative is a generous accumulation bound
+    # integrator rtol 1e-10 per step, ~10^3 steps: 1e-8 relative is a generous accumulation bound
     assert_allclose(H, np.broadcast_to(H[0], H.shape), atol=1e-8 * np.linalg.norm(H[0]))
 
 
@@ -99,39 +100,41 @@ def test_ledger_closes_across_chunks(full_run):
     assert T[0] - T[-1] > 0.1 * T[0]  # precondition: substantial dissipation happened
 
 
-def test_interrupted_run_leaves_partial_result_and_checkpoint(synthetic, tmp_path):
-    """KeyboardInterrupt after chunk 3 → result.nc with status 'interrupted' up to chunk 3's end."""
-    out = tmp_path / "cut"
+@pytest.fixture(scope="module")
+def interrupted(tmp_path_factory):
+    """A run stopped by KeyboardInterrupt raised from the progress hook after chunk 2 of 5."""
+    out = tmp_path_factory.mktemp("cut")
 
     def hook(p: ChunkProgress):
-        if p.chunk == 3:
+        if p.chunk == 2:
             raise KeyboardInterrupt
 
-    with pytest.raises(KeyboardInterrupt):
-        _run(synthetic, out, progress=hook)
-    part = Result.load(out / "result.nc")
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(runner, "_evolve", lambda: synthetic_evolve)
+        with pytest.raises(KeyboardInterrupt):
+            _run(FakeScenario(), out, progress=hook)
+    return out
+
+
+def test_interrupted_run_leaves_partial_result_and_checkpoint(interrupted):
+    """After the interrupt: result.nc with status 'interrupted' up to chunk 2's end, and a checkpoint."""
+    part = Result.load(interrupted / "result.nc")
     assert part.status == "interrupted"
-    assert part.dataset.sizes["time"] == 4 * 5 + 1
-    ck = runner.Checkpoint.load(out / "checkpoint.json")
-    assert ck.chunks_done == 4
+    assert part.dataset.sizes["time"] == 3 * 8 + 1
+    ck = runner.Checkpoint.load(interrupted / "checkpoint.json")
+    assert ck.chunks_done == 3
     assert ck.t == part.dataset["time"].values[-1]
 
 
-def test_resume_equals_uninterrupted_run(synthetic, full_run, tmp_path):
-    """Interrupt after chunk 5 of 8, resume: the result file is byte-identical to the uninterrupted one.
+def test_resume_equals_uninterrupted_run(synthetic, full_run, interrupted, tmp_path):
+    """Interrupt after chunk 2 of 5, resume: the result file is byte-identical to the uninterrupted one.
 
     Exact equality holds because both runs restart the integrator at the same chunk boundaries
     from the same float64 state (the checkpoint's JSON floats round-trip exactly).
     """
     _, full_out = full_run
     out = tmp_path / "resumed"
-
-    def hook(p):
-        if p.chunk == 5:
-            raise KeyboardInterrupt
-
-    with pytest.raises(KeyboardInterrupt):
-        _run(synthetic, out, progress=hook)
+    shutil.copytree(interrupted, out)
     resumed = _run(synthetic, out, resume=True)
     assert resumed.status == "ok"
     xr.testing.assert_identical(resumed.dataset, Result.load(full_out / "result.nc").dataset)
@@ -279,7 +282,7 @@ def test_demo_resume_equals_uninterrupted_run(demo_run, tmp_path):
     out = tmp_path / "demo_cut"
 
     def hook(p):
-        if p.chunk == 20:
+        if p.chunk == 10:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):

@@ -146,7 +146,7 @@ def test_run_streams_every_chunk_within_the_frame_budget(monkeypatch, tmp_path):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         runner.run_scenario(FakeScenario(), tmp_path / "out", rrd=path, stream=f"rerun+http://127.0.0.1:{_free_port()}/proxy",
-                            progress=False, summary=False, plots=False, saves_per_chunk=5, max_frames=24)
+                            progress=False, summary=False, plots=False, saves_per_chunk=8, max_frames=24)
     assert sum(w.category is StreamWarning for w in caught) == 1  # one warning for the whole run
     tbl = _column(path, "/world/sat", "Transform3D:quaternion", index="sim_time")
     t = np.array(tbl.column("sim_time").cast(pa.int64()).to_pylist()) * 1e-9
