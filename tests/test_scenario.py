@@ -206,6 +206,9 @@ ERROR_TABLE = {
     "inertia_ratio_range.toml": ("inertia_ratio_range.toml", [
         "initial.dynamic_inertia_ratio = 0.2", "[0.5, 1]"]),
     "not_toml.toml": ("not_toml.toml", ["not valid TOML", "line 1"]),
+    "bouc_wen_inertia_override.toml": ("bouc_wen_inertia_override.toml", [
+        "satellite.inertia = [1.0, 2.0, 2.5]", "no inertia override with dissipation.law = "
+        "'bouc_wen'"]),
 }
 
 
@@ -476,10 +479,27 @@ def test_seed_structure_carries_the_joint():
     assert_allclose(scn.I_B, np.sort(sat.principal_inertia()[0]), rtol=1e-15)
 
 
-def test_bouc_wen_law_is_refused_with_a_clear_error():
-    scn = load_scenario(SCENARIOS / "seed_asymmetric_600s.toml")
-    with pytest.raises(ScenarioError, match="dissipation.law = 'bouc_wen' cannot be built"):
-        scn.dissipation_law()
+@pytest.mark.slow  # four quasi-static Bouc-Wen solves of the seed structure, ~1 s each
+def test_bouc_wen_table_at_seed_normalisation_is_negligible(tmp_path, monkeypatch):
+    """Seed yield scale (1 rad): the tabulated P_d would take > 1e4 yr to relax the tumble.
+
+    Measured: about 2e5 yr for a 10 deg SAM at 2 pi/600 rad/s; the bound says "more than
+    three orders of magnitude beyond the few-year GOES-8 time scale".
+
+    Issue 5: "with the seed's normalisation the Bouc-Wen yield scale is 1 rad and the
+    dissipation at realistic spin rates is negligible".
+    """
+    monkeypatch.setenv("SPINEVO_CACHE", str(tmp_path))
+    scn = load_scenario(SCENARIOS / "seed_asymmetric_600s.toml").with_overrides(
+        {"initial.nutation_deg": 10.0, "dissipation.table_points": 2})
+    law = scn.dissipation_law()
+    omega, _ = scn.initial_state()
+    I = scn.I_B
+    T0 = 0.5 * np.sum(I * omega**2)
+    T_min = np.sum((I * omega) ** 2) / (2 * I.max())
+    P = float(law.power(omega, I))
+    assert np.all(law.P_table >= 0) and law.P_table[0, 0] == law.P_table[0, -1] == 0.0
+    assert P > 0 and (T0 - T_min) / P > 1e4 * 365.25 * 86400
 
 
 def test_loading_never_imports_exudyn():

@@ -69,7 +69,7 @@ def check_consistency(c: dict, origins, source: str) -> None:
     law = dis["law"]
     allowed = {"none": (), "viscous": ("kappa", "relaxation_time"),
                "constant_q": ("Q", "rigidity", "density", "radius", "shape_factor"),
-               "bouc_wen": ()}[law]
+               "bouc_wen": ("table_points",)}[law]
     for key in dis:
         if key != "law" and key not in allowed:
             raise fail(origin_of(origins, f"dissipation.{key}", source),
@@ -82,10 +82,16 @@ def check_consistency(c: dict, origins, source: str) -> None:
             if key not in dis:
                 raise missing(source, f"dissipation.{key}", f"a value for law = 'constant_q'")
         dis.setdefault("shape_factor", 0.01)
-    if law == "bouc_wen" and (model == "rigid" or "bouc_wen" not in sat.get("joint", {})):
-        raise fail(origin_of(origins, "dissipation.law", source),
-                   "a structural model with a [satellite.joint.bouc_wen] element for "
-                   "law = 'bouc_wen'")
+    if law == "bouc_wen":
+        if model == "rigid" or "bouc_wen" not in sat.get("joint", {}):
+            raise fail(origin_of(origins, "dissipation.law", source),
+                       "a structural model with a [satellite.joint.bouc_wen] element for "
+                       "law = 'bouc_wen'")
+        if "inertia" in sat:
+            raise fail(origin_of(origins, "satellite.inertia", source),
+                       "no inertia override with dissipation.law = 'bouc_wen' (the table is "
+                       "computed from the structure, whose own inertias must drive the run)")
+        dis.setdefault("table_points", 6)
     # solver
     horizon = sol["horizon"]
     if "save_every" not in sol:

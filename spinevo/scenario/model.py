@@ -90,6 +90,7 @@ class DissipationSpec:
     density: float | None = None
     radius: float | None = None
     shape_factor: float | None = None
+    table_points: int | None = None
 
 
 @dataclass(frozen=True)
@@ -254,11 +255,7 @@ class Scenario:
         if d.law == "constant_q":
             return _dis.ConstantQLaw(d.Q, d.rigidity, d.density, d.radius,
                                      shape_factor=d.shape_factor)
-        raise ScenarioError(
-            f"{self.source_file}: dissipation.law = 'bouc_wen' cannot be built yet: expected "
-            "the Bouc-Wen dissipation table from the flexible model, which this version of "
-            "spinevo does not provide; use law = 'viscous' or 'constant_q'.",
-            file=self.source_file, key="dissipation.law", value="bouc_wen")
+        return _bouc_wen_table(self)
 
     def solver_settings(self):
         """``spinevo.evolve.SolverSettings`` for this scenario."""
@@ -272,6 +269,34 @@ class Scenario:
     def structure(self):
         """The ``spinevo.structure`` satellite, or None for model = 'rigid'."""
         return _structure(self.satellite, self._origins, self.source_file)
+
+
+def _bouc_wen_table(scn: Scenario):
+    """Tabulate the quasi-static Bouc-Wen dissipated power of the structure over I_d.
+
+    The table has one |H| node, the initial |H| (internal dissipation conserves it), and
+    ``dissipation.table_points`` Chebyshev nodes per regime (LAM, SAM); the principal-axis
+    boundaries carry P_d = 0.  Each node is one ``spinevo.flexible.quasi_static_power`` solve
+    (about a second); the table is cached under the structure digest and the grid.
+    """
+    from spinevo.dissipation import TabulatedLaw
+    from spinevo.flexible.power import quasi_static_power
+    structure = scn.structure()
+    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+    omega0, _ = scn.initial_state()
+    H0 = float(np.linalg.norm(I_B * omega0))
+    Id_grid = _init.table_nodes(I_B, scn.dissipation.table_points)
+    key = (f"spinevo.scenario bouc_wen table v1|{structure.digest()}|H={H0!r}|"
+           f"Id={Id_grid.tolist()!r}")
+
+    def power(H, Id):
+        omega = _init.omega_from_invariants(I_B, H, Id)
+        return max(float(quasi_static_power(structure, omega, I_B).P_d), 0.0)
+
+    def build():
+        return TabulatedLaw.from_callable(power, [H0], Id_grid, I_B, digest=key)
+
+    return TabulatedLaw.cached(build, key)
 
 
 @functools.lru_cache(maxsize=32)
