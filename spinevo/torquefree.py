@@ -58,6 +58,7 @@ References
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from scipy.special import ellipkm1, elliprf, elliprj
@@ -65,7 +66,7 @@ from scipy.special import ellipkm1, elliprf, elliprj
 from spinevo.errors import check
 from spinevo.rigid import _inertia, _omega, regime as _regime
 
-__all__ = ["TorqueFreeMotion"]
+__all__ = ["TorqueFreeMotion", "periods"]
 
 
 # --------------------------------------------------------------------------------------
@@ -140,8 +141,18 @@ def _incomplete_Pi(sn, cn, dn, n):
     return sn * elliprf(cn * cn, dn * dn, 1.0) + (n / 3.0) * sn * s2 * elliprj(cn * cn, dn * dn, 1.0, 1.0 - n * s2)
 
 
-def _gauss_legendre(n_nodes: int, a: float, b: float):
+@lru_cache(maxsize=16)
+def _legendre_nodes(n_nodes: int):
+    """Gauss–Legendre nodes/weights on [−1, 1], cached (read-only) since the averaged
+    integrator calls cycle_average at every step."""
     x, w = np.polynomial.legendre.leggauss(n_nodes)
+    x.setflags(write=False)
+    w.setflags(write=False)
+    return x, w
+
+
+def _gauss_legendre(n_nodes: int, a: float, b: float):
+    x, w = _legendre_nodes(n_nodes)
     return 0.5 * (b - a) * x + 0.5 * (b + a), 0.5 * (b - a) * w
 
 
@@ -529,6 +540,78 @@ class TorqueFreeMotion:
 
 
 # --------------------------------------------------------------------------------------
+def periods(omega_B, I_B):
+    """Vectorised P_ψ (``period_omega``) and P_φ (``period_precession``) of many spin states.
+
+    Parameters
+    ----------
+    omega_B : array_like, shape (..., 3)
+        Body rates, rad/s (non-zero).
+    I_B : array_like, shape (3,)
+        Principal moments, kg m², any order.
+
+    Returns
+    -------
+    P_psi, P_phi : ndarray, shape (...)
+        s. Same values as ``TorqueFreeMotion.from_state(w, I_B).P_psi / .P_phi`` row by row
+        (``inf`` for P_ψ on the separatrix and for stationary states, where P_φ = 2π I_d/H),
+        without building one object per sample.
+
+    Notes
+    -----
+    P_ψ = 4K(m)/λ with K from the complementary parameter (``scipy.special.ellipkm1``); P_φ
+    from the closed form of <φ̇> given in the module notes.
+    """
+    I = _inertia(I_B)
+    check(I.shape == (3,), "I_B.shape", I.shape, "(3,)")
+    w = _omega(omega_B)
+    perm, flip, I_S = _sorting(I)
+    w_S = w[..., list(perm)] * flip
+    I1, I2, I3 = (float(x) for x in I_S)
+    Iw2 = I_S * w_S**2
+    two_T = np.sum(Iw2, axis=-1)
+    check(bool(np.all(two_T > 0.0)), "omega_B", "zero angular velocity", "non-zero spins")
+    H2 = np.sum((I_S * w_S) ** 2, axis=-1)
+    H = np.sqrt(H2)
+    I_d = H2 / two_T
+    d1 = np.maximum(np.sum(Iw2 * (I_S - I1), axis=-1) / two_T, 0.0)
+    d2 = np.sum(Iw2 * (I_S - I2), axis=-1) / two_T
+    d3 = np.maximum(-np.sum(Iw2 * (I_S - I3), axis=-1) / two_T, 0.0)
+    P_psi = np.full(I_d.shape, np.inf)
+    P_phi = 2.0 * np.pi * I_d / H  # stationary value, overwritten below where the motion is not
+    if I3 == I1:
+        return P_psi, P_phi
+    sam = (I2 == I1) | ((I2 != I3) & (d2 > 0.0))
+    lam_ = (~sam) & ((I2 == I3) | (d2 < 0.0))
+    sep = ~(sam | lam_)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lam_sam = H * np.sqrt((I3 - I2) * d1 / (I_d * I1 * I2 * I3))
+        lam_lam = H * np.sqrt((I2 - I1) * d3 / (I_d * I1 * I2 * I3))
+        lam = np.where(sam, lam_sam, lam_lam)
+        if I2 == I1:
+            k2c_sam = np.ones_like(I_d)
+        else:
+            k2c_sam = np.where(d1 > 0.0, (I3 - I1) * d2 / ((I3 - I2) * d1), 1.0)
+        if I2 == I3:
+            k2c_lam = np.ones_like(I_d)
+        else:
+            k2c_lam = np.where(d3 > 0.0, (I3 - I1) * (-d2) / ((I2 - I1) * d3), 1.0)
+        k2c = np.clip(np.where(sam, k2c_sam, k2c_lam), 0.0, 1.0)
+        moving = (sam | lam_) & (lam > 0.0)
+        K = ellipkm1(np.where(moving, k2c, 0.5))
+        P_psi = np.where(moving & (k2c > 0.0), 4.0 * K / lam, P_psi)
+        n_sam = -I3 * (I2 - I1) / (I1 * (I3 - I2)) if I3 > I2 else 0.0
+        n_lam = -I1 * (I3 - I2) / (I3 * (I2 - I1)) if I2 > I1 else 0.0
+        n = np.where(sam, n_sam, n_lam)
+        kc = np.where(moving & (k2c > 0.0), k2c, 0.5)
+        ratio = 1.0 + (n / 3.0) * elliprj(0.0, kc, 1.0, 1.0 - n) / elliprf(0.0, kc, 1.0)
+        rate = np.where(sam, H / I3 + H * (I3 - I1) / (I1 * I3) * ratio, H / I1 - H * (I3 - I1) / (I1 * I3) * ratio)
+        rate = np.where(k2c > 0.0, rate, H / I2)
+    P_phi = np.where(moving, 2.0 * np.pi / rate, P_phi)
+    P_phi = np.where(sep, 2.0 * np.pi * I2 / H, P_phi)
+    return P_psi, P_phi
+
+
 def _sorting(I):
     perm = tuple(int(p) for p in np.argsort(I, kind="stable"))
     parity = np.linalg.det(np.eye(3)[list(perm)])

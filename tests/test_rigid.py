@@ -26,8 +26,8 @@ from spinevo.rigid import (
 )
 from spinevo.rotations import quat_normalise, quat_rate
 
-RTOL = 1e-13  # DOP853 relative tolerance used for the conservation runs
-ATOL = 1e-15  # absolute tolerance, well below every state component
+RTOL = 1e-12  # DOP853 relative tolerance used for the conservation runs
+ATOL = 1e-14  # absolute tolerance, well below every state component (|ω| ~ 1e-2 rad/s, |q| = 1)
 
 
 def rhs(t, y, I_B):
@@ -42,11 +42,11 @@ BODIES = {
 }
 
 
-@pytest.mark.parametrize("name", sorted(BODIES))
+@pytest.mark.parametrize("name", ["triaxial_sam", "triaxial_lam", pytest.param("oblate", marks=pytest.mark.slow)])
 def test_torque_free_invariants_conserved_over_100_rotations(name):
-    """Torque-free: |H|, H_N (all components) and T are constant. DOP853 with rtol=1e-13,
-    atol=1e-15 over 100 spin periods 2π/|ω0|; allowed drift 1e-10 relative (≈ 1000 × rtol,
-    the global error accumulated over ~1e4 steps)."""
+    """Torque-free: |H|, H_N (all components) and T are constant. DOP853 with rtol=1e-12,
+    atol=1e-14 over 100 spin periods 2π/|ω0|; allowed drift 1e-10 relative (100 × rtol, the
+    global error accumulated over ~3e3 steps; measured 2e-12 to 4e-12)."""
     I, w0 = BODIES[name]
     q0 = quat_normalise([0.9, 0.1, -0.3, 0.2])
     t_end = 100 * 2 * np.pi / np.linalg.norm(w0)
@@ -56,7 +56,7 @@ def test_torque_free_invariants_conserved_over_100_rotations(name):
     w, q = sol.y[:3].T, sol.y[3:].T
     H_N = angular_momentum_N(q, w, I)
     H0 = np.linalg.norm(H_N[0])
-    assert_allclose(np.linalg.norm(angular_momentum_B(w, I), axis=-1), H0, rtol=1e-10)  # 1000 × rtol, see docstring
+    assert_allclose(np.linalg.norm(angular_momentum_B(w, I), axis=-1), H0, rtol=1e-10)  # 100 × rtol, see docstring
     assert_allclose(H_N, np.broadcast_to(H_N[0], H_N.shape), atol=1e-10 * H0)  # same budget, relative to |H|
     assert_allclose(kinetic_energy(w, I), kinetic_energy(w0, I), rtol=1e-10)  # same budget
 

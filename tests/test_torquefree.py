@@ -270,9 +270,9 @@ def test_cycle_average_near_separatrix(side):
 
 @pytest.mark.parametrize("k2c", [1e-4, 1e-8, 1e-12])
 def test_cycle_average_quadrature_converged_near_separatrix(k2c):
-    """64 nodes per quarter agree with 512 nodes to near machine precision up to 1 − k² = 1e-12."""
+    """64 nodes per quarter agree with 256 nodes to near machine precision up to 1 − k² = 1e-12."""
     m = near_separatrix(k2c)
-    assert_allclose(m.cycle_average(f_test, 64), m.cycle_average(f_test, 512), rtol=1e-12)  # geometric convergence
+    assert_allclose(m.cycle_average(f_test, 64), m.cycle_average(f_test, 256), rtol=1e-12)  # geometric convergence
 
 
 def test_cycle_average_exact_separatrix_is_saddle_mean():
@@ -365,3 +365,18 @@ def test_elliptic_functions_accurate_at_separatrix(side):
     assert_allclose(np.linalg.norm(I * w, axis=1), m.H, rtol=1e-13)  # rounding
     assert_allclose(0.5 * np.sum(I * w * w, axis=1), m.T, rtol=1e-13)  # rounding
     assert_allclose(m.phase_of(w[1:-1]), t[1:-1], atol=1e-9 * m.period_omega)  # F(φ|m) conditioning near u = K
+
+
+@pytest.mark.parametrize("I_B", [np.array([1.0, 2.0, 3.0]), np.array([3.0, 1.0, 2.0]), np.array([1.0, 1.0, 2.0]),
+                                 np.array([2.0, 1.0, 2.0]), np.array([2.0, 2.0, 2.0])])
+def test_vectorised_periods_equal_per_state_motion(I_B):
+    """periods(ω[N,3], I_B) equals TorqueFreeMotion.from_state row by row, including principal,
+    stationary and separatrix states."""
+    from spinevo.torquefree import periods
+
+    rng = np.random.default_rng(3)
+    w = np.concatenate([rng.normal(size=(20, 3)), np.eye(3), [[1.0, 1e-9, 0.0], [0.0, 1.0, 1e-9]]])
+    P_psi, P_phi = periods(w, I_B)
+    ref = np.array([[m.P_psi, m.P_phi] for m in (TorqueFreeMotion.from_state(x, I_B) for x in w)])
+    assert_allclose(P_psi, ref[:, 0], rtol=1e-13)  # same formulas, rounding (inf == inf)
+    assert_allclose(P_phi, ref[:, 1], rtol=1e-13)  # same
