@@ -260,45 +260,94 @@ def integrate(system, load_basis, load_coeffs, h, r0=None, v0=None, g0=None, obs
         obs_h[0] = (1.0 - a) * (WK @ g)
     r_s[0], v_s[0], g_s[0] = r, v, g
 
-    A_dyn = 4.0 / h**2 * M + 2.0 / h * C
-    d_fact = np.ones(n) if hyst else None
-    lu = sla.lu_factor(A_dyn + K)
-    n_fact, n_iter = 1, 0
-    dr = h * v  # predictor: constant velocity
-    for k in range(1, nt):
-        f1 = coeffs[k] @ basis
-        rhs_const = 4.0 / h * (M @ v) + F0 + f1
-        converged = False
+    cache = {}  # step size -> [A_dyn, lu, D used in lu]
+    counts = dict(fact=0, iter=0)
+
+    def factor(hs, d):
+        entry = cache.get(hs)
+        if entry is None:
+            entry = cache[hs] = [4.0 / hs**2 * M + 2.0 / hs * C, None, None]
+        Jm = entry[0] + (K * (a + (1.0 - a) * d)[None, :] if hyst else K)
+        entry[1], entry[2] = sla.lu_factor(Jm), (d.copy() if hyst else None)
+        counts["fact"] += 1
+        return entry
+
+    def newton(r, v, g, F0, f1, hs, dr):
+        """One trapezoidal step of size hs; returns (dr, converged).
+
+        Newton with the analytic Jacobian and a backtracking line search on the residual norm:
+        the Bouc-Wen increment has a kink at du = 0 (its slope jumps at a velocity reversal),
+        where plain Newton can cycle between the two sides.
+        """
+        entry = cache.get(hs) or factor(hs, np.ones(n))
+        rhs_const = 4.0 / hs * (M @ v) + F0 + f1
+
+        def residual(d):
+            g1, dz = gstep(g, d)
+            return (4.0 / hs**2 * (M @ d) + C @ (2.0 / hs * d - v) + restoring(r + d, g1)
+                    - rhs_const), dz
+
+        res, dz = residual(dr)
+        nrm = np.linalg.norm(res)
+        err_prev = np.inf
         for it in range(max_iter):
-            v1 = 2.0 / h * dr - v
-            g1, dz = gstep(g, dr)
-            q1 = restoring(r + dr, g1)
-            res = 4.0 / h**2 * (M @ dr) + C @ v1 + q1 - rhs_const
-            if hyst and np.max(np.abs(dz - d_fact)) > 0.05 * max(1.0, np.max(np.abs(d_fact))):
-                d_fact = dz
-                lu = sla.lu_factor(A_dyn + K * (a + (1.0 - a) * dz)[None, :])
-                n_fact += 1
-            delta = sla.lu_solve(lu, res)
-            dr = dr - delta
-            n_iter += 1
+            if hyst and np.max(np.abs(dz - entry[2])) > 0.05 * max(1.0, np.max(np.abs(entry[2]))):
+                entry = factor(hs, dz)
+            delta = sla.lu_solve(entry[1], res)
+            lam = 1.0
+            while True:
+                trial = dr - lam * delta
+                res_t, dz_t = residual(trial)
+                nrm_t = np.linalg.norm(res_t)
+                if nrm_t <= (1.0 - 1e-4 * lam) * nrm or lam < 1.0 / 64:
+                    break
+                lam *= 0.5
+            dr, res, dz, nrm = trial, res_t, dz_t, nrm_t
+            counts["iter"] += 1
             scale = max(np.max(np.abs(r + dr)), np.max(np.abs(dr)), 1e-300)
             err = np.max(np.abs(delta))
-            # converged, or stalled at the round-off floor of the stiff solve (cond(J) ~ 1e8)
-            if err <= rtol * scale or (it > 0 and err > 0.5 * err_prev and err <= 1e-7 * scale):
-                converged = True
-                break
-            err_prev = err
-        if not converged:
-            raise RuntimeError(f"Newton did not converge at step {k} (t = {k * h:.6g} s); reduce h")
-        v1 = 2.0 / h * dr - v
+            force_scale = max(np.linalg.norm(rhs_const), 1e-300)
+            if nrm <= 1e-13 * force_scale:  # residual at round-off of the force balance
+                return dr, True
+            # full Newton step that is small, or stalled at the round-off floor of the stiff
+            # solve (cond(J) ~ 1e8); damped steps never count as convergence
+            if lam == 1.0 and (err <= rtol * scale
+                               or (it > 0 and err > 0.5 * err_prev and err <= 1e-7 * scale)):
+                return dr, True
+            err_prev = err if lam == 1.0 else np.inf
+        return dr, False
+
+    def advance(state, f0, f1, hs, depth):
+        """Step of size hs from state; on Newton failure, two half steps (load interpolated
+        linearly), recursively: the exact increments need each DOF monotone within a step, which
+        fails where velocities reverse under strong hysteresis."""
+        r, v, g, F0, dr_guess = state
+        dr, ok = newton(r, v, g, F0, f1, hs, dr_guess)
+        if not ok:
+            if depth >= 10:
+                raise RuntimeError(f"Newton did not converge near t = {k * h:.6g} s even with "
+                                   f"step {hs:.3g} s; reduce h")
+            fm = 0.5 * (f0 + f1)
+            st, l1 = advance(state[:4] + (0.5 * dr_guess,), f0, fm, 0.5 * hs, depth + 1)
+            st, l2 = advance(st, fm, f1, 0.5 * hs, depth + 1)
+            return st, l1 + l2
+        v1 = 2.0 / hs * dr - v
         g1, _ = gstep(g, dr)
         r1 = r + dr
         q1 = restoring(r1, g1)
-        F1 = f1 - C @ v1 - q1
-        work[k] = work[k - 1] + dr @ (0.5 * (f0 + f1))
-        visc[k] = visc[k - 1] + dr @ (C @ (0.5 * (v + v1)))
-        if hyst:
-            hys[k] = hys[k - 1] + (1.0 - a) * dr @ (K @ (0.5 * (g + g1)))
+        ledger = np.array([dr @ (0.5 * (f0 + f1)), dr @ (C @ (0.5 * (v + v1))),
+                           (1.0 - a) * dr @ (K @ (0.5 * (g + g1))) if hyst else 0.0])
+        return (r1, v1, g1, f1 - C @ v1 - q1, dr), ledger
+
+    state = (r, v, g, F0, h * v)  # predictor: constant velocity
+    for k in range(1, nt):
+        f1 = coeffs[k] @ basis
+        state, ledger = advance(state, f0, f1, h, 0)
+        r1, v1, g1 = state[0], state[1], state[2]
+        q1 = f1 - C @ v1 - state[3]
+        work[k] = work[k - 1] + ledger[0]
+        visc[k] = visc[k - 1] + ledger[1]
+        hys[k] = hys[k - 1] + ledger[2]
         kin[k] = 0.5 * v1 @ (M @ v1)
         ela[k] = 0.5 * a * r1 @ (K @ r1)
         obs_d[k], obs_f[k] = W @ r1, W @ q1
@@ -307,8 +356,8 @@ def integrate(system, load_basis, load_coeffs, h, r0=None, v0=None, g0=None, obs
         if k % save_every == 0:
             j = k // save_every
             r_s[j], v_s[j], g_s[j] = r1, v1, g1
-        dr = dr.copy()  # predictor for the next step: same increment
-        r, v, g, f0, F0 = r1, v1, g1, f1, F1
+        f0 = f1
+    n_iter, n_fact = counts["iter"], counts["fact"]
     return Trajectory(t=t_save, r=r_s, v=v_s, g=g_s, t_obs=np.arange(nt) * h, obs_disp=obs_d,
                       obs_force=obs_f, obs_hyst=obs_h, work=work, viscous=visc, hysteretic=hys, kinetic=kin,
                       elastic=ela, newton_iterations=n_iter, factorizations=n_fact)

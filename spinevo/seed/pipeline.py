@@ -215,7 +215,9 @@ def run_fem(setup, period_s, beta=10.0, n_periods=3.0, steps_per_period=400, u_y
     euler : bool
         Include the Euler term of the general field (the seed does not).
     start : {"equilibrium", "rest"}
-        Quasi-static equilibrium at t = 0, or rest (r = v = g = 0).
+        Quasi-static equilibrium at t = 0; or rest for the modes the step resolves
+        (``omega h < 1``) with the unresolved ones at equilibrium (the trapezoidal rule does not
+        damp them, so starting them off equilibrium only makes them ring at the Nyquist rate).
     h : float, optional, s
         Step size.
 
@@ -241,9 +243,12 @@ def run_fem(setup, period_s, beta=10.0, n_periods=3.0, steps_per_period=400, u_y
     n = setup.K.shape[0]
     r0 = np.zeros(n)
     g0 = np.zeros(n)
-    if start == "equilibrium":
-        f0 = coeffs[0] @ setup.load_basis
-        Phi_e, om_e = setup.Phi[:, 6:], setup.omega[6:]
+    f0 = coeffs[0] @ setup.load_basis
+    Phi_e, om_e = setup.Phi[:, 6:], setup.omega[6:]
+    if start == "rest":
+        keep = om_e * h > 1.0
+        Phi_e, om_e = Phi_e[:, keep], om_e[keep]
+    if om_e.size:
         r0 = Phi_e @ ((Phi_e.T @ f0) / om_e**2)
         if bw is not None:
             g0 = u_y * bouc_wen_increment_n1(np.zeros(n), r0 / u_y, 1.0, beta, 1.0 - beta)[0]
@@ -581,3 +586,67 @@ def fem_energy_per_cycle(run, A=1.0):
     d_hyst = tr.hysteretic[-1] - tr.hysteretic[-1 - n_per]
     d_rkr = (tr.elastic[-1] - tr.elastic[-1 - n_per]) / run.a  # elastic = a r K r / 2
     return float(d_hyst - (1.0 - run.a) * A * d_rkr)
+
+
+# ------------------------------------------------------------------- one case, end to end
+@dataclass(frozen=True)
+class SeedCase:
+    """Everything the paper computes for one (model, spin period, beta).
+
+    Attributes
+    ----------
+    run : FemRun; spectrum : Spectrum; peaks_hz, peak_amplitudes : (m,) FFT peaks, largest first;
+    fit : SinusoidFit; k_system : float N/m (LSQ); k_ratio_max : float N/m -- the paper's reading
+    (max of the point-wise ratio where |x| > 0.2 max|x|); sdof : SdofRun;
+    energy_sdof : float J -- SDOF absorbed energy per cycle; energy_fem : float J -- FEM
+    hysteretic energy per spin period; loop_opening : float N -- max |(1-a) k (g - x)| of the SDOF.
+    """
+
+    run: FemRun
+    spectrum: Spectrum
+    peaks_hz: np.ndarray
+    peak_amplitudes: np.ndarray
+    fit: SinusoidFit
+    k_system: float
+    k_ratio_max: float
+    sdof: SdofRun
+    energy_sdof: float
+    energy_fem: float
+    loop_opening: float
+
+
+def analyse_case(setup, period_s, beta, n_periods=3.0, steps_per_period=400, sdof_cycles=4,
+                 sdof_steps=400, u_y=1.0, a=0.5, max_components=3):
+    """Run the whole seed sequence (Fig. 13) for one case.
+
+    Parameters
+    ----------
+    setup : FemSetup
+    period_s : float, s
+    beta : float
+    n_periods, steps_per_period : FEM run length and resolution (see :func:`run_fem`).
+    sdof_cycles, sdof_steps : SDOF run length and resolution (see :func:`run_sdof`).
+    u_y : float, m -- yield scale (seed 1).
+    a : float -- elastic ratio (seed 0.5).
+    max_components : int -- at most this many FFT peaks go into the fit.
+
+    Returns
+    -------
+    SeedCase
+    """
+    run = run_fem(setup, period_s, beta=beta, n_periods=n_periods, steps_per_period=steps_per_period,
+                  u_y=u_y, a=a)
+    spec = spectrum(run.t, run.total_force)
+    peaks, amps = peak_frequencies(spec, n_peaks=max_components)
+    sfit = fit_sinusoids(run.t, run.total_force, peaks)
+    ksys = k_system(run.total_force, run.total_disp)
+    F = run.total_force - run.total_force.mean()
+    x = run.total_disp - run.total_disp.mean()
+    ok = np.abs(x) > 0.2 * np.max(np.abs(x))
+    k_ratio_max = float(np.max(F[ok] / x[ok]))
+    sd = run_sdof(sfit, run.mass, ksys, beta, n_cycles=sdof_cycles, steps_per_cycle=sdof_steps,
+                  u_y=u_y, a=a)
+    opening = float(np.max(np.abs((1.0 - a) * ksys * (sd.g - sd.x))))
+    return SeedCase(run=run, spectrum=spec, peaks_hz=peaks, peak_amplitudes=amps, fit=sfit,
+                    k_system=ksys, k_ratio_max=k_ratio_max, sdof=sd, energy_sdof=sd.energy_per_cycle,
+                    energy_fem=fem_energy_per_cycle(run), loop_opening=opening)
