@@ -336,6 +336,47 @@ def test_digest_changes_with_any_value(tmp_path, key):
     assert base.with_overrides({key: CHANGES[key]}).digest != base.digest
 
 
+SEED_CHANGES = {
+    "satellite.joint.stiffness": 2.0, "satellite.joint.damping": 0.1,
+    "satellite.joint.bouc_wen.stiffness": 1.5, "satellite.joint.bouc_wen.beta": 11.0,
+    "satellite.joint.bouc_wen.gamma": -8.5, "satellite.joint.bouc_wen.n": 2.0,
+    "satellite.joint.bouc_wen.a": 0.4, "satellite.joint.bouc_wen.A": 1.1,
+    "satellite.joint.bouc_wen.yield_angle_deg": 1.0, "dissipation.table_points": 3,
+    "satellite.model": "symmetric",
+    "flexible_window": [{"start_min": 10.0, "duration_min": 5.0}],
+}
+
+
+@pytest.mark.parametrize("key", sorted(SEED_CHANGES))
+def test_digest_changes_with_any_structural_value(key):
+    base = load_scenario(SCENARIOS / "base" / "seed.toml")
+    assert base.with_overrides({key: SEED_CHANGES[key]}).digest != base.digest
+
+
+def test_flexible_windows_are_read_in_si():
+    scn = load_scenario(SCENARIOS / "base" / "seed.toml").with_overrides(
+        {"flexible_window": [{"start_min": 10.0, "duration_min": 5.0},
+                             {"start_h": 1.0, "duration": 60.0}]})
+    assert [(w.start, w.duration) for w in scn.flexible_windows] == [(600.0, 300.0),
+                                                                     (3600.0, 60.0)]
+
+
+def test_overlapping_flexible_windows_are_refused():
+    with pytest.raises(ScenarioError, match=r"flexible_window\[1\].start = 700.0 .* without "
+                                            "overlap"):
+        load_scenario(SCENARIOS / "base" / "seed.toml").with_overrides(
+            {"flexible_window": [{"start": 600.0, "duration": 300.0},
+                                 {"start": 700.0, "duration": 60.0}]})
+
+
+def test_toml_datetime_epoch_equals_string_epoch(tmp_path):
+    """A native TOML datetime and the ISO string give the same normalised epoch and digest."""
+    a = load_scenario(_write(tmp_path, "a.toml", 'epoch_utc = 2014-01-01T00:00:00Z\n' + BASE_TEXT))
+    b = load_scenario(_write(tmp_path, "b.toml",
+                             'epoch_utc = "2014-01-01T00:00:00+00:00"\n' + BASE_TEXT))
+    assert a.epoch_utc == b.epoch_utc == "2014-01-01T00:00:00Z" and a.digest == b.digest
+
+
 def test_to_dict_round_trip_keeps_digest():
     """to_dict() is SI and complete: validating it again gives the same scenario."""
     for name in ("demo", "goes8_detumble", "seed_symmetric_1800s"):

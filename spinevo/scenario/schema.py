@@ -177,15 +177,17 @@ KEYS: tuple[Key, ...] = (
     Key("name", "str", "-", "Short scenario name (recorded in results).",
         default_doc="file name stem"),
     Key("description", "str", "-", "Free text.", default=""),
-    Key("epoch_utc", "utc", "-", "Epoch of t = 0 as an ISO 8601 UTC time (normalised to "
-        "'YYYY-MM-DDTHH:MM:SS[.ffffff]Z'); none means times are relative only."),
+    Key("epoch_utc", "utc", "-", "Epoch of t = 0 as an ISO 8601 UTC time, quoted or a TOML datetime "
+        "(normalised to 'YYYY-MM-DDTHH:MM:SS[.ffffff]Z'; no offset means UTC); none means "
+        "times are relative only."),
     # --- satellite
     Key("satellite.model", "choice", "-", "Satellite model: 'rigid' (inertias only) or a "
         "structural model built by spinevo.structure.", default=REQUIRED, choices=SATELLITE_MODELS),
     Key("satellite.inertia", "vector3", "kg m^2", "Principal inertias (I_1, I_2, I_3) along the "
         "body axes B; positive and obeying the triangle inequality I_i <= I_j + I_k.",
         default_doc="required for 'rigid'; otherwise derived from the structure"),
-    Key("satellite.mass", "float", "kg", "Total mass (recorded with the result).",
+    Key("satellite.mass", "float", "kg", "Total mass: informational (part of the content "
+        "and digest; the evolution uses the inertias, the structure its own masses).",
         minimum=0.0, open_min=True),
     Key("satellite.joint.stiffness", "float", "N m/rad", "Linear rotational stiffness k of "
         "each appendage hinge axis (in parallel with the Bouc-Wen element, if any).",
