@@ -33,6 +33,7 @@ def _crossing_times(t, I_d, levels):
     out = []
     for lev in levels:
         i = int(np.argmax(I_d >= lev))
+        assert i > 0 and I_d[i] >= lev, f"I_d never reached {lev}"
         out.append(t[i - 1] + (lev - I_d[i - 1]) * (t[i] - t[i - 1]) / (I_d[i] - I_d[i - 1]))
     return np.array(out)
 
@@ -126,12 +127,12 @@ def test_averaged_representative_state_is_consistent(pair):
 # ---------------------------------------------------------------- scaling laws
 def test_constant_q_relaxation_time_scales_as_omega_minus_3():
     """Constant-Q law: the time to go from I_d0 to 0.99 I_max at a fixed orbit shape scales as omega^-3."""
-    law = ConstantQLaw(Q=100.0, rigidity=1e9, density=2000.0, radius=1.0)
+    law = ConstantQLaw(Q=50.0, rigidity=1e9, density=2000.0, radius=3.0)
     s_rate = np.array([1.0, 2.0, 4.0])
     times = []
     for s in s_rate:
         w0 = s * np.array([0.3, 1.0, 0.2])  # SAM, same shape for every rate
-        t_end = 4.0e3 / s**3
+        t_end = 1.2e4 / s**3  # reaches 0.99 I_max at ~5e3 / s^3
         tr = evolve(w0, Q0, I_STD, law, t_end, SolverSettings(method="averaged", rtol=1e-10), t_save=np.linspace(0, t_end, 2001))
         times.append(_crossing_times(tr.t, tr.dynamic_inertia, [0.99 * I_STD.max()])[0])
     slope = np.polyfit(np.log(s_rate), np.log(times), 1)[0]

@@ -1,0 +1,170 @@
+"""Validation: relaxation of a dissipating free rigid body (see source.md for the claims).
+
+1. LAM -> SAM relaxation of a triaxial body: full and averaged integrators on one plot; the
+   averaged I_d(t) follows the full one (max difference <= 1% of I_max - I_min, times to reach
+   four I_d levels within 0.5%).
+2. Explorer-1-like prolate spinner started 1 deg off its minor axis flips to major-axis spin.
+3. Axisymmetric small-angle decay with the viscous law: fitted tau equals
+   H^2 (I_a - I_t) / (kappa I_a I_t) within 0.1%.
+4. Constant-Q law: relaxation time vs spin rate, full and averaged integrators; fitted exponent
+   -3 within 0.03 (Burns & Safronov 1973).
+
+``main(fast=False, out=None)`` writes ``relaxation.png`` and ``summary.txt`` into ``out``
+(default ``validation/relaxation/output/``) and raises AssertionError if a claim fails.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from spinevo.dissipation import ConstantQLaw, ViscousNutationLaw  # noqa: E402
+from spinevo.evolve import SolverSettings, evolve  # noqa: E402
+from spinevo.rigid import nutation_angle, regime  # noqa: E402
+
+I_STD = np.array([1.0, 2.0, 3.0])
+Q0 = np.array([0.9, 0.1, 0.3, 0.2])
+
+
+def _crossing_times(t, I_d, levels):
+    out = []
+    for lev in levels:
+        i = int(np.argmax(I_d >= lev))
+        if I_d[i] < lev or i == 0:
+            raise AssertionError(f"I_d never reached {lev} kg m^2 within the run (max {I_d.max():.6g})")
+        out.append(t[i - 1] + (lev - I_d[i - 1]) * (t[i] - t[i - 1]) / (I_d[i] - I_d[i - 1]))
+    return np.array(out)
+
+
+def lam_to_sam(fast):
+    kappa = 5e-4 if fast else 2.5e-4
+    t_end = 16000.0 if fast else 32000.0
+    w0 = np.array([1.0, 0.15, 0.1])
+    law = ViscousNutationLaw(kappa)
+    full = evolve(w0, Q0, I_STD, law, t_end, SolverSettings(rtol=1e-11, save_every=10.0))
+    avg = evolve(w0, Q0, I_STD, law, t_end, SolverSettings(method="averaged", rtol=1e-10, save_every=10.0))
+    levels = np.array([1.5, 2.0, 2.5, 2.9])
+    tf = _crossing_times(full.t, full.dynamic_inertia, levels)
+    ta = _crossing_times(avg.t, avg.dynamic_inertia, levels)
+    dI = float(np.abs(avg.dynamic_inertia - full.dynamic_inertia).max())
+    return dict(full=full, avg=avg, levels=levels, t_full=tf, t_avg=ta, max_dI=dI, kappa=kappa)
+
+
+def explorer1(fast):
+    I = np.array([0.0403, 4.80, 4.83])
+    spin = 2 * np.pi * 75 / 60
+    th0 = np.deg2rad(1.0)
+    w0 = np.array([spin * np.cos(th0), spin * np.sin(th0) * I[0] / I[1], 0.0])
+    tr = evolve(w0, [1, 0, 0, 0], I, ViscousNutationLaw(5e-3), 4000.0, SolverSettings(rtol=1e-10, save_every=5.0))
+    H = tr.omega_BN_B * I
+    frac_major = np.abs(H[:, 2]) / np.linalg.norm(H, axis=1)
+    frac_minor = np.abs(H[:, 0]) / np.linalg.norm(H, axis=1)
+    return dict(tr=tr, I=I, frac_major=frac_major, frac_minor=frac_minor)
+
+
+def axisymmetric(fast):
+    It, Ia, H, th0, kappa = 1.0, 1.5, 3.0, 0.02, 1e-3
+    I = np.array([It, It, Ia])
+    w0 = H * np.array([np.sin(th0), 0.0, np.cos(th0)]) / I
+    tau = H**2 * (Ia - It) / (kappa * Ia * It)
+    tr = evolve(w0, Q0, I, ViscousNutationLaw(kappa), 3 * tau, SolverSettings(rtol=1e-11, save_every=tau / 50))
+    theta = nutation_angle(tr.omega_BN_B, I)
+    slope = np.polyfit(tr.t, np.log(theta), 1)[0]
+    return dict(tr=tr, theta=theta, tau=tau, tau_fit=-1.0 / slope, th0=th0)
+
+
+def constant_q(fast):
+    law = ConstantQLaw(Q=50.0, rigidity=1e9, density=2000.0, radius=3.0)
+    rates = np.array([1.0, 1.5, 2.0, 3.0]) if fast else np.array([1.0, 1.4, 2.0, 2.8, 4.0])
+    shape = np.array([0.3, 1.0, 0.2])
+    target = 0.99 * I_STD.max()
+    out = {"rates": rates, "full": [], "avg": []}
+    for s in rates:
+        t_end = 1.2e4 / s**3  # reaches 0.99 I_max at ~5e3 / s^3
+        ts = np.linspace(0.0, t_end, 2001)
+        for method in ("full", "averaged"):
+            tr = evolve(s * shape, Q0, I_STD, law, t_end, SolverSettings(method=method, rtol=1e-10), t_save=ts)
+            out["full" if method == "full" else "avg"].append(_crossing_times(tr.t, tr.dynamic_inertia, [target])[0])
+    omega = rates * np.linalg.norm(shape)
+    for k in ("full", "avg"):
+        out[k] = np.array(out[k])
+        out[k + "_slope"] = float(np.polyfit(np.log(omega), np.log(out[k]), 1)[0])
+    out["omega"] = omega
+    return out
+
+
+def main(fast: bool = False, out=None) -> dict:
+    out = Path(out) if out is not None else Path(__file__).resolve().parent / "output"
+    out.mkdir(parents=True, exist_ok=True)
+    a = lam_to_sam(fast)
+    b = explorer1(fast)
+    c = axisymmetric(fast)
+    d = constant_q(fast)
+
+    fig, ax = plt.subplots(2, 2, figsize=(12, 9))
+    x = ax[0, 0]
+    x.plot(a["full"].t, a["full"].dynamic_inertia, lw=0.8, label="full (DOP853, every rotation)")
+    x.plot(a["avg"].t, a["avg"].dynamic_inertia, "--", lw=1.5, label="averaged (cycle-averaged P_d)")
+    x.axhline(I_STD[1], color="k", lw=0.5, ls=":", label="separatrix I_int")
+    x.set(xlabel="t [s]", ylabel="I_d [kg m²]", title=f"LAM → SAM, viscous κ={a['kappa']:g} W/rad², I=(1,2,3)",
+          xlim=(0.0, 1.5 * a["t_full"][-1]))
+    x.legend(fontsize=8)
+    x = ax[0, 1]
+    tr = b["tr"]
+    x.plot(tr.t, b["frac_minor"], label="|H·e_minor|/|H|")
+    x.plot(tr.t, b["frac_major"], label="|H·e_major|/|H|")
+    x.set(xlabel="t [s]", ylabel="fraction of H", title="Explorer-1-like prolate spinner: minor → major axis")
+    x.legend(fontsize=8)
+    x = ax[1, 0]
+    x.semilogy(c["tr"].t, c["theta"], label="full integrator")
+    x.semilogy(c["tr"].t, c["th0"] * np.exp(-c["tr"].t / c["tau"]), "--", label="θ₀ exp(−t/τ), τ = H²(I_a−I_t)/(κ I_a I_t)")
+    x.set(xlabel="t [s]", ylabel="nutation angle [rad]",
+          title=f"axisymmetric decay: τ_fit/τ − 1 = {c['tau_fit'] / c['tau'] - 1:.1e}")
+    x.legend(fontsize=8)
+    x = ax[1, 1]
+    x.loglog(d["omega"], d["full"], "o", label=f"full: slope {d['full_slope']:.3f}")
+    x.loglog(d["omega"], d["avg"], "x", label=f"averaged: slope {d['avg_slope']:.3f}")
+    x.loglog(d["omega"], d["full"][0] * (d["omega"] / d["omega"][0]) ** -3, ":", label="ω⁻³")
+    x.set(xlabel="|ω₀| [rad/s]", ylabel="time to I_d = 0.99 I_max [s]", title="constant-Q law (Burns & Safronov)")
+    x.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "relaxation.png", dpi=110)
+    plt.close(fig)
+
+    rel_t = (a["t_avg"] - a["t_full"]) / a["t_full"]
+    lines = [
+        f"relaxation validation ({'fast' if fast else 'full'} mode)",
+        f"1. LAM->SAM (kappa={a['kappa']:g}): max |I_d,avg - I_d,full| = {a['max_dI']:.4f} kg m^2 "
+        f"({a['max_dI'] / 2.0:.2%} of I_max - I_min; limit 1%)",
+        "   times to I_d = " + ", ".join(f"{lv:g}: full {tf:.1f} s / avg {ta:.1f} s ({r:+.2%})"
+                                        for lv, tf, ta, r in zip(a["levels"], a["t_full"], a["t_avg"], rel_t)),
+        f"   full: {a['full'].stats['n_steps']} steps, {a['full'].stats['wall_s']:.2f} s; "
+        f"averaged: {a['avg'].stats['n_rhs']} cycle averages, {a['avg'].stats['wall_s']:.2f} s",
+        f"2. Explorer-1-like flip: regime {regime(tr.omega_BN_B[0], b['I'])} -> {regime(tr.omega_BN_B[-1], b['I'])}, "
+        f"final |H_major|/|H| = {b['frac_major'][-1]:.12f}",
+        f"3. axisymmetric decay: tau = {c['tau']:.3f} s, fitted {c['tau_fit']:.3f} s "
+        f"(rel. {c['tau_fit'] / c['tau'] - 1:+.2e}; limit 1e-3)",
+        f"4. constant-Q relaxation time vs |omega|: full slope {d['full_slope']:.4f}, averaged {d['avg_slope']:.4f} "
+        f"(expected -3 +- 0.03)",
+    ]
+    (out / "summary.txt").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+    assert a["full"].status == "ok" and a["avg"].status == "ok", "an integrator did not reach t_end"
+    assert a["max_dI"] <= 0.01 * 2.0, f"averaged I_d deviates from full by {a['max_dI']:.4f} kg m^2 (> 1% of range)"
+    assert np.all(np.abs(rel_t) <= 5e-3), f"crossing times differ by {rel_t} (> 0.5%)"
+    assert regime(tr.omega_BN_B[0], b["I"]) == "LAM" and b["frac_major"][-1] > 1 - 1e-9, "Explorer-1-like body did not flip"
+    assert abs(c["tau_fit"] / c["tau"] - 1) <= 1e-3, f"axisymmetric tau off by {c['tau_fit'] / c['tau'] - 1:.2e}"
+    for k in ("full_slope", "avg_slope"):
+        assert abs(d[k] + 3.0) <= 0.03, f"constant-Q {k} = {d[k]:.4f}, expected -3"
+    return {"max_dI": a["max_dI"], "crossing_rel": rel_t, "tau_rel": c["tau_fit"] / c["tau"] - 1,
+            "slope_full": d["full_slope"], "slope_avg": d["avg_slope"]}
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
