@@ -281,6 +281,32 @@ def scenario_provenance(scenario) -> dict:
     return prov
 
 
+def display_geometry(structure) -> dict:
+    """Display geometry of a :class:`spinevo.structure.satellite.SatelliteStructure`, in body axes B.
+
+    Returns a JSON-able dict (stored as the ``geometry`` attribute of a run's dataset and read by
+    :mod:`spinevo.stream`): ``bus_half_extents_B`` [m], ``bus_center_B`` [m], ``bus_dcm_BS``
+    (3x3, box axes S into B) and ``segments_B`` (list of [[x, y, z], [x, y, z]] beam elements [m]).
+
+    Notes
+    -----
+    B is the principal frame about the system centre of mass c: p_B = dcm_BS (p_S − c).
+    """
+    _, dcm_BS = structure.principal_inertia()
+    c = np.asarray(structure.center_of_mass(), dtype=float)
+    to_B = lambda p: (np.asarray(p, dtype=float) - c) @ dcm_BS.T  # noqa: E731
+    segments = []
+    for app in structure.appendages:
+        nodes_B = to_B(app.frame.nodes)
+        segments += [[nodes_B[i].tolist(), nodes_B[j].tolist()] for i, j in np.asarray(app.frame.elements)]
+    return {
+        "bus_half_extents_B": np.asarray(structure.bus.half_extents, dtype=float).tolist(),
+        "bus_center_B": to_B(structure.bus.center).tolist(),
+        "bus_dcm_BS": np.asarray(dcm_BS, dtype=float).tolist(),
+        "segments_B": segments,
+    }
+
+
 def _atomic_write_text(path: Path, text: str) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(text)

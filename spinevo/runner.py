@@ -25,6 +25,7 @@ import math
 import os
 import socket
 import sys
+import warnings
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -33,7 +34,7 @@ import numpy as np
 
 from spinevo.errors import SpinevoError, check
 from spinevo.progress import ChunkProgress, ProgressPrinter, WallClock
-from spinevo.result import REGIME_CODES, Result, load_chunks, stack
+from spinevo.result import REGIME_CODES, Result, display_geometry, load_chunks, stack
 
 CHECKPOINT_FORMAT = 1
 _REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
@@ -191,13 +192,14 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
         E0, start = 0.0, 0
 
     extra = {"saves_per_chunk": spc, "n_chunks": len(slices), "scenario_file": _source(scenario)}
+    geometry = _geometry_json(scenario)
     clock = WallClock()
     f0 = ts[slices[start][0]] / ts[-1] if start < len(slices) else 1.0
     want_stream = stream not in (None, False) or rrd is not None
     streamer = None
     try:
         if want_stream and results:
-            streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices)), False
+            streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry), False
         for k in range(start, len(slices)):
             a, b = slices[k]
             t_a = ts[a]
@@ -218,13 +220,13 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
             Checkpoint(digest, spc, len(slices), k + 1, float(ts[b]), tuple(map(float, omega)),
                        tuple(map(float, q)), E0).save(ckpt_path)
             if want_stream:  # first chunk of this session: open (replays every chunk done so far)
-                streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices)), False
+                streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry), False
             elif streamer is not None:
                 streamer.send(piece.dataset, max(1, max_frames // len(slices)))
             if hook is not None:
                 hook(_progress_info(piece, k, len(slices), ts[-1], clock(), f0))
     except _ChunkFailed as exc:
-        final = _finish(results, out_dir, scenario, exc.status, str(exc), plots, resume, start)
+        final = _finish(results, out_dir, scenario, exc.status, str(exc), plots, resume, start, geometry)
         _print_summary(final, summary)
         return final
     except BaseException as exc:
@@ -234,12 +236,12 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
                + (f" (t = {results[-1].dataset['time'].values[-1]:.6g} s)" if results else "")
                + f": {type(exc).__name__}: {exc}; continue with `spinevo run ... --resume`")
         if results:
-            _finish(results, out_dir, scenario, status, msg, plots, resume, start)
+            _finish(results, out_dir, scenario, status, msg, plots, resume, start, geometry)
         raise
     finally:
         if streamer is not None:
             streamer.close()
-    final = _finish(results, out_dir, scenario, "ok", "completed", plots, resume, start)
+    final = _finish(results, out_dir, scenario, "ok", "completed", plots, resume, start, geometry)
     _print_summary(final, summary)
     return final
 
@@ -274,7 +276,7 @@ def _progress_info(piece: Result, k: int, n: int, t_end: float, wall: float, f0:
                          _REGIME_NAMES.get(code, "?"), float(ds["I_d"].values[-1]) / I_max, wall, f0)
 
 
-def _open_live(results, stream, rrd, max_frames, n_chunks):
+def _open_live(results, stream, rrd, max_frames, n_chunks, geometry=""):
     """Open the Rerun stream (None if no sink is available) and send every chunk done so far.
 
     Streaming happens at chunk ends only, in columns, with a frame budget of
@@ -283,15 +285,35 @@ def _open_live(results, stream, rrd, max_frames, n_chunks):
     from spinevo.stream import DEFAULT_ADDRESS, open_stream
 
     address = DEFAULT_ADDRESS if stream is True else (stream or None)
-    streamer = open_stream(results[0].to_dataset(), rrd=rrd, address=address)
+    first = results[0].to_dataset()
+    if geometry:
+        first.attrs["geometry"] = geometry
+    streamer = open_stream(first, rrd=rrd, address=address)
     if streamer is not None:
         for r in results:
             streamer.send(r.dataset, max(1, max_frames // n_chunks))
     return streamer
 
 
-def _finish(results, out_dir, scenario, status, message, plots, resume, start) -> Result:
+def _geometry_json(scenario) -> str:
+    """Display geometry of the scenario's structure as JSON ("" for a rigid body or on failure)."""
+    structure_of = getattr(scenario, "structure", None)
+    if not callable(structure_of):
+        return ""
+    try:
+        structure = structure_of()
+        return json.dumps(display_geometry(structure)) if structure is not None else ""
+    except Exception as exc:  # display only: never let it stop a run, but say so
+        warnings.warn(f"no display geometry for the Rerun view ({type(exc).__name__}: {exc}); "
+                      "a box with the inertia ratios is shown instead", stacklevel=3)
+        return ""
+
+
+def _finish(results, out_dir, scenario, status, message, plots, resume, start, geometry="") -> Result:
     final = stack(results, status=status, message=message)
+    if geometry:
+        final = Result(final.dataset.assign_attrs(geometry=geometry), final.status, final.message,
+                       final.provenance)
     prov = dict(final.provenance)
     prov["created_utc"] = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     prov["host"] = socket.gethostname()
@@ -340,8 +362,12 @@ def summary_text(result: Result) -> str:
 
     s = run_summary(result.dataset)
     unit, f = time_unit(s["t_final"])
-    relax = (f"{s['t_relax'] / f:.4g} {unit}" if np.isfinite(s["t_relax"])
-             else "not reached within the horizon")
+    if not np.isfinite(s["t_relax"]):
+        relax = "not reached within the horizon"
+    elif s["t_relax"] == float(result.dataset["time"].values[0]):
+        relax = "already there at the start"
+    else:
+        relax = f"{s['t_relax'] / f:.4g} {unit}"
     name = result.provenance.get("scenario_name", "")
     return "\n".join([
         f"spinevo run {name}: status {result.status} ({result.message})",

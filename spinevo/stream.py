@@ -28,6 +28,7 @@ import xarray as xr
 
 import rerun as rr
 import rerun.blueprint as rrb
+from scipy.spatial.transform import Rotation
 
 #: The local viewer's default gRPC address (``rerun`` listens on port 9876).
 DEFAULT_ADDRESS = "rerun+http://127.0.0.1:9876/proxy"
@@ -64,10 +65,25 @@ class Panel:
 
 @dataclass(frozen=True)
 class Geometry:
-    """Simple display geometry: a box bus (half extents [m]) and rectangular panels."""
+    """Simple display geometry in body axes: a box bus, rectangular panels, beam segments [m].
+
+    ``bus_dcm_BS`` rotates the box's own axes into B (identity: box aligned with B).
+    """
 
     bus_half_extents_B: tuple = (0.5, 0.5, 0.5)
     panels: tuple = field(default_factory=tuple)
+    bus_center_B: tuple = (0.0, 0.0, 0.0)
+    bus_dcm_BS: tuple = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+    segments_B: tuple = field(default_factory=tuple)
+
+    @property
+    def size(self) -> float:
+        """Largest distance of any part from the body origin [m] (sets the arrow length)."""
+        pts = [np.asarray(self.bus_center_B) + np.asarray(self.bus_half_extents_B)]
+        pts += [np.asarray(p) for seg in self.segments_B for p in seg]
+        for panel in self.panels:
+            pts += list(panel.mesh()[0])
+        return float(max(np.linalg.norm(p) for p in pts))
 
     @classmethod
     def from_inertia(cls, I_B, size: float = 1.0) -> "Geometry":
@@ -83,7 +99,11 @@ class Geometry:
         return cls(tuple(float(x) for x in half), ())
 
     def to_json(self) -> str:
+        """The form stored in a dataset's ``geometry`` attribute (see spinevo.result.display_geometry)."""
         return json.dumps({"bus_half_extents_B": list(self.bus_half_extents_B),
+                           "bus_center_B": list(self.bus_center_B),
+                           "bus_dcm_BS": [list(r) for r in self.bus_dcm_BS],
+                           "segments_B": [[list(a), list(b)] for a, b in self.segments_B],
                            "panels": [[list(p.center_B), list(p.half_u_B), list(p.half_v_B)]
                                       for p in self.panels]})
 
@@ -91,7 +111,10 @@ class Geometry:
     def from_json(cls, text: str) -> "Geometry":
         d = json.loads(text)
         panels = tuple(Panel(tuple(c), tuple(u), tuple(v)) for c, u, v in d.get("panels", []))
-        return cls(tuple(d["bus_half_extents_B"]), panels)
+        return cls(tuple(d["bus_half_extents_B"]), panels,
+                   tuple(d.get("bus_center_B", (0.0, 0.0, 0.0))),
+                   tuple(tuple(r) for r in d.get("bus_dcm_BS", np.eye(3).tolist())),
+                   tuple((tuple(a), tuple(b)) for a, b in d.get("segments_B", [])))
 
 
 def viewer_listening(address: str = DEFAULT_ADDRESS, timeout: float = 0.2) -> bool:
@@ -144,8 +167,16 @@ class Stream:
         """Static geometry and series styles."""
         rec = self.rec
         rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        rec.log("/world/sat/bus", rr.Boxes3D(half_sizes=[self.geometry.bus_half_extents_B],
+        g = self.geometry
+        # The box's axes S map into B by dcm_BS: that matrix is the box's active rotation.
+        q_xyzw = Rotation.from_matrix(np.asarray(g.bus_dcm_BS, dtype=float)).as_quat()
+        rec.log("/world/sat/bus", rr.Boxes3D(half_sizes=[g.bus_half_extents_B], centers=[g.bus_center_B],
+                                             quaternions=[rr.Quaternion(xyzw=q_xyzw)],
                                              colors=[[180, 180, 200]], fill_mode="solid"), static=True)
+        if g.segments_B:
+            rec.log("/world/sat/appendages", rr.LineStrips3D(np.asarray(g.segments_B, dtype=float),
+                                                             radii=0.01 * g.size, colors=[[60, 60, 200]]),
+                    static=True)
         rec.log("/world/sat/axes", rr.TransformAxes3D(self.arrow_length * 0.6), static=True)
         for k, panel in enumerate(self.geometry.panels):
             verts, tri = panel.mesh()
@@ -245,7 +276,7 @@ def open_stream(ds: xr.Dataset, *, rrd=None, address=None, geometry: Geometry | 
     if geometry is None:
         geometry = (Geometry.from_json(ds.attrs["geometry"]) if "geometry" in ds.attrs
                     else Geometry.from_inertia(ds["I_B"].values))
-    stream = Stream(rec, geometry, arrow_length=2.0 * max(geometry.bus_half_extents_B))
+    stream = Stream(rec, geometry, arrow_length=1.5 * geometry.size)
     stream.log_static(ds)
     return stream
 

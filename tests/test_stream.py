@@ -5,6 +5,7 @@ from __future__ import annotations
 import socket
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
@@ -18,6 +19,8 @@ from scipy.spatial.transform import Rotation
 import spinevo.runner as runner
 from spinevo.stream import SERIES, StreamWarning, decimate, stream_result
 from test_result import FakeScenario, synthetic_evolve, synthetic_result
+
+REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(autouse=True)
@@ -153,3 +156,30 @@ def test_run_streams_every_chunk_within_the_frame_budget(monkeypatch, tmp_path):
     assert tbl.num_rows <= 24
     assert t[0] == 0.0 and t[-1] == pytest.approx(400.0)  # first and last save time present
     assert np.all(np.diff(t) > 0)
+
+
+def test_structure_display_geometry_is_a_rigid_transform():
+    """Beam elements keep their lengths in body axes (p_B = dcm_BS (p_S − c) is a rigid motion)."""
+    from spinevo.result import display_geometry
+    from spinevo.scenario import load_scenario
+
+    structure = load_scenario(REPO / "scenarios" / "seed_symmetric_600s.toml").structure()
+    g = display_geometry(structure)
+    seg = np.asarray(g["segments_B"])
+    lengths = np.concatenate([a.frame.element_lengths() for a in structure.appendages])
+    assert_allclose(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1), lengths, rtol=1e-13)  # rounding only
+    dcm = np.asarray(g["bus_dcm_BS"])
+    assert_allclose(dcm @ dcm.T, np.eye(3), atol=1e-14)  # orthonormal, rounding only
+
+
+def test_geometry_segments_are_logged_as_static_lines(ds, tmp_path):
+    """A dataset carrying a geometry attribute shows its appendages (static LineStrips3D)."""
+    from spinevo.stream import Geometry
+
+    g = Geometry((0.3, 0.3, 0.5), segments_B=(((0.3, 0, 0), (1.5, 0, 0)), ((1.5, 0, 0), (1.5, 0.4, 0))))
+    path = tmp_path / "g.rrd"
+    stream_result(ds.assign_attrs(geometry=g.to_json()), rrd=path, max_frames=10)
+    chunks = RrdReader(path).stream().filter(content="/world/sat/appendages", is_static=True,
+                                              components="LineStrips3D:strips")
+    strips = [row for c in chunks for row in c.to_record_batch().column("LineStrips3D:strips").to_pylist()]
+    assert len(strips) == 1 and len(strips[0]) == 2
