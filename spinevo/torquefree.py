@@ -43,6 +43,13 @@ small-nutation λ; exactly on the separatrix (m = 1) ``period_omega`` is infinit
 cn = dn = sech; a state with ω parallel to H and no neighbouring nutation frequency (a
 sphere, a transverse axis of an axisymmetric body, the intermediate axis) is stationary.
 
+Conditioning near the separatrix: K depends on ``1 − m ∝ I_d − I2``, so a relative change ε
+of I_d (a rounding of ω) shifts the saddle passage by ≈ ε I_d / (2 |I_d − I2|) in u. The
+Jacobi functions here are computed from ``1 − m`` itself (an AGM started from √(1 − m)) and
+``I_d − I_k`` from cancellation-free sums, so this intrinsic limit, κ ε_mach with
+κ = I2/|I_d − I2|, is the only loss; any trajectory (analytic or numerical) started from a
+rounded state carries it.
+
 References
 ----------
 .. [1] L. D. Landau, E. M. Lifshitz, *Mechanics*, 3rd ed., §37 (elliptic solution, φ̇).

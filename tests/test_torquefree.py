@@ -380,3 +380,19 @@ def test_vectorised_periods_equal_per_state_motion(I_B):
     ref = np.array([[m.P_psi, m.P_phi] for m in (TorqueFreeMotion.from_state(x, I_B) for x in w)])
     assert_allclose(P_psi, ref[:, 0], rtol=1e-13)  # same formulas, rounding (inf == inf)
     assert_allclose(P_phi, ref[:, 1], rtol=1e-13)  # same
+
+
+@pytest.mark.parametrize("side", [+1, -1])
+def test_attitude_near_separatrix(side):
+    """At 1 − k² = 1e-8 the analytic attitude still follows the integrated one over a full period.
+    Near the separatrix the problem itself is ill-conditioned: a rounding-level change ε of I_d
+    shifts the saddle passage by δK ≈ ε I_d/(2|I_d − I2|), so both solutions can agree only to
+    κ ε_mach with κ = I2/|I_d − I2| (≈ 9e8 here; observed errors 1–2 κ ε_mach)."""
+    I = np.array([1200.0, 1500.0, 1900.0])
+    w0 = near_separatrix(1e-8, side, I=I, H=100.0).omega_B(0.0)
+    m = TorqueFreeMotion.from_state(w0, I)
+    kappa = 1500.0 / abs(m.I_d - 1500.0)
+    q0 = quat_normalise([0.2, 0.9, -0.3, 0.1])
+    t = np.linspace(0.0, m.period_omega, 201)
+    _, q = integrate(I, w0, t, q0)
+    assert_allclose(quat_to_dcm(m.attitude(t, q0)), quat_to_dcm(q), atol=50 * kappa * np.finfo(float).eps)  # see docstring
