@@ -97,7 +97,7 @@ __all__ = [
 
 #: Relative tolerance of the ODE-in-u integration used for n != 1.
 ODE_RTOL = 1e-12
-#: Absolute tolerance (in units of u_y) of the ODE-in-u integration used for n != 1.
+#: Absolute tolerance of the ODE-in-u integration (n != 1), relative to the run's own scale.
 ODE_ATOL = 1e-14
 #: Tolerance on A/(beta+gamma) == 1 when ``normalised=True`` (seed eq. 14).
 NORMALISATION_TOL = 1e-12
@@ -256,51 +256,90 @@ def _g(y, A, beta, gamma, n):
     return A - beta * ay ** (n - 1.0) * y - gamma * ay**n
 
 
-def _run_general(y0, v_eval, A, beta, gamma, n, v_centre=0.0):
-    """Integrate one monotone run from y0 and return y at ``v_eval`` and the work integral.
+def _g_nonlinear(y, beta, gamma, n):
+    """g(y) - A: the part of dy/dv that bends the path away from the line y0 + A v."""
+    ay = np.abs(y)
+    return -beta * ay ** (n - 1.0) * y - gamma * ay**n
 
-    The run is split at the (at most one) crossing of y = 0 so each piece has a smooth
-    right-hand side.  The second state accumulates int (y - A (v - v_centre)) dv, which removes
-    the large odd part of the integrand analytically (it integrates to
-    A (v_end**2/2 - v_centre v_end)) and keeps the small-amplitude loop area accurate.
 
-    Returns ``(y_at_v_eval, work)`` with work = int_0^{v_end} y dv, v_end = v_eval[-1].
+class _Run:
+    """Result of one monotone run of the general-n integrator (dimensionless).
+
+    Attributes: ``y`` at the requested v, ``work`` = int_0^{v_end} y dv, ``dev`` = y_end - y0 -
+    A v_end and ``dev_work`` = int_0^{v_end} (y - y0 - A v) dv.  The deviations are integrated
+    directly, so they keep full relative accuracy at small amplitude where y ~ y0 + A v.
     """
-    v_eval = np.asarray(v_eval, dtype=float)
+
+    __slots__ = ("y", "work", "dev", "dev_work")
+
+    def __init__(self, y, work, dev, dev_work):
+        self.y, self.work, self.dev, self.dev_work = y, work, dev, dev_work
+
+
+def _run_general(y0, v_eval, A, beta, gamma, n):
+    """Integrate dy/dv = g(y) along one monotone run from y0, for any n >= 1.
+
+    The state is the deviation w = y - y_start - A v from the initial tangent line and its
+    integral; the run is split at the (at most one) crossing of y = 0, so each piece has a
+    smooth right-hand side.  DOP853 with rtol ODE_RTOL and absolute tolerances scaled to the
+    size of the deviation.
+
+    Parameters
+    ----------
+    y0 : float
+        Start value of y = s z/u_y.
+    v_eval : array_like, shape (M,)
+        Non-decreasing path lengths v = |u - u_start|/u_y at which y is wanted; the run ends at
+        ``v_eval[-1]``.
+
+    Returns
+    -------
+    _Run
+    """
+    v_eval = np.atleast_1d(np.asarray(v_eval, dtype=float))
     v_end = float(v_eval[-1]) if v_eval.size else 0.0
     y_out = np.full(v_eval.shape, float(y0))
     if v_end <= 0.0:
-        return y_out, 0.0
+        return _Run(y_out, 0.0, 0.0, 0.0)
+    y_bound = (A / (beta + gamma)) ** (1.0 / n)
+    v_off, y_start = 0.0, float(y0)
+    work = dev = dev_work = 0.0
+    for _ in range(2):  # y moves monotonically, so it crosses 0 at most once per run
+        span = v_end - v_off
+        y_scale = max(abs(y_start), min(A * span, y_bound))
+        w_scale = max(min((beta + abs(gamma)) * y_scale**n * span,
+                          abs(y_start) + A * span + y_bound), 1e-300)
+        atol = ODE_ATOL * np.array([w_scale, w_scale * span])
 
-    def rhs(v, state):
-        y = state[0]
-        return np.array([_g(y, A, beta, gamma, n), y - A * (v - v_centre)])
+        def rhs(v, state, y_start=y_start):
+            return np.array([_g_nonlinear(y_start + A * v + state[0], beta, gamma, n), state[0]])
 
-    def hits_zero(v, state):
-        return state[0]
+        def hits_zero(v, state, y_start=y_start):
+            return y_start + A * v + state[0]
 
-    hits_zero.terminal = True
-    hits_zero.direction = 1.0
-
-    v_start, state = 0.0, np.array([float(y0), 0.0])
-    for _ in range(2):  # y crosses 0 at most once per run (it moves monotonically)
-        crossing = state[0] < 0.0
-        sol = solve_ivp(rhs, (v_start, v_end), state, method="DOP853", rtol=ODE_RTOL,
-                        atol=ODE_ATOL, dense_output=True, events=hits_zero if crossing else None)
+        hits_zero.terminal = True
+        hits_zero.direction = 1.0
+        sol = solve_ivp(rhs, (0.0, span), np.zeros(2), method="DOP853", rtol=ODE_RTOL,
+                        atol=atol, dense_output=True,
+                        events=hits_zero if y_start < 0.0 else None)
         if not sol.success:
             raise RuntimeError(f"Bouc-Wen path integration failed: {sol.message}")
-        v_stop = sol.t[-1]
-        sel = (v_eval >= v_start) & (v_eval <= v_stop)
+        v_stop = float(sol.t[-1])
+        sel = (v_eval >= v_off) & (v_eval <= v_off + v_stop)
         if np.any(sel):
-            y_out[sel] = sol.sol(v_eval[sel])[0]
-        state = sol.y[:, -1].copy()
-        if sol.status == 1 and v_stop < v_end:
-            state[0] = 0.0  # restart exactly on the other branch
-            v_start = v_stop
+            vv = v_eval[sel] - v_off
+            y_out[sel] = y_start + A * vv + sol.sol(vv)[0]
+        w_end, q_end = sol.y[:, -1]
+        work += y_start * v_stop + 0.5 * A * v_stop**2 + q_end
+        # global deviation from y0 + A v: earlier pieces contribute their end deviation
+        dev_work += dev * v_stop + q_end
+        dev += w_end
+        if sol.status == 1 and v_stop < span:
+            v_off += v_stop
+            y_start = 0.0  # restart exactly on the other branch
             continue
         break
-    work = state[1] + A * (0.5 * v_end**2 - v_centre * v_end)
-    return y_out, float(work)
+    return _Run(y_out, float(work), float(dev), float(dev_work))
 
 
 def _as_float_array(x, name):
@@ -490,9 +529,9 @@ class BoucWen:
             out = np.empty(zf.shape)
             for i in range(zf.size):
                 s = 1.0 if df[i] >= 0.0 else -1.0
-                y, _ = _run_general(s * zf[i] / self.u_y, [abs(df[i]) / self.u_y], self.A,
-                                    self.beta, self.gamma, self.n)
-                out[i] = s * y[-1] * self.u_y
+                run = _run_general(s * zf[i] / self.u_y, abs(df[i]) / self.u_y, self.A,
+                                   self.beta, self.gamma, self.n)
+                out[i] = s * run.y[-1] * self.u_y
         return out.reshape(shape)
 
     def increment_work(self, z0, du):
@@ -511,9 +550,9 @@ class BoucWen:
             out = np.empty(zf.shape)
             for i in range(zf.size):
                 s = 1.0 if df[i] >= 0.0 else -1.0
-                _, w = _run_general(s * zf[i] / self.u_y, [abs(df[i]) / self.u_y], self.A,
-                                    self.beta, self.gamma, self.n)
-                out[i] = self.u_y**2 * w
+                run = _run_general(s * zf[i] / self.u_y, abs(df[i]) / self.u_y, self.A,
+                                   self.beta, self.gamma, self.n)
+                out[i] = self.u_y**2 * run.work
         return out.reshape(shape)
 
     def response(self, u, z0=0.0):
@@ -546,8 +585,8 @@ class BoucWen:
         z[0] = z0
         for i0, i1, s in _monotone_runs(u):
             v = np.cumsum(np.abs(np.diff(u[i0:i1 + 1]))) / self.u_y
-            y, _ = _run_general(s * z[i0] / self.u_y, v, self.A, self.beta, self.gamma, self.n)
-            z[i0 + 1:i1 + 1] = s * y * self.u_y
+            run = _run_general(s * z[i0] / self.u_y, v, self.A, self.beta, self.gamma, self.n)
+            z[i0 + 1:i1 + 1] = s * run.y * self.u_y
         return z
 
     def absorbed_energy(self, u, z):
@@ -594,18 +633,43 @@ class BoucWen:
 
         The steady loop is point-symmetric, z(-X) = -z(+X) = -Z, so Z solves
         Z = increment(-Z, 2X); the map is decreasing in Z, so the root in [0, z_max] is
-        unique and is found by Brent's method.
+        unique and is found by Brent's method (for n != 1 on delta = A X - Z, which keeps
+        full relative accuracy at small X).
         """
         X = self._check_amplitude(amplitude)
         if X == 0.0:
             return 0.0
+        if self.n != 1.0:
+            return self.u_y * self._steady_general(X / self.u_y)[0]
         xtol = 1e-15 * min(X, self.z_max)
 
         def residual(Z):
             return float(self.increment(-Z, 2.0 * X)) - Z
 
+        if residual(self.z_max) >= 0.0:  # fully saturated loop: the tip is z_max to rounding
+            return self.z_max
         return brentq(residual, 0.0, self.z_max, xtol=xtol, rtol=4.0 * np.finfo(float).eps,
                       maxiter=200)
+
+    def _steady_general(self, xb):
+        """Dimensionless steady tip Z and ascending-branch work int y dv for n != 1."""
+        A, beta, gamma, n = self.A, self.beta, self.gamma, self.n
+        y_bound = (A / (beta + gamma)) ** (1.0 / n)
+
+        def run(delta):
+            return _run_general(-(A * xb - delta), 2.0 * xb, A, beta, gamma, n)
+
+        def residual(delta):  # (T(Z) - Z)/2 with Z = A xb - delta, free of cancellation
+            return delta + 0.5 * run(delta).dev
+
+        lo, hi = A * xb - y_bound, A * xb
+        if residual(lo) >= 0.0:
+            delta = lo
+        else:
+            xtol = 1e-16 * (beta + abs(gamma)) * (A * xb) ** (n + 1.0) + 1e-300
+            delta = brentq(residual, lo, hi, xtol=xtol, rtol=4.0 * np.finfo(float).eps,
+                           maxiter=200)
+        return A * xb - delta, 2.0 * xb * delta + run(delta).dev_work
 
     def steady_loop(self, amplitude, n_points=401):
         """The steady hysteresis loop of u = X sin(w t) as a closed sampled path.
@@ -667,20 +731,18 @@ class BoucWen:
         X = self._check_amplitude(X)
         if X == 0.0:
             return 0.0
-        Z = self.steady_amplitude(X)
         if n_per_cycle is not None:
+            Z = self.steady_amplitude(X)
             check(isinstance(n_per_cycle, (int, np.integer)) and n_per_cycle >= 4,
                   "n_per_cycle", n_per_cycle, "None or an integer >= 4")
             u = -X * np.cos(2.0 * np.pi * np.arange(n_per_cycle + 1) / n_per_cycle)
             z = self.response(u, -Z)
             return loop_area(u, self.force(u, z))
         if self.n == 1.0:
+            Z = self.steady_amplitude(X)
             w_up = work_n1(-Z, 2.0 * X, self.A, self.beta, self.gamma, self.u_y)
         else:
-            vX = X / self.u_y
-            _, w = _run_general(-Z / self.u_y, [2.0 * vX], self.A, self.beta, self.gamma,
-                                self.n, v_centre=vX)
-            w_up = self.u_y**2 * w
+            w_up = self.u_y**2 * self._steady_general(X / self.u_y)[1]
         return 2.0 * (1.0 - self.a) * self.k * w_up
 
     def _check_amplitude(self, amplitude):
