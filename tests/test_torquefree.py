@@ -396,3 +396,22 @@ def test_attitude_near_separatrix(side):
     t = np.linspace(0.0, m.period_omega, 201)
     _, q = integrate(I, w0, t, q0)
     assert_allclose(quat_to_dcm(m.attitude(t, q0)), quat_to_dcm(q), atol=50 * kappa * np.finfo(float).eps)  # see docstring
+
+
+@pytest.mark.parametrize("I_d, axis", [(2.5, 2), (1.5, 0)])
+def test_from_invariants_sign_selects_the_polhode(I_d, axis):
+    """sign = ±1 puts ω (and H) on the positive/negative side of the circulation axis (major for
+    SAM, minor for LAM) for the whole cycle; both polhodes share H, T and the periods."""
+    I = np.array([1.0, 2.0, 3.0])
+    plus = TorqueFreeMotion.from_invariants(2.0, I_d, I, sign=+1)
+    minus = TorqueFreeMotion.from_invariants(2.0, I_d, I, sign=-1)
+    t = np.linspace(0, plus.period_omega, 50)
+    assert np.all(plus.omega_B(t)[:, axis] > 0) and np.all(minus.omega_B(t)[:, axis] < 0)
+    assert_allclose([minus.T, minus.period_omega, minus.period_precession],
+                    [plus.T, plus.period_omega, plus.period_precession], rtol=1e-15)  # identical arithmetic
+
+
+def test_bad_sign_raises_parameter_error():
+    """sign must be ±1."""
+    with pytest.raises(ParameterError, match="sign"):
+        TorqueFreeMotion.from_invariants(1.0, 2.5, np.array([1.0, 2.0, 3.0]), sign=0)
