@@ -289,3 +289,37 @@ def test_demo_resume_equals_uninterrupted_run(demo_run, tmp_path):
         runner.run_scenario(DEMO, out, progress=hook, summary=False, plots=False)
     runner.run_scenario(DEMO, out, resume=True, progress=False, summary=False, plots=False)
     assert (out / "result.nc").read_bytes() == (full_out / "result.nc").read_bytes()
+
+
+def _failing_after(n_ok: int, *, status=None):
+    """An integrator that works for ``n_ok`` chunks, then raises (status None) or returns ``status``."""
+    calls = {"n": 0}
+
+    def evolve(*args, **kw):
+        calls["n"] += 1
+        traj = synthetic_evolve(*args, **kw)
+        if calls["n"] > n_ok:
+            if status is None:
+                raise FloatingPointError("synthetic integrator failure")
+            traj.status, traj.message = status, "step budget exhausted"
+        return traj
+
+    return evolve
+
+
+def test_integrator_exception_leaves_partial_result(monkeypatch, tmp_path):
+    """An exception in chunk 2 is re-raised after a partial result (status 'error') is written."""
+    monkeypatch.setattr(runner, "_evolve", lambda: _failing_after(2))
+    with pytest.raises(FloatingPointError):
+        _run(FakeScenario(), tmp_path)
+    part = Result.load(tmp_path / "result.nc")
+    assert part.status == "error" and "FloatingPointError" in part.message and "--resume" in part.message
+    assert part.dataset.sizes["time"] == 2 * 8 + 1
+
+
+def test_integrator_status_is_reported_not_raised(monkeypatch, tmp_path):
+    """A chunk returning status 'max_steps' ends the run with that status and its message."""
+    monkeypatch.setattr(runner, "_evolve", lambda: _failing_after(1, status="max_steps"))
+    res = _run(FakeScenario(), tmp_path)
+    assert res.status == "max_steps" and "step budget exhausted" in res.message
+    assert Result.load(tmp_path / "result.nc").status == "max_steps"

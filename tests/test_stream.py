@@ -183,3 +183,40 @@ def test_geometry_segments_are_logged_as_static_lines(ds, tmp_path):
                                               components="LineStrips3D:strips")
     strips = [row for c in chunks for row in c.to_record_batch().column("LineStrips3D:strips").to_pylist()]
     assert len(strips) == 1 and len(strips[0]) == 2
+
+
+@pytest.mark.slow
+def test_live_stream_reaches_a_headless_receiver(ds, tmp_path):
+    """A listening gRPC receiver (`rerun --serve-grpc --save`, no GUI) gets every frame streamed live."""
+    import os
+    import shutil
+    import signal
+    import subprocess
+    import sys
+
+    exe = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
+    port = _free_port()
+    recv = tmp_path / "recv.rrd"
+    env = {**os.environ, "XDG_CONFIG_HOME": str(tmp_path), "XDG_DATA_HOME": str(tmp_path)}  # no analytics in ~
+    proc = subprocess.Popen([exe, "--serve-grpc", "--port", str(port), "--save", str(recv)], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        address = f"rerun+http://127.0.0.1:{port}/proxy"
+        deadline = time.time() + 20.0
+        from spinevo.stream import viewer_listening
+
+        while not viewer_listening(address) and time.time() < deadline:
+            time.sleep(0.1)
+        assert viewer_listening(address), "receiver did not start"
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", StreamWarning)
+            assert stream_result(ds, address=address, max_frames=60) == 60
+        time.sleep(1.0)  # let the receiver write what it got
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=10)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a receiver-written file has no footer: expected, read as a stream
+        stream = RrdReader(recv).stream().filter(content="/world/sat", is_static=False,
+                                                  components="Transform3D:quaternion")
+        assert sum(c.to_record_batch().num_rows for c in stream) == 60
