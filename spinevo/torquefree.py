@@ -71,7 +71,7 @@ import numpy as np
 from scipy.special import ellipkm1, elliprf, elliprj
 
 from spinevo.errors import check
-from spinevo.rigid import _inertia, _omega, regime as _regime
+from spinevo.rigid import _inertia, _omega
 
 __all__ = ["TorqueFreeMotion", "periods"]
 
@@ -182,7 +182,8 @@ class TorqueFreeMotion:
     I_d : float
         Dynamic inertia H²/(2T), kg m².
     regime : str
-        "SAM", "LAM", "principal" or "separatrix" (:func:`spinevo.rigid.regime`, tol 1e-9).
+        "SAM", "LAM", "principal" or "separatrix", classified as :func:`spinevo.rigid.regime`
+        with its default tol = 1e-9.
     k2 : float
         Elliptic parameter m = k² in [0, 1].
     omega_p : float
@@ -349,11 +350,7 @@ class TorqueFreeMotion:
         else:
             P_omega = 4.0 * K / lam if np.isfinite(K) else np.inf
             P_prec = 2.0 * np.pi / _mean_phi_dot(branch, H, I1, I2, I3, k2, k2c)
-        w_report = w_S if w_S is not None else np.asarray(
-            _omega_S_formula(branch, amp, sign, s_c, *_jacobi(u0, k2c, K)))
-        w_B = np.empty(3)
-        w_B[list(perm)] = np.asarray(flip) * np.asarray(w_report)
-        reg = str(_regime(w_B, I))
+        reg = _regime_from_differences(d1, d2, d3, I3)
         return cls(
             I_B=tuple(float(x) for x in I), H=H, T=T, I_d=I_d, regime=reg, k2=k2, omega_p=lam,
             period_omega=float(P_omega), period_precession=float(P_prec), sign=int(sign), k2c=k2c,
@@ -624,6 +621,16 @@ def _sorting(I):
     parity = np.linalg.det(np.eye(3)[list(perm)])
     flip = np.array([1.0, 1.0 if parity > 0 else -1.0, 1.0])
     return perm, flip, np.asarray(I, dtype=float)[list(perm)]
+
+
+def _regime_from_differences(d1, d2, d3, I3, tol=1e-9):
+    """Same classification as :func:`spinevo.rigid.regime` from I_d − I_k (k = min, int, max)."""
+    scale = tol * I3
+    if abs(d1) <= scale or abs(d3) <= scale:
+        return "principal"
+    if abs(d2) <= scale:
+        return "separatrix"
+    return "SAM" if d2 > 0.0 else "LAM"
 
 
 def _omega_S_formula(branch, amp, sign, s_c, sn, cn, dn):

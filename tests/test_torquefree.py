@@ -415,3 +415,11 @@ def test_bad_sign_raises_parameter_error():
     """sign must be ±1."""
     with pytest.raises(ParameterError, match="sign"):
         TorqueFreeMotion.from_invariants(1.0, 2.5, np.array([1.0, 2.0, 3.0]), sign=0)
+
+
+@given(inertias, rates)
+def test_property_regime_agrees_with_rigid(I, w0):
+    """TorqueFreeMotion.regime equals spinevo.rigid.regime of the state."""
+    from spinevo.rigid import regime
+
+    assert TorqueFreeMotion.from_state(np.array(w0), np.array(I)).regime == regime(np.array(w0), np.array(I))
