@@ -80,8 +80,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
         run_scenario(args.scenario, out, stream=args.stream, rrd=args.rrd, resume=args.resume,
                      max_frames=args.max_frames)
     except KeyboardInterrupt:
-        print(f"spinevo: interrupted; the partial result and a checkpoint are in {out}; continue with "
-              f"`spinevo run {args.scenario} -o {out} --resume`", file=sys.stderr)
+        newline = "\n" if sys.stderr.isatty() else ""  # end the progress bar's line first
+        print(f"{newline}spinevo: interrupted; the partial result and a checkpoint are in {out}; "
+              f"continue with `spinevo run {args.scenario} -o {out} --resume`", file=sys.stderr)
         return 130
     print(f"results in {out}: result.nc, plots/*.png" + (f", {args.rrd}" if args.rrd else ""))
     return 0

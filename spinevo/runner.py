@@ -185,12 +185,15 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
         omega, q, E0 = np.array(ck.omega_BN_B), np.array(ck.q_BN), float(ck.E_diss)
         start = ck.chunks_done
     else:
-        for old in chunk_dir.glob("chunk_*.nc"):
+        for old in [*chunk_dir.glob("chunk_*.nc"), *chunk_dir.glob("chunk_*.run.json")]:
             old.unlink()
         ckpt_path.unlink(missing_ok=True)
         omega, q = (np.asarray(x, dtype=float) for x in scenario.initial_state())
         E0, start = 0.0, 0
 
+    if getattr(scenario, "flexible_windows", ()):
+        warnings.warn("the scenario's [[flexible_window]] entries are not run yet by `spinevo run` "
+                      "(long-horizon evolution only); they are ignored", stacklevel=2)
     extra = {"saves_per_chunk": spc, "n_chunks": len(slices), "scenario_file": _source(scenario)}
     geometry = _geometry_json(scenario)
     clock = WallClock()
