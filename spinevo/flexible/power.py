@@ -171,15 +171,25 @@ def _hinge_loads(structure, reduced, omega_S, omegad_S):
 
 
 def quasi_static_response(structure, omega_B, t_end: float, steps_per_cycle: int = 2000,
-                          reduced: ReducedSatellite | None = None) -> QuasiStaticResponse:
-    """Quasi-static appendage response along the rigid torque-free motion from omega_B."""
+                          reduced: ReducedSatellite | None = None, rates_S=None,
+                          period: float | None = None) -> QuasiStaticResponse:
+    """Quasi-static appendage response along the rigid torque-free motion from omega_B.
+
+    ``rates_S`` (optional) replaces the torque-free motion by a prescribed kinematic one:
+    a callable ``t (n,) -> (omega_S (n, 3), omega_dot_S (n, 3))`` in the structure axes
+    (e.g. the seed's coning motion); then ``period`` [s] sets the sampling cycle.
+    """
     reduced = reduce_satellite(structure) if reduced is None else reduced
     I, dcm_BS = structure.principal_inertia()
-    period = body_rate_period(structure, omega_B)
+    if period is None:
+        period = body_rate_period(structure, omega_B)
     n = max(8, int(round(t_end / period * steps_per_cycle)))
     t = np.linspace(0.0, t_end, n + 1)
-    w_B, wd_B = _rigid_rates(I, omega_B, t)
-    w_S, wd_S = w_B @ dcm_BS, wd_B @ dcm_BS
+    if rates_S is None:
+        w_B, wd_B = _rigid_rates(I, omega_B, t)
+        w_S, wd_S = w_B @ dcm_BS, wd_B @ dcm_BS
+    else:
+        w_S, wd_S = (np.asarray(a, dtype=float) for a in rates_S(t))
     loads = _hinge_loads(structure, reduced, w_S, wd_S)
     dt = t[1] - t[0]
     us, zs, Fs, etas = [], [], [], []

@@ -1,0 +1,215 @@
+"""Validation of the flexible satellite (issue 3): ledger, direct vs quasi-static power, mode
+convergence, and the cross-check with the seed pipeline (item 7). See source.md.
+
+``main(fast=False, out=None)`` writes report.md, results.json and figures into ``out``
+(default validation/flexible/output/) and raises AssertionError if a claim fails.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible  # noqa: E402
+from spinevo.flexible.power import (body_rate_period, dissipated_power, quasi_static_initial,  # noqa: E402
+                                    quasi_static_power, quasi_static_response)
+from spinevo.hysteresis import BoucWen  # noqa: E402
+from spinevo.seed.acceleration import SEED_ALPHA, seed_omega  # noqa: E402
+from spinevo.structure.satellite import JointLaw, seed_satellite  # noqa: E402
+
+AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
+STRONG_BW = BoucWen.seed(5.0, k=2.0, u_y=2e-4)      # soft, strongly hysteretic hinge
+W_STRONG = 2 * np.pi / 20.0 * AXIS                   # tumbling, 1/40 of the hinge frequency
+SEED_BW = BoucWen.seed(10.0, k=100.0, u_y=1.0)       # seed normalisation (u_y = 1 rad), beta = 10
+
+
+def _ledger(out, lines, results):
+    s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=STRONG_BW), n_modes=4)
+    red = reduce_satellite(s)
+    P = body_rate_period(s, W_STRONG)
+    run = run_flexible(s, W_STRONG, t_end=3 * P, settings=FlexibleSettings(dt=0.05), reduced=red,
+                       initial=quasi_static_initial(s, W_STRONG, transient=1, reduced=red))
+    fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    ax[0].plot(run.t, run.E_diss, label="E_diss (hysteretic)")
+    ax[0].plot(run.t, run.energy[0] - run.energy, "--", label="E(0) - E(t)")
+    ax[0].set_ylabel("J")
+    ax[0].legend()
+    ax[1].plot(run.t, run.ledger / run.E_diss[-1])
+    ax[1].set_ylabel("ledger / E_diss(end)")
+    ax[1].set_xlabel("t [s]")
+    fig.suptitle("Energy ledger, seed asymmetric model, Bouc-Wen hinge (GA, rho=1, dt=0.05 s)")
+    fig.savefig(out / "ledger.png", dpi=110)
+    plt.close(fig)
+    led = float(np.max(np.abs(run.ledger)) / run.E_diss[-1])
+    results["ledger"] = {"status": run.status, "E_diss": float(run.E_diss[-1]), "ledger_over_Ediss": led,
+                         "momentum_drift": run.momentum_drift(), "wall_s": run.wall_time}
+    lines += ["## 1. Energy ledger (strong hysteresis regime)", "",
+              f"seed asymmetric, hinge BW k=2 N m/rad, beta=5, u_y=2e-4 rad; 3 body-rate cycles of {P:.1f} s, "
+              f"GA rho_inf=1, dt=0.05 s, quasi-static start.", "",
+              f"status {run.status}; E_diss = {run.E_diss[-1]:.4e} J; max|ledger| = {led:.2e} E_diss; "
+              f"|dH_N|/|H_N| = {run.momentum_drift():.2e}; wall {run.wall_time:.2f} s. Figure: ledger.png", ""]
+    assert run.ok, f"ledger run failed: {run.message}"
+    assert led < 1e-2, f"ledger does not close: {led:.3e} of E_diss"  # GA at 0.05 s: stated bound 1 %
+    assert np.all(np.diff(run.E_diss) >= 0), "E_diss decreased"
+    return s, red
+
+
+def _power_and_modes(out, lines, results, fast):
+    s, red = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=STRONG_BW), n_modes=4), None
+    qs = quasi_static_power(s, W_STRONG)
+    rows = []
+    for n in ((1, 2, 4, 6) if fast else (1, 2, 4, 6, 8, 10)):
+        sn = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=STRONG_BW), n_modes=n)
+        d = dissipated_power(sn, W_STRONG, settings=FlexibleSettings(dt=0.05))
+        rn = reduce_satellite(sn)
+        f = np.sqrt(np.diag(rn.appendages[0].K_red)[2:5]) / (2 * np.pi)
+        rows.append((n, d.P_d, d.sigma, d.details["status"], f))
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.errorbar([r[0] for r in rows], [r[1] for r in rows], yerr=[r[2] for r in rows], marker="o", label="direct")
+    ax.axhline(qs.P_d, color="k", ls="--", label="quasi-static")
+    ax.set_xlabel("fixed-interface modes kept")
+    ax.set_ylabel("P_d [W]")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "mode_convergence.png", dpi=110)
+    plt.close(fig)
+    results["power"] = {"quasi_static": qs.P_d, "frequency_ratio": qs.details["frequency_ratio"],
+                        "direct": {str(r[0]): [r[1], r[2], r[3]] for r in rows}}
+    lines += ["## 2. Dissipated power: direct vs quasi-static, and mode convergence", "",
+              f"quasi-static P_d = {qs.P_d:.5e} W (tumbling/first-appendage frequency ratio "
+              f"{qs.details['frequency_ratio']:.3f})", "",
+              "| modes | direct P_d [W] | sigma [W] | direct/QS - 1 | status | first clamped-panel freqs [Hz] |",
+              "|---|---|---|---|---|---|"]
+    for n, P, sg, st, f in rows:
+        lines.append(f"| {n} | {P:.5e} | {sg:.1e} | {P / qs.P_d - 1:+.2e} | {st} | {', '.join(f'{x:.3f}' for x in f)} |")
+    lines += ["", "Figure: mode_convergence.png", ""]
+    by_n = {r[0]: r[1] for r in rows}
+    assert all(r[3] == "ok" for r in rows), "a direct run failed"
+    assert abs(by_n[6] / qs.P_d - 1) < 2e-2, "direct and quasi-static P_d disagree by > 2 %"  # see test_flexible_power
+    assert abs(by_n[6] / by_n[4] - 1) < 1e-2, "P_d not converged in the number of modes (4 -> 6 > 1 %)"
+
+
+def _fundamental(t, u, period):
+    """Mean, amplitude and harmonic number of the largest Fourier component of u over one period."""
+    n = len(t) - 1
+    c = np.fft.rfft(u[:n] - u[:n].mean()) * 2.0 / n
+    k = int(np.argmax(np.abs(c[1:]))) + 1
+    return float(u[:n].mean()), float(np.abs(c[k])), k
+
+
+def _biased_loop_energy(bw, mean, X, n=4000):
+    """Steady dissipation per cycle of u = mean + X sin (exact increments; 2 settling cycles)."""
+    from spinevo.flexible.joints import dissipated_increment
+    u = mean + X * np.sin(np.linspace(0.0, 2 * np.pi * 3, 3 * n + 1)) + 0.0
+    u = np.concatenate([np.linspace(0.0, mean, n + 1)[:-1], u])   # virgin loading to the mean
+    z, e = 0.0, []
+    for du in np.diff(u):
+        z, _, d = dissipated_increment(bw, z, du)
+        e.append(d)
+    return float(np.sum(e[-n:]))
+
+
+def _seed_crosscheck(out, lines, results, fast):
+    s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=SEED_BW), n_modes=4)
+    red = reduce_satellite(s)
+    _, dcm_BS = s.principal_inertia()
+    periods = (600.0,) if fast else (600.0, 1800.0, 3600.0)
+    rows = []
+    for P in periods:
+        w0 = 2 * np.pi / P
+        spc = 800
+        qs = quasi_static_response(s, None, 2 * P, spc, red, rates_S=lambda t: seed_omega(t, w0, SEED_ALPHA),
+                                   period=P)
+        i0 = spc
+        e_seedkin = float(qs.E_diss[-1] - qs.E_diss[i0])
+        e_sdof = e_sdof_mean = 0.0
+        for j in range(qs.u.shape[1]):
+            um, X, k = _fundamental(qs.t[i0:], qs.u[i0:, j], P)
+            e_sdof += k * SEED_BW.cycle_energy(X)
+            e_sdof_mean += k * _biased_loop_energy(SEED_BW, um, X)
+        wB = dcm_BS @ np.array([SEED_ALPHA * w0, 0.0, w0])
+        tf = quasi_static_power(s, wB, reduced=red, steps_per_cycle=400)
+        row = {"P": P, "hinge_seed_kinematics": e_seedkin, "hinge_sdof_of_own_history": e_sdof,
+               "hinge_sdof_with_mean": e_sdof_mean,
+               "hinge_torque_free_per_P": tf.P_d * P, "torque_free_body_period": tf.details["period"]}
+        try:
+            from spinevo.seed.pipeline import analyse_case, fem_setup
+            kw = dict(n_periods=2.0, steps_per_period=200, sdof_cycles=3, sdof_steps=200) if fast else {}
+            case = analyse_case(fem_setup("asymmetric"), P, 10.0, **kw)
+            row["seed_sdof"] = case.energy_sdof
+            row["seed_fem"] = case.energy_fem
+        except ImportError:  # the seed pipeline is another engineer's module
+            row["seed_sdof"] = row["seed_fem"] = float("nan")
+        rows.append(row)
+    if not fast:
+        w0 = 2 * np.pi / 600.0
+        wB = dcm_BS @ np.array([SEED_ALPHA * w0, 0.0, w0])
+        d = dissipated_power(s, wB, settings=FlexibleSettings(dt=0.2), reduced=red, n_cycles=1,
+                             steps_per_cycle_qs=400)
+        rows[0]["hinge_torque_free_direct_per_P"] = d.P_d * 600.0
+        rows[0]["direct_status"] = d.details["status"]
+    results["seed_crosscheck"] = rows
+    lines += ["## 3. Cross-check with the seed pipeline (item 7)", "",
+              "Absorbed energy per spin period P [J], seed asymmetric model, beta = 10, gamma = -9, a = 0.5, "
+              "u_y = 1 (seed normalisation).", "",
+              "| P [s] | hinge, seed kinematics (QS) | SDOF of own hinge history, zero mean | SDOF, with mean | "
+              "hinge, torque-free (QS) | seed pipeline SDOF | seed pipeline FEM |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['P']:.0f} | {r['hinge_seed_kinematics']:.3e} | {r['hinge_sdof_of_own_history']:.3e} | "
+                     f"{r['hinge_sdof_with_mean']:.3e} | "
+                     f"{r['hinge_torque_free_per_P']:.3e} | {r['seed_sdof']:.3e} | {r['seed_fem']:.3e} |")
+    if not fast:
+        lines += ["", f"Direct flexible run, torque-free, P = 600 s: {rows[0]['hinge_torque_free_direct_per_P']:.3e} J "
+                      f"per P (status {rows[0]['direct_status']})."]
+    lines += ["", "Reading the table (see source.md for the full discussion):", "",
+              "* *hinge, seed kinematics*: our appendage on a Bouc-Wen hinge (k = 100 N m/rad), driven quasi-statically "
+              "by the seed's prescribed coning motion (eq. 6: spin w0 about z, w_perp = 0.01 w0), exact loop "
+              "energies on the real multi-harmonic, biased path.",
+              "* *SDOF of own hinge history*: the seed's reduction applied to that same history: the largest "
+              "Fourier component of each hinge angle drives the closed-form steady loop (BoucWen.cycle_energy). "
+              "Zero mean (as a sinusoid fit without offset): it misses that the hinge cycles about its large "
+              "centrifugal mean deflection u_m; for n = 1 a cycle of amplitude X about u_m << u_y dissipates "
+              "~ 4 beta (1-a) k u_m^2 X / u_y (linear in X), not ~ X^3, so dropping the mean underestimates by "
+              "orders of magnitude. *With mean*: the same SDOF driven about u_m; its ratio to the exact column is "
+              "the harmonic-truncation error of the SDOF reduction.",
+              "* *torque-free*: the same structure in its own torque-free motion from the seed's initial rates. "
+              "The seed's z axis is our *intermediate* principal axis, so the torque-free motion is a large "
+              "tumble (body-rate period in results.json), not the seed's small coning: the loads differ "
+              "qualitatively.",
+              "* *seed pipeline*: hysteresis on every FE DOF (F = a K x + (1-a) K g, u_y = 1 m/rad on all DOFs), "
+              "not on one hinge: a different dissipation mechanism; the numbers agree in their tiny order of "
+              "magnitude (X^3 scaling at u_y = 1) but are not expected to coincide.", ""]
+    r0 = rows[0]
+    ratio = r0["hinge_sdof_with_mean"] / r0["hinge_seed_kinematics"]
+    ratio0 = r0["hinge_sdof_of_own_history"] / r0["hinge_seed_kinematics"]
+    results["sdof_ratio_600"] = {"with_mean": ratio, "zero_mean": ratio0}
+    lines += [f"SDOF reduction / exact hinge loops at P = 600 s: {ratio:.4f} with the mean, {ratio0:.2e} without.", ""]
+    assert np.isfinite(ratio) and ratio > 0, "SDOF cross-check produced no energy"
+    assert all(r["hinge_seed_kinematics"] > 0 for r in rows)
+    if len(rows) > 1:
+        e = [r["hinge_seed_kinematics"] for r in rows]
+        assert e[0] > e[1] > e[2], "absorbed energy should fall with the spin period (seed Fig. 27)"
+
+
+def main(fast: bool = False, out=None) -> dict:
+    out = Path(__file__).resolve().parent / "output" if out is None else Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    lines = ["# validate flexible" + (" (fast)" if fast else ""), ""]
+    results: dict = {}
+    _ledger(out, lines, results)
+    _power_and_modes(out, lines, results, fast)
+    _seed_crosscheck(out, lines, results, fast)
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    (out / "results.json").write_text(json.dumps(results, indent=2, default=float))
+    print("\n".join(lines))
+    return results
+
+
+if __name__ == "__main__":
+    main()
