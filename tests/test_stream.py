@@ -146,10 +146,11 @@ def test_run_streams_every_chunk_within_the_frame_budget(monkeypatch, tmp_path):
     """run_scenario(rrd=...) logs each chunk as it completes; frames stay within max_frames."""
     monkeypatch.setattr(runner, "_evolve", lambda: synthetic_evolve)
     path = tmp_path / "run.rrd"
+    address = f"rerun+http://127.0.0.1:{_free_port()}/proxy"  # nothing listens there
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        runner.run_scenario(FakeScenario(), tmp_path / "out", rrd=path, stream=f"rerun+http://127.0.0.1:{_free_port()}/proxy",
-                            progress=False, summary=False, plots=False, saves_per_chunk=8, max_frames=24)
+        runner.run_scenario(FakeScenario(), tmp_path / "out", rrd=path, stream=address, progress=False,
+                            summary=False, plots=False, saves_per_chunk=8, max_frames=24)
     assert sum(w.category is StreamWarning for w in caught) == 1  # one warning for the whole run
     tbl = _column(path, "/world/sat", "Transform3D:quaternion", index="sim_time")
     t = np.array(tbl.column("sim_time").cast(pa.int64()).to_pylist()) * 1e-9
