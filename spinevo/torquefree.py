@@ -137,11 +137,6 @@ def _jacobi(u, m1, K):
     return sgn_sn * sn, sgn_cn * cn, dn
 
 
-def _incomplete_F(sn, cn, dn):
-    """F(am u | m) for am u in [-π/2, π/2], from (sn, cn >= 0, dn) via Carlson's R_F."""
-    return sn * elliprf(cn * cn, dn * dn, 1.0)
-
-
 def _incomplete_Pi(sn, cn, dn, n):
     """∫_0^u du'/(1 − n sn² u') for am u in [-π/2, π/2], via Carlson's R_F and R_J."""
     s2 = sn * sn
