@@ -86,6 +86,7 @@ class ProgressPrinter:
         self.tty = bool(self.stream.isatty()) if tty is None else tty
         self.width = width
         self._last_log = -1.0
+        self._width_shown = 0
 
     def line(self, p: ChunkProgress) -> str:
         """The text shown for ``p`` (without carriage return or newline)."""
@@ -99,7 +100,10 @@ class ProgressPrinter:
     def __call__(self, p: ChunkProgress) -> None:
         last = p.chunk + 1 >= p.n_chunks
         if self.tty:
-            self.stream.write("\r" + self.line(p) + ("\n" if last else ""))
+            text = self.line(p)
+            pad = " " * max(0, self._width_shown - len(text))  # erase the rest of a longer previous line
+            self._width_shown = len(text)
+            self.stream.write("\r" + text + pad + ("\n" if last else ""))
             self.stream.flush()
             return
         # Log lines: at most one per ~10 % of the horizon (and the last), to keep logs short.

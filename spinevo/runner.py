@@ -375,12 +375,19 @@ def summary_text(result: Result) -> str:
     return "\n".join([
         f"spinevo run {name}: status {result.status} ({result.message})",
         f"  final state at t = {s['t_final'] / f:.4g} {unit}: {s['regime']}, |ω| = {s['omega_norm']:.4g} rad/s "
-        f"(2π/|ω| = {s['spin_period'] / 60:.4g} min), I_d/I_max = {s['I_d_ratio']:.6f}, "
+        f"(2π/|ω| = {_duration(s['spin_period'])}), I_d/I_max = {s['I_d_ratio']:.6f}, "
         f"nutation {s['nutation_deg']:.3f} deg",
         f"  time to relax to I_d = 0.99 I_max: {relax}",
         f"  invariants: max |ΔH_N|/|H| = {s['H_N_rel_error']:.2e}, "
         f"max |T(0) − T − E_diss|/T(0) = {s['ledger_rel_error']:.2e}",
     ])
+
+
+def _duration(seconds: float) -> str:
+    from spinevo.plots import time_unit
+
+    unit, f = time_unit(seconds)
+    return f"{seconds / f:.4g} {unit}"
 
 
 def _print_summary(result: Result, enabled: bool) -> None:
