@@ -334,9 +334,14 @@ def test_exact_segment_energy_is_independent_of_sampling():
 
 
 def test_corrected_trapezoid_energy_converges_fourth_order_general_n():
-    """n = 2: absorbed_energy (trapezoid + Euler–Maclaurin slope correction) along the sampled
-    steady loop converges to the ODE-quadrature cycle energy with order ~4."""
-    bw = BoucWen(2.0, 3.0, -1.0, n=2.0, u_y=0.5)
+    """n = 3: absorbed_energy (trapezoid + Euler–Maclaurin slope correction) along the sampled
+    steady loop converges to the ODE-quadrature cycle energy with order 4.
+
+    n = 3 keeps z(u) C3 across z = 0, so the rate is clean; for n = 2 the jump of the third
+    derivative at the crossing makes the error constant depend on where the crossing falls
+    (still ~N**-4 on average, see validation/bouc_wen).
+    """
+    bw = BoucWen(2.0, 3.0, -1.0, n=3.0, u_y=0.5)
     X = 0.4
     exact = bw.cycle_energy(X)
     Z = bw.steady_amplitude(X)
@@ -345,8 +350,8 @@ def test_corrected_trapezoid_energy_converges_fourth_order_general_n():
     for m in N:
         u = -X * np.cos(2.0 * math.pi * np.arange(m + 1) / m)
         err.append(abs(bw.absorbed_energy(u, bw.response(u, -Z))[-1] - exact))
-    # z(u) is only C2 where y crosses 0 (n = 2), which caps the local order; measured ~4
-    assert_allclose(_order(N, np.array(err)), 4.0, atol=0.3)
+    # pre-asymptotic curvature at N = 16 shifts the fitted order by < 0.1 (local rates 3.9-4.0)
+    assert_allclose(_order(N, np.array(err)), 4.0, atol=0.1)
 
 
 # ------------------------------------------------------------------------------ loop_area
