@@ -98,6 +98,57 @@ def constant_q(fast):
     return out
 
 
+def bouc_wen_exponent(cache_dir=None):
+    """Relaxation-time exponent of a Bouc-Wen-derived table law (reported, not asserted).
+
+    GOES-like structure (spinevo.structure.goes) with pure Bouc-Wen hinges (k_bw = 2000 N m/rad,
+    beta = 5, gamma = -4, a = 0.5, yield rotation 1e-4 rad); <P_d>(H, I_d) from the flexible
+    engineer's quasi-static solve, tabulated and cached by the structure digest; the averaged
+    integrator then gives the time from I_d0 (35% of the way from I_min to I_int) to 80% of the way,
+    for spin periods of 20, 10, 5 min.
+    """
+    from spinevo.dissipation import TabulatedLaw
+    from spinevo.evolve.averaged import phase0_rates
+    from spinevo.flexible.model import reduce_satellite
+    from spinevo.flexible.power import quasi_static_power
+    from spinevo.hysteresis import BoucWen
+    from spinevo.structure.goes import goes_like_satellite
+    from spinevo.structure.satellite import JointLaw
+
+    bw = BoucWen(2000.0, 5.0, -4.0, a=0.5, u_y=1e-4)
+    st = goes_like_satellite(joint=JointLaw(k=0.0, bouc_wen=bw))
+    I, _ = st.principal_inertia()
+    periods = np.array([1200.0, 600.0, 300.0])
+    Id0 = I[0] + 0.35 * (I[1] - I[0])
+    w_per_H = np.linalg.norm(phase0_rates(1.0, Id0, I)[0])  # |omega| (rad/s) per unit H at phase 0
+    H_of = lambda P: (2 * np.pi / P) / w_per_H
+    H_grid = np.geomspace(0.8 * H_of(periods[0]), 1.25 * H_of(periods[-1]), 5)
+    Id_grid = np.concatenate([np.linspace(Id0 - 0.05 * (I[1] - I[0]), I[1], 8)[:-1],
+                              [I[1] - 1e-6 * I[1], I[1] + 1e-6 * I[1]], [0.5 * (I[1] + I[2])]])
+
+    def build():
+        red = reduce_satellite(st)
+        fn = lambda H, Id: quasi_static_power(st, phase0_rates(H, Id, I)[0], reduced=red, steps_per_cycle=400).P_d
+        return TabulatedLaw.from_callable(fn, H_grid, Id_grid, I, digest=st.digest())
+
+    law = TabulatedLaw.cached(build, st.digest() + "/relaxation-validation-v2", cache_dir)
+    # near the separatrix the cycle lingers at the intermediate axis, where the quasi-static load
+    # hardly varies and Bouc-Wen dissipates little: compare the times to 80% of the way there
+    Id1 = I[0] + 0.8 * (I[1] - I[0])
+    times = []
+    for P in periods:
+        H = H_of(P)
+        w0 = phase0_rates(H, Id0, I)[0]
+        t_end = 1e12
+        tr = evolve(w0, [1, 0, 0, 0], I, law, t_end, SolverSettings(method="averaged", rtol=1e-9),
+                    t_save=np.geomspace(1.0, t_end, 4000))
+        times.append(_crossing_times(tr.t, tr.dynamic_inertia, [Id1])[0])
+    omega = 2 * np.pi / periods
+    slope = float(np.polyfit(np.log(omega), np.log(times), 1)[0])
+    P_slope = float(np.polyfit(np.log(H_grid), np.log(law.P_table[:, 2]), 1)[0])
+    return dict(I=I, omega=omega, times=np.array(times), slope=slope, P_slope=P_slope)
+
+
 def main(fast: bool = False, out=None) -> dict:
     out = Path(out) if out is not None else Path(__file__).resolve().parent / "output"
     out.mkdir(parents=True, exist_ok=True)
@@ -152,6 +203,12 @@ def main(fast: bool = False, out=None) -> dict:
         f"4. constant-Q relaxation time vs |omega|: full slope {d['full_slope']:.4f}, averaged {d['avg_slope']:.4f} "
         f"(expected -3 +- 0.03)",
     ]
+    if not fast:
+        e = bouc_wen_exponent()
+        lines.append(f"5. Bouc-Wen-derived table law (GOES-like structure, quasi-static <P_d>): P_d ~ H^{e['P_slope']:.2f} "
+                     f"at fixed I_d; LAM relaxation time (I_d from 35% to 80% of [I_min, I_int]) ~ |omega|^{e['slope']:.2f} "
+                     f"(constant-Q: -3); times {', '.join(f'{t / 86400:.3g} d' for t in e['times'])} "
+                     f"for spin periods 20, 10, 5 min (reported, not asserted)")
     (out / "summary.txt").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
