@@ -323,3 +323,11 @@ def test_integrator_status_is_reported_not_raised(monkeypatch, tmp_path):
     res = _run(FakeScenario(), tmp_path)
     assert res.status == "max_steps" and "step budget exhausted" in res.message
     assert Result.load(tmp_path / "result.nc").status == "max_steps"
+
+
+def test_chunk_files_alone_rebuild_the_partial_result(interrupted):
+    """After a hard crash (no chance to stack), the chunk files still give the partial time series."""
+    from spinevo.result import load_chunks
+
+    part = Result.load(interrupted / "result.nc")
+    xr.testing.assert_identical(load_chunks(interrupted / "chunks").dataset, part.dataset.drop_attrs(deep=False))
