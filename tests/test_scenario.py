@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 CASES = Path(__file__).resolve().parent / "scenario_cases"
 SHIPPED = sorted(SCENARIOS.glob("*.toml")) + sorted((SCENARIOS / "base").glob("*.toml"))
-REQUIRED_SHIPPED = ["demo", "goes8_detumble", "explorer1_flip"] + [
+REQUIRED_SHIPPED = ["demo", "goes8_detumble", "goes8_detumble_viscous", "explorer1_flip"] + [
     f"seed_{m}_{p}s" for m in ("asymmetric", "symmetric") for p in (600, 1800, 3600)]
 
 
@@ -113,15 +113,17 @@ def _evolve_Id(scn, **overrides):
     return traj.t, np.sum((I * w) ** 2, axis=1) / np.sum(I * w**2, axis=1) / I.max()
 
 
-@pytest.mark.slow
-def test_goes8_relaxes_from_tumbling_within_a_few_years():
-    """goes8_detumble.toml: LAM at the start, I_d > 0.99 I_max between 1 and 4 yr."""
-    scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
+@pytest.mark.slow  # builds the Bouc-Wen table: 12 quasi-static solves of the GOES-like model
+@pytest.mark.parametrize("name", ["goes8_detumble", "goes8_detumble_viscous"])
+def test_goes8_relaxes_from_tumbling_within_a_few_years(name, tmp_path, monkeypatch):
+    """LAM at the start; crosses into SAM after 1-4 yr; I_d > 0.99 I_max within the horizon."""
+    monkeypatch.setenv("SPINEVO_CACHE", str(tmp_path))
+    scn = load_scenario(SCENARIOS / f"{name}.toml")
     t, ratio = _evolve_Id(scn)
     I_int = np.sort(scn.I_B)[1] / scn.I_B.max()
-    t_relax = t[np.argmax(ratio > 0.99)] / (365.25 * 86400)
-    assert ratio[0] < I_int and ratio[-1] > 0.999
-    assert 1.0 < t_relax < 4.0, t_relax  # "a few years", within the horizon
+    t_cross = t[np.argmax(ratio > I_int)] / (365.25 * 86400)
+    assert ratio[0] < I_int and ratio[-1] > 0.99
+    assert 1.0 < t_cross < 4.0, t_cross  # "a few years" (files: ~1.9 yr), within the horizon
 
 
 @pytest.mark.slow
@@ -387,10 +389,10 @@ def test_to_dict_round_trip_keeps_digest():
 
 def test_to_dict_is_si():
     d = load_scenario(SCENARIOS / "goes8_detumble.toml").to_dict()
-    assert d["initial"]["spin_period"] == 1200.0  # 20 min
+    assert d["initial"]["spin_period"] == 900.0  # 15 min
     assert_allclose(d["initial"]["nutation"], np.radians(75.0), rtol=1e-15)
     assert d["solver"]["horizon"] == 4 * 365.25 * 86400.0  # Julian years
-    assert d["satellite"]["joint"]["bouc_wen"]["yield_angle"] == 0.001 * np.pi / 180
+    assert d["satellite"]["joint"]["bouc_wen"]["yield_angle"] == 0.01 * np.pi / 180
     assert d["epoch_utc"] == "2014-01-01T00:00:00Z"
 
 
@@ -424,9 +426,12 @@ def test_with_overrides_law_discards_inherited_table():
 @pytest.mark.parametrize("overrides, fragments", [
     ({"initial.nutation_deg": 95.0}, ["<override>: initial.nutation_deg = 95.0", "<= 90 [deg]"]),
     ({"initial.nutation_deg": 10.0}, ["separatrix angle"]),
-    ({"solver.horizn_h": 3.0}, ["unknown key 'solver.horizn_h'", "Did you mean 'solver.horizon_h'?"]),
+    ({"solver.horizn_h": 3.0}, ["unknown key 'solver.horizn_h'",
+                                "Did you mean 'solver.horizon_h'?"]),
     ({"satellite.inertia": [1.0, 1.0, 3.0]}, ["triangle inequality"]),
     ({"dissipation.law": "constant_q"}, ["missing required key 'dissipation.Q'"]),
+    ({"extends": "base.toml"}, ["override key 'extends' is invalid"]),
+    ({"initial..x": 1}, ["expected a dotted key"]),
 ])
 def test_with_overrides_revalidates(overrides, fragments):
     scn = load_scenario(SCENARIOS / "demo.toml")

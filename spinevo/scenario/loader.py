@@ -183,6 +183,11 @@ def overrides_layer(overrides: dict) -> dict:
                                 "expected a dotted key such as 'initial.spin_period_min'.",
                                 file=OVERRIDE_SOURCE, key=str(dotted), value=value,
                                 expected="a dotted key")
+        if dotted in LOADER_KEYS:
+            raise ScenarioError(f"{OVERRIDE_SOURCE}: override key {dotted!r} is invalid: "
+                                "expected a scenario key (extends only works inside a file).",
+                                file=OVERRIDE_SOURCE, key=dotted, value=value,
+                                expected="a scenario key")
         parts = dotted.split(".")
         node = layer
         for part in parts[:-1]:

@@ -177,8 +177,8 @@ KEYS: tuple[Key, ...] = (
     Key("name", "str", "-", "Short scenario name (recorded in results).",
         default_doc="file name stem"),
     Key("description", "str", "-", "Free text.", default=""),
-    Key("epoch_utc", "utc", "-", "Epoch of t = 0 as an ISO 8601 UTC time, quoted or a TOML datetime "
-        "(normalised to 'YYYY-MM-DDTHH:MM:SS[.ffffff]Z'; no offset means UTC); none means "
+    Key("epoch_utc", "utc", "-", "Epoch of t = 0 as an ISO 8601 UTC time, quoted or a TOML "
+        "datetime (normalised to 'YYYY-MM-DDTHH:MM:SS[.ffffff]Z'; no offset means UTC); none means "
         "times are relative only."),
     # --- satellite
     Key("satellite.model", "choice", "-", "Satellite model: 'rigid' (inertias only) or a "
