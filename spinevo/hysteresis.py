@@ -561,7 +561,8 @@ class BoucWen:
         The path is taken piecewise linear between samples; the result is exact for n == 1
         (chained closed-form increments) and tolerance-controlled (DOP853, rtol 1e-12) for
         n != 1, where each monotone run between reversals is one ODE solve in the path
-        variable.  Time does not enter (rate independence).
+        variable and the samples are read off its dense output (agreement with independent
+        time-domain solutions ~1e-10 of z_max).  Time does not enter (rate independence).
 
         Parameters
         ----------

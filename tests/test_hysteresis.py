@@ -260,6 +260,41 @@ def test_rate_independence_two_frequencies():
     assert_allclose(z_u, loops[0], rtol=0, atol=1e-9 * bw.z_max)  # ODE tolerance
 
 
+@pytest.mark.parametrize("n", (1.5, 2.0, 3.0))
+def test_general_n_response_matches_time_domain(n):
+    """For n != 1 the ODE-in-u path integration (split at reversals and at z = 0) equals a
+    time-domain DOP853 solution of z_rate on the same sinusoidal path, from rest (the time
+    integration is split at the known reversal times so that its right-hand side is smooth)."""
+    bw = BoucWen(3.0, 4.0, -1.0, A=1.2, n=n, u_y=0.1)
+    X = 0.12
+    T = 2.0 * math.pi
+    t = np.linspace(0.0, 2 * T, 161)  # contains the tips t = T/4 + k T/2
+    u = X * np.sin(t)
+    edges = [0.0] + [T / 4 + k * T / 2 for k in range(4)] + [2 * T]
+    z_ref = np.empty_like(t)
+    z = 0.0
+    for t0, t1 in zip(edges[:-1], edges[1:]):
+        sol = solve_ivp(lambda tt, y: [float(bw.z_rate(X * math.cos(tt), y[0]))], (t0, t1), [z],
+                        method="DOP853", rtol=1e-13, atol=1e-16, dense_output=True)
+        sel = (t >= t0) & (t <= t1)
+        z_ref[sel] = sol.sol(t[sel])[0]
+        z = sol.y[0, -1]
+    # both solvers read values off dense-output interpolants: ~1e-10 of z_max (measured)
+    assert_allclose(bw.response(u, 0.0), z_ref, rtol=0, atol=1e-9 * bw.z_max)
+
+
+@pytest.mark.parametrize("n", (1.5, 2.0))
+def test_general_n_cycle_energy_matches_time_domain(n):
+    """The steady-cycle energy for n != 1 (fixed point + quadrature in u) equals the
+    last-cycle energy of a time-domain DOP853 run to steady state."""
+    bw = BoucWen(3.0, 4.0, -1.0, A=1.2, n=n, u_y=0.1)
+    X = 0.15  # 1.5 u_y: the start-up transient is below 1e-12 after 8 cycles
+    sol, T = _time_domain(bw, X, 1.0, 8)
+    e_ode = sol.sol(8 * T)[1] - sol.sol(7 * T)[1]
+    # both at rtol 1e-12; accumulated time-domain error over 8 cycles ~1e-11
+    assert_allclose(bw.cycle_energy(X), e_ode, rtol=1e-9)
+
+
 def test_zero_amplitude_zero_dissipation():
     """X = 0 gives exactly zero cycle energy, and a path at rest absorbs nothing."""
     bw = BoucWen.seed(10.0, k=5.0)
