@@ -80,6 +80,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import KW_ONLY, dataclass
+from typing import NamedTuple
 
 import numba
 import numpy as np
@@ -262,18 +263,18 @@ def _g_nonlinear(y, beta, gamma, n):
     return -beta * ay ** (n - 1.0) * y - gamma * ay**n
 
 
-class _Run:
+class _Run(NamedTuple):
     """Result of one monotone run of the general-n integrator (dimensionless).
 
-    Attributes: ``y`` at the requested v, ``work`` = int_0^{v_end} y dv, ``dev`` = y_end - y0 -
-    A v_end and ``dev_work`` = int_0^{v_end} (y - y0 - A v) dv.  The deviations are integrated
-    directly, so they keep full relative accuracy at small amplitude where y ~ y0 + A v.
+    ``y`` at the requested v, ``work`` = int_0^{v_end} y dv, ``dev`` = y_end - y0 - A v_end and
+    ``dev_work`` = int_0^{v_end} (y - y0 - A v) dv.  The deviations are integrated directly,
+    so they keep full relative accuracy at small amplitude where y ~ y0 + A v.
     """
 
-    __slots__ = ("y", "work", "dev", "dev_work")
-
-    def __init__(self, y, work, dev, dev_work):
-        self.y, self.work, self.dev, self.dev_work = y, work, dev, dev_work
+    y: np.ndarray
+    work: float
+    dev: float
+    dev_work: float
 
 
 def _run_general(y0, v_eval, A, beta, gamma, n):
