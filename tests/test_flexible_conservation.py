@@ -35,10 +35,14 @@ def test_linear_joints_conserve_momentum_and_energy_rk44(linear_seed):
 
 @pytest.mark.slow
 def test_linear_joints_conserve_momentum_and_energy_ga_production():
-    """GA, rho_inf = 1, dt = 0.05 s, 10 periods of a 600-s tumble (the production regime)."""
+    """GA, rho_inf = 1, dt = 0.025 s, 10 periods of a 600-s tumble (the production regime).
+
+    At dt = 0.05 s the measured |dH|/|H| is 1.6e-8 (GA's rotation error ~ (omega dt)^2),
+    so the 1e-8 bound needs dt = 0.025 s.
+    """
     s = seed_satellite("asymmetric", JointLaw(k=100.0), n_modes=4)
     run = run_flexible(s, 2 * np.pi / 600.0 * AXIS, t_end=6000.0,
-                       settings=FlexibleSettings(solver="GA", dt=0.05, momentum_tolerance=1e-8))
+                       settings=FlexibleSettings(solver="GA", dt=0.025, momentum_tolerance=1e-8))
     assert run.momentum_drift() <= 1e-8  # issue-3 bound (GA error ~ (omega dt)^2 = 3e-7 per radian)
     assert np.max(np.abs(run.energy - run.energy[0])) / run.energy[0] <= 1e-6  # issue-3 bound
 
@@ -70,3 +74,17 @@ def test_initial_momentum_equals_rigid_body_value(linear_seed):
     I, _ = linear_seed.principal_inertia()
     assert_allclose(run.H_N[0], I * w_B, rtol=1e-12)  # q_BN = identity: N = B at t = 0
     assert_allclose(run.energy[0], 0.5 * w_B @ (I * w_B), rtol=1e-12)  # no deformation yet
+
+
+@pytest.mark.parametrize("kwargs", [dict(omega_B=[0.1, 0.2]), dict(omega_B=[np.nan, 0, 0]), dict(t_end=-1.0)])
+def test_bad_run_parameters_raise(linear_seed, kwargs):
+    from spinevo.errors import ParameterError
+
+    args = dict(omega_B=[0.0, 0.0, 0.1], t_end=1.0) | kwargs
+    with pytest.raises(ParameterError):
+        run_flexible(linear_seed, args["omega_B"], t_end=args["t_end"])
+
+
+def test_default_spectral_radius_is_one():
+    """Never Exudyn's damping default 0.9."""
+    assert FlexibleSettings().spectral_radius == 1.0

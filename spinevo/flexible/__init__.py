@@ -2,16 +2,24 @@
 
 Public API::
 
-    FlexibleSettings                                  (settings.py)
-    run_flexible, FlexibleRun, state_invariants       (run.py)
-    reduce_satellite, build_system                    (model.py)
-    dissipated_power, quasi_static_power,
-    quasi_static_initial, PowerEstimate               (power.py)
+    FlexibleSettings                                        (settings.py)
+    run_flexible, FlexibleRun, state_invariants             (run.py)
+    reduce_satellite, build_system                          (model.py)
+    dissipated_power, quasi_static_power, quasi_static_initial,
+    quasi_static_response, first_appendage_frequency,
+    body_rate_period, PowerEstimate                         (power.py)
+    prescribed_hinge_cycles                                 (prescribed.py)
 """
 
 from spinevo.flexible.model import build_system, reduce_satellite
+from spinevo.flexible.power import (PowerEstimate, body_rate_period, dissipated_power,
+                                    first_appendage_frequency, quasi_static_initial,
+                                    quasi_static_power, quasi_static_response)
+from spinevo.flexible.prescribed import prescribed_hinge_cycles
 from spinevo.flexible.run import FlexibleRun, run_flexible, state_invariants
 from spinevo.flexible.settings import FlexibleSettings
 
 __all__ = ["FlexibleSettings", "FlexibleRun", "run_flexible", "state_invariants",
-           "reduce_satellite", "build_system"]
+           "reduce_satellite", "build_system", "PowerEstimate", "dissipated_power",
+           "quasi_static_power", "quasi_static_initial", "quasi_static_response",
+           "first_appendage_frequency", "body_rate_period", "prescribed_hinge_cycles"]

@@ -82,6 +82,15 @@ class FlexibleRun:
         """max_t |H_N(t) - H_N(0)| / |H_N(0)|."""
         return float(np.max(np.linalg.norm(self.H_N - self.H_N[0], axis=1)) / np.linalg.norm(self.H_N[0]))
 
+    @property
+    def dynamic_inertia(self) -> np.ndarray:
+        """I_d = |H_N|^2 / (2 T) with the total kinetic energy, (n,) [kg m^2].
+
+        It relaxes toward the (deformed) major moment as the joints dissipate; note that a
+        centrifugally deflected structure can have I_d slightly above the undeformed I_max.
+        """
+        return np.einsum("ij,ij->i", self.H_N, self.H_N) / (2.0 * self.kinetic)
+
     def ledger_drift(self) -> float:
         """max_t |ledger(t)| / E(0)."""
         return float(np.max(np.abs(self.ledger)) / abs(self.energy[0]))
@@ -186,7 +195,10 @@ def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 6
         Simulated time [s].
     settings : FlexibleSettings
     save_every : float, optional
-        Save interval [s] (rounded to whole steps); default ~200 saves.
+        Save interval [s] (rounded to whole steps); default ~200 saves. Long runs (hours of
+        simulated time, e.g. the loop-closure regime) only need a coarse ``save_every``:
+        the energy accounts are committed every step, saving is decimated, memory grows
+        with the number of saves only.
     initial : dict, optional
         ``{"q": [q_k], "qd": [qd_k], "z": [z_j]}`` initial reduced coordinates/rates per
         appendage and Bouc–Wen states per hinge (default: undeformed, z = 0); see
