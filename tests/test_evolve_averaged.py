@@ -80,8 +80,11 @@ def test_cycle_average_equals_time_average_of_integrated_motion(w):
 def test_averaged_matches_full_I_d_history(pair):
     """Same I_d(t) within 1% of (I_max - I_min) on the LAM -> SAM relaxation.
 
-    The averaging error is of order (cycle period / relaxation time) ~ 1e-2 here, plus the
-    full solution's within-cycle wiggle of T; measured max difference 0.004 kg m^2 = 0.2%.
+    The averaging error is of order eps = (cycle period / relaxation time) ~ 1e-2 here; it
+    scales like eps on the LAM side but more slowly after the separatrix, where the period
+    diverges and the crossing leaves a phase-dependent offset (measured: 0.0044, 0.0023, 0.0013
+    kg m^2 before and 0.017, 0.0048, 0.0035 after the crossing for kappa = 1e-3, 5e-4, 2.5e-4).
+    Measured max difference here 0.0048 kg m^2 = 0.24%.
     """
     full, avg = pair
     assert avg.status == "ok" and full.status == "ok"

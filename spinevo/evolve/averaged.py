@@ -26,11 +26,11 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from spinevo.evolve.cycle import _gauss_legendre, cycle_average
 from spinevo.dissipation import table_power_nb
+from spinevo.evolve.cycle import _gauss_legendre, cycle_average
 from spinevo.evolve.cycle_nb import averaged_power_nb
-from spinevo.evolve.full import _quat_to_dcm
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
+from spinevo.rotations import quat_to_dcm
 
 __all__ = ["integrate_averaged", "averaged_power", "averaged_power_function", "phase0_rates",
            "representative_attitude"]
@@ -130,7 +130,7 @@ def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettin
     q0 = np.asarray(q0_BN, float)
     q0 = q0 / np.linalg.norm(q0)
     H_B0 = I_B * omega0_B
-    H_N0 = _quat_to_dcm(q0).T @ H_B0
+    H_N0 = quat_to_dcm(q0).T @ H_B0
     T0 = 0.5 * float(omega0_B @ H_B0)
     Imax = float(I_B.max())
     has_ext = bool(np.any(tau_N != 0.0))

@@ -15,6 +15,7 @@ from spinevo.errors import check
 from spinevo.evolve import tableau as _tab
 from spinevo.evolve.kernels import EXT_CONSTANT_INERTIAL, N_STATE, dcm_times_nb, spin_rhs_nb
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
+from spinevo.rotations import quat_to_dcm
 
 __all__ = ["integrate_full", "full_rhs"]
 
@@ -222,15 +223,6 @@ def full_rhs(t, y, I_B, law, external_torque=None) -> np.ndarray:
     return dy
 
 
-def _quat_to_dcm(q):
-    b0, b1, b2, b3 = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.stack([
-        np.stack([b0**2 + b1**2 - b2**2 - b3**2, 2 * (b1 * b2 + b0 * b3), 2 * (b1 * b3 - b0 * b2)], -1),
-        np.stack([2 * (b1 * b2 - b0 * b3), b0**2 - b1**2 + b2**2 - b3**2, 2 * (b2 * b3 + b0 * b1)], -1),
-        np.stack([2 * (b1 * b3 + b0 * b2), 2 * (b2 * b3 - b0 * b1), b0**2 - b1**2 - b2**2 + b3**2], -1),
-    ], -2)
-
-
 def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
                    external_torque: ExternalTorque | None = None) -> Trajectory:
     """Integrate the spin state through the save times ``t_save`` (s, increasing, t_save[0] = start).
@@ -259,7 +251,7 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
         h0 = min(float(settings.max_step), 2 * np.pi / max(w0, 1e-300) * 1e-3)
     # H_N(t) is known in closed form for the torque kinds implemented so far (none, constant inertial)
     project = bool(settings.project_invariants) and ext_kind in (0, EXT_CONSTANT_INERTIAL)
-    H_N0 = _quat_to_dcm(q0).T @ (I_B * omega0_B)
+    H_N0 = quat_to_dcm(q0).T @ (I_B * omega0_B)
     wall = time.perf_counter()
     Y, P, n_steps, n_rej, status, turns, max_corr = _dop853_spin(
         y0, t_save, I_B, spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table, ext_kind,
@@ -269,7 +261,7 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
     n = Y.shape[0]
     omega = Y[:, 0:3].copy()
     q = Y[:, 3:7].copy()
-    H_N = np.einsum("nji,nj->ni", _quat_to_dcm(q), omega * I_B)
+    H_N = np.einsum("nji,nj->ni", quat_to_dcm(q), omega * I_B)
     status_s = STATUS[int(status)]
     msg = {"ok": "reached t_end",
            "max_steps": f"step budget max_steps={settings.max_steps} exhausted at t={t_save[n - 1]:.6g} s (last save)",

@@ -131,8 +131,9 @@ class Trajectory:
     status : str
         ``"ok"``, ``"max_steps"`` or ``"error"``; ``message`` says more.
     stats : dict
-        ``n_steps``, ``n_rejected``, ``n_rotations`` (body-rate revolutions, ∫|omega| dt / 2 pi),
-        ``wall_s``, ``method``.
+        ``n_steps``, ``n_rejected`` (-1: not reported), ``n_rotations`` (full: ∫|omega| dt / 2 pi;
+        averaged: revolutions about H, ∫(2T/|H|) dt / 2 pi), ``wall_s``, ``method``; full method
+        also ``projected`` and ``max_projection``; averaged also ``n_rhs`` (cycle averages).
     """
 
     t: np.ndarray
