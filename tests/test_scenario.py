@@ -485,6 +485,19 @@ def test_initial_state_agrees_with_rigid_module():
     assert str(rigid.regime(omega, scn.I_B)) == "LAM"
 
 
+def test_scenario_is_frozen():
+    """Neither attributes nor the arrays handed out can change a loaded scenario."""
+    import dataclasses
+    scn = load_scenario(SCENARIOS / "demo.toml")
+    digest = scn.digest
+    scn.I_B[0] = 1e9
+    scn.to_dict()["initial"]["spin_period"] = 1.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        scn.name = "other"
+    assert scn.I_B[0] == 100.0 and scn.initial.spin_rate == 2 * np.pi / 60
+    assert scenario_from_dict(scn.to_dict()).digest == digest
+
+
 def test_save_times_span_horizon():
     scn = load_scenario(SCENARIOS / "demo.toml")
     t = scn.save_times()

@@ -191,11 +191,18 @@ class Scenario:
 
     # ------------------------------------------------------------------ derived quantities
     @functools.cached_property
-    def I_B(self) -> np.ndarray:
-        """Principal inertias (3,) [kg m^2]: the override, else the structure's (ascending)."""
+    def _I_B(self) -> tuple:
         if self.satellite.inertia is not None:
-            return np.array(self.satellite.inertia, dtype=float)
-        return np.asarray(self.structure().principal_inertia()[0], dtype=float).copy()
+            return tuple(self.satellite.inertia)
+        return tuple(float(v) for v in self.structure().principal_inertia()[0])
+
+    @property
+    def I_B(self) -> np.ndarray:
+        """Principal inertias (3,) [kg m^2]: the override, else the structure's (ascending).
+
+        A fresh array on every access, so callers cannot alter the frozen scenario.
+        """
+        return np.array(self._I_B, dtype=float)
 
     @property
     def t_end(self) -> float:
