@@ -99,6 +99,8 @@ def _dop853_spin(y0, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_ki
     K = np.empty((12, n))
     ytmp = np.empty(n)
     ynew = np.empty(n)
+    err5 = np.empty(n)
+    err3 = np.empty(n)
     y = y0.copy()
     t = t_save[0]
     P = spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0])
@@ -127,34 +129,35 @@ def _dop853_spin(y0, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_ki
             landing = True
         for s in range(1, 12):
             for i in range(n):
-                acc = 0.0
-                for j in range(s):
-                    a = A[s, j]
-                    if a != 0.0:
-                        acc += a * K[j, i]
-                ytmp[i] = y[i] + h_use * acc
+                ytmp[i] = y[i]
+            for j in range(s):
+                ha = h_use * A[s, j]
+                if ha != 0.0:
+                    for i in range(n):
+                        ytmp[i] += ha * K[j, i]
             spin_rhs_nb(t + C[s] * h_use, ytmp, I_B, kind, params, H_grid, Id_grid, P_table,
                         ext_kind, ext_params, K[s])
         for i in range(n):
-            acc = 0.0
-            for j in range(12):
-                b = B[j]
-                if b != 0.0:
-                    acc += b * K[j, i]
-            ynew[i] = y[i] + h_use * acc
+            ynew[i] = y[i]
+            err5[i] = 0.0
+            err3[i] = 0.0
+        for j in range(12):
+            hb = h_use * B[j]
+            e5j = E5[j]
+            e3j = E3[j]
+            for i in range(n):
+                kji = K[j, i]
+                ynew[i] += hb * kji
+                err5[i] += e5j * kji
+                err3[i] += e3j * kji
         errn = 0.0
         if not fixed:
             e5 = 0.0
             e3 = 0.0
             for i in range(n):
                 sc = atol_vec[i] + rtol * max(abs(y[i]), abs(ynew[i]))
-                a5 = 0.0
-                a3 = 0.0
-                for j in range(12):
-                    a5 += E5[j] * K[j, i]
-                    a3 += E3[j] * K[j, i]
-                e5 += (a5 / sc) ** 2
-                e3 += (a3 / sc) ** 2
+                e5 += (err5[i] / sc) ** 2
+                e3 += (err3[i] / sc) ** 2
             if e5 > 0.0:
                 errn = abs(h_use) * e5 / np.sqrt(n * (e5 + 0.01 * e3))
             if not np.isfinite(errn) or errn > 1.0:
