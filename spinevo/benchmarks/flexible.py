@@ -1,6 +1,6 @@
 """Benchmark: wall seconds per simulated second of the flexible satellite (issue 3).
 
-Cases: the GOES-like satellite (one 600-s tumbling period, GA rho_inf = 1, dt = 0.2 s) and
+Both start from the quasi-static state (as ``dissipated_power`` does). Cases: the GOES-like satellite (one 600-s tumbling period, GA rho_inf = 1, dt = 0.2 s) and
 the seed's asymmetric model (GA, dt = 0.05 s), each with the Bouc–Wen hinge law as a
 Python callback and as the exudyn.symbolic fast path, and the ratio between them measured
 in the same process. The target (issue 3) is one 600-s period of the GOES-like satellite in
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
+from spinevo.flexible import FlexibleSettings, quasi_static_initial, reduce_satellite, run_flexible
 from spinevo.hysteresis import BoucWen
 from spinevo.structure.goes import goes_like_satellite
 from spinevo.structure.satellite import JointLaw, seed_satellite
@@ -23,11 +23,12 @@ AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
 
 def _case(label, structure, omega_B, t_end, dt, repeats):
     red = reduce_satellite(structure)
+    init = quasi_static_initial(structure, omega_B, transient=1, reduced=red)  # production start
     out = {}
     for cb in ("python", "symbolic"):
         best = None
         for _ in range(repeats):
-            run = run_flexible(structure, omega_B, t_end=t_end, reduced=red,
+            run = run_flexible(structure, omega_B, t_end=t_end, reduced=red, initial=init,
                                settings=FlexibleSettings(dt=dt, newton_tolerance=1e-8, joint_callback=cb))
             if best is None or run.wall_time < best.wall_time:
                 best = run
