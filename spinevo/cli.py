@@ -72,7 +72,33 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+class _plain_warnings:
+    """Show warnings raised by `run`/`stream` as one ``spinevo: warning: ...`` line each."""
+
+    def __enter__(self):
+        import warnings
+
+        self._ctx = warnings.catch_warnings()
+        self._ctx.__enter__()
+        warnings.showwarning = lambda message, *a, **k: print(f"spinevo: warning: {message}",
+                                                              file=sys.stderr, flush=True)
+        return self
+
+    def __exit__(self, *exc):
+        return self._ctx.__exit__(*exc)
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
+    with _plain_warnings():
+        return _run(args)
+
+
+def _cmd_stream(args: argparse.Namespace) -> int:
+    with _plain_warnings():
+        return _stream(args)
+
+
+def _run(args: argparse.Namespace) -> int:
     from spinevo.runner import run_scenario
 
     out = Path(args.out) if args.out else Path("results") / Path(args.scenario).stem
@@ -88,7 +114,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_stream(args: argparse.Namespace) -> int:
+def _stream(args: argparse.Namespace) -> int:
     from spinevo.result import Result
     from spinevo.stream import DEFAULT_ADDRESS, stream_result
 
@@ -96,7 +122,7 @@ def _cmd_stream(args: argparse.Namespace) -> int:
     address = None if args.rrd else (args.address or DEFAULT_ADDRESS)
     n = stream_result(result.to_dataset(), rrd=args.rrd, address=address, max_frames=args.max_frames)
     where = args.rrd if args.rrd else address
-    print(f"streamed {n} frames to {where}" if n else "nothing streamed")
+    print(f"streamed {n} frames to {where}" if n else "nothing streamed (no viewer listening, no --rrd)")
     return 0
 
 

@@ -331,3 +331,18 @@ def test_chunk_files_alone_rebuild_the_partial_result(interrupted):
 
     part = Result.load(interrupted / "result.nc")
     xr.testing.assert_identical(load_chunks(interrupted / "chunks").dataset, part.dataset.drop_attrs(deep=False))
+
+
+def test_cli_stream_without_viewer_is_one_warning_line(demo_run, capsys):
+    """`spinevo stream RESULT.nc --address A` with nothing at A: exit 0, one plain warning line."""
+    import socket
+
+    from spinevo.cli import main
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    _, out = demo_run
+    assert main(["stream", str(out / "result.nc"), "--address", f"rerun+http://127.0.0.1:{port}/proxy"]) == 0
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("spinevo: warning: no Rerun viewer listening")
