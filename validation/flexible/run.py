@@ -33,7 +33,7 @@ def _ledger(out, lines, results):
     s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=STRONG_BW), n_modes=4)
     red = reduce_satellite(s)
     P = body_rate_period(s, W_STRONG)
-    run = run_flexible(s, W_STRONG, t_end=3 * P, settings=FlexibleSettings(dt=0.05), reduced=red,
+    run = run_flexible(s, W_STRONG, t_end=3 * P, settings=FlexibleSettings(dt=0.025), reduced=red,
                        initial=quasi_static_initial(s, W_STRONG, transient=1, reduced=red))
     fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     ax[0].plot(run.t, run.E_diss, label="E_diss (hysteretic)")
@@ -43,7 +43,7 @@ def _ledger(out, lines, results):
     ax[1].plot(run.t, run.ledger / run.E_diss[-1])
     ax[1].set_ylabel("ledger / E_diss(end)")
     ax[1].set_xlabel("t [s]")
-    fig.suptitle("Energy ledger, seed asymmetric model, Bouc-Wen hinge (GA, rho=1, dt=0.05 s)")
+    fig.suptitle("Energy ledger, seed asymmetric model, Bouc-Wen hinge (GA, rho=1, dt=0.025 s)")
     fig.savefig(out / "ledger.png", dpi=110)
     plt.close(fig)
     led = float(np.max(np.abs(run.ledger)) / run.E_diss[-1])
@@ -51,11 +51,11 @@ def _ledger(out, lines, results):
                          "momentum_drift": run.momentum_drift(), "wall_s": run.wall_time}
     lines += ["## 1. Energy ledger (strong hysteresis regime)", "",
               f"seed asymmetric, hinge BW k=2 N m/rad, beta=5, u_y=2e-4 rad; 3 body-rate cycles of {P:.1f} s, "
-              f"GA rho_inf=1, dt=0.05 s, quasi-static start.", "",
+              f"GA rho_inf=1, dt=0.025 s, quasi-static start (the GA ledger converges as dt^2: 1.4 % of E_diss at 0.05 s, 0.09 % at 0.0125 s; RK44 2e-10).", "",
               f"status {run.status}; E_diss = {run.E_diss[-1]:.4e} J; max|ledger| = {led:.2e} E_diss; "
               f"|dH_N|/|H_N| = {run.momentum_drift():.2e}; wall {run.wall_time:.2f} s. Figure: ledger.png", ""]
     assert run.ok, f"ledger run failed: {run.message}"
-    assert led < 1e-2, f"ledger does not close: {led:.3e} of E_diss"  # GA at 0.05 s: stated bound 1 %
+    assert led < 1e-2, f"ledger does not close: {led:.3e} of E_diss"  # stated bound 1 %; GA at 0.025 s measured 0.3 %
     assert np.all(np.diff(run.E_diss) >= 0), "E_diss decreased"
     return s, red
 
