@@ -77,3 +77,34 @@ def test_major_axis_spin_dissipates_far_less_than_tumbling(hysteretic):
     tumble = run_flexible(hysteretic, W, t_end=2 * P, settings=st, reduced=red,
                           initial=quasi_static_initial(hysteretic, W, transient=1, reduced=red))
     assert spin.E_diss[-1] < 0.01 * tumble.E_diss[-1]  # measured ratio ~3e-3
+
+
+def test_ga_ledger_converges_second_order(hysteretic):
+    """Halving dt divides the GA ledger residual (relative to E_diss) by ~4: the hysteretic
+    energy accounts are consistent with the solver to its own order (measured 4.0)."""
+    red = reduce_satellite(hysteretic)
+    init = quasi_static_initial(hysteretic, W, transient=1, reduced=red)
+    res = []
+    for dt in (0.05, 0.025):
+        run = run_flexible(hysteretic, W, t_end=80.0, settings=FlexibleSettings(dt=dt), reduced=red, initial=init)
+        res.append(np.max(np.abs(run.ledger)) / run.E_diss[-1])
+    order = np.log2(res[0] / res[1])
+    assert 1.6 < order < 2.4  # second order +- 0.4 (the max over a sampled oscillating residual)
+
+
+@pytest.mark.slow
+def test_fast_relaxation_regime_reaches_major_axis_spin():
+    """Loop-closure regime (issue 4 item 5): seed asymmetric, hinge BW k = 0.5 N m/rad,
+    beta = 20, u_y = 1e-2 rad, 10-s tumble: I_d = H^2/2T climbs to the major moment within
+    one simulated hour (measured tau ~ 600 s), with the ledger closed."""
+    s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=BoucWen.seed(20.0, k=0.5, u_y=1e-2)), n_modes=2)
+    w = 2 * np.pi / 10.0 * AXIS
+    I, _ = s.principal_inertia()
+    run = run_flexible(s, w, t_end=3600.0, settings=FlexibleSettings(dt=0.05, ledger_tolerance=1e-3,
+                                                                     momentum_tolerance=1e-3),
+                       save_every=30.0, initial=quasi_static_initial(s, w, transient=1))
+    assert run.ok, run.message
+    I_d = run.dynamic_inertia
+    assert I_d[0] < I[2] - 0.05 * (I[2] - I[1])  # starts as a genuine tumble
+    assert I_d[-1] > I[2] * (1 - 1e-3)  # ends at major-axis spin (deformed I_max can exceed I[2])
+    assert np.max(np.abs(run.ledger)) < 1e-3 * run.E_diss[-1]  # measured 4e-5
