@@ -240,10 +240,13 @@ def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 6
     n_mod = system.n_mod
     hidx = system.hinge_index
 
+    # global ODE2 indices of the hinge coordinates: one vector read per step instead of one
+    # call per node (the post-step runs every step)
+    gidx = np.array([mbs.GetNodeODE2Index(n_mod[a]) + j for a, j in hidx], dtype=int)
+    sd = mbs.systemData
+
     def post_step(mbs_, t):
-        qs = [np.atleast_1d(mbs_.GetNodeOutput(n, OV.Coordinates)) for n in n_mod]
-        qds = [np.atleast_1d(mbs_.GetNodeOutput(n, OV.Coordinates_t)) for n in n_mod]
-        bank.commit(np.array([qs[a][j] for a, j in hidx]), np.array([qds[a][j] for a, j in hidx]), dt)
+        bank.commit(np.asarray(sd.GetODE2Coordinates())[gidx], np.asarray(sd.GetODE2Coordinates_t())[gidx], dt)
         counter[0] += 1
         if counter[0] % stride == 0 or counter[0] == n_steps:
             record(t)
