@@ -155,7 +155,10 @@ def _simulation_settings(settings: FlexibleSettings, t_end: float, n_steps: int)
     ti.endTime = t_end
     ti.numberOfSteps = n_steps
     ti.automaticStepSize = False
-    ti.adaptiveStep = False
+    # fixed step; optionally halve it (down to dt/64) where Newton fails, e.g. at a sharp
+    # Bouc-Wen reversal with a tiny yield scale, instead of failing the run
+    ti.adaptiveStep = bool(settings.step_reduction)
+    ti.minimumStepSize = settings.dt / 64.0
     ti.verboseMode = 0
     ti.generalizedAlpha.spectralRadius = settings.spectral_radius
     ti.newton.relativeTolerance = settings.newton_tolerance
@@ -237,6 +240,7 @@ def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 6
             rec[key].append(val)
 
     counter = [0]
+    clock = {"t_prev": 0.0, "next": stride * dt}
     n_mod = system.n_mod
     hidx = system.hinge_index
 
@@ -246,10 +250,15 @@ def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 6
     sd = mbs.systemData
 
     def post_step(mbs_, t):
-        bank.commit(np.asarray(sd.GetODE2Coordinates())[gidx], np.asarray(sd.GetODE2Coordinates_t())[gidx], dt)
+        # the actual step: with settings.step_reduction a failed step is retried at dt/2, dt/4, ...
+        h = t - clock["t_prev"]
+        clock["t_prev"] = t
+        bank.commit(np.asarray(sd.GetODE2Coordinates())[gidx], np.asarray(sd.GetODE2Coordinates_t())[gidx], h)
         counter[0] += 1
-        if counter[0] % stride == 0 or counter[0] == n_steps:
+        if t >= clock["next"] - 1e-6 * dt or t >= t_end - 1e-6 * dt:
             record(t)
+            while clock["next"] <= t + 1e-6 * dt:
+                clock["next"] += stride * dt
         return True
 
     record(0.0)
@@ -262,8 +271,8 @@ def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 6
     except Exception as exc:  # Exudyn raises plain RuntimeError/ValueError on Newton failure
         status, message = "solver", f"Exudyn solver failed after {counter[0]} steps: {exc}"
     wall = time.perf_counter() - wall
-    if counter[0] < n_steps and status == "ok":
-        status, message = "solver", f"solver stopped after {counter[0]} of {n_steps} steps"
+    if (clock["t_prev"] < t_end - 1e-6 * dt) and status == "ok":
+        status, message = "solver", f"solver stopped at t = {clock['t_prev']:.6g} s of {t_end:.6g} s"
     R_NS_t = np.array(rec["R"])
     dcm_BN = dcm_BS[None] @ np.swapaxes(R_NS_t, 1, 2)
     q_out = from_exudyn_rotation_matrix(np.swapaxes(dcm_BN, 1, 2))

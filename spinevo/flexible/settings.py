@@ -36,6 +36,9 @@ class FlexibleSettings:
         In-step Bouc–Wen force: exudyn.symbolic expression (fast path) or Python.
     newton_tolerance : float
         Relative Newton tolerance of GA.
+    step_reduction : bool
+        Let GA halve a step (down to dt/64) where Newton fails instead of failing the run
+        (needed for very sharp yielding, u_y << hinge angle, at large dt).
     """
 
     solver: str = "GA"
@@ -45,6 +48,7 @@ class FlexibleSettings:
     momentum_tolerance: float = 1e-4
     joint_callback: str = "symbolic"
     newton_tolerance: float = 1e-10
+    step_reduction: bool = True
 
     def __post_init__(self) -> None:
         check(self.solver in SOLVERS, "FlexibleSettings.solver", self.solver, f"one of {SOLVERS}")
