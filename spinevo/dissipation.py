@@ -80,31 +80,11 @@ def _check_inertia(I_B) -> np.ndarray:
 # compiled kernels (scalar, allocation-free)
 # ----------------------------------------------------------------------------------------------
 
-@numba.njit(cache=True, fastmath=False)
-def nutation_angle_nb(w0, w1, w2, I0, I1, I2):
-    """Nutation angle (rad) of H from the principal axis the spin state circulates around.
-
-    SAM (I_d >= I_int): angle between H and the major axis; LAM (I_d < I_int): angle between H and
-    the minor axis. Degenerate (axisymmetric) axes are grouped. Zero at every stable principal spin.
-    """
-    h0 = I0 * w0
-    h1 = I1 * w1
-    h2 = I2 * w2
-    H2 = h0 * h0 + h1 * h1 + h2 * h2
-    T2 = I0 * w0 * w0 + I1 * w1 * w1 + I2 * w2 * w2  # 2T
-    if H2 <= 0.0 or T2 <= 0.0:
-        return 0.0
-    Id = H2 / T2
-    Imax = max(I0, max(I1, I2))
-    Imin = min(I0, min(I1, I2))
-    Iint = I0 + I1 + I2 - Imax - Imin
-    if Id >= Iint:
-        Iref = Imax
-    else:
-        Iref = Imin
+@numba.njit(cache=True)
+def _angle_from_axis_group(h0, h1, h2, I0, I1, I2, Iref, tol):
+    """Angle (rad) of H from the principal axis (or plane of equal axes) with inertia Iref."""
     par = 0.0
     perp = 0.0
-    tol = 1e-12 * Imax
     if abs(I0 - Iref) <= tol:
         par += h0 * h0
     else:
@@ -118,6 +98,39 @@ def nutation_angle_nb(w0, w1, w2, I0, I1, I2):
     else:
         perp += h2 * h2
     return np.arctan2(np.sqrt(perp), np.sqrt(par))
+
+
+@numba.njit(cache=True)
+def nutation_angle_nb(w0, w1, w2, I0, I1, I2):
+    """Nutation angle (rad) used by the analytic laws; zero at minor- and major-axis spin.
+
+    SAM (I_d >= I_int): the angle between H and the major axis (the rigid module's
+    ``nutation_angle``). LAM (I_d < I_int): the angle between H and the minor axis the orbit
+    circulates around. For a prolate axisymmetric body (I_int = I_max), whose LAM orbits end at
+    transverse (major-axis) spin, the LAM angle is the smaller of the angles from the minor axis
+    and from the transverse plane, so the law vanishes there too. Equal moments are grouped.
+    The angle jumps at the separatrix (the reference axis changes); the cycle average does not.
+    """
+    h0 = I0 * w0
+    h1 = I1 * w1
+    h2 = I2 * w2
+    H2 = h0 * h0 + h1 * h1 + h2 * h2
+    T2 = I0 * w0 * w0 + I1 * w1 * w1 + I2 * w2 * w2  # 2T
+    if H2 <= 0.0 or T2 <= 0.0:
+        return 0.0
+    Imax = max(I0, max(I1, I2))
+    Imin = min(I0, min(I1, I2))
+    Iint = I0 + I1 + I2 - Imax - Imin
+    tol = 1e-12 * Imax
+    th_major = _angle_from_axis_group(h0, h1, h2, I0, I1, I2, Imax, tol)
+    # I_d - I_int = sum I_i (I_i - I_int) w_i^2 / 2T, free of cancellation
+    if I0 * (I0 - Iint) * w0 * w0 + I1 * (I1 - Iint) * w1 * w1 + I2 * (I2 - Iint) * w2 * w2 >= 0.0:
+        return th_major
+    th_minor = _angle_from_axis_group(h0, h1, h2, I0, I1, I2, Imin, tol)
+    if Imax - Iint <= tol:
+        # prolate axisymmetric: LAM orbits end at transverse (major-axis) spin
+        return min(th_minor, th_major)
+    return th_minor
 
 
 @numba.njit(cache=True)
@@ -230,8 +243,9 @@ class ViscousNutationLaw:
 
     Notes
     -----
-    theta is the nutation angle of H from the axis the spin circulates around (major axis for SAM,
-    minor axis for LAM; see :func:`nutation_angle_nb`). For an axisymmetric body (axial inertia
+    theta is the nutation angle of :func:`nutation_angle_nb`: from the major axis in SAM (the
+    rigid module's ``nutation_angle``), from the minor axis in LAM (prolate axisymmetric bodies:
+    the nearer of minor axis and transverse plane), so P_d = 0 at minor- and major-axis spin. For an axisymmetric body (axial inertia
     I_a, transverse I_t) at small theta, T = H^2/2 (sin^2 theta / I_t + cos^2 theta / I_a) and
     dT/dt = -P_d give theta(t) = theta_0 exp(-t/tau) with
 

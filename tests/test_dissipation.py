@@ -57,7 +57,7 @@ def test_viscous_law_matches_rigid_nutation_angle_in_sam(w):
 
 @given(w=rates)
 def test_viscous_law_lam_angle_from_minor_axis(w):
-    """For LAM states theta is the angle of H from the minor axis, so P -> 0 at minor-axis spin."""
+    """For LAM states of a triaxial body theta is the angle of H from the minor axis, so P -> 0 at minor-axis spin."""
     w = np.array(w)
     if dynamic_inertia(w, I_TRIAX) >= 1.0 * np.sort(I_TRIAX)[1]:
         return
@@ -65,6 +65,13 @@ def test_viscous_law_lam_angle_from_minor_axis(w):
     imin = int(np.argmin(I_TRIAX))
     theta = np.arctan2(np.linalg.norm(np.delete(H, imin)), abs(H[imin]))
     assert_allclose(ViscousNutationLaw(0.3).power(w, I_TRIAX), 0.3 * theta**2, rtol=1e-12, atol=1e-15)  # same atan2 form, rounding only
+
+
+def test_prolate_law_vanishes_at_transverse_spin():
+    """Prolate axisymmetric body: LAM orbits end at transverse (major-axis) spin, where P_d must vanish."""
+    I = np.array([0.5, 1.0, 1.0])
+    w = np.array([1e-9, 0.6, 0.8])  # essentially a transverse spin
+    assert ViscousNutationLaw(1.0).power(w, I) < 1e-16  # theta ~ 1e-9 rad from the transverse plane
 
 
 def test_constant_q_scales_as_omega_to_the_fifth():

@@ -188,3 +188,41 @@ def test_bad_inputs_raise_parameter_error(kwargs):
     args.update(kwargs)
     with pytest.raises(ParameterError):
         evolve(**args)
+
+
+BODIES = {
+    "triaxial-unsorted": (np.array([2.0, 3.0, 1.2]), np.array([0.2, 0.1, 1.0])),
+    "oblate": (np.array([1.0, 1.0, 1.6]), np.array([0.5, 0.2, 1.0])),
+    "prolate": (np.array([0.5, 1.0, 1.0]), np.array([1.0, 0.3, 0.1])),
+}
+
+
+@pytest.mark.parametrize("method", ["full", "averaged"])
+@pytest.mark.parametrize("body", list(BODIES), ids=list(BODIES))
+def test_sink_invariants_over_bodies_and_methods(body, method):
+    """For any body and either integrator: H_N fixed, T non-increasing, above the floor, ledger closed."""
+    I, w0 = BODIES[body]
+    s = SolverSettings(method=method, rtol=1e-11, save_every=25.0)
+    tr = evolve(w0, Q0, I, ViscousNutationLaw(2e-3), 2000.0, s)
+    assert tr.status == "ok"
+    T = tr.kinetic_energy
+    H2 = np.sum(tr.H_N**2, axis=1)
+    assert _rel_HN_error(tr) <= 1e-10  # projection (full) / exact (averaged)
+    assert np.diff(T).max() <= 1e-11 * T[0]  # noise budget 10 x rtol
+    assert np.all(T - H2 / (2 * I.max()) >= -1e-11 * T[0])
+    assert_allclose(T[0] - T, tr.E_diss, atol=1e-9 * T[0])  # 100 x rtol over ~1e4 steps
+
+
+def test_restart_from_saved_state_continues_the_run():
+    """Evolving to t1, then from the saved (omega, q) to t2, matches one run to t2 (runner chunking).
+
+    Not bit for bit (the step sequence restarts), but within the integration tolerance budget.
+    """
+    law = ViscousNutationLaw(KAPPA)
+    s = SolverSettings(rtol=1e-12)
+    one = evolve(W_LAM, Q0, I_STD, law, 2000.0, s)
+    a = evolve(W_LAM, Q0, I_STD, law, 900.0, s)
+    b = evolve(a.omega_BN_B[-1], a.q_BN[-1], I_STD, law, 1100.0, s)
+    # ~200 revolutions at rtol 1e-12 through the separatrix region: phase error budget 1e-7
+    assert_allclose(b.omega_BN_B[-1], one.omega_BN_B[-1], atol=1e-7 * np.linalg.norm(W_LAM))
+    assert_allclose(a.E_diss[-1] + b.E_diss[-1], one.E_diss[-1], rtol=1e-8)
