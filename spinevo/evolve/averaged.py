@@ -123,6 +123,7 @@ def representative_attitude(H_N, H_B) -> np.ndarray:
 def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
                        external_torque: ExternalTorque | None = None) -> Trajectory:
     """Averaged evolution through the save times ``t_save`` (s); see :func:`spinevo.evolve.evolve`."""
+    wall = time.perf_counter()
     I_B = np.asarray(I_B, float)
     ext = external_torque or ExternalTorque.none()
     tau_N = ext.tau_N if ext.kind == 1 else np.zeros(3)
@@ -151,10 +152,8 @@ def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettin
     y0 = np.concatenate([[T0], H_N0, [0.0]])
     t_save = np.asarray(t_save, float)
     scale = np.array([T0, *([np.linalg.norm(H_N0)] * 3), T0])
-    wall = time.perf_counter()
     sol = solve_ivp(rhs, (t_save[0], t_save[-1]), y0, method="DOP853", t_eval=t_save,
                     rtol=settings.rtol, atol=settings.atol * scale, max_step=settings.max_step)
-    wall = time.perf_counter() - wall
     Y = sol.y.T
     n = Y.shape[0]
     omega = np.empty((n, 3))
@@ -172,8 +171,9 @@ def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettin
     rate = 2.0 * Y[:, 0] / np.linalg.norm(Y[:, 1:4], axis=1)
     turns = float(np.trapezoid(rate, t_save[:n]) / (2 * np.pi)) if n > 1 else 0.0
     # DOP853 in solve_ivp spends 12 evaluations per step (plus 3 per dense-output interval)
+    # wall time includes building the representative states at the save times
     stats = {"n_steps": int(sol.nfev // 12), "n_rhs": int(n_rhs[0]), "n_rejected": -1,
-             "n_rotations": turns, "wall_s": wall, "method": "averaged"}
+             "n_rotations": turns, "wall_s": time.perf_counter() - wall, "method": "averaged"}
     return Trajectory(t=t_save[:n].copy(), omega_BN_B=omega, q_BN=q, P_d=P, E_diss=Y[:, 4].copy(),
                       H_N=Y[:, 1:4].copy(), I_B=I_B, status=status,
                       message="reached t_end" if status == "ok" else str(sol.message), stats=stats)
