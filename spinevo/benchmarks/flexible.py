@@ -21,11 +21,11 @@ from spinevo.structure.satellite import JointLaw, seed_satellite
 AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
 
 
-def _case(label, structure, omega_B, t_end, dt, repeats):
+def _case(label, structure, omega_B, t_end, dt, repeats, callbacks=("python", "symbolic")):
     red = reduce_satellite(structure)
     init = quasi_static_initial(structure, omega_B, transient=1, reduced=red)  # production start
     out = {}
-    for cb in ("python", "symbolic"):
+    for cb in callbacks:
         best = None
         for _ in range(repeats):
             run = run_flexible(structure, omega_B, t_end=t_end, reduced=red, initial=init,
@@ -38,8 +38,9 @@ def _case(label, structure, omega_B, t_end, dt, repeats):
               f"({t_end / best.wall_time:7.0f}x real time)  status={best.status}  "
               f"ledger={led / best.energy[0]:.1e} E0 = {led / max(best.E_diss[-1], 1e-300):.1e} E_diss",
               flush=True)
-    ratio = out["python"].wall_time / out["symbolic"].wall_time
-    print(f"{label:28s} python/symbolic wall ratio = {ratio:.2f}", flush=True)
+    if len(out) == 2:
+        ratio = out["python"].wall_time / out["symbolic"].wall_time
+        print(f"{label:28s} python/symbolic wall ratio = {ratio:.2f}", flush=True)
     return out
 
 
@@ -54,6 +55,10 @@ def main(quick: bool = False) -> dict:
         "seed": _case("seed asymmetric, 60-s tumble", seed, 2 * np.pi / 60.0 * AXIS, 60.0 if quick else 120.0,
                       0.05, repeats),
     }
+    # the same period at a 4x finer step: how far the ledger (and so the accuracy of a directly
+    # measured P_d in this weakly dissipating state) improves, at what cost
+    results["goes_fine"] = _case("GOES-like, dt = 0.05 check", goes, 2 * np.pi / 600.0 * AXIS, t_goes, 0.05, 1,
+                                 callbacks=("symbolic",))
     best = min(r.wall_time for r in results["goes"].values()) * 600.0 / t_goes
     print(f"target: one 600-s period of the GOES-like satellite in <= 2 s wall -> {best:.2f} s "
           f"({'met' if best <= 2.0 else 'NOT met'})", flush=True)
