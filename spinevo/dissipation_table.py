@@ -1,0 +1,338 @@
+"""The Bouc–Wen-derived dissipation law: P_d(|H|, I_d) tabulated from the flexible model.
+
+For a :class:`~spinevo.structure.satellite.SatelliteStructure` the cycle-averaged dissipated
+power is computed at every node of a (|H|, I_d) grid — by the quasi-static hysteretic solve of
+the appendages driven by the rigid torque-free motion (default), or by short direct Exudyn
+runs — and returned as a :class:`spinevo.dissipation.TabulatedLaw`, cached on disk under a key
+made of the structure digest (which covers the joint and Bouc–Wen parameters), the grid, the
+method and its options.
+
+Steady hysteresis loops, not the virgin curve
+--------------------------------------------
+A Bouc–Wen hinge (n = 1) driven by a load with a large mean (the centrifugal part) and a small
+oscillating part (the wobble) does not sit on a closed loop after one cycle: loading and
+unloading tangents differ, 1 - (beta + gamma)|z| against 1 + (beta - gamma)|z|, so z ratchets
+toward the centre of the oscillation over many cycles and the elastic part a k u takes over the
+mean load ("shakedown"). The energy dissipated meanwhile is not a property of the spin state.
+A satellite relaxing over thousands of cycles lives on the *steady* loops, so every node here is
+run until consecutive cycle energies agree to ``shakedown_rtol``; near principal-axis spin this
+takes tens of cycles, and a one-cycle transient overestimates P_d by up to an order of magnitude
+(measured 16x at 0.5 % of the SAM width from the major axis for the loop-closure structure).
+
+Only functions import :mod:`spinevo.flexible` (and so Exudyn); the module itself is numpy-only.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from spinevo.dissipation import TabulatedLaw
+from spinevo.errors import check
+from spinevo.torquefree import TorqueFreeMotion
+
+__all__ = ["TableOptions", "NodePower", "TableBuild", "state_from_invariants", "id_nodes",
+           "node_power", "build_table", "table_key", "bouc_wen_law"]
+
+_KEY_VERSION = "spinevo.dissipation_table v1"
+
+
+@dataclass(frozen=True)
+class TableOptions:
+    """How each table node is computed.
+
+    Parameters
+    ----------
+    method : {"quasi-static", "direct"}
+        ``spinevo.flexible.power.quasi_static_response`` along the analytic torque-free motion
+        (fast; valid for tumbling frequencies far below the first appendage mode), or
+        ``spinevo.flexible.power.dissipated_power`` (direct Exudyn runs; slow).
+    steps_per_cycle : int
+        Load samples per body-rate cycle (quasi-static; loop-area error ~ 1/N^2).
+    n_cycles : int
+        Steady cycles averaged.
+    transient : int
+        Discarded cycles of the first attempt; doubled until the shakedown has converged.
+    max_transient : int
+        Largest transient tried; a node that has not converged by then keeps the last value
+        and reports ``converged = False``.
+    shakedown_rtol : float
+        Relative agreement of the cycle energies (last two cycles, and this attempt against
+        the one with half the transient) that counts as a steady loop.
+    dt : float or None
+        Direct method: fixed Exudyn step [s] (None: period/2000 capped at 0.05 s).
+    """
+
+    method: str = "quasi-static"
+    steps_per_cycle: int = 600
+    n_cycles: int = 2
+    transient: int = 2
+    max_transient: int = 256
+    shakedown_rtol: float = 1e-3
+    dt: float | None = None
+
+    def __post_init__(self) -> None:
+        check(self.method in ("quasi-static", "direct"), "TableOptions.method", self.method,
+              "'quasi-static' or 'direct'")
+        for name, lo in (("steps_per_cycle", 16), ("n_cycles", 1), ("transient", 1), ("max_transient", 1)):
+            v = getattr(self, name)
+            check(isinstance(v, int) and not isinstance(v, bool) and v >= lo, f"TableOptions.{name}", v,
+                  f"an integer >= {lo}")
+        check(self.max_transient >= self.transient, "TableOptions.max_transient", self.max_transient,
+              f"an integer >= transient = {self.transient}")
+        check(0 < self.shakedown_rtol < 1, "TableOptions.shakedown_rtol", self.shakedown_rtol, "a number in (0, 1)")
+        check(self.dt is None or (math.isfinite(self.dt) and self.dt > 0), "TableOptions.dt", self.dt,
+              "None or a step > 0 s")
+
+    def key(self) -> str:
+        return repr((self.method, self.steps_per_cycle, self.n_cycles, self.transient,
+                     self.max_transient, self.shakedown_rtol, self.dt))
+
+
+@dataclass(frozen=True)
+class NodePower:
+    """Cycle-averaged power at one (|H|, I_d) node.
+
+    Attributes
+    ----------
+    P_d : float [W] (>= 0)
+    sigma : float [W] (shakedown residual: largest change of the cycle energy over the last
+        cycle or against the previous attempt, per period; direct method: PowerEstimate.sigma)
+    frequency_ratio : float (body-rate frequency / first appendage frequency)
+    transient : int (discarded cycles actually used)
+    converged : bool
+    period : float [s] (body-rate period)
+    """
+
+    P_d: float
+    sigma: float
+    frequency_ratio: float
+    transient: int
+    converged: bool
+    period: float
+
+
+@dataclass(frozen=True, eq=False)
+class TableBuild:
+    """A freshly built table with its per-node diagnostics, arrays of shape (nH, nI)."""
+
+    law: TabulatedLaw
+    sigma: np.ndarray
+    frequency_ratio: np.ndarray
+    transient: np.ndarray
+    converged: np.ndarray
+    wall_s: float
+    nodes: tuple = field(default=(), repr=False)
+
+
+def state_from_invariants(I_B, H: float, I_d: float) -> np.ndarray:
+    """Body rates (3,) [rad/s] of a torque-free state with |H| = H and I_d = H^2/(2T).
+
+    The state is the reference point (phase 0) of
+    :meth:`spinevo.torquefree.TorqueFreeMotion.from_invariants`.
+    """
+    return np.asarray(TorqueFreeMotion.from_invariants(float(H), float(I_d), np.asarray(I_B, float)).omega_B(0.0),
+                      dtype=float)
+
+
+def id_nodes(I_B, n_lam: int = 8, n_sam: int = 10, *, inner: float = 0.005, outer: float = 0.97) -> np.ndarray:
+    """Interior I_d nodes [kg m^2], geometrically clustered toward the principal axes.
+
+    In each regime the distance from the stable axis (I_max for SAM, I_min for LAM) runs
+    geometrically from ``outer`` to ``inner`` times the regime's width (I_max - I_int or
+    I_int - I_min): P_d falls like a power of that distance toward the axis (DESIGN §4), and the
+    table interpolates geometrically between nodes, so geometric spacing keeps the relative
+    interpolation error uniform. ``outer`` < 1 keeps nodes off the separatrix.
+
+    Parameters
+    ----------
+    I_B : (3,) principal inertias [kg m^2]
+    n_lam, n_sam : int (>= 0; 0 drops that regime)
+    inner, outer : float, 0 < inner < outer < 1
+    """
+    I = np.sort(np.asarray(I_B, dtype=float))
+    check(I.shape == (3,) and bool(np.all(I > 0)), "I_B", I_B, "three positive inertias [kg m^2]")
+    check(0 < inner < outer < 1, "inner, outer", (inner, outer), "0 < inner < outer < 1")
+    for name, n in (("n_lam", n_lam), ("n_sam", n_sam)):
+        check(isinstance(n, int) and n >= 0, name, n, "an integer >= 0")
+    check(n_lam + n_sam >= 1, "n_lam + n_sam", n_lam + n_sam, ">= 1 node")
+    f_sam = np.geomspace(outer, inner, n_sam) if n_sam > 1 else np.array([outer] * n_sam)
+    f_lam = np.geomspace(outer, inner, n_lam) if n_lam > 1 else np.array([outer] * n_lam)
+    nodes = []
+    if I[1] > I[0]:
+        nodes.append(I[0] + (I[1] - I[0]) * f_lam)
+    if I[2] > I[1]:
+        nodes.append(I[2] - (I[2] - I[1]) * f_sam)
+    return np.unique(np.concatenate(nodes))
+
+
+def _torque_free_rates(motion: TorqueFreeMotion, I_B: np.ndarray, dcm_BS: np.ndarray):
+    """Callable t -> (omega_S, omega_dot_S) in structure axes from the analytic motion."""
+    I0, I1, I2 = I_B
+
+    def rates(t):
+        w = motion.omega_B(t)
+        wd = np.stack([(I1 - I2) * w[:, 1] * w[:, 2] / I0, (I2 - I0) * w[:, 2] * w[:, 0] / I1,
+                       (I0 - I1) * w[:, 0] * w[:, 1] / I2], axis=1)
+        return w @ dcm_BS, wd @ dcm_BS
+
+    return rates
+
+
+def _qs_cycles(structure, reduced, motion, I_B, dcm_BS, n_total: int, steps_per_cycle: int):
+    """Per-cycle dissipated energies (n_total,) [J] of one quasi-static history from the virgin state."""
+    from spinevo.flexible.power import quasi_static_response
+    period = float(motion.period_omega)
+    qs = quasi_static_response(structure, None, n_total * period, steps_per_cycle, reduced,
+                               rates_S=_torque_free_rates(motion, I_B, dcm_BS), period=period)
+    idx = np.minimum(np.arange(n_total + 1) * steps_per_cycle, qs.t.size - 1)
+    return np.diff(qs.E_diss[idx])
+
+
+def node_power(structure, H: float, I_d: float, options: TableOptions | None = None, *,
+               reduced=None, first_mode: float | None = None) -> NodePower:
+    """Steady cycle-averaged dissipated power of ``structure`` at (|H|, I_d).
+
+    Parameters
+    ----------
+    structure : SatelliteStructure
+    H : float [kg m^2/s]; I_d : float [kg m^2], strictly between I_min and I_max and off the
+        separatrix
+    options : TableOptions
+    reduced : ReducedSatellite, optional (reused across nodes)
+    first_mode : float, optional; lowest appendage frequency [rad/s] (computed if None)
+
+    Returns
+    -------
+    NodePower
+
+    Notes
+    -----
+    Quasi-static method: the history starts from the undeformed, virgin state; the transient
+    N is doubled (from ``options.transient``) until both the last two cycle energies and the
+    mean cycle energy of this and of the previous attempt (N/2) agree to ``shakedown_rtol``;
+    P_d is the mean of the last ``n_cycles`` cycle energies divided by the body-rate period.
+    """
+    from spinevo.flexible.power import dissipated_power, first_appendage_frequency
+    from spinevo.flexible.model import reduce_satellite
+    options = TableOptions() if options is None else options
+    reduced = reduce_satellite(structure) if reduced is None else reduced
+    I_B, dcm_BS = structure.principal_inertia()
+    I_B = np.asarray(I_B, dtype=float)
+    check(math.isfinite(H) and H > 0, "H", H, "an angular momentum > 0 kg m^2/s")
+    check(I_B[0] < I_d < I_B[2], "I_d", I_d, f"a dynamic inertia strictly inside ({I_B[0]}, {I_B[2]}) kg m^2")
+    motion = TorqueFreeMotion.from_invariants(float(H), float(I_d), I_B)
+    period = float(motion.period_omega)
+    check(math.isfinite(period), "I_d", I_d, "a dynamic inertia off the separatrix (finite cycle period)")
+    w_app = first_appendage_frequency(structure, reduced) if first_mode is None else float(first_mode)
+    ratio = 2 * math.pi / period / w_app
+    if options.method == "direct":
+        from spinevo.flexible.settings import FlexibleSettings
+        settings = None if options.dt is None else FlexibleSettings(dt=options.dt)
+        est = dissipated_power(structure, motion.omega_B(0.0), settings=settings, n_cycles=options.n_cycles,
+                               transient=options.transient, reduced=reduced,
+                               steps_per_cycle_qs=options.steps_per_cycle)
+        return NodePower(max(float(est.P_d), 0.0), float(est.sigma), ratio, options.transient,
+                         est.details.get("status", "ok") == "ok", period)
+    n_tr, e_prev = options.transient, None
+    while True:
+        e = _qs_cycles(structure, reduced, motion, I_B, dcm_BS, n_tr + options.n_cycles, options.steps_per_cycle)
+        last = float(np.mean(e[-options.n_cycles:]))
+        # a slowly ratcheting z changes little from one cycle to the next yet is far from its
+        # limit: require agreement with the attempt of half the transient as well
+        resid = max(abs(float(e[-1]) - float(e[-2])), abs(last - e_prev) if e_prev is not None else np.inf)
+        converged = resid <= options.shakedown_rtol * abs(last) or last == 0.0
+        if converged or 2 * n_tr > options.max_transient:
+            break
+        n_tr, e_prev = 2 * n_tr, last
+    P = last / period
+    return NodePower(max(P, 0.0), resid / period, ratio, n_tr, bool(converged), period)
+
+
+def table_key(structure, H_grid, Id_grid, options: TableOptions | None = None) -> str:
+    """Cache key: structure digest (joints and Bouc–Wen included) + grid + method/options."""
+    options = TableOptions() if options is None else options
+    H = np.asarray(H_grid, dtype=float).ravel()
+    Id = np.asarray(Id_grid, dtype=float).ravel()
+    return (f"{_KEY_VERSION}|{structure.digest()}|H={H.tolist()!r}|Id={Id.tolist()!r}|"
+            f"options={options.key()}")
+
+
+def _report(msg: str, stream) -> None:
+    if stream is not None:
+        print(msg, file=stream, flush=True)
+
+
+def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = None, *,
+                progress=sys.stderr, reduced=None) -> TableBuild:
+    """Compute the dissipation table of ``structure`` (no cache; see :func:`bouc_wen_law`).
+
+    Parameters
+    ----------
+    structure : SatelliteStructure
+    H_grid : array_like (nH,) increasing [kg m^2/s]
+    Id_grid : array_like (nI,) [kg m^2], optional; interior nodes (default :func:`id_nodes`)
+    options : TableOptions
+    progress : text stream or None
+        One line per node (value, shakedown cycles, elapsed and remaining wall time).
+    reduced : ReducedSatellite, optional
+
+    Returns
+    -------
+    TableBuild (law digest = :func:`table_key`)
+    """
+    from spinevo.flexible.model import reduce_satellite
+    from spinevo.flexible.power import first_appendage_frequency
+    options = TableOptions() if options is None else options
+    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+    H_grid = np.atleast_1d(np.asarray(H_grid, dtype=float))
+    Id_grid = id_nodes(I_B) if Id_grid is None else np.atleast_1d(np.asarray(Id_grid, dtype=float))
+    check(H_grid.ndim == 1 and bool(np.all(H_grid > 0)) and bool(np.all(np.diff(H_grid) > 0)), "H_grid", H_grid,
+          "strictly increasing values > 0 kg m^2/s")
+    check(bool(np.all(np.diff(Id_grid) > 0)) and bool(np.all((Id_grid > I_B[0]) & (Id_grid < I_B[2]))),
+          "Id_grid", Id_grid, f"strictly increasing values inside ({I_B[0]}, {I_B[2]}) kg m^2")
+    reduced = reduce_satellite(structure) if reduced is None else reduced
+    w_app = first_appendage_frequency(structure, reduced)
+    shape = (H_grid.size, Id_grid.size)
+    P, sig, rat, ntr = (np.zeros(shape) for _ in range(4))
+    conv = np.ones(shape, dtype=bool)
+    nodes = []
+    n_all, wall0 = H_grid.size * Id_grid.size, time.perf_counter()
+    _report(f"dissipation table '{structure.name}': {n_all} nodes ({options.method})", progress)
+    for i, H in enumerate(H_grid):
+        for j, Id in enumerate(Id_grid):
+            node = node_power(structure, float(H), float(Id), options, reduced=reduced, first_mode=w_app)
+            P[i, j], sig[i, j], rat[i, j], ntr[i, j], conv[i, j] = (node.P_d, node.sigma, node.frequency_ratio,
+                                                                    node.transient, node.converged)
+            nodes.append(node)
+            done = len(nodes)
+            el = time.perf_counter() - wall0
+            _report(f"  [{done}/{n_all}] H={H:.4g} I_d={Id:.5g}: P_d={node.P_d:.3e} W "
+                    f"(shakedown {node.transient} cycles{'' if node.converged else ', NOT converged'}, "
+                    f"f/f_mode={node.frequency_ratio:.3f})  {el:.0f} s, ~{el / done * (n_all - done):.0f} s left",
+                    progress)
+    key = table_key(structure, H_grid, Id_grid, options)
+    law = TabulatedLaw(H_grid, Id_grid, P, I_B, digest=key)
+    return TableBuild(law=law, sigma=sig, frequency_ratio=rat, transient=ntr.astype(int), converged=conv,
+                      wall_s=time.perf_counter() - wall0, nodes=tuple(nodes))
+
+
+def bouc_wen_law(structure, H_grid, Id_grid=None, options: TableOptions | None = None, *,
+                 cache_dir=None, progress=sys.stderr) -> TabulatedLaw:
+    """The structure's dissipation law P_d(|H|, I_d), from the disk cache or built.
+
+    The cache file is keyed by :func:`table_key` (structure digest incl. joint/Bouc–Wen
+    parameters, grid, method, options) through :meth:`TabulatedLaw.cached`; ``cache_dir``
+    defaults to ``$SPINEVO_CACHE`` or ``~/.cache/spinevo``.
+    """
+    options = TableOptions() if options is None else options
+    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+    Id = id_nodes(I_B) if Id_grid is None else np.atleast_1d(np.asarray(Id_grid, dtype=float))
+    H = np.atleast_1d(np.asarray(H_grid, dtype=float))
+    key = table_key(structure, H, Id, options)
+    return TabulatedLaw.cached(lambda: build_table(structure, H, Id, options, progress=progress).law,
+                               key, cache_dir)
