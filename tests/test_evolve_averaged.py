@@ -196,3 +196,10 @@ def test_full_with_table_law_matches_averaged_with_table_law():
     avg = evolve(W_LAM, Q0, I_STD, table, 8000.0, SolverSettings(method="averaged", rtol=1e-10, save_every=40.0))
     assert full.status == "ok"
     assert_allclose(full.dynamic_inertia, avg.dynamic_inertia, atol=1e-7 * (I_STD.max() - I_STD.min()))
+
+
+@pytest.mark.parametrize("I_d", [1.1, 1.7, 1.999, 2.001, 2.4, 2.95])
+def test_orbit_period_matches_torquefree_module(I_d):
+    """orbit_period (used by the flexible package) equals TorqueFreeMotion.period_omega."""
+    ref = TorqueFreeMotion.from_invariants(2.0, I_d, I_STD).period_omega
+    assert_allclose(orbit_period(2.0, I_d, I_STD), ref, rtol=1e-12)  # same closed form 4K/lambda

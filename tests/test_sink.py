@@ -26,20 +26,28 @@ def _non_principal(w):
     return np.linalg.norm(np.cross(w, H)) > 1e-3 * np.linalg.norm(w) * np.linalg.norm(H)
 
 
-@given(w=vec.filter(_non_principal), P=power)
-def test_sink_torque_perpendicular_to_H(w, P):
-    """tau_d . H_B = 0: the sink cannot change |H|."""
+inertia = st.lists(st.floats(0.5, 5.0), min_size=3, max_size=3)
+
+
+@given(w=vec.filter(_non_principal), P=power, I=inertia)
+def test_sink_torque_perpendicular_to_H(w, P, I):
+    """tau_d . H_B = 0 for any body: the sink cannot change |H|."""
     w = np.array(w)
-    tau = sink_torque(w, I_B, P)
-    H = I_B * w
+    I = np.array(I)
+    tau = sink_torque(w, I, P)
+    H = I * w
     assert_allclose(tau @ H, 0.0, atol=1e-13 * (np.linalg.norm(tau) * np.linalg.norm(H) + 1e-300))  # rounding of 3 products
 
 
-@given(w=vec.filter(_non_principal), P=power)
-def test_sink_torque_removes_exactly_P(w, P):
-    """omega . tau_d = -P_d: the kinetic energy falls at the dissipated power."""
+@given(w=vec, P=power, I=inertia)
+def test_sink_torque_removes_exactly_P(w, P, I):
+    """omega . tau_d = -P_d for any body away from principal-axis spin: T falls at the dissipated power."""
     w = np.array(w)
-    assert_allclose(w @ sink_torque(w, I_B, P), -P, rtol=1e-11, atol=1e-14)  # 1/|w x H|^2 amplifies rounding for near-parallel states
+    I = np.array(I)
+    H = I * w
+    if np.linalg.norm(np.cross(w, H)) <= 1e-3 * np.linalg.norm(w) * np.linalg.norm(H):
+        return  # (near-)principal spin: torque is zero by construction, tested below
+    assert_allclose(w @ sink_torque(w, I, P), -P, rtol=1e-11, atol=1e-14)  # 1/|w x H|^2 amplifies rounding for near-parallel states
 
 
 def test_sink_torque_zero_at_principal_axis_spin():
