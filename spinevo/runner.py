@@ -15,7 +15,14 @@ Output folder layout::
     result.nc, result.run.json   the Result (see spinevo.result) and its volatile provenance
     checkpoint.json              last completed chunk and state
     chunks/chunk_00000.nc ...    per-chunk results (a crash leaves these readable)
+    windows/window_0.nc ...      flexible windows (spinevo.windows), also embedded in result.nc
     plots/*.png                  standard figures (spinevo.plots)
+
+Flexible windows: a ``[[flexible_window]]`` starting at t_w is run (:func:`spinevo.windows.run_window`)
+from the long-horizon state at t_w, which the chunk containing t_w saves as an extra sample
+(dropped from the stored chunk). The window is a diagnostic zoom: the long-horizon run continues
+from its own state. A chunk is checkpointed only after its windows are written, so a resumed run
+re-runs an unfinished window and equals an uninterrupted run.
 """
 
 from __future__ import annotations
@@ -148,6 +155,7 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
     out_dir = Path(out_dir)
     chunk_dir = out_dir / "chunks"
     chunk_dir.mkdir(parents=True, exist_ok=True)
+    win_dir = out_dir / "windows"
     ckpt_path = out_dir / "checkpoint.json"
     digest = str(scenario.digest)
     I_B = np.asarray(scenario.I_B, dtype=float)
@@ -160,6 +168,11 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
     if plots is None:
         plots = bool(getattr(output, "plots", True))
     check(int(max_frames) >= 1, "max_frames", max_frames, "an integer >= 1")
+    windows = tuple(getattr(scenario, "flexible_windows", ()) or ())
+    structure = _window_structure(scenario, I_B) if windows else None
+    window_chunk = _assign_windows(windows, ts, slices)
+    if progress and getattr(getattr(scenario, "dissipation", None), "law", None) == "bouc_wen":
+        print("spinevo run: building Bouc–Wen dissipation table (cached) …", file=sys.stderr, flush=True)
     law = scenario.dissipation_law()
     settings = scenario.solver_settings()
     evolve = _evolve()
@@ -182,18 +195,19 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
                 f"cannot resume from {ckpt_path}: it used saves_per_chunk = {ck.saves_per_chunk} "
                 f"({ck.n_chunks} chunks), this run asks for {spc} ({len(slices)} chunks)")
         results = [Result.load(chunk_dir / f"chunk_{k:05d}.nc") for k in range(ck.chunks_done)]
+        done_windows = [_load_window(win_dir, j) for j, k in enumerate(window_chunk) if k < ck.chunks_done]
         omega, q, E0 = np.array(ck.omega_BN_B), np.array(ck.q_BN), float(ck.E_diss)
         start = ck.chunks_done
     else:
         for old in [*chunk_dir.glob("chunk_*.nc"), *chunk_dir.glob("chunk_*.run.json")]:
             old.unlink()
         ckpt_path.unlink(missing_ok=True)
+        for old in win_dir.glob("window_*.nc"):
+            old.unlink()
+        done_windows = []
         omega, q = (np.asarray(x, dtype=float) for x in scenario.initial_state())
         E0, start = 0.0, 0
 
-    if getattr(scenario, "flexible_windows", ()):
-        warnings.warn("the scenario's [[flexible_window]] entries are not run yet by `spinevo run` "
-                      "(long-horizon evolution only); they are ignored", stacklevel=2)
     extra = {"saves_per_chunk": spc, "n_chunks": len(slices), "scenario_file": _source(scenario)}
     geometry = _geometry_json(scenario)
     clock = WallClock()
@@ -202,12 +216,21 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
     streamer = None
     try:
         if want_stream and results:
-            streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry), False
+            streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry,
+                                               done_windows, len(windows)), False
         for k in range(start, len(slices)):
             a, b = slices[k]
             t_a = ts[a]
-            t_rel = ts[a:b + 1] - t_a
+            mine = [j for j, kk in enumerate(window_chunk) if kk == k]
+            t_rel, extra_rows = _with_window_times(ts[a:b + 1] - t_a, [windows[j].start - t_a for j in mine])
             traj = evolve(omega, q, I_B, law, float(t_rel[-1]), settings, t_save=t_rel)
+            if len(traj.t) == len(t_rel):
+                for j, row in zip(mine, extra_rows["window_rows"]):
+                    wds = _run_one_window(structure, traj, row, I_B, windows[j], j, win_dir)
+                    done_windows.append(wds)
+                    if streamer is not None:
+                        streamer.send_window(wds, max_frames)
+            traj = _drop_rows(traj, [i for i in extra_rows["drop"] if i < len(traj.t)])
             rows = slice(0, None) if k == 0 else slice(1, None)  # the boundary row is the previous chunk's last
             piece = Result.from_trajectory(
                 _rows(traj, rows), I_B, scenario=scenario,
@@ -223,13 +246,15 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
             Checkpoint(digest, spc, len(slices), k + 1, float(ts[b]), tuple(map(float, omega)),
                        tuple(map(float, q)), E0).save(ckpt_path)
             if want_stream:  # first chunk of this session: open (replays every chunk done so far)
-                streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry), False
+                streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry,
+                                                   done_windows, len(windows)), False
             elif streamer is not None:
                 streamer.send(piece.dataset, max(1, max_frames // len(slices)))
             if hook is not None:
                 hook(_progress_info(piece, k, len(slices), ts[-1], clock(), f0))
     except _ChunkFailed as exc:
-        final = _finish(results, out_dir, scenario, exc.status, str(exc), plots, resume, start, geometry)
+        final = _finish(results, out_dir, scenario, exc.status, str(exc), plots, resume, start, geometry,
+                        done_windows)
         _print_summary(final, summary)
         return final
     except BaseException as exc:
@@ -239,14 +264,77 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
                + (f" (t = {results[-1].dataset['time'].values[-1]:.6g} s)" if results else "")
                + f": {type(exc).__name__}: {exc}; continue with `spinevo run ... --resume`")
         if results:
-            _finish(results, out_dir, scenario, status, msg, plots, resume, start, geometry)
+            _finish(results, out_dir, scenario, status, msg, plots, resume, start, geometry, done_windows)
         raise
     finally:
         if streamer is not None:
             streamer.close()
-    final = _finish(results, out_dir, scenario, "ok", "completed", plots, resume, start, geometry)
+    final = _finish(results, out_dir, scenario, "ok", "completed", plots, resume, start, geometry,
+                    done_windows)
     _print_summary(final, summary)
     return final
+
+
+def _window_structure(scenario, I_B):
+    """The structure a scenario's windows run on; SpinevoError for a rigid body or other inertias."""
+    structure_of = getattr(scenario, "structure", None)
+    structure = structure_of() if callable(structure_of) else None
+    if structure is None:
+        raise SpinevoError(
+            "the scenario has [[flexible_window]] entries but no structural model (satellite.model "
+            "= 'rigid'): flexible windows need a beam model; choose a structural satellite.model or "
+            "remove the windows")
+    from spinevo.windows import check_window_inertia
+
+    check_window_inertia(structure, I_B)
+    return structure
+
+
+def _assign_windows(windows, ts, slices) -> list[int]:
+    """Chunk index of each window: the chunk (t_a, t_b] holding its start (chunk 0 for t = 0)."""
+    out = []
+    for w in windows:
+        t_w = float(w.start)
+        if not 0.0 <= t_w <= ts[-1]:
+            raise SpinevoError(f"flexible window start {t_w:.6g} s is outside the run [0, {ts[-1]:.6g}] s")
+        k = next((i for i, (a, b) in enumerate(slices) if ts[a] < t_w <= ts[b]), 0)
+        out.append(k)
+    return out
+
+
+def _with_window_times(t_rel: np.ndarray, t_windows: list) -> tuple[np.ndarray, dict]:
+    """Save times of a chunk with the window starts added; rows of the windows, rows to drop."""
+    extra = [float(t) for t in t_windows if not np.any(t_rel == t)]
+    t_all = np.unique(np.concatenate([t_rel, extra])) if extra else t_rel
+    rows = [int(np.searchsorted(t_all, t)) for t in t_windows]
+    drop = [int(np.searchsorted(t_all, t)) for t in sorted(set(extra))]
+    return t_all, {"window_rows": rows, "drop": drop}
+
+
+def _drop_rows(traj, drop: list):
+    if not drop:
+        return traj
+    keep = np.setdiff1d(np.arange(len(traj.t)), drop)
+    return _rows(traj, keep)
+
+
+def _run_one_window(structure, traj, row: int, I_B, window, j: int, win_dir: Path):
+    """Run window ``j`` from row ``row`` of the chunk trajectory; write windows/window_<j>.nc."""
+    from spinevo.result import write_netcdf
+    from spinevo.windows import run_window
+
+    wr = run_window(structure, np.asarray(traj.omega_BN_B)[row], np.asarray(traj.q_BN)[row], I_B,
+                    float(window.start), float(window.duration), index=j,
+                    H_N_long=np.asarray(traj.H_N)[row])
+    win_dir.mkdir(parents=True, exist_ok=True)
+    write_netcdf(wr.dataset, win_dir / f"window_{j}.nc")
+    return wr.dataset
+
+
+def _load_window(win_dir: Path, j: int):
+    from spinevo.windows import load_window
+
+    return load_window(win_dir / f"window_{j}.nc")
 
 
 class _ChunkFailed(Exception):
@@ -260,7 +348,7 @@ def _source(scenario) -> str:
     return Path(src).name if src else ""
 
 
-def _rows(traj, rows: slice):
+def _rows(traj, rows):
     """A light view of ``traj`` restricted to ``rows`` (Trajectory fields only)."""
     from types import SimpleNamespace
 
@@ -279,7 +367,7 @@ def _progress_info(piece: Result, k: int, n: int, t_end: float, wall: float, f0:
                          _REGIME_NAMES.get(code, "?"), float(ds["I_d"].values[-1]) / I_max, wall, f0)
 
 
-def _open_live(results, stream, rrd, max_frames, n_chunks, geometry=""):
+def _open_live(results, stream, rrd, max_frames, n_chunks, geometry="", windows=(), n_windows=0):
     """Open the Rerun stream (None if no sink is available) and send every chunk done so far.
 
     Streaming happens at chunk ends only, in columns, with a frame budget of
@@ -291,10 +379,13 @@ def _open_live(results, stream, rrd, max_frames, n_chunks, geometry=""):
     first = results[0].to_dataset()
     if geometry:
         first.attrs["geometry"] = geometry
+    first.attrs["n_flexible_windows"] = int(n_windows)
     streamer = open_stream(first, rrd=rrd, address=address)
     if streamer is not None:
         for r in results:
             streamer.send(r.dataset, max(1, max_frames // n_chunks))
+        for w in windows:
+            streamer.send_window(w, max_frames)
     return streamer
 
 
@@ -312,11 +403,16 @@ def _geometry_json(scenario) -> str:
         return ""
 
 
-def _finish(results, out_dir, scenario, status, message, plots, resume, start, geometry="") -> Result:
+def _finish(results, out_dir, scenario, status, message, plots, resume, start, geometry="",
+            windows=()) -> Result:
     final = stack(results, status=status, message=message)
     if geometry:
         final = Result(final.dataset.assign_attrs(geometry=geometry), final.status, final.message,
                        final.provenance)
+    if windows:
+        from spinevo.windows import embed_windows
+
+        final = Result(embed_windows(final.dataset, windows), final.status, final.message, final.provenance)
     prov = dict(final.provenance)
     prov["created_utc"] = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     prov["host"] = socket.gethostname()
@@ -365,6 +461,25 @@ def summary_text(result: Result) -> str:
 
     s = run_summary(result.dataset)
     unit, f = time_unit(s["t_final"])
+    return "\n".join([*_summary_lines(result, s, unit, f), *_window_lines(result.dataset)])
+
+
+def _window_lines(ds) -> list[str]:
+    """One line per flexible window: status, invariants, dissipation, deflection."""
+    if "flexible_windows" not in ds.attrs:
+        return []
+    lines = []
+    for w in json.loads(ds.attrs["flexible_windows"]):
+        lines.append(
+            f"  flexible window {w['window']} at t = {_duration(w['start'])} for {_duration(w['duration'])}: "
+            f"status {w['status']}, max |ΔH_N|/|H| = {w['momentum_drift']:.2e}, "
+            f"max |ledger|/E(0) = {w['ledger_drift']:.2e}, E_diss = {w['E_diss']:.3e} J "
+            f"({w['E_diss_over_E0']:.2e} E(0)), max hinge angle {w['max_hinge_angle']:.2e} rad, "
+            f"max deflection {w['max_deflection']:.2e} m (shown x{w['display_deformation_scale']:.3g})")
+    return lines
+
+
+def _summary_lines(result, s, unit, f) -> list[str]:
     if not np.isfinite(s["t_relax"]):
         relax = "not reached within the horizon"
     elif s["t_relax"] == float(result.dataset["time"].values[0]):
@@ -372,7 +487,7 @@ def summary_text(result: Result) -> str:
     else:
         relax = f"{s['t_relax'] / f:.4g} {unit}"
     name = result.provenance.get("scenario_name", "")
-    return "\n".join([
+    return [
         f"spinevo run {name}: status {result.status} ({result.message})",
         f"  final state at t = {s['t_final'] / f:.4g} {unit}: {s['regime']}, |ω| = {s['omega_norm']:.4g} rad/s "
         f"(2π/|ω| = {_duration(s['spin_period'])}), I_d/I_max = {s['I_d_ratio']:.6f}, "
@@ -380,7 +495,7 @@ def summary_text(result: Result) -> str:
         f"  time to relax to I_d = 0.99 I_max: {relax}",
         f"  invariants: max |ΔH_N|/|H| = {s['H_N_rel_error']:.2e}, "
         f"max |T(0) − T − E_diss|/T(0) = {s['ledger_rel_error']:.2e}",
-    ])
+    ]
 
 
 def _duration(seconds: float) -> str:

@@ -5,6 +5,14 @@ inertial axes) and its children ``/world/sat/bus`` and ``/world/sat/panel_k`` ar
 geometry; ``/world/omega`` and ``/world/H`` are inertial arrows; ``/plots/...`` hold the time series
 (T, I_d, nutation angle, P_d, periods, and the light curve when the dataset has one).
 
+Flexible windows (:mod:`spinevo.windows`) get their own 3D view ``/window``: ``/window/sat``
+carries the flexible run's bus attitude, ``/window/sat/bus`` the bus box and
+``/window/sat/appendages`` the beam elements at their deformed node positions, the deflection
+exaggerated by the window's ``display_deformation_scale`` (logged as ``/window/deformation_scale``),
+and ``/plots/window/hinge_angles`` the hinge angles. They are logged on the ``sim_time``
+timeline at the window's own times (so scrubbing through a window's epoch shows it) and on a
+``window_frame`` sequence; the long-horizon ``frame`` budget is not touched.
+
 Everything is logged in columns (``send_columns``; per-row logging costs ~2 ms a frame, see the
 project notes on Rerun 0.41 §1.5) on two timelines, ``frame`` (sequence) and ``sim_time``
 (duration), and a long run is decimated to at most ``max_frames`` frames so the viewer's memory
@@ -127,8 +135,19 @@ def viewer_listening(address: str = DEFAULT_ADDRESS, timeout: float = 0.2) -> bo
         return False
 
 
+def has_windows(ds: xr.Dataset | None) -> bool:
+    """True if ``ds`` holds (or announces) flexible windows."""
+    if ds is None:
+        return False
+    return "flexible_windows" in ds.attrs or int(ds.attrs.get("n_flexible_windows", 0) or 0) > 0
+
+
 def blueprint(ds: xr.Dataset | None = None) -> rrb.Blueprint:
-    """3D satellite view beside the time-series plots (light curve included when present)."""
+    """3D satellite view beside the time-series plots (light curve included when present).
+
+    With flexible windows a second 3D view (``/window``, exaggerated deformation) sits under the
+    first, and a hinge-angle plot joins the series.
+    """
     plots = [rrb.TimeSeriesView(origin="/plots/energy", name="Kinetic energy T"),
              rrb.TimeSeriesView(origin="/plots/dynamic_inertia", name="Dynamic inertia I_d"),
              rrb.TimeSeriesView(origin="/plots/nutation", name="Nutation angle"),
@@ -136,9 +155,13 @@ def blueprint(ds: xr.Dataset | None = None) -> rrb.Blueprint:
              rrb.TimeSeriesView(origin="/plots/periods", name="Periods")]
     if ds is not None and "light_curve" in ds:
         plots.append(rrb.TimeSeriesView(origin="/plots/light_curve", name="Light curve"))
+    scene = rrb.Spatial3DView(origin="/world", name="Satellite")
+    if has_windows(ds):
+        plots.append(rrb.TimeSeriesView(origin="/plots/window", name="Flexible window: hinge angles"))
+        scene = rrb.Vertical(scene, rrb.Spatial3DView(origin="/window",
+                                                      name="Flexible window (deformation exaggerated)"))
     return rrb.Blueprint(
-        rrb.Horizontal(rrb.Spatial3DView(origin="/world", name="Satellite"), rrb.Vertical(*plots),
-                       column_shares=[3, 2]),
+        rrb.Horizontal(scene, rrb.Vertical(*plots), column_shares=[3, 2]),
         collapse_panels=True,
     )
 
@@ -161,6 +184,8 @@ class Stream:
         self.geometry = geometry
         self.arrow_length = arrow_length
         self.frames = 0
+        self.window_frames = 0
+        self._window_static = False
         self._scale = None  # (|ω|0, |H|0) fixed by the first dataset so arrows stay comparable
 
     def log_static(self, ds: xr.Dataset) -> None:
@@ -226,6 +251,55 @@ class Stream:
         if "light_curve" in ds:
             self._send_light_curve(ds["light_curve"], max_frames)
         self.frames += idx.size
+        return int(idx.size)
+
+    def send_window(self, wds: xr.Dataset, max_frames: int = 200) -> int:
+        """Log a flexible window (see :func:`spinevo.windows.window_dataset`) in columns.
+
+        Node positions are drawn as p_rest + s (p − p_rest) with s the window's
+        ``display_deformation_scale``; return the number of frames logged.
+        """
+        n = wds.sizes["time"]
+        if n == 0 or max_frames <= 0:
+            return 0
+        rec = self.rec
+        if not self._window_static:
+            g = self.geometry
+            q_xyzw = Rotation.from_matrix(np.asarray(g.bus_dcm_BS, dtype=float)).as_quat()
+            rec.log("/window", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+            rec.log("/window/sat/bus", rr.Boxes3D(half_sizes=[g.bus_half_extents_B], centers=[g.bus_center_B],
+                                                  quaternions=[rr.Quaternion(xyzw=q_xyzw)],
+                                                  colors=[[180, 180, 200]], fill_mode="solid"), static=True)
+            rec.log("/window/sat/rest", rr.LineStrips3D(
+                np.asarray(wds["node_rest_B"].values)[np.asarray(wds["elements"].values)],
+                radii=0.003 * g.size, colors=[[150, 150, 150]]), static=True)
+            rec.log("/plots/window/hinge_angles", rr.SeriesLines(
+                names=[f"hinge {j} [rad]" for j in range(wds.sizes.get("hinge", 0))]), static=True)
+            self._window_static = True
+        idx = decimate(n, max_frames)
+        t = wds["time"].values[idx]
+        scale = float(wds.attrs.get("display_deformation_scale", 1.0))
+        rest = np.asarray(wds["node_rest_B"].values, dtype=float)
+        nodes = rest[None] + scale * (np.asarray(wds["node_B"].values, dtype=float)[idx] - rest[None])
+        elems = np.asarray(wds["elements"].values, dtype=np.int64)
+        strips = nodes[:, elems].reshape(-1, 2, 3)  # (frames * elements) two-point strips
+        q_BN = np.asarray(wds["q_BN"].values, dtype=float)[idx]
+        q_NB_xyzw = np.column_stack([q_BN[:, 1], q_BN[:, 2], q_BN[:, 3], q_BN[:, 0]])
+        q_NB_xyzw /= np.linalg.norm(q_NB_xyzw, axis=1, keepdims=True)
+        index = [rr.TimeColumn("window_frame", sequence=np.arange(self.window_frames, self.window_frames + idx.size)),
+                 rr.TimeColumn("sim_time", duration=t)]
+        rr.send_columns("/window/sat", indexes=index,
+                        columns=rr.Transform3D.columns(quaternion=q_NB_xyzw), recording=rec)
+        rr.send_columns("/window/sat/appendages", indexes=index,
+                        columns=rr.LineStrips3D.columns(strips=list(strips)).partition([elems.shape[0]] * idx.size),
+                        recording=rec)
+        rr.send_columns("/window/deformation_scale", indexes=index,
+                        columns=rr.Scalars.columns(scalars=np.full(idx.size, scale)), recording=rec)
+        if wds.sizes.get("hinge", 0):
+            rr.send_columns("/plots/window/hinge_angles", indexes=index,
+                            columns=rr.Scalars.columns(scalars=np.asarray(wds["hinge_angle"].values)[idx]),
+                            recording=rec)
+        self.window_frames += idx.size
         return int(idx.size)
 
     def _send_light_curve(self, lc: xr.DataArray, max_frames: int) -> None:
@@ -306,6 +380,11 @@ def stream_result(dataset: xr.Dataset, *, rrd=None, address=None, max_frames: in
     if stream is None:
         return 0
     try:
-        return stream.send(dataset, int(max_frames))
+        n = stream.send(dataset, int(max_frames))
+        from spinevo.windows import extract_windows
+
+        for wds in extract_windows(dataset):
+            stream.send_window(wds, int(max_frames))
+        return n
     finally:
         stream.close()
