@@ -242,6 +242,15 @@ def window_dataset(run, structure, reduced, *, t_start: float, index: int, omega
     return ds
 
 
+def _plain(value):
+    """A JSON value of an attribute (numpy arrays and scalars as lists and Python numbers)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
 def window_summary(ds: xr.Dataset) -> dict:
     """Headline numbers of a window dataset (JSON-able)."""
     a = ds.attrs
@@ -268,8 +277,7 @@ def embed_windows(ds: xr.Dataset, windows) -> xr.Dataset:
         p = _PREFIX.format(k=k)
         names = {name: p + name for name in [*w.data_vars, *w.coords, *w.dims]}
         renamed = w.rename(names)
-        renamed[p + "H_N"].attrs["window_attrs"] = json.dumps(
-            {key: (v.tolist() if isinstance(v, np.ndarray) else v) for key, v in w.attrs.items()})
+        renamed[p + "H_N"].attrs["window_attrs"] = json.dumps({key: _plain(v) for key, v in w.attrs.items()})
         renamed.attrs = {}
         out = out.merge(renamed, compat="override", combine_attrs="override")
         out.attrs = dict(ds.attrs)
