@@ -289,7 +289,6 @@ def integrate(system, load_basis, load_coeffs, h, r0=None, v0=None, g0=None, obs
 
         res, dz = residual(dr)
         nrm = np.linalg.norm(res)
-        err_prev = np.inf
         for it in range(max_iter):
             if hyst and np.max(np.abs(dz - entry[2])) > 0.05 * max(1.0, np.max(np.abs(entry[2]))):
                 entry = factor(hs, dz)
@@ -307,14 +306,15 @@ def integrate(system, load_basis, load_coeffs, h, r0=None, v0=None, g0=None, obs
             scale = max(np.max(np.abs(r + dr)), np.max(np.abs(dr)), 1e-300)
             err = np.max(np.abs(delta))
             force_scale = max(np.linalg.norm(rhs_const), 1e-300)
-            if nrm <= 1e-13 * force_scale:  # residual at round-off of the force balance
+            # residual 1e-10 of the force balance: the step's energy error is then ~1e-10 of
+            # its work, far inside the ledger tolerances
+            if nrm <= 1e-10 * force_scale:
                 return dr, True
-            # full Newton step that is small, or stalled at the round-off floor of the stiff
-            # solve (cond(J) ~ 1e8); damped steps never count as convergence
-            if lam == 1.0 and (err <= rtol * scale
-                               or (it > 0 and err > 0.5 * err_prev and err <= 1e-7 * scale)):
+            if lam == 1.0 and err <= rtol * scale:
                 return dr, True
-            err_prev = err if lam == 1.0 else np.inf
+            # no decrease possible any more: the round-off floor of the stiff solve (cond ~ 1e8)
+            if lam < 1.0 / 64 and nrm <= 1e-7 * force_scale:
+                return dr, True
         return dr, False
 
     def advance(state, f0, f1, hs, depth):
