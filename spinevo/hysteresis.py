@@ -519,41 +519,31 @@ class BoucWen:
         numpy.ndarray
             z after the increment, broadcast shape of (z0, du).
         """
-        z0 = _as_float_array(z0, "z0")
-        du = _as_float_array(du, "du")
-        z0b, dub = np.broadcast_arrays(z0, du)
-        shape = z0b.shape
-        zf, df = np.ascontiguousarray(z0b).ravel(), np.ascontiguousarray(dub).ravel()
-        if self.n == 1.0:
-            out = _increment_n1_flat(zf, df, self.A, self.beta, self.gamma, self.u_y)
-        else:
-            out = np.empty(zf.shape)
-            for i in range(zf.size):
-                s = 1.0 if df[i] >= 0.0 else -1.0
-                run = _run_general(s * zf[i] / self.u_y, abs(df[i]) / self.u_y, self.A,
-                                   self.beta, self.gamma, self.n)
-                out[i] = s * run.y[-1] * self.u_y
-        return out.reshape(shape)
+        return self._monotone(z0, du, work=False)
 
     def increment_work(self, z0, du):
         """Integral of z du over a monotonic change ``du`` from ``z0`` (vectorised), units u².
 
         Exact for n == 1; ODE quadrature (rtol 1e-12) for n != 1.
         """
+        return self._monotone(z0, du, work=True)
+
+    def _monotone(self, z0, du, *, work: bool):
+        """z after (work=False) or ∫ z du over (work=True) monotonic changes ``du`` from ``z0``."""
         z0 = _as_float_array(z0, "z0")
         du = _as_float_array(du, "du")
         z0b, dub = np.broadcast_arrays(z0, du)
         shape = z0b.shape
         zf, df = np.ascontiguousarray(z0b).ravel(), np.ascontiguousarray(dub).ravel()
         if self.n == 1.0:
-            out = _work_n1_flat(zf, df, self.A, self.beta, self.gamma, self.u_y)
-        else:
-            out = np.empty(zf.shape)
-            for i in range(zf.size):
-                s = 1.0 if df[i] >= 0.0 else -1.0
-                run = _run_general(s * zf[i] / self.u_y, abs(df[i]) / self.u_y, self.A,
-                                   self.beta, self.gamma, self.n)
-                out[i] = self.u_y**2 * run.work
+            kernel = _work_n1_flat if work else _increment_n1_flat
+            return kernel(zf, df, self.A, self.beta, self.gamma, self.u_y).reshape(shape)
+        out = np.empty(zf.shape)
+        for i in range(zf.size):
+            s = 1.0 if df[i] >= 0.0 else -1.0
+            run = _run_general(s * zf[i] / self.u_y, abs(df[i]) / self.u_y, self.A,
+                               self.beta, self.gamma, self.n)
+            out[i] = self.u_y**2 * run.work if work else s * run.y[-1] * self.u_y
         return out.reshape(shape)
 
     def response(self, u, z0=0.0):
