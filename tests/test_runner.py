@@ -346,3 +346,21 @@ def test_cli_stream_without_viewer_is_one_warning_line(demo_run, capsys):
     assert main(["stream", str(out / "result.nc"), "--address", f"rerun+http://127.0.0.1:{port}/proxy"]) == 0
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("spinevo: warning: no Rerun viewer listening")
+
+
+def test_bouc_wen_table_build_is_announced_before_it_starts(synthetic, tmp_path, capsys):
+    """A 'building Bouc–Wen dissipation table' line reaches stderr before dissipation_law() runs."""
+    import sys
+    from types import SimpleNamespace
+
+    class BoucWen(FakeScenario):
+        dissipation = SimpleNamespace(law="bouc_wen")
+
+        def dissipation_law(self):
+            print("<table build>", file=sys.stderr)
+            return super().dissipation_law()
+
+    _run(BoucWen(), tmp_path, progress=lambda p: None)
+    err = capsys.readouterr().err
+    assert "building Bouc–Wen dissipation table (cached)" in err
+    assert err.index("building Bouc–Wen") < err.index("<table build>")
