@@ -226,6 +226,10 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
             traj = evolve(omega, q, I_B, law, float(t_rel[-1]), settings, t_save=t_rel)
             if len(traj.t) == len(t_rel):
                 for j, row in zip(mine, extra_rows["window_rows"]):
+                    if progress:
+                        print(f"spinevo run: flexible window {j}: {_duration(float(windows[j].duration))} "
+                              f"of the Exudyn model from t = {_duration(float(windows[j].start))} …",
+                              file=sys.stderr, flush=True)
                     wds = _run_one_window(structure, traj, row, I_B, windows[j], j, win_dir)
                     done_windows.append(wds)
                     if streamer is not None:
