@@ -185,7 +185,7 @@ def energy_per_period(sdof, path, title=""):
 
 
 def energy_vs_spin(table, path, highlight_beta=None, title=""):
-    """Figs 27/28: absorbed energy per cycle against spin rate, log scale, one curve per beta.
+    """Figs 27/28: absorbed energy per cycle against spin rate, log-log (a power law is a line).
 
     ``table`` maps beta -> (periods_s, energies_J).
     """
@@ -194,7 +194,7 @@ def energy_vs_spin(table, path, highlight_beta=None, title=""):
     for beta, (periods, energies) in table.items():
         w0 = 2 * np.pi / np.asarray(periods, float)
         lw = 2.5 if beta == highlight_beta else 1
-        ax.semilogy(w0, energies, "o-", lw=lw, label=f"beta = {beta:g}")
+        ax.loglog(w0, energies, "o-", lw=lw, label=f"beta = {beta:g}")
     ax.set_xlabel("spin rate omega_0 [rad/s]")
     ax.set_ylabel("absorbed energy per cycle [J]")
     ax.set_title(title)

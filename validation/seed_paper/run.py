@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 
 from spinevo.seed import figures
-from spinevo.seed.pipeline import (SEED_BETAS, analyse_case, fem_setup, peak_frequencies, run_fem,
-                                   spectrum)
+from spinevo.seed.pipeline import (SEED_BETAS, Spectrum, analyse_case, fem_setup, peak_frequencies,
+                                   run_fem, spectrum)
 
 HERE = Path(__file__).resolve().parent
 PERIODS = (600.0, 1800.0, 3600.0)
@@ -99,7 +99,8 @@ def _evidence(setups, fast):
         # a start from rest, resolved in time: the transient rings at the structural modes
         rest = run_fem(s, 600.0, a=1.0, start="rest", h=0.02, n_periods=(20.0 if fast else 60.0) / 600.0)
         sp = spectrum(rest.t, rest.total_force)
-        pk, _ = peak_frequencies(sp, n_peaks=1)
+        hi = sp.freq > 0.2  # above the record's own 1/T bins: the ringing, not the decay
+        pk, _ = peak_frequencies(Spectrum(sp.freq[hi], sp.amplitude[hi]), n_peaks=1)
         ev[model]["rest_start_transient_peak_hz"] = float(pk[0]) if len(pk) else float("nan")
     return ev
 
@@ -274,17 +275,18 @@ def _report(s, checks, fast):
             p = PAPER[model, P]
             L.append(f"| fit amplitude, {model[:4]} 2pi/{P:.0f} (eqs. 19, 21-25) | {p['fit']} | "
                      f"{c['fit']}; static (centrifugal, along Y) {c['static_force_N']:.3g} N | no (magnitude) | Our "
-                     "oscillating force is alpha x the static one and scales as omega0^2; the paper's "
-                     "amplitudes do not scale with spin rate at all (7e-5 at 2pi/1800 > 1.8e-5 at 2pi/600). |")
+                     "oscillating force is ~alpha x the static one and both scale as omega0^2; the paper's "
+                     "amplitudes have the size of our static load at 2pi/600 but do not scale with spin "
+                     "rate (7e-5 at 2pi/1800 > 1.8e-5 at 2pi/600). |")
     for model in ("asymmetric", "symmetric"):
         ks = ", ".join(f"{case(model, P)['k_system']:.3g}" for P in PERIODS)
         kr = ", ".join(f"{case(model, P)['k_ratio_max']:.3g}" for P in PERIODS)
         pk = ", ".join(f"{PAPER[model, P]['k']:g}" for P in PERIODS)
         L.append(f"| K_system, {model} (eq. 20) | {pk} | {ks} N/m (max of ratio: {kr}) | no | A linear "
                  "structure has one load-deflection stiffness, independent of spin rate; for 1e-5 N the "
-                 "paper's 0.01-0.1 N/m needs 1e-4-1e-3 m of summed displacement, ~1e5 x our elastic "
-                 "deflection: only rigid-body drift (no restoring force) is that large, i.e. an "
-                 "unrestrained model. |")
+                 "paper's 0.01-0.1 N/m needs 1e-4-1e-3 m of summed displacement, 1e4-1e6 x our elastic "
+                 "deflections (static ~5e-10 m, oscillating ~1e-8 m): only rigid-body drift (no "
+                 "restoring force) is that large, i.e. an unrestrained model. |")
     m_tot = a600["mass_kg"]
     L.append(f"| SDOF loop period (Fig. 19) | about 60 s | {a600['sdof_period_s']:.0f} s (the fit's period) | no | "
              f"With the paper's K_system = 0.01 N/m and m = {m_tot:.2f} kg the SDOF's own period is "
