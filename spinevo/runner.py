@@ -19,8 +19,9 @@ Output folder layout::
     plots/*.png                  standard figures (spinevo.plots)
 
 Flexible windows: a ``[[flexible_window]]`` starting at t_w is run (:func:`spinevo.windows.run_window`)
-from the long-horizon state at t_w, which the chunk containing t_w saves as an extra sample
-(dropped from the stored chunk). The window is a diagnostic zoom: the long-horizon run continues
+from the long-horizon state at t_w: the saved state when t_w is a save time, else a side
+integration from the last save time before t_w, so the long-horizon result is bit-for-bit the
+same with or without windows. The window is a diagnostic zoom: the long-horizon run continues
 from its own state. A chunk is checkpointed only after its windows are written, so a resumed run
 re-runs an unfinished window and equals an uninterrupted run.
 """
@@ -221,20 +222,19 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
         for k in range(start, len(slices)):
             a, b = slices[k]
             t_a = ts[a]
-            mine = [j for j, kk in enumerate(window_chunk) if kk == k]
-            t_rel, extra_rows = _with_window_times(ts[a:b + 1] - t_a, [windows[j].start - t_a for j in mine])
+            t_rel = ts[a:b + 1] - t_a
             traj = evolve(omega, q, I_B, law, float(t_rel[-1]), settings, t_save=t_rel)
-            if len(traj.t) == len(t_rel):
-                for j, row in zip(mine, extra_rows["window_rows"]):
+            if len(traj.t) == b - a + 1 and traj.status == "ok":
+                for j in (j for j, kk in enumerate(window_chunk) if kk == k):
                     if progress:
                         print(f"spinevo run: flexible window {j}: {_duration(float(windows[j].duration))} "
                               f"of the Exudyn model from t = {_duration(float(windows[j].start))} …",
                               file=sys.stderr, flush=True)
-                    wds = _run_one_window(structure, traj, row, I_B, windows[j], j, win_dir)
+                    state = _state_at(traj, t_rel, float(windows[j].start) - t_a, I_B, law, settings, evolve)
+                    wds = _run_one_window(structure, state, I_B, windows[j], j, win_dir)
                     done_windows.append(wds)
                     if streamer is not None:
                         streamer.send_window(wds, max_frames)
-            traj = _drop_rows(traj, [i for i in extra_rows["drop"] if i < len(traj.t)])
             rows = slice(0, None) if k == 0 else slice(1, None)  # the boundary row is the previous chunk's last
             piece = Result.from_trajectory(
                 _rows(traj, rows), I_B, scenario=scenario,
@@ -306,30 +306,33 @@ def _assign_windows(windows, ts, slices) -> list[int]:
     return out
 
 
-def _with_window_times(t_rel: np.ndarray, t_windows: list) -> tuple[np.ndarray, dict]:
-    """Save times of a chunk with the window starts added; rows of the windows, rows to drop."""
-    extra = [float(t) for t in t_windows if not np.any(t_rel == t)]
-    t_all = np.unique(np.concatenate([t_rel, extra])) if extra else t_rel
-    rows = [int(np.searchsorted(t_all, t)) for t in t_windows]
-    drop = [int(np.searchsorted(t_all, t)) for t in sorted(set(extra))]
-    return t_all, {"window_rows": rows, "drop": drop}
+def _state_at(traj, t_rel: np.ndarray, t: float, I_B, law, settings, evolve):
+    """Long-horizon (omega_BN_B, q_BN, H_N) at chunk-relative time ``t``.
+
+    A save time is read from the chunk; otherwise the state is integrated from the last save
+    time before ``t``, in a side integration, so the chunk's own integration (and with it the
+    long-horizon result) is the same with or without windows.
+    """
+    i = int(np.searchsorted(t_rel, t, side="right")) - 1
+    row = lambda tr, n: tuple(np.asarray(x, dtype=float)[n] for x in (tr.omega_BN_B, tr.q_BN, tr.H_N))  # noqa: E731
+    if t_rel[i] == t:
+        return row(traj, i)
+    omega, q, _ = row(traj, i)
+    side = evolve(omega, q, I_B, law, float(t - t_rel[i]), settings)
+    if side.status != "ok":
+        raise SpinevoError(f"cannot reach the flexible window start t = {t:.6g} s (chunk-relative): "
+                           f"{side.message}")
+    return row(side, -1)
 
 
-def _drop_rows(traj, drop: list):
-    if not drop:
-        return traj
-    keep = np.setdiff1d(np.arange(len(traj.t)), drop)
-    return _rows(traj, keep)
-
-
-def _run_one_window(structure, traj, row: int, I_B, window, j: int, win_dir: Path):
-    """Run window ``j`` from row ``row`` of the chunk trajectory; write windows/window_<j>.nc."""
+def _run_one_window(structure, state, I_B, window, j: int, win_dir: Path):
+    """Run window ``j`` from the long-horizon ``state``; write windows/window_<j>.nc."""
     from spinevo.result import write_netcdf
     from spinevo.windows import run_window
 
-    wr = run_window(structure, np.asarray(traj.omega_BN_B)[row], np.asarray(traj.q_BN)[row], I_B,
-                    float(window.start), float(window.duration), index=j,
-                    H_N_long=np.asarray(traj.H_N)[row])
+    omega, q, H_N = state
+    wr = run_window(structure, omega, q, I_B, float(window.start), float(window.duration), index=j,
+                    H_N_long=H_N)
     win_dir.mkdir(parents=True, exist_ok=True)
     write_netcdf(wr.dataset, win_dir / f"window_{j}.nc")
     return wr.dataset
@@ -352,7 +355,7 @@ def _source(scenario) -> str:
     return Path(src).name if src else ""
 
 
-def _rows(traj, rows):
+def _rows(traj, rows: slice):
     """A light view of ``traj`` restricted to ``rows`` (Trajectory fields only)."""
     from types import SimpleNamespace
 

@@ -25,7 +25,7 @@ from spinevo.result import Result
 from spinevo.scenario import ScenarioError, load_scenario
 from spinevo.stream import stream_result
 from spinevo.windows import DISPLAY_FRACTION, extract_windows, load_window
-from test_result import FakeScenario
+from test_result import FakeScenario, _quat_rate
 
 REPO = Path(__file__).resolve().parent.parent
 T_W = 1830.0     # s, window start: between the save times 1800 s and 1860 s
@@ -85,20 +85,34 @@ def test_window_ledger_closes(window):
     assert window["E_diss"].values[-1] > 10.0 * np.max(led)  # precondition: the hinge really yields
 
 
-def test_window_starts_from_the_long_horizon_state(setup, window):
-    """The handed-over state is the long-horizon state at t_w (an independent integration to t_w)."""
-    path, _, result = setup
-    from spinevo.evolve import evolve
+def _sink_rhs(t, y, I_B, law):
+    """Euler + kinematics + the DESIGN §6 energy sink with the scenario law's P_d (plain numpy)."""
+    omega, q = y[:3], y[3:7]
+    H_B = I_B * omega
+    H2 = H_B @ H_B
+    P = float(law.power(omega, I_B))
+    denom = (omega @ omega) * H2 - (H_B @ omega) ** 2
+    tau = -(P / denom) * (omega * H2 - H_B * (H_B @ omega))
+    delta = np.cross(tau, H_B) / H2
+    return np.concatenate([(np.cross(H_B, omega) + tau) / I_B, _quat_rate(q, omega + delta)])
 
+
+def test_window_starts_from_the_long_horizon_state(setup, window):
+    """The handed-over state is the long-horizon state at t_w (independent scipy integration to t_w)."""
+    from scipy.integrate import solve_ivp
+
+    path, _, result = setup
     sc = load_scenario(path)
     ds = result.dataset
     i = int(np.searchsorted(ds["time"].values, 1800.0))
-    traj = evolve(ds["omega_BN_B"].values[i], ds["q_BN"].values[i], sc.I_B, sc.dissipation_law(),
-                  T_W - 1800.0, sc.solver_settings())
-    # both integrate 30 s at rtol 1e-9 from the same state; the chunk ran from 1200 s, so 1e-7
-    # covers a few hundred steps of local error
-    assert_allclose(window.attrs["omega_BN_B_long"], traj.omega_BN_B[-1], rtol=1e-7, atol=1e-9)
-    assert_allclose(window.attrs["q_BN_long"], traj.q_BN[-1], atol=1e-7)
+    assert ds["time"].values[i] == 1800.0 and ds["regime"].values[i] == 1  # precondition: LAM, t_w off-grid
+    y0 = np.concatenate([ds["omega_BN_B"].values[i], ds["q_BN"].values[i]])
+    sol = solve_ivp(_sink_rhs, (1800.0, T_W), y0, method="DOP853", rtol=1e-12, atol=1e-14,
+                    args=(sc.I_B, sc.dissipation_law()))
+    # 30 s (half a spin period) at the project's rtol 1e-9 against DOP853 at 1e-12: 1e-8 covers
+    # the accumulated local errors of both
+    assert_allclose(window.attrs["omega_BN_B_long"], sol.y[:3, -1], rtol=1e-8, atol=1e-10)
+    assert_allclose(window.attrs["q_BN_long"], sol.y[3:, -1] / np.linalg.norm(sol.y[3:, -1]), atol=1e-8)
 
 
 def test_window_uses_the_same_principal_frame(window):
@@ -122,10 +136,16 @@ def test_window_uses_the_same_principal_frame(window):
     assert_allclose(window["I_d"].values[0], Id_long, rtol=3.0 * phi)  # same bound
 
 
-def test_long_horizon_run_is_unchanged_by_the_window(setup):
-    """The stored long-horizon series has exactly the scenario's save times (the extra t_w row dropped)."""
+def test_long_horizon_run_is_unchanged_by_the_window(setup, tmp_path):
+    """A window is a diagnostic zoom: the long-horizon series equal a run without it, bit for bit."""
     path, _, result = setup
-    assert_allclose(result.dataset["time"].values, load_scenario(path).save_times(), rtol=0)  # exact
+    plain = tmp_path / "plain.toml"
+    plain.write_text(f'extends = "{(REPO / "scenarios" / "demo_window.toml").as_posix()}"\n'
+                     'name = "short_window"\nflexible_window = []\n[solver]\nhorizon_h = 1.5\n')
+    without = _run(plain, tmp_path / "plain").dataset
+    assert "flexible_windows" not in without.attrs  # precondition: really no window
+    mine = result.dataset[list(without.data_vars)]
+    xr.testing.assert_identical(mine.drop_attrs(), without.drop_attrs())  # exact: same integration
 
 
 def test_result_nc_round_trips_the_window(setup, window):
