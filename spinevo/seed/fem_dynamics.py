@@ -12,7 +12,10 @@ acceleration) for ``(r, v)``, which has no numerical damping and satisfies a dis
 identity exactly, and the *exact* rate-independent ``n = 1`` Bouc-Wen increment for ``g`` over
 each step (``g`` is a function of the path of ``r``; within one step ``r`` is taken monotone per
 DOF). Each step solves for ``r_{k+1}`` by Newton's method with the analytic Jacobian
-``4M/h^2 + 2C/h + K (a I + (1 - a) D)``, ``D = diag(dg/dr)``, refactorised only when ``D`` moves.
+``4M/h^2 + 2C/h + K (a I + (1 - a) D)``, ``D = diag(dg/dr)``, refactorised only when ``D`` moves,
+with a backtracking line search (the increment has a kink at a velocity reversal) and, should
+Newton still fail, recursive step halving. For the seed case (u_y = 1) one factorisation serves
+the whole run and a step takes ~1.4 iterations.
 
 Energy ledger per step (exact for the scheme, up to the Newton tolerance)::
 
