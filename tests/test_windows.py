@@ -286,3 +286,17 @@ def test_inertia_override_with_windows_is_refused(monkeypatch, tmp_path):
     monkeypatch.setattr(runner, "_evolve", lambda: None)
     with pytest.raises(SpinevoError, match="principal moments"):
         runner.run_scenario(path, tmp_path / "o", progress=False, summary=False, plots=False)
+
+
+def test_window_stream_keeps_the_frame_budget_and_logs_the_scale(setup, window, tmp_path):
+    """With max_frames below the window's samples, the window is decimated to the budget; the
+    exaggeration factor is logged beside it."""
+    path = tmp_path / "budget.rrd"
+    stream_result(Result.load(setup[1] / "result.nc").to_dataset(), rrd=path, max_frames=50)
+    assert window.sizes["time"] > 50  # precondition: decimation is needed
+    assert _window_rows(path).num_rows == 50
+    stream = RrdReader(path).stream().filter(content="/window/deformation_scale", is_static=False,
+                                             components="Scalars:scalars")
+    values = [v[0] for c in stream for v in c.to_record_batch().column("Scalars:scalars").to_pylist()]
+    assert len(values) == 50
+    assert_allclose(values, window.attrs["display_deformation_scale"], rtol=1e-12)  # logged as float64
