@@ -273,6 +273,9 @@ class Stream:
             rec.log("/window/sat/rest", rr.LineStrips3D(
                 np.asarray(wds["node_rest_B"].values)[np.asarray(wds["elements"].values)],
                 radii=0.003 * g.size, colors=[[150, 150, 150]]), static=True)
+            rec.log("/window/sat/appendages", rr.LineStrips3D.from_fields(radii=[0.01 * g.size],
+                                                                         colors=[[230, 120, 40]]),
+                    static=True)
             rec.log("/plots/window/hinge_angles", rr.SeriesLines(
                 names=[f"hinge {j} [rad]" for j in range(wds.sizes.get("hinge", 0))]), static=True)
             self._window_static = True
