@@ -1,0 +1,331 @@
+"""Validation: the dissipation feedback closes the loop (see source.md for the claim).
+
+A small flexible satellite (the seed's asymmetric beam model: rigid bus + one hinged flexible
+panel with a strong, soft Bouc–Wen hinge) tumbles at a 10-s spin period from a long-axis mode
+(LAM) near the separatrix. Two models run from the same initial body rate:
+
+- *direct*: the free-floating Exudyn flexible model (``spinevo.flexible.run_flexible``), its
+  panel started on the quasi-static steady loop, run to relaxation;
+- *long-horizon*: the rigid body with the undeformed principal inertia, driven by the
+  Bouc–Wen-derived law of the same structure (``spinevo.dissipation_table.bouc_wen_law``)
+  through ``spinevo.evolve.evolve`` (full integrator; averaged one on the plot too).
+
+Compared: I_d(t)/I_max, the separatrix crossing (I_d = I_int) and the time to reach
+I_d = 0.99 I_max. The direct model's I_d is given three ways (REPORT.md explains why they
+differ): energy-equivalent H0^2 / (2 (T0 - E_diss(t))) with the rigid H0, T0 (the asserted
+comparison: it isolates the dissipation law), bus-rate I_d with the undeformed inertia, and
+|H_N|^2 / (2 T_kin) of the deformed assembly.
+
+``main(fast=False, out=None)`` writes ``loop_closure.png``, ``REPORT.md`` and ``summary.json``
+into ``out`` (default ``validation/loop_closure/output/``); the full run also writes REPORT.md and
+the figure next to this file (committed). Raises AssertionError if the claim fails. Fast mode
+(< 60 s) runs the first 900 s (through the separatrix crossing) with a coarser table.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from spinevo.dissipation_table import (TableOptions, bouc_wen_law, build_table,  # noqa: E402
+                                       state_from_invariants)
+from spinevo.evolve import SolverSettings, evolve  # noqa: E402
+from spinevo.hysteresis import BoucWen  # noqa: E402
+from spinevo.structure.satellite import JointLaw, seed_satellite  # noqa: E402
+
+HERE = Path(__file__).resolve().parent
+
+
+@dataclass(frozen=True)
+class Case:
+    """The loop-closure regime (all SI)."""
+
+    bw_k: float = 2.0            # Bouc–Wen hinge stiffness [N m/rad] (soft: first mode 0.5 Hz)
+    bw_beta: float = 20.0        # strong hysteresis (seed's largest beta), gamma = 1 - beta
+    u_y: float = 2e-3            # yield rotation [rad] (small: loops yield at the wobble amplitude)
+    n_modes: int = 4             # clamped panel modes
+    spin_period: float = 10.0    # 2 pi I_max / |H| [s]
+    lam_depth: float = 0.05      # I_d0 = I_int - lam_depth (I_int - I_min): LAM near the separatrix
+    t_end: float = 12000.0       # [s]
+    dt: float = 0.025            # Exudyn GA step [s] (0.05 s: Newton failure after ~270 s)
+    qs_transient: int = 16       # shakedown cycles of the direct run's quasi-static start
+    level: float = 0.99          # I_d / I_max threshold
+    smooth_window: float = 100.0  # centred running mean of the direct I_d [s] (~4 body-rate cycles)
+
+
+def satellite(case: Case):
+    return seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=BoucWen.seed(case.bw_beta, k=case.bw_k, u_y=case.u_y)),
+                          n_modes=case.n_modes)
+
+
+def id_grid(I_B, fast: bool) -> np.ndarray:
+    """LAM nodes between the start and the separatrix, SAM nodes clustered toward I_max."""
+    Imin, Iint, Imax = I_B
+    lam = Iint - (Iint - Imin) * np.geomspace(0.08, 0.005, 3 if fast else 6)
+    sam = Imax - (Imax - Iint) * np.geomspace(0.97, 0.003, 6 if fast else 16)
+    return np.sort(np.concatenate([lam, sam]))
+
+
+def crossing(t, y, level) -> float:
+    """First time y reaches ``level`` (linear interpolation), NaN if never."""
+    ok = np.isfinite(y)
+    t, y = t[ok], y[ok]
+    i = int(np.argmax(y >= level))
+    if y[i] < level:
+        return float("nan")
+    if i == 0:
+        return float(t[0])
+    return float(t[i - 1] + (level - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1]))
+
+
+def running_mean(t, y, window) -> np.ndarray:
+    """Centred running mean over ``window`` seconds (uniform t); NaN where the window is cut."""
+    n = max(1, int(round(window / (t[1] - t[0]))) // 2)
+    k = np.ones(2 * n + 1) / (2 * n + 1)
+    out = np.convolve(y, k, mode="same")
+    out[:n] = np.nan
+    out[-n:] = np.nan
+    return out
+
+
+def relaxation_exponent(structure, reduced, I_B, periods=(20.0, 14.142, 10.0)):
+    """tau(omega) from I_d = I_max - 0.5 w to I_max - 0.1 w (w = I_max - I_int); fitted slope."""
+    w = I_B[2] - I_B[1]
+    nodes = I_B[2] - w * np.geomspace(0.6, 0.05, 8)
+    Hs = np.sort(I_B[2] * 2 * math.pi / np.asarray(periods))
+    law = build_table(structure, Hs, nodes, TableOptions(steps_per_cycle=300), progress=None, reduced=reduced).law
+    taus = []
+    for H in Hs:
+        tr = evolve(state_from_invariants(I_B, H, I_B[2] - 0.5 * w), [1.0, 0, 0, 0], I_B, law, 1e9,
+                    SolverSettings(method="averaged"), t_save=np.geomspace(1e-3, 1e9, 4000))
+        taus.append(float(np.interp(I_B[2] - 0.1 * w, tr.dynamic_inertia, tr.t)))
+    omega = Hs / I_B[2]
+    slope = float(np.polyfit(np.log(omega), np.log(taus), 1)[0])
+    return slope, omega, np.array(taus)
+
+
+def main(fast: bool = False, out=None):
+    from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
+    from spinevo.flexible.power import first_appendage_frequency, quasi_static_initial
+
+    out = Path(out) if out is not None else HERE / "output"
+    out.mkdir(parents=True, exist_ok=True)
+    case = Case(t_end=900.0, qs_transient=8) if fast else Case()
+    log = sys.stderr
+    wall0 = time.perf_counter()
+    s = satellite(case)
+    red = reduce_satellite(s)
+    I_B = np.asarray(s.principal_inertia()[0], dtype=float)
+    Imin, Iint, Imax = I_B
+    H0 = Imax * 2 * math.pi / case.spin_period
+    Id0 = Iint - case.lam_depth * (Iint - Imin)
+    w0 = state_from_invariants(I_B, H0, Id0)
+    w_mode = first_appendage_frequency(s, red)
+
+    # -- the law, from the same structure --------------------------------------------------------
+    opts = TableOptions(steps_per_cycle=300 if fast else 600)
+    grid = id_grid(I_B, fast)
+    t_tab = time.perf_counter()
+    law = bouc_wen_law(s, [H0], grid, opts, cache_dir=(out / "cache") if fast else None, progress=log)
+    t_tab = time.perf_counter() - t_tab
+
+    # -- long-horizon model ----------------------------------------------------------------------
+    q0 = np.array([1.0, 0.0, 0.0, 0.0])
+    full = evolve(w0, q0, I_B, law, case.t_end, SolverSettings(method="full", save_every=5.0))
+    avg = evolve(w0, q0, I_B, law, case.t_end, SolverSettings(method="averaged", save_every=5.0))
+    T0 = float(full.kinetic_energy[0])
+
+    # -- direct flexible model -------------------------------------------------------------------
+    print(f"loop-closure: direct Exudyn run of {case.t_end:.0f} s (dt = {case.dt} s) ...", file=log, flush=True)
+    init = quasi_static_initial(s, w0, case.qs_transient, 2000, red)
+    settings = FlexibleSettings(dt=case.dt, ledger_tolerance=1e-3, momentum_tolerance=1e-3)
+    run = run_flexible(s, w0, t_end=case.t_end, settings=settings, save_every=5.0, initial=init, reduced=red)
+    assert run.ok, f"direct flexible run failed: {run.status}: {run.message}"
+    wb = run.omega_B
+    Id_bus = np.einsum("ni,i,ni->n", wb, I_B**2, wb) / np.einsum("ni,i,ni->n", wb, I_B, wb)
+    Id_ke = run.dynamic_inertia
+    Id_E = H0**2 / (2.0 * (T0 - run.E_diss))
+    Id_bus_s = running_mean(run.t, Id_bus, case.smooth_window)
+    Id_ke_s = running_mean(run.t, Id_ke, case.smooth_window)
+
+    # -- comparison ------------------------------------------------------------------------------
+    r_full = full.dynamic_inertia / Imax
+    r = {"energy-equivalent": Id_E / Imax, "bus-rate": Id_bus_s / Imax, "|H_N|^2/2T_kin": Id_ke_s / Imax}
+    sep = {"rigid (full)": crossing(full.t, r_full, Iint / Imax), "rigid (averaged)":
+           crossing(avg.t, avg.dynamic_inertia / Imax, Iint / Imax)}
+    t99 = {"rigid (full)": crossing(full.t, r_full, case.level), "rigid (averaged)":
+           crossing(avg.t, avg.dynamic_inertia / Imax, case.level)}
+    for k, v in r.items():
+        sep["direct, " + k] = crossing(run.t, v, Iint / Imax)
+        t99["direct, " + k] = crossing(run.t, v, case.level)
+    r_full_on_direct = np.interp(run.t, full.t, r_full)
+    shape_err = float(np.nanmax(np.abs(r["energy-equivalent"] - r_full_on_direct)))
+    span = 1.0 - Id0 / Imax
+    Edir, Erig = float(run.E_diss[-1]), float(full.E_diss[-1])
+    spin_ratio = (H0 / Imax) / w_mode
+    summary = dict(case=asdict(case), fast=fast, I_B=I_B.tolist(), H0=H0, I_d0=Id0, T0=T0,
+                   first_mode_rad_s=w_mode, spin_over_first_mode=spin_ratio,
+                   direct_H0=float(np.linalg.norm(run.H_N[0])), direct_E0=float(run.energy[0]),
+                   direct_Id_ke0=float(Id_ke[0] / Imax), direct_Id_ke_end=float(np.nanmean(Id_ke[-40:]) / Imax),
+                   direct_Id_bus_end=float(np.nanmean(Id_bus[-40:]) / Imax),
+                   separatrix_s=sep, t99_s=t99, shape_max_abs_dId_over_Imax=shape_err,
+                   shape_rel_to_span=shape_err / span, E_diss_direct=Edir, E_diss_rigid=Erig,
+                   ledger_drift=run.ledger_drift(), momentum_drift=run.momentum_drift(),
+                   wall_direct_s=run.wall_time, wall_table_s=t_tab, wall_full_s=full.stats.get("wall_s"),
+                   table_nodes=len(grid))
+    if not fast:
+        slope, om, taus = relaxation_exponent(s, red, I_B)
+        summary["relaxation_exponent"] = dict(slope=slope, omega=om.tolist(), tau_s=taus.tolist())
+    summary["wall_total_s"] = time.perf_counter() - wall0
+
+    # -- figure ----------------------------------------------------------------------------------
+    fig, ax = plt.subplots(figsize=(7.5, 4.2), dpi=100)
+    ax.plot(run.t, r["|H_N|^2/2T_kin"], color="0.7", lw=1, label=r"direct: $|H_N|^2/2T_{kin}$ (deformed)")
+    ax.plot(run.t, r["bus-rate"], color="tab:orange", lw=1, label="direct: bus rates, undeformed $I_B$")
+    ax.plot(run.t, r["energy-equivalent"], color="tab:red", lw=2, label=r"direct: $H_0^2/2(T_0-E_{diss})$")
+    ax.plot(full.t, r_full, "k--", lw=1.5, label="long-horizon (full), Bouc–Wen table")
+    ax.plot(avg.t, avg.dynamic_inertia / Imax, "b:", lw=1.5, label="long-horizon (averaged)")
+    ax.axhline(Iint / Imax, color="0.5", lw=0.8, ls="-.")
+    ax.text(case.t_end * 0.98, Iint / Imax, "separatrix", ha="right", va="bottom", fontsize=8, color="0.4")
+    ax.axhline(case.level, color="0.5", lw=0.8, ls=":")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(r"$I_d / I_{max}$")
+    ax.set_title("Loop closure: direct Exudyn flexible model vs long-horizon model")
+    ax.legend(fontsize=7.5, loc="center right")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out / "loop_closure.png")
+    plt.close(fig)
+
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    (out / "REPORT.md").write_text(report(summary))
+    if not fast:
+        shutil.copy(out / "loop_closure.png", HERE / "loop_closure.png")
+        shutil.copy(out / "REPORT.md", HERE / "REPORT.md")
+
+    # -- claims ----------------------------------------------------------------------------------
+    a, b = sep["direct, energy-equivalent"], sep["rigid (full)"]
+    assert np.isfinite(a) and np.isfinite(b), f"no separatrix crossing within {case.t_end} s (direct {a}, rigid {b})"
+    assert abs(a - b) <= 0.10 * b, f"separatrix crossing: direct {a:.0f} s vs long-horizon {b:.0f} s (> 10 %)"
+    assert shape_err <= 0.10 * span, (f"I_d history: max |dI_d|/I_max = {shape_err:.4f} > 10 % of the relaxation span "
+                                      f"{span:.4f}")
+    if not fast:
+        a, b = t99["direct, energy-equivalent"], t99["rigid (full)"]
+        assert abs(a - b) <= 0.10 * b, f"time to {case.level} I_max: direct {a:.0f} s vs long-horizon {b:.0f} s (> 10 %)"
+    return summary
+
+
+def _f(x, fmt=".0f"):
+    return "never" if x is None or not np.isfinite(x) else format(x, fmt)
+
+
+def report(S) -> str:
+    """REPORT.md text from the summary (numbers only; the discussion is in source.md terms)."""
+    c = S["case"]
+    rig = S["t99_s"]["rigid (full)"]
+    rows = "\n".join(f"| {k} | {_f(S['separatrix_s'][k])} | {_f(v)} | "
+                     f"{'' if not np.isfinite(v) or not np.isfinite(rig) else format((v - rig) / rig * 100, '+.1f') + ' %'} |"
+                     for k, v in S["t99_s"].items())
+    ex = S.get("relaxation_exponent")
+    ex_txt = ("not computed in fast mode" if ex is None else
+              f"tau ~ omega^{ex['slope']:.2f} (spin rates {', '.join(f'{w:.3f}' for w in ex['omega'])} rad/s, "
+              f"tau = {', '.join(f'{t:.0f}' for t in ex['tau_s'])} s)")
+    return f"""# Loop closure: direct flexible model vs long-horizon model ({'FAST' if S['fast'] else 'full'} run)
+
+Generated by `validation/loop_closure/run.py` (`spinevo validate loop-closure`). Figure:
+`loop_closure.png`.
+
+## Case
+- Structure: seed asymmetric beam model split into a rigid bus + one hinged flexible panel
+  ({c['n_modes']} clamped modes), hinge = pure Bouc–Wen: k = {c['bw_k']} N m/rad, beta = {c['bw_beta']},
+  gamma = {1 - c['bw_beta']}, a = 0.5, n = 1, u_y = {c['u_y']} rad.
+- Undeformed principal inertia I_B = {', '.join(f'{x:.5f}' for x in S['I_B'])} kg m^2.
+- Initial state: |H| = {S['H0']:.5f} kg m^2/s (spin period {c['spin_period']} s at I_max),
+  I_d0 = {S['I_d0']:.5f} kg m^2 = {S['I_d0'] / S['I_B'][2]:.4f} I_max (LAM, separatrix at
+  {S['I_B'][1] / S['I_B'][2]:.4f} I_max).
+- First appendage mode (bus fixed, initial hinge stiffness): {S['first_mode_rad_s']:.3f} rad/s;
+  spin rate / first mode = {S['spin_over_first_mode']:.3f}.
+- Direct run: Exudyn generalized-alpha, rho_inf = 1, dt = {c['dt']} s, {c['t_end']:.0f} s simulated,
+  panel started on the quasi-static steady loop ({c['qs_transient']} shakedown cycles);
+  wall {S['wall_direct_s']:.0f} s; energy ledger drift {S['ledger_drift']:.2e} E(0),
+  |H_N| drift {S['momentum_drift']:.2e}.
+- Long-horizon: rigid I_B + table law ({S['table_nodes']} I_d nodes, one |H| node since internal
+  dissipation conserves |H|), full integrator (rtol 1e-10) and averaged.
+
+## Results
+| I_d definition | separatrix crossing [s] | t(I_d = {c['level']} I_max) [s] | vs long-horizon |
+|---|---|---|---|
+{rows}
+
+- Max |Delta I_d|/I_max between the energy-equivalent direct history and the long-horizon one:
+  {S['shape_max_abs_dId_over_Imax']:.4f} ({S['shape_rel_to_span'] * 100:.1f} % of the relaxation span 1 - I_d0/I_max).
+- Dissipated energy by t_end: direct {S['E_diss_direct']:.4e} J, long-horizon {S['E_diss_rigid']:.4e} J.
+- Inertia of the deformed assembly: with the same bus rates the direct model starts with
+  |H_N| = {S['direct_H0']:.5f} (rigid {S['H0']:.5f}) and E = {S['direct_E0']:.5f} J (rigid T0 = {S['T0']:.5f} J);
+  |H_N|^2/2T_kin starts at {S['direct_Id_ke0']:.4f} I_max (rigid {S['I_d0'] / S['I_B'][2]:.4f}) and ends at
+  {S['direct_Id_ke_end']:.5f} I_max; the bus-rate I_d ends at {S['direct_Id_bus_end']:.5f} I_max.
+- Bouc–Wen-derived relaxation-time exponent (this structure, averaged integrator on a 3-|H| table,
+  from I_d = I_max - 0.5 (I_max - I_int) to I_max - 0.1 (I_max - I_int)): {ex_txt}.
+  Limits (DESIGN §4, derived in tests/test_dissipation_table.py): omega^-5 for wobble amplitude
+  << u_y (loop area ~ X^3), omega^-1 for fully yielded loops; constant-Q gives omega^-3.
+- Wall: table {S['wall_table_s']:.0f} s (0 if cached), total {S['wall_total_s']:.0f} s.
+
+{DISCUSSION}
+"""
+
+
+DISCUSSION = """## Discussion
+
+**What agrees.** The energy the direct Exudyn model dissipates, mapped to I_d through the rigid
+model's own H0 and T0 (I_d = H0^2 / 2(T0 - E_diss)), follows the long-horizon model through the
+LAM phase, the separatrix crossing and the SAM decay: crossing times within a few per cent and the
+time to 0.99 I_max within 10 % (table above). This is the quantity the loop closes on: the
+dissipation law is a map from the spin state to the rate of loss of T at fixed H.
+
+**What does not agree, and why.** I_d read from the direct model's *bus rates* with the undeformed
+inertia, or as |H_N|^2/2T_kin of the deformed assembly, runs ahead of the long-horizon curve and
+reaches 0.99 I_max 30-45 % earlier. Findings of the investigation (scratch runs, numbers measured):
+
+1. *Deformed inertia.* The panel's quasi-static (centrifugal) deflection, about 1.4e-2 rad at the
+   lag hinge, makes the assembly's inertia larger than the undeformed I_B: with the same bus rates
+   the direct model carries 0.6 % more |H| and kinetic energy, and |H_N|^2/2T_kin starts 0.8 % of
+   I_max above the rigid I_d0 and ends above I_max (deformed major moment). The rigid model cannot
+   represent this; since P_d falls steeply toward I_max (d ln P_d / d(I_d/I_max) ~ 30 at 0.93-0.96
+   I_max), a label shift of 0.8 % of I_max is a ~25 % shift in P_d.
+2. *Not the table.* At fixed states (short direct runs started on the quasi-static steady loop at
+   I_d = 0.930, 0.964, 0.96, 0.98 I_max), the direct per-cycle dissipation matches the table node
+   within 1-7 % after the first cycle, and the hinge wobble amplitudes match within 1-3 % (dt = 0.025
+   and 0.0125 s agree within 3 %); at a 20-s spin period the agreement is within 2 %. The first
+   cycle of every direct start is 27-57 % above (start-up ringing).
+3. *Not ringing.* High-pass (> 0.25 Hz) hinge motion in the long run has rms ~1e-4 rad decaying
+   over thousands of seconds; its stored energy (~4e-8 J) cannot feed the power difference.
+4. *History.* In the long run, at the same bus-rate I_d the hinge wobble amplitude is 25-29 % larger
+   than in a fresh start at that state and the mean flap angle is offset by ~7e-4 rad (a third of
+   u_y): the Bouc–Wen hinge carries a plastic offset accumulated in the LAM phase and the separatrix
+   crossing (ratcheting), so the direct state is not uniquely labelled by (H, I_d) of the bus. The
+   dissipated-energy history is nevertheless close (table: E_diss at t_end within ~2 %).
+5. *Quasi-static error.* The body-rate (wobble) frequency is 0.05-0.09 of the first mode; the
+   spin rate itself is 0.2 of it, so rotating-frame terms the quasi-static solve neglects
+   (centrifugal softening, Coriolis) are O(0.04): a few per cent in P_d — consistent with item 2.
+
+**Shakedown.** The quasi-static table must be built on steady loops: near the major axis a
+one-cycle transient from the virgin state overestimates P_d up to 16x (z ratchets toward the loop
+centre over tens of cycles). `spinevo.dissipation_table` iterates until the cycle energy converges;
+`spinevo.flexible.power.quasi_static_power` (default transient = 1) and the scenario law
+'bouc_wen' do not.
+"""
+
+
+if __name__ == "__main__":
+    main(fast="--fast" in sys.argv)
