@@ -244,3 +244,27 @@ def test_bad_inputs_raise_parameter_errors(setups):
         run_fem(setups["asymmetric"], 600.0, start="sideways")
     with pytest.raises(ParameterError, match="k"):
         run_sdof(fit_sinusoids(np.arange(100.0), np.sin(np.arange(100.0) / 10), [1 / 62.8]), 1.0, -1.0, 10.0)
+
+
+def test_start_from_rest_rings_at_the_lowest_elastic_mode(setups):
+    """Independent reference: the structure's generalized eigenproblem. A start from rest (resolved,
+    h = 0.01 s) makes the panel force ring at the first elastic mode (1.99 Hz asymmetric)."""
+    from spinevo.seed.pipeline import Spectrum
+
+    s = setups["asymmetric"]
+    rest = run_fem(s, 600.0, a=1.0, start="rest", h=0.01, n_periods=30.0 / 600.0)
+    sp = spectrum(rest.t, rest.total_force)
+    hi = sp.freq > 1.0  # above the leakage of the decaying offset, below the 1.99-Hz mode
+    f, _ = peak_frequencies(Spectrum(sp.freq[hi], sp.amplitude[hi]), n_peaks=1)
+    # trapezoidal period elongation (w h)^2/12 ~ 1e-3 plus peak interpolation on a 30-s record
+    assert_allclose(f[0], s.omega[6] / (2 * np.pi), rtol=0.01)
+
+
+def test_fem_response_converged_in_step_size(setups):
+    """Quasi-static response: halving the step changes the fitted oscillating panel force amplitude
+    by less than 1e-4 (trapezoidal error ~ (w0 h)^2/12 ~ 3e-4 x the small dynamic part)."""
+    amps = []
+    for n in (100, 200):
+        r = run_fem(setups["asymmetric"], 600.0, n_periods=1.0, steps_per_period=n)
+        amps.append(fit_sinusoids(r.t, r.total_force, [1 / 600.0], refine=False).amplitudes[0])
+    assert_allclose(amps[0], amps[1], rtol=1e-4)

@@ -96,6 +96,12 @@ def _evidence(setups, fast):
         ev[model]["static_panel_force_field_reading"] = float(np.max(np.abs(r_field.panel_force.mean(axis=0))))
         ev[model]["all_node_force_max_N"] = float(np.max(np.abs(r_force.all_force)))
         ev[model]["panel_force_max_N"] = float(np.max(np.abs(r_force.panel_force)))
+        # the Euler term -omega_dot x r that eq. 6 omits (same order as its oscillating entries)
+        amp = []
+        for euler in (False, True):
+            r_e = run_fem(s, 600.0, a=1.0, n_periods=1.0, steps_per_period=100, euler=euler)
+            amp.append(float(np.ptp(r_e.total_force) / 2))
+        ev[model]["euler_term_amplitude_change"] = amp[1] / amp[0] - 1.0
         # a start from rest, resolved in time: the transient rings at the structural modes
         rest = run_fem(s, 600.0, a=1.0, start="rest", h=0.02, n_periods=(20.0 if fast else 60.0) / 600.0)
         sp = spectrum(rest.t, rest.total_force)
@@ -319,6 +325,11 @@ def _report(s, checks, fast):
         "from rest rings at the structural modes, which decay in ~100 s with C = 0.1 M; a coarsely "
         "sampled record of that ringing can alias to arbitrary mHz frequencies, which is one way such "
         "peaks arise; a much softer model (e.g. without the panel's cross members) is another.\n"
+        "* The general field a = -omega_dot x r - omega x (omega x r) adds the Euler term that eq. 6 "
+        "omits; for the seed's omega(t) it changes the oscillating panel force by "
+        f"{100 * ev['asymmetric']['euler_term_amplitude_change']:+.2f} % (asymmetric) and "
+        f"{100 * ev['symmetric']['euler_term_amplitude_change']:+.2f} % (symmetric); the reproduction uses eq. 6 "
+        "as printed (`euler=False`).\n"
         "* The FEM per-DOF Bouc-Wen energy (seed eq. 17) and the SDOF energy (eqs. 10, 15) follow the "
         "same laws (proportional to beta, to omega0^6); absolute values depend on the reduction and "
         "on u_y, which the paper leaves at 1.\n")
