@@ -216,7 +216,8 @@ def test_replaying_result_nc_streams_the_window(setup, window, tmp_path):
 
 
 def test_resume_across_a_window_equals_an_uninterrupted_run(setup, tmp_path):
-    """Interrupt after the window's chunk is checkpointed, resume: result and window files equal."""
+    """Interrupt after the window's chunk is checkpointed, resume: result, window file and the
+    resumed session's .rrd (window replayed) as in an uninterrupted run."""
     path, full_out, _ = setup
     out = tmp_path / "cut"
 
@@ -226,11 +227,13 @@ def test_resume_across_a_window_equals_an_uninterrupted_run(setup, tmp_path):
 
     with pytest.raises(KeyboardInterrupt):
         _run(path, out, progress=hook)
-    resumed = _run(path, out, resume=True)
+    resumed = _run(path, out, resume=True, rrd=out / "resumed.rrd")
     full = Result.load(full_out / "result.nc")
     xr.testing.assert_identical(resumed.to_dataset(), full.to_dataset())  # bit-for-bit
     xr.testing.assert_identical(load_window(out / "windows" / "window_0.nc"),
                                 load_window(full_out / "windows" / "window_0.nc"))
+    # the resumed session's recording replays the window finished before the interrupt
+    _check_rrd(out / "resumed.rrd", load_window(full_out / "windows" / "window_0.nc"))
 
 
 def test_interrupt_inside_the_window_chunk_reruns_the_window(setup, tmp_path, monkeypatch):
