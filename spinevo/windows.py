@@ -36,7 +36,7 @@ import xarray as xr
 
 from spinevo.errors import SpinevoError, check
 
-__all__ = ["WindowRun", "run_window", "window_dataset", "window_summary", "embed_windows",
+__all__ = ["WindowRun", "run_window", "window_dataset", "window_summary", "embed_windows", "load_window",
            "extract_windows", "check_window_inertia", "window_settings", "DISPLAY_FRACTION",
            "INERTIA_RTOL"]
 

@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pytest
-import rerun as rr
 import xarray as xr
 from numpy.testing import assert_allclose
 from rerun.chunk import RrdReader
