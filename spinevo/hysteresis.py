@@ -222,7 +222,8 @@ def work_n1(z0, du, A, beta, gamma, u_y):
 
 
 @numba.njit(cache=True)
-def _increment_n1_flat(z0, du, A, beta, gamma, u_y):
+def increment_n1_array(z0, du, A, beta, gamma, u_y):
+    """:func:`increment_n1` over 1-D float arrays ``z0``, ``du`` of equal length (compiled loop)."""
     out = np.empty(z0.shape[0])
     for i in range(z0.shape[0]):
         out[i] = increment_n1(z0[i], du[i], A, beta, gamma, u_y)
@@ -536,7 +537,7 @@ class BoucWen:
         shape = z0b.shape
         zf, df = np.ascontiguousarray(z0b).ravel(), np.ascontiguousarray(dub).ravel()
         if self.n == 1.0:
-            kernel = _work_n1_flat if work else _increment_n1_flat
+            kernel = _work_n1_flat if work else increment_n1_array
             return kernel(zf, df, self.A, self.beta, self.gamma, self.u_y).reshape(shape)
         out = np.empty(zf.shape)
         for i in range(zf.size):

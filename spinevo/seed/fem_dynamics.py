@@ -38,6 +38,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from spinevo.errors import check
+from spinevo.hysteresis import increment_n1_array
 
 
 @dataclass(frozen=True)
@@ -111,38 +112,17 @@ def bouc_wen_increment_n1(z0, du, A, beta, gamma):
     ``mu = s beta + sign(z) gamma`` constant while ``z`` keeps its sign, so
     ``z(u) = z0 e^{-mu du} + A (1 - e^{-mu du})/mu``. Unloading (``s z0 < 0``) reaches ``z = 0``
     after ``|du*| = ln(1 + (beta - gamma)|z0|/A)/(beta - gamma)``; the rest is virgin loading.
-    Cross-checked against :func:`spinevo.hysteresis.increment_n1` in the tests.
+    Evaluated by :func:`spinevo.hysteresis.increment_n1_array` (the one implementation of the
+    closed form); the tangent follows from the rate law at ``z1``.
     """
     z0 = np.asarray(z0, dtype=float)
     du = np.asarray(du, dtype=float)
-    s = np.where(du >= 0.0, 1.0, -1.0)
-    unloading = s * z0 < 0.0
-    # distance to the zero crossing when unloading (positive, along s)
-    bg = beta - gamma
-    az0 = np.abs(z0)
-    if bg > 0:
-        d_star = np.log1p(bg * az0 / A) / bg
-    else:
-        d_star = az0 / A
-    adu = np.abs(du)
-    crosses = unloading & (adu > d_star)
-    # phase 1 (no crossing): mu = s*beta + sign(z0)*gamma; loading from z0 (or 0) with mu = s(beta+gamma)
-    sig = np.where(unloading, -s, s)
-    mu1 = s * beta + sig * gamma
-    z_nc = _relax(z0, du, mu1, A)
-    rem = s * (adu - d_star)
-    z_c = _relax(np.zeros_like(z0), rem, s * (beta + gamma), A)
-    z1 = np.where(crosses, z_c, z_nc)
+    z0b, dub = np.broadcast_arrays(z0, du)
+    z1 = increment_n1_array(np.ascontiguousarray(z0b).ravel(), np.ascontiguousarray(dub).ravel(),
+                            A, beta, gamma, 1.0).reshape(z0b.shape)
+    s = np.where(dub >= 0.0, 1.0, -1.0)
     dz = A - beta * s * z1 - gamma * np.abs(z1)
     return z1, dz
-
-
-def _relax(z0, du, mu, A):
-    """``z0 e^{-mu du} + A du phi(mu du)`` with ``phi(x) = (1 - e^{-x})/x`` (phi(0) = 1)."""
-    x = mu * du
-    small = np.abs(x) < 1e-8
-    phi = np.where(small, 1.0 - 0.5 * x, -np.expm1(-x) / np.where(small, 1.0, x))
-    return z0 * np.exp(-x) + A * du * phi
 
 
 @dataclass(frozen=True)
