@@ -41,9 +41,16 @@ def load_validation(name: str):
             f"unknown validation {name!r}: no file {script}. Known validations: {known}. "
             "The validation scripts live in the source checkout; install with `pip install -e .`."
         )
-    spec = importlib.util.spec_from_file_location(f"spinevo_validation_{folder.name}", script)
+    mod_name = f"spinevo_validation_{folder.name}"
+    spec = importlib.util.spec_from_file_location(mod_name, script)
     module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    # registered before execution: dataclasses (and pickling) resolve names via sys.modules
+    sys.modules[mod_name] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        sys.modules.pop(mod_name, None)
+        raise
     return module
 
 
