@@ -123,7 +123,7 @@ def test_goes8_relaxes_from_tumbling_within_a_few_years(name, tmp_path, monkeypa
     I_int = np.sort(scn.I_B)[1] / scn.I_B.max()
     t_cross = t[np.argmax(ratio > I_int)] / (365.25 * 86400)
     assert ratio[0] < I_int and ratio[-1] > 0.99
-    assert 1.0 < t_cross < 4.0, t_cross  # "a few years" (files: ~1.9 yr), within the horizon
+    assert 1.0 < t_cross < 4.0, t_cross  # "a few years" (files: ~2.5 yr), within the horizon
 
 
 @pytest.mark.slow
@@ -211,6 +211,21 @@ ERROR_TABLE = {
     "bouc_wen_inertia_override.toml": ("bouc_wen_inertia_override.toml", [
         "satellite.inertia = [1.0, 2.0, 2.5]", "no inertia override with dissipation.law = "
         "'bouc_wen'"]),
+    "window_inertia_override.toml": ("window_inertia_override.toml", [
+        "satellite.inertia = [100.0, 150.0, 200.0]", "no inertia override with "
+        "[[flexible_window]] entries", "structure's own principal moments"]),
+    "light_curve.toml": ("light_curve.toml", ["output.light_curve = true", "expected false",
+                                              "not implemented yet in this version"]),
+    "goes_bad_key.toml": ("goes_bad_key.toml", ["unknown key 'satellite.goes.boom_lenght'",
+                                                "Did you mean 'satellite.goes.boom_length'?"]),
+    "goes_bad_value.toml": ("goes_bad_value.toml", ["satellite.goes.boom_length = -8.0",
+                                                    "a finite number > 0 [m]"]),
+    "goes_rejected_by_structure.toml": ("goes_rejected_by_structure.toml", [
+        "satellite.goes.wing_mass = 20.0", "at least the rail mass 54.4 kg"]),
+    "goes_joint_k.toml": ("goes_joint_k.toml", ["unknown key 'satellite.goes.joint_k'",
+                                                "Did you mean 'satellite.joint.stiffness'?"]),
+    "goes_on_seed_model.toml": ("goes_on_seed_model.toml", [
+        "satellite.goes.boom_length = 8.0", "model = 'asymmetric'", "'goes-like' only"]),
 }
 
 
@@ -327,8 +342,7 @@ CHANGES = {
     "initial.regime": "LAM", "initial.q_BN": [0.0, 1.0, 0.0, 0.0],
     "dissipation.kappa": 1.0001e-4, "solver.method": "averaged", "solver.rtol": 1e-8,
     "solver.atol": 1e-11, "solver.horizon_h": 2.5, "solver.save_every": 7.0,
-    "solver.max_step": 10.0, "output.plots": False, "output.light_curve": True,
-    "output.max_frames": 100,
+    "solver.max_step": 10.0, "output.plots": False, "output.max_frames": 100,
 }
 
 
@@ -353,6 +367,71 @@ SEED_CHANGES = {
 def test_digest_changes_with_any_structural_value(key):
     base = load_scenario(SCENARIOS / "base" / "seed.toml")
     assert base.with_overrides({key: SEED_CHANGES[key]}).digest != base.digest
+
+
+GOES_CHANGES = {
+    "bus_mass": 900.0, "bus_size": [2.0, 2.1, 2.3], "wing_length": 5.0, "wing_width": 2.0,
+    "yoke_length": 0.8, "wing_mass": 65.0, "wing_elements": 5, "wing_rail_width": 0.05,
+    "wing_rail_thickness": 0.01, "boom_length": 9.0, "boom_mass": 6.0, "sail_mass": 11.0,
+    "sail_width": 2.5, "boom_E_I": 4.0e4, "boom_elements": 5, "n_modes": 4,
+}
+
+
+def test_goes_keys_are_the_goes_parameters():
+    """[satellite.goes] keys and documented defaults are GoesParameters' fields and defaults,
+    except the hinge law (joint, joint_k), which is the [satellite.joint] table."""
+    import dataclasses
+    from spinevo.scenario.schema import keys_in
+    from spinevo.structure.goes import GoesParameters
+    fields = {f.name: f.default for f in dataclasses.fields(GoesParameters)}
+    keys = {k.name: k for k in keys_in("satellite.goes")}
+    assert set(keys) == set(fields) - {"joint", "joint_k"} == set(GOES_CHANGES)
+    for name, key in keys.items():
+        default = fields[name]
+        shown = ("[" + ", ".join(f"{v:.6g}" for v in default) + "]"
+                 if isinstance(default, tuple) else f"{default:.6g}")
+        assert key.default_doc == f"{shown} (model default)", name
+
+
+@pytest.mark.parametrize("name", sorted(GOES_CHANGES))
+def test_digest_changes_with_any_goes_value(name):
+    base = load_scenario(SCENARIOS / "goes8_detumble.toml")
+    assert base.with_overrides({f"satellite.goes.{name}": GOES_CHANGES[name]}).digest != \
+        base.digest
+
+
+def test_goes_override_builds_that_structure():
+    """[satellite.goes] values reach goes_like_satellite: same structure (digest, inertias) as
+    the Python call with the same overrides, different from the default model's."""
+    from spinevo.structure.goes import goes_like_satellite
+    base = load_scenario(SCENARIOS / "goes8_detumble.toml")
+    scn = base.with_overrides({"satellite.goes.boom_length": 8.0,
+                               "satellite.goes.bus_size": [2.0, 2.0, 2.5]})
+    direct = goes_like_satellite(boom_length=8.0, bus_size=(2.0, 2.0, 2.5),
+                                 joint=scn.satellite.joint.build())
+    assert scn.structure().digest() == direct.digest() != base.structure().digest()
+    assert_allclose(scn.I_B, np.sort(direct.principal_inertia()[0]), rtol=1e-15)  # same build
+    # a shorter boom carries less of the inertia about the axes across it
+    assert scn.I_B.max() < base.I_B.max()
+
+
+def test_goes_defaults_written_out_build_the_default_structure(tmp_path):
+    """Every GoesParameters default written into [satellite.goes] gives the default model."""
+    from spinevo.scenario.schema import keys_in
+    from spinevo.structure.goes import GoesParameters
+    base = load_scenario(SCENARIOS / "goes8_detumble.toml")
+    defaults = GoesParameters()
+    scn = base.with_overrides({f"satellite.goes.{k.name}": (list(getattr(defaults, k.name))
+                               if k.kind == "vector3" else getattr(defaults, k.name))
+                               for k in keys_in("satellite.goes")})
+    assert scn.structure().digest() == base.structure().digest()
+
+
+def test_light_curve_false_is_accepted_and_the_default():
+    """light_curve = false (the only accepted value) says the same as omitting the key."""
+    base = load_scenario(CASES / "base_ok.toml")
+    assert base.with_overrides({"output.light_curve": False}).digest == base.digest
+    assert base.output.light_curve is False
 
 
 def test_flexible_windows_are_read_in_si():
@@ -538,7 +617,7 @@ def test_seed_structure_carries_the_joint():
     assert_allclose(scn.I_B, np.sort(sat.principal_inertia()[0]), rtol=1e-15)
 
 
-@pytest.mark.slow  # four quasi-static Bouc-Wen solves of the seed structure, ~1 s each
+@pytest.mark.slow  # four shaken-down quasi-static Bouc-Wen nodes of the seed structure
 def test_bouc_wen_table_at_seed_normalisation_is_negligible(tmp_path, monkeypatch):
     """Seed yield scale (1 rad): the tabulated P_d would take > 1e4 yr to relax the tumble.
 
@@ -558,7 +637,38 @@ def test_bouc_wen_table_at_seed_normalisation_is_negligible(tmp_path, monkeypatc
     T_min = np.sum((I * omega) ** 2) / (2 * I.max())
     P = float(law.power(omega, I))
     assert np.all(law.P_table >= 0) and law.P_table[0, 0] == law.P_table[0, -1] == 0.0
+    from spinevo.dissipation_table import id_nodes
+    assert_allclose(law.Id_grid[1:-1], id_nodes(I, 2, 2), rtol=0)  # steady-loop builder's nodes
     assert P > 0 and (T0 - T_min) / P > 1e4 * 365.25 * 86400
+
+
+def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
+    """law = 'bouc_wen' is spinevo.dissipation_table's builder (steady loops, default options)
+    on the grid [initial |H|] x id_nodes(I_B, n, n), cached under its table_key."""
+    import spinevo.dissipation_table as dt
+    from spinevo.dissipation import TabulatedLaw
+    monkeypatch.setenv("SPINEVO_CACHE", str(tmp_path))
+    calls = []
+
+    def fake_build(structure, H_grid, Id_grid, options, **kwargs):
+        calls.append((structure, np.asarray(H_grid), np.asarray(Id_grid), options))
+        I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+        law = TabulatedLaw(H_grid, Id_grid, np.ones((1, len(Id_grid))), I_B,
+                           digest=dt.table_key(structure, H_grid, Id_grid, options))
+        return dt.TableBuild(law, *(np.zeros((1, len(Id_grid))),) * 4, wall_s=0.0)
+
+    monkeypatch.setattr(dt, "build_table", fake_build)
+    scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
+    law = scn.dissipation_law()
+    (structure, H, Id, options), = calls
+    omega, _ = scn.initial_state()
+    n = scn.dissipation.table_points
+    assert structure.digest() == scn.structure().digest() and options == dt.TableOptions()
+    assert_allclose(H, [np.linalg.norm(scn.I_B * omega)], rtol=1e-15)  # the initial |H|
+    assert_allclose(Id, dt.id_nodes(scn.I_B, n, n), rtol=0)  # the same nodes, exactly
+    assert law.digest == dt.table_key(structure, H, Id, dt.TableOptions())
+    scn.dissipation_law()
+    assert len(calls) == 1  # the second call is served from the cache
 
 
 def test_loading_never_imports_exudyn():

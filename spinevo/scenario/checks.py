@@ -44,8 +44,20 @@ def check_consistency(c: dict, origins, source: str) -> None:
     elif "joint" not in sat:
         raise missing(source, "satellite.joint", f"a [satellite.joint] table for model = "
                       f"{model!r}")
+    if "goes" in sat and model != "goes-like":
+        first = next(iter(sat["goes"]), None)
+        key = f"satellite.goes.{first}" if first else "satellite.goes"
+        raise fail(origin_of(origins, key, source),
+                   f"no [satellite.goes] table for model = {model!r} (it sets the assumptions "
+                   "of model = 'goes-like' only)")
     if "inertia" in sat:
         check_triangle(sat["inertia"], origin_of(origins, "satellite.inertia", source))
+        if c.get("flexible_window"):
+            raise fail(origin_of(origins, "satellite.inertia", source),
+                       "no inertia override with [[flexible_window]] entries (a flexible "
+                       "window runs the structure, so the long-horizon run must use the "
+                       "structure's own principal moments); remove satellite.inertia or the "
+                       "[[flexible_window]] entries")
     if "joint" in sat:
         j = sat["joint"]
         if j["stiffness"] == 0.0 and "bouc_wen" not in j:
@@ -92,6 +104,11 @@ def check_consistency(c: dict, origins, source: str) -> None:
                        "no inertia override with dissipation.law = 'bouc_wen' (the table is "
                        "computed from the structure, whose own inertias must drive the run)")
         dis.setdefault("table_points", 6)
+    # output
+    if c["output"].get("light_curve"):
+        raise fail(origin_of(origins, "output.light_curve", source, True),
+                   "false: synthetic light curves are not implemented yet in this version",
+                   "Remove the key or set it to false.")
     # solver
     horizon = sol["horizon"]
     if "save_every" not in sol:

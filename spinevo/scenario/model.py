@@ -63,10 +63,15 @@ class JointSpec:
 
 @dataclass(frozen=True)
 class SatelliteSpec:
+    """Satellite as specified: model name, optional inertia override (3,) [kg m^2], mass [kg],
+    hinge law, and the ``[satellite.goes]`` overrides as sorted ``(field, SI value)`` pairs
+    (fields of ``spinevo.structure.goes.GoesParameters``; empty for other models)."""
+
     model: str
     inertia: tuple | None
     mass: float | None
     joint: JointSpec | None
+    goes: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -262,7 +267,7 @@ class Scenario:
         if d.law == "constant_q":
             return _dis.ConstantQLaw(d.Q, d.rigidity, d.density, d.radius,
                                      shape_factor=d.shape_factor)
-        return _bouc_wen_table(self)
+        return _bouc_wen_law(self)
 
     def solver_settings(self):
         """``spinevo.evolve.SolverSettings`` for this scenario."""
@@ -278,49 +283,54 @@ class Scenario:
         return _structure(self.satellite, self._origins, self.source_file)
 
 
-def _bouc_wen_table(scn: Scenario):
-    """Tabulate the quasi-static Bouc-Wen dissipated power of the structure over I_d.
+def _bouc_wen_law(scn: Scenario):
+    """The structure's steady-loop Bouc-Wen law over I_d at the initial |H| (cached on disk).
 
-    The table has one |H| node, the initial |H| (internal dissipation conserves it), and
-    ``dissipation.table_points`` Chebyshev nodes per regime (LAM, SAM); the principal-axis
-    boundaries carry P_d = 0.  Each node is one ``spinevo.flexible.quasi_static_power`` solve
-    (about a second); the table is cached under the structure digest and the grid.
+    A thin front end to :func:`spinevo.dissipation_table.bouc_wen_law`: one |H| node, the
+    initial |H| (internal dissipation conserves it; the table extrapolates in |H| as a power
+    law), and ``dissipation.table_points`` I_d nodes per regime from
+    :func:`spinevo.dissipation_table.id_nodes` (geometrically clustered toward the principal
+    axes; the axes themselves carry P_d = 0). Each node is run to its shaken-down loop; the
+    cache key covers the structure digest (joint and Bouc-Wen parameters, the
+    ``[satellite.goes]`` geometry), the grid and the node options. Node progress lines go to
+    stderr.
     """
-    from spinevo.dissipation import TabulatedLaw
-    from spinevo.flexible.power import quasi_static_power
+    import sys
+    from spinevo.dissipation_table import bouc_wen_law, id_nodes
     structure = scn.structure()
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     omega0, _ = scn.initial_state()
     H0 = float(np.linalg.norm(I_B * omega0))
-    Id_grid = _init.table_nodes(I_B, scn.dissipation.table_points)
-    key = (f"spinevo.scenario bouc_wen table v1|{structure.digest()}|H={H0!r}|"
-           f"Id={Id_grid.tolist()!r}")
-
-    def power(H, Id):
-        omega = _init.omega_from_invariants(I_B, H, Id)
-        return max(float(quasi_static_power(structure, omega, I_B).P_d), 0.0)
-
-    def build():
-        return TabulatedLaw.from_callable(power, [H0], Id_grid, I_B, digest=key)
-
-    return TabulatedLaw.cached(build, key)
+    n = scn.dissipation.table_points
+    Id_grid = id_nodes(I_B, n, n)
+    return bouc_wen_law(structure, [H0], Id_grid, progress=sys.stderr)
 
 
 @functools.lru_cache(maxsize=32)
-def _structure_cached(model: str, joint: JointSpec):
+def _structure_cached(model: str, joint: JointSpec, goes: tuple):
     from spinevo.structure.satellite import seed_satellite
     if model in ("asymmetric", "symmetric"):
         return seed_satellite(model, joint.build())
     from spinevo.structure.goes import goes_like_satellite
-    return goes_like_satellite(joint=joint.build())
+    return goes_like_satellite(joint=joint.build(), **dict(goes))
 
 
 def _structure(sat: SatelliteSpec, origins, source: str):
     if sat.model == "rigid":
         return None
     try:
-        return _structure_cached(sat.model, sat.joint)
+        return _structure_cached(sat.model, sat.joint, sat.goes)
     except ParameterError as exc:
+        # GoesParameters names its fields "goes.<field>": point at that key when it was given
+        text = str(exc)
+        given = [name for name, _ in sat.goes if f"goes.{name} " in text]
+        if given:
+            origin = origins[f"satellite.goes.{given[0]}"]
+            raise fail(origin, "a value the GOES-like structure accepts", f"({exc})") from None
+        if sat.goes:
+            origin = origins[f"satellite.goes.{sat.goes[0][0]}"]
+            raise fail(origin, "[satellite.goes] values the GOES-like structure accepts",
+                       f"({exc})") from None
         origin = origins.get("satellite.joint.stiffness") or Origin(source, "satellite.joint",
                                                                     "a table")
         raise fail(origin, "joint parameters the structure accepts", f"({exc})") from None
@@ -360,7 +370,8 @@ def _build(raw: dict, prov: dict, source: str) -> Scenario:
             bw = BoucWenSpec(**{k: j["bouc_wen"][k] for k in (
                 "stiffness", "beta", "gamma", "n", "a", "A", "yield_angle")})
         joint = JointSpec(j["stiffness"], j["damping"], bw)
-    sat = SatelliteSpec(sat_c["model"], sat_c.get("inertia"), sat_c.get("mass"), joint)
+    goes = tuple(sorted(sat_c.get("goes", {}).items()))
+    sat = SatelliteSpec(sat_c["model"], sat_c.get("inertia"), sat_c.get("mass"), joint, goes)
     spin_rate = ini_c["spin_rate"] if "spin_rate" in ini_c else 2.0 * math.pi / ini_c["spin_period"]
     ini = InitialSpec(spin_rate, ini_c.get("nutation"), ini_c.get("dynamic_inertia_ratio"),
                       ini_c.get("regime"), tuple(ini_c["q_BN"]))

@@ -74,7 +74,8 @@ class Key:
     path : str
         Dotted SI key, e.g. ``"initial.spin_period"`` (the spelling without suffix).
     kind : str
-        ``"float"``, ``"int"``, ``"bool"``, ``"str"``, ``"choice"``, ``"vector3"``,
+        ``"float"``, ``"int"``, ``"bool"``, ``"str"``, ``"choice"``, ``"vector3"`` (three
+        numbers > 0 in ``unit``; for ``satellite.inertia`` also the triangle inequality),
         ``"quaternion"`` or ``"utc"``.
     unit : str
         SI unit of the stored value ("" for dimensionless, "-" for non-numeric).
@@ -145,7 +146,7 @@ class Key:
         if self.kind == "utc":
             return "an ISO 8601 UTC time such as '2014-06-01T00:00:00Z'"
         if self.kind == "vector3":
-            return "an array of 3 finite numbers > 0 [kg m^2]"
+            return "an array of 3 finite numbers > 0" + _unit_note(self.unit)
         if self.kind == "quaternion":
             return ("an array of 4 finite numbers [w, x, y, z] (scalar first) with norm 1 "
                     "within 1e-6")
@@ -172,6 +173,44 @@ def _fmt(x: float) -> str:
 _HALF_PI = math.pi / 2.0
 _TIME = ("_min", "_h", "_d", "_yr")
 
+
+def _goes_key(name: str, kind: str, unit: str, default, doc: str) -> Key:
+    """Optional [satellite.goes] key: a field of spinevo.structure.goes.GoesParameters."""
+    shown = ("[" + ", ".join(_fmt(v) for v in default) + "]" if isinstance(default, tuple)
+             else _fmt(default))
+    bounds = dict(minimum=1.0) if kind == "int" else dict(minimum=0.0, open_min=True)
+    if kind == "vector3":
+        bounds = {}
+    return Key(f"satellite.goes.{name}", kind, unit, doc, default_doc=f"{shown} (model default)",
+               **bounds)
+
+
+#: The GOES-like model's overridable assumptions (``spinevo.structure.goes.GoesParameters``,
+#: whose module documents each default's reasoning); a test keeps names and defaults in step.
+#: Not here: ``joint`` and ``joint_k`` — the hinge law is the [satellite.joint] table.
+_GOES_KEYS = (
+    _goes_key("bus_mass", "float", "kg", 930.0, "Mass of the rigid box bus."),
+    _goes_key("bus_size", "vector3", "m", (2.0, 2.0, 2.3), "Bus box edges (x, y, z) in the "
+              "structure axes (y along the array/boom line)."),
+    _goes_key("wing_length", "float", "m", 4.8, "Length of the solar-array panels along y."),
+    _goes_key("wing_width", "float", "m", 2.2, "Width of the solar-array wing along x."),
+    _goes_key("yoke_length", "float", "m", 1.0, "Yoke between the bus hinge and the panels."),
+    _goes_key("wing_mass", "float", "kg", 60.0, "Wing mass (rails plus panel mass spread over "
+              "the nodes; at least the rail mass)."),
+    _goes_key("wing_elements", "int", "", 6, "Beam elements along each wing rail."),
+    _goes_key("wing_rail_width", "float", "m", 0.06, "Width of the wing rails' rectangular "
+              "aluminium section."),
+    _goes_key("wing_rail_thickness", "float", "m", 0.012, "Thickness of the wing rails' "
+              "section."),
+    _goes_key("boom_length", "float", "m", 10.0, "Length of the solar-sail boom along -y."),
+    _goes_key("boom_mass", "float", "kg", 5.0, "Mass of the boom."),
+    _goes_key("sail_mass", "float", "kg", 10.0, "Solar-sail mass lumped at the boom tip."),
+    _goes_key("sail_width", "float", "m", 2.0, "Width of the sail's cross bar at the boom tip."),
+    _goes_key("boom_E_I", "float", "N m^2", 3.9e4, "Bending stiffness EI of the boom."),
+    _goes_key("boom_elements", "int", "", 6, "Beam elements along the boom."),
+    _goes_key("n_modes", "int", "", 6, "Fixed-interface modes kept per appendage."),
+)
+
 #: Every key of the format, in document order.
 KEYS: tuple[Key, ...] = (
     Key("name", "str", "-", "Short scenario name (recorded in results).",
@@ -189,6 +228,7 @@ KEYS: tuple[Key, ...] = (
     Key("satellite.mass", "float", "kg", "Total mass: informational (part of the content "
         "and digest; the evolution uses the inertias, the structure its own masses).",
         minimum=0.0, open_min=True),
+    *_GOES_KEYS,
     Key("satellite.joint.stiffness", "float", "N m/rad", "Linear rotational stiffness k of "
         "each appendage hinge axis (in parallel with the Bouc-Wen element, if any).",
         default=0.0, minimum=0.0),
@@ -253,9 +293,10 @@ KEYS: tuple[Key, ...] = (
         "P_d = K rho^2 r^7 omega^5 sin^2(theta) / (mu Q).", minimum=0.0, open_min=True,
         default_doc="0.01 for law 'constant_q'"),
     Key("dissipation.table_points", "int", "", "Law 'bouc_wen': I_d nodes per regime (LAM, "
-        "SAM) of the dissipation table, each one quasi-static Bouc-Wen solve of the structure "
-        "(about a second); the table is cached by structure digest under $SPINEVO_CACHE or "
-        "~/.cache/spinevo.", minimum=2.0, default_doc="6 for law 'bouc_wen'"),
+        "SAM) of the dissipation table, each a quasi-static Bouc-Wen solve of the structure run "
+        "to its steady (shaken-down) loop (spinevo.dissipation_table; about a second each); "
+        "the table is cached by structure digest under "
+        "$SPINEVO_CACHE or ~/.cache/spinevo.", minimum=2.0, default_doc="6 for law 'bouc_wen'"),
     # --- solver
     Key("solver.method", "choice", "-", "'full' resolves every rotation; 'averaged' steps the "
         "slow variables over torque-free cycles.", default="full", choices=("full", "averaged")),
@@ -272,7 +313,8 @@ KEYS: tuple[Key, ...] = (
         minimum=0.0, open_min=True, default_doc="integrator's choice"),
     # --- output
     Key("output.plots", "bool", "-", "Write the standard PNG plots.", default=True),
-    Key("output.light_curve", "bool", "-", "Compute a synthetic light curve.", default=False),
+    Key("output.light_curve", "bool", "-", "Reserved for synthetic light curves, which are not "
+        "implemented yet in this version: only false is accepted.", default=False),
     Key("output.max_frames", "int", "", "Largest number of frames streamed to Rerun "
         "(decimation).", default=2000, minimum=2.0),
     # --- flexible windows (array of tables)
@@ -285,15 +327,26 @@ KEYS: tuple[Key, ...] = (
 KEY_BY_PATH: dict[str, Key] = {k.path: k for k in KEYS}
 
 #: Tables (dotted) that may appear, and which of them are arrays of tables.
-TABLES = ("", "satellite", "satellite.joint", "satellite.joint.bouc_wen", "initial",
+TABLES = ("", "satellite", "satellite.goes", "satellite.joint", "satellite.joint.bouc_wen",
+          "initial",
           "dissipation", "solver", "output", "flexible_window")
 ARRAY_TABLES = ("flexible_window",)
 #: Keys handled by the loader, not stored in the resolved content.
 LOADER_KEYS = ("extends",)
+#: Keys that are not in a table because another key says the same: dotted name -> (where it
+#: lives, why), turned into the "did you mean" hint.
+REDIRECTS = {
+    "satellite.goes.joint_k": ("satellite.joint.stiffness", "the hinge law of every appendage "
+                               "is the [satellite.joint] table"),
+    "satellite.goes.joint": ("satellite.joint", "the hinge law of every appendage is the "
+                             "[satellite.joint] table"),
+}
 
 SECTION_TITLES = {
     "": "Top level",
     "satellite": "[satellite]",
+    "satellite.goes": "[satellite.goes] (optional, model = 'goes-like' only: the GOES-like "
+                      "structure's assumptions, spinevo.structure.goes)",
     "satellite.joint": "[satellite.joint] (structural models only)",
     "satellite.joint.bouc_wen": "[satellite.joint.bouc_wen] (optional hysteresis of the joint)",
     "initial": "[initial]",
@@ -335,6 +388,9 @@ def all_dotted_spellings() -> list[str]:
 
 def suggest(name: str, section: str) -> str:
     """A "did you mean" hint for an unknown key ``name`` in table ``section`` ("" if none)."""
+    redirect = REDIRECTS.get(f"{section}.{name}" if section else name)
+    if redirect is not None:
+        return f" Did you mean '{redirect[0]}'? ({redirect[1]})"
     local = list(spelling_map(section)) + list(subtables_of(section))
     if section == "":
         local += list(LOADER_KEYS)
@@ -374,7 +430,8 @@ def _range_doc(k: Key) -> str:
         text = k.range_text().strip()
         return text or "any finite"
     return {"bool": "true / false", "str": "string", "utc": "ISO 8601 UTC",
-            "vector3": "3 numbers > 0, triangle inequality",
+            "vector3": "3 numbers > 0" + (", triangle inequality"
+                                          if k.path == "satellite.inertia" else ""),
             "quaternion": "4 numbers, norm 1 +- 1e-6"}[k.kind]
 
 
