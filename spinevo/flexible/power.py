@@ -52,12 +52,23 @@ class PowerEstimate:
         for the direct method; discretisation estimate for the quasi-static one)
     method : "direct" | "quasi-static"
     details : dict (period [s], frequency_ratio, per-cycle energies [J], ...)
+    status : str
+        "ok", or the failed run's status ("ledger", "momentum", "solver") for the direct
+        method: a P_d whose run did not close its energy ledger relative to its own
+        dissipation is reported, but flagged (also in ``details["status"]``).
+    message : str
     """
 
     P_d: float
     sigma: float
     method: str
     details: dict = field(default_factory=dict)
+    status: str = "ok"
+    message: str = ""
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
 
 
 def body_rate_period(structure, omega_B) -> float:
@@ -307,7 +318,10 @@ def dissipated_power(structure, omega_B, q_BN=None, *, settings: FlexibleSetting
 
     Returns
     -------
-    PowerEstimate; details: period, frequency_ratio, E_cycle, run (FlexibleRun), status.
+    PowerEstimate; its ``status``/``message`` are the run's (the ledger must close to
+    ``settings.dissipation_tolerance`` of the run's dissipation, see
+    :func:`spinevo.flexible.run.ledger_status`); details: period, frequency_ratio,
+    E_cycle, run (FlexibleRun), status, message, ledger_over_dissipation.
     """
     check(isinstance(n_cycles, int) and n_cycles >= 1, "n_cycles", n_cycles, "an integer >= 1")
     reduced = reduce_satellite(structure) if reduced is None else reduced
@@ -331,4 +345,6 @@ def dissipated_power(structure, omega_B, q_BN=None, *, settings: FlexibleSetting
     ratio = 2 * np.pi / period / first_appendage_frequency(structure, reduced)
     return PowerEstimate(P_d=P, sigma=math.hypot(stat, led), method="direct",
                          details={"period": period, "frequency_ratio": ratio, "E_cycle": e_cycle,
-                                  "run": run, "status": run.status, "message": run.message})
+                                  "run": run, "status": run.status, "message": run.message,
+                                  "ledger_over_dissipation": run.ledger_over_dissipation()},
+                         status=run.status, message=run.message)

@@ -6,7 +6,10 @@ appendages about the system centre of mass, the total mechanical energy E (rigid
 elastic kinetic, modal strain energy, joint spring and recoverable hysteretic energy),
 the cumulated hysteretic dissipation E_diss and viscous dissipation E_visc, and the
 ledger E(0) - E(t) - E_diss(t) - E_visc(t), which must stay within
-``settings.ledger_tolerance * E(0)``; otherwise the run's status says so.
+``settings.ledger_tolerance * E(0)`` and, for a model with a dissipative joint, within
+``settings.dissipation_tolerance`` of the energy dissipated in the run (plus a round-off
+floor ``settings.ledger_floor * E(0)``); otherwise the run's status is "ledger" and the
+message names the bound that failed.
 
 H_N and the kinetic energy are computed from the state through the same point cloud that
 defines the FFRF bodies (sum of m_i r_i x v_i), so they are the model's exact invariants;
@@ -26,7 +29,7 @@ from spinevo.flexible.model import ExudynSystem, ReducedSatellite, build_system,
 from spinevo.flexible.settings import FlexibleSettings
 from spinevo.rotations import from_exudyn_rotation_matrix, to_exudyn_rotation_matrix
 
-__all__ = ["FlexibleRun", "run_flexible", "state_invariants", "mechanical_energy"]
+__all__ = ["FlexibleRun", "run_flexible", "state_invariants", "mechanical_energy", "ledger_status"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,8 +51,8 @@ class FlexibleRun:
     ledger : (n,) E(0) - E(t) - E_diss(t) - E_visc(t) [J]
     hinge_angles : (n, n_hinge) [rad]; z : (n, n_hinge) Bouc–Wen states [rad]
     modal : tuple of (n, n_r) reduced coordinates per appendage
-    status : "ok" | "ledger" | "momentum" | "solver"
-    message : str
+    status : "ok" | "ledger" | "momentum" | "solver" (bounds: :func:`ledger_status`)
+    message : str (names the failed bound)
     wall_time : float [s]; steps : int
     """
 
@@ -94,6 +97,12 @@ class FlexibleRun:
     def ledger_drift(self) -> float:
         """max_t |ledger(t)| / E(0)."""
         return float(np.max(np.abs(self.ledger)) / abs(self.energy[0]))
+
+    def ledger_over_dissipation(self) -> float:
+        """max_t |ledger(t)| / (E_diss + E_visc)(t_end) (inf if nothing was dissipated)."""
+        loss = float(self.E_diss[-1] + self.E_visc[-1])
+        L = float(np.max(np.abs(self.ledger)))
+        return L / loss if loss > 0 else (0.0 if L == 0 else float("inf"))
 
 
 def state_invariants(reduced: ReducedSatellite, p, R, v, w_loc, qs, qds):
@@ -275,7 +284,12 @@ def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 6
         status, message = "solver", f"solver stopped at t = {clock['t_prev']:.6g} s of {t_end:.6g} s"
     R_NS_t = np.array(rec["R"])
     dcm_BN = dcm_BS[None] @ np.swapaxes(R_NS_t, 1, 2)
-    q_out = from_exudyn_rotation_matrix(np.swapaxes(dcm_BN, 1, 2))
+    if np.all(np.isfinite(dcm_BN)):
+        q_out = from_exudyn_rotation_matrix(np.swapaxes(dcm_BN, 1, 2))
+    else:  # a diverged explicit run: report it through the status, not a conversion error
+        q_out = np.full((dcm_BN.shape[0], 4), np.nan)
+        if status == "ok":
+            status, message = "solver", f"non-finite attitude: the integration diverged (dt = {dt:.3g} s)"
     E = np.array(rec["E"])
     Ed, Ev = np.array(rec["Ed"]), np.array(rec["Ev"])
     ledger = E[0] - E - Ed - Ev
@@ -287,17 +301,67 @@ def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 6
                modal=tuple(np.array([q[k] for q in rec["q"]]) for k in range(len(n_mod))),
                wall_time=wall, steps=counter[0], settings=settings)
     if status == "ok":
-        led = float(np.max(np.abs(ledger)) / abs(E[0]))
-        dH = float(np.max(np.linalg.norm(H - H[0], axis=1)) / max(np.linalg.norm(H[0]), 1e-300))
-        if not np.all(np.isfinite(E)):
-            status, message = "solver", "non-finite energy: the integration diverged"
-        elif led > settings.ledger_tolerance:
-            status = "ledger"
-            message = (f"energy ledger drifted to {led:.3e} E(0) > tolerance {settings.ledger_tolerance:.1e}: "
-                       f"the step (dt = {dt:.3g} s) does not resolve the motion, or the hysteresis is broken")
-        elif dH > settings.momentum_tolerance:
-            status = "momentum"
-            message = f"|H_N| drift {dH:.3e} > tolerance {settings.momentum_tolerance:.1e}"
-        else:
-            message = f"ledger {led:.2e} E(0), |dH_N|/|H_N| {dH:.2e}"
+        status, message = ledger_status(ledger, E, Ed[-1] + Ev[-1], H, settings, dt,
+                                        dissipative=bank_is_dissipative(bank))
     return FlexibleRun(status=status, message=message, **run)
+
+
+def bank_is_dissipative(bank) -> bool:
+    """True if any hinge carries a Bouc–Wen part or a viscous damper."""
+    return any(s.bw is not None or s.c > 0.0 for s in bank.specs)
+
+
+def ledger_status(ledger, energy, E_loss: float, H_N, settings: FlexibleSettings, dt: float,
+                  dissipative: bool = True) -> tuple[str, str]:
+    """Status and message of a finished run from its ledger and momentum.
+
+    Parameters
+    ----------
+    ledger, energy : (n,) [J]
+    E_loss : float
+        Energy dissipated over the run, (E_diss + E_visc)(t_end) [J].
+    H_N : (n, 3) [N m s]
+    settings : FlexibleSettings
+    dt : float
+        Step of the run [s] (for the message).
+    dissipative : bool
+        Whether the model has a dissipative joint (then the ledger is also bounded
+        relative to E_loss).
+
+    Returns
+    -------
+    (status, message) : status "ok" | "ledger" | "momentum" | "solver".
+
+    Notes
+    -----
+    Bounds (all max over the saves):
+
+        |L| <= ledger_tolerance E(0)                                   always
+        |L| <= dissipation_tolerance E_loss + ledger_floor E(0)        dissipative models
+        |H_N(t) - H_N(0)| <= momentum_tolerance |H_N(0)|
+    """
+    ledger = np.asarray(ledger, dtype=float)
+    energy = np.asarray(energy, dtype=float)
+    H_N = np.asarray(H_N, dtype=float)
+    if not (np.all(np.isfinite(energy)) and np.all(np.isfinite(ledger)) and np.isfinite(E_loss)):
+        return "solver", "non-finite energy: the integration diverged"
+    E0 = abs(float(energy[0]))
+    L = float(np.max(np.abs(ledger)))
+    led = L / E0 if E0 > 0 else (0.0 if L == 0 else np.inf)
+    rel = L / E_loss if E_loss > 0 else (0.0 if L == 0 else np.inf)
+    dH = float(np.max(np.linalg.norm(H_N - H_N[0], axis=1)) / max(np.linalg.norm(H_N[0]), 1e-300))
+    bound_d = settings.dissipation_tolerance * E_loss + settings.ledger_floor * E0
+    hint = f"the step (dt = {dt:.3g} s) does not resolve the motion, or the hysteresis is broken"
+    if led > settings.ledger_tolerance:
+        return "ledger", (f"energy ledger drifted to {led:.3e} E(0) > tolerance {settings.ledger_tolerance:.1e} E(0): "
+                          f"{hint}")
+    if dissipative and L > bound_d:
+        return "ledger", (f"energy ledger max|L| = {L:.3e} J = {rel:.3g} of the dissipated energy "
+                          f"E_diss + E_visc = {E_loss:.3e} J > bound dissipation_tolerance "
+                          f"{settings.dissipation_tolerance:.3g} x E_loss + ledger_floor "
+                          f"{settings.ledger_floor:.1e} x E(0) = {bound_d:.3e} J: the run does not resolve its own "
+                          f"dissipation; {hint}")
+    if dH > settings.momentum_tolerance:
+        return "momentum", f"|H_N| drift {dH:.3e} > tolerance {settings.momentum_tolerance:.1e}"
+    tail = f", {rel:.2e} of E_diss + E_visc" if dissipative and E_loss > 0 else ""
+    return "ok", f"ledger {led:.2e} E(0){tail}, |dH_N|/|H_N| {dH:.2e}"

@@ -27,8 +27,22 @@ class FlexibleSettings:
         Generalized-alpha rho_inf. 1.0 = no numerical damping (never Exudyn's default
         0.9, which damps the appendage modes and fakes dissipation).
     ledger_tolerance : float
-        A run fails (status "ledger") when |E(0) - E(t) - E_diss(t) - E_visc(t)| exceeds
-        ``ledger_tolerance * E(0)``.
+        A run fails (status "ledger") when max_t |E(0) - E(t) - E_diss(t) - E_visc(t)|
+        exceeds ``ledger_tolerance * E(0)`` (energy conservation; the only ledger bound of
+        a model without dissipative joints, where E_diss = E_visc = 0 identically).
+    dissipation_tolerance : float
+        Models with a dissipative joint (Bouc–Wen or c > 0) must also close the ledger
+        relative to what they dissipate: the run fails (status "ledger") when
+        max_t |ledger(t)| > dissipation_tolerance * (E_diss + E_visc)(t_end)
+        + ledger_floor * E(0). Default 5 %: the energy the mechanical state actually lost
+        must confirm the joints' dissipation accounts to 5 %, so an E_diss (and a P_d)
+        from a run that passes is not an artefact of integration error (which, e.g., in
+        the GOES-like tumble at GA dt = 0.2 s is 21 % of E_diss over a period).
+    ledger_floor : float
+        Absolute floor of that bound, relative to E(0). Default 1e-12: the round-off of
+        the energy sum (~1e2 point terms at ~1e-16 each, times a margin), so a dissipative
+        model that really dissipates nothing (unloaded, at rest) still passes when its
+        ledger is at round-off.
     momentum_tolerance : float
         A run fails (status "momentum") when |H_N(t) - H_N(0)| > tol * |H_N(0)|. GA
         conserves H_N only to ~(omega dt)^2 per radian turned; RK44 to ~1e-11.
@@ -45,6 +59,8 @@ class FlexibleSettings:
     dt: float = 0.05
     spectral_radius: float = 1.0
     ledger_tolerance: float = 1e-5
+    dissipation_tolerance: float = 0.05
+    ledger_floor: float = 1e-12
     momentum_tolerance: float = 1e-4
     joint_callback: str = "symbolic"
     newton_tolerance: float = 1e-10
@@ -52,7 +68,8 @@ class FlexibleSettings:
 
     def __post_init__(self) -> None:
         check(self.solver in SOLVERS, "FlexibleSettings.solver", self.solver, f"one of {SOLVERS}")
-        for name in ("dt", "ledger_tolerance", "momentum_tolerance", "newton_tolerance"):
+        for name in ("dt", "ledger_tolerance", "dissipation_tolerance", "ledger_floor", "momentum_tolerance",
+                     "newton_tolerance"):
             v = getattr(self, name)
             check(isinstance(v, (int, float)) and math.isfinite(v) and v > 0,
                   f"FlexibleSettings.{name}", v, "a finite number > 0")
