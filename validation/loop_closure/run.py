@@ -391,8 +391,8 @@ model can be compared with bracket the long-horizon time at -17 % (bus rates) an
 **Shakedown.** The quasi-static table must be built on steady loops: near the major axis a
 one-cycle transient from the virgin state overestimates P_d up to 16x (z ratchets toward the loop
 centre over tens of cycles). `spinevo.dissipation_table` iterates until the cycle energy converges;
-`spinevo.flexible.power.quasi_static_power` (default transient = 1) and the scenario law
-'bouc_wen' do not.
+`spinevo.flexible.power.quasi_static_power` (default transient = 1) does not (the scenario law
+'bouc_wen' now builds through `spinevo.dissipation_table`).
 
 **Open / next step.** Either build the table from direct flexible runs at each node
 (`TableOptions(method="direct")`, about a minute per node here) or add the rotating-frame terms to
