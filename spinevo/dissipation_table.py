@@ -49,8 +49,11 @@ class TableOptions:
     ----------
     method : {"quasi-static", "direct"}
         ``spinevo.flexible.power.quasi_static_response`` along the analytic torque-free motion
-        (fast; valid for tumbling frequencies far below the first appendage mode), or
-        ``spinevo.flexible.power.dissipated_power`` (direct Exudyn runs; slow).
+        (fast; valid for tumbling frequencies far below the first appendage mode: at
+        spin/first-mode = 0.2 it was measured ~20 % low, at 0.1 3-6 % low, error ~ (ratio)^2), or
+        ``spinevo.flexible.power.dissipated_power`` (direct Exudyn runs; slow; the state relaxes
+        during the run, and the GA step must resolve the hinge response — for the loop-closure
+        structure dt = 0.025 s inflated it by ~20 %, 6.25 ms is converged).
     steps_per_cycle : int
         Load samples per body-rate cycle (quasi-static; loop-area error ~ 1/N^2).
     n_cycles : int
