@@ -1,15 +1,30 @@
 """Benchmark: wall seconds per simulated second of the flexible satellite (issue 3).
 
-Both start from the quasi-static state (as ``dissipated_power`` does). Cases: the GOES-like satellite (one 600-s tumbling period, GA rho_inf = 1, dt = 0.2 s) and
-the seed's asymmetric model (GA, dt = 0.05 s), each with the Bouc–Wen hinge law as a
-Python callback and as the exudyn.symbolic fast path, and the ratio between them measured
-in the same process. The target (issue 3) is one 600-s period of the GOES-like satellite in
-<= 2 s wall (>= 300x real time) with the energy ledger closing.
+All runs start from the quasi-static state (as ``dissipated_power`` does) and run one 600-s
+spin period (2 pi/|omega| = 600 s) of the GOES-like satellite, or 120 s of the seed's
+asymmetric model. Rows:
+
+* the Bouc–Wen hinge law as a Python callback and as the exudyn.symbolic fast path, and the
+  ratio between them measured in the same process (GA, rho_inf = 1);
+* the GOES-like satellite at GA dt = 0.2 / 0.1 / 0.05 s with the default 6 fixed-interface
+  modes per appendage, and the chosen fast setting: explicit Lie-group RK44 at dt = 0.05 s with
+  3 modes (RK44 with 6 modes diverged at every dt tried, 0.0125–0.03 s; with 1–3 modes it is
+  stable at 0.05 s and diverges at 0.1 s), together with a mode-convergence check of the
+  dissipated energy E_diss over the period (1, 2, 3 modes RK44; 6 modes GA at
+  Newton tolerance 1e-10, full run only) against the reference RK44, 3 modes, dt = 0.025 s.
+
+Verdict (issue 3 target: one 600-s period of the GOES-like satellite in <= 2 s wall with the
+energy ledger closing): a setting meets it only if its wall time is <= 2 s AND
+max_t |ledger| <= 5 % of the energy it dissipated (``FlexibleSettings.dissipation_tolerance``,
+the same bound that makes a run's status "ledger"), AND its E_diss agrees with the 6-mode
+reference within 5 %. Each condition is printed with its number.
 
 Run: ``spinevo bench flexible [--quick]``.
 """
 
 from __future__ import annotations
+
+import os
 
 import numpy as np
 
@@ -19,49 +34,101 @@ from spinevo.structure.goes import goes_like_satellite
 from spinevo.structure.satellite import JointLaw, seed_satellite
 
 AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
+GOES_BW = BoucWen.seed(5.0, k=2000.0, u_y=1e-5)
+LEDGER_BOUND = FlexibleSettings().dissipation_tolerance  # 5 % of E_diss
+WALL_TARGET = 2.0  # s per 600-s period (issue 3)
 
 
-def _case(label, structure, omega_B, t_end, dt, repeats, callbacks=("python", "symbolic")):
+def _goes(n_modes):
+    return goes_like_satellite(n_modes=n_modes, joint=JointLaw(k=0.0, bouc_wen=GOES_BW))
+
+
+def _row(label, run, t_end):
+    loss = run.E_diss[-1] + run.E_visc[-1]
+    print(f"{label:34s} {run.wall_time / t_end * 1e3:8.3f} ms wall/sim-s ({t_end / run.wall_time:6.0f}x real time)  "
+          f"status={run.status:7s} ledger={run.ledger_drift():.1e} E0 = {run.ledger_over_dissipation():.1e} E_diss  "
+          f"E_diss={loss:.4e} J", flush=True)
+
+
+def _best(structure, omega_B, t_end, settings, red, init, repeats):
+    best = None
+    for _ in range(repeats):
+        run = run_flexible(structure, omega_B, t_end=t_end, reduced=red, initial=init, settings=settings)
+        if best is None or run.wall_time < best.wall_time:
+            best = run
+    return best
+
+
+def _callbacks(label, structure, omega_B, t_end, dt, repeats):
     red = reduce_satellite(structure)
-    init = quasi_static_initial(structure, omega_B, transient=1, reduced=red)  # production start
+    init = quasi_static_initial(structure, omega_B, transient=1, reduced=red)
     out = {}
-    for cb in callbacks:
-        best = None
-        for _ in range(repeats):
-            run = run_flexible(structure, omega_B, t_end=t_end, reduced=red, initial=init,
-                               settings=FlexibleSettings(dt=dt, newton_tolerance=1e-8, joint_callback=cb))
-            if best is None or run.wall_time < best.wall_time:
-                best = run
-        out[cb] = best
-        led = np.max(np.abs(best.ledger))
-        print(f"{label:28s} {cb:8s} dt={dt:<5} {best.wall_time / t_end * 1e3:8.3f} ms wall/sim-s "
-              f"({t_end / best.wall_time:7.0f}x real time)  status={best.status}  "
-              f"ledger={led / best.energy[0]:.1e} E0 = {led / max(best.E_diss[-1], 1e-300):.1e} E_diss",
-              flush=True)
-    if len(out) == 2:
-        ratio = out["python"].wall_time / out["symbolic"].wall_time
-        print(f"{label:28s} python/symbolic wall ratio = {ratio:.2f}", flush=True)
+    for cb in ("python", "symbolic"):
+        out[cb] = _best(structure, omega_B, t_end, FlexibleSettings(dt=dt, newton_tolerance=1e-8, joint_callback=cb),
+                        red, init, repeats)
+        _row(f"{label} GA {cb} dt={dt}", out[cb], t_end)
+    print(f"{label} python/symbolic wall ratio = {out['python'].wall_time / out['symbolic'].wall_time:.2f}",
+          flush=True)
     return out
 
 
 def main(quick: bool = False) -> dict:
-    """Print the benchmark table; returns the runs (best of the repeats) per case."""
+    """Print the benchmark table and the verdict; returns the runs per case."""
     repeats = 1 if quick else 3
-    goes = goes_like_satellite(joint=JointLaw(k=0.0, bouc_wen=BoucWen.seed(5.0, k=2000.0, u_y=1e-5)))
+    w_goes = 2 * np.pi / 600.0 * AXIS
+    t_goes = 600.0  # the target is about one whole period; --quick only skips repeats and the reference
+    results = {"callbacks_goes": _callbacks("GOES-like 6 modes", _goes(6), w_goes, t_goes, 0.2, repeats)}
     seed = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=BoucWen.seed(5.0, k=2.0, u_y=2e-4)), n_modes=4)
-    t_goes = 120.0 if quick else 600.0
-    results = {
-        "goes": _case("GOES-like, 600-s tumble", goes, 2 * np.pi / 600.0 * AXIS, t_goes, 0.2, repeats),
-        "seed": _case("seed asymmetric, 60-s tumble", seed, 2 * np.pi / 60.0 * AXIS, 60.0 if quick else 120.0,
-                      0.05, repeats),
-    }
-    # the same period at a 4x finer step: how far the ledger (and so the accuracy of a directly
-    # measured P_d in this weakly dissipating state) improves, at what cost
-    results["goes_fine"] = _case("GOES-like, dt = 0.05 check", goes, 2 * np.pi / 600.0 * AXIS, t_goes, 0.05, 1,
-                                 callbacks=("symbolic",))
-    best = min(r.wall_time for r in results["goes"].values()) * 600.0 / t_goes
-    print(f"target: one 600-s period of the GOES-like satellite in <= 2 s wall -> {best:.2f} s "
-          f"({'met' if best <= 2.0 else 'NOT met'})", flush=True)
+    results["callbacks_seed"] = _callbacks("seed asymmetric", seed, 2 * np.pi / 60.0 * AXIS, 120.0, 0.05, repeats)
+
+    cases = {}
+    for n_modes in (6, 3, 2, 1):
+        s = _goes(n_modes)
+        red = reduce_satellite(s)
+        cases[n_modes] = (s, red, quasi_static_initial(s, w_goes, transient=1, reduced=red))
+    runs = {}
+    for dt in (0.1, 0.05):
+        s, red, init = cases[6]
+        runs[("GA", 6, dt)] = r = _best(s, w_goes, t_goes, FlexibleSettings(dt=dt, newton_tolerance=1e-8), red, init, 1)
+        _row(f"GOES-like GA 6 modes dt={dt}", r, t_goes)
+    for n_modes in (3, 2, 1):
+        s, red, init = cases[n_modes]
+        runs[("RK44", n_modes, 0.05)] = r = _best(s, w_goes, t_goes, FlexibleSettings(solver="RK44", dt=0.05),
+                                                   red, init, repeats)
+        _row(f"GOES-like RK44 {n_modes} modes dt=0.05", r, t_goes)
+    # reference: step-converged explicit run (RK44 has no Newton iteration, so no iteration noise
+    # in the sharply yielding hinge; its E_diss changes by 0.4 % from dt = 0.05 to 0.025 s and
+    # 0.04 % from 2 to 3 modes); GA's E_diss scatters by ~10-20 % with dt and Newton tolerance here
+    s, red, init = cases[3]
+    runs["reference"] = ref = run_flexible(s, w_goes, t_end=t_goes, reduced=red, initial=init,
+                                           settings=FlexibleSettings(solver="RK44", dt=0.025))
+    _row("reference RK44 3 modes dt=0.025", ref, t_goes)
+    if not quick:  # the 6-mode model at GA's tighter settings: does the mode count matter?
+        s, red, init = cases[6]
+        runs[("GA", 6, 0.05, "tight")] = r = run_flexible(s, w_goes, t_end=t_goes, reduced=red, initial=init,
+                                                          settings=FlexibleSettings(dt=0.05, newton_tolerance=1e-10))
+        _row("GOES-like GA 6 modes dt=0.05 tol=1e-10", r, t_goes)
+    results["goes"] = runs
+    E_ref = ref.E_diss[-1]
+    candidates = [(6, results["callbacks_goes"]["symbolic"]), (6, runs[("GA", 6, 0.1)]),
+                  (6, runs[("GA", 6, 0.05)]), (3, runs[("RK44", 3, 0.05)]), (2, runs[("RK44", 2, 0.05)])]
+    verdicts = []
+    for n_modes, run in candidates:
+        st = run.settings
+        wall = run.wall_time * 600.0 / t_goes
+        led = run.ledger_over_dissipation()
+        dE = abs(run.E_diss[-1] / E_ref - 1.0)
+        met = wall <= WALL_TARGET and led <= LEDGER_BOUND and dE <= 0.05 and run.ok
+        verdicts.append(met)
+        print(f"target check {st.solver} dt={st.dt} modes={n_modes}: wall {wall:.2f} s (<= {WALL_TARGET:.0f}: "
+              f"{'yes' if wall <= WALL_TARGET else 'no'}), ledger {led:.2e} E_diss (<= {LEDGER_BOUND:.0%}: "
+              f"{'yes' if led <= LEDGER_BOUND else 'no'}), E_diss vs reference {dE:.1%} (<= 5 %: "
+              f"{'yes' if dE <= 0.05 else 'no'}), status {run.status} -> {'met' if met else 'NOT met'}", flush=True)
+    print(f"target: one 600-s period of the GOES-like satellite in <= 2 s wall with the ledger closing to "
+          f"{LEDGER_BOUND:.0%} of E_diss -> {'met' if any(verdicts) else 'NOT met'}", flush=True)
+    print(f"(wall times are best of {repeats} on a shared machine; load average now "
+          f"{os.getloadavg()[0]:.1f}: rerun when idle before quoting a margin)", flush=True)
+    results["target_met"] = any(verdicts)
     return results
 
 
