@@ -11,6 +11,7 @@ from numpy.testing import assert_allclose
 
 from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
 from spinevo.flexible.power import body_rate_period, quasi_static_initial
+from spinevo.flexible.steady import steady_spin_state
 from spinevo.hysteresis import BoucWen
 from spinevo.structure.satellite import JointLaw, seed_satellite
 
@@ -63,20 +64,58 @@ def test_numerical_damping_guard(hysteretic):
     assert drift < 0.01 * on.E_diss[-1]  # issue-3 guard
 
 
-def test_major_axis_spin_dissipates_far_less_than_tumbling(hysteretic):
-    """Pure spin about the major axis, started at its quasi-static deflection: the joints see a
-    constant load, so dissipation is only the residue of the start (ringing at
-    (omega/omega_n)^2 of the deflection and the tilt of the deformed principal axes) — below 1 %
-    of the tumbling state's at the same |omega| over the same window."""
+@pytest.fixture(scope="module")
+def major_axis(hysteretic):
+    """Steady deformed major-axis spin at the tumbling |omega|, and the tumbling reference (GA, dt = 0.05 s, 2 cycles)."""
     red = reduce_satellite(hysteretic)
     P = body_rate_period(hysteretic, W)
-    w_major = np.array([0.0, 0.0, np.linalg.norm(W)])
     st = FlexibleSettings(solver="GA", dt=0.05)
-    spin = run_flexible(hysteretic, w_major, t_end=2 * P, settings=st, reduced=red,
-                        initial=quasi_static_initial(hysteretic, w_major, transient=0, reduced=red))
+    w_steady, init, info = steady_spin_state(hysteretic, float(np.linalg.norm(W)), red)
+    spin = run_flexible(hysteretic, w_steady, t_end=2 * P, settings=st, reduced=red, initial=init)
     tumble = run_flexible(hysteretic, W, t_end=2 * P, settings=st, reduced=red,
                           initial=quasi_static_initial(hysteretic, W, transient=1, reduced=red))
-    assert spin.E_diss[-1] < 0.01 * tumble.E_diss[-1]  # measured ratio ~3e-3
+    return spin, tumble, info, red, P, st
+
+
+def test_major_axis_spin_dissipation_vanishes_to_solver_noise(major_axis):
+    """Pure spin about the (deformed) major axis, started in its steady deflected state: nothing
+    cycles, so E_diss stays at solver noise. Noise level from a step study (validate flexible):
+    E_diss over 2 cycles 3.4e-18 J at GA dt = 0.05 s, 8.8e-18 J at 0.025 s (no convergence with
+    dt: Newton-tolerance noise on u ~ 1e-14 rad), 9e-21 J with RK44 (no Newton) — i.e. ~1e-12 of
+    the tumbling state's 5.5e-6 J. Bound 1e-10: 100x above that noise, 3e7x below the residue
+    of the old undeformed-axis start (3e-3)."""
+    spin, tumble, _, _, _, _ = major_axis
+    assert spin.ok, spin.message
+    assert spin.E_diss[-1] < 1e-10 * tumble.E_diss[-1]
+
+
+def test_steady_spin_state_is_a_converged_fixed_point(major_axis):
+    """The Picard iteration converged (contraction ~ (omega / post-yield hinge frequency)^2)."""
+    info = major_axis[2]
+    assert info["residual"] <= 1e-14  # the requested tolerance (relative change per iteration)
+
+
+def test_major_axis_spin_is_steady(major_axis):
+    """The hinge angles stay at their deflection: peak-to-peak below 1e-9 of the deflection
+    (measured ~3e-12: round-off of the state, not motion)."""
+    spin = major_axis[0]
+    u = spin.hinge_angles
+    assert np.max(np.ptp(u, axis=0)) < 1e-9 * np.max(np.abs(u))
+
+
+def test_spin_about_undeformed_major_axis_nutates_and_dissipates(hysteretic, major_axis):
+    """What the former residue was: the deflection tilts the major axis (measured 2.5e-3 rad),
+    so a spin about the *undeformed* axis from its static deflection is a small nutation (and
+    that deflection, from the undeformed geometry's loads, is 1.3 % short of the steady one);
+    its hinges cycle (and ratchet) and dissipate orders of magnitude above the steady state's
+    noise (measured ~3e-3 of the tumble vs ~1e-12)."""
+    spin, tumble, info, red, P, st = major_axis
+    assert info["tilt"] > 1e-3  # the deformed major axis is really tilted (measured 2.48e-3 rad)
+    w_major = np.array([0.0, 0.0, np.linalg.norm(W)])
+    naive = run_flexible(hysteretic, w_major, t_end=2 * P, settings=st, reduced=red,
+                         initial=quasi_static_initial(hysteretic, w_major, transient=0, reduced=red))
+    assert naive.E_diss[-1] > 1e-4 * tumble.E_diss[-1]  # measured ~3e-3: real yielding, not noise
+    assert naive.E_diss[-1] > 1e6 * spin.E_diss[-1]  # vs the steady state (measured ~5e9)
 
 
 def test_ga_ledger_converges_second_order(hysteretic):

@@ -71,10 +71,11 @@ def test_dissipation_free_model_is_bounded_by_energy_conservation_only():
     assert st == "ok"
 
 
-def test_unloaded_dissipative_model_passes_at_round_off():
-    """Dissipative joints that dissipate nothing pass when the ledger is below the 1e-12 E(0) floor."""
-    E = np.array([1.0, 1.0 - 1e-13])
+def test_non_dissipating_dissipative_model_passes_below_the_floor():
+    """Dissipative joints that dissipate nothing pass while |ledger| <= ledger_floor E(0) (1e-10)."""
+    E = np.array([1.0, 1.0 - 5e-11])
     st, _ = ledger_status(1.0 - E, E, 0.0, np.ones((2, 3)), FlexibleSettings(), 0.1, dissipative=True)
     assert st == "ok"
-    st, msg = ledger_status(1.0 - E * (1 + 1e-10), E, 0.0, np.ones((2, 3)), FlexibleSettings(), 0.1, dissipative=True)
+    E = np.array([1.0, 1.0 - 2e-10])
+    st, msg = ledger_status(1.0 - E, E, 0.0, np.ones((2, 3)), FlexibleSettings(), 0.1, dissipative=True)
     assert st == "ledger" and "ledger_floor" in msg

@@ -39,10 +39,11 @@ class FlexibleSettings:
         from a run that passes is not an artefact of integration error (which, e.g., in
         the GOES-like tumble at GA dt = 0.2 s is 21 % of E_diss over a period).
     ledger_floor : float
-        Absolute floor of that bound, relative to E(0). Default 1e-12: the round-off of
-        the energy sum (~1e2 point terms at ~1e-16 each, times a margin), so a dissipative
-        model that really dissipates nothing (unloaded, at rest) still passes when its
-        ledger is at round-off.
+        Absolute floor of that bound, relative to E(0). Default 1e-10: the energy-integration
+        noise of a run that dissipates nothing is ~1e-11 E(0) (GA rho_inf = 1, dt = 0.05 s,
+        steady spin of the deformed seed model about its major axis: 1.1e-11; 2.7e-12 at
+        0.025 s), so such a run passes with a 10x margin, while every dissipation this
+        bound is meant to police is far above it (GOES-like tumble: 6.5e-8 E(0) per period).
     momentum_tolerance : float
         A run fails (status "momentum") when |H_N(t) - H_N(0)| > tol * |H_N(0)|. GA
         conserves H_N only to ~(omega dt)^2 per radian turned; RK44 to ~1e-11.
@@ -60,7 +61,7 @@ class FlexibleSettings:
     spectral_radius: float = 1.0
     ledger_tolerance: float = 1e-5
     dissipation_tolerance: float = 0.05
-    ledger_floor: float = 1e-12
+    ledger_floor: float = 1e-10
     momentum_tolerance: float = 1e-4
     joint_callback: str = "symbolic"
     newton_tolerance: float = 1e-10
