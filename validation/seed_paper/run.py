@@ -1,7 +1,9 @@
 """Reproduce the seed paper (AMOS 2019) end to end: figures and a claim-by-claim REPORT.md.
 
-``spinevo validate seed-paper`` runs :func:`main`; ``--fast`` runs a reduced version (both models,
-three spin rates, two betas, shorter records) that still asserts the key claims. See source.md.
+``spinevo validate seed-paper`` runs :func:`main`; ``--fast`` runs a reduced version that still
+asserts the key claims: both models, three spin rates, two betas, 2 periods at 100 steps each (the
+claims); figures for the asymmetric model only; the side runs behind the report's explanations
+skipped. See source.md.
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ PAPER = {
 FIG_NUMBERS = {600.0: dict(fft=15, fit=16, loops=18, per=19), 1800.0: dict(fft=21, fit=22, loops=23, per=24),
                3600.0: dict(fft=25, fit=26, loops=23, per=24)}
 ENERGY_BETA = {"asymmetric": 10.0, "symmetric": 5.0}  # paper Figs 27 and 28
+FAST_FIGURE_MODEL = "asymmetric"  # --fast draws this model's figures only
 
 
 def main(fast=False, out=None):
@@ -42,7 +45,9 @@ def main(fast=False, out=None):
     Parameters
     ----------
     fast : bool
-        Reduced version (< 1 min): betas (1, 10), 2 spin periods per run, coarser steps.
+        Reduced version (~10 s on the loaded 2-core machine): betas (1, 10), 2 spin periods at
+        100 steps per run, SDOF 2 cycles at 100 steps; four figures of the asymmetric model;
+        no side runs (their entries in REPORT_fast.md read nan).
     out : pathlib.Path or None
         Output folder (default ``validation/seed_paper/output/``). The full run also writes
         ``validation/seed_paper/REPORT.md``.
@@ -57,13 +62,15 @@ def main(fast=False, out=None):
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
     betas = (1.0, 10.0) if fast else SEED_BETAS
-    opts = dict(n_periods=2.0, steps_per_period=200, sdof_cycles=3, sdof_steps=200) if fast else \
+    # fast: the resolution of the pipeline tests (their claims hold there, tests/test_seed_pipeline.py)
+    opts = dict(n_periods=2.0, steps_per_period=100, sdof_cycles=2, sdof_steps=100) if fast else \
         dict(n_periods=3.0, steps_per_period=400, sdof_cycles=4, sdof_steps=400)
     cases, setups, linear = {}, {}, {}
     for model in MODELS:
         setups[model] = fem_setup(model)
-        linear[model] = run_fem(setups[model], 600.0, a=1.0, n_periods=opts["n_periods"],
-                                steps_per_period=opts["steps_per_period"])
+        if not fast or model == FAST_FIGURE_MODEL:
+            linear[model] = run_fem(setups[model], 600.0, a=1.0, n_periods=opts["n_periods"],
+                                    steps_per_period=opts["steps_per_period"])
         for P in PERIODS:
             for beta in betas:
                 cases[model, P, beta] = analyse_case(setups[model], P, beta, **opts)
@@ -90,6 +97,11 @@ def _evidence(setups, fast):
     ev = {}
     for model, s in setups.items():
         ev[model] = dict(f_modes_hz=[float(w / (2 * np.pi)) for w in s.omega[6:10]])
+        if fast:  # side runs skipped: the report's explanations then read nan
+            ev[model].update({k: float("nan") for k in (
+                "static_panel_force_N", "static_panel_force_field_reading", "all_node_force_max_N",
+                "panel_force_max_N", "euler_term_amplitude_change", "rest_start_transient_peak_hz")})
+            continue
         r_force = run_fem(s, 600.0, a=1.0, n_periods=1.0, steps_per_period=100)
         r_field = run_fem(fem_setup(model, load="field"), 600.0, a=1.0, n_periods=1.0, steps_per_period=100)
         ev[model]["static_panel_force_N"] = float(np.max(np.abs(r_force.panel_force.mean(axis=0))))
@@ -103,7 +115,7 @@ def _evidence(setups, fast):
             amp.append(float(np.ptp(r_e.total_force) / 2))
         ev[model]["euler_term_amplitude_change"] = amp[1] / amp[0] - 1.0
         # a start from rest, resolved in time: the transient rings at the structural modes
-        rest = run_fem(s, 600.0, a=1.0, start="rest", h=0.02, n_periods=(20.0 if fast else 60.0) / 600.0)
+        rest = run_fem(s, 600.0, a=1.0, start="rest", h=0.02, n_periods=60.0 / 600.0)
         sp = spectrum(rest.t, rest.total_force)
         hi = sp.freq > 0.2  # above the record's own 1/T bins: the ringing, not the decay
         pk, _ = peak_frequencies(Spectrum(sp.freq[hi], sp.amplitude[hi]), n_peaks=1)
@@ -114,12 +126,16 @@ def _evidence(setups, fast):
 def _figures(out, cases, linear, betas, fast):
     ref_beta = 10.0
     for model, num in (("asymmetric", (6, 7, 11)), ("symmetric", (8, 9, 12))):
+        if fast and model != FAST_FIGURE_MODEL:
+            continue
         figures.displacement(linear[model], out / f"fig{num[0]:02d}_displacement_{model}.png")
         if fast:
             continue
         figures.displacement_3d(linear[model], out / f"fig{num[1]:02d}_displacement3d_{model}.png")
         figures.fem_hysteresis(linear[model], out / f"fig{num[2]:02d}_fem_hysteresis_{model}.png")
     for model in MODELS:
+        if fast and model != FAST_FIGURE_MODEL:
+            continue
         for P in PERIODS:
             if fast and P != 600.0:
                 continue
@@ -143,6 +159,8 @@ def _figures(out, cases, linear, betas, fast):
             figures.loops_per_period(c.sdof, c.k_system, 0.5, out / f"fig{n['per']:02d}_loops_per_period_{tag}.png",
                                      title=f"{model}: loops per period, P = {P:g} s, beta = 10")
     for model, num in (("asymmetric", 27), ("symmetric", 28)):
+        if fast and model != FAST_FIGURE_MODEL:
+            continue
         table = {b: (PERIODS, [cases[model, P, b].energy_sdof for P in PERIODS]) for b in betas}
         figures.energy_vs_spin(table, out / f"fig{num}_energy_vs_spin_{model}.png",
                                highlight_beta=ENERGY_BETA[model] if ENERGY_BETA[model] in betas else None,
@@ -225,6 +243,11 @@ def _report(s, checks, fast):
              f"{s['seconds_total']:.0f} s with figures). Figures are in the output folder; the numbers "
              "in `results.json`. Paper: AMOS 2019 seed paper (its section, equation and figure "
              "numbers are cited).\n")
+    if fast:
+        L.append("**--fast**: reduced resolution (2 periods x 100 steps, SDOF 2 x 100), betas "
+                 f"{', '.join(f'{b:g}' for b in s['betas'])}, figures of the {FAST_FIGURE_MODEL} model only; "
+                 "the side runs behind the explanations below are skipped and read nan. The full run "
+                 "writes the complete REPORT.md.\n")
     L.append("## Choices where the paper is ambiguous\n")
     L.append(
         "* **Load units.** `f` in eq. 3 is a force, `f = M a`: the consistent nodal load of the eq. 6 field "
