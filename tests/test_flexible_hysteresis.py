@@ -82,8 +82,8 @@ def test_major_axis_spin_dissipation_vanishes_to_solver_noise(major_axis):
     cycles, so E_diss stays at solver noise. Noise level from a step study (validate flexible):
     E_diss over 2 cycles 3.4e-18 J at GA dt = 0.05 s, 8.8e-18 J at 0.025 s (no convergence with
     dt: Newton-tolerance noise on u ~ 1e-14 rad), 9e-21 J with RK44 (no Newton) — i.e. ~1e-12 of
-    the tumbling state's 5.5e-6 J. Bound 1e-10: 100x above that noise, 3e7x below the residue
-    of the old undeformed-axis start (3e-3)."""
+    the tumbling state's 5.5e-6 J. Bound 1e-10: 100x above that noise, ~1e8x below the residue
+    of the old undeformed-axis start (8.7e-3)."""
     spin, tumble, _, _, _, _ = major_axis
     assert spin.ok, spin.message
     assert spin.E_diss[-1] < 1e-10 * tumble.E_diss[-1]
@@ -108,14 +108,14 @@ def test_spin_about_undeformed_major_axis_nutates_and_dissipates(hysteretic, maj
     so a spin about the *undeformed* axis from its static deflection is a small nutation (and
     that deflection, from the undeformed geometry's loads, is 1.3 % short of the steady one);
     its hinges cycle (and ratchet) and dissipate orders of magnitude above the steady state's
-    noise (measured ~3e-3 of the tumble vs ~1e-12)."""
+    noise (measured 8.7e-3 of the tumble vs ~1e-12)."""
     spin, tumble, info, red, P, st = major_axis
     assert info["tilt"] > 1e-3  # the deformed major axis is really tilted (measured 2.48e-3 rad)
     w_major = np.array([0.0, 0.0, np.linalg.norm(W)])
     naive = run_flexible(hysteretic, w_major, t_end=2 * P, settings=st, reduced=red,
                          initial=quasi_static_initial(hysteretic, w_major, transient=0, reduced=red))
-    assert naive.E_diss[-1] > 1e-4 * tumble.E_diss[-1]  # measured ~3e-3: real yielding, not noise
-    assert naive.E_diss[-1] > 1e6 * spin.E_diss[-1]  # vs the steady state (measured ~5e9)
+    assert naive.E_diss[-1] > 1e-4 * tumble.E_diss[-1]  # measured 8.7e-3: real yielding, not noise
+    assert naive.E_diss[-1] > 1e6 * spin.E_diss[-1]  # vs the steady state (measured 1.4e10)
 
 
 def test_ga_ledger_converges_second_order(hysteretic):

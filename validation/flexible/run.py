@@ -1,5 +1,5 @@
 """Validation of the flexible satellite (issue 3): ledger, direct vs quasi-static power, mode
-convergence, and the cross-check with the seed pipeline (item 7). See source.md.
+convergence, dissipation-free major-axis spin, and the cross-check with the seed pipeline (item 7). See source.md.
 
 ``main(fast=False, out=None)`` writes report.md, results.json and figures into ``out``
 (default validation/flexible/output/) and raises AssertionError if a claim fails.
@@ -19,6 +19,7 @@ import numpy as np  # noqa: E402
 from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible  # noqa: E402
 from spinevo.flexible.power import (body_rate_period, dissipated_power, quasi_static_initial,  # noqa: E402
                                     quasi_static_power, quasi_static_response)
+from spinevo.flexible.steady import steady_spin_state  # noqa: E402
 from spinevo.hysteresis import BoucWen  # noqa: E402
 from spinevo.seed.acceleration import SEED_ALPHA, seed_omega  # noqa: E402
 from spinevo.structure.satellite import JointLaw, seed_satellite  # noqa: E402
@@ -197,6 +198,70 @@ def _seed_crosscheck(out, lines, results, fast):
         assert e[0] > e[1] > e[2], "absorbed energy should fall with the spin period (seed Fig. 27)"
 
 
+def _major_axis(out, lines, results, fast):
+    """Pure spin about the major axis: steady deformed state vs the undeformed-axis start (issue 3)."""
+    s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=STRONG_BW), n_modes=4)
+    red = reduce_satellite(s)
+    P = body_rate_period(s, W_STRONG)
+    rate = float(np.linalg.norm(W_STRONG))
+    w_steady, init, info = steady_spin_state(s, rate, red)
+    ga = FlexibleSettings(dt=0.05)
+    tumble = run_flexible(s, W_STRONG, t_end=2 * P, settings=ga, reduced=red,
+                          initial=quasi_static_initial(s, W_STRONG, transient=1, reduced=red))
+    E_t = float(tumble.E_diss[-1])
+    w_naive = np.array([0.0, 0.0, rate])
+    naive = run_flexible(s, w_naive, t_end=2 * P, settings=ga, reduced=red,
+                         initial=quasi_static_initial(s, w_naive, transient=0, reduced=red))
+    study = [FlexibleSettings(dt=0.05), FlexibleSettings(dt=0.025)]
+    if not fast:
+        study += [FlexibleSettings(dt=0.0125), FlexibleSettings(solver="RK44", dt=0.0025)]
+    rows = []
+    for st in study:
+        r = run_flexible(s, w_steady, t_end=2 * P, settings=st, reduced=red, initial=init)
+        u = r.hinge_angles
+        rows.append({"solver": st.solver, "dt": st.dt, "E_diss": float(r.E_diss[-1]), "ratio": float(r.E_diss[-1]) / E_t,
+                     "u_ptp": float(np.max(np.ptp(u, axis=0))), "ledger_over_E0": r.ledger_drift(), "status": r.status})
+    u_qs = float(quasi_static_initial(s, w_naive, transient=0, reduced=red)["q"][0][1])
+    u_st = float(init["q"][0][1])
+    results["major_axis"] = {"steady": rows, "tumble_E_diss": E_t, "naive_E_diss": float(naive.E_diss[-1]),
+                             "tilt": info["tilt"], "com_shift": info["com_shift"], "iterations": info["iterations"],
+                             "u_static_undeformed_loads": u_qs, "u_steady": u_st}
+    fig, ax = plt.subplots(figsize=(7, 4))
+    ax.semilogy(tumble.t, np.maximum(tumble.E_diss, 1e-30), label="tumbling (same |omega|)")
+    ax.semilogy(naive.t, np.maximum(naive.E_diss, 1e-30), label="spin about the undeformed major axis")
+    r0 = run_flexible(s, w_steady, t_end=2 * P, settings=ga, reduced=red, initial=init)
+    ax.semilogy(r0.t, np.maximum(r0.E_diss, 1e-30), label="steady deformed major-axis spin (GA 0.05 s)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("E_diss [J]")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "major_axis.png", dpi=110)
+    plt.close(fig)
+    lines += ["## 4. Dissipation for pure spin about the major axis", "",
+              f"Seed asymmetric model, soft hysteretic hinge, |omega| = {rate:.4f} rad/s, two cycles ({2 * P:.1f} s) "
+              f"of the tumbling state for reference (E_diss = {E_t:.3e} J, GA dt = 0.05 s).", "",
+              f"The steady state (spinevo.flexible.steady_spin_state; {info['iterations']} Picard iterations): the "
+              f"deflection tilts the major axis by {info['tilt']:.3e} rad and shifts the CoM by "
+              f"{info['com_shift']:.2e} m; the steady hinge deflection {u_st:.5e} rad is "
+              f"{u_st / u_qs - 1:+.2%} off the static deflection from the undeformed geometry's loads.", "",
+              "| solver | dt [s] | E_diss over 2 cycles [J] | / tumbling | hinge peak-to-peak [rad] | ledger / E(0) | status |",
+              "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['solver']} | {r['dt']} | {r['E_diss']:.2e} | {r['ratio']:.1e} | {r['u_ptp']:.1e} | "
+                     f"{r['ledger_over_E0']:.1e} | {r['status']} |")
+    lines += ["", f"Spin about the *undeformed* major axis from its static deflection (the former test): E_diss = "
+                  f"{naive.E_diss[-1]:.3e} J = {naive.E_diss[-1] / E_t:.1e} of the tumbling value: not noise but a small "
+                  "nutation about the tilted deformed axis, whose hinge cycling (and ratcheting about the large mean "
+                  "deflection, 15 yield scales) the sharp Bouc-Wen law dissipates. From the steady state the "
+                  "dissipation is at solver noise: it does not converge with dt under GA (Newton-tolerance noise "
+                  "on the hinge angle, ~1e-14 rad) and drops by orders of magnitude with the Newton-free RK44.",
+              "", "Figure: major_axis.png", ""]
+    worst = max(r["ratio"] for r in rows)
+    assert all(r["status"] == "ok" for r in rows), "a steady major-axis run failed its ledger/momentum checks"
+    assert worst < 1e-10, f"steady major-axis spin dissipates {worst:.2e} of the tumbling state (bound 1e-10)"
+    assert naive.E_diss[-1] > 1e-4 * E_t, "the undeformed-axis start no longer shows its nutation dissipation"
+
+
 def main(fast: bool = False, out=None) -> dict:
     out = Path(__file__).resolve().parent / "output" if out is None else Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -205,6 +270,7 @@ def main(fast: bool = False, out=None) -> dict:
     _ledger(out, lines, results)
     _power_and_modes(out, lines, results, fast)
     _seed_crosscheck(out, lines, results, fast)
+    _major_axis(out, lines, results, fast)
     (out / "report.md").write_text("\n".join(lines) + "\n")
     (out / "results.json").write_text(json.dumps(results, indent=2, default=float))
     print("\n".join(lines))
