@@ -7,8 +7,8 @@ asymmetric model. Rows:
 * the Bouc–Wen hinge law as a Python callback and as the exudyn.symbolic fast path, and the
   ratio between them measured in the same process (GA, rho_inf = 1);
 * the GOES-like satellite at GA dt = 0.2 / 0.1 / 0.05 s with the default 6 fixed-interface
-  modes per appendage, and the chosen fast setting: explicit Lie-group RK44 at dt = 0.05 s with
-  3 modes (RK44 with 6 modes diverged at every dt tried, 0.0125–0.03 s; with 1–3 modes it is
+  modes per appendage, and the fast settings: explicit Lie-group RK44 at dt = 0.05 s with
+  1, 2 or 3 modes (RK44 with 6 modes diverged at every dt tried, 0.0125–0.03 s; with 1–3 modes it is
   stable at 0.05 s and diverges at 0.1 s), together with a mode-convergence check of the
   dissipated energy E_diss over the period (1, 2, 3 modes RK44; 6 modes GA at
   Newton tolerance 1e-10, full run only) against the reference RK44, 3 modes, dt = 0.025 s.
@@ -17,7 +17,8 @@ Verdict (issue 3 target: one 600-s period of the GOES-like satellite in <= 2 s w
 energy ledger closing): a setting meets it only if its wall time is <= 2 s AND
 max_t |ledger| <= 5 % of the energy it dissipated (``FlexibleSettings.dissipation_tolerance``,
 the same bound that makes a run's status "ledger"), AND its E_diss agrees with the 6-mode
-reference within 5 %. Each condition is printed with its number.
+reference within 5 %. Each condition is printed with its number, and the cheapest setting
+that meets all three.
 
 Run: ``spinevo bench flexible [--quick]``.
 """
@@ -98,7 +99,10 @@ def main(quick: bool = False) -> dict:
         _row(f"GOES-like RK44 {n_modes} modes dt=0.05", r, t_goes)
     # reference: step-converged explicit run (RK44 has no Newton iteration, so no iteration noise
     # in the sharply yielding hinge; its E_diss changes by 0.4 % from dt = 0.05 to 0.025 s and
-    # 0.04 % from 2 to 3 modes); GA's E_diss scatters by ~10-20 % with dt and Newton tolerance here
+    # 0.04 % from 2 to 3 modes); GA's E_diss scatters with dt and Newton tolerance here (3 modes,
+    # dt = 0.025 s: 3.85e-8 J at the default tolerance 1e-10 vs 1.136e-8 J at 1e-12, with the
+    # ledger closed to 1e-3 both times: Newton noise drives spurious micro-loops in the sharply
+    # yielding hinge, u_y = 1e-5 rad, which the ledger cannot see because they are dissipated)
     s, red, init = cases[3]
     runs["reference"] = ref = run_flexible(s, w_goes, t_end=t_goes, reduced=red, initial=init,
                                            settings=FlexibleSettings(solver="RK44", dt=0.025))
@@ -111,7 +115,8 @@ def main(quick: bool = False) -> dict:
     results["goes"] = runs
     E_ref = ref.E_diss[-1]
     candidates = [(6, results["callbacks_goes"]["symbolic"]), (6, runs[("GA", 6, 0.1)]),
-                  (6, runs[("GA", 6, 0.05)]), (3, runs[("RK44", 3, 0.05)]), (2, runs[("RK44", 2, 0.05)])]
+                  (6, runs[("GA", 6, 0.05)]), (3, runs[("RK44", 3, 0.05)]), (2, runs[("RK44", 2, 0.05)]),
+                  (1, runs[("RK44", 1, 0.05)])]
     verdicts = []
     for n_modes, run in candidates:
         st = run.settings
@@ -124,6 +129,11 @@ def main(quick: bool = False) -> dict:
               f"{'yes' if wall <= WALL_TARGET else 'no'}), ledger {led:.2e} E_diss (<= {LEDGER_BOUND:.0%}: "
               f"{'yes' if led <= LEDGER_BOUND else 'no'}), E_diss vs reference {dE:.1%} (<= 5 %: "
               f"{'yes' if dE <= 0.05 else 'no'}), status {run.status} -> {'met' if met else 'NOT met'}", flush=True)
+    met = [(run.wall_time, n, run) for (n, run), ok in zip(candidates, verdicts) if ok]
+    if met:
+        w, n, run = min(met, key=lambda x: x[0])
+        print(f"cheapest setting meeting all three: {run.settings.solver} dt={run.settings.dt} s, {n} modes, "
+              f"{w * 600.0 / t_goes:.2f} s wall per 600 s", flush=True)
     print(f"target: one 600-s period of the GOES-like satellite in <= 2 s wall with the ledger closing to "
           f"{LEDGER_BOUND:.0%} of E_diss -> {'met' if any(verdicts) else 'NOT met'}", flush=True)
     print(f"(wall times are best of {repeats} on a shared machine; load average now "
