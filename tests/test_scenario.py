@@ -21,6 +21,7 @@ from numpy.testing import assert_allclose
 from spinevo.errors import SpinevoError
 from spinevo.scenario import ScenarioError, load_scenario, reference_markdown, scenario_from_dict
 from spinevo.scenario.initial import initial_omega, separatrix_sin2
+from spinevo.scenario.model import table_grid
 from spinevo.scenario.schema import BEGIN_MARK, END_MARK, KEYS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -637,14 +638,13 @@ def test_bouc_wen_table_at_seed_normalisation_is_negligible(tmp_path, monkeypatc
     T_min = np.sum((I * omega) ** 2) / (2 * I.max())
     P = float(law.power(omega, I))
     assert np.all(law.P_table >= 0) and law.P_table[0, 0] == law.P_table[0, -1] == 0.0
-    from spinevo.dissipation_table import id_nodes
-    assert_allclose(law.Id_grid[1:-1], id_nodes(I, 2, 2), rtol=0)  # steady-loop builder's nodes
+    assert_allclose(law.Id_grid[1:-1], table_grid(I, 2), rtol=0)  # the scenario's grid
     assert P > 0 and (T0 - T_min) / P > 1e4 * 365.25 * 86400
 
 
 def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
     """law = 'bouc_wen' is spinevo.dissipation_table's builder (steady loops, default options)
-    on the grid [initial |H|] x id_nodes(I_B, n, n), cached under its table_key."""
+    on the grid [initial |H|] x table_grid(I_B, n), cached under its table_key."""
     import spinevo.dissipation_table as dt
     from spinevo.dissipation import TabulatedLaw
     monkeypatch.setenv("SPINEVO_CACHE", str(tmp_path))
@@ -665,10 +665,23 @@ def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
     n = scn.dissipation.table_points
     assert structure.digest() == scn.structure().digest() and options == dt.TableOptions()
     assert_allclose(H, [np.linalg.norm(scn.I_B * omega)], rtol=1e-15)  # the initial |H|
-    assert_allclose(Id, dt.id_nodes(scn.I_B, n, n), rtol=0)  # the same nodes, exactly
+    assert_allclose(Id, table_grid(scn.I_B, n), rtol=0)  # the same nodes, exactly
     assert law.digest == dt.table_key(structure, H, Id, dt.TableOptions())
     scn.dissipation_law()
     assert len(calls) == 1  # the second call is served from the cache
+
+
+def test_table_grid_holds_both_node_rules():
+    """table_grid: the geometric id_nodes and the Chebyshev nodes, sorted, strictly inside
+    (I_min, I_max) and off I_int."""
+    from spinevo.dissipation_table import id_nodes
+    from spinevo.scenario.initial import table_nodes
+    I = np.array([770.0, 3345.0, 3395.0])
+    grid = table_grid(I, 5)
+    assert set(id_nodes(I, 5, 5)) | set(table_nodes(I, 5)) == set(grid)
+    assert np.all(np.diff(grid) > 0) and grid[0] > I[0] and grid[-1] < I[2]
+    assert not np.any(grid == I[1])
+    assert grid.size == 20  # the two rules share no node here
 
 
 def test_loading_never_imports_exudyn():

@@ -110,3 +110,17 @@ def kappa_from_relaxation_time(I_B, omega_B, tau: float) -> float:
     H2 = float(np.sum((I_B * np.asarray(omega_B, dtype=float)) ** 2))
     Ia, It = float(I_B[i3]), float(I_B[i2])
     return H2 * (Ia - It) / (tau * Ia * It)
+
+
+def table_nodes(I_B, n_per_regime: int) -> np.ndarray:
+    """Interior I_d nodes [kg m^2]: Chebyshev points in (I_min, I_int) and in (I_int, I_max).
+
+    Chebyshev points cluster toward the principal-axis boundaries (where P_d -> 0) and toward
+    the separatrix (where the cycle period diverges), and never land on either.
+    """
+    Imin, Iint, Imax = np.sort(np.asarray(I_B, dtype=float))
+    k = np.arange(1, n_per_regime + 1)
+    f = 0.5 * (1.0 - np.cos(np.pi * (k - 0.5) / n_per_regime))
+    nodes = [Imin + (Iint - Imin) * f] if Iint > Imin else []
+    nodes += [Iint + (Imax - Iint) * f] if Imax > Iint else []
+    return np.concatenate(nodes)

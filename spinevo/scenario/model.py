@@ -283,26 +283,38 @@ class Scenario:
         return _structure(self.satellite, self._origins, self.source_file)
 
 
+def table_grid(I_B, n: int) -> np.ndarray:
+    """I_d nodes (<= 4n,) [kg m^2] of a scenario's Bouc-Wen table, ``n = table_points``.
+
+    The union of :func:`spinevo.dissipation_table.id_nodes` (n per regime, geometric toward
+    the principal axes, where P_d falls like a power of the distance) and
+    :func:`spinevo.scenario.initial.table_nodes` (n Chebyshev points per regime, clustered
+    toward the axes *and* the separatrix).  Measured for goes8_detumble.toml: with the
+    geometric nodes alone the separatrix crossing time converges only like 1/n (2.06, 1.93,
+    1.86 yr at n = 16, 24, 32) because the LAM side next to the separatrix, where P_d drops
+    by two decades, is left between two distant nodes; the union gives 1.64 yr at n = 8.
+    """
+    from spinevo.dissipation_table import id_nodes
+    return np.unique(np.concatenate([id_nodes(I_B, n, n), _init.table_nodes(I_B, n)]))
+
+
 def _bouc_wen_law(scn: Scenario):
     """The structure's steady-loop Bouc-Wen law over I_d at the initial |H| (cached on disk).
 
     A thin front end to :func:`spinevo.dissipation_table.bouc_wen_law`: one |H| node, the
     initial |H| (internal dissipation conserves it; the table extrapolates in |H| as a power
-    law), and ``dissipation.table_points`` I_d nodes per regime from
-    :func:`spinevo.dissipation_table.id_nodes` (geometrically clustered toward the principal
-    axes; the axes themselves carry P_d = 0). Each node is run to its shaken-down loop; the
-    cache key covers the structure digest (joint and Bouc-Wen parameters, the
-    ``[satellite.goes]`` geometry), the grid and the node options. Node progress lines go to
-    stderr.
+    law), and the I_d nodes of :func:`table_grid` (the axes themselves carry P_d = 0). Each
+    node is run to its shaken-down loop; the cache key covers the structure digest (joint and
+    Bouc-Wen parameters, the ``[satellite.goes]`` geometry), the grid and the node options.
+    Node progress lines go to stderr.
     """
     import sys
-    from spinevo.dissipation_table import bouc_wen_law, id_nodes
+    from spinevo.dissipation_table import bouc_wen_law
     structure = scn.structure()
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     omega0, _ = scn.initial_state()
     H0 = float(np.linalg.norm(I_B * omega0))
-    n = scn.dissipation.table_points
-    Id_grid = id_nodes(I_B, n, n)
+    Id_grid = table_grid(I_B, scn.dissipation.table_points)
     return bouc_wen_law(structure, [H0], Id_grid, progress=sys.stderr)
 
 

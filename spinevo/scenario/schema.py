@@ -292,11 +292,13 @@ KEYS: tuple[Key, ...] = (
     Key("dissipation.shape_factor", "float", "", "Geometry factor K of the constant-Q law: "
         "P_d = K rho^2 r^7 omega^5 sin^2(theta) / (mu Q).", minimum=0.0, open_min=True,
         default_doc="0.01 for law 'constant_q'"),
-    Key("dissipation.table_points", "int", "", "Law 'bouc_wen': I_d nodes per regime (LAM, "
-        "SAM) of the dissipation table, each a quasi-static Bouc-Wen solve of the structure run "
-        "to its steady (shaken-down) loop (spinevo.dissipation_table; about a second each); "
-        "the table is cached by structure digest under "
-        "$SPINEVO_CACHE or ~/.cache/spinevo.", minimum=2.0, default_doc="6 for law 'bouc_wen'"),
+    Key("dissipation.table_points", "int", "", "Law 'bouc_wen': resolution n of the "
+        "dissipation table over I_d; per regime (LAM, SAM) n nodes geometric toward the "
+        "principal axis plus n Chebyshev nodes (up to 4 n nodes; spinevo.scenario.model."
+        "table_grid), each a quasi-static Bouc-Wen solve of the structure run to its steady "
+        "(shaken-down) loop (spinevo.dissipation_table; about a second each); the table is "
+        "cached by structure digest under $SPINEVO_CACHE or ~/.cache/spinevo.", minimum=2.0,
+        default_doc="6 for law 'bouc_wen'"),
     # --- solver
     Key("solver.method", "choice", "-", "'full' resolves every rotation; 'averaged' steps the "
         "slow variables over torque-free cycles.", default="full", choices=("full", "averaged")),
