@@ -7,8 +7,8 @@ from scipy.integrate import solve_ivp
 
 from spinevo.errors import ParameterError
 from spinevo.hysteresis import BoucWen, increment_n1
-from spinevo.seed.fem_dynamics import (HystereticFEM, bouc_wen_increment_n1, eq17_rhs, integrate,
-                                       mass_proportional_damping)
+from spinevo.seed.fem_dynamics import (HystereticFEM, bouc_wen_increment_n1, eq17_jacobian, eq17_rhs,
+                                       integrate, mass_proportional_damping)
 from spinevo.seed.pipeline import (analyse_case, fem_setup, fit_sinusoids, k_system,
                                    peak_frequencies, run_fem, run_sdof, spectrum)
 
@@ -119,6 +119,27 @@ def test_trapezoidal_matches_radau_reference(chain_reference):
 def _relative_ledger(traj):
     scale = max(np.max(np.abs(traj.elastic)), np.max(np.abs(traj.kinetic)), np.max(np.abs(traj.work)))
     return np.max(np.abs(traj.ledger_residual())) / scale
+
+
+
+def test_eq17_jacobian_matches_central_differences():
+    """The analytic Jacobian of eq. 17 (used by the stiff benchmark baselines) equals central
+    differences of eq17_rhs at a strongly hysteretic state away from the kinks v = 0, z = 0."""
+    sysm = _chain()
+    n = sysm.n_dof
+    rng = np.random.default_rng(7)
+    sign = rng.choice([-1.0, 1.0], size=(2, n))
+    y = np.concatenate([rng.normal(scale=1e-3, size=n), sign[0] * rng.uniform(1e-2, 2e-2, n),
+                        sign[1] * rng.uniform(0.2, 0.8, n) * sysm.u_y])
+    args = (np.linalg.inv(sysm.M), sysm.C, sysm.K, sysm.a, sysm.A, sysm.beta, sysm.gamma, sysm.u_y,
+            lambda t: np.full(n, 0.1))
+    J = eq17_jacobian(0.0, y, *args)
+    step = 1e-6 * np.abs(y)  # far smaller than each component's distance to its kink
+    fd = np.column_stack([(eq17_rhs(0.0, y + e, *args) - eq17_rhs(0.0, y - e, *args)) / (2 * e[i])
+                          for i, e in enumerate(np.diag(step))])
+    # the RHS is linear in each coordinate on its side of the kinks, so only the round-off of the
+    # differences remains: ~eps |f| / step ~ 1e-10 of the largest entry (a wrong term is ~1e-1)
+    assert_allclose(J, fd, rtol=0, atol=1e-8 * np.max(np.abs(J)))
 
 
 def test_ledger_closes_for_strong_hysteresis():

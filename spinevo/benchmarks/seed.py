@@ -1,16 +1,32 @@
-"""Benchmark ``spinevo bench seed``: one seed run with our integrator against the obvious baseline.
+"""Benchmark ``spinevo bench seed``: one seed run with our integrator against measured baselines.
 
-Case: asymmetric model, FEM + Bouc-Wen (eq. 17), 3 spin periods at omega0 = 2 pi/600, beta = 10,
-u_y = 1, from the same quasi-static initial state. Ours: trapezoidal rule + exact n = 1 Bouc-Wen
-increments, analytic Jacobian factorised once (:func:`spinevo.seed.fem_dynamics.integrate`),
-400 steps per period. Baseline: dense matrices, ``scipy.integrate.solve_ivp`` (BDF, the stiff
-default choice) on the plain Python right-hand side :func:`spinevo.seed.fem_dynamics.eq17_rhs`
-with a finite-difference Jacobian. The baseline's steps are set by the kHz axial modes
-(~1e-5 s, whatever the forcing), so it cannot finish 1800 s of simulated time here: it runs a
-short window, its cost per simulated second is measured, and the full-run time is extrapolated
-linearly (stated as such in the output). Ours runs the whole case; the two are also compared
-on the common window (final displacement difference). Also times the full seed figure set's compute (2 models x 3 spin rates x
-4 betas) unless ``quick``.
+Case: asymmetric model, FEM + Bouc-Wen (eq. 17), 3 spin periods at omega0 = 2 pi/600 (1800 s),
+beta = 10, u_y = 1, from the quasi-static initial state of :func:`spinevo.seed.pipeline.run_fem`
+(``r`` in equilibrium, ``v = 0``). Ours: trapezoidal rule + exact n = 1 Bouc-Wen increments,
+analytic Jacobian factorised once (:func:`spinevo.seed.fem_dynamics.integrate`), 400 steps per
+period.
+
+Every baseline is timed, never extrapolated. Each runs the same dense problem with
+``scipy.integrate`` stepped one step at a time (the loop inside ``solve_ivp``) until it reaches the
+end or its wall budget is spent; a baseline stopped by the budget has used that much wall time and
+was not finished, so ``its wall time / ours`` is a measured LOWER BOUND of the speed-up (printed
+"≥"). The simulated time it reached and its last step size are printed as facts.
+
+1. *Obvious* (the issue's baseline): dense matrices, ``BDF`` (the stiff default) on the plain
+   Python right-hand side :func:`spinevo.seed.fem_dynamics.eq17_rhs`, finite-difference
+   Jacobian; budget 60 s (``quick``: 10 s). Its state at the time it reached is compared with ours
+   on the same interval (resolved step), to show both solve the same problem.
+2. *Stiff with the analytic Jacobian*: ``Radau`` (L-stable) with
+   :func:`spinevo.seed.fem_dynamics.eq17_jacobian`, same problem; budget a quarter of (1).
+3. *Fair, finishing*: the problem ``Radau`` can finish -- the linear FEM (``a = 1``, eq. 3),
+   started on the quasi-static state including its velocity (``v0 = K_e^+ df/dt``, so there is no
+   start-up ringing to resolve), ``Radau`` + analytic Jacobian, ``rtol = 1e-3``; ours on exactly
+   that problem and start; budget 120 s (it needs ~1-10 s here, most of it in its ~40 dense
+   LU pairs of size 3N, whose cost swings with the machine's load). A real ratio, and the
+   agreement of the two on the 1800 s.
+
+Unless ``quick``, also times the full seed figure set's compute (2 models x 3 spin rates x 4
+betas; target < 300 s).
 """
 
 from __future__ import annotations
@@ -18,53 +34,147 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import BDF, Radau
 
-from spinevo.seed.fem_dynamics import eq17_rhs
+from spinevo.seed.fem_dynamics import HystereticFEM, eq17_jacobian, eq17_rhs, integrate
 from spinevo.seed.pipeline import SEED_BETAS, analyse_case, fem_setup, load_coefficients, run_fem
 
+PERIOD_S = 600.0
+BETA = 10.0
+N_PERIODS = 3.0
+STEPS_PER_PERIOD = 400
+FAIR_BUDGET_S = 120.0  # wall budget of the finishing baseline (quick or not)
 
-def _baseline(setup, period_s, beta, n_periods, r0, g0, rtol=1e-6):
-    omega0 = 2 * np.pi / period_s
+
+def _problem(setup, a, beta):
+    """``(fun, jac)`` of eq. 17 for the dense matrices of ``setup`` (load of eq. 6 at 2 pi/600)."""
+    omega0 = 2 * np.pi / PERIOD_S
     basis = setup.load_basis
 
     def load(t):
         return load_coefficients(np.array([t]), omega0)[0] @ basis
 
-    n = setup.K.shape[0]
-    y0 = np.concatenate([r0, np.zeros(n), g0])
-    scale = np.max(np.abs(r0))
-    atol = np.concatenate([np.full(n, 1e-6 * scale), np.full(n, 1e-6 * scale * omega0), np.full(n, 1e-6 * scale)])
-    return solve_ivp(eq17_rhs, (0.0, n_periods * period_s), y0, method="BDF", rtol=rtol, atol=atol,
-                     args=(np.linalg.inv(setup.M), setup.C, setup.K, 0.5, 1.0, beta, 1.0 - beta, 1.0, load))
+    args = (np.linalg.inv(setup.M), setup.C, setup.K, a, 1.0, beta, 1.0 - beta, 1.0, load)
+    return (lambda t, y: eq17_rhs(t, y, *args)), (lambda t, y: eq17_jacobian(t, y, *args))
+
+
+def _atol(n, scale, omega0, rel):
+    """Absolute tolerances for (r, v, g): ``rel`` of the displacement scale (velocity: times omega0)."""
+    return np.concatenate([np.full(n, rel * scale), np.full(n, rel * scale * omega0), np.full(n, rel * scale)])
+
+
+def _step_until(solver, budget_s, t_eval=None):
+    """Step an ``OdeSolver`` until it finishes or ``budget_s`` of wall time is spent.
+
+    Returns ``(wall_s, samples)``: ``samples`` are the dense-output states at the ``t_eval``
+    times passed (shape (len, 3N)), or None.
+    """
+    out = []
+    j = 0
+    t0 = time.perf_counter()
+    while solver.status == "running" and time.perf_counter() - t0 < budget_s:
+        t_old = solver.t
+        solver.step()
+        if t_eval is not None and j < len(t_eval) and t_eval[j] <= solver.t:
+            sol = solver.dense_output()
+            while j < len(t_eval) and t_old <= t_eval[j] <= solver.t:
+                out.append(sol(t_eval[j]))
+                j += 1
+    wall = time.perf_counter() - t0
+    return wall, (np.array(out) if t_eval is not None else None)
+
+
+def _describe(name, solver, wall, t_end, t_ours):
+    done = solver.status == "finished"
+    head = (f"  {name}: {wall:7.2f} s wall, reached t = {solver.t:.4g} s of {t_end:g} s "
+            f"({solver.nfev} RHS calls, {solver.njev} Jacobians, {solver.nlu} LU; last step "
+            f"{solver.step_size:.3g} s)")
+    if done:
+        return head + f"\n    finished: speed-up baseline/ours {wall / t_ours:.3g}x (measured)"
+    return head + (f"\n    NOT finished within its budget: speed-up >= {wall / t_ours:.3g}x "
+                   "(measured lower bound: it used this wall time and was not done)")
+
+
+def _quasi_static_velocity(setup, omega0, eps=1e-3):
+    """``v0 = K_e^+ df/dt(0)``: velocity of the quasi-static response (elastic modes).
+
+    ``df/dt`` by a central difference over ``eps`` s (relative error ~(omega0 eps)^2 ~ 1e-10).
+    """
+    c = load_coefficients(np.array([eps, -eps]), omega0)
+    fdot = (c[0] - c[1]) @ setup.load_basis / (2 * eps)
+    Phi_e, om_e = setup.Phi[:, 6:], setup.omega[6:]
+    return Phi_e @ ((Phi_e.T @ fdot) / om_e**2)
 
 
 def main(quick=False):
-    """Print the benchmark (``quick``: shorter windows and no figure-set timing)."""
-    n_periods = 0.25 if quick else 3.0
-    window = 0.01 if quick else 0.05  # s of simulated time for the baseline
+    """Print the benchmark (``quick``: 10-s budget for the obvious baseline, no figure-set timing)."""
+    budget = 10.0 if quick else 60.0
+    omega0 = 2 * np.pi / PERIOD_S
+    t_end = N_PERIODS * PERIOD_S
     setup = fem_setup("asymmetric")
-    t0 = time.perf_counter()
-    ours = run_fem(setup, 600.0, beta=10.0, n_periods=n_periods, steps_per_period=400)
-    t_ours = time.perf_counter() - t0
-    r0, g0 = ours.trajectory.r[0], ours.trajectory.g[0]
-    t0 = time.perf_counter()
-    base = _baseline(setup, 600.0, 10.0, window / 600.0, r0, g0)
-    t_base = time.perf_counter() - t0
-    t_sim = n_periods * 600.0
-    t_base_full = t_base * t_sim / window
     n = setup.K.shape[0]
-    # ours on the same short window, with a step that resolves it, for the agreement check
-    short = run_fem(setup, 600.0, beta=10.0, h=window / 50, n_periods=window / 600.0)
-    diff = np.max(np.abs(base.y[:n, -1] - short.trajectory.r[-1])) / np.max(np.abs(short.trajectory.r[-1]))
-    print(f"seed run: asymmetric, FEM + Bouc-Wen, {n_periods:g} periods at 2pi/600 ({t_sim:g} s), beta = 10")
-    print(f"  ours     trapezoidal + exact BW, {len(ours.t) - 1} steps, "
-          f"{ours.trajectory.newton_iterations} Newton its, {ours.trajectory.factorizations} LU: {t_ours:9.3f} s")
-    print(f"  baseline solve_ivp BDF, Python RHS, {window:g} s window: {t_base:.2f} s "
-          f"({len(base.t) - 1} steps, {base.nfev} RHS calls, {base.njev} Jacobians, status {base.status})")
-    print(f"  baseline extrapolated to {t_sim:g} s: {t_base_full:9.3g} s")
-    print(f"  speed-up baseline/ours (extrapolated): {t_base_full / t_ours:9.3g}x")
-    print(f"  agreement on the window (max |r_base - r_ours| / max |r|): {diff:.2e}")
+    print(f"seed run: asymmetric, FEM + Bouc-Wen, {N_PERIODS:g} periods at 2pi/600 ({t_end:g} s), "
+          f"beta = {BETA:g}, {3 * n} states")
+    t0 = time.perf_counter()
+    ours = run_fem(setup, PERIOD_S, beta=BETA, n_periods=N_PERIODS, steps_per_period=STEPS_PER_PERIOD)
+    t_ours = time.perf_counter() - t0
+    tr = ours.trajectory
+    print(f"  ours: trapezoidal + exact BW, {len(ours.t) - 1} steps, {tr.newton_iterations} Newton its, "
+          f"{tr.factorizations} LU: {t_ours:.3f} s wall")
+
+    r0, g0 = tr.r[0], tr.g[0]
+    y0 = np.concatenate([r0, np.zeros(n), g0])
+    atol = _atol(n, np.max(np.abs(r0)), omega0, 1e-6)
+    fun, jac = _problem(setup, 0.5, BETA)
+
+    # 1. the obvious baseline: BDF, finite-difference Jacobian
+    base = BDF(fun, 0.0, y0, t_end, rtol=1e-6, atol=atol)
+    wall, _ = _step_until(base, budget)
+    print(_describe(f"baseline 1, BDF + finite-difference Jacobian, rtol 1e-6, budget {budget:g} s",
+                    base, wall, t_end, t_ours))
+    # same interval with ours, resolved (50 steps), from the same state: same problem?
+    t_hit = base.t
+    if t_hit > 0:
+        short = run_fem(setup, PERIOD_S, beta=BETA, h=t_hit / 50, n_periods=t_hit / PERIOD_S)
+        r_ours = short.trajectory.r[-1]
+        diff = np.max(np.abs(base.y[:n] - r_ours)) / np.max(np.abs(r_ours))
+        print(f"    agreement with ours at t = {t_hit:.4g} s (h = {t_hit / 50:.3g} s): "
+              f"max |r_base - r_ours| / max |r| = {diff:.2e}")
+
+    # 2. the same problem, L-stable Radau with the analytic Jacobian
+    rad = Radau(fun, 0.0, y0, t_end, rtol=1e-6, atol=atol, jac=jac)
+    wall, _ = _step_until(rad, budget / 4)
+    print(_describe(f"baseline 2, Radau + analytic Jacobian, rtol 1e-6, budget {budget / 4:g} s",
+                    rad, wall, t_end, t_ours))
+
+    # 3. fair and finishing: linear FEM from the full quasi-static state, both integrators
+    v0 = _quasi_static_velocity(setup, omega0)
+    fun_l, jac_l = _problem(setup, 1.0, BETA)
+    nt = int(round(N_PERIODS * STEPS_PER_PERIOD)) + 1
+    h = PERIOD_S / STEPS_PER_PERIOD
+    coeffs = load_coefficients(np.arange(nt) * h, omega0)
+    lin = HystereticFEM(M=setup.M, C=setup.C, K=setup.K, a=1.0)
+    r0_lin = setup.Phi[:, 6:] @ ((setup.Phi[:, 6:].T @ (coeffs[0] @ setup.load_basis)) / setup.omega[6:]**2)
+    y0_lin = np.concatenate([r0_lin, v0, r0_lin])  # a = 1: g does not feed back (same RHS kept)
+    t0 = time.perf_counter()
+    ours_l = integrate(lin, setup.load_basis, coeffs, h, r0=r0_lin, v0=v0, observe=setup.observe[3:6])
+    t_ours_l = time.perf_counter() - t0
+    t_eval = ours_l.t_obs
+    rad_l = Radau(fun_l, 0.0, y0_lin, t_end, rtol=1e-3, atol=_atol(n, np.max(np.abs(r0_lin)), omega0, 1e-3),
+                  jac=jac_l)
+    wall_l, ys = _step_until(rad_l, FAIR_BUDGET_S, t_eval=t_eval)
+    print(f"  fair pair, linear FEM (a = 1) from the quasi-static r and v, {t_end:g} s:")
+    print(f"    ours: {len(t_eval) - 1} steps, {t_ours_l:.3f} s wall")
+    print(_describe(f"  baseline 3, Radau + analytic Jacobian, rtol 1e-3, budget {FAIR_BUDGET_S:g} s",
+                    rad_l, wall_l, t_end, t_ours_l))
+    if rad_l.status == "finished" and len(ys) == len(t_eval):
+        F_ours = ours_l.obs_force
+        F_base = (setup.observe[3:6] @ (setup.K @ ys[:, :n].T)).T
+        axis = int(np.argmax(np.std(F_ours, axis=0)))
+        amp = np.ptp(F_ours[:, axis]) / 2
+        dev = np.max(np.abs(F_base[:, axis] - F_ours[:, axis])) / amp
+        print(f"    agreement over {t_end:g} s: max |F_base - F_ours| / oscillating amplitude of the "
+              f"panel force = {dev:.2e}")
     if quick:
         return
     t0 = time.perf_counter()

@@ -371,6 +371,51 @@ def eq17_rhs(t, y, M_inv, C, K, a, A, beta, gamma, u_y, load):
     return np.concatenate([v, acc, gdot])
 
 
+def eq17_jacobian(t, y, M_inv, C, K, a, A, beta, gamma, u_y, load=None):
+    """Analytic Jacobian of :func:`eq17_rhs` (dense), for the stiff ``solve_ivp`` baselines.
+
+    Parameters
+    ----------
+    t : float, s (unused: the load does not depend on the state)
+    y : numpy.ndarray, shape (3N,)
+        ``[r, v, g]``.
+    M_inv, C, K : numpy.ndarray, shape (N, N)
+    a, A, beta, gamma : float
+    u_y : float or numpy.ndarray, shape (N,)
+    load : ignored (same signature as :func:`eq17_rhs`, so both take the same ``args``)
+
+    Returns
+    -------
+    numpy.ndarray, shape (3N, 3N)
+
+    Notes
+    -----
+    With ``z = g / u_y``::
+
+        d r'/d v = I
+        d v'/d r = -a M^-1 K,   d v'/d v = -M^-1 C,   d v'/d g = -(1 - a) M^-1 K
+        d g'/d v = diag(A - beta sign(v) z - gamma |z|)
+        d g'/d g = diag(-(beta |v| + gamma v sign(z)) / u_y)
+
+    The last two are one-sided at ``v = 0`` and ``z = 0`` (the rate law is not differentiable
+    there); ``sign(0) = 0`` is used.
+    """
+    n = C.shape[0]
+    v, g = y[n:2 * n], y[2 * n:]
+    uy = np.broadcast_to(np.asarray(u_y, dtype=float), (n,))
+    z = g / uy
+    MK = M_inv @ K
+    J = np.zeros((3 * n, 3 * n))
+    J[:n, n:2 * n] = np.eye(n)
+    J[n:2 * n, :n] = -a * MK
+    J[n:2 * n, n:2 * n] = -(M_inv @ C)
+    J[n:2 * n, 2 * n:] = -(1.0 - a) * MK
+    i = np.arange(n)
+    J[2 * n + i, n + i] = A - beta * np.sign(v) * z - gamma * np.abs(z)
+    J[2 * n + i, 2 * n + i] = -(beta * np.abs(v) + gamma * v * np.sign(z)) / uy
+    return J
+
+
 def mass_proportional_damping(M, c=0.1):
     """``C = c M`` (seed Table 1 ``C = 0.1`` read as ``C/M = 0.1 1/s``; see REPORT.md).
 
