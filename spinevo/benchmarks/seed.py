@@ -18,12 +18,17 @@ was not finished, so ``its wall time / ours`` is a measured LOWER BOUND of the s
    on the same interval (resolved step), to show both solve the same problem.
 2. *Stiff with the analytic Jacobian*: ``Radau`` (L-stable) with
    :func:`spinevo.seed.fem_dynamics.eq17_jacobian`, same problem; budget a quarter of (1).
-3. *Fair, finishing*: the problem ``Radau`` can finish -- the linear FEM (``a = 1``, eq. 3),
-   started on the quasi-static state including its velocity (``v0 = K_e^+ df/dt``, so there is no
-   start-up ringing to resolve), ``Radau`` + analytic Jacobian, ``rtol = 1e-3``; ours on exactly
-   that problem and start; budget 120 s (it needs ~1-10 s here, most of it in its ~40 dense
-   LU pairs of size 3N, whose cost swings with the machine's load). A real ratio, and the
-   agreement of the two on the 1800 s.
+3. *Fair, finishing*: the same case started on the quasi-static state including its velocity
+   (``v0 = K_e^+ df/dt``, ``r0``, ``g0`` as above), so there is no start-up ringing of the
+   lightly damped elastic modes (2 Hz to 6 kHz, decay rate 0.05 1/s) for an error-controlled
+   solver to resolve;
+   ``Radau`` + analytic Jacobian, ``rtol = 1e-3``; ours on exactly that problem and start.
+   Budget 120 s (it needs ~1-10 s here, mostly its ~40 dense LU pairs of size 3N, whose cost
+   swings with the machine's load). A real ratio, and the agreement of the two on the 1800 s.
+   Because that LU cost is dominated by multi-threaded BLAS contending for a loaded machine, the
+   pair is also run in a child process with ``OPENBLAS_NUM_THREADS=1`` (ours and the baseline
+   both in it, so the ratio is still measured in one process); on the 2-core box the
+   single-threaded ratio is the fair one.
 
 Unless ``quick``, also times the full seed figure set's compute (2 models x 3 spin rates x 4
 betas; target < 300 s).
@@ -31,6 +36,9 @@ betas; target < 300 s).
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -106,6 +114,39 @@ def _quasi_static_velocity(setup, omega0, eps=1e-3):
     return Phi_e @ ((Phi_e.T @ fdot) / om_e**2)
 
 
+def _fair_pair(setup, r0, g0):
+    """Baseline 3 and ours on the same case from the full quasi-static state ``(r0, v0, g0)``; prints."""
+    omega0 = 2 * np.pi / PERIOD_S
+    t_end = N_PERIODS * PERIOD_S
+    n = setup.K.shape[0]
+    fun, jac = _problem(setup, 0.5, BETA)
+    v0 = _quasi_static_velocity(setup, omega0)
+    nt = int(round(N_PERIODS * STEPS_PER_PERIOD)) + 1
+    h = PERIOD_S / STEPS_PER_PERIOD
+    coeffs = load_coefficients(np.arange(nt) * h, omega0)
+    sysm = HystereticFEM(M=setup.M, C=setup.C, K=setup.K, a=0.5, A=1.0, beta=BETA, gamma=1.0 - BETA, u_y=1.0)
+    W = setup.observe[3:6]  # panel sums (eqs. 8-9)
+    t0 = time.perf_counter()
+    ours_c = integrate(sysm, setup.load_basis, coeffs, h, r0=r0, v0=v0, g0=g0, observe=W)
+    t_ours_c = time.perf_counter() - t0
+    t_eval = ours_c.t_obs
+    rad_c = Radau(fun, 0.0, np.concatenate([r0, v0, g0]), t_end, rtol=1e-3,
+                  atol=_atol(n, np.max(np.abs(r0)), omega0, 1e-3), jac=jac)
+    wall_c, ys = _step_until(rad_c, FAIR_BUDGET_S, t_eval=t_eval)
+    print("  fair pair: the same case started from the quasi-static r, g AND v (no start-up ringing):")
+    print(f"    ours: {len(t_eval) - 1} steps, {ours_c.newton_iterations} Newton its: {t_ours_c:.3f} s wall")
+    print(_describe(f"  baseline 3, Radau + analytic Jacobian, rtol 1e-3, budget {FAIR_BUDGET_S:g} s",
+                    rad_c, wall_c, t_end, t_ours_c))
+    if rad_c.status == "finished" and len(ys) == len(t_eval):
+        F_ours = ours_c.obs_force
+        F_base = (W @ (setup.K @ (0.5 * ys[:, :n] + 0.5 * ys[:, 2 * n:]).T)).T
+        axis = int(np.argmax(np.std(F_ours, axis=0)))
+        amp = np.ptp(F_ours[:, axis]) / 2
+        dev = np.max(np.abs(F_base[:, axis] - F_ours[:, axis])) / amp
+        print(f"    agreement over {t_end:g} s: max |F_base - F_ours| / oscillating amplitude of the "
+              f"panel force = {dev:.2e}")
+
+
 def main(quick=False):
     """Print the benchmark (``quick``: 10-s budget for the obvious baseline, no figure-set timing)."""
     budget = 10.0 if quick else 60.0
@@ -147,34 +188,17 @@ def main(quick=False):
     print(_describe(f"baseline 2, Radau + analytic Jacobian, rtol 1e-6, budget {budget / 4:g} s",
                     rad, wall, t_end, t_ours))
 
-    # 3. fair and finishing: linear FEM from the full quasi-static state, both integrators
-    v0 = _quasi_static_velocity(setup, omega0)
-    fun_l, jac_l = _problem(setup, 1.0, BETA)
-    nt = int(round(N_PERIODS * STEPS_PER_PERIOD)) + 1
-    h = PERIOD_S / STEPS_PER_PERIOD
-    coeffs = load_coefficients(np.arange(nt) * h, omega0)
-    lin = HystereticFEM(M=setup.M, C=setup.C, K=setup.K, a=1.0)
-    r0_lin = setup.Phi[:, 6:] @ ((setup.Phi[:, 6:].T @ (coeffs[0] @ setup.load_basis)) / setup.omega[6:]**2)
-    y0_lin = np.concatenate([r0_lin, v0, r0_lin])  # a = 1: g does not feed back (same RHS kept)
-    t0 = time.perf_counter()
-    ours_l = integrate(lin, setup.load_basis, coeffs, h, r0=r0_lin, v0=v0, observe=setup.observe[3:6])
-    t_ours_l = time.perf_counter() - t0
-    t_eval = ours_l.t_obs
-    rad_l = Radau(fun_l, 0.0, y0_lin, t_end, rtol=1e-3, atol=_atol(n, np.max(np.abs(r0_lin)), omega0, 1e-3),
-                  jac=jac_l)
-    wall_l, ys = _step_until(rad_l, FAIR_BUDGET_S, t_eval=t_eval)
-    print(f"  fair pair, linear FEM (a = 1) from the quasi-static r and v, {t_end:g} s:")
-    print(f"    ours: {len(t_eval) - 1} steps, {t_ours_l:.3f} s wall")
-    print(_describe(f"  baseline 3, Radau + analytic Jacobian, rtol 1e-3, budget {FAIR_BUDGET_S:g} s",
-                    rad_l, wall_l, t_end, t_ours_l))
-    if rad_l.status == "finished" and len(ys) == len(t_eval):
-        F_ours = ours_l.obs_force
-        F_base = (setup.observe[3:6] @ (setup.K @ ys[:, :n].T)).T
-        axis = int(np.argmax(np.std(F_ours, axis=0)))
-        amp = np.ptp(F_ours[:, axis]) / 2
-        dev = np.max(np.abs(F_base[:, axis] - F_ours[:, axis])) / amp
-        print(f"    agreement over {t_end:g} s: max |F_base - F_ours| / oscillating amplitude of the "
-              f"panel force = {dev:.2e}")
+    # 3. fair and finishing: the same case from the full quasi-static state (r, v, g), here and
+    # in a child process with single-threaded BLAS (its LU cost under load is the largest effect)
+    _fair_pair(setup, r0, g0)
+    if os.environ.get("OPENBLAS_NUM_THREADS") != "1":
+        env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+        child = subprocess.run([sys.executable, "-m", "spinevo.benchmarks.seed", "--fair-pair"], env=env,
+                               capture_output=True, text=True, timeout=10 * FAIR_BUDGET_S)
+        print("  the same fair pair in a child process with single-threaded BLAS (OPENBLAS_NUM_THREADS=1;"
+              " both integrators there):")
+        print("\n".join("  " + line for line in child.stdout.splitlines()) if child.returncode == 0
+              else f"    child failed (rc {child.returncode}): {child.stderr.strip()[-300:]}")
     if quick:
         return
     t0 = time.perf_counter()
@@ -185,3 +209,13 @@ def main(quick=False):
                 analyse_case(s, P, beta)
     print(f"full seed set compute (2 models x 3 spin rates x 4 betas, FEM + fit + SDOF): "
           f"{time.perf_counter() - t0:.1f} s (target < 300 s)")
+
+
+if __name__ == "__main__":
+    if "--fair-pair" in sys.argv[1:]:  # the child process of main(): baseline 3 with its own BLAS setting
+        _setup = fem_setup("asymmetric")
+        _tr = run_fem(_setup, PERIOD_S, beta=BETA, n_periods=4.0 / STEPS_PER_PERIOD,
+                      steps_per_period=STEPS_PER_PERIOD).trajectory
+        _fair_pair(_setup, _tr.r[0], _tr.g[0])
+    else:
+        main(quick="--quick" in sys.argv[1:])
