@@ -2,8 +2,8 @@
 
 ``spinevo validate seed-paper`` runs :func:`main`; ``--fast`` runs a reduced version that still
 asserts the key claims: both models, three spin rates, two betas, 2 periods at 100 steps each (the
-claims); figures for the asymmetric model only; the side runs behind the report's explanations
-skipped. See source.md.
+claims); figures for the asymmetric model only; two of the side runs behind the report's
+explanations (Euler term, start from rest) skipped. See source.md.
 """
 
 from __future__ import annotations
@@ -45,9 +45,9 @@ def main(fast=False, out=None):
     Parameters
     ----------
     fast : bool
-        Reduced version (~10 s on the loaded 2-core machine): betas (1, 10), 2 spin periods at
+        Reduced version (2-12 s measured on the shared 2-core machine): betas (1, 10), 2 periods at
         100 steps per run, SDOF 2 cycles at 100 steps; four figures of the asymmetric model;
-        no side runs (their entries in REPORT_fast.md read nan).
+        the Euler-term and from-rest side runs skipped (they read nan in REPORT_fast.md).
     out : pathlib.Path or None
         Output folder (default ``validation/seed_paper/output/``). The full run also writes
         ``validation/seed_paper/REPORT.md``.
@@ -97,17 +97,15 @@ def _evidence(setups, fast):
     ev = {}
     for model, s in setups.items():
         ev[model] = dict(f_modes_hz=[float(w / (2 * np.pi)) for w in s.omega[6:10]])
-        if fast:  # side runs skipped: the report's explanations then read nan
-            ev[model].update({k: float("nan") for k in (
-                "static_panel_force_N", "static_panel_force_field_reading", "all_node_force_max_N",
-                "panel_force_max_N", "euler_term_amplitude_change", "rest_start_transient_peak_hz")})
-            continue
         r_force = run_fem(s, 600.0, a=1.0, n_periods=1.0, steps_per_period=100)
         r_field = run_fem(fem_setup(model, load="field"), 600.0, a=1.0, n_periods=1.0, steps_per_period=100)
         ev[model]["static_panel_force_N"] = float(np.max(np.abs(r_force.panel_force.mean(axis=0))))
         ev[model]["static_panel_force_field_reading"] = float(np.max(np.abs(r_field.panel_force.mean(axis=0))))
         ev[model]["all_node_force_max_N"] = float(np.max(np.abs(r_force.all_force)))
         ev[model]["panel_force_max_N"] = float(np.max(np.abs(r_force.panel_force)))
+        if fast:  # the Euler-term and from-rest side runs skipped: their explanations read nan
+            ev[model].update(euler_term_amplitude_change=float("nan"), rest_start_transient_peak_hz=float("nan"))
+            continue
         # the Euler term -omega_dot x r that eq. 6 omits (same order as its oscillating entries)
         amp = []
         for euler in (False, True):
@@ -246,7 +244,7 @@ def _report(s, checks, fast):
     if fast:
         L.append("**--fast**: reduced resolution (2 periods x 100 steps, SDOF 2 x 100), betas "
                  f"{', '.join(f'{b:g}' for b in s['betas'])}, figures of the {FAST_FIGURE_MODEL} model only; "
-                 "the side runs behind the explanations below are skipped and read nan. The full run "
+                 "the Euler-term and from-rest side runs are skipped and read nan below. The full run "
                  "writes the complete REPORT.md.\n")
     L.append("## Choices where the paper is ambiguous\n")
     L.append(
