@@ -394,6 +394,14 @@ centre over tens of cycles). `spinevo.dissipation_table` iterates until the cycl
 `spinevo.flexible.power.quasi_static_power` (default transient = 1) does not (the scenario law
 'bouc_wen' now builds through `spinevo.dissipation_table`).
 
+**Second regime (scratch run, not repeated by this script: 21 min wall).** The same case with
+`Case(spin_period=20.0)` (spin/first mode = 0.1), GA dt = 6.25 ms, 130000 s simulated, ledger
+2.5e-7 E(0): time to 0.99 I_max long-horizon 91730 s, direct energy-equivalent 93089 s (+1.5 %),
+direct bus-rate 86579 s (-5.6 %) — within the 10 % target, as item 1 predicts. The separatrix
+crossing, however, is early there: 3804 s (energy-equivalent, -13 %) and 3586 s (bus-rate, -18 %)
+against 4393 s, i.e. the direct model dissipates more in the slow LAM phase near the separatrix at
+that spin rate; not investigated.
+
 **Open / next step.** Either build the table from direct flexible runs at each node
 (`TableOptions(method="direct")`, about a minute per node here) or add the rotating-frame terms to
 the quasi-static solve, or choose a regime with spin/first-mode <= 0.1 (relaxation ~13x longer:
