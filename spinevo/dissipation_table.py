@@ -51,7 +51,7 @@ class TableOptions:
         ``spinevo.flexible.power.quasi_static_response`` along the analytic torque-free motion
         (fast; valid for tumbling frequencies far below the first appendage mode: at
         spin/first-mode = 0.2 it was measured ~20 % low, at 0.1 3-6 % low, error ~ (ratio)^2), or
-        ``spinevo.flexible.power.dissipated_power`` (direct Exudyn runs; slow; the state relaxes
+        short direct Exudyn runs (see :func:`node_power`; slow; the state relaxes
         during the run, and the GA step must resolve the hinge response — for the loop-closure
         structure dt = 0.025 s inflated it by ~20 %, 6.25 ms is converged).
     steps_per_cycle : int
@@ -68,6 +68,11 @@ class TableOptions:
         the one with half the transient) that counts as a steady loop.
     dt : float or None
         Direct method: fixed Exudyn step [s] (None: period/2000 capped at 0.05 s).
+    direct_discard : int
+        Direct method: body-rate cycles of the Exudyn run discarded before the ``n_cycles``
+        averaged ones. The run starts on the quasi-static loop after ``transient`` shakedown
+        cycles (``quasi_static_initial``), so only the quasi-static-to-dynamic adjustment is
+        discarded; the run is kept short because the state relaxes while it runs.
     """
 
     method: str = "quasi-static"
@@ -77,6 +82,7 @@ class TableOptions:
     max_transient: int = 256
     shakedown_rtol: float = 1e-3
     dt: float | None = None
+    direct_discard: int = 1
 
     def __post_init__(self) -> None:
         check(self.method in ("quasi-static", "direct"), "TableOptions.method", self.method,
@@ -90,10 +96,14 @@ class TableOptions:
         check(0 < self.shakedown_rtol < 1, "TableOptions.shakedown_rtol", self.shakedown_rtol, "a number in (0, 1)")
         check(self.dt is None or (math.isfinite(self.dt) and self.dt > 0), "TableOptions.dt", self.dt,
               "None or a step > 0 s")
+        check(isinstance(self.direct_discard, int) and not isinstance(self.direct_discard, bool)
+              and self.direct_discard >= 0, "TableOptions.direct_discard", self.direct_discard, "an integer >= 0")
 
     def key(self) -> str:
-        return repr((self.method, self.steps_per_cycle, self.n_cycles, self.transient,
-                     self.max_transient, self.shakedown_rtol, self.dt))
+        base = (self.method, self.steps_per_cycle, self.n_cycles, self.transient,
+                self.max_transient, self.shakedown_rtol, self.dt)
+        # direct_discard joins the key only where it acts (quasi-static cache keys unchanged)
+        return repr(base + (self.direct_discard,) if self.method == "direct" else base)
 
 
 @dataclass(frozen=True)
@@ -109,6 +119,14 @@ class NodePower:
     transient : int (discarded cycles actually used)
     converged : bool
     period : float [s] (body-rate period)
+    I_d_label : float or None [kg m^2]
+        Direct method: mean energy-equivalent dynamic inertia H^2 / (2 (T_node - E_diss(t)))
+        over the averaging window (the node run relaxes while it runs, so its power belongs
+        to this label rather than to the node); None for the quasi-static method.
+    I_d_bus_label : float or None [kg m^2]
+        Direct method: mean over the averaging window of the bus-rate dynamic inertia
+        (omega_B . I_B^2 omega_B) / (omega_B . I_B omega_B) with the undeformed I_B (the
+        flexible assembly does not conserve it, so it differs from the node); None otherwise.
     """
 
     P_d: float
@@ -117,6 +135,8 @@ class NodePower:
     transient: int
     converged: bool
     period: float
+    I_d_label: float | None = None
+    I_d_bus_label: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -219,8 +239,16 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
     N is doubled (from ``options.transient``) until both the last two cycle energies and the
     mean cycle energy of this and of the previous attempt (N/2) agree to ``shakedown_rtol``;
     P_d is the mean of the last ``n_cycles`` cycle energies divided by the body-rate period.
+
+    Direct method: the free-floating Exudyn model starts from the bus rates of the rigid state
+    with its panels on the quasi-static loop after ``options.transient`` shakedown cycles,
+    runs ``direct_discard + n_cycles`` body-rate periods at step ``options.dt``, and P_d is
+    the slope of E_diss + E_visc over the last ``n_cycles`` periods. ``sigma`` combines the
+    cycle-to-cycle scatter and the energy-ledger residual over that window; ``converged`` is
+    False when the run's status is not "ok". The state relaxes during the run (it is labelled
+    by its start), which is why the run is kept short.
     """
-    from spinevo.flexible.power import dissipated_power, first_appendage_frequency
+    from spinevo.flexible.power import first_appendage_frequency
     from spinevo.flexible.model import reduce_satellite
     options = TableOptions() if options is None else options
     reduced = reduce_satellite(structure) if reduced is None else reduced
@@ -234,13 +262,7 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
     w_app = first_appendage_frequency(structure, reduced) if first_mode is None else float(first_mode)
     ratio = 2 * math.pi / period / w_app
     if options.method == "direct":
-        from spinevo.flexible.settings import FlexibleSettings
-        settings = None if options.dt is None else FlexibleSettings(dt=options.dt)
-        est = dissipated_power(structure, motion.omega_B(0.0), settings=settings, n_cycles=options.n_cycles,
-                               transient=options.transient, reduced=reduced,
-                               steps_per_cycle_qs=options.steps_per_cycle)
-        return NodePower(max(float(est.P_d), 0.0), float(est.sigma), ratio, options.transient,
-                         est.details.get("status", "ok") == "ok", period)
+        return _direct_node(structure, reduced, motion, options, ratio, period)
     n_tr, e_prev = options.transient, None
     while True:
         e = _qs_cycles(structure, reduced, motion, I_B, dcm_BS, n_tr + options.n_cycles, options.steps_per_cycle)
@@ -254,6 +276,35 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
         n_tr, e_prev = 2 * n_tr, last
     P = last / period
     return NodePower(max(P, 0.0), resid / period, ratio, n_tr, bool(converged), period)
+
+
+def _direct_node(structure, reduced, motion, options: TableOptions, ratio: float, period: float) -> NodePower:
+    """Direct Exudyn estimate of one node (see :func:`node_power`, Notes)."""
+    from spinevo.flexible import FlexibleSettings, run_flexible
+    from spinevo.flexible.power import quasi_static_initial
+    omega_B = np.asarray(motion.omega_B(0.0), dtype=float)
+    dt = min(0.05, period / 2000) if options.dt is None else float(options.dt)
+    init = quasi_static_initial(structure, omega_B, options.transient, options.steps_per_cycle, reduced)
+    n_run = options.direct_discard + options.n_cycles
+    save = period / 50
+    run = run_flexible(structure, omega_B, (1.0, 0.0, 0.0, 0.0), n_run * period, FlexibleSettings(dt=dt),
+                       save_every=save, initial=init, reduced=reduced)
+    E = run.E_diss + run.E_visc
+    marks = [int(np.argmin(np.abs(run.t - (options.direct_discard + k) * period))) for k in range(options.n_cycles + 1)]
+    win = float(run.t[marks[-1]] - run.t[marks[0]])
+    P = float((E[marks[-1]] - E[marks[0]]) / win)
+    e_cyc = np.diff(E[marks]) / period
+    scatter = float(np.std(e_cyc, ddof=1) / math.sqrt(e_cyc.size)) if e_cyc.size > 1 else 0.0
+    ledger = float(np.max(np.abs(run.ledger[marks[0]:marks[-1] + 1] - run.ledger[marks[0]]))) / win
+    H, I_d = float(motion.H), float(motion.I_d)
+    T_node = H**2 / (2.0 * I_d)
+    window = slice(marks[0], marks[-1] + 1)
+    label = float(np.mean(H**2 / (2.0 * (T_node - E[window]))))
+    I_B = np.asarray(motion.I_B, dtype=float)
+    w = run.omega_B[window]
+    bus = float(np.mean(np.einsum("ni,i,ni->n", w, I_B**2, w) / np.einsum("ni,i,ni->n", w, I_B, w)))
+    return NodePower(max(P, 0.0), math.hypot(scatter, ledger), ratio, options.transient, run.status == "ok", period,
+                     label, bus)
 
 
 def table_key(structure, H_grid, Id_grid, options: TableOptions | None = None) -> str:

@@ -105,6 +105,51 @@ def test_steady_loop_power_does_not_depend_on_the_transient(sat):
     assert_allclose(a.P_d, b.P_d, rtol=3e-3)  # shakedown_rtol = 1e-3 per cycle, a few cycles' worth
 
 
+# -- direct (Exudyn) nodes ------------------------------------------------------------------------
+
+DIRECT = TableOptions(method="direct", dt=0.00625, transient=16, n_cycles=2, direct_discard=1,
+                      steps_per_cycle=2000)  # the loop-closure table's node options
+
+
+@pytest.fixture(scope="module")
+def direct_node(sat):
+    s, red, I_B, H = sat
+    Id = I_B[2] - 0.4 * (I_B[2] - I_B[1])
+    return Id, node_power(s, H, Id, DIRECT, reduced=red)
+
+
+def test_direct_node_matches_quasi_static_node_in_the_quasi_static_regime(sat, direct_node):
+    """Independent methods at one SAM state (wobble at ~0.08 of the first mode): Exudyn run vs
+    quasi-static solve."""
+    s, red, I_B, H = sat
+    Id, d = direct_node
+    q = node_power(s, H, Id, TableOptions(steps_per_cycle=600), reduced=red)
+    assert d.converged and d.frequency_ratio < 0.1
+    # quasi-static error O(f/f_mode)^2 < 1 % plus the 1 + 2-cycle node run's start-up and
+    # relaxation drift (a 3 + 4-cycle run differs by ~10 %, measured in the loop-closure REPORT)
+    assert_allclose(d.P_d, q.P_d, rtol=0.1)
+
+
+def test_direct_node_energy_label_moves_toward_the_major_axis(sat, direct_node):
+    """Dissipation at fixed |H| only lowers T, so the energy-equivalent label lies above the node
+    and below the node shifted by the energy the run can have lost (P_d over the whole run, x2
+    for the start-up)."""
+    _, _, I_B, H = sat
+    Id, d = direct_node
+    n_run = DIRECT.direct_discard + DIRECT.n_cycles
+    T = H**2 / (2 * Id)
+    upper = H**2 / (2 * (T - 2.0 * d.P_d * n_run * d.period))
+    assert Id < d.I_d_label < upper
+
+
+def test_direct_options_keys(sat):
+    """direct_discard enters the cache key of direct tables only (quasi-static keys unchanged)."""
+    assert TableOptions(direct_discard=3).key() == TableOptions().key()
+    assert TableOptions(method="direct", direct_discard=3).key() != TableOptions(method="direct").key()
+    with pytest.raises(ParameterError, match="direct_discard"):
+        TableOptions(method="direct", direct_discard=-1)
+
+
 def test_state_from_invariants_round_trip(sat):
     """The built state has the requested |H| and I_d."""
     _, _, I_B, H = sat

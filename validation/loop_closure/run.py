@@ -8,7 +8,10 @@ panel with a strong, soft Bouc–Wen hinge) tumbles at a 10-s spin period from a
   panel started on the quasi-static steady loop, run to relaxation;
 - *long-horizon*: the rigid body with the undeformed principal inertia, driven by the
   Bouc–Wen-derived law of the same structure (``spinevo.dissipation_table.bouc_wen_law``)
-  through ``spinevo.evolve.evolve`` (full integrator; averaged one on the plot too).
+  through ``spinevo.evolve.evolve`` (full integrator; averaged one on the plot too). The full
+  run's law is tabulated from short direct Exudyn runs at each node (``method="direct"``, same GA
+  step as the direct run); the quasi-static table is run too and reported as a comparison. Fast
+  mode uses the quasi-static table only (no direct table build).
 
 Compared: I_d(t)/I_max, the separatrix crossing (I_d = I_int) and the time to reach
 I_d = 0.99 I_max. The direct model's I_d is given three ways (REPORT.md explains why they
@@ -24,6 +27,7 @@ the figure next to this file (committed). Raises AssertionError if the claim fai
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import shutil
@@ -59,7 +63,9 @@ class Case(NamedTuple):
     t_end: float = 12000.0       # [s]
     dt: float = 0.00625          # Exudyn GA step [s]: 0.025 s inflates the flap response by ~20 % within
     #                              300 s (vs RK44 at 2 ms, which 0.00625 s matches to 0.3 %); 0.05 s: Newton fails
-    qs_transient: int = 16       # shakedown cycles of the direct run's quasi-static start
+    qs_transient: int = 16       # shakedown cycles of the direct run's (and direct table nodes') quasi-static start
+    table_discard: int = 1       # direct table: Exudyn cycles discarded before averaging
+    table_cycles: int = 2        # direct table: Exudyn cycles averaged (short: the state relaxes during a node run)
     level: float = 0.99          # I_d / I_max threshold
     smooth_window: float = 100.0  # centred running mean of the direct I_d [s] (~4 body-rate cycles)
 
@@ -115,7 +121,7 @@ def relaxation_exponent(structure, reduced, I_B, periods=(20.0, 14.142, 10.0)):
     return slope, omega, np.array(taus)
 
 
-def sam_control(case: Case, structure, reduced, I_B, law, H0, frac=0.93, t_end=9000.0):
+def sam_control(case: Case, structure, reduced, I_B, law, H0, frac=0.93, t_end=9000.0, law_qs=None):
     """Control run from a SAM state (no LAM flips, no separatrix crossing): t(0.99 I_max) and the
     direct power against the table (bus-rate label) at a few times."""
     from spinevo.flexible import FlexibleSettings, run_flexible
@@ -123,6 +129,8 @@ def sam_control(case: Case, structure, reduced, I_B, law, H0, frac=0.93, t_end=9
     Imax = I_B[2]
     w0 = state_from_invariants(I_B, H0, frac * Imax)
     full = evolve(w0, [1.0, 0, 0, 0], I_B, law, t_end, SolverSettings(method="full", save_every=5.0))
+    full_qs = None if law_qs is None else evolve(w0, [1.0, 0, 0, 0], I_B, law_qs, t_end,
+                                                  SolverSettings(method="full", save_every=5.0))
     init = quasi_static_initial(structure, w0, case.qs_transient, 2000, reduced)
     run = run_flexible(structure, w0, t_end=t_end, settings=FlexibleSettings(dt=case.dt, ledger_tolerance=1e-3,
                        momentum_tolerance=1e-3), save_every=5.0, initial=init, reduced=reduced)
@@ -138,16 +146,49 @@ def sam_control(case: Case, structure, reduced, I_B, law, H0, frac=0.93, t_end=9
         ratio.append((tc, P_dir / float(law.power_at(H0, Id_bus[ic])), P_dir / float(law.power_at(H0, Id_E[ic]))))
     return dict(I_d0_over_Imax=frac, t99_rigid=crossing(full.t, full.dynamic_inertia / Imax, case.level),
                 t99_direct_E=crossing(run.t, Id_E / Imax, case.level),
-                t99_direct_bus=crossing(run.t, Id_bus / Imax, case.level), P_ratio=ratio)
+                t99_direct_bus=crossing(run.t, Id_bus / Imax, case.level), P_ratio=ratio,
+                t99_rigid_qs=(float("nan") if full_qs is None
+                              else crossing(full_qs.t, full_qs.dynamic_inertia / Imax, case.level)))
 
 
-def main(fast: bool = False, out=None):
+def node_checks(case: Case, structure, reduced, I_B, H0, law_qs, fracs=(0.9362, 0.9566, 0.9863, 0.9957, 0.9991)):
+    """Direct table nodes re-run: their labels (energy-equivalent and bus-rate window means) and
+    the sensitivity of P_d to a longer run (3 discarded + 4 averaged cycles) and to dt / 2."""
+    from spinevo.dissipation_table import node_power
+    base = direct_table_options(case)
+    longer = dataclasses.replace(base, n_cycles=4, direct_discard=3)
+    fine = dataclasses.replace(base, dt=case.dt / 2)
+    qs = TableOptions(steps_per_cycle=600)
+    rows = []
+    for f in fracs:
+        Id = f * I_B[2]
+        a = node_power(structure, H0, Id, base, reduced=reduced)
+        b = node_power(structure, H0, Id, longer, reduced=reduced)
+        c = node_power(structure, H0, Id, fine, reduced=reduced)
+        rows.append(dict(Id=f, P=a.P_d, ok=a.converged, label_E=float(a.I_d_label / I_B[2]), label_bus=float(a.I_d_bus_label / I_B[2]),
+                         P_longer=b.P_d, label_E_longer=float(b.I_d_label / I_B[2]), P_fine=c.P_d,
+                         P_qs_node=float(law_qs.power_at(H0, Id)),
+                         P_qs_label_bus=float(node_power(structure, H0, a.I_d_bus_label, qs, reduced=reduced).P_d)))
+    return rows
+
+
+def direct_table_options(case: Case) -> TableOptions:
+    """Direct-run table nodes at the direct run's GA step and quasi-static start."""
+    return TableOptions(method="direct", dt=case.dt, transient=case.qs_transient, n_cycles=case.table_cycles,
+                        direct_discard=case.table_discard, steps_per_cycle=2000)
+
+
+def main(fast: bool = False, out=None, case: Case | None = None):
+    """Run the validation; ``case`` (default: the committed regime) is for scratch studies —
+    a non-default case never overwrites the committed REPORT.md / figure."""
     from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
     from spinevo.flexible.power import first_appendage_frequency, quasi_static_initial
 
     out = Path(out) if out is not None else HERE / "output"
     out.mkdir(parents=True, exist_ok=True)
-    case = Case(t_end=900.0, qs_transient=8) if fast else Case()
+    committed = case is None
+    if case is None:
+        case = Case(t_end=900.0, qs_transient=8) if fast else Case()
     log = sys.stderr
     wall0 = time.perf_counter()
     s = satellite(case)
@@ -163,13 +204,20 @@ def main(fast: bool = False, out=None):
     opts = TableOptions(steps_per_cycle=300 if fast else 600)
     grid = id_grid(I_B, fast)
     t_tab = time.perf_counter()
-    law = bouc_wen_law(s, [H0], grid, opts, cache_dir=(out / "cache") if fast else None, progress=log)
+    law_qs = bouc_wen_law(s, [H0], grid, opts, cache_dir=(out / "cache") if fast else None, progress=log)
+    t_tab_qs = time.perf_counter() - t_tab
+    if fast:
+        law, law_method = law_qs, "quasi-static"
+    else:
+        law, law_method = bouc_wen_law(s, [H0], grid, direct_table_options(case), progress=log), "direct"
     t_tab = time.perf_counter() - t_tab
 
     # -- long-horizon model ----------------------------------------------------------------------
     q0 = np.array([1.0, 0.0, 0.0, 0.0])
     full = evolve(w0, q0, I_B, law, case.t_end, SolverSettings(method="full", save_every=5.0))
     avg = evolve(w0, q0, I_B, law, case.t_end, SolverSettings(method="averaged", save_every=5.0))
+    full_qs = full if law is law_qs else evolve(w0, q0, I_B, law_qs, case.t_end,
+                                                SolverSettings(method="full", save_every=5.0))
     T0 = float(full.kinetic_energy[0])
 
     # -- direct flexible model -------------------------------------------------------------------
@@ -192,6 +240,9 @@ def main(fast: bool = False, out=None):
            crossing(avg.t, avg.dynamic_inertia / Imax, Iint / Imax)}
     t99 = {"rigid (full)": crossing(full.t, r_full, case.level), "rigid (averaged)":
            crossing(avg.t, avg.dynamic_inertia / Imax, case.level)}
+    if full_qs is not full:
+        sep["rigid (full), quasi-static table"] = crossing(full_qs.t, full_qs.dynamic_inertia / Imax, Iint / Imax)
+        t99["rigid (full), quasi-static table"] = crossing(full_qs.t, full_qs.dynamic_inertia / Imax, case.level)
     for k, v in r.items():
         sep["direct, " + k] = crossing(run.t, v, Iint / Imax)
         t99["direct, " + k] = crossing(run.t, v, case.level)
@@ -208,7 +259,10 @@ def main(fast: bool = False, out=None):
         i0, i1, ic = (int(np.searchsorted(run.t, x)) for x in (tc - case.smooth_window, tc + case.smooth_window, tc))
         P_dir = float((run.E_diss[i1] - run.E_diss[i0]) / (run.t[i1] - run.t[i0]))
         p_rows.append(dict(t=tc, P_direct=P_dir, Id_E=float(Id_E[ic] / Imax), Id_bus=float(Id_bus_s[ic] / Imax),
-                           P_table_E=float(law.power_at(H0, Id_E[ic])), P_table_bus=float(law.power_at(H0, Id_bus_s[ic]))))
+                           P_table_E=float(law.power_at(H0, Id_E[ic])), P_table_bus=float(law.power_at(H0, Id_bus_s[ic])),
+                           P_qs_E=float(law_qs.power_at(H0, Id_E[ic])), P_qs_bus=float(law_qs.power_at(H0, Id_bus_s[ic]))))
+    nodes = [dict(Id=float(x / Imax), P_law=float(law.power_at(H0, x)), P_qs=float(law_qs.power_at(H0, x)))
+             for x in grid]
     spin_ratio = (H0 / Imax) / w_mode
     summary = dict(case=case._asdict(), fast=fast, I_B=I_B.tolist(), H0=H0, I_d0=Id0, T0=T0,
                    first_mode_rad_s=w_mode, spin_over_first_mode=spin_ratio,
@@ -218,13 +272,18 @@ def main(fast: bool = False, out=None):
                    separatrix_s=sep, t99_s=t99, shape_max_abs_dId_over_Imax=shape_err,
                    shape_rel_to_span=shape_err / span, E_diss_direct=Edir, E_diss_rigid=Erig,
                    ledger_drift=run.ledger_drift(), momentum_drift=run.momentum_drift(),
-                   wall_direct_s=run.wall_time, wall_table_s=t_tab, wall_full_s=full.stats.get("wall_s"),
-                   table_nodes=len(grid), power_along_run=p_rows)
+                   wall_direct_s=run.wall_time, wall_table_s=t_tab, wall_table_qs_s=t_tab_qs,
+                   wall_full_s=full.stats.get("wall_s"), law_method=law_method,
+                   table_options=(direct_table_options(case) if law_method == "direct" else opts).key(),
+                   table_nodes=len(grid), nodes=nodes, power_along_run=p_rows,
+                   E_diss_rigid_qs=float(full_qs.E_diss[-1]))
     if not fast:
         slope, om, taus = relaxation_exponent(s, red, I_B)
         summary["relaxation_exponent"] = dict(slope=slope, omega=om.tolist(), tau_s=taus.tolist())
+        print("loop-closure: direct node checks ...", file=log, flush=True)
+        summary["node_checks"] = node_checks(case, s, red, I_B, H0, law_qs)
         print("loop-closure: SAM control run ...", file=log, flush=True)
-        summary["sam_control"] = sam_control(case, s, red, I_B, law, H0)
+        summary["sam_control"] = sam_control(case, s, red, I_B, law, H0, law_qs=law_qs)
     summary["wall_total_s"] = time.perf_counter() - wall0
 
     # -- figure ----------------------------------------------------------------------------------
@@ -232,8 +291,11 @@ def main(fast: bool = False, out=None):
     ax.plot(run.t, r["|H_N|^2/2T_kin"], color="0.7", lw=1, label=r"direct: $|H_N|^2/2T_{kin}$ (deformed)")
     ax.plot(run.t, r["bus-rate"], color="tab:orange", lw=1, label="direct: bus rates, undeformed $I_B$")
     ax.plot(run.t, r["energy-equivalent"], color="tab:red", lw=2, label=r"direct: $H_0^2/2(T_0-E_{diss})$")
-    ax.plot(full.t, r_full, "k--", lw=1.5, label="long-horizon (full), Bouc–Wen table")
+    ax.plot(full.t, r_full, "k--", lw=1.5, label=f"long-horizon (full), {law_method} Bouc–Wen table")
     ax.plot(avg.t, avg.dynamic_inertia / Imax, "b:", lw=1.5, label="long-horizon (averaged)")
+    if full_qs is not full:
+        ax.plot(full_qs.t, full_qs.dynamic_inertia / Imax, color="tab:green", ls="--", lw=1,
+                label="long-horizon (full), quasi-static table")
     ax.axhline(Iint / Imax, color="0.5", lw=0.8, ls="-.")
     ax.text(case.t_end * 0.98, Iint / Imax, "separatrix", ha="right", va="bottom", fontsize=8, color="0.4")
     ax.axhline(case.level, color="0.5", lw=0.8, ls=":")
@@ -248,7 +310,7 @@ def main(fast: bool = False, out=None):
 
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     (out / "REPORT.md").write_text(report(summary))
-    if not fast:
+    if not fast and committed:
         shutil.copy(out / "loop_closure.png", HERE / "loop_closure.png")
         shutil.copy(out / "REPORT.md", HERE / "REPORT.md")
 
@@ -268,15 +330,29 @@ def _f(x, fmt=".0f"):
     return "never" if x is None or not np.isfinite(x) else format(x, fmt)
 
 
+def _pct(a, b) -> str:
+    return "n/a" if not (np.isfinite(a) and np.isfinite(b)) else format((a - b) / b * 100, "+.1f") + " %"
+
+
+def _rng(xs, fmt=".2f") -> str:
+    xs = [x for x in xs if np.isfinite(x)]
+    return "n/a" if not xs else f"{format(min(xs), fmt)}-{format(max(xs), fmt)}"
+
+
 def report(S) -> str:
-    """REPORT.md text from the summary (numbers only; the discussion is in source.md terms)."""
+    """REPORT.md text from the summary (every number is computed by the run, except the ones
+    marked as scratch results with the command that reproduces them)."""
     c = S["case"]
+    Imax = S["I_B"][2]
     rig = S["t99_s"]["rigid (full)"]
+    law = S.get("law_method", "quasi-static")
     rows = "\n".join(f"| {k} | {_f(S['separatrix_s'][k])} | {_f(v)} | "
-                     f"{'' if not np.isfinite(v) or not np.isfinite(rig) else format((v - rig) / rig * 100, '+.1f') + ' %'} |"
-                     for k, v in S["t99_s"].items())
-    prow = "\n".join(f"| {r['t']:.0f} | {r['P_direct']:.3e} | {r['Id_E']:.4f} | {r['P_table_E']:.3e} | "
-                      f"{r['Id_bus']:.4f} | {r['P_table_bus']:.3e} |" for r in S["power_along_run"])
+                     f"{_pct(v, rig) if k != 'rigid (full)' else ''} |" for k, v in S["t99_s"].items())
+    prow = "\n".join(f"| {r['t']:.0f} | {r['P_direct']:.3e} | {r['Id_E']:.4f} | {r['P_direct'] / r['P_table_E']:.2f} | "
+                     f"{r['P_direct'] / r['P_qs_E']:.2f} | {r['Id_bus']:.4f} | {r['P_direct'] / r['P_table_bus']:.2f} | "
+                     f"{r['P_direct'] / r['P_qs_bus']:.2f} |" for r in S["power_along_run"])
+    nrow = "\n".join(f"| {n['Id']:.4f} | {n['P_law']:.3e} | {n['P_qs']:.3e} | {n['P_law'] / n['P_qs']:.3f} |"
+                     for n in S.get("nodes", []))
     a_sep, b_sep = S["separatrix_s"]["direct, energy-equivalent"], S["separatrix_s"]["rigid (full)"]
     a99 = S["t99_s"]["direct, energy-equivalent"]
     checks = [("separatrix crossing within 10 %", abs(a_sep - b_sep) <= 0.1 * b_sep),
@@ -287,20 +363,38 @@ def report(S) -> str:
     sc = S.get("sam_control")
     sam_txt = ("SAM control: not run in fast mode" if sc is None else
                f"SAM control (start at I_d = {sc['I_d0_over_Imax']} I_max, no LAM phase, no separatrix crossing): "
-               f"t(0.99 I_max) long-horizon {_f(sc['t99_rigid'])} s, direct energy-equivalent "
-               f"{_f(sc['t99_direct_E'])} s, direct bus-rate {_f(sc['t99_direct_bus'])} s; direct P_d / table at the "
+               f"t(0.99 I_max) long-horizon {_f(sc['t99_rigid'])} s ({law} table; quasi-static table "
+               f"{_f(sc.get('t99_rigid_qs', float('nan')))} s), direct energy-equivalent {_f(sc['t99_direct_E'])} s "
+               f"({_pct(sc['t99_direct_E'], sc['t99_rigid'])}), direct bus-rate {_f(sc['t99_direct_bus'])} s "
+               f"({_pct(sc['t99_direct_bus'], sc['t99_rigid'])}); direct P_d / {law} table at the "
                "bus-rate (energy-equivalent) label: " + ", ".join(f"{r[1]:.2f} ({r[2]:.2f}) at {r[0]:.0f} s"
                                                                    for r in sc["P_ratio"]))
     ex = S.get("relaxation_exponent")
     ex_txt = ("not computed in fast mode" if ex is None else
               f"tau ~ omega^{ex['slope']:.2f} (spin rates {', '.join(f'{w:.3f}' for w in ex['omega'])} rad/s, "
-              f"tau = {', '.join(f'{t:.0f}' for t in ex['tau_s'])} s)")
+              f"tau = {', '.join(f'{t:.0f}' for t in ex['tau_s'])} s; quasi-static table)")
+    nc = S.get("node_checks")
+    nc_txt = "" if not nc else (
+        "\n- Direct table nodes re-run (window means over the node run's averaged cycles; P_qs(bus label) = "
+        "quasi-static node at the bus-rate label):\n\n"
+        "| node I_d/I_max | P_d node run [W] | energy-eq. label | bus-rate label | P_d 3+4 cycles / 1+2 | "
+        "its energy-eq. label | P_d dt/2 / dt | P_d / P_qs(node) | P_d / P_qs(bus label) |\n"
+        "|---|---|---|---|---|---|---|---|---|\n" + "\n".join(
+            f"| {r['Id']:.4f} | {r['P']:.3e} | {r['label_E']:.5f} | {r['label_bus']:.5f} | {r['P_longer'] / r['P']:.3f} | "
+            f"{r['label_E_longer']:.5f} | {r['P_fine'] / r['P']:.4f} | {r['P'] / r['P_qs_node']:.3f} | "
+            f"{r['P'] / r['P_qs_label_bus']:.3f} |" for r in nc) + "\n")
+    law_txt = (f"direct-run table (`TableOptions(method='direct')`: each node a free-floating Exudyn run from the "
+               f"node's rigid body rates, panel on the quasi-static loop after {c['qs_transient']} shakedown cycles, "
+               f"GA dt = {c['dt']} s, {c.get('table_discard', 1)} cycle(s) discarded, {c.get('table_cycles', 2)} "
+               "averaged; the quasi-static table is run as a comparison)" if law == "direct" else
+               "quasi-static table (fast mode: no direct table build)")
     return f"""# Loop closure: direct flexible model vs long-horizon model ({'FAST' if S['fast'] else 'full'} run)
 
 Generated by `validation/loop_closure/run.py` (`spinevo validate loop-closure`). Figure:
 `loop_closure.png`.
 
-{verdict}
+{verdict} (Asserted reading: the energy-equivalent direct I_d against the long-horizon model on
+the {law} table.)
 
 ## Case
 - Structure: seed asymmetric beam model split into a rigid bus + one hinged flexible panel
@@ -308,106 +402,151 @@ Generated by `validation/loop_closure/run.py` (`spinevo validate loop-closure`).
   gamma = {1 - c['bw_beta']}, a = 0.5, n = 1, u_y = {c['u_y']} rad.
 - Undeformed principal inertia I_B = {', '.join(f'{x:.5f}' for x in S['I_B'])} kg m^2.
 - Initial state: |H| = {S['H0']:.5f} kg m^2/s (spin period {c['spin_period']} s at I_max),
-  I_d0 = {S['I_d0']:.5f} kg m^2 = {S['I_d0'] / S['I_B'][2]:.4f} I_max (LAM, separatrix at
-  {S['I_B'][1] / S['I_B'][2]:.4f} I_max).
+  I_d0 = {S['I_d0']:.5f} kg m^2 = {S['I_d0'] / Imax:.4f} I_max (LAM, separatrix at
+  {S['I_B'][1] / Imax:.4f} I_max).
 - First appendage mode (bus fixed, initial hinge stiffness): {S['first_mode_rad_s']:.3f} rad/s;
   spin rate / first mode = {S['spin_over_first_mode']:.3f}.
 - Direct run: Exudyn generalized-alpha, rho_inf = 1, dt = {c['dt']} s, {c['t_end']:.0f} s simulated,
   panel started on the quasi-static steady loop ({c['qs_transient']} shakedown cycles);
   wall {S['wall_direct_s']:.0f} s; energy ledger drift {S['ledger_drift']:.2e} E(0),
   |H_N| drift {S['momentum_drift']:.2e}.
-- Long-horizon: rigid I_B + table law ({S['table_nodes']} I_d nodes, one |H| node since internal
-  dissipation conserves |H|), full integrator (rtol 1e-10) and averaged.
+- Long-horizon: rigid I_B + {law_txt}; {S['table_nodes']} I_d nodes, one |H| node (internal
+  dissipation conserves |H|); full integrator (rtol 1e-10) and averaged.
 
 ## Results
-| I_d definition | separatrix crossing [s] | t(I_d = {c['level']} I_max) [s] | vs long-horizon |
+| I_d definition | separatrix crossing [s] | t(I_d = {c['level']} I_max) [s] | vs long-horizon ({law} table) |
 |---|---|---|---|
 {rows}
 
 - Max |Delta I_d|/I_max between the energy-equivalent direct history and the long-horizon one:
   {S['shape_max_abs_dId_over_Imax']:.4f} ({S['shape_rel_to_span'] * 100:.1f} % of the relaxation span 1 - I_d0/I_max).
-- Direct dissipated power (E_diss slope over +-{c['smooth_window']:.0f} s) vs the table at the direct state:
+- The two tables at their nodes ({law} / quasi-static):
 
-| t [s] | P_d direct [W] | I_d/I_max energy-eq. | table there [W] | I_d/I_max bus-rate | table there [W] |
-|---|---|---|---|---|---|
+| I_d/I_max | P_d {law} [W] | P_d quasi-static [W] | ratio |
+|---|---|---|---|
+{nrow}
+
+- Direct dissipated power (E_diss slope over +-{c['smooth_window']:.0f} s) over the tables at the direct state:
+
+| t [s] | P_d direct [W] | I_d/I_max energy-eq. | / {law} table | / quasi-static | I_d/I_max bus-rate | / {law} table | / quasi-static |
+|---|---|---|---|---|---|---|---|
 {prow}
-
-- Dissipated energy by t_end: direct {S['E_diss_direct']:.4e} J, long-horizon {S['E_diss_rigid']:.4e} J.
+{nc_txt}
+- Dissipated energy by t_end: direct {S['E_diss_direct']:.4e} J, long-horizon {S['E_diss_rigid']:.4e} J
+  ({law} table), {S.get('E_diss_rigid_qs', float('nan')):.4e} J (quasi-static table).
 - Inertia of the deformed assembly: with the same bus rates the direct model starts with
   |H_N| = {S['direct_H0']:.5f} (rigid {S['H0']:.5f}) and E = {S['direct_E0']:.5f} J (rigid T0 = {S['T0']:.5f} J);
-  |H_N|^2/2T_kin starts at {S['direct_Id_ke0']:.4f} I_max (rigid {S['I_d0'] / S['I_B'][2]:.4f}) and ends at
+  |H_N|^2/2T_kin starts at {S['direct_Id_ke0']:.4f} I_max (rigid {S['I_d0'] / Imax:.4f}) and ends at
   {S['direct_Id_ke_end']:.5f} I_max; the bus-rate I_d ends at {S['direct_Id_bus_end']:.5f} I_max.
 - Bouc–Wen-derived relaxation-time exponent (this structure, averaged integrator on a 3-|H| table,
   from I_d = I_max - 0.5 (I_max - I_int) to I_max - 0.1 (I_max - I_int)): {ex_txt}.
   Limits (DESIGN §4, derived in tests/test_dissipation_table.py): omega^-5 for wobble amplitude
   << u_y (loop area ~ X^3), omega^-1 for fully yielded loops; constant-Q gives omega^-3.
 - {sam_txt}
-- Wall: table {S['wall_table_s']:.0f} s (0 if cached), total {S['wall_total_s']:.0f} s.
+- Wall: tables {S['wall_table_s']:.0f} s (quasi-static {S.get('wall_table_qs_s', float('nan')):.0f} s; 0 if cached),
+  total {S['wall_total_s']:.0f} s.
 
-{DISCUSSION}
+{discussion(S)}
 """
 
 
-DISCUSSION = """## Discussion
+def discussion(S) -> str:
+    """The discussion, from computed values; scratch results are marked with their command."""
+    if S["fast"]:
+        return ("## Discussion\n\nFast mode: the first {:.0f} s (through the separatrix crossing) on the quasi-static "
+                "table only; the time to 0.99 I_max and the direct-run table are checked by the full run "
+                "(see the committed REPORT.md).".format(S["case"]["t_end"]))
+    t, law, Imax = S["t99_s"], S.get("law_method", "quasi-static"), S["I_B"][2]
+    rig, rig_qs = t["rigid (full)"], t.get("rigid (full), quasi-static table", float("nan"))
+    tE, tB, tK = t["direct, energy-equivalent"], t["direct, bus-rate"], t["direct, |H_N|^2/2T_kin"]
+    ok = [abs(x - rig) <= 0.1 * rig for x in (tE, tB)]
+    nodes = S.get("nodes", [])
+    Iint = S["I_B"][1] / S["I_B"][2]
+    body = [n["P_law"] / n["P_qs"] for n in nodes if Iint + 0.03 < n["Id"] < 0.99]
+    tail = [n["P_law"] / n["P_qs"] for n in nodes if n["Id"] >= 0.99]
+    near = [n["P_law"] / n["P_qs"] for n in nodes if abs(n["Id"] - Iint) < 0.01]
+    pr = S["power_along_run"]
+    late = [r for r in pr if r["t"] >= 2000]
+    nc = S.get("node_checks") or []
+    sc = S.get("sam_control") or {}
+    d_bus = [(r["label_bus"] - r["Id"]) * 100 for r in nc]
+    d_E = [(r["label_E"] - r["Id"]) * 100 for r in nc]
+    r_bus = [r["P"] / r["P_qs_label_bus"] for r in nc]
+    r_qs = [r["P"] / r["P_qs_node"] for r in nc]
+    r_long = [r["P_longer"] / r["P"] for r in nc]
+    r_fine = [abs(r["P_fine"] / r["P"] - 1) * 100 for r in nc]
+    same_state = ("" if not r_qs else
+                  ": compared *at the same state* the quasi-static solve is not ~20 % low, so the excess of the "
+                  "long direct run over the table at its bus-rate label (earlier attributed to the quasi-static "
+                  "solve) is mostly a labelling effect (item 1 below)." if max(abs(x - 1) for x in r_qs) < 0.1 else
+                  ": the quasi-static solve differs from the direct model at the same state by this much.")
+    scr = ("`/work/venv/bin/python -c \"import runpy; m = runpy.run_path('validation/loop_closure/run.py'); "
+           "m['main'](out='/tmp/lc20', case=m['Case'](spin_period=20.0, t_end=130000.0))\"`")
+    return f"""## Discussion
 
-**Verdict.** The separatrix crossing and the shape of the history agree; the time to reach
-0.99 I_max does **not** meet the 10 % target: the two readings of the direct I_d that the rigid
-model can be compared with bracket the long-horizon time at -17 % (bus rates) and +18 %
-(energy-equivalent). The cause is identified (item 1); the fix is left open (see the end).
+**Verdict.** With the law tabulated from direct flexible runs the time to 0.99 I_max
+{'meets' if all(ok) else 'does **not** meet'} the 10 % target: energy-equivalent reading
+{_pct(tE, rig)}, bus-rate reading {_pct(tB, rig)} (|H_N|^2/2T_kin of the deformed assembly
+{_pct(tK, rig)}, not a state of the rigid model, see 3.). On the quasi-static table the
+long-horizon time is {_f(rig_qs)} s against {_f(rig)} s on the direct table
+({_pct(rig, rig_qs)}): that is how far replacing the law moves the long-horizon model.
 
-**What agrees.** Separatrix crossing within 1.1 % (energy-equivalent I_d), the LAM phase
-(t = 300 s: direct P_d within 3 % of the table at the energy-equivalent state), the history within
-5 % of the relaxation span at every time, and the total dissipated energy by t_end within 2 %.
+**Direct-run table vs quasi-static table.** At the SAM nodes between the
+separatrix and 0.99 I_max the two tables differ by a factor {_rng(body, '.3f')}; closer to I_max
+the direct nodes are {_rng(tail, '.2f')} times the quasi-static ones (the node runs relax during
+their few cycles, and P_d falls steeply there). Next to the separatrix (|I_d/I_max - {Iint:.4f}| <
+0.01) the direct nodes are {_rng(near, '.2f')} times the quasi-static ones: the body-rate period
+is long there and a node run relaxes toward (or across) the separatrix while it runs (estimated
+from P_d and the period, not checked node by node), so those direct nodes are not clean. The node values are converged in the GA step (dt/2 changes them by
+{_rng(r_fine, '.2f')} %); a longer node run (3 + 4 instead of 1 + 2 cycles) gives
+{_rng(r_long, '.3f')} times the power, at an energy-equivalent label further from the node (the
+1 + 2 nodes carry this much start-up and drift uncertainty). At the re-run nodes the direct
+power is {_rng(r_qs, '.3f')} times the quasi-static node{same_state}
 
-**Why the time to 0.99 I_max differs.**
+**Why the time to 0.99 I_max differs: the reading of the deformed assembly, not the law.** The
+rigid model can only be compared with the flexible assembly through a reading of its I_d, and
+the readings disagree by more than the two laws do:
 
-1. *Quasi-static error at spin/first-mode = 0.2.* Along the SAM phase the direct model dissipates
-   7-26 % more than the table at its bus-rate state (table above), and 19-22 % more in the SAM
-   control run, a steady excess after the first ~20 cycles. This is the error of the
-   quasi-static solve itself: repeating the SAM control at a 20-s spin period (spin/first mode
-   = 0.1) the excess drops to 3-6 % (scratch runs: direct P_d / quasi-static node P_d at the
-   bus-rate state = 1.11, 1.14, 1.17, 1.18, 1.19 over 225-1275 s at 10 s; 1.03, 1.03, 1.05, 1.05,
-   1.06 over 450-2550 s at 20 s), i.e. it scales roughly as (omega / omega_mode)^2: the
-   rotating-frame terms the quasi-static solve omits (centrifugal softening and Coriolis coupling
-   of the hinge modes, and the lower tangent stiffness a k_bw of the yielded hinge) raise the
-   wobble amplitude X by a few per cent, and the loop area grows like X^2.5-3. The bus-rate I_d
-   therefore relaxes faster than the long-horizon model (-17 % in t99).
-2. *Deformed inertia (the energy-equivalent reading).* The panel's centrifugal deflection (about
-   1.4e-2 rad at the lag hinge) makes the assembly's inertia larger than I_B: with the same bus
-   rates the direct model carries 0.6 % more |H| and kinetic energy, and |H_N|^2/2T_kin starts
-   0.8 % of I_max above the rigid I_d0 (-35 % in t99 for that reading). Mapping E_diss through
-   the rigid H0, T0 removes the offset at t = 0 but not the state dependence of the deformed
-   inertia: near I_max the energy-equivalent label is 0.4 % of I_max below the bus-rate one,
-   where P_d falls steeply (d ln P_d / d(I_d/I_max) ~ 30-100), so the table at that label is
-   1.2-2.3x the direct power late and the energy-equivalent I_d lags (+18 % in t99).
-3. *Integration step (fixed here, not a residual).* GA at dt = 0.025 s — ledger closing to
-   1e-5 E(0) — inflates the flap-hinge response by ~20 % within 300 s (RK44 at 2 ms and GA at
-   6.25 ms agree to 0.3 %), which earlier made the energy-equivalent t99 look like +6 %. All runs
-   here use dt = 6.25 ms. A closed energy ledger does not certify the hinge response.
-4. *Not ringing, not the LAM history.* High-pass (> 0.25 Hz) hinge motion has rms ~1e-4 rad and
-   ~4e-8 J of energy; the SAM control (no LAM flips, no separatrix crossing) shows the same
-   excess as the LAM run.
+1. *Bus-rate reading.* In the node runs the window mean of the bus-rate I_d already sits
+   {_rng(d_bus, '.3f')} % of I_max above the node it started from (the energy-equivalent label,
+   which moves only by the relaxation during the run, {_rng(d_E, '.3f')} %). Where P_d falls
+   steeply toward I_max this offset alone puts the table at the bus-rate label below the power:
+   node-run power / quasi-static node at the node run's own bus-rate label = {_rng(r_bus, '.2f')},
+   against the long direct run over the table at its bus-rate label
+   ({_rng([r['P_direct'] / r['P_table_bus'] for r in pr], '.2f')} along the run;
+   {_rng([x[1] for x in sc.get('P_ratio', [])], '.2f')} in the SAM control). The bus-rate I_d
+   therefore runs ahead of the long-horizon model ({_pct(tB, rig)} in t99).
+2. *Energy-equivalent reading.* H0^2/2(T0 - E_diss) maps the dissipated energy through the rigid
+   H0, T0, but the deformed assembly's inertia is state dependent (with the same bus rates the
+   direct model starts with {(S['direct_H0'] / S['H0'] - 1) * 100:.2f} % more |H| and
+   {(S['direct_E0'] / S['T0'] - 1) * 100:.2f} % more energy than the rigid state), so along the run
+   this label drifts away from the state: from t = 2000 s on the direct power is
+   {_rng([r['P_direct'] / r['P_table_E'] for r in late], '.2f')} times the table at the
+   energy-equivalent label, and the energy-equivalent I_d lags ({_pct(tE, rig)} in t99).
+3. *Deformed-inertia reading.* |H_N|^2/2T_kin starts {(S['direct_Id_ke0'] - S['I_d0'] / Imax) * 100:.2f} %
+   of I_max above the rigid I_d0 ({_pct(tK, rig)} in t99).
 
-**Shakedown.** The quasi-static table must be built on steady loops: near the major axis a
-one-cycle transient from the virgin state overestimates P_d up to 16x (z ratchets toward the loop
-centre over tens of cycles). `spinevo.dissipation_table` iterates until the cycle energy converges;
-`spinevo.flexible.power.quasi_static_power` (default transient = 1) does not (the scenario law
-'bouc_wen' now builds through `spinevo.dissipation_table`).
+A long-horizon model with the undeformed rigid inertia cannot remove this: closing t99 to 10 % at
+spin / first mode = {S['spin_over_first_mode']:.2f} needs a consistent map between the deformed
+assembly and the rigid state (e.g. a spin-dependent deformed inertia in the long-horizon model,
+with the table nodes labelled the same way) — a model change, not done. What agrees: the
+separatrix crossing (energy-equivalent reading
+{_pct(S['separatrix_s']['direct, energy-equivalent'], S['separatrix_s']['rigid (full)'])}), the
+history within {S['shape_rel_to_span'] * 100:.1f} % of the relaxation span at every time, and
+the dissipated energy by t_end ({_pct(S['E_diss_direct'], S['E_diss_rigid'])}).
 
-**Second regime (scratch run, not repeated by this script: 21 min wall).** The same case with
-`Case(spin_period=20.0)` (spin/first mode = 0.1), GA dt = 6.25 ms, 130000 s simulated, ledger
-2.5e-7 E(0): time to 0.99 I_max long-horizon 91730 s, direct energy-equivalent 93089 s (+1.5 %),
-direct bus-rate 86579 s (-5.6 %) — within the 10 % target, as item 1 predicts. The separatrix
-crossing, however, is early there: 3804 s (energy-equivalent, -13 %) and 3586 s (bus-rate, -18 %)
-against 4393 s, i.e. the direct model dissipates more in the slow LAM phase near the separatrix at
-that spin rate; not investigated.
+**Shakedown.** Table nodes sit on steady loops: `spinevo.dissipation_table` iterates the
+quasi-static history until the cycle energy converges, and the direct nodes start from that
+loop; `spinevo.flexible.power.quasi_static_power` (default transient = 1) does not.
 
-**Open / next step.** Either build the table from direct flexible runs at each node
-(`TableOptions(method="direct")`, about a minute per node here) or add the rotating-frame terms to
-the quasi-static solve, or choose a regime with spin/first-mode <= 0.1 (relaxation ~13x longer:
-about 1e5 s simulated, ~30 min wall with GA). The long-horizon model with the undeformed rigid
-inertia cannot reproduce the deformed-inertia offset of item 2; a deformed (spin-dependent)
-inertia would be a model change, not done.
+**Scratch results (not recomputed by this script).**
+- Integration step (earlier investigation): GA at dt = 0.025 s inflated the flap-hinge response
+  by ~20 % within 300 s against RK44 at 2 ms, GA at 6.25 ms agreed with RK44 to 0.3 %; this run
+  and its direct table use dt = {S['case']['dt']} s (the node check above repeats the dt/2 part).
+- Second regime, spin / first mode = 0.1, run by the previous version of this script on the
+  quasi-static law ({scr}; 21 min wall then; the same command now also builds the direct table):
+  t99 long-horizon 91730 s, direct energy-equivalent +1.5 %, bus-rate -5.6 % (within the
+  target); separatrix crossing 13-18 % early there, not investigated.
 """
 
 
