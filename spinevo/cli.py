@@ -62,11 +62,20 @@ def benchmark_names() -> list[str]:
 
 def _cmd_validate(args: argparse.Namespace) -> int:
     names = args.names or validation_names()
-    for name in names:
-        module = load_validation(name)
+    modules = [(name, load_validation(name)) for name in names]  # unknown names fail before any run
+    failed = []
+    for name, module in modules:
         out = Path(args.out) / name.replace("-", "_") if args.out else None
         print(f"== validate {name}{' (fast)' if args.fast else ''}", flush=True)
-        module.main(fast=args.fast, out=out)
+        try:
+            module.main(fast=args.fast, out=out)
+        except AssertionError as exc:  # a physical claim of the validation failed: report, go on
+            failed.append(name)
+            print(f"spinevo: validation {name} FAILED: {exc}", file=sys.stderr, flush=True)
+    if failed:
+        print(f"spinevo: {len(failed)} of {len(modules)} validations failed: {', '.join(failed)}",
+              file=sys.stderr)
+        return 1
     return 0
 
 

@@ -36,3 +36,16 @@ def test_unknown_benchmark_is_a_clear_error(capsys):
 
 def test_validation_folders_are_discovered():
     assert all("_" not in n for n in validation_names())
+
+
+def test_failing_validation_claim_is_reported_with_exit_1(tmp_path, monkeypatch, capsys):
+    """A claim that fails (AssertionError in its run.py) gives a one-line report and exit code 1."""
+    folder = tmp_path / "always_fails"
+    folder.mkdir()
+    (folder / "run.py").write_text(
+        "def main(fast=False, out=None):\n    raise AssertionError('claim X does not hold')\n")
+    monkeypatch.setattr("spinevo.cli.validation_root", lambda: tmp_path)
+    assert main(["validate", "always-fails", "--fast"]) == 1
+    err = capsys.readouterr().err
+    assert "validation always-fails FAILED: claim X does not hold" in err
+    assert "Traceback" not in err
