@@ -73,19 +73,15 @@ def _jsonable(obj):
 
 def _periods(omega_BN_B: np.ndarray, I_B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Torque-free periods P_omega (body-frame ω period) and P_precession at each sample [s]."""
-    from spinevo.torquefree import TorqueFreeMotion
+    from spinevo.torquefree import periods
 
     n = omega_BN_B.shape[0]
     p_omega = np.full(n, np.nan)
     p_prec = np.full(n, np.nan)
-    for i in range(n):
-        try:
-            motion = TorqueFreeMotion.from_state(omega_BN_B[i], I_B)
-            p_omega[i] = float(motion.period_omega)
-            p_prec[i] = float(motion.period_precession)
-        except (ValueError, ZeroDivisionError, FloatingPointError, ArithmeticError):
-            # Degenerate states (ω = 0) have no period; NaN marks "undefined", not an error.
-            pass
+    # ω = 0 has no period: NaN marks "undefined", not an error
+    moving = np.all(np.isfinite(omega_BN_B), axis=1) & np.any(omega_BN_B != 0.0, axis=1)
+    if np.any(moving):
+        p_omega[moving], p_prec[moving] = periods(omega_BN_B[moving], I_B)
     return p_omega, p_prec
 
 
