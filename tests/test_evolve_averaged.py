@@ -8,7 +8,6 @@ from numpy.testing import assert_allclose
 from spinevo.dissipation import ConstantQLaw, TabulatedLaw, ViscousNutationLaw
 from spinevo.evolve import ExternalTorque, SolverSettings, evolve
 from spinevo.evolve.averaged import averaged_power
-from spinevo.evolve.cycle import cycle_average, orbit_period
 from spinevo.torquefree import TorqueFreeMotion
 
 I_STD = np.array([1.0, 2.0, 3.0])
@@ -39,15 +38,6 @@ def _crossing_times(t, I_d, levels):
 
 
 # ---------------------------------------------------------------- the cycle average
-@pytest.mark.parametrize("I_d", [1.2, 1.9, 2.0 - 1e-7, 2.0 - 1e-11, 2.0, 2.0 + 1e-11, 2.0 + 1e-7, 2.5, 2.99])
-def test_cycle_average_matches_torquefree_module(I_d):
-    """Panel Gauss-Legendre in u equals TorqueFreeMotion.cycle_average (rigid engineer) incl. near the separatrix."""
-    law = ViscousNutationLaw(1.0)
-    f = lambda om: law.power(om, I_STD)
-    ref = TorqueFreeMotion.from_invariants(2.0, I_d, I_STD).cycle_average(f, 64)
-    assert_allclose(cycle_average(f, 2.0, I_d, I_STD), ref, rtol=1e-11)  # both spectrally accurate; measured 3e-13
-
-
 @pytest.mark.parametrize("I_B", [[1.0, 2.0, 3.0], [3.0, 1.0, 2.0], [1.0, 1.0, 1.5], [0.5, 1.0, 1.0]],
                          ids=["sorted", "unsorted", "oblate", "prolate"])
 @pytest.mark.parametrize("law", [ViscousNutationLaw(1.0), ConstantQLaw(10.0, 1e3, 1.0, 1.0)], ids=["viscous", "constQ"])
@@ -68,11 +58,12 @@ def test_cycle_average_equals_time_average_of_integrated_motion(w):
     """<omega_1^2> over one period equals the trapezoid time average of the full torque-free integration."""
     H = np.linalg.norm(I_STD * w)
     I_d = H**2 / (w @ (I_STD * w))
-    P = orbit_period(H, I_d, I_STD)
+    motion = TorqueFreeMotion.from_invariants(H, I_d, I_STD)
+    P = motion.period_omega
     t = np.linspace(0.0, P, 4001)
     tr = evolve(w, Q0, I_STD, ViscousNutationLaw(0.0), P, SolverSettings(rtol=1e-12), t_save=t)
     # trapezoid on a periodic integrand is spectrally accurate; 1e-10 covers the integration error
-    assert_allclose(cycle_average(lambda om: om[:, 0] ** 2, H, I_d, I_STD),
+    assert_allclose(motion.cycle_average(lambda om: om[:, 0] ** 2),
                     np.trapezoid(tr.omega_BN_B[:, 0] ** 2, t) / P, rtol=1e-10)
 
 
@@ -196,10 +187,3 @@ def test_full_with_table_law_matches_averaged_with_table_law():
     avg = evolve(W_LAM, Q0, I_STD, table, 8000.0, SolverSettings(method="averaged", rtol=1e-10, save_every=40.0))
     assert full.status == "ok"
     assert_allclose(full.dynamic_inertia, avg.dynamic_inertia, atol=1e-7 * (I_STD.max() - I_STD.min()))
-
-
-@pytest.mark.parametrize("I_d", [1.1, 1.7, 1.999, 2.001, 2.4, 2.95])
-def test_orbit_period_matches_torquefree_module(I_d):
-    """orbit_period (used by the flexible package) equals TorqueFreeMotion.period_omega."""
-    ref = TorqueFreeMotion.from_invariants(2.0, I_d, I_STD).period_omega
-    assert_allclose(orbit_period(2.0, I_d, I_STD), ref, rtol=1e-12)  # same closed form 4K/lambda

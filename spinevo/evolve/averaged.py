@@ -7,7 +7,7 @@ only drains T at fixed H_N:
     dE_diss/dt = <P_d>,      I_d = |H|^2 / (2T),
 
 where <.> is the time average over one body-rate cycle of the torque-free motion (Jacobi
-elliptic form, :mod:`spinevo.evolve.cycle`). For a :class:`~spinevo.dissipation.TabulatedLaw`
+elliptic form, :mod:`spinevo.torquefree`). For a :class:`~spinevo.dissipation.TabulatedLaw`
 the table already holds cycle averages and is used directly. The external-power term is the
 secular average for an inertially fixed torque: over the precession about H the transverse part
 of omega_N averages out, leaving <omega_N> = (2T/|H|^2) H_N (so a torque along H spins the body
@@ -27,10 +27,10 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from spinevo.dissipation import table_power_nb
-from spinevo.evolve.cycle import _gauss_legendre, cycle_average
 from spinevo.evolve.cycle_nb import averaged_power_nb
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
 from spinevo.rotations import quat_to_dcm
+from spinevo.torquefree import TorqueFreeMotion
 
 __all__ = ["integrate_averaged", "averaged_power", "averaged_power_function", "phase0_rates",
            "representative_attitude"]
@@ -40,7 +40,7 @@ def averaged_power_function(law, I_B, settings: SolverSettings | None = None):
     """Return ``f(H, I_d) -> <P_d>`` (W), the cycle-averaged power on the torque-free orbit (H, I_d).
 
     Table laws already hold cycle averages; compiled laws use :func:`averaged_power_nb`; any
-    other law object with ``power(omega_B, I_B)`` uses :func:`spinevo.evolve.cycle.cycle_average`.
+    other law object with ``power(omega_B, I_B)`` uses :meth:`spinevo.torquefree.TorqueFreeMotion.cycle_average`.
     """
     I_B = np.ascontiguousarray(I_B, dtype=float)
     Imin, Imax = float(I_B.min()), float(I_B.max())
@@ -55,7 +55,7 @@ def averaged_power_function(law, I_B, settings: SolverSettings | None = None):
             return table_power_nb(float(H), float(I_d), spec.H_grid, spec.Id_grid, spec.P_table)
     elif hasattr(law, "numba_spec"):
         spec = law.numba_spec()
-        x, w = _gauss_legendre(n_nodes)
+        x, w = np.polynomial.legendre.leggauss(n_nodes)
 
         def f(H, I_d):
             return averaged_power_nb(spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table,
@@ -64,8 +64,8 @@ def averaged_power_function(law, I_B, settings: SolverSettings | None = None):
         def f(H, I_d):
             if I_d >= Imax or I_d <= Imin:
                 return 0.0
-            return cycle_average(lambda om: law.power(om, I_B), H, I_d, I_B,
-                                 panel_width=panel_width, n_nodes=n_nodes)
+            motion = TorqueFreeMotion.from_invariants(float(H), float(I_d), I_B)
+            return float(motion.cycle_average(lambda om: law.power(om, I_B)))
     return f
 
 

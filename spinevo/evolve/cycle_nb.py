@@ -1,6 +1,7 @@
 """Compiled cycle average of a law's P_d over one torque-free cycle (for the averaged integrator).
 
-Same orbit formulas and panel Gauss-Legendre rule as :mod:`spinevo.evolve.cycle`; the Jacobi
+The torque-free orbit in sorted-axis Jacobi form (as in :mod:`spinevo.torquefree`, Landau &
+Lifshitz §37), averaged with Gauss-Legendre panels of fixed width in u = lambda t; the Jacobi
 functions come from the arithmetic-geometric mean with the complementary parameter 1 - m
 computed without cancellation, so the rule stays accurate up to the separatrix
 (1 - m >= 1e-300; on the separatrix itself the saddle-point value is returned).

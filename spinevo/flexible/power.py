@@ -27,12 +27,12 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from spinevo.errors import check
-from spinevo.evolve.cycle import orbit_period
 from spinevo.flexible.joints import dissipated_increment
 from spinevo.flexible.model import ReducedSatellite, reduce_satellite
 from spinevo.flexible.run import run_flexible
 from spinevo.flexible.settings import FlexibleSettings
 from spinevo.hysteresis import increment_n1
+from spinevo.torquefree import TorqueFreeMotion
 
 import numba
 
@@ -78,8 +78,11 @@ def body_rate_period(structure, omega_B) -> float:
     H_B = I * w
     H = float(np.linalg.norm(H_B))
     T2 = float(w @ H_B)
-    P = orbit_period(H, H * H / T2, I)
-    return float(P) if np.isfinite(P) else 2 * np.pi / float(np.linalg.norm(w))
+    motion = TorqueFreeMotion.from_invariants(H, H * H / T2, I)
+    P = motion.period_omega
+    if motion.regime == "principal" or not np.isfinite(P):
+        return 2 * np.pi / float(np.linalg.norm(w))
+    return float(P)
 
 
 def first_appendage_frequency(structure, reduced: ReducedSatellite | None = None) -> float:
