@@ -19,6 +19,15 @@ run until consecutive cycle energies agree to ``shakedown_rtol``; near principal
 takes tens of cycles, and a one-cycle transient overestimates P_d by up to an order of magnitude
 (measured 16x at 0.5 % of the SAM width from the major axis for the loop-closure structure).
 
+Labelling a flexible state as a rigid one
+-----------------------------------------
+The rigid model carries the undeformed inertia; a flexible assembly at the same body rates
+carries more |H| and energy (its deformed inertia is larger, by ~(spin / first mode)^2 of the
+appendage share). :class:`EquivalentRigidMap` maps a flexible state to the rigid state with the
+same total energy and the same energy excess over the relaxed (steady deformed major-axis)
+spin; ``TableOptions(label="equivalent")`` places every node there, and the loop-closure
+validation reads the direct run through the same map.
+
 Only functions import :mod:`spinevo.flexible` (and so Exudyn); the module itself is numpy-only.
 """
 
@@ -35,8 +44,8 @@ from spinevo.dissipation import TabulatedLaw
 from spinevo.errors import check
 from spinevo.torquefree import TorqueFreeMotion
 
-__all__ = ["TableOptions", "NodePower", "TableBuild", "state_from_invariants", "id_nodes",
-           "node_power", "build_table", "table_key", "bouc_wen_law"]
+__all__ = ["TableOptions", "NodePower", "TableBuild", "EquivalentRigidMap", "equivalent_rigid_map",
+           "state_from_invariants", "id_nodes", "node_power", "build_table", "table_key", "bouc_wen_law"]
 
 _KEY_VERSION = "spinevo.dissipation_table v1"
 
@@ -73,6 +82,16 @@ class TableOptions:
         averaged ones. The run starts on the quasi-static loop after ``transient`` shakedown
         cycles (``quasi_static_initial``), so only the quasi-static-to-dynamic adjustment is
         discarded; the run is kept short because the state relaxes while it runs.
+    label : {"node", "equivalent"}
+        Where each node's power is placed in the table. "node": at the rigid state whose body
+        rates drive the node. "equivalent": at the rigid-equivalent state
+        (:class:`EquivalentRigidMap`: same total energy, same minimum energy at that |H|) of
+        the flexible assembly the node measured — for the direct method the run's mean |H_N|
+        and E over its averaging window, for the quasi-static method the flexible state made of
+        the node's body rates and the quasi-static panel state at phase 0 of its steady loop.
+        Use it wherever the deformed assembly's inertia differs noticeably from the undeformed
+        one (spin / first mode >~ 0.1): a flexible assembly with a rigid state's bus rates
+        carries more |H| and energy than that rigid state.
     """
 
     method: str = "quasi-static"
@@ -83,6 +102,7 @@ class TableOptions:
     shakedown_rtol: float = 1e-3
     dt: float | None = None
     direct_discard: int = 1
+    label: str = "node"
 
     def __post_init__(self) -> None:
         check(self.method in ("quasi-static", "direct"), "TableOptions.method", self.method,
@@ -98,12 +118,14 @@ class TableOptions:
               "None or a step > 0 s")
         check(isinstance(self.direct_discard, int) and not isinstance(self.direct_discard, bool)
               and self.direct_discard >= 0, "TableOptions.direct_discard", self.direct_discard, "an integer >= 0")
+        check(self.label in ("node", "equivalent"), "TableOptions.label", self.label, "'node' or 'equivalent'")
 
     def key(self) -> str:
         base = (self.method, self.steps_per_cycle, self.n_cycles, self.transient,
                 self.max_transient, self.shakedown_rtol, self.dt)
-        # direct_discard joins the key only where it acts (quasi-static cache keys unchanged)
-        return repr(base + (self.direct_discard,) if self.method == "direct" else base)
+        # direct_discard and label join the key only where they act (older cache keys unchanged)
+        label = () if self.label == "node" else (self.label,)
+        return repr(base + label if self.method != "direct" else base + (self.direct_discard,) + label)
 
 
 @dataclass(frozen=True)
@@ -127,6 +149,11 @@ class NodePower:
         Direct method: mean over the averaging window of the bus-rate dynamic inertia
         (omega_B . I_B^2 omega_B) / (omega_B . I_B omega_B) with the undeformed I_B (the
         flexible assembly does not conserve it, so it differs from the node); None otherwise.
+    H_flex, E_flex : float or None [kg m^2/s], [J]
+        |H_N| and total mechanical energy E of the flexible state the node measured (the input
+        of :meth:`EquivalentRigidMap.rigid`): direct method, means over the averaging window;
+        quasi-static method with ``label="equivalent"``, the state at phase 0 of the steady
+        loop; None otherwise.
     """
 
     P_d: float
@@ -137,6 +164,8 @@ class NodePower:
     period: float
     I_d_label: float | None = None
     I_d_bus_label: float | None = None
+    H_flex: float | None = None
+    E_flex: float | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -150,6 +179,121 @@ class TableBuild:
     converged: np.ndarray
     wall_s: float
     nodes: tuple = field(default=(), repr=False)
+    rigid_map: "EquivalentRigidMap | None" = field(default=None, repr=False)
+
+
+def _loglog(x, xs, ys):
+    """Power-law interpolation of ys(xs) at x, extrapolated with the end slopes (xs increasing, >= 2)."""
+    lx, lxs, lys = np.log(np.asarray(x, dtype=float)), np.log(xs), np.log(ys)
+    i = np.clip(np.searchsorted(lxs, lx) - 1, 0, lxs.size - 2)
+    slope = (lys[i + 1] - lys[i]) / (lxs[i + 1] - lxs[i])
+    return np.exp(lys[i] + slope * (lx - lxs[i]))
+
+
+@dataclass(frozen=True, eq=False)
+class EquivalentRigidMap:
+    """The rigid-body state equivalent to a state of the flexible assembly.
+
+    A flexible state has two invariants a rigid model can share: |H_N| (internal dissipation
+    conserves it) and the total mechanical energy E (kinetic + elastic + joint; only dissipation
+    lowers it). Its relaxed state at that |H| is the steady spin about the *deformed* major axis,
+    of energy E_min(|H|) — not the rigid H^2 / 2 I_max, because the centrifugal deflection changes
+    the inertia. The map sends (|H_N|, E) to the state (H_r, T_r) of the rigid body with the
+    undeformed principal inertia I_B for which
+
+        T_r = E,    H_r^2 / (2 I_max) = E_min(|H_N|),    so    I_d,r / I_max = E_min / E:
+
+    the same total energy and the same excess over the relaxed state, reaching I_max exactly
+    when the flexible assembly has relaxed; a dissipated power lowers T_r and E alike, so the
+    two models share dI_d/dt whenever they share P_d. The flexible separatrix (steady spin about
+    the deformed intermediate axis, energy E_sep(|H|)) maps to I_d,r = I_max E_min / E_sep.
+
+    Attributes
+    ----------
+    I_B : (3,) undeformed principal inertia [kg m^2]
+    H_major, E_major : (n,) |H_N| [kg m^2/s] and E [J] of solved steady major-axis spins
+    H_int, E_int : (n,) the same for the steady intermediate-axis spins
+        E_min(H), E_sep(H) are power-law interpolations between them (n >= 2, extrapolated
+        with the end slopes; E ~ H^2 to O((spin / first mode)^2)).
+    """
+
+    I_B: np.ndarray
+    H_major: np.ndarray
+    E_major: np.ndarray
+    H_int: np.ndarray
+    E_int: np.ndarray
+
+    def E_min(self, H) -> np.ndarray:
+        """Energy [J] of the steady deformed major-axis spin with |H_N| = H (the relaxed state)."""
+        return _loglog(H, self.H_major, self.E_major)
+
+    def E_sep(self, H) -> np.ndarray:
+        """Energy [J] of the steady deformed intermediate-axis spin with |H_N| = H (the separatrix)."""
+        return _loglog(H, self.H_int, self.E_int)
+
+    def rigid(self, H_flex, E_flex):
+        """(H_r [kg m^2/s], I_d,r [kg m^2]) of the rigid-equivalent state (class docstring)."""
+        E_min = self.E_min(H_flex)
+        Imax = float(self.I_B[2])
+        return np.sqrt(2.0 * Imax * E_min), Imax * E_min / np.asarray(E_flex, dtype=float)
+
+    def separatrix(self, H_flex) -> np.ndarray:
+        """Rigid-equivalent I_d [kg m^2] of the flexible separatrix at |H_N| = H_flex."""
+        return float(self.I_B[2]) * self.E_min(H_flex) / self.E_sep(H_flex)
+
+
+def equivalent_rigid_map(structure, H_values, *, reduced=None) -> EquivalentRigidMap:
+    """Solve the steady deformed major- and intermediate-axis spins of ``structure`` and return
+    the :class:`EquivalentRigidMap`.
+
+    Spins are solved at the rates H / I_max (H / I_int) for every value of ``H_values`` and at
+    1.01 times the largest (so the power law has a slope); their |H_N| and E are evaluated by
+    :func:`spinevo.flexible.run_flexible` at t = 0, the same accounting as any flexible run.
+    The major-axis hinges are on the virgin curve (:func:`spinevo.flexible.steady_spin_state`);
+    a shaken-down hinge at the same load stores a slightly different energy — of the order of
+    (1 - a) k u_y^2 per Bouc–Wen hinge, the uncertainty of the relaxed level.
+    """
+    from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
+    from spinevo.flexible.steady import steady_spin_state
+    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+    H = np.atleast_1d(np.asarray(H_values, dtype=float))
+    check(H.ndim == 1 and H.size >= 1 and bool(np.all(np.isfinite(H) & (H > 0))), "H_values", H_values,
+          "angular momenta > 0 kg m^2/s")
+    reduced = reduce_satellite(structure) if reduced is None else reduced
+    H = np.unique(np.concatenate([H, [1.01 * H.max()]]))
+    out = {}
+    for axis, inertia in (("major", I_B[2]), ("intermediate", I_B[1])):
+        hs, es = [], []
+        for h in H:
+            omega_B, initial, _ = steady_spin_state(structure, float(h / inertia), reduced, axis=axis)
+            run = run_flexible(structure, omega_B, t_end=4e-4, settings=FlexibleSettings(dt=1e-4), save_every=1e-4,
+                               initial=initial, reduced=reduced)
+            hs.append(float(np.linalg.norm(run.H_N[0])))
+            es.append(float(run.energy[0]))
+        order = np.argsort(hs)
+        out[axis] = (np.asarray(hs)[order], np.asarray(es)[order])
+    return EquivalentRigidMap(I_B, *out["major"], *out["intermediate"])
+
+
+def _equivalent_law(nodes, P, emap: EquivalentRigidMap, I_B, key: str) -> TabulatedLaw:
+    """The table with every node's power placed at its run's rigid-equivalent state."""
+    shape = P.shape
+    Hr, Ir = (np.array(a).reshape(shape) for a in zip(*(emap.rigid(n.H_flex, n.E_flex) for n in nodes)))
+    check(bool(np.all(np.diff(Ir, axis=1) > 0)) and bool(np.all((Ir > I_B[0]) & (Ir < I_B[2]))),
+          "TableOptions.label", "equivalent",
+          "node runs whose rigid-equivalent I_d keep the node order inside (I_min, I_max) (runs that relax "
+          "past their neighbours: use fewer cycles or a coarser I_d grid)")
+    H_lab = Hr.mean(axis=1)
+    check(bool(np.all(np.diff(H_lab) > 0)), "TableOptions.label", "equivalent",
+          "rigid-equivalent |H| labels that keep the H_grid order")
+    if shape[0] == 1:
+        return TabulatedLaw(H_lab, Ir[0], P, I_B, digest=key)
+    # several |H| rows: one common I_d grid (the rows' mean labels), each row interpolated onto it
+    # geometrically (linearly next to a zero node); the ends are held at the end nodes
+    grid = Ir.mean(axis=0)
+    rows = [np.exp(np.interp(grid, Ir[i], np.log(P[i]))) if np.all(P[i] > 0) else np.interp(grid, Ir[i], P[i])
+            for i in range(shape[0])]
+    return TabulatedLaw(H_lab, grid, np.array(rows), I_B, digest=key)
 
 
 def state_from_invariants(I_B, H: float, I_d: float) -> np.ndarray:
@@ -275,7 +419,22 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
             break
         n_tr, e_prev = 2 * n_tr, last
     P = last / period
-    return NodePower(max(P, 0.0), resid / period, ratio, n_tr, bool(converged), period)
+    H_flex = E_flex = None
+    if options.label == "equivalent":
+        H_flex, E_flex = _qs_flexible_state(structure, reduced, motion, n_tr + options.n_cycles, options.steps_per_cycle)
+    return NodePower(max(P, 0.0), resid / period, ratio, n_tr, bool(converged), period, None, None, H_flex, E_flex)
+
+
+def _qs_flexible_state(structure, reduced, motion, n_cycles: int, steps_per_cycle: int):
+    """|H_N| and E of the flexible assembly with the motion's body rates at phase 0 and the panels
+    on the quasi-static loop after ``n_cycles`` cycles (evaluated by run_flexible at t = 0)."""
+    from spinevo.flexible import FlexibleSettings, run_flexible
+    from spinevo.flexible.power import quasi_static_initial
+    omega_B = np.asarray(motion.omega_B(0.0), dtype=float)
+    init = quasi_static_initial(structure, omega_B, n_cycles, steps_per_cycle, reduced)
+    run = run_flexible(structure, omega_B, t_end=4e-4, settings=FlexibleSettings(dt=1e-4), save_every=1e-4,
+                       initial=init, reduced=reduced)
+    return float(np.linalg.norm(run.H_N[0])), float(run.energy[0])
 
 
 def _direct_node(structure, reduced, motion, options: TableOptions, ratio: float, period: float) -> NodePower:
@@ -304,7 +463,8 @@ def _direct_node(structure, reduced, motion, options: TableOptions, ratio: float
     w = run.omega_B[window]
     bus = float(np.mean(np.einsum("ni,i,ni->n", w, I_B**2, w) / np.einsum("ni,i,ni->n", w, I_B, w)))
     return NodePower(max(P, 0.0), math.hypot(scatter, ledger), ratio, options.transient, run.status == "ok", period,
-                     label, bus)
+                     label, bus, float(np.mean(np.linalg.norm(run.H_N[window], axis=1))),
+                     float(np.mean(run.energy[window])))
 
 
 def table_key(structure, H_grid, Id_grid, options: TableOptions | None = None) -> str:
@@ -337,7 +497,9 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
 
     Returns
     -------
-    TableBuild (law digest = :func:`table_key`)
+    TableBuild (law digest = :func:`table_key`). With ``options.label == "equivalent"`` the
+    law's grid is the nodes' rigid-equivalent labels (one |H| row: exactly; several: the rows'
+    mean labels, each row interpolated onto them) and ``rigid_map`` is the map used.
     """
     from spinevo.flexible.model import reduce_satellite
     from spinevo.flexible.power import first_appendage_frequency
@@ -370,9 +532,14 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
                     f"f/f_mode={node.frequency_ratio:.3f})  {el:.0f} s, ~{el / done * (n_all - done):.0f} s left",
                     progress)
     key = table_key(structure, H_grid, Id_grid, options)
-    law = TabulatedLaw(H_grid, Id_grid, P, I_B, digest=key)
+    emap = None
+    if options.label == "equivalent":
+        emap = equivalent_rigid_map(structure, H_grid, reduced=reduced)
+        law = _equivalent_law(nodes, P, emap, I_B, key)
+    else:
+        law = TabulatedLaw(H_grid, Id_grid, P, I_B, digest=key)
     return TableBuild(law=law, sigma=sig, frequency_ratio=rat, transient=ntr.astype(int), converged=conv,
-                      wall_s=time.perf_counter() - wall0, nodes=tuple(nodes))
+                      wall_s=time.perf_counter() - wall0, nodes=tuple(nodes), rigid_map=emap)
 
 
 def bouc_wen_law(structure, H_grid, Id_grid=None, options: TableOptions | None = None, *,

@@ -142,6 +142,18 @@ def test_direct_node_energy_label_moves_toward_the_major_axis(sat, direct_node):
     assert Id < d.I_d_label < upper
 
 
+def test_direct_node_reports_the_flexible_state_it_measured(sat, direct_node):
+    """Direct nodes carry their run's window-mean |H_N| and E (the input of the rigid-equivalent
+    label); |H_N| is the node's |H| plus what the deformed, flapping panel adds (the
+    (spin / first mode)^2 ~ 4 % effect on the panel's share: a few 1e-3, bound 2 %)."""
+    s, red, I_B, H = sat
+    Id, d = direct_node
+    assert d.H_flex is not None and abs(d.H_flex / H - 1) < 0.02
+    assert d.E_flex is not None and abs(d.E_flex / (H**2 / (2 * Id)) - 1) < 0.02
+    q = node_power(s, H, Id, TableOptions(steps_per_cycle=100), reduced=red)
+    assert q.H_flex is None and q.E_flex is None
+
+
 def test_direct_options_keys(sat):
     """direct_discard enters the cache key of direct tables only (quasi-static keys unchanged)."""
     assert TableOptions(direct_discard=3).key() == TableOptions().key()

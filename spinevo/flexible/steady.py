@@ -78,8 +78,8 @@ def _static_deflection(reduced: ReducedSatellite, omega_S, xs, c):
 
 
 def steady_spin_state(structure, spin_rate: float, reduced: ReducedSatellite | None = None, *,
-                      tol: float = 1e-14, max_iter: int = 200):
-    """Steady spin about the deformed major axis at ``spin_rate``.
+                      tol: float = 1e-14, max_iter: int = 200, axis: str = "major"):
+    """Steady spin about the deformed major (or intermediate, or minor) axis at ``spin_rate``.
 
     Parameters
     ----------
@@ -91,6 +91,10 @@ def steady_spin_state(structure, spin_rate: float, reduced: ReducedSatellite | N
         Convergence of the iteration: relative change of the reduced coordinates and of the
         spin axis per iteration.
     max_iter : int
+    axis : {"major", "intermediate", "minor"}
+        Principal axis of the deformed inertia to spin about. The intermediate-axis state is
+        the (unstable) fixed point whose energy at given |H| bounds the separatrix of the
+        deformed assembly; the major-axis state is the relaxed one (minimum energy at |H|).
 
     Returns
     -------
@@ -100,7 +104,7 @@ def steady_spin_state(structure, spin_rate: float, reduced: ReducedSatellite | N
     initial : dict
         ``{"q", "qd", "z"}`` for ``run_flexible(initial=...)`` (qd = 0).
     info : dict
-        iterations, tilt [rad] of the deformed major axis from the undeformed one,
+        iterations, tilt [rad] of the deformed axis from the undeformed one,
         CoM shift [m], residual.
 
     Notes
@@ -111,9 +115,12 @@ def steady_spin_state(structure, spin_rate: float, reduced: ReducedSatellite | N
     motion relative to the CoM.
     """
     check(np.isfinite(spin_rate) and spin_rate > 0, "spin_rate", spin_rate, "a rate > 0 rad/s")
+    axes = {"minor": 0, "intermediate": 1, "major": 2}
+    check(axis in axes, "axis", axis, "'major', 'intermediate' or 'minor'")
+    k = axes[axis]
     reduced = reduce_satellite(structure) if reduced is None else reduced
     _, dcm_BS = structure.principal_inertia()
-    e0 = dcm_BS[2]                      # undeformed major axis in S
+    e0 = dcm_BS[k]                      # undeformed principal axis in S
     e = e0.copy()
     qs = [np.zeros(am.n_red) for am in reduced.appendages]
     zs: list = []
@@ -124,7 +131,7 @@ def steady_spin_state(structure, spin_rate: float, reduced: ReducedSatellite | N
         qs_new, zs = _static_deflection(reduced, spin_rate * e, xs, c)
         _, _, J_new = _deformed_mass_properties(reduced, qs_new)
         _, V = np.linalg.eigh(J_new)
-        e_new = V[:, 2] * np.sign(V[:, 2] @ e)
+        e_new = V[:, k] * np.sign(V[:, k] @ e)
         scale = max(max(float(np.max(np.abs(q))) for q in qs_new), 1e-300)
         res = max(max(float(np.max(np.abs(a - b))) for a, b in zip(qs_new, qs)) / scale,
                   float(np.linalg.norm(e_new - e)))
