@@ -205,3 +205,15 @@ def test_equivalent_table_rejects_node_runs_that_cross(plain, monkeypatch):
     _fake_nodes(monkeypatch, lambda H, Id: 0.9 * (I[2] - Id) if Id < grid[1] else 0.0)
     with pytest.raises(ParameterError, match="label"):
         build_table(plain, [0.2], grid, TableOptions(method="direct", label="equivalent"), progress=None)
+
+
+def test_unloaded_spin_converges():
+    """GOES-like structure spun about its intermediate axis: the panels' centrifugal load
+    vanishes (deflection ~1e-18), and the fixed point must not compare round-off with round-off
+    (the residual is floored at 1e-9 rad or modal unit)."""
+    from spinevo.structure.goes import goes_like_satellite
+    s = goes_like_satellite()
+    I = s.principal_inertia()[0]
+    _, init, info = steady_spin_state(s, 2 * math.pi / 600 * I[2] / I[1], axis="intermediate")
+    assert info["residual"] <= 1e-10
+    assert max(float(np.max(np.abs(q))) for q in init["q"]) < 1e-12

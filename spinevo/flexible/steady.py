@@ -132,7 +132,9 @@ def steady_spin_state(structure, spin_rate: float, reduced: ReducedSatellite | N
         _, _, J_new = _deformed_mass_properties(reduced, qs_new)
         _, V = np.linalg.eigh(J_new)
         e_new = V[:, k] * np.sign(V[:, k] @ e)
-        scale = max(max(float(np.max(np.abs(q))) for q in qs_new), 1e-300)
+        # relative change, floored at 1e-9 (rad / modal units): a spin that leaves the panels
+        # unloaded (deflection ~1e-18, e.g. about a symmetric panel axis) has only round-off to compare
+        scale = max(max(float(np.max(np.abs(q))) for q in qs_new), 1e-9)
         res = max(max(float(np.max(np.abs(a - b))) for a, b in zip(qs_new, qs)) / scale,
                   float(np.linalg.norm(e_new - e)))
         qs, e = qs_new, e_new
