@@ -12,6 +12,7 @@ import importlib
 import importlib.util
 import pkgutil
 import sys
+import time
 from pathlib import Path
 
 from spinevo import __version__
@@ -67,11 +68,14 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     for name, module in modules:
         out = Path(args.out) / name.replace("-", "_") if args.out else None
         print(f"== validate {name}{' (fast)' if args.fast else ''}", flush=True)
+        wall0 = time.perf_counter()
         try:
             module.main(fast=args.fast, out=out)
         except AssertionError as exc:  # a physical claim of the validation failed: report, go on
             failed.append(name)
             print(f"spinevo: validation {name} FAILED: {exc}", file=sys.stderr, flush=True)
+        else:
+            print(f"== validate {name}: PASS ({time.perf_counter() - wall0:.0f} s)", flush=True)
     if failed:
         print(f"spinevo: {len(failed)} of {len(modules)} validations failed: {', '.join(failed)}",
               file=sys.stderr)
