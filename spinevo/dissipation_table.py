@@ -58,8 +58,11 @@ class TableOptions:
     ----------
     method : {"quasi-static", "direct"}
         ``spinevo.flexible.power.quasi_static_response`` along the analytic torque-free motion
-        (fast; valid for tumbling frequencies far below the first appendage mode: at
-        spin/first-mode = 0.2 it was measured ~20 % low, at 0.1 3-6 % low, error ~ (ratio)^2), or
+        (fast; valid for tumbling frequencies far below the first appendage mode, error
+        ~ (ratio)^2: for the loop-closure structure at spin/first-mode = 0.2 direct runs give
+        0.84-1.06 times it at the same body rates and 1.03-1.12 times it at the same
+        rigid-equivalent state, and the relaxation on it reaches 0.99 I_max 7 % later than on
+        the direct table — see validation/loop_closure/REPORT.md), or
         short direct Exudyn runs (see :func:`node_power`; slow; the state relaxes
         during the run, and the GA step must resolve the hinge response — for the loop-closure
         structure dt = 0.025 s inflated it by ~20 %, 6.25 ms is converged).

@@ -48,6 +48,7 @@ import numpy as np  # noqa: E402
 from spinevo.dissipation_table import (TableOptions, bouc_wen_law, build_table,  # noqa: E402
                                        equivalent_rigid_map, state_from_invariants)
 from spinevo.evolve import SolverSettings, evolve  # noqa: E402
+from spinevo.torquefree import TorqueFreeMotion  # noqa: E402
 from spinevo.hysteresis import BoucWen  # noqa: E402
 from spinevo.structure.satellite import JointLaw, seed_satellite  # noqa: E402
 
@@ -262,7 +263,7 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     # local dissipated power of the direct run (E_diss slope over one smoothing window) against
     # the tables at the direct run's rigid-equivalent state
     p_rows = []
-    for tc in (300.0, 1000.0, 2000.0, 3000.0, 5000.0, 8000.0, 11000.0):
+    for tc in (100.0, 200.0, 300.0, 400.0, 1000.0, 2000.0, 3000.0, 5000.0, 8000.0, 11000.0):
         if tc + case.smooth_window > run.t[-1]:
             continue
         i0, i1, ic = (int(np.searchsorted(run.t, x)) for x in (tc - case.smooth_window, tc + case.smooth_window, tc))
@@ -272,7 +273,8 @@ def main(fast: bool = False, out=None, case: Case | None = None):
                            P_qs=float(law_qs.power_at(H_r[ic], Id_map[ic]))))
     nodes = [dict(Id_node=float(grid[j] / Imax), Id_label=float(law.Id_grid[j + 1] / Imax),
                   P_law=float(law.P_table[0, j + 1]), P_qs_label=float(law_qs.power_at(H0, law.Id_grid[j + 1])),
-                  Id_label_qs=float(law_qs.Id_grid[j + 1] / Imax), P_qs=float(law_qs.P_table[0, j + 1]))
+                  Id_label_qs=float(law_qs.Id_grid[j + 1] / Imax), P_qs=float(law_qs.P_table[0, j + 1]),
+                  period=float(TorqueFreeMotion.from_invariants(H0, float(grid[j]), I_B).period_omega))
              for j in range(grid.size)]
     spin_ratio = (H0 / Imax) / w_mode
     bw = s.appendages[0].joint.bouc_wen
@@ -503,6 +505,9 @@ def discussion(S) -> str:
     Iint = S["I_B"][1] / Imax
     body = [n["P_law"] / n["P_qs_label"] for n in nodes if Iint + 0.03 < n["Id_label"] < 0.99]
     shift = [(n["Id_label"] - n["Id_node"]) * 100 for n in nodes]
+    lam_runs = [n.get("period", float("nan")) * (S["case"].get("table_discard", 1) + S["case"].get("table_cycles", 2))
+                for n in nodes if abs(n["Id_node"] - Iint) < 0.01]
+    sep_t = S["separatrix_s"]["direct, rigid-equivalent"]
     nc = S.get("node_checks") or []
     sc = S.get("sam_control") or {}
     r_long = [r["P_longer"] / r["P"] for r in nc]
@@ -524,6 +529,14 @@ most {S['shape_rel_to_span'] * 100:.1f} % of the relaxation span. Along the dire
 {_rng([r['P_direct'] / r['P_table'] for r in pr], '.3f')} times the table at the run's own mapped state
 ({_rng([x[1] for x in sc.get('P_ratio', [])], '.3f')} in the SAM control, whose t99 differs by
 {_pct(sc.get('t99_direct', float('nan')), sc.get('t99_rigid', float('nan')))}).
+
+**The separatrix crossing is the loosest match.** Before it the body-rate period grows without
+bound, so the node runs ({S['case'].get('table_discard', 1) + S['case'].get('table_cycles', 2)} periods) next to the separatrix last
+{_rng(lam_runs, '.0f')} s of a LAM phase that lasts {sep_t:.0f} s in the direct run: each is an average over a
+stretch of the relaxation, placed at its mean state, where P_d(I_d) has structure (the tables
+above are not monotone there). The direct power in the LAM phase is
+{_rng([r['P_direct'] / r['P_table'] for r in pr if r['t'] < sep_t], '.3f')} times the table (t < {sep_t:.0f} s, windows of
++-{S['case']['smooth_window']:.0f} s), and the direct run crosses later.
 
 **Why a map, and which one.** The long-horizon model is a rigid body with the undeformed
 inertia; the flexible assembly is not. Started from the rigid state's bus rates, the direct
@@ -579,10 +592,15 @@ loop.
 - Integration step (earlier investigation): GA at dt = 0.025 s inflated the flap-hinge response
   by ~20 % within 300 s against RK44 at 2 ms, GA at 6.25 ms agreed with RK44 to 0.3 %; this run
   and its direct table use dt = {S['case']['dt']} s (the node check above repeats the dt/2 part).
-- Second regime, spin / first mode = 0.1, run by the session-1 version of this script (node
-  labels, quasi-static law, energy-equivalent reading; {scr}; 21 min wall then, the current
-  script also builds the direct table): t99 within +1.5 % / -5.6 %, separatrix crossing 13-18 %
-  early; not re-run with the map.
+- Second regime, spin / first mode = 0.10 (20-s spin period, 130 000 s direct run), run with the
+  map by this script ({scr}; 23 min wall; run during session 2 just before the
+  quasi-static table got the map, so its quasi-static comparison carried node labels — the direct
+  table, the map and the asserted comparison are as here):
+  all three claims pass. t99 long-horizon 85103 s, direct rigid-equivalent 85580 s (+0.6 %);
+  separatrix crossing -5.2 %; history within 1.9 % of the span; direct power / table at the
+  mapped state 1.006-1.036 in its SAM control. The session-1 readings there: rigid H0, T0 +9.4 %,
+  bus rates +1.5 %; the node-labelled quasi-static table +8.0 %. (In session 1, on the
+  quasi-static law alone, this regime gave t99 +1.5 % / -5.6 % and a crossing 13-18 % early.)
 """
 
 
