@@ -23,7 +23,7 @@ Labelling a flexible state as a rigid one
 -----------------------------------------
 The rigid model carries the undeformed inertia; a flexible assembly at the same body rates
 carries more |H| and energy (its deformed inertia is larger, by ~(spin / first mode)^2 of the
-appendage share). :class:`EquivalentRigidMap` maps a flexible state to the rigid state with the
+appendage share). :class:`spinevo.rigid_equivalent.EquivalentRigidMap` maps a flexible state to the rigid state with the
 same total energy and the same energy excess over the relaxed (steady deformed major-axis)
 spin; ``TableOptions(label="equivalent")`` places every node there, and the loop-closure
 validation reads the direct run through the same map.
@@ -42,10 +42,11 @@ import numpy as np
 
 from spinevo.dissipation import TabulatedLaw
 from spinevo.errors import check
+from spinevo.rigid_equivalent import EquivalentRigidMap, equivalent_rigid_map
 from spinevo.torquefree import TorqueFreeMotion
 
-__all__ = ["TableOptions", "NodePower", "TableBuild", "EquivalentRigidMap", "equivalent_rigid_map",
-           "state_from_invariants", "id_nodes", "node_power", "build_table", "table_key", "bouc_wen_law"]
+__all__ = ["TableOptions", "NodePower", "TableBuild", "state_from_invariants", "id_nodes", "node_power",
+           "build_table", "table_key", "bouc_wen_law"]
 
 _KEY_VERSION = "spinevo.dissipation_table v1"
 
@@ -183,99 +184,6 @@ class TableBuild:
     wall_s: float
     nodes: tuple = field(default=(), repr=False)
     rigid_map: "EquivalentRigidMap | None" = field(default=None, repr=False)
-
-
-def _loglog(x, xs, ys):
-    """Power-law interpolation of ys(xs) at x, extrapolated with the end slopes (xs increasing, >= 2)."""
-    lx, lxs, lys = np.log(np.asarray(x, dtype=float)), np.log(xs), np.log(ys)
-    i = np.clip(np.searchsorted(lxs, lx) - 1, 0, lxs.size - 2)
-    slope = (lys[i + 1] - lys[i]) / (lxs[i + 1] - lxs[i])
-    return np.exp(lys[i] + slope * (lx - lxs[i]))
-
-
-@dataclass(frozen=True, eq=False)
-class EquivalentRigidMap:
-    """The rigid-body state equivalent to a state of the flexible assembly.
-
-    A flexible state has two invariants a rigid model can share: |H_N| (internal dissipation
-    conserves it) and the total mechanical energy E (kinetic + elastic + joint; only dissipation
-    lowers it). Its relaxed state at that |H| is the steady spin about the *deformed* major axis,
-    of energy E_min(|H|) — not the rigid H^2 / 2 I_max, because the centrifugal deflection changes
-    the inertia. The map sends (|H_N|, E) to the state (H_r, T_r) of the rigid body with the
-    undeformed principal inertia I_B for which
-
-        T_r = E,    H_r^2 / (2 I_max) = E_min(|H_N|),    so    I_d,r / I_max = E_min / E:
-
-    the same total energy and the same excess over the relaxed state, reaching I_max exactly
-    when the flexible assembly has relaxed; a dissipated power lowers T_r and E alike, so the
-    two models share dI_d/dt whenever they share P_d. The flexible separatrix (steady spin about
-    the deformed intermediate axis, energy E_sep(|H|)) maps to I_d,r = I_max E_min / E_sep.
-
-    Attributes
-    ----------
-    I_B : (3,) undeformed principal inertia [kg m^2]
-    H_major, E_major : (n,) |H_N| [kg m^2/s] and E [J] of solved steady major-axis spins
-    H_int, E_int : (n,) the same for the steady intermediate-axis spins
-        E_min(H), E_sep(H) are power-law interpolations between them (n >= 2, extrapolated
-        with the end slopes; E ~ H^2 to O((spin / first mode)^2)).
-    """
-
-    I_B: np.ndarray
-    H_major: np.ndarray
-    E_major: np.ndarray
-    H_int: np.ndarray
-    E_int: np.ndarray
-
-    def E_min(self, H) -> np.ndarray:
-        """Energy [J] of the steady deformed major-axis spin with |H_N| = H (the relaxed state)."""
-        return _loglog(H, self.H_major, self.E_major)
-
-    def E_sep(self, H) -> np.ndarray:
-        """Energy [J] of the steady deformed intermediate-axis spin with |H_N| = H (the separatrix)."""
-        return _loglog(H, self.H_int, self.E_int)
-
-    def rigid(self, H_flex, E_flex):
-        """(H_r [kg m^2/s], I_d,r [kg m^2]) of the rigid-equivalent state (class docstring)."""
-        E_min = self.E_min(H_flex)
-        Imax = float(self.I_B[2])
-        return np.sqrt(2.0 * Imax * E_min), Imax * E_min / np.asarray(E_flex, dtype=float)
-
-    def separatrix(self, H_flex) -> np.ndarray:
-        """Rigid-equivalent I_d [kg m^2] of the flexible separatrix at |H_N| = H_flex."""
-        return float(self.I_B[2]) * self.E_min(H_flex) / self.E_sep(H_flex)
-
-
-def equivalent_rigid_map(structure, H_values, *, reduced=None) -> EquivalentRigidMap:
-    """Solve the steady deformed major- and intermediate-axis spins of ``structure`` and return
-    the :class:`EquivalentRigidMap`.
-
-    Spins are solved at the rates H / I_max (H / I_int) for every value of ``H_values`` and at
-    1.01 times the largest (so the power law has a slope); their |H_N| and E are evaluated by
-    :func:`spinevo.flexible.run_flexible` at t = 0, the same accounting as any flexible run.
-    The major-axis hinges are on the virgin curve (:func:`spinevo.flexible.steady_spin_state`);
-    a shaken-down hinge at the same load stores a slightly different energy — of the order of
-    (1 - a) k u_y^2 per Bouc–Wen hinge, the uncertainty of the relaxed level.
-    """
-    from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
-    from spinevo.flexible.steady import steady_spin_state
-    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
-    H = np.atleast_1d(np.asarray(H_values, dtype=float))
-    check(H.ndim == 1 and H.size >= 1 and bool(np.all(np.isfinite(H) & (H > 0))), "H_values", H_values,
-          "angular momenta > 0 kg m^2/s")
-    reduced = reduce_satellite(structure) if reduced is None else reduced
-    H = np.unique(np.concatenate([H, [1.01 * H.max()]]))
-    out = {}
-    for axis, inertia in (("major", I_B[2]), ("intermediate", I_B[1])):
-        hs, es = [], []
-        for h in H:
-            omega_B, initial, _ = steady_spin_state(structure, float(h / inertia), reduced, axis=axis)
-            run = run_flexible(structure, omega_B, t_end=4e-4, settings=FlexibleSettings(dt=1e-4), save_every=1e-4,
-                               initial=initial, reduced=reduced)
-            hs.append(float(np.linalg.norm(run.H_N[0])))
-            es.append(float(run.energy[0]))
-        order = np.argsort(hs)
-        out[axis] = (np.asarray(hs)[order], np.asarray(es)[order])
-    return EquivalentRigidMap(I_B, *out["major"], *out["intermediate"])
 
 
 def _equivalent_law(nodes, P, emap: EquivalentRigidMap, I_B, key: str) -> TabulatedLaw:

@@ -12,12 +12,12 @@ import pytest
 from numpy.testing import assert_allclose
 
 import spinevo.dissipation_table as dt_mod
-from spinevo.dissipation_table import (EquivalentRigidMap, TableOptions, build_table, equivalent_rigid_map,
-                                       state_from_invariants)
+from spinevo.dissipation_table import TableOptions, build_table, state_from_invariants
 from spinevo.errors import ParameterError
 from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
 from spinevo.flexible.steady import steady_spin_state
 from spinevo.hysteresis import BoucWen
+from spinevo.rigid_equivalent import EquivalentRigidMap, equivalent_rigid_map
 from spinevo.structure.satellite import JointLaw, seed_satellite
 
 

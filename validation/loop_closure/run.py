@@ -13,7 +13,7 @@ panel with a strong, soft Bouc–Wen hinge) tumbles at a 10-s spin period from a
   direct run) through ``spinevo.evolve.evolve`` (full integrator; averaged one on the plot too).
 
 The flexible assembly is compared with the rigid model through one map,
-``spinevo.dissipation_table.EquivalentRigidMap``: a flexible state (|H_N|, E) is the rigid state
+``spinevo.rigid_equivalent.EquivalentRigidMap``: a flexible state (|H_N|, E) is the rigid state
 with T = E and H^2 / 2 I_max = E_min(|H_N|) (the energy of the steady spin about the deformed
 major axis), so I_d / I_max = E_min / E. The direct run is read through it, every table node is
 placed at its node run's mapped state (``label="equivalent"``), and the long-horizon model
@@ -45,11 +45,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from spinevo.dissipation_table import (TableOptions, bouc_wen_law, build_table,  # noqa: E402
-                                       equivalent_rigid_map, state_from_invariants)
+from spinevo.dissipation_table import TableOptions, bouc_wen_law, build_table, state_from_invariants  # noqa: E402
 from spinevo.evolve import SolverSettings, evolve  # noqa: E402
 from spinevo.torquefree import TorqueFreeMotion  # noqa: E402
 from spinevo.hysteresis import BoucWen  # noqa: E402
+from spinevo.rigid_equivalent import equivalent_rigid_map  # noqa: E402
 from spinevo.structure.satellite import JointLaw, seed_satellite  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -547,7 +547,7 @@ deformed major axis has {(S['E_min0'] / (S['direct_H0']**2 / (2 * Imax)) - 1) * 
 axis and P_d falls as a steep power of that distance, so a reading that is off by a few tenths
 of a percent of I_max moves t99 by tens of percent. The two states can share only what both
 models conserve or account exactly: |H| and the energy above the relaxed state. The map
-(`spinevo.dissipation_table.EquivalentRigidMap`) sends the flexible (|H_N|, E) to the rigid state with
+(`spinevo.rigid_equivalent.EquivalentRigidMap`) sends the flexible (|H_N|, E) to the rigid state with
 T = E and H^2/2 I_max = E_min(|H_N|), so I_d/I_max = E_min/E. It reaches I_max exactly when
 the flexible assembly has relaxed, a dissipated power lowers both energies alike, and it uses
 nothing fitted to the comparison: E_min comes from the steady-spin solver, E and |H_N| from the
