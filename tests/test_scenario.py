@@ -708,3 +708,22 @@ def test_reference_lists_every_key_and_suffix():
         assert f"`{key.name}`" in ref
         for sfx in key.suffixes:
             assert f"`{key.name}{sfx}`" in ref
+
+
+def test_bouc_wen_law_warns_outside_the_quasi_static_regime():
+    """The scenario law is the quasi-static table at rigid-node labels, whose error grows like
+    (spin / first appendage mode)^2: a 10-s spin of the seed model (ratio ~0.27) is warned about,
+    its shipped 600-s spin (ratio 0.0044) is not."""
+    import warnings
+
+    from spinevo.scenario.model import QUASI_STATIC_LIMIT, warn_outside_quasi_static_regime
+    slow = load_scenario(ROOT / "scenarios" / "seed_asymmetric_600s.toml")
+    fast = slow.with_overrides({"initial.spin_period": 10.0})
+    for scn, warned in ((slow, False), (fast, True)):
+        I = scn.structure().principal_inertia()[0]
+        w0, _ = scn.initial_state()
+        with warnings.catch_warnings(record=True) as got:
+            warnings.simplefilter("always")
+            ratio = warn_outside_quasi_static_regime(scn, scn.structure(), float(np.linalg.norm(I * w0) / I[2]))
+        assert (ratio > QUASI_STATIC_LIMIT) is warned
+        assert [("first appendage mode" in str(w.message)) for w in got] == ([True] if warned else [])

@@ -314,8 +314,34 @@ def _bouc_wen_law(scn: Scenario):
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     omega0, _ = scn.initial_state()
     H0 = float(np.linalg.norm(I_B * omega0))
+    warn_outside_quasi_static_regime(scn, structure, H0 / float(I_B[2]))
     Id_grid = table_grid(I_B, scn.dissipation.table_points)
     return bouc_wen_law(structure, [H0], Id_grid, progress=sys.stderr)
+
+
+QUASI_STATIC_LIMIT = 0.1  # spin / first appendage mode above which the scenario law is warned about
+
+
+def warn_outside_quasi_static_regime(scn: Scenario, structure, spin_rate: float) -> float:
+    """Warn when the spin rate is not small against the first appendage mode; returns the ratio.
+
+    A scenario's Bouc-Wen table is the quasi-static solve labelled at its rigid nodes. Both
+    approximations grow like (spin / first mode)^2: measured for the loop-closure structure at
+    0.2, the flexible assembly's states sit up to 0.85 % of I_max from the rigid nodes and the
+    relaxation on the quasi-static table ends 7 % later than on direct runs
+    (validation/loop_closure/REPORT.md); at the main job's 0.04 the shift is 2.4e-4 of the
+    distance to I_max. Above ``QUASI_STATIC_LIMIT`` = 0.1 the scenario says so.
+    """
+    import warnings
+    from spinevo.flexible.power import first_appendage_frequency
+    ratio = float(spin_rate / first_appendage_frequency(structure))
+    if ratio > QUASI_STATIC_LIMIT:
+        warnings.warn(f"{scn.source_file}: spin rate / first appendage mode = {ratio:.3f} > {QUASI_STATIC_LIMIT}: "
+                      "the quasi-static Bouc-Wen table and its rigid-node labels lose accuracy like the square of "
+                      "this ratio (at 0.2, ~7 % in the relaxation time; validation/loop_closure/REPORT.md); a "
+                      "direct-run table with TableOptions(method='direct', label='equivalent') is the remedy",
+                      stacklevel=2)
+    return ratio
 
 
 @functools.lru_cache(maxsize=32)

@@ -297,7 +297,9 @@ KEYS: tuple[Key, ...] = (
         "principal axis plus n Chebyshev nodes (up to 4 n nodes; spinevo.scenario.model."
         "table_grid), each a quasi-static Bouc-Wen solve of the structure run to its steady "
         "(shaken-down) loop (spinevo.dissipation_table; about a second each); the table is "
-        "cached by structure digest under $SPINEVO_CACHE or ~/.cache/spinevo.", minimum=2.0,
+        "cached by structure digest under $SPINEVO_CACHE or ~/.cache/spinevo. A spin rate above "
+        "0.1 of the first appendage mode is warned about (the quasi-static table's error grows "
+        "like the square of that ratio).", minimum=2.0,
         default_doc="6 for law 'bouc_wen'"),
     # --- solver
     Key("solver.method", "choice", "-", "'full' resolves every rotation; 'averaged' steps the "
