@@ -262,13 +262,14 @@ def _torque_free_rates(motion: TorqueFreeMotion, I_B: np.ndarray, dcm_BS: np.nda
 
 
 def _qs_cycles(structure, reduced, motion, I_B, dcm_BS, n_total: int, steps_per_cycle: int):
-    """Per-cycle dissipated energies (n_total,) [J] of one quasi-static history from the virgin state."""
+    """Per-cycle dissipated energies (n_total,) [J] of one quasi-static history from the virgin
+    state, and the history itself (its end is phase 0 of the motion)."""
     from spinevo.flexible.power import quasi_static_response
     period = float(motion.period_omega)
     qs = quasi_static_response(structure, None, n_total * period, steps_per_cycle, reduced,
                                rates_S=_torque_free_rates(motion, I_B, dcm_BS), period=period)
     idx = np.minimum(np.arange(n_total + 1) * steps_per_cycle, qs.t.size - 1)
-    return np.diff(qs.E_diss[idx])
+    return np.diff(qs.E_diss[idx]), qs
 
 
 def node_power(structure, H: float, I_d: float, options: TableOptions | None = None, *,
@@ -320,7 +321,7 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
         return _direct_node(structure, reduced, motion, options, ratio, period)
     n_tr, e_prev = options.transient, None
     while True:
-        e = _qs_cycles(structure, reduced, motion, I_B, dcm_BS, n_tr + options.n_cycles, options.steps_per_cycle)
+        e, qs = _qs_cycles(structure, reduced, motion, I_B, dcm_BS, n_tr + options.n_cycles, options.steps_per_cycle)
         last = float(np.mean(e[-options.n_cycles:]))
         # a slowly ratcheting z changes little from one cycle to the next yet is far from its
         # limit: require agreement with the attempt of half the transient as well
@@ -332,19 +333,18 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
     P = last / period
     H_flex = E_flex = None
     if options.label == "equivalent":
-        H_flex, E_flex = _qs_flexible_state(structure, reduced, motion, n_tr + options.n_cycles, options.steps_per_cycle)
+        H_flex, E_flex = _qs_flexible_state(structure, reduced, motion, qs)
     return NodePower(max(P, 0.0), resid / period, ratio, n_tr, bool(converged), period, None, None, H_flex, E_flex)
 
 
-def _qs_flexible_state(structure, reduced, motion, n_cycles: int, steps_per_cycle: int):
+def _qs_flexible_state(structure, reduced, motion, qs):
     """|H_N| and E of the flexible assembly with the motion's body rates at phase 0 and the panels
-    on the quasi-static loop after ``n_cycles`` cycles (evaluated by run_flexible at t = 0)."""
+    in the state that ends the quasi-static history ``qs`` (evaluated by run_flexible at t = 0)."""
     from spinevo.flexible import FlexibleSettings, run_flexible
-    from spinevo.flexible.power import quasi_static_initial
+    from spinevo.flexible.power import initial_from_response
     omega_B = np.asarray(motion.omega_B(0.0), dtype=float)
-    init = quasi_static_initial(structure, omega_B, n_cycles, steps_per_cycle, reduced)
     run = run_flexible(structure, omega_B, t_end=4e-4, settings=FlexibleSettings(dt=1e-4), save_every=1e-4,
-                       initial=init, reduced=reduced)
+                       initial=initial_from_response(qs, reduced), reduced=reduced)
     return float(np.linalg.norm(run.H_N[0])), float(run.energy[0])
 
 

@@ -129,8 +129,9 @@ def test_equivalent_label_options():
 
 def test_quasi_static_node_reports_its_flexible_state(bouc_wen):
     """With label = 'equivalent' a quasi-static node carries the flexible state of its body rates
-    and quasi-static panel: the power is unchanged, and that state is the direct run's starting
-    state (same builder), so it matches a direct node's start to round-off."""
+    and quasi-static panel: the power is unchanged, and that state is the one a direct node run
+    starts from (``quasi_static_initial``, whose history is driven by Euler's equations integrated
+    at rtol 1e-12 instead of the analytic motion), so the two agree to that tolerance."""
     s, red = bouc_wen
     I = s.principal_inertia()[0]
     H, Id = _H(s, 10.0), I[2] - 0.3 * (I[2] - I[1])

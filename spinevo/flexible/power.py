@@ -292,7 +292,12 @@ def quasi_static_initial(structure, omega_B, transient: int = 1, steps_per_cycle
     reduced = reduce_satellite(structure) if reduced is None else reduced
     period = body_rate_period(structure, omega_B)
     t_end = max(transient, 1e-3) * period
-    qs = quasi_static_response(structure, omega_B, t_end, steps_per_cycle, reduced)
+    return initial_from_response(quasi_static_response(structure, omega_B, t_end, steps_per_cycle, reduced), reduced)
+
+
+def initial_from_response(qs: QuasiStaticResponse, reduced: ReducedSatellite) -> dict:
+    """``run_flexible(initial=...)`` state at the end of a quasi-static response: the reduced
+    coordinates, their rates (one-sided second-order difference) and the Bouc–Wen states z."""
     dt = qs.t[1] - qs.t[0]
     q, qd, col = [], [], 0
     for am, eta in zip(reduced.appendages, qs.eta):
