@@ -339,13 +339,11 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
 
 def _qs_flexible_state(structure, reduced, motion, qs):
     """|H_N| and E of the flexible assembly with the motion's body rates at phase 0 and the panels
-    in the state that ends the quasi-static history ``qs`` (evaluated by run_flexible at t = 0)."""
-    from spinevo.flexible import FlexibleSettings, run_flexible
+    in the state that ends the quasi-static history ``qs``."""
+    from spinevo.flexible import initial_invariants
     from spinevo.flexible.power import initial_from_response
-    omega_B = np.asarray(motion.omega_B(0.0), dtype=float)
-    run = run_flexible(structure, omega_B, t_end=4e-4, settings=FlexibleSettings(dt=1e-4), save_every=1e-4,
-                       initial=initial_from_response(qs, reduced), reduced=reduced)
-    return float(np.linalg.norm(run.H_N[0])), float(run.energy[0])
+    return initial_invariants(structure, np.asarray(motion.omega_B(0.0), dtype=float),
+                              initial_from_response(qs, reduced), reduced)
 
 
 def _direct_node(structure, reduced, motion, options: TableOptions, ratio: float, period: float) -> NodePower:

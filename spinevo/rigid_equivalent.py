@@ -91,13 +91,12 @@ def equivalent_rigid_map(structure, H_values, *, reduced=None) -> EquivalentRigi
 
     Spins are solved at the rates H / I_max (H / I_int) for every value of ``H_values`` and at
     1.01 times the largest (so the power law has a slope); their |H_N| and E are evaluated by
-    :func:`spinevo.flexible.run_flexible` at t = 0, the same accounting as any flexible run.
+    :func:`spinevo.flexible.initial_invariants`, the same accounting as any flexible run.
     The major-axis hinges are on the virgin curve (:func:`spinevo.flexible.steady_spin_state`);
     a shaken-down hinge at the same load stores a slightly different energy — of the order of
     (1 - a) k u_y^2 per Bouc–Wen hinge, the uncertainty of the relaxed level.
     """
-    from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
-    from spinevo.flexible.steady import steady_spin_state
+    from spinevo.flexible import initial_invariants, reduce_satellite, steady_spin_state
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     H = np.atleast_1d(np.asarray(H_values, dtype=float))
     check(H.ndim == 1 and H.size >= 1 and bool(np.all(np.isfinite(H) & (H > 0))), "H_values", H_values,
@@ -109,10 +108,9 @@ def equivalent_rigid_map(structure, H_values, *, reduced=None) -> EquivalentRigi
         hs, es = [], []
         for h in H:
             omega_B, initial, _ = steady_spin_state(structure, float(h / inertia), reduced, axis=axis)
-            run = run_flexible(structure, omega_B, t_end=4e-4, settings=FlexibleSettings(dt=1e-4), save_every=1e-4,
-                               initial=initial, reduced=reduced)
-            hs.append(float(np.linalg.norm(run.H_N[0])))
-            es.append(float(run.energy[0]))
+            h_flex, e_flex = initial_invariants(structure, omega_B, initial, reduced)
+            hs.append(h_flex)
+            es.append(e_flex)
         order = np.argsort(hs)
         out[axis] = (np.asarray(hs)[order], np.asarray(es)[order])
     return EquivalentRigidMap(I_B, *out["major"], *out["intermediate"])

@@ -14,7 +14,7 @@ from numpy.testing import assert_allclose
 import spinevo.dissipation_table as dt_mod
 from spinevo.dissipation_table import TableOptions, build_table, state_from_invariants
 from spinevo.errors import ParameterError
-from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
+from spinevo.flexible import FlexibleSettings, initial_invariants, reduce_satellite, run_flexible
 from spinevo.flexible.steady import steady_spin_state
 from spinevo.hysteresis import BoucWen
 from spinevo.rigid_equivalent import EquivalentRigidMap, equivalent_rigid_map
@@ -45,8 +45,7 @@ def test_relaxed_state_maps_to_the_major_axis(bouc_wen):
     H = _H(s, 10.0)
     emap = equivalent_rigid_map(s, [H], reduced=red)
     w, init, _ = steady_spin_state(s, 1.005 * H / I[2], red)
-    run = run_flexible(s, w, t_end=4e-4, settings=FlexibleSettings(dt=1e-4), save_every=1e-4, initial=init, reduced=red)
-    H_s, E_s = float(np.linalg.norm(run.H_N[0])), float(run.energy[0])
+    H_s, E_s = initial_invariants(s, w, init, red)
     assert emap.H_major[0] < H_s < emap.H_major[-1]
     H_r, I_r = emap.rigid(H_s, E_s)
     assert_allclose(I_r, I[2], rtol=1e-6)
