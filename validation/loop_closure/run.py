@@ -111,6 +111,12 @@ def running_mean(t, y, window) -> np.ndarray:
     return out
 
 
+def window_power(run, t_c: float, half: float):
+    """Direct dissipated power [W]: the E_diss slope over t_c +- half; and the sample index of t_c."""
+    i0, i1, ic = (int(np.searchsorted(run.t, x)) for x in (t_c - half, t_c + half, t_c))
+    return float((run.E_diss[i1] - run.E_diss[i0]) / (run.t[i1] - run.t[i0])), ic
+
+
 def relaxation_exponent(structure, reduced, I_B, periods=(20.0, 14.142, 10.0)):
     """tau(omega) from I_d = I_max - 0.5 w to I_max - 0.1 w (w = I_max - I_int); fitted slope."""
     w = I_B[2] - I_B[1]
@@ -144,8 +150,7 @@ def sam_control(case: Case, structure, reduced, I_B, law, H0, emap, frac=0.93, t
                   SolverSettings(method="full", save_every=5.0))
     ratio = []
     for tc in (500.0, 1000.0, 3000.0, 5000.0, 8000.0):
-        i0, i1, ic = (int(np.searchsorted(run.t, x)) for x in (tc - case.smooth_window, tc + case.smooth_window, tc))
-        P_dir = float((run.E_diss[i1] - run.E_diss[i0]) / (run.t[i1] - run.t[i0]))
+        P_dir, ic = window_power(run, tc, case.smooth_window)
         ratio.append((tc, P_dir / float(law.power_at(H_r[ic], Id_map[ic]))))
     return dict(I_d0_over_Imax=frac, map_Id0=float(Id_map[0] / Imax),
                 t99_rigid=crossing(full.t, full.dynamic_inertia / Imax, case.level),
@@ -266,8 +271,7 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     for tc in (100.0, 200.0, 300.0, 400.0, 1000.0, 2000.0, 3000.0, 5000.0, 8000.0, 11000.0):
         if tc + case.smooth_window > run.t[-1]:
             continue
-        i0, i1, ic = (int(np.searchsorted(run.t, x)) for x in (tc - case.smooth_window, tc + case.smooth_window, tc))
-        P_dir = float((run.E_diss[i1] - run.E_diss[i0]) / (run.t[i1] - run.t[i0]))
+        P_dir, ic = window_power(run, tc, case.smooth_window)
         p_rows.append(dict(t=tc, P_direct=P_dir, Id_map=float(Id_map[ic] / Imax),
                            P_table=float(law.power_at(H_r[ic], Id_map[ic])),
                            P_qs=float(law_qs.power_at(H_r[ic], Id_map[ic]))))
