@@ -50,3 +50,30 @@ def test_every_benchmark_is_documented():
 def test_gallery_images_exist():
     for path in re.findall(r"\]\((docs/gallery/[^)]+\.png)\)", README):
         assert (ROOT / path).is_file(), f"README gallery image {path} is missing"
+
+
+def test_readme_commands_install_the_locked_stack():
+    """Both quick-start commands install with the lock, so a fresh machine tests the locked stack."""
+    for marker in ("<!-- main-command -->", "<!-- test-command -->"):
+        assert "-c constraints.txt" in _command_after(marker), marker
+
+
+def test_lock_pins_every_dependency_within_its_lower_bound():
+    """constraints.txt pins each pyproject dependency (and the test extra) exactly, inside its range."""
+    import tomllib
+
+    from packaging.requirements import Requirement
+    from packaging.utils import canonicalize_name
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    pinned = {}
+    for line in (ROOT / "constraints.txt").read_text(encoding="utf-8").splitlines():
+        if line and not line[0].isspace() and not line.startswith("#"):
+            name, _, version = line.split(";")[0].strip().partition("==")
+            assert version, f"constraints.txt line {line!r} is not an exact pin"
+            pinned[canonicalize_name(name.split("[")[0])] = version
+    for spec in [*project["dependencies"], *project["optional-dependencies"]["test"]]:
+        req = Requirement(spec)
+        name = canonicalize_name(req.name)
+        assert name in pinned, f"{req.name} is not in constraints.txt: run bash .ci/update-lock"
+        assert req.specifier.contains(pinned[name]), f"lock {name}=={pinned[name]} violates {spec}"
