@@ -29,7 +29,9 @@ def test_fixed_interface_modes_match_direct_clamped_fe():
     f_cb = np.sqrt(np.diag(K_red)[cb.n_hinge:]) / (2 * np.pi)
     fixed = [6 * n + c for n in (app.root_node,) + app.clamp_nodes for c in range(6)]
     f_fe = modal_analysis(K, M, fixed_dofs=fixed, n_modes=6).omega / (2 * np.pi)
-    assert_allclose(f_cb[:5], f_fe[:5], rtol=1e-10)  # same eigenproblem, round-off only
+    lam = modal_analysis(K, M, fixed_dofs=fixed).omega ** 2  # whole clamped spectrum, for cond = λ_max/λ_1
+    # eigh's λ_i carry ~n·ε·λ_max absolute error (the Rayleigh quotients diag(Φᵀ K Φ) do not): f to ½ n ε λ_max/λ_1
+    assert_allclose(f_cb[:5], f_fe[:5], rtol=0.5 * lam.size * np.finfo(float).eps * lam[-1] / lam[0])
 
 
 def test_cantilever_strip_matches_euler_bernoulli():

@@ -263,9 +263,13 @@ def test_cycle_average_near_separatrix(side):
     I = np.array([1200.0, 1500.0, 1900.0])
     m = near_separatrix(1e-8, side, I=I, H=100.0)
     ref, closure = brute_force_average(m, I, f_test, rtol=1e-13)
-    assert np.linalg.norm(closure) < 1e-6 * m.H / 1500.0  # the numerical orbit closed after period_omega
-    # Brute force loses ~1/sqrt(1−m) = 1e4 × rtol near the saddle.
-    assert_allclose(m.cycle_average(f_test), ref, rtol=1e-8)
+    # Brute force is limited by rounding, not by its rtol: ε·I_d in I_d = H²/2T moves 1 − m ∝ I_d − I2 by
+    # ε·I_d/|I_d − I2| relative, the period P (hence the window [0, P]) by 1/(2K) of that: κ ≈ 3e7 here.
+    kappa = m.I_d / abs(m.I_d - I[1]) / (m.period_omega * m.omega_p / 2)
+    budget = 100 * np.finfo(float).eps * kappa  # ≲ 10 ε of rounding in I_d (forming it, ~300 DOP853 steps), ×10 margin
+    w0 = m.omega_B(0.0)
+    assert np.linalg.norm(closure) < budget * m.period_omega * np.linalg.norm(euler_rhs(w0, I))  # orbit closed up to δP·|ω̇|
+    assert_allclose(m.cycle_average(f_test), ref, rtol=budget)
 
 
 @pytest.mark.parametrize("k2c", [1e-4, 1e-8, 1e-12])
