@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import json
 import socket
+import threading
 import uuid
 import warnings
 from dataclasses import dataclass, field
@@ -125,14 +126,93 @@ class Geometry:
                    tuple((tuple(a), tuple(b)) for a, b in d.get("segments_B", [])))
 
 
+#: URL schemes a Rerun gRPC sink accepts.
+ADDRESS_SCHEMES = ("rerun", "rerun+http", "rerun+https")
+
+#: Seconds :meth:`Stream.close` waits for a live viewer to take the data before giving up.
+CLOSE_TIMEOUT_S = 5.0
+
+# HTTP/2 client connection preface followed by an empty SETTINGS frame (RFC 9113 §3.4): a gRPC
+# server (the Rerun viewer is one) answers with its own SETTINGS frame.
+_H2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + bytes([0, 0, 0, 4, 0, 0, 0, 0, 0])
+
+
+def check_address(address: str) -> str:
+    """Validate a viewer address before any work; return it in the form a gRPC sink accepts.
+
+    Expected: ``rerun+http://HOST:PORT/proxy`` (schemes ``rerun``, ``rerun+http`` or
+    ``rerun+https``; port an integer in 1..65535; the path ``/proxy`` is added when missing).
+
+    Raises
+    ------
+    SpinevoError
+        One line naming the address and what was expected.
+    """
+    from spinevo.errors import SpinevoError
+
+    expected = "expected rerun+http://HOST:PORT/proxy (e.g. the default " + DEFAULT_ADDRESS + ")"
+    if not isinstance(address, str) or not address.strip():
+        raise SpinevoError(f"viewer address {address!r} is invalid: empty; {expected}")
+    text = address.strip()
+    url = urlparse(text)
+    if url.scheme not in ADDRESS_SCHEMES:
+        got = f"scheme {url.scheme!r}" if url.scheme else "no scheme"
+        raise SpinevoError(f"viewer address {address!r} is invalid: {got}, "
+                           f"expected one of {', '.join(ADDRESS_SCHEMES)}; {expected}")
+    if not url.hostname:
+        raise SpinevoError(f"viewer address {address!r} is invalid: no host; {expected}")
+    try:
+        port = url.port
+    except ValueError:
+        port_text = url.netloc.rpartition(":")[2]
+        raise SpinevoError(f"viewer address {address!r} is invalid: port {port_text!r} is not an "
+                           f"integer in 1..65535; {expected}") from None
+    if port is None or not 1 <= port <= 65535:
+        raise SpinevoError(f"viewer address {address!r} is invalid: "
+                           + ("no port" if port is None else f"port {port} is outside 1..65535")
+                           + f"; {expected}")
+    if url.path not in ("", "/", "/proxy") or url.query or url.fragment:
+        raise SpinevoError(f"viewer address {address!r} is invalid: path {url.path!r}, "
+                           f"expected /proxy; {expected}")
+    host = f"[{url.hostname}]" if ":" in url.hostname else url.hostname
+    return f"{url.scheme}://{host}:{port}/proxy"
+
+
+def _host_port(address: str) -> tuple[str, int]:
+    url = urlparse(address.replace("rerun+http", "http", 1))
+    return url.hostname or "127.0.0.1", url.port or 9876
+
+
 def viewer_listening(address: str = DEFAULT_ADDRESS, timeout: float = 0.2) -> bool:
     """True if something accepts TCP connections at the host/port of a Rerun gRPC ``address``."""
-    url = urlparse(address.replace("rerun+http", "http", 1))
     try:
-        with socket.create_connection((url.hostname or "127.0.0.1", url.port or 9876), timeout=timeout):
+        with socket.create_connection(_host_port(address), timeout=timeout):
             return True
     except OSError:
         return False
+
+
+def speaks_grpc(address: str, timeout: float = 1.0) -> bool:
+    """True if the listener at ``address`` answers an HTTP/2 handshake (as a Rerun viewer does).
+
+    Sends the client preface and an empty SETTINGS frame and waits at most ``timeout`` s for the
+    server's first frame, which must be a SETTINGS frame (type 4). A TCP listener that is not a
+    gRPC server (silent, or speaking another protocol) fails this check; attaching rerun's gRPC
+    sink to it would make the final flush wait forever.
+    """
+    try:
+        with socket.create_connection(_host_port(address), timeout=timeout) as sock:
+            sock.settimeout(timeout)
+            sock.sendall(_H2_PREFACE)
+            head = b""
+            while len(head) < 9:
+                part = sock.recv(9 - len(head))
+                if not part:
+                    return False
+                head += part
+    except OSError:
+        return False
+    return head[3] == 4 and head[4] & 1 == 0  # a SETTINGS frame, not an ACK
 
 
 def has_windows(ds: xr.Dataset | None) -> bool:
@@ -179,12 +259,15 @@ class Stream:
     Use :func:`open_stream` to make one (it returns None when no sink is available).
     """
 
-    def __init__(self, rec: rr.RecordingStream, geometry: Geometry, arrow_length: float):
+    def __init__(self, rec: rr.RecordingStream, geometry: Geometry, arrow_length: float,
+                 address: str | None = None):
         self.rec = rec
+        self.address = address  # the live viewer's address when a gRPC sink is attached
         self.geometry = geometry
         self.arrow_length = arrow_length
         self.frames = 0
         self.window_frames = 0
+        self._closed = False
         self._window_static = False
         self._scale = None  # (|ω|0, |H|0) fixed by the first dataset so arrows stay comparable
 
@@ -313,9 +396,35 @@ class Stream:
                         columns=rr.Scalars.columns(scalars=np.asarray(lc.values, dtype=float)[sel]),
                         recording=self.rec)
 
-    def close(self) -> None:
-        """Flush and close every sink (writes the ``.rrd`` footer)."""
-        self.rec.disconnect()
+    def close(self, timeout: float = CLOSE_TIMEOUT_S) -> None:
+        """Flush and close every sink (writes the ``.rrd`` footer), in at most ~``timeout`` s.
+
+        A file-only recording is closed directly. With a live viewer the close runs in a helper
+        thread: rerun's gRPC flush has no timeout and waits forever for a viewer that stopped
+        answering. If it does not finish within ``timeout`` s, one :class:`StreamWarning` says
+        that data may not have been delivered, and rerun's exit hook (which would wait for the
+        same flush) is unregistered so the process can still exit.
+        """
+        if self._closed:
+            return
+        self._closed = True
+        if self.address is None:
+            self.rec.disconnect()
+            return
+        done = threading.Event()
+
+        def _disconnect():
+            try:
+                self.rec.disconnect()
+            finally:
+                done.set()
+
+        threading.Thread(target=_disconnect, name="spinevo-rerun-close", daemon=True).start()
+        if not done.wait(timeout):
+            rr.unregister_shutdown()
+            warnings.warn(f"the Rerun viewer at {self.address} did not take the recording within "
+                          f"{timeout:g} s; data not yet delivered to it is lost (files written by "
+                          "the run are not affected)", StreamWarning, stacklevel=2)
 
 
 def _rotate_B_to_N(q_BN: np.ndarray, v_B: np.ndarray) -> np.ndarray:
@@ -336,13 +445,20 @@ def open_stream(ds: xr.Dataset, *, rrd=None, address=None, geometry: Geometry | 
     if rrd is not None:
         Path(rrd).parent.mkdir(parents=True, exist_ok=True)
         sinks.append(rr.FileSink(str(rrd)))
+    live = None
     if address is not None:
-        if viewer_listening(address):
-            sinks.append(rr.GrpcSink(address))
-        else:
+        address = check_address(address)
+        if not viewer_listening(address):
             warnings.warn(f"no Rerun viewer listening at {address}; live streaming skipped "
-                          "(start one with `rerun`, or write a file with --rrd)",
+                          "(start one with `rerun --bind 127.0.0.1`, or write a file with --rrd)",
                           StreamWarning, stacklevel=2)
+        elif not speaks_grpc(address):
+            warnings.warn(f"something listens at {address} but does not answer as a Rerun viewer "
+                          "(no gRPC handshake within 1 s); live streaming skipped",
+                          StreamWarning, stacklevel=2)
+        else:
+            sinks.append(rr.GrpcSink(address))
+            live = address
     if not sinks:
         return None
     if recording_id is None:
@@ -353,7 +469,7 @@ def open_stream(ds: xr.Dataset, *, rrd=None, address=None, geometry: Geometry | 
     if geometry is None:
         geometry = (Geometry.from_json(ds.attrs["geometry"]) if "geometry" in ds.attrs
                     else Geometry.from_inertia(ds["I_B"].values))
-    stream = Stream(rec, geometry, arrow_length=1.5 * geometry.size)
+    stream = Stream(rec, geometry, arrow_length=1.5 * geometry.size, address=live)
     stream.log_static(ds)
     return stream
 
