@@ -33,15 +33,19 @@ def validation_names() -> list[str]:
 
 
 def load_validation(name: str):
-    """Import ``validation/<name>/run.py`` as a module (names use ``-`` or ``_``)."""
-    folder = validation_root() / name.replace("-", "_")
-    script = folder / "run.py"
-    if not script.is_file():
-        known = ", ".join(validation_names()) or "(none found)"
+    """Import ``validation/<name>/run.py`` as a module (names use ``-`` or ``_``).
+
+    Only the names of :func:`validation_names` are accepted: a path or any other name is refused
+    before anything is imported, so ``spinevo validate`` never executes a script from elsewhere.
+    """
+    known = validation_names()
+    if name.replace("_", "-") not in known:
         raise SpinevoError(
-            f"unknown validation {name!r}: no file {script}. Known validations: {known}. "
+            f"unknown validation {name!r}. Known validations: {', '.join(known) or '(none found)'}. "
             "The validation scripts live in the source checkout; install with `pip install -e .`."
         )
+    folder = validation_root() / name.replace("-", "_")
+    script = folder / "run.py"
     mod_name = f"spinevo_validation_{folder.name}"
     spec = importlib.util.spec_from_file_location(mod_name, script)
     module = importlib.util.module_from_spec(spec)
@@ -59,6 +63,21 @@ def benchmark_names() -> list[str]:
     import spinevo.benchmarks as pkg
 
     return sorted(m.name for m in pkgutil.iter_modules(pkg.__path__) if not m.name.startswith("_"))
+
+
+def benchmark_descriptions() -> dict[str, str]:
+    """First docstring line of each benchmark module, read without importing it."""
+    import ast
+
+    import spinevo.benchmarks as pkg
+
+    out = {}
+    for name in benchmark_names():
+        path = Path(pkg.__path__[0]) / f"{name}.py"
+        doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
+        first = doc.strip().splitlines()[0] if doc.strip() else ""
+        out[name] = first.split(":", 1)[1].strip() if first.startswith("Benchmark") and ":" in first else first
+    return out
 
 
 def _cmd_validate(args: argparse.Namespace) -> int:
@@ -118,28 +137,133 @@ def _cmd_stream(args: argparse.Namespace) -> int:
         return _stream(args)
 
 
+def _cmd_check(args: argparse.Namespace) -> int:
+    with _plain_warnings():
+        return _check(args)
+
+
+class _Once(argparse.Action):
+    """Store an option's value, refusing a repeated option (``-o a -o b``) instead of taking the last."""
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        if getattr(namespace, f"_seen_{self.dest}", False):
+            parser.error(f"argument {'/'.join(self.option_strings)}: given more than once")
+        setattr(namespace, f"_seen_{self.dest}", True)
+        setattr(namespace, self.dest, values)
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer; expected an integer >= 1") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} is out of range; expected an integer >= 1")
+    return value
+
+
+def _nonempty(text: str) -> str:
+    if text.strip() == "":
+        raise argparse.ArgumentTypeError("empty; expected a path")
+    return text
+
+
+def _out_dir(args: argparse.Namespace) -> Path:
+    return Path(args.out) if args.out is not None else Path("results") / Path(args.scenario).stem
+
+
+def _check_file_target(path: str, what: str) -> None:
+    """A file the run will write (``--rrd``): not a folder, its folder exists and is writable."""
+    import os
+
+    target = Path(path)
+    if str(path).strip() == "":
+        raise SpinevoError(f"{what} '' is empty: expected a file path")
+    if target.is_dir():
+        raise SpinevoError(f"{what} {path} is a folder: expected a file path (e.g. {target / 'run.rrd'})")
+    parent = target.parent if str(target.parent) else Path(".")
+    if not parent.is_dir():
+        raise SpinevoError(f"{what} {path}: the folder {parent} does not exist")
+    if not os.access(parent, os.W_OK) or (target.exists() and not os.access(target, os.W_OK)):
+        raise SpinevoError(f"{what} {path} cannot be written (permission denied)")
+
+
+def _preflight(args: argparse.Namespace):
+    """Everything that can be checked before any work: scenario, output folder, --rrd, address."""
+    from spinevo.runner import prepare_out_dir
+    from spinevo.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    if args.rrd is not None:
+        _check_file_target(args.rrd, "--rrd")
+    address = None
+    if args.stream or args.address is not None:
+        from spinevo.stream import DEFAULT_ADDRESS, check_address
+
+        address = check_address(args.address if args.address is not None else DEFAULT_ADDRESS)
+    prepare_out_dir(_out_dir(args), resume=args.resume, overwrite=args.overwrite)
+    return scenario, address
+
+
 def _run(args: argparse.Namespace) -> int:
     from spinevo.runner import run_scenario
 
-    out = Path(args.out) if args.out else Path("results") / Path(args.scenario).stem
+    if args.resume and args.overwrite:
+        raise SpinevoError("--resume and --overwrite contradict each other: give one")
+    scenario, address = _preflight(args)
+    out = _out_dir(args)
     try:
-        run_scenario(args.scenario, out, stream=args.stream, rrd=args.rrd, resume=args.resume,
-                     max_frames=args.max_frames)
+        run_scenario(scenario, out, stream=address, rrd=args.rrd, resume=args.resume,
+                     overwrite=args.overwrite, max_frames=args.max_frames, allow_long=args.allow_long)
     except KeyboardInterrupt:
         newline = "\n" if sys.stderr.isatty() else ""  # end the progress bar's line first
-        print(f"{newline}spinevo: interrupted; the partial result and a checkpoint are in {out}; "
-              f"continue with `spinevo run {args.scenario} -o {out} --resume`", file=sys.stderr)
+        if (out / "checkpoint.json").is_file():
+            print(f"{newline}spinevo: interrupted; the partial result and a checkpoint are in {out}; "
+                  f"continue with `spinevo run {args.scenario} -o {out} --resume`", file=sys.stderr)
+        else:
+            print(f"{newline}spinevo: interrupted before the first chunk was completed; nothing was "
+                  f"saved in {out}; run again", file=sys.stderr)
         return 130
-    print(f"results in {out}: result.nc, plots/*.png" + (f", {args.rrd}" if args.rrd else ""))
+    wrote = ["result.nc"] + (["plots/*.png"] if any((out / "plots").glob("*.png")) else [])
+    print(f"results in {out}: {', '.join(wrote)}" + (f", {args.rrd}" if args.rrd else ""))
     return 0
+
+
+def _check(args: argparse.Namespace) -> int:
+    """Validate scenario files without running them: one line each, exit 2 if any is invalid."""
+    from spinevo.scenario import load_scenario
+
+    bad = 0
+    for path in args.scenarios:
+        try:
+            sc = load_scenario(path)
+        except SpinevoError as exc:
+            bad += 1
+            print(f"spinevo: error: {exc}", file=sys.stderr)
+            continue
+        settings = sc.solver_settings()
+        horizon = float(_save_horizon(sc))
+        from spinevo.plots import time_unit
+
+        unit, f = time_unit(horizon)
+        print(f"{path}: ok — {getattr(sc, 'name', '') or Path(path).stem}, digest {str(sc.digest)[:16]}…, "
+              f"method {settings.method}, horizon {horizon / f:.4g} {unit}")
+    return 2 if bad else 0
+
+
+def _save_horizon(sc) -> float:
+    ts = sc.save_times()
+    return float(ts[-1]) if len(ts) else 0.0
 
 
 def _stream(args: argparse.Namespace) -> int:
     from spinevo.result import Result
-    from spinevo.stream import DEFAULT_ADDRESS, stream_result
+    from spinevo.stream import DEFAULT_ADDRESS, check_address, stream_result
 
+    if args.rrd is not None:
+        _check_file_target(args.rrd, "--rrd")
+    address = None if args.rrd else check_address(args.address or DEFAULT_ADDRESS)
     result = Result.load(args.result)
-    address = None if args.rrd else (args.address or DEFAULT_ADDRESS)
     n = stream_result(result.to_dataset(), rrd=args.rrd, address=address, max_frames=args.max_frames)
     where = args.rrd if args.rrd else address
     print(f"streamed {n} frames to {where}" if n else "nothing streamed (no viewer listening, no --rrd)")
@@ -161,32 +285,54 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", metavar="DIR", help="output folder (default: validation/<name>/output)")
     p.set_defaults(func=_cmd_validate)
 
-    p = sub.add_parser("bench", help="print benchmark timings and ratios against an in-process baseline")
-    p.add_argument("name", metavar="NAME", help="benchmark name")
+    descriptions = benchmark_descriptions()
+    p = sub.add_parser("bench", help="print benchmark timings and ratios against an in-process baseline",
+                       formatter_class=argparse.RawDescriptionHelpFormatter,
+                       description="Print benchmark timings and ratios against a baseline run in the same "
+                                   "process.\n\nbenchmarks:\n"
+                                   + "\n".join(f"  {n:10s} {d}" for n, d in descriptions.items()))
+    p.add_argument("name", metavar="NAME", help="benchmark name: " + ", ".join(descriptions))
     p.add_argument("--quick", action="store_true", help="shorter problem, for smoke testing")
     p.set_defaults(func=_cmd_bench)
 
     p = sub.add_parser("run", help="run a scenario: result netCDF, standard plots, summary, optional live view",
                        description="Integrate a scenario in checkpointed chunks; write result.nc, plots/*.png "
-                                   "and a checkpoint into OUT, and print a summary.")
+                                   "and a checkpoint into OUT, and print a summary. Scenario, output folder, "
+                                   "--rrd and the viewer address are checked before any work.")
     p.add_argument("scenario", metavar="SCENARIO.toml", help="scenario file")
-    p.add_argument("-o", "--out", metavar="OUT", help="output folder (default: results/<scenario file stem>)")
-    p.add_argument("--stream", nargs="?", const=True, default=None, metavar="ADDR",
-                   help="stream live to a Rerun viewer (default address rerun+http://127.0.0.1:9876/proxy; "
-                        "start one with `rerun`); a missing viewer is a warning")
-    p.add_argument("--rrd", metavar="FILE", help="also write the Rerun recording to FILE (open with `rerun FILE`)")
+    p.add_argument("-o", "--out", metavar="OUT", type=_nonempty, action=_Once,
+                   help="output folder (default: results/<scenario file stem>)")
+    p.add_argument("--stream", action="store_true",
+                   help="stream live to a Rerun viewer (at --address, default rerun+http://127.0.0.1:9876/proxy; "
+                        "start one with `rerun --bind 127.0.0.1`); a missing viewer is a warning")
+    p.add_argument("--address", metavar="ADDR", action=_Once,
+                   help="viewer gRPC address for --stream (implies --stream)")
+    p.add_argument("--rrd", metavar="FILE", action=_Once,
+                   help="also write the Rerun recording to FILE (open with `rerun FILE`)")
     p.add_argument("--resume", action="store_true", help="continue an interrupted run from OUT/checkpoint.json")
-    p.add_argument("--max-frames", type=int, default=None, metavar="N",
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the run files (result, checkpoint, chunks, windows, plots) another run left in OUT")
+    p.add_argument("--allow-long", action="store_true",
+                   help="start a full-method run whose cost estimate exceeds 6 h of integration")
+    p.add_argument("--max-frames", type=_positive_int, default=None, metavar="N", action=_Once,
                    help="Rerun frame budget (default: the scenario's output.max_frames)")
     p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("check", help="validate scenario files without running them",
+                       description="Load and validate each scenario file (extends, keys, units, ranges) and "
+                                   "print one line per file; exit status 2 if any is invalid.")
+    p.add_argument("scenarios", nargs="+", metavar="SCENARIO.toml", help="scenario files")
+    p.set_defaults(func=_cmd_check)
 
     p = sub.add_parser("stream", help="replay a saved result in a Rerun viewer or into an .rrd file")
     p.add_argument("result", metavar="RESULT.nc", help="result file written by `spinevo run`")
     target = p.add_mutually_exclusive_group()
-    target.add_argument("--rrd", metavar="FILE", help="write a Rerun recording file instead of streaming live")
-    target.add_argument("--address", metavar="ADDR",
+    target.add_argument("--rrd", metavar="FILE", action=_Once,
+                        help="write a Rerun recording file instead of streaming live")
+    target.add_argument("--address", metavar="ADDR", action=_Once,
                         help="viewer gRPC address (default rerun+http://127.0.0.1:9876/proxy)")
-    p.add_argument("--max-frames", type=int, default=2000, metavar="N", help="frame budget (default 2000)")
+    p.add_argument("--max-frames", type=_positive_int, default=2000, metavar="N", action=_Once,
+                   help="frame budget (default 2000)")
     p.set_defaults(func=_cmd_stream)
     return parser
 
@@ -195,12 +341,17 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
+        parser.print_help(sys.stderr)
+        print("spinevo: error: a command is required (validate, bench, run, check, stream)", file=sys.stderr)
+        return 2
     try:
         return args.func(args)
     except SpinevoError as exc:
         print(f"spinevo: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # a file system or network failure the checks could not foresee: one line
+        where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+        print(f"spinevo: error: {exc.strerror or exc}{where}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("spinevo: interrupted", file=sys.stderr)

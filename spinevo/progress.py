@@ -31,6 +31,9 @@ class ChunkProgress:
         Wall-clock seconds since this (possibly resumed) session started.
     fraction_at_start : float
         Fraction of the horizon already done when the session started (for the ETA).
+    within_chunk : bool
+        True for an update from inside a long chunk (``chunk`` is then the chunk in progress,
+        ``regime`` and ``I_d_ratio`` those at its start); nothing is checkpointed at such a point.
     """
 
     chunk: int
@@ -41,6 +44,7 @@ class ChunkProgress:
     I_d_ratio: float
     wall_s: float
     fraction_at_start: float = 0.0
+    within_chunk: bool = False
 
     @property
     def fraction(self) -> float:
@@ -98,7 +102,7 @@ class ProgressPrinter:
         return f"[{'#' * filled}{'.' * (self.width - filled)}] {100 * p.fraction:5.1f} %  {text}"
 
     def __call__(self, p: ChunkProgress) -> None:
-        last = p.chunk + 1 >= p.n_chunks
+        last = p.chunk + 1 >= p.n_chunks and not p.within_chunk
         if self.tty:
             text = self.line(p)
             pad = " " * max(0, self._width_shown - len(text))  # erase the rest of a longer previous line

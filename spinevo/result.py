@@ -36,7 +36,7 @@ from spinevo.errors import SpinevoError
 REGIME_CODES = {"principal": 0, "LAM": 1, "SAM": 2, "separatrix": 3}
 
 #: Provenance keys that differ between otherwise identical re-runs; never written into the ``.nc``.
-VOLATILE_KEYS = ("created_utc", "wall_s", "host", "resumed_at_chunk")
+VOLATILE_KEYS = ("created_utc", "wall_s", "integrator_wall_s", "host", "resumed_at_chunk")
 
 _ENGINE = "h5netcdf"
 

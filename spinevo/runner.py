@@ -28,9 +28,11 @@ re-runs an unfinished window and equals an uninterrupted run.
 
 from __future__ import annotations
 
+import inspect
 import json
 import math
 import os
+import time
 import socket
 import sys
 import warnings
@@ -41,6 +43,8 @@ from pathlib import Path
 import numpy as np
 
 from spinevo.errors import SpinevoError, check
+from spinevo.evolve.cost import estimate_cost, judge_cost
+from spinevo.interrupt import cleanup_phase, interrupt_guard, raise_if_interrupted
 from spinevo.progress import ChunkProgress, ProgressPrinter, WallClock
 from spinevo.result import REGIME_CODES, Result, display_geometry, load_chunks, stack
 
@@ -48,11 +52,135 @@ CHECKPOINT_FORMAT = 1
 _REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
 
 
-def _evolve():
+def _default_evolve():
     """The integrator entry point (resolved lazily so importing the runner stays cheap)."""
     from spinevo.evolve import evolve
 
     return evolve
+
+
+def _evolve():
+    """The integrator the runner uses (a seam: tests substitute an independent one)."""
+    return _default_evolve()
+
+
+#: Files and folders of a run in its output folder (what ``--overwrite`` replaces).
+RUN_FILES = ("result.nc", "result.run.json", "checkpoint.json", "checkpoint.json.tmp")
+RUN_DIRS = ("chunks", "windows", "plots")
+
+
+def prepare_out_dir(out_dir, *, resume: bool = False, overwrite: bool = False) -> Path:
+    """Check (and create) a run's output folder before any work is done.
+
+    A folder that holds another run's files (result, checkpoint, chunks, windows) is refused
+    unless ``resume`` (continue it) or ``overwrite`` (its run files are deleted first; other
+    files in it are left alone). Paths that are files, or folders that cannot be written, are a
+    :class:`SpinevoError` naming the path. Returns the folder.
+    """
+    out_dir = Path(out_dir)
+    if str(out_dir).strip() == "":
+        raise SpinevoError("output folder '' is empty: expected a folder path (e.g. -o results/demo)")
+    for parent in [out_dir, *out_dir.parents]:
+        if parent.exists() and not parent.is_dir():
+            raise SpinevoError(f"output folder {out_dir}: {parent} exists and is not a folder")
+    found = describe_run_files(out_dir)
+    if found and not resume:
+        if not overwrite:
+            raise SpinevoError(
+                f"output folder {out_dir} holds {found}; continue it with --resume, replace it "
+                "with --overwrite, or choose another folder with -o")
+        for name in RUN_FILES:
+            (out_dir / name).unlink(missing_ok=True)
+        for name in RUN_DIRS:
+            folder = out_dir / name
+            if folder.is_dir():
+                for f in [*folder.glob("chunk_*"), *folder.glob("window_*.nc"), *folder.glob("*.png")]:
+                    f.unlink()
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        probe = out_dir / f".spinevo-write-test-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise SpinevoError(f"output folder {out_dir} cannot be written: {exc.strerror or exc}") from exc
+    return out_dir
+
+
+def describe_run_files(out_dir) -> str:
+    """What a previous run left in ``out_dir``, in words ("" when nothing)."""
+    out_dir = Path(out_dir)
+    if not out_dir.is_dir():
+        return ""
+    chunks = sorted((out_dir / "chunks").glob("chunk_*.nc")) if (out_dir / "chunks").is_dir() else []
+    ckpt = out_dir / "checkpoint.json"
+    result = out_dir / "result.nc"
+    parts = []
+    if ckpt.is_file():
+        try:
+            ck = Checkpoint.load(ckpt)
+            state = "a finished run" if ck.chunks_done >= ck.n_chunks else \
+                f"an interrupted run ({ck.chunks_done} of {ck.n_chunks} chunks done)"
+            parts.append(f"{state} of scenario digest {ck.scenario_digest[:12]}…")
+        except SpinevoError:
+            parts.append("an unreadable checkpoint.json")
+    names = [n for n in ("result.nc", "checkpoint.json") if (out_dir / n).is_file()]
+    if chunks:
+        names.append(f"{len(chunks)} chunk file{'s' if len(chunks) != 1 else ''}")
+    if (out_dir / "windows").is_dir() and any((out_dir / "windows").glob("window_*.nc")):
+        names.append("flexible-window files")
+    if not names:
+        return ""
+    if not parts and result.is_file():
+        parts.append("a result")
+    return f"{' '.join(parts) or 'run files'} ({', '.join(names)})"
+
+
+class _ChunkPoll:
+    """Called by the integrator between slices: Ctrl-C, and progress inside a long chunk."""
+
+    def __init__(self, hook, k, n, t_a, t_end, clock, f0, last, every_s: float = 1.0):
+        self.hook, self.k, self.n, self.t_a, self.t_end = hook, k, n, t_a, t_end
+        self.clock, self.f0, self.last, self.every_s = clock, f0, last, every_s
+        self._next = clock() + every_s
+
+    def __call__(self, t: float) -> None:
+        raise_if_interrupted()
+        if self.hook is None or self.clock() < self._next:
+            return
+        self._next = self.clock() + self.every_s
+        regime, ratio = (self.last.regime, self.last.I_d_ratio) if self.last is not None else ("…", float("nan"))
+        self.hook(ChunkProgress(self.k, self.n, self.t_a + t, self.t_end, regime, ratio, self.clock(), self.f0,
+                                within_chunk=True))
+
+
+class _PartialWriter:
+    """Keeps ``result.nc`` current while a run goes on, so a kill -9 leaves a readable result.
+
+    The stacked chunks so far are written with status ``"incomplete"`` after the first chunk and
+    then whenever the time since the last write exceeds ``overhead`` ** -1 times what that write
+    took (so the writes cost at most ~``overhead`` of the run's wall time; ~0.2 s each for a
+    20-chunk demo). The file says how many chunks it holds; the checkpoint may be further ahead.
+    """
+
+    def __init__(self, overhead: float = 0.2):
+        self.overhead = overhead
+        self.next_at = -1.0
+
+    def maybe_write(self, results, out_dir: Path, done: int, n: int, geometry: str) -> bool:
+        now = time.perf_counter()
+        if now < self.next_at:
+            return False
+        t = float(results[-1].dataset["time"].values[-1])
+        part = stack(results, status="incomplete",
+                     message=f"incomplete: {done} of {n} chunks (t = {t:.6g} s); the run was still going "
+                             "when this was written, or it was killed; continue with `spinevo run ... --resume`")
+        if geometry:
+            part = Result(part.dataset.assign_attrs(geometry=geometry), part.status, part.message,
+                          part.provenance)
+        part.save(out_dir / "result.nc")
+        took = time.perf_counter() - now
+        self.next_at = time.perf_counter() + took / self.overhead
+        return True
 
 
 def default_saves_per_chunk(n_save: int, target_chunks: int = 20) -> int:
@@ -116,9 +244,10 @@ def _save_times(scenario) -> np.ndarray:
     return ts
 
 
-def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = False, progress=True,
-                 saves_per_chunk: int | None = None, max_frames: int | None = None,
-                 plots: bool | None = None, summary: bool = True) -> Result:
+def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = False,
+                 overwrite: bool = False, progress=True, saves_per_chunk: int | None = None,
+                 max_frames: int | None = None, plots: bool | None = None, summary: bool = True,
+                 allow_long: bool = False) -> Result:
     """Run a scenario in checkpointed chunks; write result, plots and summary into ``out_dir``.
 
     Parameters
@@ -134,6 +263,9 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
         Also write the Rerun recording to this ``.rrd`` file.
     resume : bool
         Continue from ``out_dir/checkpoint.json``; refused if the scenario digest differs.
+    overwrite : bool
+        Replace another run's files in ``out_dir``. Without it (and without ``resume``), a folder
+        holding a result, checkpoint or chunks is refused, naming what is there.
     progress : bool or callable
         True: bar on a terminal, log lines otherwise (stderr); False: silent; a callable is
         called with a :class:`spinevo.progress.ChunkProgress` after each checkpointed chunk.
@@ -146,16 +278,20 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
         Write the standard PNGs (default: the scenario's ``output.plots``, else True).
     summary : bool
         Print the summary to stdout.
+    allow_long : bool
+        Start even when the full method's cost estimate (:func:`estimate_cost`) exceeds
+        :data:`spinevo.evolve.cost.LONG_RUN_S` of wall time (it is always refused when it exceeds the step budget).
 
     Returns
     -------
     Result
         The stacked result, also saved as ``out_dir/result.nc``.
     """
+    clock_total = WallClock()
     scenario = _as_scenario(scenario)
     out_dir = Path(out_dir)
+    prepare_out_dir(out_dir, resume=resume, overwrite=overwrite)
     chunk_dir = out_dir / "chunks"
-    chunk_dir.mkdir(parents=True, exist_ok=True)
     win_dir = out_dir / "windows"
     ckpt_path = out_dir / "checkpoint.json"
     digest = str(scenario.digest)
@@ -180,6 +316,10 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
     hook = ProgressPrinter() if progress is True else (progress or None)
     if hook is not None and not callable(hook):
         raise SpinevoError(f"progress = {progress!r} is invalid: expected True, False or a callable")
+    if getattr(settings, "method", None) == "full" and evolve is _default_evolve():
+        cost = estimate_cost(scenario.initial_state()[0], I_B, law, settings, ts, slices)
+        judge_cost(cost, settings, allow_long, progress)
+    chunk_dir.mkdir(parents=True, exist_ok=True)
 
     results: list[Result] = []
     if resume:
@@ -200,11 +340,6 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
         omega, q, E0 = np.array(ck.omega_BN_B), np.array(ck.q_BN), float(ck.E_diss)
         start = ck.chunks_done
     else:
-        for old in [*chunk_dir.glob("chunk_*.nc"), *chunk_dir.glob("chunk_*.run.json")]:
-            old.unlink()
-        ckpt_path.unlink(missing_ok=True)
-        for old in win_dir.glob("window_*.nc"):
-            old.unlink()
         done_windows = []
         omega, q = (np.asarray(x, dtype=float) for x in scenario.initial_state())
         E0, start = 0.0, 0
@@ -215,66 +350,86 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
     f0 = ts[slices[start][0]] / ts[-1] if start < len(slices) else 1.0
     want_stream = stream not in (None, False) or rrd is not None
     streamer = None
-    try:
-        if want_stream and results:
-            streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry,
-                                               done_windows, len(windows)), False
-        for k in range(start, len(slices)):
-            a, b = slices[k]
-            t_a = ts[a]
-            t_rel = ts[a:b + 1] - t_a
-            traj = evolve(omega, q, I_B, law, float(t_rel[-1]), settings, t_save=t_rel)
-            if len(traj.t) == b - a + 1 and traj.status == "ok":
-                for j in (j for j, kk in enumerate(window_chunk) if kk == k):
-                    if progress:
-                        print(f"spinevo run: flexible window {j}: {_duration(float(windows[j].duration))} "
-                              f"of the Exudyn model from t = {_duration(float(windows[j].start))} …",
-                              file=sys.stderr, flush=True)
-                    state = _state_at(traj, t_rel, float(windows[j].start) - t_a, I_B, law, settings, evolve)
-                    wds = _run_one_window(structure, state, I_B, windows[j], j, win_dir)
-                    done_windows.append(wds)
-                    if streamer is not None:
-                        streamer.send_window(wds, max_frames)
-            rows = slice(0, None) if k == 0 else slice(1, None)  # the boundary row is the previous chunk's last
-            piece = Result.from_trajectory(
-                _rows(traj, rows), I_B, scenario=scenario,
-                t=ts[a:b + 1][rows] if len(traj.t) == b - a + 1 else None,
-                E_diss_offset=E0, extra_provenance=extra)
-            piece.save(chunk_dir / f"chunk_{k:05d}.nc")
-            results.append(piece)
-            if piece.status != "ok" or len(traj.t) != b - a + 1:
-                raise _ChunkFailed(piece.status, f"chunk {k} ({t_a:.6g} s to {ts[b]:.6g} s): {piece.message}")
-            omega = np.asarray(traj.omega_BN_B[-1], dtype=float)
-            q = np.asarray(traj.q_BN[-1], dtype=float)
-            E0 = float(piece.dataset["E_diss"].values[-1])
-            Checkpoint(digest, spc, len(slices), k + 1, float(ts[b]), tuple(map(float, omega)),
-                       tuple(map(float, q)), E0).save(ckpt_path)
-            if want_stream:  # first chunk of this session: open (replays every chunk done so far)
+    accepts_poll = "poll" in inspect.signature(evolve).parameters
+    partial = _PartialWriter()
+    with interrupt_guard():
+        try:
+            if want_stream and results:
                 streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry,
                                                    done_windows, len(windows)), False
-            elif streamer is not None:
-                streamer.send(piece.dataset, max(1, max_frames // len(slices)))
-            if hook is not None:
-                hook(_progress_info(piece, k, len(slices), ts[-1], clock(), f0))
-    except _ChunkFailed as exc:
-        final = _finish(results, out_dir, scenario, exc.status, str(exc), plots, resume, start, geometry,
-                        done_windows)
-        _print_summary(final, summary)
-        return final
-    except BaseException as exc:
-        status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "error"
-        done = len(results)
-        msg = (f"{status} after {done} of {len(slices)} chunks"
-               + (f" (t = {results[-1].dataset['time'].values[-1]:.6g} s)" if results else "")
-               + f": {type(exc).__name__}: {exc}; continue with `spinevo run ... --resume`")
-        if results:
-            _finish(results, out_dir, scenario, status, msg, plots, resume, start, geometry, done_windows)
-        raise
-    finally:
-        if streamer is not None:
-            streamer.close()
-    final = _finish(results, out_dir, scenario, "ok", "completed", plots, resume, start, geometry,
-                    done_windows)
+            last_info = _progress_info(results[-1], start - 1, len(slices), ts[-1], clock(), f0) \
+                if results else None
+            for k in range(start, len(slices)):
+                raise_if_interrupted()
+                a, b = slices[k]
+                t_a = ts[a]
+                t_rel = ts[a:b + 1] - t_a
+                poll = {"poll": _ChunkPoll(hook, k, len(slices), t_a, ts[-1], clock, f0, last_info)} \
+                    if accepts_poll else {}
+                traj = evolve(omega, q, I_B, law, float(t_rel[-1]), settings, t_save=t_rel, **poll)
+                raise_if_interrupted()
+                if len(traj.t) == b - a + 1 and traj.status == "ok":
+                    for j in (j for j, kk in enumerate(window_chunk) if kk == k):
+                        if progress:
+                            print(f"spinevo run: flexible window {j}: {_duration(float(windows[j].duration))} "
+                                  f"of the Exudyn model from t = {_duration(float(windows[j].start))} …",
+                                  file=sys.stderr, flush=True)
+                        state = _state_at(traj, t_rel, float(windows[j].start) - t_a, I_B, law, settings,
+                                          evolve)
+                        wds = _run_one_window(structure, state, I_B, windows[j], j, win_dir)
+                        done_windows.append(wds)
+                        if streamer is not None:
+                            streamer.send_window(wds, max_frames)
+                rows = slice(0, None) if k == 0 else slice(1, None)  # the boundary row is the previous chunk's last
+                piece = Result.from_trajectory(
+                    _rows(traj, rows), I_B, scenario=scenario,
+                    t=ts[a:b + 1][rows] if len(traj.t) == b - a + 1 else None,
+                    E_diss_offset=E0, extra_provenance=extra)
+                piece.save(chunk_dir / f"chunk_{k:05d}.nc")
+                results.append(piece)
+                if piece.status != "ok" or len(traj.t) != b - a + 1:
+                    raise _ChunkFailed(piece.status, f"chunk {k} ({t_a:.6g} s to {ts[b]:.6g} s): {piece.message}")
+                omega = np.asarray(traj.omega_BN_B[-1], dtype=float)
+                q = np.asarray(traj.q_BN[-1], dtype=float)
+                E0 = float(piece.dataset["E_diss"].values[-1])
+                Checkpoint(digest, spc, len(slices), k + 1, float(ts[b]), tuple(map(float, omega)),
+                           tuple(map(float, q)), E0).save(ckpt_path)
+                if k + 1 < len(slices):
+                    partial.maybe_write(results, out_dir, k + 1, len(slices), geometry)
+                if want_stream:  # first chunk of this session: open (replays every chunk done so far)
+                    streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry,
+                                                       done_windows, len(windows)), False
+                elif streamer is not None:
+                    streamer.send(piece.dataset, max(1, max_frames // len(slices)))
+                last_info = _progress_info(piece, k, len(slices), ts[-1], clock(), f0)
+                if hook is not None:
+                    hook(last_info)
+            raise_if_interrupted()
+            with cleanup_phase():
+                final = _finish(results, out_dir, scenario, "ok", "completed", plots, resume, start, geometry,
+                                done_windows, clock_total())
+        except _ChunkFailed as exc:
+            with cleanup_phase():
+                final = _finish(results, out_dir, scenario, exc.status, str(exc), plots, resume, start,
+                                geometry, done_windows, clock_total())
+        except BaseException as exc:
+            with cleanup_phase():
+                status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "error"
+                done = len(results)
+                msg = (f"{status} after {done} of {len(slices)} chunks"
+                       + (f" (t = {results[-1].dataset['time'].values[-1]:.6g} s)" if results else "")
+                       + f": {type(exc).__name__}: {exc}; continue with `spinevo run ... --resume`")
+                if results:
+                    _finish(results, out_dir, scenario, status, msg, plots, resume, start, geometry,
+                            done_windows, clock_total())
+                if streamer is not None:
+                    streamer.close()
+                    streamer = None
+            raise
+        finally:
+            if streamer is not None:  # after the result is on disk: a stuck viewer cannot cost it
+                with cleanup_phase():
+                    streamer.close()
     _print_summary(final, summary)
     return final
 
@@ -411,7 +566,7 @@ def _geometry_json(scenario) -> str:
 
 
 def _finish(results, out_dir, scenario, status, message, plots, resume, start, geometry="",
-            windows=()) -> Result:
+            windows=(), wall_s: float | None = None) -> Result:
     final = stack(results, status=status, message=message)
     if geometry:
         final = Result(final.dataset.assign_attrs(geometry=geometry), final.status, final.message,
@@ -423,6 +578,10 @@ def _finish(results, out_dir, scenario, status, message, plots, resume, start, g
     prov = dict(final.provenance)
     prov["created_utc"] = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     prov["host"] = socket.gethostname()
+    if "wall_s" in prov:
+        prov["integrator_wall_s"] = prov.pop("wall_s")
+    if wall_s is not None:
+        prov["wall_s"] = float(wall_s)  # the whole session: table, integration, windows, files
     if resume:
         prov["resumed_at_chunk"] = start
     final = Result(final.dataset, final.status, final.message, prov)
@@ -517,4 +676,5 @@ def _print_summary(result: Result, enabled: bool) -> None:
         print(summary_text(result), file=sys.stdout, flush=True)
 
 
-__all__ = ["run_scenario", "run_summary", "summary_text", "chunk_slices", "Checkpoint", "load_chunks"]
+__all__ = ["run_scenario", "run_summary", "summary_text", "chunk_slices", "Checkpoint", "load_chunks",
+           "prepare_out_dir", "describe_run_files"]

@@ -26,7 +26,7 @@ def save_times(t_end: float, save_every: float | None) -> np.ndarray:
 
 
 def evolve(omega0_B, q0_BN, I_B, law, t_end, settings: SolverSettings | None = None, *, t_save=None,
-           external_torque: ExternalTorque | None = None) -> Trajectory:
+           external_torque: ExternalTorque | None = None, poll=None) -> Trajectory:
     """Evolve a dissipating rigid body from (omega0_B, q0_BN) to t_end.
 
     Parameters
@@ -47,6 +47,10 @@ def evolve(omega0_B, q0_BN, I_B, law, t_end, settings: SolverSettings | None = N
         Save times in s, increasing within [0, t_end]; 0 and t_end are added when missing.
     external_torque : ExternalTorque, optional
         External-torque seam (default none).
+    poll : callable, optional
+        ``poll(t)`` with the current time [s], called between slices of the full method's compiled
+        loop (every ~0.1 s of work) for progress and Ctrl-C; it may raise to abandon the run.
+        The averaged method's loop is Python, where an interrupt is delivered directly.
 
     Returns
     -------
@@ -77,6 +81,6 @@ def evolve(omega0_B, q0_BN, I_B, law, t_end, settings: SolverSettings | None = N
             ts = np.append(ts, float(t_end))
     if settings.method == "full":
         from spinevo.evolve.full import integrate_full
-        return integrate_full(omega0_B, q0, I_B, law, ts, settings, external_torque)
+        return integrate_full(omega0_B, q0, I_B, law, ts, settings, external_torque, poll=poll)
     from spinevo.evolve.averaged import integrate_averaged
     return integrate_averaged(omega0_B, q0, I_B, law, ts, settings, external_torque)

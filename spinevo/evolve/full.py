@@ -90,35 +90,47 @@ def _project_invariants(y, H_N_exact, I_B):
 
 
 @numba.njit(cache=True)
-def _dop853_spin(y0, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params,
-                 rtol, atol_vec, max_step, h_init, max_steps, fixed, project, H_N0, A, B, C, E3, E5):
-    n = y0.shape[0]
+def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params,
+                 rtol, atol_vec, max_step, max_steps, fixed, project, H_N0, A, B, C, E3, E5,
+                 Y, P_out, istate, fstate, slice_steps):
+    """Advance the integration by at most ``slice_steps`` accepted steps (resumable).
+
+    The whole integrator state lives in the caller's arrays, so calling again continues exactly
+    where the last call stopped (bit for bit the same as one uninterrupted call): ``y`` (n,)
+    current state, ``Y`` (ns, n) and ``P_out`` (ns,) the saved rows, ``istate`` = [isave,
+    n_steps, n_rej, status, rejected_last], ``fstate`` = [t, h, turns, max_corr]. The stage
+    derivative K[0] at (t, y) is recomputed on entry (a pure function of the state). A fresh
+    integration starts with isave = 0, t = t_save[0] and h the initial step.
+    """
+    n = y.shape[0]
     ns = t_save.shape[0]
-    Y = np.empty((ns, n))
-    P_out = np.empty(ns)
     K = np.empty((12, n))
     ytmp = np.empty(n)
     ynew = np.empty(n)
     err5 = np.empty(n)
     err3 = np.empty(n)
-    y = y0.copy()
-    t = t_save[0]
-    P = spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0])
-    for i in range(n):
-        Y[0, i] = y[i]
-    P_out[0] = P
-    isave = 1
-    h = h_init
-    n_steps = 0
-    n_rej = 0
-    status = 0
-    turns = 0.0
-    max_corr = 0.0
     H_N_exact = H_N0.copy()
-    rejected_last = False
-    while isave < ns:
+    isave = istate[0]
+    n_steps = istate[1]
+    n_rej = istate[2]
+    status = istate[3]
+    rejected_last = istate[4] != 0
+    t = fstate[0]
+    h = fstate[1]
+    turns = fstate[2]
+    max_corr = fstate[3]
+    P = spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0])
+    if isave == 0:
+        for i in range(n):
+            Y[0, i] = y[i]
+        P_out[0] = P
+        isave = 1
+    stop_at = n_steps + slice_steps
+    while isave < ns and status == 0:
         if n_steps >= max_steps:
             status = 1
+            break
+        if n_steps >= stop_at:
             break
         t_target = t_save[isave]
         remaining = t_target - t
@@ -213,7 +225,15 @@ def _dop853_spin(y0, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_ki
                 # a step shortened to hit a save time must not shrink the next one
                 h_new = max(h_new, h)
             h = h_new
-    return Y[:isave], P_out[:isave], n_steps, n_rej, status, turns, max_corr
+    istate[0] = isave
+    istate[1] = n_steps
+    istate[2] = n_rej
+    istate[3] = status
+    istate[4] = 1 if rejected_last else 0
+    fstate[0] = t
+    fstate[1] = h
+    fstate[2] = turns
+    fstate[3] = max_corr
 
 
 def full_rhs(t, y, I_B, law, external_torque=None) -> np.ndarray:
@@ -226,11 +246,19 @@ def full_rhs(t, y, I_B, law, external_torque=None) -> np.ndarray:
     return dy
 
 
+#: Accepted steps per call of the compiled loop; between calls the poll callback runs (progress,
+#: Ctrl-C). ~0.05-0.3 s of work on this machine's cores, negligible overhead per call.
+SLICE_STEPS = 100_000
+
+
 def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
-                   external_torque: ExternalTorque | None = None) -> Trajectory:
+                   external_torque: ExternalTorque | None = None, poll=None) -> Trajectory:
     """Integrate the spin state through the save times ``t_save`` (s, increasing, t_save[0] = start).
 
     Parameters and returns as :func:`spinevo.evolve.evolve`; ``law`` must provide ``numba_spec()``.
+    ``poll(t)``, if given, is called with the current time every :data:`SLICE_STEPS` steps; it may
+    raise (e.g. :class:`KeyboardInterrupt`) to abandon the integration. The compiled loop is
+    resumed exactly, so slicing does not change the result.
     """
     check(hasattr(law, "numba_spec"), "law", type(law).__name__,
           "a law with numba_spec() (ViscousNutationLaw, ConstantQLaw, TabulatedLaw) for the full method")
@@ -241,7 +269,7 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
     omega0_B = np.asarray(omega0_B, float)
     q0 = np.asarray(q0_BN, float)
     q0 = q0 / np.linalg.norm(q0)
-    y0 = np.concatenate([omega0_B, q0, [0.0]])
+    y = np.concatenate([omega0_B, q0, [0.0]])
     w0 = float(np.linalg.norm(omega0_B))
     T0 = 0.5 * float(omega0_B @ (I_B * omega0_B))
     atol_vec = settings.atol * np.array([w0, w0, w0, 1.0, 1.0, 1.0, 1.0, max(T0, 1e-300)])
@@ -255,11 +283,23 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
     # H_N(t) is known in closed form for the torque kinds implemented so far (none, constant inertial)
     project = bool(settings.project_invariants) and ext_kind in (0, EXT_CONSTANT_INERTIAL)
     H_N0 = quat_to_dcm(q0).T @ (I_B * omega0_B)
+    Y = np.empty((t_save.size, N_STATE))
+    P = np.empty(t_save.size)
+    istate = np.zeros(5, dtype=np.int64)
+    fstate = np.array([t_save[0], h0, 0.0, 0.0])
     wall = time.perf_counter()
-    Y, P, n_steps, n_rej, status, turns, max_corr = _dop853_spin(
-        y0, t_save, I_B, spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table, ext_kind,
-        ext_params, float(settings.rtol), atol_vec, float(settings.max_step), h0, int(settings.max_steps),
-        fixed, project, H_N0, _A, _B, _C, _E3, _E5)
+    while True:
+        _dop853_spin(y, t_save, I_B, spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table,
+                     ext_kind, ext_params, float(settings.rtol), atol_vec, float(settings.max_step),
+                     int(settings.max_steps), fixed, project, H_N0, _A, _B, _C, _E3, _E5, Y, P, istate,
+                     fstate, SLICE_STEPS)
+        if istate[0] >= t_save.size or istate[3] != 0:
+            break
+        if poll is not None:
+            poll(float(fstate[0]))
+    n_steps, n_rej, status = int(istate[1]), int(istate[2]), int(istate[3])
+    turns, max_corr = float(fstate[2]), float(fstate[3])
+    Y, P = Y[:istate[0]], P[:istate[0]]
     wall = time.perf_counter() - wall
     n = Y.shape[0]
     omega = Y[:, 0:3].copy()

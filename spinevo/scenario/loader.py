@@ -87,6 +87,9 @@ def _read_toml(path: Path, referrer: Origin | None) -> dict:
         raise ScenarioError(f"{path}: not valid TOML ({exc}).", file=str(path)) from None
     except UnicodeDecodeError as exc:
         raise ScenarioError(f"{path}: not valid UTF-8 TOML ({exc}).", file=str(path)) from None
+    except OSError as exc:  # permission denied, a broken link, an I/O error: one line, no traceback
+        raise ScenarioError(f"{path}: cannot read the scenario file ({exc.strerror or exc}).",
+                            file=str(path)) from None
 
 
 def read_layers(path) -> tuple[dict, dict]:

@@ -1,0 +1,86 @@
+"""Ctrl-C that is never lost: a SIGINT handler that raises *and* remembers.
+
+Python's default SIGINT handler raises :class:`KeyboardInterrupt` wherever the main thread
+happens to be. When that is inside a finaliser or a weak-reference callback (numpy, xarray and
+netCDF objects are collected all the time), the interpreter prints ``Exception ignored in: ...``
+and the interrupt is gone: the run goes on to the end and exits 0. Inside a compiled kernel (the
+full integrator's numba loop) it is not delivered at all until the kernel returns.
+
+:func:`interrupt_guard` installs a handler that records the interrupt and then raises as usual,
+so the common case is as immediate as before, and :func:`raise_if_interrupted` re-raises a
+recorded interrupt at safe points the long loops pass through often (between integrator slices
+of at most ~0.1–0.5 s, between chunks): an interrupt that was swallowed once surfaces there.
+A second Ctrl-C while the partial result is being written is recorded, not raised, so the
+write completes; a third one exits at once (exit status 130) for a user who really means it.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import threading
+from contextlib import contextmanager
+
+_state = {"count": 0, "cleanup": False}
+
+
+def interrupted() -> bool:
+    """True when a SIGINT arrived since the innermost :func:`interrupt_guard` was entered."""
+    return _state["count"] > 0
+
+
+def raise_if_interrupted() -> None:
+    """Raise :class:`KeyboardInterrupt` if a SIGINT was recorded (outside the cleanup phase).
+
+    Called at safe points of long loops; cheap (a dict lookup) when nothing happened. Raising
+    again after the handler's own raise is harmless: a run that saw the first one is already in
+    its cleanup phase, where this does nothing.
+    """
+    if _state["count"] and not _state["cleanup"]:
+        raise KeyboardInterrupt
+
+
+def _handler(signum, frame):
+    _state["count"] += 1
+    if _state["count"] >= 3:  # the user insists: no more cleanup
+        print("\nspinevo: interrupted three times; exiting without cleanup", file=sys.stderr, flush=True)
+        os._exit(130)
+    if _state["cleanup"]:
+        return  # the partial result is being written: finish that first
+    raise KeyboardInterrupt
+
+
+@contextmanager
+def interrupt_guard():
+    """Install the recording SIGINT handler for the duration of a run (main thread only).
+
+    In another thread (where signal handlers cannot be installed) or when SIGINT is ignored by
+    the parent, this is a no-op and :func:`raise_if_interrupted` never raises.
+    """
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        yield
+        return
+    saved = dict(_state)
+    _state.update(count=0, cleanup=False)
+    previous = signal.signal(signal.SIGINT, _handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        _state.update(saved)
+
+
+@contextmanager
+def cleanup_phase():
+    """While the partial result is written, a further Ctrl-C is recorded instead of raised."""
+    was = _state["cleanup"]
+    _state["cleanup"] = True
+    try:
+        yield
+    finally:
+        _state["cleanup"] = was
+
+
+__all__ = ["interrupt_guard", "raise_if_interrupted", "interrupted", "cleanup_phase"]
