@@ -37,8 +37,11 @@ def ds():
 
 
 def _column(path, entity, component, index="frame"):
+    """Rows of ``entity``'s ``component`` on timeline ``index`` (chunks of other timelines, e.g. the
+    animation windows' ``spin_frame``, are left out)."""
     stream = RrdReader(path).stream().filter(content=entity, is_static=False, components=component)
-    batches = [c.to_record_batch().select([index, component]) for c in stream]
+    batches = [b.select([index, component]) for b in (c.to_record_batch() for c in stream)
+               if index in b.schema.names]
     return pa.Table.from_batches(batches).sort_by(index)
 
 
@@ -393,4 +396,254 @@ def test_live_stream_reaches_a_headless_receiver(ds, tmp_path):
         warnings.simplefilter("ignore")  # a receiver-written file has no footer: expected, read as a stream
         stream = RrdReader(recv).stream().filter(content="/world/sat", is_static=False,
                                                   components="Transform3D:quaternion")
-        assert sum(c.to_record_batch().num_rows for c in stream) == 60
+        batches = [c.to_record_batch() for c in stream]
+        assert sum(b.num_rows for b in batches if "frame" in b.schema.names) == 60  # long-run frames
+
+
+# -- what a user sees: blueprint choices, labels, animation windows (issue 16) -------------------
+
+def _blueprint_components(path):
+    """{entity path: {component: first value}} of the recording's (first) default blueprint."""
+    reader = RrdReader(path)
+    out = {}
+    for chunk in reader.stream(store=reader.blueprints()[0]):
+        batch = chunk.to_record_batch()
+        entity = chunk.entity_path
+        for name in batch.schema.names:
+            if ":" in name:
+                value = batch.column(name).to_pylist()[-1]
+                out.setdefault(str(entity), {})[name] = value[0] if isinstance(value, list) and len(value) == 1 else value
+    return out
+
+
+def _views(components, kind):
+    return {e: c for e, c in components.items() if c.get("ViewBlueprint:class_identifier") == kind}
+
+
+def test_every_time_series_view_shows_the_whole_run(rrd):
+    """Each plot's time axis spans the whole run (both ends unbounded), not ±30 s about the cursor."""
+    path, _ = rrd
+    comps = _blueprint_components(path)
+    plots = _views(comps, "TimeSeries")
+    assert len(plots) == 5
+    reader = RrdReader(path)
+    kinds = {}
+    for chunk in reader.stream(store=reader.blueprints()[0]).filter(components="TimeAxis:view_range"):
+        ranges = chunk.to_record_batch().column("TimeAxis:view_range").flatten()
+        for end in ("start", "end"):
+            union = ranges.field(end)  # dense union; the variant is named by its type code
+            names = {union.type.type_codes[i]: union.type[i].name for i in range(union.type.num_fields)}
+            kinds.setdefault(str(chunk.entity_path).removesuffix("/TimeAxis"), set()).update(
+                names[code] for code in union.type_codes.to_pylist())
+    assert set(kinds) == set(plots)
+    assert all(k == {"Infinite"} for k in kinds.values()), kinds
+
+
+def test_plot_titles_and_series_carry_units(rrd):
+    """View titles name the quantity with its unit; series names carry the unit too."""
+    path, _ = rrd
+    comps = _blueprint_components(path)
+    titles = sorted(c["ViewBlueprint:display_name"] for c in _views(comps, "TimeSeries").values())
+    assert titles == ["Dissipated power P_d [mW]", "Dynamic inertia I_d [kg m²]", "Kinetic energy T [J]",
+                      "Nutation angle θ [deg]", "Periods [min]"], titles
+    reader = RrdReader(path)
+    names = {str(c.entity_path): c.to_record_batch().column("SeriesLines:names").to_pylist()[0][0]
+             for c in reader.stream().filter(content="/plots/**", is_static=True, components="SeriesLines:names")}
+    assert names["/plots/energy"] == "T [J]" and names["/plots/power"] == "P_d [mW]"
+    assert names["/plots/periods/P_psi"].endswith("[min]") and names["/plots/periods/P_phi"].endswith("[min]")
+
+
+def test_power_is_scaled_so_ticks_stay_short(rrd, ds):
+    """P_d (≤ ~0.1 W here) is logged in mW: the logged maximum lies in [1, 1000)."""
+    path, _ = rrd
+    logged = _rows(_column(path, "/plots/power", "Scalars:scalars"), "Scalars:scalars")
+    idx = decimate(ds.sizes["time"], 150)
+    assert_allclose(logged, 1e3 * ds["P_d"].values[idx], rtol=1e-15)
+    assert 1.0 <= np.max(np.abs(logged)) < 1000.0
+
+
+def test_series_colours_are_distinct(rrd):
+    """No two plotted series share a colour (the two periods were near-identical greens)."""
+    path, _ = rrd
+    reader = RrdReader(path)
+    colours = {str(c.entity_path): c.to_record_batch().column("SeriesLines:colors").to_pylist()[0][0]
+               for c in reader.stream().filter(content="/plots/**", is_static=True, components="SeriesLines:colors")}
+    base = {e: v for e, v in colours.items() if e.count("/") == 2 or e.startswith("/plots/periods/P_")
+            and e.count("/") == 3}
+    assert len(base) == 6 and len(set(base.values())) == 6
+
+
+def test_camera_frames_the_satellite_from_outside(rrd, ds):
+    """The 3D view's eye looks at the body origin from outside the satellite and its arrows
+    (distance ≥ the arrow length, which exceeds every part), with z up, close enough to fill the view."""
+    from spinevo.stream import Geometry
+
+    path, _ = rrd
+    comps = _blueprint_components(path)
+    (entity,) = _views(comps, "3D")
+    eye = comps[f"{entity}/EyeControls3D"]
+    size = Geometry.from_inertia(ds["I_B"].values).size
+    arrow = 1.5 * size
+    d = np.linalg.norm(eye["EyeControls3D:position"])
+    assert arrow < d < 3.0 * arrow
+    assert_allclose(eye["EyeControls3D:look_target"], [0.0, 0.0, 0.0])
+    assert_allclose(eye["EyeControls3D:eye_up"], [0.0, 0.0, 1.0])
+
+
+def test_playback_plays_the_whole_run_in_about_a_minute(rrd, ds):
+    """Time panel on sim_time; speed = run length / 60 s; sequences advance at SEQUENCE_RATE frames/s."""
+    from spinevo.stream import PLAYBACK_WALL_S, SEQUENCE_RATE
+
+    path, _ = rrd
+    panel = _blueprint_components(path)["/time_panel"]
+    span = float(ds["time"].values[-1] - ds["time"].values[0])
+    assert panel["TimePanelBlueprint:timeline"] == "sim_time"
+    assert_allclose(panel["TimePanelBlueprint:playback_speed"], span / PLAYBACK_WALL_S, rtol=1e-12)
+    assert_allclose(panel["TimePanelBlueprint:fps"] * panel["TimePanelBlueprint:playback_speed"],
+                    SEQUENCE_RATE, rtol=1e-12)  # the viewer advances fps × speed frames per second
+
+
+def test_first_chunk_of_a_chunked_run_sets_the_speed_from_the_planned_length():
+    """A live run opens its stream on its first chunk: the speed comes from the planned length."""
+    import json
+
+    from spinevo.stream import PLAYBACK_WALL_S, Display
+
+    first = synthetic_result(n=41).to_dataset()
+    first = first.isel(time=slice(0, 5)).assign_attrs(provenance=json.dumps(
+        {"n_chunks": 10, "saves_per_chunk": 4, "solver_settings": {"save_every": 10.0}}))
+    assert_allclose(Display.of(first).playback_speed, 400.0 / PLAYBACK_WALL_S, rtol=1e-12)
+
+
+def test_recording_is_named_after_the_scenario(rrd):
+    path, _ = rrd
+    props = [c.to_record_batch().column("RecordingInfo:name").to_pylist()[0]
+             for c in RrdReader(path).stream().filter(content="/__properties", components="RecordingInfo:name")]
+    assert props == [["synthetic"]]
+
+
+def test_arrows_are_labelled_with_units_and_coloured_apart_from_the_body_axes(rrd):
+    """ω and H carry labels with magnitude and unit; their colours differ from each other and from
+    the body axes' pure red, green and blue."""
+    from spinevo.stream import H_COLOR, OMEGA_COLOR
+
+    path, _ = rrd
+    labels = {e: [r[0] for r in _column(path, e, "Arrows3D:labels").column("Arrows3D:labels").to_pylist()]
+              for e in ("/world/omega", "/world/H")}
+    assert all(lab.startswith("ω ") and lab.endswith(" rad/s") for lab in labels["/world/omega"])
+    assert all(lab.startswith("H ") and lab.endswith(" N m s") for lab in labels["/world/H"])
+    axes = [(255, 0, 0), (0, 255, 0), (0, 0, 255)]
+    for colour in (OMEGA_COLOR, H_COLOR):
+        assert min(np.abs(np.subtract(colour, a)).sum() for a in axes) > 150
+    assert np.abs(np.subtract(OMEGA_COLOR, H_COLOR)).sum() > 150
+
+
+def test_time_lapse_view_says_it_is_a_time_lapse(rrd):
+    path, _ = rrd
+    comps = _blueprint_components(path)
+    (view,) = _views(comps, "3D").values()
+    assert "time-lapse" in view["ViewBlueprint:display_name"] and "spin_frame" in view["ViewBlueprint:display_name"]
+
+
+def _spin_frames(path):
+    tbl = _column(path, "/world/sat", "Transform3D:quaternion", index="spin_frame")
+    q = np.array([row[0] for row in tbl.column("Transform3D:quaternion").to_pylist()], dtype=float)
+    cap = _column(path, "/world/caption", "Points3D:labels", index="spin_frame")
+    captions = [row[0] for row in cap.column("Points3D:labels").to_pylist()]
+    return np.array(tbl.column("spin_frame").to_pylist()), q, captions
+
+
+def test_animation_windows_sample_each_rotation_at_least_12_times(rrd):
+    """On spin_frame, consecutive attitudes differ by at most 2π/12 (so no rotation is aliased),
+    and each window shows at least ANIMATION_ROTATIONS turns of the body."""
+    from spinevo.stream import ANIMATION_ROTATIONS
+
+    path, _ = rrd
+    frames, q, captions = _spin_frames(path)
+    assert np.array_equal(frames, np.arange(frames.size))
+    window = np.array([c.split(" (")[0] for c in captions])
+    names = list(dict.fromkeys(window))
+    assert names[0] == "true rotation 1" and len(names) >= 3  # start, regime change, end
+    assert any("regime change" in c for c in captions) and "end of the run" in captions[-1]
+    for name in names:
+        qs = Rotation.from_quat(q[window == name])
+        steps = (qs[1:] * qs[:-1].inv()).magnitude()
+        assert steps.max() <= 2 * np.pi / 12, name  # ≥ 12 samples per rotation
+        assert steps.sum() >= ANIMATION_ROTATIONS * 2 * np.pi * 0.99, name  # ~|ω| dt to first order
+
+
+def test_animation_frames_are_the_torque_free_motion(tmp_path):
+    """Without dissipation the reconstructed frames between saved states equal an independent
+    numerical integration (DOP853, rtol 1e-10) at the same times, to float32 storage."""
+    from spinevo.stream import animation_times
+    from test_result import I_TEST
+
+    sc = FakeScenario(kappa=0.0, n_save=11, t_end=100.0)
+    omega0, q0 = sc.initial_state()
+    ds = synthetic_result_for(sc).to_dataset()
+    path = tmp_path / "free.rrd"
+    stream_result(ds, rrd=path, max_frames=11)
+    frames, q_logged, captions = _spin_frames(path)
+    first = np.array([c.startswith("true rotation 1 ") for c in captions])
+    tau = animation_times(omega0, I_TEST)
+    assert first.sum() == tau.size
+    ref = synthetic_evolve(omega0, q0, I_TEST, 0.0, float(tau[-1]), None, t_save=tau)
+    q_ref = np.column_stack([ref.q_BN[:, 1:], ref.q_BN[:, :1]])  # scalar-last, body → inertial
+    angle = (Rotation.from_quat(q_logged[first]) * Rotation.from_quat(q_ref).inv()).magnitude()
+    assert angle.max() < 2e-6  # float32 quaternions (~1e-7) and rtol 1e-10 over ~3 rotations
+
+
+def synthetic_result_for(sc):
+    from spinevo.result import Result
+
+    omega0, q0 = sc.initial_state()
+    traj = synthetic_evolve(omega0, q0, np.asarray(sc.I_B), sc.kappa, sc.t_end, None, t_save=sc.save_times())
+    return Result.from_trajectory(traj, np.asarray(sc.I_B), scenario=sc)
+
+
+def test_animation_keeps_H_fixed_and_omega_consistent_with_the_attitude(rrd, ds):
+    """Along every animation frame, the logged ω arrow mapped into body axes by the logged attitude
+    gives a body momentum I ω that, mapped back, is parallel to the fixed H arrow."""
+    path, _ = rrd
+    _, q, _ = _spin_frames(path)
+    w = np.array([r[0] for r in _column(path, "/world/omega", "Arrows3D:vectors", index="spin_frame")
+                  .column("Arrows3D:vectors").to_pylist()], dtype=float)
+    H = np.array([r[0] for r in _column(path, "/world/H", "Arrows3D:vectors", index="spin_frame")
+                  .column("Arrows3D:vectors").to_pylist()], dtype=float)
+    R = Rotation.from_quat(q)
+    H_from_w = R.apply(R.inv().apply(w) * ds["I_B"].values)
+    cos = np.einsum("ni,ni->n", H_from_w, H) / np.linalg.norm(H_from_w, axis=1) / np.linalg.norm(H, axis=1)
+    assert np.arccos(np.clip(cos, -1, 1)).max() < 1e-5  # float32 vectors and quaternions
+
+
+def test_window_view_is_cleared_after_the_window_on_sim_time(tmp_path, ds):
+    """The flexible-window entities get a Clear just after the window's last sample on sim_time,
+    so the view does not keep showing a stale frame; the exaggeration factor is in the caption."""
+    from spinevo.stream import WINDOW_ENTITIES, Stream, open_stream
+
+    n = 20
+    t = np.linspace(100.0, 160.0, n)
+    rest = np.array([[0.5, 0, 0], [1.0, 0, 0]])
+    wds = xr.Dataset(
+        {"q_BN": (("time", "quat"), np.tile([1.0, 0, 0, 0], (n, 1))),
+         "omega_BN_B": (("time", "axis"), np.tile([0.1, 0, 0.02], (n, 1))),
+         "H_N": (("time", "axis"), np.tile([60.0, 0, 20.0], (n, 1))),
+         "E_diss": (("time",), np.linspace(0, 1e-6, n)),
+         "node_rest_B": (("node", "axis"), rest),
+         "node_B": (("time", "node", "axis"), np.broadcast_to(rest, (n, 2, 3)) + 1e-4),
+         "elements": (("element", "end"), np.array([[0, 1]], dtype=np.int32)),
+         "hinge_angle": (("time", "hinge"), np.zeros((n, 1)))},
+        coords={"time": t}, attrs={"display_deformation_scale": 500.0, "window": 0,
+                                   "I_B": ds["I_B"].values})
+    path = tmp_path / "w.rrd"
+    stream = open_stream(ds.assign_attrs(n_flexible_windows=1), rrd=path)
+    assert isinstance(stream, Stream)
+    stream.send(ds, 50)
+    stream.send_window(wds)
+    stream.close()
+    for entity in WINDOW_ENTITIES:
+        chunks = RrdReader(path).stream().filter(content=entity, is_static=False, components="Clear:is_recursive")
+        times = [v for c in chunks for v in c.to_record_batch().column("sim_time").cast(pa.int64()).to_pylist()]
+        assert times == [int(round(160.0 * 1e9)) + 1], entity
+    cap = _column(path, "/window/caption", "Points3D:labels", index="sim_time")
+    assert "deflection ×500" in cap.column("Points3D:labels").to_pylist()[0][0]
