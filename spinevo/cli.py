@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
+import os
 import pkgutil
 import sys
 import time
@@ -173,9 +174,11 @@ def _out_dir(args: argparse.Namespace) -> Path:
 
 
 def _check_file_target(path: str, what: str) -> None:
-    """A file the run will write (``--rrd``): not a folder, its folder exists and is writable."""
-    import os
+    """A file the run will write (``--rrd``): not a folder, in an existing folder, writable.
 
+    Writability is probed by opening (the file for appending, or a scratch file beside it), so
+    the answer is the kernel's for the effective user, not a guess from mode bits.
+    """
     target = Path(path)
     if str(path).strip() == "":
         raise SpinevoError(f"{what} '' is empty: expected a file path")
@@ -184,8 +187,16 @@ def _check_file_target(path: str, what: str) -> None:
     parent = target.parent if str(target.parent) else Path(".")
     if not parent.is_dir():
         raise SpinevoError(f"{what} {path}: the folder {parent} does not exist")
-    if not os.access(parent, os.W_OK) or (target.exists() and not os.access(target, os.W_OK)):
-        raise SpinevoError(f"{what} {path} cannot be written (permission denied)")
+    try:
+        if target.exists():
+            with open(target, "ab"):
+                pass
+        else:
+            probe = parent / f".spinevo-write-test-{os.getpid()}"
+            probe.write_bytes(b"")
+            probe.unlink()
+    except OSError as exc:
+        raise SpinevoError(f"{what} {path} cannot be written ({exc.strerror or exc})") from None
 
 
 def _preflight(args: argparse.Namespace):
@@ -206,13 +217,13 @@ def _preflight(args: argparse.Namespace):
 
 
 def _run(args: argparse.Namespace) -> int:
-    from spinevo.runner import run_scenario
-
     if args.resume and args.overwrite:
         raise SpinevoError("--resume and --overwrite contradict each other: give one")
-    scenario, address = _preflight(args)
     out = _out_dir(args)
     try:
+        from spinevo.runner import run_scenario
+
+        scenario, address = _preflight(args)
         run_scenario(scenario, out, stream=address, rrd=args.rrd, resume=args.resume,
                      overwrite=args.overwrite, max_frames=args.max_frames, allow_long=args.allow_long)
     except KeyboardInterrupt:
@@ -358,5 +369,22 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
+def console_main() -> None:
+    """The ``spinevo`` executable: :func:`main`, with exit status 130 after an interrupt.
+
+    CPython remembers a KeyboardInterrupt that passed through ``PyRun_String`` (which C
+    extensions such as Exudyn's use while importing) even after Python code caught it, and then
+    ends the process by re-raising SIGINT at exit instead of returning the status ``main`` chose.
+    After an interrupt the results are already written and the streams closed, so the process
+    ends here with the status shells expect.
+    """
+    code = main()
+    if code == 130:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console_main()

@@ -10,6 +10,7 @@ full integrator's numba loop) it is not delivered at all until the kernel return
 so the common case is as immediate as before, and :func:`raise_if_interrupted` re-raises a
 recorded interrupt at safe points the long loops pass through often (between integrator slices
 of at most ~0.1–0.5 s, between chunks): an interrupt that was swallowed once surfaces there.
+Python's "Exception ignored" report of such a swallowed interrupt is silenced (it is not lost).
 A second Ctrl-C while the partial result is being written is recorded, not raised, so the
 write completes; a third one exits at once (exit status 130) for a user who really means it.
 """
@@ -65,10 +66,20 @@ def interrupt_guard():
     saved = dict(_state)
     _state.update(count=0, cleanup=False)
     previous = signal.signal(signal.SIGINT, _handler)
+    previous_hook = sys.unraisablehook
+
+    def hook(unraisable):
+        # the swallowed interrupt is on record and will be raised at the next safe point: don't
+        # print Python's "Exception ignored ... Traceback" for it
+        if not issubclass(unraisable.exc_type, KeyboardInterrupt):
+            previous_hook(unraisable)
+
+    sys.unraisablehook = hook
     try:
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
+        sys.unraisablehook = previous_hook
         _state.update(saved)
 
 

@@ -1,0 +1,98 @@
+"""Ctrl-C is never lost, and slicing the compiled integrator for it changes nothing.
+
+In-process checks of the mechanism; the end-to-end behaviour (signals to a real ``spinevo run``
+process group) is in ``test_cli_robust.py``.
+"""
+
+from __future__ import annotations
+
+import gc
+import os
+import signal
+
+import numpy as np
+import pytest
+
+import spinevo.evolve.full as full
+from spinevo.dissipation import ViscousNutationLaw
+from spinevo.evolve import SolverSettings, evolve
+from spinevo.interrupt import cleanup_phase, interrupt_guard, interrupted, raise_if_interrupted
+
+I_B = np.array([100.0, 150.0, 200.0])
+OMEGA0 = np.array([0.08, 0.02, 0.05])
+
+
+class _SignalsInFinaliser:
+    """An object whose finaliser receives the SIGINT, as numpy/xarray objects do when collected."""
+
+    def __del__(self):
+        os.kill(os.getpid(), signal.SIGINT)
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")  # the swallowed one, on purpose
+def test_interrupt_swallowed_in_a_finaliser_is_raised_at_the_next_safe_point():
+    """A KeyboardInterrupt raised inside __del__ is discarded by Python; the guard still has it."""
+    with interrupt_guard():
+        obj = _SignalsInFinaliser()
+        del obj  # Python prints "Exception ignored in ... KeyboardInterrupt" and goes on
+        gc.collect()
+        assert interrupted()  # precondition: the signal did arrive, and was swallowed
+        with pytest.raises(KeyboardInterrupt):
+            raise_if_interrupted()
+    raise_if_interrupted()  # outside the guard the record is gone: nothing raised
+
+
+def test_a_second_interrupt_during_cleanup_is_recorded_not_raised():
+    """While the partial result is written, Ctrl-C must not abort the write."""
+    with interrupt_guard():
+        with pytest.raises(KeyboardInterrupt):
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(10_000_000):  # the handler raises at the next bytecode
+                pass
+        with cleanup_phase():
+            os.kill(os.getpid(), signal.SIGINT)
+            for _ in range(1000):
+                pass
+            raise_if_interrupted()  # no raise inside the cleanup phase
+        assert interrupted()
+
+
+def _run(slice_steps, monkeypatch, poll=None, **kw):
+    monkeypatch.setattr(full, "SLICE_STEPS", slice_steps)
+    law = ViscousNutationLaw(kappa=1e-3) if "law" not in kw else kw.pop("law")
+    settings = SolverSettings(method="full", rtol=1e-10)
+    return evolve(OMEGA0, [1.0, 0.0, 0.0, 0.0], I_B, law, 4000.0, settings,
+                  t_save=np.linspace(0.0, 4000.0, 41), poll=poll)
+
+
+def test_sliced_integration_is_bit_identical_to_one_call(monkeypatch):
+    """The compiled loop resumed every 7 steps gives exactly the same states as one call.
+
+    Exact equality holds because every piece of integrator state (y, t, h, counters, the
+    rejected-step flag) is carried between calls and K[0] is a pure function of (t, y).
+    """
+    times = []
+    one = _run(10**9, monkeypatch)
+    sliced = _run(7, monkeypatch, poll=times.append)
+    assert one.status == sliced.status == "ok"
+    np.testing.assert_array_equal(sliced.omega_BN_B, one.omega_BN_B)
+    np.testing.assert_array_equal(sliced.q_BN, one.q_BN)
+    np.testing.assert_array_equal(sliced.E_diss, one.E_diss)
+    assert sliced.stats["n_steps"] == one.stats["n_steps"]
+    assert len(times) == (one.stats["n_steps"] - 1) // 7  # polled after every full slice
+    assert np.all(np.diff(times) > 0) and 0 < times[0] < times[-1] < 4000.0
+
+
+def test_poll_raising_abandons_the_integration(monkeypatch):
+    def poll(t):
+        if t > 1000.0:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        _run(50, monkeypatch, poll=poll)
+
+
+def test_slicing_is_bit_identical_without_dissipation_too(monkeypatch):
+    """The torque-free case (kappa = 0, the sink's 0/0 limit taken every step) resumes exactly as well."""
+    law = ViscousNutationLaw(kappa=0.0)
+    np.testing.assert_array_equal(_run(10**9, monkeypatch, law=law).q_BN, _run(11, monkeypatch, law=law).q_BN)
