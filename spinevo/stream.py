@@ -121,6 +121,17 @@ class Geometry:
             pts += list(panel.mesh()[0])
         return float(max(np.linalg.norm(p) for p in pts))
 
+    def bounds(self) -> tuple[np.ndarray, float]:
+        """Centre [m] and radius [m] of the sphere about the bounding box of every part."""
+        half = np.asarray(self.bus_half_extents_B, dtype=float)
+        signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], dtype=float)
+        pts = [np.asarray(self.bus_center_B) + (signs * half) @ np.asarray(self.bus_dcm_BS, dtype=float).T]
+        pts += [np.asarray(seg, dtype=float).reshape(-1, 3) for seg in self.segments_B]
+        pts += [panel.mesh()[0] for panel in self.panels]
+        pts = np.vstack(pts)
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        return (lo + hi) / 2.0, float(np.linalg.norm(hi - lo) / 2.0)
+
     @classmethod
     def from_inertia(cls, I_B, size: float = 1.0) -> "Geometry":
         """Homogeneous box with the inertia ratios of ``I_B``, largest half extent ``size`` [m].
@@ -332,6 +343,8 @@ class Display:
     arrow_length: float
     name: str
     window_scales: tuple = ()
+    window_eye: tuple = ()
+    window_target: tuple = ()
 
     @classmethod
     def of(cls, ds: xr.Dataset, geometry: "Geometry | None" = None, max_frames: int | None = None) -> "Display":
@@ -349,15 +362,19 @@ class Display:
         step = float(t[-1] - t[0]) / (n - 1) if n > 1 else 0.0
         w0 = float(np.linalg.norm(np.asarray(ds["omega_BN_B"].values[0], dtype=float)))
         arrow = 1.5 * geometry.size
-        eye = tuple(float(x) for x in np.array([1.0, -1.25, 0.8]) / np.linalg.norm([1.0, -1.25, 0.8])
-                    * 1.9 * arrow)
+        view_dir = np.array([1.0, -1.25, 0.8]) / np.linalg.norm([1.0, -1.25, 0.8])
+        eye = tuple(float(x) for x in view_dir * 2.2 * arrow)
+        # the flexible-window view frames the structure itself (its deflection is the point)
+        centre, radius = geometry.bounds()
+        w_eye = tuple(float(x) for x in centre + view_dir * 2.6 * radius)
         scales = ()
         if "flexible_windows" in ds.attrs:
             from spinevo.windows import extract_windows
 
             scales = tuple(float(w.attrs.get("display_deformation_scale", 1.0)) for w in extract_windows(ds))
         return cls(span, speed, SEQUENCE_RATE / speed, units, w0 * step / (2 * np.pi), step, eye, arrow,
-                   str(ds.attrs.get("scenario_name", "") or "spinevo"), scales)
+                   str(ds.attrs.get("scenario_name", "") or "spinevo"), scales, w_eye,
+                   tuple(float(x) for x in centre))
 
     def series_name(self, name: str) -> str:
         symbol, label = SERIES[name][2], self.units[name][1]
@@ -419,10 +436,15 @@ def blueprint(ds: xr.Dataset | None = None, *, display: Display | None = None,
     scene = rrb.Spatial3DView(origin="/world", name=display.world_title() if display else "Satellite",
                               eye_controls=eye)
     if has_windows(ds):
-        plots.append(_plot("/plots/window", "Flexible window: hinge angles [mrad], true size"))
+        plots.append(_plot("/plots/window", "Flexible window: hinge angles [mrad], true size "
+                                              "(play on timeline window_frame)"))
+        w_eye = None
+        if display is not None:
+            w_eye = rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=display.window_eye,
+                                      look_target=display.window_target, eye_up=(0.0, 0.0, 1.0))
         scene = rrb.Vertical(scene, rrb.Spatial3DView(
             origin="/window", name=display.window_title() if display else "Flexible window (deformation exaggerated)",
-            eye_controls=eye), row_shares=[3, 2])
+            eye_controls=w_eye), row_shares=[3, 2])
     panel = (rrb.TimePanel(state="collapsed", timeline=timeline, playback_speed=display.playback_speed,
                            fps=display.fps) if display is not None else rrb.TimePanel(state="expanded"))
     return rrb.Blueprint(
@@ -532,19 +554,21 @@ class Stream:
 
     # -- long run ------------------------------------------------------------------------------
 
-    def _arrows(self, root, index, omega_N, H_N, prefix=""):
+    def _arrows(self, root, index, omega_N, H_N, prefix="", length=None):
         w_scale, h_scale = self._scale
+        length = self.arrow_length if length is None else length
         w = np.linalg.norm(omega_N, axis=1)
         h = np.linalg.norm(H_N, axis=1)
         rr.send_columns(f"{root}/omega", indexes=index, recording=self.rec,
-                        columns=rr.Arrows3D.columns(vectors=omega_N / w_scale * self.arrow_length,
+                        columns=rr.Arrows3D.columns(vectors=omega_N / w_scale * length,
                                                     labels=[f"{prefix}ω {x:.3g} rad/s" for x in w]))
         rr.send_columns(f"{root}/H", indexes=index, recording=self.rec,
-                        columns=rr.Arrows3D.columns(vectors=H_N / h_scale * self.arrow_length,
+                        columns=rr.Arrows3D.columns(vectors=H_N / h_scale * length,
                                                     labels=[f"H {x:.3g} N m s" for x in h]))
 
-    def _caption(self, root, index, labels):
-        pos = np.tile([0.0, 0.0, -1.15 * self.arrow_length], (len(labels), 1))
+    def _caption(self, root, index, labels, position=None):
+        position = [0.0, 0.0, -1.15 * self.arrow_length] if position is None else position
+        pos = np.tile(position, (len(labels), 1))
         rr.send_columns(f"{root}/caption", indexes=index, recording=self.rec,
                         columns=rr.Points3D.columns(positions=pos, labels=list(labels)))
 
@@ -736,12 +760,14 @@ class Stream:
                         columns=rr.Scalars.columns(scalars=np.full(idx.size, scale)), recording=rec)
         omega_N = _rotate_B_to_N(q_BN, np.asarray(wds["omega_BN_B"].values, dtype=float)[idx])
         H_N = np.asarray(wds["H_N"].values, dtype=float)[idx]
-        self._arrows("/window", index, omega_N, H_N)
+        centre, radius = g.bounds()
+        self._arrows("/window", index, omega_N, H_N, length=1.1 * radius)
         j = int(wds.attrs.get("window", 0))
         t_a, t_b = float(t[0]), float(t[-1])
         self._caption("/window", index, [f"flexible window {j}: t = {_duration_text(x)} "
                                          f"(window {_duration_text(t_a)} – {_duration_text(t_b)}), panel "
-                                         f"deflection ×{scale:.0f}, hinge angles plotted true size" for x in t])
+                                         f"deflection ×{scale:.0f}, hinge angles plotted true size" for x in t],
+                      position=centre - [0.0, 0.0, 1.05 * radius])
         # the main view follows the flexible model's bus on window_frame (it has no data there otherwise)
         wf = [rr.TimeColumn("window_frame", sequence=window_frames)]
         rr.send_columns("/world/sat", indexes=wf, columns=rr.Transform3D.columns(quaternion=q_NB_xyzw),
