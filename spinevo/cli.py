@@ -12,6 +12,7 @@ import importlib
 import importlib.util
 import os
 import pkgutil
+import signal
 import sys
 import time
 from pathlib import Path
@@ -201,7 +202,7 @@ def _check_file_target(path: str, what: str) -> None:
 
 def _preflight(args: argparse.Namespace):
     """Everything that can be checked before any work: scenario, output folder, --rrd, address."""
-    from spinevo.runner import prepare_out_dir
+    from spinevo.run.runner import prepare_out_dir
     from spinevo.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
@@ -209,7 +210,7 @@ def _preflight(args: argparse.Namespace):
         _check_file_target(args.rrd, "--rrd")
     address = None
     if args.stream or args.address is not None:
-        from spinevo.stream import DEFAULT_ADDRESS, check_address
+        from spinevo.view.stream import DEFAULT_ADDRESS, check_address
 
         address = check_address(args.address if args.address is not None else DEFAULT_ADDRESS)
     prepare_out_dir(_out_dir(args), resume=args.resume, overwrite=args.overwrite)
@@ -221,13 +222,17 @@ def _run(args: argparse.Namespace) -> int:
         raise SpinevoError("--resume and --overwrite contradict each other: give one")
     out = _out_dir(args)
     try:
-        from spinevo.runner import run_scenario
+        from spinevo.run.runner import run_scenario
 
         scenario, address = _preflight(args)
         run_scenario(scenario, out, stream=address, rrd=args.rrd, resume=args.resume,
                      overwrite=args.overwrite, max_frames=args.max_frames, allow_long=args.allow_long)
     except KeyboardInterrupt:
         newline = "\n" if sys.stderr.isatty() else ""  # end the progress bar's line first
+        if _finished(out):  # the Ctrl-C came after the final result was written
+            print(f"{newline}spinevo: interrupted after the run had completed; the results in {out} are "
+                  "complete", file=sys.stderr)
+            return 0
         if (out / "checkpoint.json").is_file():
             print(f"{newline}spinevo: interrupted; the partial result and a checkpoint are in {out}; "
                   f"continue with `spinevo run {args.scenario} -o {out} --resume`", file=sys.stderr)
@@ -238,6 +243,18 @@ def _run(args: argparse.Namespace) -> int:
     wrote = ["result.nc"] + (["plots/*.png"] if any((out / "plots").glob("*.png")) else [])
     print(f"results in {out}: {', '.join(wrote)}" + (f", {args.rrd}" if args.rrd else ""))
     return 0
+
+
+def _finished(out: Path) -> bool:
+    """True when OUT holds a completed run: every chunk checkpointed and result.nc with status ok."""
+    from spinevo.result import Result
+    from spinevo.run.runner import Checkpoint
+
+    try:
+        ck = Checkpoint.load(out / "checkpoint.json")
+        return ck.chunks_done >= ck.n_chunks and Result.load(out / "result.nc").status == "ok"
+    except (SpinevoError, OSError):
+        return False
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -254,7 +271,7 @@ def _check(args: argparse.Namespace) -> int:
             continue
         settings = sc.solver_settings()
         horizon = float(_save_horizon(sc))
-        from spinevo.plots import time_unit
+        from spinevo.units import time_unit
 
         unit, f = time_unit(horizon)
         print(f"{path}: ok — {getattr(sc, 'name', '') or Path(path).stem}, digest {str(sc.digest)[:16]}…, "
@@ -269,7 +286,7 @@ def _save_horizon(sc) -> float:
 
 def _stream(args: argparse.Namespace) -> int:
     from spinevo.result import Result
-    from spinevo.stream import DEFAULT_ADDRESS, check_address, stream_result
+    from spinevo.view.stream import DEFAULT_ADDRESS, check_address, stream_result
 
     if args.rrd is not None:
         _check_file_target(args.rrd, "--rrd")
@@ -379,6 +396,8 @@ def console_main() -> None:
     ends here with the status shells expect.
     """
     code = main()
+    # the work is done and reported: a Ctrl-C from here on must not turn the status into a SIGINT death
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     if code == 130:
         sys.stdout.flush()
         sys.stderr.flush()

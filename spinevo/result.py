@@ -3,8 +3,8 @@
 A :class:`Result` is the only thing downstream layers (plots, streaming, observation, sweeps) read.
 It is built from an integrator :class:`~spinevo.evolve.Trajectory` by :meth:`Result.from_trajectory`,
 which derives every reported quantity (kinetic energy, dynamic inertia, nutation angle, regime,
-torque-free periods) from the integrated state with the public functions of :mod:`spinevo.rigid`
-and :mod:`spinevo.torquefree`, so the file and the library can never disagree.
+torque-free periods) from the integrated state with the public functions of :mod:`spinevo.rigid.euler`
+and :mod:`spinevo.rigid.torquefree`, so the file and the library can never disagree.
 
 Reproducibility: everything that depends only on the scenario and the code (the digest, package
 versions, solver settings, step counts) is written into the netCDF file; everything that changes
@@ -13,7 +13,7 @@ from one re-run to the next (``created_utc``, wall-clock time, host) is kept in
 scenario with the same code therefore write byte-identical ``.nc`` files.
 
 Incremental writing: long runs are written as one small netCDF file per chunk (see
-:mod:`spinevo.runner`), each written to a temporary name and atomically renamed, and stacked with
+:mod:`spinevo.run.runner`), each written to a temporary name and atomically renamed, and stacked with
 :func:`stack` at the end. Appending to one HDF5 file was rejected because a crash in the middle of
 an append can corrupt the whole file, whereas a crash between per-chunk files leaves every
 completed chunk readable (:func:`load_chunks`).
@@ -73,7 +73,7 @@ def _jsonable(obj):
 
 def _periods(omega_BN_B: np.ndarray, I_B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Torque-free periods P_omega (body-frame ω period) and P_precession at each sample [s]."""
-    from spinevo.torquefree import periods
+    from spinevo.rigid.torquefree import periods
 
     n = omega_BN_B.shape[0]
     p_omega = np.full(n, np.nan)
@@ -103,7 +103,7 @@ def derived_dataset(t, omega_BN_B, q_BN, P_d, E_diss, H_N, I_B) -> xr.Dataset:
     T = ½ ωᵀ I ω, I_d = |H|²/(2T), E/E0 = I_max/I_d (≥ 1, 1 at major-axis spin), nutation angle
     θ between H and the major axis; regime codes follow :data:`REGIME_CODES`.
     """
-    from spinevo.rigid import dynamic_inertia, energy_ratio, kinetic_energy, nutation_angle, regime
+    from spinevo.rigid.euler import dynamic_inertia, energy_ratio, kinetic_energy, nutation_angle, regime
 
     t = np.asarray(t, dtype=float)
     omega_BN_B = np.asarray(omega_BN_B, dtype=float).reshape(-1, 3)
@@ -281,7 +281,7 @@ def display_geometry(structure) -> dict:
     """Display geometry of a :class:`spinevo.structure.satellite.SatelliteStructure`, in body axes B.
 
     Returns a JSON-able dict (stored as the ``geometry`` attribute of a run's dataset and read by
-    :mod:`spinevo.stream`): ``bus_half_extents_B`` [m], ``bus_center_B`` [m], ``bus_dcm_BS``
+    :mod:`spinevo.view.stream`): ``bus_half_extents_B`` [m], ``bus_center_B`` [m], ``bus_dcm_BS``
     (3x3, box axes S into B) and ``segments_B`` (list of [[x, y, z], [x, y, z]] beam elements [m]).
 
     Notes

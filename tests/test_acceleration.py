@@ -5,8 +5,13 @@ import pytest
 from numpy.testing import assert_allclose
 
 from spinevo.errors import ParameterError
-from spinevo.seed.acceleration import (acceleration_field, centrifugal_matrix, seed_acceleration_matrix,
-                                       seed_field_history, seed_omega)
+from spinevo.seed.acceleration import (
+    acceleration_field,
+    centrifugal_matrix,
+    seed_acceleration_matrix,
+    seed_field_history,
+    seed_omega,
+)
 
 RNG = np.random.default_rng(7)
 

@@ -7,7 +7,14 @@ from scipy.linalg import eigh
 from scipy.spatial.transform import Rotation
 
 from spinevo.errors import ParameterError
-from spinevo.structure import SEED_MATERIAL, SEED_SECTION, Material, Section, beam_element_matrices, element_rotation
+from spinevo.structure import (
+    SEED_MATERIAL,
+    SEED_SECTION,
+    Material,
+    Section,
+    beam_element_matrices,
+    element_rotation,
+)
 from spinevo.structure.beam import transformation_matrix
 
 L_E = 0.35  # seed element length of the asymmetric model [m]

@@ -25,7 +25,7 @@ import pytest
 
 from spinevo.cli import build_parser, main
 from spinevo.result import Result
-from spinevo.runner import Checkpoint
+from spinevo.run.runner import Checkpoint
 
 REPO = Path(__file__).resolve().parent.parent
 DEMO = REPO / "scenarios" / "demo.toml"
@@ -90,7 +90,8 @@ def test_ctrl_c_at_random_moments_always_stops_and_leaves_a_valid_state(referenc
     Every trial: exit 130 within STOP_WITHIN_S with no traceback, and either a checkpoint plus a
     valid result.nc (status 'interrupted', ending at the checkpoint's time) or, when nothing was
     completed yet, neither file and a message saying so. Exit 0 is accepted only when the run
-    had finished before the signal landed (then result.nc says 'ok'). Before the fix about one
+    had written its final result before the signal landed (then result.nc says 'ok' and the
+    message says the results are complete). Before the fix about one
     trial in four was swallowed (exit 0 after a full run) and an interrupt inside a chunk waited
     for the chunk to end.
     """
@@ -106,8 +107,9 @@ def test_ctrl_c_at_random_moments_always_stops_and_leaves_a_valid_state(referenc
         assert tr["code"] in (0, 130), f"{label}: exit {tr['code']}: {tr['err'][-2000:]}"
         assert "Traceback" not in tr["err"], f"{label}: {tr['err'][-2000:]}"
         out = tr["out"]
-        if tr["code"] == 0:
+        if tr["code"] == 0:  # the signal landed after the final result was written
             assert Result.load(out / "result.nc").status == "ok", label
+            assert "Traceback" not in tr["err"]
             continue
         assert tr["stop_s"] < STOP_WITHIN_S, f"{label}: stopped {tr['stop_s']:.2f} s after the signal"
         if (out / "checkpoint.json").is_file():
@@ -294,9 +296,9 @@ def as_nobody():
     cannot enter; everything the CLI imports lazily is imported first."""
     if os.geteuid() != 0:
         pytest.skip("permission cases drop privileges from root; not running as root")
-    import spinevo.runner  # noqa: F401
+    import spinevo.run.runner  # noqa: F401
     import spinevo.scenario  # noqa: F401
-    import spinevo.stream  # noqa: F401
+    import spinevo.view.stream  # noqa: F401
 
     folder = Path(tempfile.mkdtemp(prefix="spinevo-perm-"))
     folder.chmod(0o777)
@@ -418,7 +420,7 @@ def test_cost_estimate_predicts_the_steps_of_a_real_run(reference):
     (|omega| changes by sqrt(I_max/I_min)-order factors as the tumble relaxes, which the estimate
     ignores)."""
     from spinevo.evolve.cost import estimate_cost
-    from spinevo.runner import _save_times, chunk_slices, default_saves_per_chunk
+    from spinevo.run.runner import _save_times, chunk_slices, default_saves_per_chunk
     from spinevo.scenario import load_scenario
 
     sc_path, ref_out, _ = reference

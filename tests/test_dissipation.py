@@ -7,9 +7,9 @@ from hypothesis import given
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from spinevo.dissipation import ConstantQLaw, TabulatedLaw, ViscousNutationLaw
+from spinevo.dissipation.laws import ConstantQLaw, TabulatedLaw, ViscousNutationLaw
 from spinevo.errors import ParameterError
-from spinevo.rigid import angular_momentum_B, dynamic_inertia, nutation_angle
+from spinevo.rigid.euler import angular_momentum_B, dynamic_inertia, nutation_angle
 
 I_TRIAX = np.array([2.0, 1.0, 3.0])  # deliberately unsorted: laws must not assume an order
 LAWS = [ViscousNutationLaw(0.3),

@@ -11,13 +11,20 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import spinevo.dissipation_table as dt_mod
-from spinevo.dissipation import TabulatedLaw
-from spinevo.dissipation_table import (TableOptions, bouc_wen_law, build_table, id_nodes, node_power,
-                                       state_from_invariants, table_key)
+import spinevo.dissipation.table as dt_mod
+from spinevo.dissipation.laws import TabulatedLaw
+from spinevo.dissipation.table import (
+    TableOptions,
+    bouc_wen_law,
+    build_table,
+    id_nodes,
+    node_power,
+    state_from_invariants,
+    table_key,
+)
 from spinevo.errors import ParameterError
 from spinevo.evolve import SolverSettings, evolve
-from spinevo.hysteresis import BoucWen
+from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.satellite import JointLaw, seed_satellite
 
 OPT = TableOptions(steps_per_cycle=200)  # loop-area sampling error ~1/N^2, < 1e-4 here
@@ -29,7 +36,7 @@ def _structure(u_y=2e-3, k=2.0):
 
 @pytest.fixture(scope="module")
 def sat():
-    from spinevo.flexible import reduce_satellite
+    from spinevo.appendage.model import reduce_satellite
     s = _structure()
     I_B = s.principal_inertia()[0]
     return s, reduce_satellite(s), I_B, float(I_B[2] * 2 * math.pi / 10.0)
@@ -236,7 +243,7 @@ def _relaxation_exponent(u_y):
 
     tau: time from I_d = I_max - 0.5 w to I_max - 0.1 w (w = I_max - I_int).
     """
-    from spinevo.flexible import reduce_satellite
+    from spinevo.appendage.model import reduce_satellite
     s = _structure(u_y=u_y)
     red = reduce_satellite(s)
     I_B = s.principal_inertia()[0]
@@ -262,7 +269,7 @@ def test_bouc_wen_relaxation_exponent_between_the_limits():
 
 def _power_exponent(beta, u_y, frac):
     """2 - d ln P_d / d ln omega at I_d = I_max - frac (I_max - I_int), periods 20 s and 10 s."""
-    from spinevo.flexible import reduce_satellite
+    from spinevo.appendage.model import reduce_satellite
     s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=BoucWen.seed(beta, k=2.0, u_y=u_y)), n_modes=4)
     red = reduce_satellite(s)
     I_B = s.principal_inertia()[0]

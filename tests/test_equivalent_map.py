@@ -11,13 +11,14 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import spinevo.dissipation_table as dt_mod
-from spinevo.dissipation_table import TableOptions, build_table, state_from_invariants
+import spinevo.dissipation.table as dt_mod
+from spinevo.appendage.model import reduce_satellite
+from spinevo.appendage.steady import steady_spin_state
+from spinevo.dissipation.equivalent import EquivalentRigidMap, equivalent_rigid_map
+from spinevo.dissipation.table import TableOptions, build_table, state_from_invariants
 from spinevo.errors import ParameterError
-from spinevo.flexible import FlexibleSettings, initial_invariants, reduce_satellite, run_flexible
-from spinevo.flexible.steady import steady_spin_state
-from spinevo.hysteresis import BoucWen
-from spinevo.rigid_equivalent import EquivalentRigidMap, equivalent_rigid_map
+from spinevo.flexible import FlexibleSettings, initial_invariants, run_flexible
+from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.satellite import JointLaw, seed_satellite
 
 
@@ -138,7 +139,7 @@ def test_quasi_static_node_reports_its_flexible_state(bouc_wen):
     a = dt_mod.node_power(s, H, Id, opt, reduced=red)
     b = dt_mod.node_power(s, H, Id, TableOptions(steps_per_cycle=200, label="equivalent"), reduced=red)
     assert a.H_flex is None and b.P_d == a.P_d
-    from spinevo.flexible.power import quasi_static_initial
+    from spinevo.appendage.quasistatic import quasi_static_initial
     w = state_from_invariants(I, H, Id)
     run = run_flexible(s, w, t_end=0.02, settings=FlexibleSettings(dt=0.01), save_every=0.01, reduced=red,
                        initial=quasi_static_initial(s, w, b.transient + opt.n_cycles, 200, red))

@@ -5,10 +5,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from spinevo.dissipation import ConstantQLaw, TabulatedLaw, ViscousNutationLaw
+from spinevo.dissipation.laws import ConstantQLaw, TabulatedLaw, ViscousNutationLaw
 from spinevo.evolve import ExternalTorque, SolverSettings, evolve
 from spinevo.evolve.averaged import averaged_power
-from spinevo.torquefree import TorqueFreeMotion
+from spinevo.rigid.torquefree import TorqueFreeMotion
 
 I_STD = np.array([1.0, 2.0, 3.0])
 W_LAM = np.array([1.0, 0.15, 0.1])   # I_d = 1.098: LAM near the long (minor-inertia) axis
@@ -111,7 +111,7 @@ def test_averaged_energy_ledger_and_floor(pair):
 
 def test_averaged_representative_state_is_consistent(pair):
     """The saved (omega, q) reproduce H_N: dcm_NB(q) I omega = H_N (phase-0 representative state)."""
-    from spinevo.rigid import angular_momentum_N
+    from spinevo.rigid.euler import angular_momentum_N
 
     _, avg = pair
     assert_allclose(angular_momentum_N(avg.q_BN, avg.omega_BN_B, I_STD), avg.H_N,

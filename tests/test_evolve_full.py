@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from spinevo.dissipation import ViscousNutationLaw
+from spinevo.dissipation.laws import ViscousNutationLaw
 from spinevo.errors import ParameterError
 from spinevo.evolve import ExternalTorque, SolverSettings, evolve
-from spinevo.rigid import nutation_angle, regime
-from spinevo.torquefree import TorqueFreeMotion
+from spinevo.rigid.euler import nutation_angle, regime
+from spinevo.rigid.torquefree import TorqueFreeMotion
 
 I_STD = np.array([1.0, 2.0, 3.0])
 W_LAM = np.array([1.0, 0.15, 0.1])   # LAM close to the minor axis, I_d = 1.098 kg m^2

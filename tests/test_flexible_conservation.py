@@ -5,12 +5,14 @@ at rest, so the angular momentum about it, H_N, is conserved, and with conservat
 the total mechanical energy too.
 """
 
+import exudyn as exu
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import exudyn as exu
-from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible, state_invariants
+from spinevo.appendage.invariants import state_invariants
+from spinevo.appendage.model import reduce_satellite
+from spinevo.flexible import FlexibleSettings, run_flexible
 from spinevo.flexible.model import build_system
 from spinevo.structure.satellite import JointLaw, seed_satellite
 

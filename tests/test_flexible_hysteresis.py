@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
-from spinevo.flexible.power import body_rate_period, quasi_static_initial
-from spinevo.flexible.steady import steady_spin_state
-from spinevo.hysteresis import BoucWen
+from spinevo.appendage.model import reduce_satellite
+from spinevo.appendage.quasistatic import body_rate_period, quasi_static_initial
+from spinevo.appendage.steady import steady_spin_state
+from spinevo.flexible import FlexibleSettings, run_flexible
+from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.satellite import JointLaw, seed_satellite
 
 AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])

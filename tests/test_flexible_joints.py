@@ -12,7 +12,7 @@ from numpy.testing import assert_allclose
 from spinevo.errors import ParameterError
 from spinevo.flexible import FlexibleSettings
 from spinevo.flexible.prescribed import prescribed_hinge_cycles
-from spinevo.hysteresis import BoucWen
+from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.satellite import JointLaw
 
 X = 0.2  # amplitude [rad], 4 yield scales: a fat loop

@@ -10,10 +10,12 @@ energy oscillation) while staying far below the 1e-5 E(0) energy-conservation bo
 import numpy as np
 import pytest
 
-from spinevo.flexible import FlexibleSettings, quasi_static_initial, reduce_satellite, run_flexible
+from spinevo.appendage.model import reduce_satellite
+from spinevo.appendage.quasistatic import quasi_static_initial
+from spinevo.flexible import FlexibleSettings, run_flexible
 from spinevo.flexible.power import dissipated_power
 from spinevo.flexible.run import ledger_status
-from spinevo.hysteresis import BoucWen
+from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.goes import goes_like_satellite
 from spinevo.structure.satellite import JointLaw, seed_satellite
 

@@ -3,7 +3,8 @@
 import numpy as np
 from numpy.testing import assert_allclose
 
-from spinevo.flexible import build_system, reduce_satellite
+from spinevo.appendage.model import reduce_satellite
+from spinevo.flexible import build_system
 from spinevo.structure import SEED_MATERIAL, SEED_SECTION, Frame, modal_analysis
 from spinevo.structure.satellite import Appendage, Bus, JointLaw, SatelliteStructure
 

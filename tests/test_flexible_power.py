@@ -4,9 +4,11 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from spinevo.flexible import FlexibleSettings, reduce_satellite
-from spinevo.flexible.power import dissipated_power, quasi_static_power
-from spinevo.hysteresis import BoucWen
+from spinevo.appendage.model import reduce_satellite
+from spinevo.appendage.quasistatic import quasi_static_power
+from spinevo.flexible import FlexibleSettings
+from spinevo.flexible.power import dissipated_power
+from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.satellite import JointLaw, seed_satellite
 
 AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])

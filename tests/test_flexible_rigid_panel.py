@@ -4,7 +4,8 @@ one configuration of the flexible model (Appendage(rigid=True): static hinge mod
 import numpy as np
 from numpy.testing import assert_allclose
 
-from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
+from spinevo.appendage.model import reduce_satellite
+from spinevo.flexible import FlexibleSettings, run_flexible
 from spinevo.structure import SEED_MATERIAL, SEED_SECTION, Frame
 from spinevo.structure.satellite import Appendage, Bus, JointLaw, SatelliteStructure
 

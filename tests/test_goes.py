@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from spinevo.appendage.model import reduce_satellite
+from spinevo.appendage.quasistatic import first_appendage_frequency
 from spinevo.errors import ParameterError
-from spinevo.flexible import reduce_satellite
-from spinevo.flexible.power import first_appendage_frequency
 from spinevo.structure.goes import GoesParameters, goes_like_satellite
 
 

@@ -1,4 +1,4 @@
-"""Physics tests of the Bouc–Wen model (spinevo.hysteresis).
+"""Physics tests of the Bouc–Wen model (spinevo.hysteresis.boucwen).
 
 Independent references used here: scipy DOP853 solutions of dz/dt in *time* (which never use the
 closed-form increments or the path splitting), direct solve_ivp of dz/du with the model's own
@@ -17,7 +17,7 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 from spinevo.errors import ParameterError
-from spinevo.hysteresis import BoucWen, _run_general, increment_n1, loop_area, work_n1
+from spinevo.hysteresis.boucwen import BoucWen, _run_general, increment_n1, loop_area, work_n1
 
 SEED_BETAS = (1.0, 5.0, 10.0, 20.0)
 

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 import spinevo.evolve.full as full
-from spinevo.dissipation import ViscousNutationLaw
+from spinevo.dissipation.laws import ViscousNutationLaw
 from spinevo.evolve import SolverSettings, evolve
-from spinevo.interrupt import cleanup_phase, interrupt_guard, interrupted, raise_if_interrupted
+from spinevo.run.interrupt import cleanup_phase, interrupt_guard, interrupted, raise_if_interrupted
 
 I_B = np.array([100.0, 150.0, 200.0])
 OMEGA0 = np.array([0.08, 0.02, 0.05])

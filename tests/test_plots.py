@@ -6,9 +6,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-
-from spinevo.plots import STANDARD_PLOTS, reference_polhode, time_unit, write_standard_plots
 from test_result import I_TEST, synthetic_evolve, synthetic_result
+
+from spinevo.units import time_unit
+from spinevo.view.plots import STANDARD_PLOTS, reference_polhode, write_standard_plots
 
 
 @pytest.fixture(scope="module")

@@ -18,7 +18,7 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 from spinevo.result import REGIME_CODES, VOLATILE_KEYS, Result, derived_dataset, load_chunks, stack
-from spinevo.rigid import angular_momentum_B, kinetic_energy, nutation_angle
+from spinevo.rigid.euler import angular_momentum_B, kinetic_energy, nutation_angle
 from spinevo.rotations import quat_to_dcm
 
 I_TEST = np.array([600.0, 800.0, 1000.0])  # kg m^2, triaxial, satisfies the triangle inequality
@@ -178,6 +178,6 @@ def test_synthetic_run_closes_the_ledger(result):
 
 
 def test_kinetic_energy_helper_agrees(result):
-    """spinevo.rigid.kinetic_energy and the stored T agree exactly (same definition)."""
+    """spinevo.rigid.euler.kinetic_energy and the stored T agree exactly (same definition)."""
     ds = result.dataset
     assert_allclose(kinetic_energy(ds["omega_BN_B"].values, I_TEST), ds["T"].values, rtol=0)

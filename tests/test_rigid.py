@@ -1,4 +1,4 @@
-"""Euler's equations and spin-state invariants (spinevo.rigid).
+"""Euler's equations and spin-state invariants (spinevo.rigid.euler).
 
 Claims: torque-free integration of euler_rhs + quat_rate conserves |H|, H_N and T to a
 multiple of the solver tolerance over 100 rotations; the axisymmetric body-frame precession
@@ -14,7 +14,7 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 from spinevo.errors import ParameterError
-from spinevo.rigid import (
+from spinevo.rigid.euler import (
     angular_momentum_B,
     angular_momentum_N,
     dynamic_inertia,

@@ -1,6 +1,6 @@
 """The chunked runner: files written, invariants across chunk boundaries, interrupt + resume, CLI.
 
-Most tests drive :func:`spinevo.runner.run_scenario` with the independent scipy integrator and
+Most tests drive :func:`spinevo.run.runner.run_scenario` with the independent scipy integrator and
 duck-typed scenario of ``test_result.py`` (monkeypatched in as the integrator), so the runner's
 bookkeeping is checked on its own; the end-to-end tests use the shipped demo scenario and the
 project's integrator.
@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 import xarray as xr
 from numpy.testing import assert_allclose
-
-import spinevo.runner as runner
-from spinevo.errors import SpinevoError
-from spinevo.progress import ChunkProgress, ProgressPrinter
-from spinevo.result import Result
 from test_result import FakeScenario, synthetic_evolve
+
+import spinevo.run.runner as runner
+from spinevo.errors import SpinevoError
+from spinevo.result import Result
+from spinevo.run.progress import ChunkProgress, ProgressPrinter
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 REPO = Path(__file__).resolve().parent.parent

@@ -5,7 +5,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from spinevo.errors import ParameterError
-from spinevo.hysteresis import BoucWen
+from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure import seed_model
 from spinevo.structure.satellite import Bus, JointLaw, seed_satellite
 

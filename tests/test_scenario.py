@@ -382,6 +382,7 @@ def test_goes_keys_are_the_goes_parameters():
     """[satellite.goes] keys and documented defaults are GoesParameters' fields and defaults,
     except the hinge law (joint, joint_k), which is the [satellite.joint] table."""
     import dataclasses
+
     from spinevo.scenario.schema import keys_in
     from spinevo.structure.goes import GoesParameters
     fields = {f.name: f.default for f in dataclasses.fields(GoesParameters)}
@@ -557,8 +558,8 @@ def test_dynamic_inertia_ratio_reproduces_Id():
 
 
 def test_initial_state_agrees_with_rigid_module():
-    """Cross-check against spinevo.rigid (written independently)."""
-    rigid = pytest.importorskip("spinevo.rigid")
+    """Cross-check against spinevo.rigid.euler (written independently)."""
+    rigid = pytest.importorskip("spinevo.rigid.euler")
     scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
     omega, _ = scn.initial_state()
     assert_allclose(rigid.nutation_angle(omega, scn.I_B), np.radians(75.0), rtol=1e-12)
@@ -643,10 +644,10 @@ def test_bouc_wen_table_at_seed_normalisation_is_negligible(tmp_path, monkeypatc
 
 
 def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
-    """law = 'bouc_wen' is spinevo.dissipation_table's builder (steady loops, default options)
+    """law = 'bouc_wen' is spinevo.dissipation.table's builder (steady loops, default options)
     on the grid [initial |H|] x table_grid(I_B, n), cached under its table_key."""
-    import spinevo.dissipation_table as dt
-    from spinevo.dissipation import TabulatedLaw
+    import spinevo.dissipation.table as dt
+    from spinevo.dissipation.laws import TabulatedLaw
     monkeypatch.setenv("SPINEVO_CACHE", str(tmp_path))
     calls = []
 
@@ -674,7 +675,7 @@ def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
 def test_table_grid_holds_both_node_rules():
     """table_grid: the geometric id_nodes and the Chebyshev nodes, sorted, strictly inside
     (I_min, I_max) and off I_int."""
-    from spinevo.dissipation_table import id_nodes
+    from spinevo.dissipation.table import id_nodes
     from spinevo.scenario.initial import table_nodes
     I = np.array([770.0, 3345.0, 3395.0])
     grid = table_grid(I, 5)

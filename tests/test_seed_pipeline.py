@@ -6,11 +6,25 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 from spinevo.errors import ParameterError
-from spinevo.hysteresis import BoucWen, increment_n1
-from spinevo.seed.fem_dynamics import (HystereticFEM, bouc_wen_increment_n1, eq17_jacobian, eq17_rhs,
-                                       integrate, mass_proportional_damping)
-from spinevo.seed.pipeline import (analyse_case, fem_setup, fit_sinusoids, k_system,
-                                   peak_frequencies, run_fem, run_sdof, spectrum)
+from spinevo.hysteresis.boucwen import BoucWen, increment_n1
+from spinevo.seed.fem_dynamics import (
+    HystereticFEM,
+    bouc_wen_increment_n1,
+    eq17_jacobian,
+    eq17_rhs,
+    integrate,
+    mass_proportional_damping,
+)
+from spinevo.seed.pipeline import (
+    analyse_case,
+    fem_setup,
+    fit_sinusoids,
+    k_system,
+    peak_frequencies,
+    run_fem,
+    run_sdof,
+    spectrum,
+)
 
 PERIODS = (600.0, 1800.0, 3600.0)
 BETAS = (1.0, 10.0)
@@ -32,7 +46,7 @@ def grid(setups):
 # ------------------------------------------------------------------ Bouc-Wen increment
 @pytest.mark.parametrize("beta", [1.0, 5.0, 10.0, 20.0])
 def test_vectorised_increment_matches_hysteresis_module(beta):
-    """The integrator's vectorised exact n = 1 increment equals spinevo.hysteresis.increment_n1
+    """The integrator's vectorised exact n = 1 increment equals spinevo.hysteresis.boucwen.increment_n1
     (written independently) over loading, unloading and zero-crossing steps."""
     rng = np.random.default_rng(int(beta))
     z0 = rng.uniform(-0.99, 0.99, 400)

@@ -7,12 +7,12 @@ from hypothesis import given
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from spinevo.dissipation import ViscousNutationLaw
+from spinevo.dissipation.laws import ViscousNutationLaw
 from spinevo.evolve.full import full_rhs
+from spinevo.evolve.sink import attitude_correction, sink_torque
 from spinevo.evolve.types import ExternalTorque
-from spinevo.rigid import euler_rhs
+from spinevo.rigid.euler import euler_rhs
 from spinevo.rotations import quat_normalise, quat_rate, quat_to_dcm
-from spinevo.sink import attitude_correction, sink_torque
 
 I_B = np.array([3.0, 1.0, 2.0])
 vec = st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3)

@@ -15,10 +15,10 @@ import xarray as xr
 from numpy.testing import assert_allclose
 from rerun.chunk import RrdReader
 from scipy.spatial.transform import Rotation
-
-import spinevo.runner as runner
-from spinevo.stream import SERIES, StreamWarning, decimate, stream_result
 from test_result import FakeScenario, synthetic_evolve, synthetic_result
+
+import spinevo.run.runner as runner
+from spinevo.view.stream import SERIES, StreamWarning, decimate, stream_result
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -228,7 +228,7 @@ def test_close_is_bounded_when_a_viewer_stops_answering(tmp_path):
         "import sys, time, warnings\n"
         "sys.path.insert(0, sys.argv[3])\n"
         "from test_result import synthetic_result\n"
-        "from spinevo.stream import stream_result, StreamWarning\n"
+        "from spinevo.view.stream import stream_result, StreamWarning\n"
         "ds = synthetic_result(n=41).to_dataset()\n"
         "with warnings.catch_warnings(record=True) as w:\n"
         "    warnings.simplefilter('always')\n"
@@ -262,7 +262,7 @@ def test_close_is_bounded_when_a_viewer_stops_answering(tmp_path):
     ("rerun+http://[::1]:9876/proxy", "rerun+http://[::1]:9876/proxy"),
 ])
 def test_check_address_accepts_viewer_urls(address, expected):
-    from spinevo.stream import check_address
+    from spinevo.view.stream import check_address
 
     assert check_address(address) == expected
 
@@ -280,7 +280,7 @@ def test_check_address_accepts_viewer_urls(address, expected):
 ])
 def test_check_address_rejects_with_one_line_naming_the_address(address, why):
     from spinevo.errors import SpinevoError
-    from spinevo.stream import check_address
+    from spinevo.view.stream import check_address
 
     with pytest.raises(SpinevoError) as info:
         check_address(address)
@@ -321,7 +321,7 @@ def test_structure_display_geometry_is_a_rigid_transform():
 
 def test_geometry_segments_are_logged_as_static_lines(ds, tmp_path):
     """A dataset carrying a geometry attribute shows its appendages (static LineStrips3D)."""
-    from spinevo.stream import Geometry
+    from spinevo.view.stream import Geometry
 
     g = Geometry((0.3, 0.3, 0.5), segments_B=(((0.3, 0, 0), (1.5, 0, 0)), ((1.5, 0, 0), (1.5, 0.4, 0))))
     path = tmp_path / "g.rrd"
@@ -378,7 +378,7 @@ def test_live_stream_reaches_a_headless_receiver(ds, tmp_path):
     try:
         address = f"rerun+http://127.0.0.1:{port}/proxy"
         deadline = time.time() + 20.0
-        from spinevo.stream import speaks_grpc, viewer_listening
+        from spinevo.view.stream import speaks_grpc, viewer_listening
 
         while not viewer_listening(address) and time.time() < deadline:
             time.sleep(0.1)
@@ -476,7 +476,7 @@ def test_series_colours_are_distinct(rrd):
 def test_camera_frames_the_satellite_from_outside(rrd, ds):
     """The 3D view's eye looks at the body origin from outside the satellite and its arrows
     (distance ≥ the arrow length, which exceeds every part), with z up, close enough to fill the view."""
-    from spinevo.stream import Geometry
+    from spinevo.view.stream import Geometry
 
     path, _ = rrd
     comps = _blueprint_components(path)
@@ -492,7 +492,7 @@ def test_camera_frames_the_satellite_from_outside(rrd, ds):
 
 def test_playback_plays_the_whole_run_in_about_a_minute(rrd, ds):
     """Time panel on sim_time; speed = run length / 60 s; sequences advance at SEQUENCE_RATE frames/s."""
-    from spinevo.stream import PLAYBACK_WALL_S, SEQUENCE_RATE
+    from spinevo.view.stream import PLAYBACK_WALL_S, SEQUENCE_RATE
 
     path, _ = rrd
     panel = _blueprint_components(path)["/time_panel"]
@@ -507,7 +507,7 @@ def test_first_chunk_of_a_chunked_run_sets_the_speed_from_the_planned_length():
     """A live run opens its stream on its first chunk: the speed comes from the planned length."""
     import json
 
-    from spinevo.stream import PLAYBACK_WALL_S, Display
+    from spinevo.view.stream import PLAYBACK_WALL_S, Display
 
     first = synthetic_result(n=41).to_dataset()
     first = first.isel(time=slice(0, 5)).assign_attrs(provenance=json.dumps(
@@ -525,7 +525,7 @@ def test_recording_is_named_after_the_scenario(rrd):
 def test_arrows_are_labelled_with_units_and_coloured_apart_from_the_body_axes(rrd):
     """ω and H carry labels with magnitude and unit; their colours differ from each other and from
     the body axes' pure red, green and blue."""
-    from spinevo.stream import H_COLOR, OMEGA_COLOR
+    from spinevo.view.stream import H_COLOR, OMEGA_COLOR
 
     path, _ = rrd
     labels = {e: [r[0] for r in _column(path, e, "Arrows3D:labels").column("Arrows3D:labels").to_pylist()]
@@ -556,7 +556,7 @@ def _spin_frames(path):
 def test_animation_windows_sample_each_rotation_at_least_12_times(rrd):
     """On spin_frame, consecutive attitudes differ by at most 2π/12 (so no rotation is aliased),
     and each window shows at least ANIMATION_ROTATIONS turns of the body."""
-    from spinevo.stream import ANIMATION_ROTATIONS
+    from spinevo.view.stream import ANIMATION_ROTATIONS
 
     path, _ = rrd
     frames, q, captions = _spin_frames(path)
@@ -575,8 +575,9 @@ def test_animation_windows_sample_each_rotation_at_least_12_times(rrd):
 def test_animation_frames_are_the_torque_free_motion(tmp_path):
     """Without dissipation the reconstructed frames between saved states equal an independent
     numerical integration (DOP853, rtol 1e-10) at the same times, to float32 storage."""
-    from spinevo.stream import animation_times
     from test_result import I_TEST
+
+    from spinevo.view.stream import animation_times
 
     sc = FakeScenario(kappa=0.0, n_save=11, t_end=100.0)
     omega0, q0 = sc.initial_state()
@@ -619,7 +620,7 @@ def test_animation_keeps_H_fixed_and_omega_consistent_with_the_attitude(rrd, ds)
 def test_window_view_is_cleared_after_the_window_on_sim_time(tmp_path, ds):
     """The flexible-window entities get a Clear just after the window's last sample on sim_time,
     so the view does not keep showing a stale frame; the exaggeration factor is in the caption."""
-    from spinevo.stream import WINDOW_ENTITIES, Stream, open_stream
+    from spinevo.view.stream import WINDOW_ENTITIES, Stream, open_stream
 
     n = 20
     t = np.linspace(100.0, 160.0, n)

@@ -1,4 +1,4 @@
-"""Analytic torque-free motion (spinevo.torquefree) against numerical integration and textbooks.
+"""Analytic torque-free motion (spinevo.rigid.torquefree) against numerical integration and textbooks.
 
 Claims: the Jacobi-elliptic omega_B(t) equals a DOP853 integration of Euler's equations for
 LAM and SAM states in any axis order, and omega_B is periodic with period_omega; the mean
@@ -15,9 +15,9 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 from spinevo.errors import ParameterError
-from spinevo.rigid import angular_momentum_B, dynamic_inertia, euler_rhs, kinetic_energy
+from spinevo.rigid.euler import angular_momentum_B, dynamic_inertia, euler_rhs, kinetic_energy
+from spinevo.rigid.torquefree import TorqueFreeMotion
 from spinevo.rotations import quat_normalise, quat_rate, quat_to_dcm
-from spinevo.torquefree import TorqueFreeMotion
 
 SOLVER = dict(method="DOP853", rtol=1e-12, atol=1e-15)  # reference integrations
 # Agreement budget analytic vs numerical over a few periods: ~1e2 × rtol relative to |ω|.
@@ -376,7 +376,7 @@ def test_elliptic_functions_accurate_at_separatrix(side):
 def test_vectorised_periods_equal_per_state_motion(I_B):
     """periods(ω[N,3], I_B) equals TorqueFreeMotion.from_state row by row, including principal,
     stationary and separatrix states."""
-    from spinevo.torquefree import periods
+    from spinevo.rigid.torquefree import periods
 
     rng = np.random.default_rng(3)
     w = np.concatenate([rng.normal(size=(20, 3)), np.eye(3), [[1.0, 1e-9, 0.0], [0.0, 1.0, 1e-9]]])
@@ -423,7 +423,7 @@ def test_bad_sign_raises_parameter_error():
 
 @given(inertias, rates)
 def test_property_regime_agrees_with_rigid(I, w0):
-    """TorqueFreeMotion.regime equals spinevo.rigid.regime of the state."""
-    from spinevo.rigid import regime
+    """TorqueFreeMotion.regime equals spinevo.rigid.euler.regime of the state."""
+    from spinevo.rigid.euler import regime
 
     assert TorqueFreeMotion.from_state(np.array(w0), np.array(I)).regime == regime(np.array(w0), np.array(I))

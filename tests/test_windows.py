@@ -16,15 +16,15 @@ import pytest
 import xarray as xr
 from numpy.testing import assert_allclose
 from rerun.chunk import RrdReader
-
-import spinevo.runner as runner
-from spinevo.errors import SpinevoError
-from spinevo.progress import ChunkProgress
-from spinevo.result import Result
-from spinevo.scenario import ScenarioError, load_scenario
-from spinevo.stream import stream_result
-from spinevo.windows import DISPLAY_FRACTION, extract_windows, load_window
 from test_result import FakeScenario, _quat_rate
+
+import spinevo.run.runner as runner
+from spinevo.errors import SpinevoError
+from spinevo.result import Result
+from spinevo.run.progress import ChunkProgress
+from spinevo.run.windows import DISPLAY_FRACTION, extract_windows, load_window
+from spinevo.scenario import ScenarioError, load_scenario
+from spinevo.view.stream import stream_result
 
 REPO = Path(__file__).resolve().parent.parent
 T_W = 1830.0     # s, window start: between the save times 1800 s and 1860 s

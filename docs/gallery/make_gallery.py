@@ -8,8 +8,8 @@ import argparse
 import tempfile
 from pathlib import Path
 
-from spinevo.plots import write_standard_plots
-from spinevo.runner import run_scenario
+from spinevo.run.runner import run_scenario
+from spinevo.view.plots import write_standard_plots
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent

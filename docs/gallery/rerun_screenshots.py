@@ -83,7 +83,7 @@ def blueprint_file(rrd: Path, timeline: str, out: Path) -> Path:
     """The recording's default blueprint with the time panel on ``timeline``, as an .rbl file."""
     import xarray as xr
 
-    from spinevo.stream import Display, blueprint
+    from spinevo.view.stream import Display, blueprint
 
     result = rrd.parent / rrd.stem / "result.nc"
     ds = xr.open_dataset(result).load()

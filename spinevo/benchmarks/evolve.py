@@ -19,12 +19,12 @@ import numba
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from spinevo.dissipation import ViscousNutationLaw
+from spinevo.dissipation.laws import ViscousNutationLaw
 from spinevo.evolve import SolverSettings, evolve
 from spinevo.evolve.kernels import spin_rhs_nb
-from spinevo.rigid import euler_rhs
+from spinevo.evolve.sink import attitude_correction, sink_torque
+from spinevo.rigid.euler import euler_rhs
 from spinevo.rotations import quat_rate
-from spinevo.sink import attitude_correction, sink_torque
 
 YEAR = 365.25 * 86400.0
 I_B = np.array([1500.0, 2800.0, 3200.0])

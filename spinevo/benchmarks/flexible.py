@@ -29,8 +29,10 @@ import os
 
 import numpy as np
 
-from spinevo.flexible import FlexibleSettings, quasi_static_initial, reduce_satellite, run_flexible
-from spinevo.hysteresis import BoucWen
+from spinevo.appendage.model import reduce_satellite
+from spinevo.appendage.quasistatic import quasi_static_initial
+from spinevo.flexible import FlexibleSettings, run_flexible
+from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.goes import goes_like_satellite
 from spinevo.structure.satellite import JointLaw, seed_satellite
 

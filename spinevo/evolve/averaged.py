@@ -7,7 +7,7 @@ only drains T at fixed H_N:
     dE_diss/dt = <P_d>,      I_d = |H|^2 / (2T),
 
 where <.> is the time average over one body-rate cycle of the torque-free motion (Jacobi
-elliptic form, :mod:`spinevo.torquefree`). For a :class:`~spinevo.dissipation.TabulatedLaw`
+elliptic form, :mod:`spinevo.rigid.torquefree`). For a :class:`~spinevo.dissipation.laws.TabulatedLaw`
 the table already holds cycle averages and is used directly. The external-power term is the
 secular average for an inertially fixed torque: over the precession about H the transverse part
 of omega_N averages out, leaving <omega_N> = (2T/|H|^2) H_N (so a torque along H spins the body
@@ -26,11 +26,11 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from spinevo.dissipation import table_power_nb
+from spinevo.dissipation.laws import table_power_nb
 from spinevo.evolve.cycle_nb import averaged_power_nb
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
+from spinevo.rigid.torquefree import TorqueFreeMotion
 from spinevo.rotations import quat_to_dcm
-from spinevo.torquefree import TorqueFreeMotion
 
 __all__ = ["integrate_averaged", "averaged_power", "averaged_power_function", "phase0_rates",
            "representative_attitude"]
@@ -40,7 +40,7 @@ def averaged_power_function(law, I_B, settings: SolverSettings | None = None):
     """Return ``f(H, I_d) -> <P_d>`` (W), the cycle-averaged power on the torque-free orbit (H, I_d).
 
     Table laws already hold cycle averages; compiled laws use :func:`averaged_power_nb`; any
-    other law object with ``power(omega_B, I_B)`` uses :meth:`spinevo.torquefree.TorqueFreeMotion.cycle_average`.
+    other law object with ``power(omega_B, I_B)`` uses :meth:`spinevo.rigid.torquefree.TorqueFreeMotion.cycle_average`.
     """
     I_B = np.ascontiguousarray(I_B, dtype=float)
     Imin, Imax = float(I_B.min()), float(I_B.max())

@@ -19,7 +19,7 @@ from spinevo.errors import SpinevoError
 
 
 def _duration(seconds: float) -> str:
-    from spinevo.plots import time_unit
+    from spinevo.units import time_unit
 
     unit, f = time_unit(seconds)
     return f"{seconds / f:.4g} {unit}"

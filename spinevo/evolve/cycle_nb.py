@@ -1,6 +1,6 @@
 """Compiled cycle average of a law's P_d over one torque-free cycle (for the averaged integrator).
 
-The torque-free orbit in sorted-axis Jacobi form (as in :mod:`spinevo.torquefree`, Landau &
+The torque-free orbit in sorted-axis Jacobi form (as in :mod:`spinevo.rigid.torquefree`, Landau &
 Lifshitz §37), averaged with Gauss-Legendre panels of fixed width in u = lambda t; the Jacobi
 functions come from the arithmetic-geometric mean with the complementary parameter 1 - m
 computed without cancellation, so the rule stays accurate up to the separatrix
@@ -17,7 +17,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from spinevo.dissipation import law_power_nb
+from spinevo.dissipation.laws import law_power_nb
 
 __all__ = ["averaged_power_nb", "jacobi_agm_nb"]
 

@@ -6,8 +6,8 @@ State vector y (8,): omega_BN_B (rad/s, 0:3), q_BN (scalar first, 3:7), E_diss (
     q_dot = 1/2 B(q) (omega + delta),  delta = (tau_d x H_B)/|H_B|^2   (sink keeps H_N fixed)
     E_diss_dot = P_d
 
-These are the scalar, allocation-free twins of :func:`spinevo.rigid.euler_rhs`,
-:func:`spinevo.rotations.quat_rate` and :func:`spinevo.sink.sink_torque`; tests compare them.
+These are the scalar, allocation-free twins of :func:`spinevo.rigid.euler.euler_rhs`,
+:func:`spinevo.rotations.quat_rate` and :func:`spinevo.evolve.sink.sink_torque`; tests compare them.
 
 References
 ----------
@@ -20,10 +20,10 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from spinevo.dissipation import law_power_nb
-from spinevo.sink import PRINCIPAL_TOL
+from spinevo.dissipation.laws import law_power_nb
+from spinevo.evolve.sink import PRINCIPAL_TOL
 
-#: external-torque kind codes (see :class:`spinevo.evolve.torque.ExternalTorque`)
+#: external-torque kind codes (see :class:`spinevo.evolve.types.ExternalTorque`)
 EXT_NONE = 0
 EXT_CONSTANT_INERTIAL = 1
 
@@ -44,7 +44,7 @@ def dcm_times_nb(b0, b1, b2, b3, v_N):
 
 @numba.njit(cache=True)
 def sink_torque_nb(w0, w1, w2, I0, I1, I2, P):
-    """tau = -P H x (omega x H)/|omega x H|^2 as a tuple (zero at principal-axis spin); see spinevo.sink."""
+    """tau = -P H x (omega x H)/|omega x H|^2 as a tuple (zero at principal-axis spin); see spinevo.evolve.sink."""
     h0 = I0 * w0
     h1 = I1 * w1
     h2 = I2 * w2

@@ -1,29 +1,20 @@
 """Free-floating flexible satellite in Exudyn (the only spinevo package importing exudyn).
 
-Public API::
+The model without a clock (reduction, quasi-static response, steady spin, invariants) is
+:mod:`spinevo.appendage`; this package integrates it in time. Public API::
 
     FlexibleSettings                                        (settings.py)
-    run_flexible, FlexibleRun, state_invariants,
-    initial_invariants                                      (run.py)
-    reduce_satellite, build_system                          (model.py)
-    dissipated_power, quasi_static_power, quasi_static_initial,
-    quasi_static_response, first_appendage_frequency,
-    body_rate_period, PowerEstimate                         (power.py)
+    run_flexible, FlexibleRun, initial_invariants           (run.py)
+    build_system, ExudynSystem                              (model.py)
+    dissipated_power                                        (power.py: the direct-run estimate)
     prescribed_hinge_cycles                                 (prescribed.py)
-    steady_spin_state                                       (steady.py)
 """
 
-from spinevo.flexible.model import build_system, reduce_satellite
-from spinevo.flexible.power import (PowerEstimate, body_rate_period, dissipated_power,
-                                    first_appendage_frequency, quasi_static_initial,
-                                    quasi_static_power, quasi_static_response)
+from spinevo.flexible.model import ExudynSystem, build_system
+from spinevo.flexible.power import dissipated_power
 from spinevo.flexible.prescribed import prescribed_hinge_cycles
-from spinevo.flexible.run import FlexibleRun, initial_invariants, run_flexible, state_invariants
+from spinevo.flexible.run import FlexibleRun, initial_invariants, run_flexible
 from spinevo.flexible.settings import FlexibleSettings
-from spinevo.flexible.steady import steady_spin_state
 
-__all__ = ["FlexibleSettings", "FlexibleRun", "run_flexible", "initial_invariants", "state_invariants",
-           "reduce_satellite", "build_system", "PowerEstimate", "dissipated_power",
-           "quasi_static_power", "quasi_static_initial", "quasi_static_response",
-           "first_appendage_frequency", "body_rate_period", "prescribed_hinge_cycles",
-           "steady_spin_state"]
+__all__ = ["FlexibleSettings", "FlexibleRun", "run_flexible", "initial_invariants", "ExudynSystem",
+           "build_system", "dissipated_power", "prescribed_hinge_cycles"]

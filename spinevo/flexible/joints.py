@@ -21,7 +21,7 @@ so dE_diss/dt = (1-a) k_bw u_y/A |z/u_y|^2 (beta |u'| + gamma u' sign z) >= 0 fo
 beta >= |gamma|, and over a closed cycle E_diss equals the loop area.
 
 Two implementations of the in-step force: a Python callback (calls the compiled
-:func:`spinevo.hysteresis.increment_n1`) and an ``exudyn.symbolic`` expression (the same
+:func:`spinevo.hysteresis.boucwen.increment_n1`) and an ``exudyn.symbolic`` expression (the same
 closed form as an expression tree evaluated in C++; checked against ``increment_n1`` in
 the tests). The symbolic one is the fast path.
 
@@ -43,27 +43,9 @@ import numpy as np
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from spinevo.errors import check
-from spinevo.hysteresis import increment_n1, work_n1
+from spinevo.hysteresis.boucwen import dissipated_increment, increment_n1
 
-__all__ = ["HingeSpec", "HingeBank", "dissipated_increment", "symbolic_increment"]
-
-
-def dissipated_increment(bw, z0: float, du: float) -> tuple[float, float, float]:
-    """Exact (z1, W_h, dE_diss) of a monotonic hinge increment for n = 1.
-
-    Returns
-    -------
-    z1 : float
-        Hysteretic state after the increment [rad].
-    W_h : float
-        Absorbed work (1 - a) k int z du [J].
-    dE_diss : float
-        Dissipated energy W_h - Delta V_z [J], >= 0 up to round-off.
-    """
-    z1 = increment_n1(z0, du, bw.A, bw.beta, bw.gamma, bw.u_y)
-    kh = (1.0 - bw.a) * bw.k
-    w = kh * work_n1(z0, du, bw.A, bw.beta, bw.gamma, bw.u_y)
-    return z1, w, w - kh * (z1 * z1 - z0 * z0) / (2.0 * bw.A)
+__all__ = ["HingeSpec", "HingeBank", "symbolic_increment"]
 
 
 def _branch_sym(esym, y0, v, A, c):

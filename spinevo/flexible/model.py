@@ -18,99 +18,26 @@ at production steps; the shared node has neither problem and is 6–12x cheaper
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import exudyn as exu
 import numpy as np
-from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2, NodePointGround,
-                                  ObjectConnectorCoordinateSpringDamper, ObjectFFRFreducedOrder,
-                                  ObjectRigidBody, VObjectFFRFreducedOrder, VObjectRigidBody)
+from exudyn.itemInterface import (
+    MarkerNodeCoordinate,
+    NodeGenericODE2,
+    NodePointGround,
+    ObjectConnectorCoordinateSpringDamper,
+    ObjectFFRFreducedOrder,
+    ObjectRigidBody,
+    VObjectFFRFreducedOrder,
+    VObjectRigidBody,
+)
 from exudyn.rigidBodyUtilities import GetRigidBodyNode, RigidBodyInertia
 
+from spinevo.appendage.model import ReducedSatellite
+from spinevo.appendage.pointcloud import ffrf_invariants
 from spinevo.errors import check
 from spinevo.flexible.joints import HingeBank, HingeSpec, check_bouc_wen_for_solver
-from spinevo.flexible.pointcloud import PointCloud, ffrf_invariants, point_cloud
-from spinevo.structure.reduction import CraigBamptonBasis
 
-__all__ = ["AppendageModel", "ReducedSatellite", "reduce_satellite", "ExudynSystem",
-           "build_system"]
-
-
-@dataclass(frozen=True, eq=False)
-class AppendageModel:
-    """Reduced appendage: point cloud, CB basis and reduced matrices (numpy only).
-
-    Attributes
-    ----------
-    cloud : PointCloud
-    basis : CraigBamptonBasis
-    Psi : ndarray, shape (3 n_p, n_r)
-        Mode basis at the points (``cloud.T @ basis.Phi``).
-    K_red, M_red : ndarray, shape (n_r, n_r)
-        Reduced stiffness (hinge block zero) and mass.
-    """
-
-    cloud: PointCloud
-    basis: CraigBamptonBasis
-    Psi: np.ndarray
-    K_red: np.ndarray
-    M_red: np.ndarray
-
-    @property
-    def n_hinge(self) -> int:
-        return self.basis.n_hinge
-
-    @property
-    def n_red(self) -> int:
-        return self.Psi.shape[1]
-
-
-@dataclass(frozen=True, eq=False)
-class ReducedSatellite:
-    """Everything the Exudyn model needs, in the structure axes S (numpy only)."""
-
-    structure: object
-    appendages: tuple
-    mass: float
-    center_of_mass: np.ndarray
-    inertia: np.ndarray
-
-
-def reduce_appendage(app) -> AppendageModel:
-    """Point cloud + Craig–Bampton basis of one :class:`Appendage` (cloud-consistent mass)."""
-    cloud = point_cloud(app.frame)
-    K, _ = app.frame.assemble()
-    Mc = cloud.mass_matrix()
-    basis = app.reduce(M=Mc)
-    K_red, M_red = basis.reduced(K, Mc)
-    K_red[:basis.n_hinge, :] = 0.0   # exactly zero in theory (rigid hinge rotation)
-    K_red[:, :basis.n_hinge] = 0.0
-    return AppendageModel(cloud=cloud, basis=basis, Psi=cloud.T @ basis.Phi, K_red=K_red,
-                          M_red=M_red)
-
-
-def reduce_satellite(structure) -> ReducedSatellite:
-    """Reduce every appendage and collect the model's own mass properties.
-
-    The returned inertia is that of the point clouds plus the bus, about the model's
-    centre of mass, in S; it equals ``structure.inertia_B()`` to round-off.
-    """
-    apps = tuple(reduce_appendage(a) for a in structure.appendages)
-    bus = structure.bus
-    m = bus.mass + sum(float(a.cloud.masses.sum()) for a in apps)
-    c = bus.mass * bus.center
-    for a in apps:
-        c = c + a.cloud.masses @ a.cloud.positions
-    c = c / m
-    d = bus.center - c
-    J = bus.inertia + bus.mass * (d @ d * np.eye(3) - np.outer(d, d))
-    for a in apps:
-        r = a.cloud.positions - c
-        J = J + np.einsum("p,pij->ij", a.cloud.masses,
-                          np.einsum("pk,pk->p", r, r)[:, None, None] * np.eye(3)
-                          - r[:, :, None] * r[:, None, :])
-    return ReducedSatellite(structure=structure, appendages=apps, mass=float(m),
-                            center_of_mass=c, inertia=0.5 * (J + J.T))
+__all__ = ["ExudynSystem", "build_system"]
 
 
 class ExudynSystem:

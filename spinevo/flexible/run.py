@@ -24,12 +24,14 @@ from dataclasses import dataclass, field
 import exudyn as exu
 import numpy as np
 
+from spinevo.appendage.invariants import state_invariants
+from spinevo.appendage.model import ReducedSatellite, reduce_satellite
 from spinevo.errors import check
-from spinevo.flexible.model import ExudynSystem, ReducedSatellite, build_system, reduce_satellite
+from spinevo.flexible.model import ExudynSystem, build_system
 from spinevo.flexible.settings import FlexibleSettings
 from spinevo.rotations import from_exudyn_rotation_matrix, to_exudyn_rotation_matrix
 
-__all__ = ["FlexibleRun", "run_flexible", "initial_invariants", "state_invariants", "mechanical_energy",
+__all__ = ["FlexibleRun", "run_flexible", "initial_invariants", "mechanical_energy",
            "ledger_status"]
 
 
@@ -106,50 +108,6 @@ class FlexibleRun:
         return L / loss if loss > 0 else (0.0 if L == 0 else float("inf"))
 
 
-def state_invariants(reduced: ReducedSatellite, p, R, v, w_loc, qs, qds):
-    """Kinetic energy, angular momentum about the CoM, CoM position and velocity.
-
-    Parameters
-    ----------
-    reduced : ReducedSatellite
-    p, v : (3,) node position and velocity, inertial [m, m/s]
-    R : (3, 3) node rotation, v_N = R v_S
-    w_loc : (3,) angular velocity in S [rad/s]
-    qs, qds : sequence of (n_r,) reduced coordinates and rates per appendage
-
-    Returns
-    -------
-    T : float [J]; H_N : (3,) [N m s]; r_cm, v_cm : (3,)
-
-    Notes
-    -----
-    Point i of an appendage: r_i = p + R (x_i + Psi_i q), v_i = v + R (w x (x_i + Psi_i q)
-    + Psi_i q'); bus: r_c = p + R c, v_c = v + R (w x c), H = m r_c x v_c + R J_c w.
-    H about the CoM = sum m r x v - M r_cm x v_cm.
-    """
-    bus = reduced.structure.bus
-    rc = p + R @ bus.center
-    vc = v + R @ np.cross(w_loc, bus.center)
-    T = 0.5 * bus.mass * vc @ vc + 0.5 * w_loc @ bus.inertia @ w_loc
-    H = bus.mass * np.cross(rc, vc) + R @ (bus.inertia @ w_loc)
-    msum = bus.mass
-    mr = bus.mass * rc
-    mv = bus.mass * vc
-    for am, q, qd in zip(reduced.appendages, qs, qds):
-        x = am.cloud.positions + (am.Psi @ q).reshape(-1, 3)
-        vl = np.cross(w_loc, x) + (am.Psi @ qd).reshape(-1, 3)
-        r = p + x @ R.T
-        vv = v + vl @ R.T
-        m = am.cloud.masses
-        T += 0.5 * float(m @ np.einsum("pk,pk->p", vv, vv))
-        H = H + (m[:, None] * np.cross(r, vv)).sum(axis=0)
-        msum += float(m.sum())
-        mr = mr + m @ r
-        mv = mv + m @ vv
-    r_cm, v_cm = mr / msum, mv / msum
-    return T, H - msum * np.cross(r_cm, v_cm), r_cm, v_cm
-
-
 def mechanical_energy(system: ExudynSystem, qs, T: float):
     """(E, elastic, joint) from the kinetic energy and the reduced coordinates."""
     el = sum(0.5 * float(q @ am.K_red @ q) for am, q in zip(system.reduced.appendages, qs))
@@ -215,7 +173,7 @@ def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 6
     initial : dict, optional
         ``{"q": [q_k], "qd": [qd_k], "z": [z_j]}`` initial reduced coordinates/rates per
         appendage and Bouc–Wen states per hinge (default: undeformed, z = 0); see
-        :func:`spinevo.flexible.power.quasi_static_initial`.
+        :func:`spinevo.appendage.quasistatic.quasi_static_initial`.
     reduced : ReducedSatellite, optional
         Pre-computed reduction (reuse across runs of the same structure).
 

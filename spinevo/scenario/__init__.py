@@ -17,9 +17,19 @@ Examples
 >>> scn.with_overrides({"initial.spin_period_min": 5}).digest  # doctest: +SKIP
 """
 
-from spinevo.scenario.model import (BoucWenSpec, DissipationSpec, FlexibleWindow, InitialSpec,
-                                    JointSpec, OutputSpec, SatelliteSpec, Scenario, SolverSpec,
-                                    load_scenario, scenario_from_dict)
+from spinevo.scenario.model import (
+    BoucWenSpec,
+    DissipationSpec,
+    FlexibleWindow,
+    InitialSpec,
+    JointSpec,
+    OutputSpec,
+    SatelliteSpec,
+    Scenario,
+    SolverSpec,
+    load_scenario,
+    scenario_from_dict,
+)
 from spinevo.scenario.schema import KEYS, ScenarioError, reference_markdown
 
 __all__ = ["BoucWenSpec", "DissipationSpec", "FlexibleWindow", "InitialSpec", "JointSpec",

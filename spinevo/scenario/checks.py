@@ -189,4 +189,4 @@ def check_bouc_wen_object(joint, origins, source: str) -> None:
         return
     except ParameterError as exc:
         raise fail(origin_of(origins, "satellite.joint.bouc_wen.beta", source),
-                   "parameters spinevo.hysteresis.BoucWen accepts", f"({exc})") from None
+                   "parameters spinevo.hysteresis.boucwen.BoucWen accepts", f"({exc})") from None

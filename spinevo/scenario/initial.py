@@ -22,7 +22,7 @@ Along this plane the state is a short-axis mode (SAM, :math:`I_d > I_2`) for
 
 Given :math:`I_d` instead of :math:`\theta`, the same relation is solved for
 :math:`\sin^2\theta`.  ``theta`` here is measured from the major axis in both regimes
-(the angle ``spinevo.rigid.nutation_angle`` reports).
+(the angle ``spinevo.rigid.euler.nutation_angle`` reports).
 
 References
 ----------

@@ -18,8 +18,17 @@ import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
-from spinevo.scenario.schema import (ARRAY_TABLES, KEYS, LOADER_KEYS, REQUIRED, Key,
-                                     ScenarioError, spelling_map, subtables_of, suggest)
+from spinevo.scenario.schema import (
+    ARRAY_TABLES,
+    KEYS,
+    LOADER_KEYS,
+    REQUIRED,
+    Key,
+    ScenarioError,
+    spelling_map,
+    subtables_of,
+    suggest,
+)
 
 OVERRIDE_SOURCE = "<override>"
 #: Tables a scenario must have.

@@ -20,16 +20,22 @@ import numpy as np
 
 from spinevo.errors import ParameterError
 from spinevo.scenario import initial as _init
-from spinevo.scenario.checks import (check_bouc_wen_object, check_consistency, check_initial,
-                                     check_relaxation)
-from spinevo.scenario.loader import (OVERRIDE_SOURCE, Origin, fail, merge_layer,
-                                     overrides_layer, read_layers, validate_raw)
+from spinevo.scenario.checks import check_bouc_wen_object, check_consistency, check_initial, check_relaxation
+from spinevo.scenario.loader import (
+    OVERRIDE_SOURCE,
+    Origin,
+    fail,
+    merge_layer,
+    overrides_layer,
+    read_layers,
+    validate_raw,
+)
 from spinevo.scenario.schema import SCHEMA_VERSION, ScenarioError
 
 
 @dataclass(frozen=True)
 class BoucWenSpec:
-    """Bouc–Wen element of a joint (SI; see ``spinevo.hysteresis.BoucWen``)."""
+    """Bouc–Wen element of a joint (SI; see ``spinevo.hysteresis.boucwen.BoucWen``)."""
 
     stiffness: float
     beta: float
@@ -40,8 +46,8 @@ class BoucWenSpec:
     yield_angle: float
 
     def build(self):
-        """The ``spinevo.hysteresis.BoucWen`` this spec describes."""
-        from spinevo.hysteresis import BoucWen
+        """The ``spinevo.hysteresis.boucwen.BoucWen`` this spec describes."""
+        from spinevo.hysteresis.boucwen import BoucWen
         return BoucWen(self.stiffness, self.beta, self.gamma, a=self.a, A=self.A, n=self.n,
                        u_y=self.yield_angle)
 
@@ -254,12 +260,12 @@ class Scenario:
 
     # ------------------------------------------------------------------ lazy factories
     def dissipation_law(self):
-        """The dissipation law object of ``spinevo.dissipation``.
+        """The dissipation law object of ``spinevo.dissipation.laws``.
 
         law = 'none' gives ``ViscousNutationLaw(0.0)``: zero power, accepted by every integrator.
         """
         d = self.dissipation
-        from spinevo import dissipation as _dis
+        from spinevo.dissipation import laws as _dis
         if d.law == "none":
             return _dis.ViscousNutationLaw(0.0)
         if d.law == "viscous":
@@ -286,7 +292,7 @@ class Scenario:
 def table_grid(I_B, n: int) -> np.ndarray:
     """I_d nodes (<= 4n,) [kg m^2] of a scenario's Bouc-Wen table, ``n = table_points``.
 
-    The union of :func:`spinevo.dissipation_table.id_nodes` (n per regime, geometric toward
+    The union of :func:`spinevo.dissipation.table.id_nodes` (n per regime, geometric toward
     the principal axes, where P_d falls like a power of the distance) and
     :func:`spinevo.scenario.initial.table_nodes` (n Chebyshev points per regime, clustered
     toward the axes *and* the separatrix).  Measured for goes8_detumble.toml: with the
@@ -294,14 +300,14 @@ def table_grid(I_B, n: int) -> np.ndarray:
     1.86 yr at n = 16, 24, 32) because the LAM side next to the separatrix, where P_d drops
     by two decades, is left between two distant nodes; the union gives 1.64 yr at n = 8.
     """
-    from spinevo.dissipation_table import id_nodes
+    from spinevo.dissipation.table import id_nodes
     return np.unique(np.concatenate([id_nodes(I_B, n, n), _init.table_nodes(I_B, n)]))
 
 
 def _bouc_wen_law(scn: Scenario):
     """The structure's steady-loop Bouc-Wen law over I_d at the initial |H| (cached on disk).
 
-    A thin front end to :func:`spinevo.dissipation_table.bouc_wen_law`: one |H| node, the
+    A thin front end to :func:`spinevo.dissipation.table.bouc_wen_law`: one |H| node, the
     initial |H| (internal dissipation conserves it; the table extrapolates in |H| as a power
     law), and the I_d nodes of :func:`table_grid` (the axes themselves carry P_d = 0). Each
     node is run to its shaken-down loop; the cache key covers the structure digest (joint and
@@ -309,7 +315,8 @@ def _bouc_wen_law(scn: Scenario):
     Node progress lines go to stderr.
     """
     import sys
-    from spinevo.dissipation_table import bouc_wen_law
+
+    from spinevo.dissipation.table import bouc_wen_law
     structure = scn.structure()
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     omega0, _ = scn.initial_state()
@@ -333,7 +340,8 @@ def warn_outside_quasi_static_regime(scn: Scenario, structure, spin_rate: float)
     distance to I_max. Above ``QUASI_STATIC_LIMIT`` = 0.1 the scenario says so.
     """
     import warnings
-    from spinevo.flexible.power import first_appendage_frequency
+
+    from spinevo.appendage.quasistatic import first_appendage_frequency
     ratio = float(spin_rate / first_appendage_frequency(structure))
     if ratio > QUASI_STATIC_LIMIT:
         warnings.warn(f"{scn.source_file}: spin rate / first appendage mode = {ratio:.3f} > {QUASI_STATIC_LIMIT}: "

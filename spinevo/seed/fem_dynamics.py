@@ -38,7 +38,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from spinevo.errors import check
-from spinevo.hysteresis import increment_n1_array
+from spinevo.hysteresis.boucwen import increment_n1_array
 
 
 @dataclass(frozen=True)
@@ -112,7 +112,7 @@ def bouc_wen_increment_n1(z0, du, A, beta, gamma):
     ``mu = s beta + sign(z) gamma`` constant while ``z`` keeps its sign, so
     ``z(u) = z0 e^{-mu du} + A (1 - e^{-mu du})/mu``. Unloading (``s z0 < 0``) reaches ``z = 0``
     after ``|du*| = ln(1 + (beta - gamma)|z0|/A)/(beta - gamma)``; the rest is virgin loading.
-    Evaluated by :func:`spinevo.hysteresis.increment_n1_array` (the one implementation of the
+    Evaluated by :func:`spinevo.hysteresis.boucwen.increment_n1_array` (the one implementation of the
     closed form); the tangent follows from the rate law at ``z1``.
     """
     z0 = np.asarray(z0, dtype=float)

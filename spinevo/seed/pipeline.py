@@ -44,9 +44,15 @@ import numpy as np
 
 from spinevo.errors import check
 from spinevo.seed.acceleration import SEED_ALPHA, seed_omega
-from spinevo.seed.fem_dynamics import (HystereticFEM, Trajectory, bouc_wen_increment_n1, integrate,
-                                       inertia_relief_projector, mass_proportional_damping,
-                                       rigid_body_modes)
+from spinevo.seed.fem_dynamics import (
+    HystereticFEM,
+    Trajectory,
+    bouc_wen_increment_n1,
+    inertia_relief_projector,
+    integrate,
+    mass_proportional_damping,
+    rigid_body_modes,
+)
 
 SEED_BETAS = (1.0, 5.0, 10.0, 20.0)
 """Seed Table 3 beta values (gamma = 1 - beta)."""
@@ -225,7 +231,7 @@ def run_fem(setup, period_s, beta=10.0, n_periods=3.0, steps_per_period=400, u_y
     -------
     FemRun
     """
-    from spinevo.hysteresis import BoucWen
+    from spinevo.hysteresis.boucwen import BoucWen
 
     check(period_s > 0, "period_s", period_s, "a spin period > 0 s")
     check(n_periods > 0, "n_periods", n_periods, "> 0")
@@ -516,7 +522,7 @@ def run_sdof(fit, mass, k, beta, n_cycles=4, steps_per_cycle=400, u_y=1.0, a=0.5
     -------
     SdofRun
     """
-    from spinevo.hysteresis import BoucWen
+    from spinevo.hysteresis.boucwen import BoucWen
 
     check(mass > 0, "mass", mass, "> 0 kg")
     check(k > 0, "k", k, "K_system > 0 N/m")

@@ -40,7 +40,7 @@ class JointLaw:
         Linear rotational stiffness [N m/rad], >= 0.
     c : float
         Viscous damping [N m s/rad], >= 0.
-    bouc_wen : spinevo.hysteresis.BoucWen or None
+    bouc_wen : spinevo.hysteresis.boucwen.BoucWen or None
         Hysteretic part (its own stiffness, ``a``, yield scale ``u_y``).
 
     Notes
@@ -62,7 +62,7 @@ class JointLaw:
         object.__setattr__(self, "c", _finite_nonneg("JointLaw.c", self.c))
         if self.bouc_wen is not None:
             check(all(hasattr(self.bouc_wen, n) for n in ("k", "a", "beta", "gamma", "increment")),
-                  "JointLaw.bouc_wen", self.bouc_wen, "a spinevo.hysteresis.BoucWen or None")
+                  "JointLaw.bouc_wen", self.bouc_wen, "a spinevo.hysteresis.boucwen.BoucWen or None")
         check(self.k > 0 or self.bouc_wen is not None, "JointLaw", self,
               "a restoring part: k > 0 or a Bouc–Wen law (a free hinge is a mechanism)")
 

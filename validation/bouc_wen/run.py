@@ -36,7 +36,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
-from spinevo.hysteresis import BoucWen  # noqa: E402
+from spinevo.hysteresis.boucwen import BoucWen  # noqa: E402
 
 SEED_BETAS = (1.0, 5.0, 10.0, 20.0)
 LOOP_AMPLITUDES = (0.2, 1.0, 3.0)  # in units of u_y (the seed case u_y = 1)

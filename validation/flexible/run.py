@@ -16,11 +16,17 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible  # noqa: E402
-from spinevo.flexible.power import (body_rate_period, dissipated_power, quasi_static_initial,  # noqa: E402
-                                    quasi_static_power, quasi_static_response)
-from spinevo.flexible.steady import steady_spin_state  # noqa: E402
-from spinevo.hysteresis import BoucWen  # noqa: E402
+from spinevo.appendage.model import reduce_satellite
+from spinevo.appendage.quasistatic import (
+    body_rate_period,
+    quasi_static_initial,
+    quasi_static_power,
+    quasi_static_response,
+)
+from spinevo.appendage.steady import steady_spin_state  # noqa: E402
+from spinevo.flexible import FlexibleSettings, run_flexible  # noqa: E402
+from spinevo.flexible.power import dissipated_power
+from spinevo.hysteresis.boucwen import BoucWen  # noqa: E402
 from spinevo.seed.acceleration import SEED_ALPHA, seed_omega  # noqa: E402
 from spinevo.structure.satellite import JointLaw, seed_satellite  # noqa: E402
 
@@ -106,7 +112,7 @@ def _fundamental(t, u, period):
 
 def _biased_loop_energy(bw, mean, X, n=4000):
     """Steady dissipation per cycle of u = mean + X sin (exact increments; 2 settling cycles)."""
-    from spinevo.flexible.joints import dissipated_increment
+    from spinevo.hysteresis.boucwen import dissipated_increment
     u = mean + X * np.sin(np.linspace(0.0, 2 * np.pi * 3, 3 * n + 1)) + 0.0
     u = np.concatenate([np.linspace(0.0, mean, n + 1)[:-1], u])   # virgin loading to the mean
     z, e = 0.0, []
@@ -240,7 +246,7 @@ def _major_axis(out, lines, results, fast):
     lines += ["## 4. Dissipation for pure spin about the major axis", "",
               f"Seed asymmetric model, soft hysteretic hinge, |omega| = {rate:.4f} rad/s, two cycles ({2 * P:.1f} s) "
               f"of the tumbling state for reference (E_diss = {E_t:.3e} J, GA dt = 0.05 s).", "",
-              f"The steady state (spinevo.flexible.steady_spin_state; {info['iterations']} Picard iterations): the "
+              f"The steady state (spinevo.appendage.steady.steady_spin_state; {info['iterations']} Picard iterations): the "
               f"deflection tilts the major axis by {info['tilt']:.3e} rad and shifts the CoM by "
               f"{info['com_shift']:.2e} m; the steady hinge deflection {u_st:.5e} rad is "
               f"{u_st / u_qs - 1:+.2%} off the static deflection from the undeformed geometry's loads.", "",

@@ -8,12 +8,12 @@ panel with a strong, soft Bouc–Wen hinge) tumbles at a 10-s spin period from a
   bus rates of the rigid LAM state, its panel started on the quasi-static steady loop, run to
   relaxation;
 - *long-horizon*: the rigid body with the undeformed principal inertia, driven by the
-  Bouc–Wen-derived law of the same structure (``spinevo.dissipation_table.bouc_wen_law``,
+  Bouc–Wen-derived law of the same structure (``spinevo.dissipation.table.bouc_wen_law``,
   tabulated from short direct Exudyn runs at each node, ``method="direct"``, same GA step as the
   direct run) through ``spinevo.evolve.evolve`` (full integrator; averaged one on the plot too).
 
 The flexible assembly is compared with the rigid model through one map,
-``spinevo.rigid_equivalent.EquivalentRigidMap``: a flexible state (|H_N|, E) is the rigid state
+``spinevo.dissipation.equivalent.EquivalentRigidMap``: a flexible state (|H_N|, E) is the rigid state
 with T = E and H^2 / 2 I_max = E_min(|H_N|) (the energy of the steady spin about the deformed
 major axis), so I_d / I_max = E_min / E. The direct run is read through it, every table node is
 placed at its node run's mapped state (``label="equivalent"``), and the long-horizon model
@@ -36,8 +36,8 @@ import math
 import shutil
 import sys
 import time
-from typing import NamedTuple
 from pathlib import Path
+from typing import NamedTuple
 
 import matplotlib
 
@@ -45,11 +45,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from spinevo.dissipation_table import TableOptions, bouc_wen_law, build_table, state_from_invariants  # noqa: E402
+from spinevo.dissipation.equivalent import equivalent_rigid_map  # noqa: E402
+from spinevo.dissipation.table import TableOptions, bouc_wen_law, build_table, state_from_invariants  # noqa: E402
 from spinevo.evolve import SolverSettings, evolve  # noqa: E402
-from spinevo.torquefree import TorqueFreeMotion  # noqa: E402
-from spinevo.hysteresis import BoucWen  # noqa: E402
-from spinevo.rigid_equivalent import equivalent_rigid_map  # noqa: E402
+from spinevo.hysteresis.boucwen import BoucWen  # noqa: E402
+from spinevo.rigid.torquefree import TorqueFreeMotion  # noqa: E402
 from spinevo.structure.satellite import JointLaw, seed_satellite  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -137,8 +137,8 @@ def sam_control(case: Case, structure, reduced, I_B, law, H0, emap, frac=0.93, t
     """Control run from a SAM state (no LAM flips, no separatrix crossing): t(0.99 I_max) of the
     direct run (rigid-equivalent reading) and of the long-horizon model from its mapped start,
     and the direct power against the table at the mapped state at a few times."""
+    from spinevo.appendage.quasistatic import quasi_static_initial
     from spinevo.flexible import FlexibleSettings, run_flexible
-    from spinevo.flexible.power import quasi_static_initial
     Imax = I_B[2]
     w0 = state_from_invariants(I_B, H0, frac * Imax)
     init = quasi_static_initial(structure, w0, case.qs_transient, 2000, reduced)
@@ -162,7 +162,7 @@ def node_checks(case: Case, structure, reduced, I_B, H0, law_qs, law_qs_node, em
     """Direct table nodes re-run: their rigid-equivalent labels (and the older energy-equivalent
     and bus-rate labels), and the sensitivity of P_d to a longer run (3 discarded + 4 averaged
     cycles) and to dt / 2."""
-    from spinevo.dissipation_table import node_power
+    from spinevo.dissipation.table import node_power
     base = direct_table_options(case)
     longer = dataclasses.replace(base, n_cycles=4, direct_discard=3)
     fine = dataclasses.replace(base, dt=case.dt / 2)
@@ -190,8 +190,9 @@ def direct_table_options(case: Case) -> TableOptions:
 def main(fast: bool = False, out=None, case: Case | None = None):
     """Run the validation; ``case`` (default: the committed regime) is for scratch studies —
     a non-default case never overwrites the committed REPORT.md / figure."""
-    from spinevo.flexible import FlexibleSettings, reduce_satellite, run_flexible
-    from spinevo.flexible.power import first_appendage_frequency, quasi_static_initial
+    from spinevo.appendage.model import reduce_satellite
+    from spinevo.appendage.quasistatic import first_appendage_frequency, quasi_static_initial
+    from spinevo.flexible import FlexibleSettings, run_flexible
 
     out = Path(out) if out is not None else HERE / "output"
     out.mkdir(parents=True, exist_ok=True)
@@ -551,7 +552,7 @@ deformed major axis has {(S['E_min0'] / (S['direct_H0']**2 / (2 * Imax)) - 1) * 
 axis and P_d falls as a steep power of that distance, so a reading that is off by a few tenths
 of a percent of I_max moves t99 by tens of percent. The two states can share only what both
 models conserve or account exactly: |H| and the energy above the relaxed state. The map
-(`spinevo.rigid_equivalent.EquivalentRigidMap`) sends the flexible (|H_N|, E) to the rigid state with
+(`spinevo.dissipation.equivalent.EquivalentRigidMap`) sends the flexible (|H_N|, E) to the rigid state with
 T = E and H^2/2 I_max = E_min(|H_N|), so I_d/I_max = E_min/E. It reaches I_max exactly when
 the flexible assembly has relaxed, a dissipated power lowers both energies alike, and it uses
 nothing fitted to the comparison: E_min comes from the steady-spin solver, E and |H_N| from the
@@ -588,7 +589,7 @@ run from the same start, the quasi-static table reaches 0.99 I_max at {_f(tq)} s
 {_rng(r_fine, '.2f')} %); a longer node run (3 + 4 instead of 1 + 2 cycles) gives {_rng(r_long, '.3f')}
 times the power at a label further along (the node run relaxes while it runs; the label follows it).
 
-**Shakedown.** Table nodes sit on steady loops: `spinevo.dissipation_table` iterates the
+**Shakedown.** Table nodes sit on steady loops: `spinevo.dissipation.table` iterates the
 quasi-static history until the cycle energy converges, and the direct nodes start from that
 loop.
 

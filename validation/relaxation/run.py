@@ -23,9 +23,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from spinevo.dissipation import ConstantQLaw, ViscousNutationLaw  # noqa: E402
+from spinevo.dissipation.laws import ConstantQLaw, ViscousNutationLaw  # noqa: E402
 from spinevo.evolve import SolverSettings, evolve  # noqa: E402
-from spinevo.rigid import nutation_angle, regime  # noqa: E402
+from spinevo.rigid.euler import nutation_angle, regime  # noqa: E402
 
 I_STD = np.array([1.0, 2.0, 3.0])
 Q0 = np.array([0.9, 0.1, 0.3, 0.2])
@@ -107,11 +107,11 @@ def bouc_wen_exponent(cache_dir=None):
     integrator then gives the time from I_d0 (35% of the way from I_min to I_int) to 80% of the way,
     for spin periods of 20, 10, 5 min.
     """
-    from spinevo.dissipation import TabulatedLaw
+    from spinevo.appendage.model import reduce_satellite
+    from spinevo.appendage.quasistatic import quasi_static_power
+    from spinevo.dissipation.laws import TabulatedLaw
     from spinevo.evolve.averaged import phase0_rates
-    from spinevo.flexible.model import reduce_satellite
-    from spinevo.flexible.power import quasi_static_power
-    from spinevo.hysteresis import BoucWen
+    from spinevo.hysteresis.boucwen import BoucWen
     from spinevo.structure.goes import goes_like_satellite
     from spinevo.structure.satellite import JointLaw
 

@@ -15,8 +15,15 @@ from pathlib import Path
 import numpy as np
 
 from spinevo.seed import figures
-from spinevo.seed.pipeline import (SEED_BETAS, Spectrum, analyse_case, fem_setup, peak_frequencies,
-                                   run_fem, spectrum)
+from spinevo.seed.pipeline import (
+    SEED_BETAS,
+    Spectrum,
+    analyse_case,
+    fem_setup,
+    peak_frequencies,
+    run_fem,
+    spectrum,
+)
 
 HERE = Path(__file__).resolve().parent
 PERIODS = (600.0, 1800.0, 3600.0)

@@ -28,9 +28,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.integrate import solve_ivp  # noqa: E402
 
-from spinevo.rigid import angular_momentum_N, euler_rhs  # noqa: E402
+from spinevo.rigid.euler import angular_momentum_N, euler_rhs  # noqa: E402
+from spinevo.rigid.torquefree import TorqueFreeMotion  # noqa: E402
 from spinevo.rotations import quat_normalise, quat_rate, quat_to_dcm  # noqa: E402
-from spinevo.torquefree import TorqueFreeMotion  # noqa: E402
 
 # Illustrative GOES-sized principal inertias (kg m²), deliberately not sorted; spin of minutes.
 I_B = np.array([3500.0, 1000.0, 3000.0])

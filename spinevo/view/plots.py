@@ -18,15 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import xarray as xr  # noqa: E402
 
-_SECONDS = (("yr", 365.25 * 86400.0), ("d", 86400.0), ("h", 3600.0), ("min", 60.0), ("s", 1.0))
-
-
-def time_unit(span_s: float) -> tuple[str, float]:
-    """The largest unit (yr, d, h, min, s) in which ``span_s`` is at least 2; (name, seconds)."""
-    for name, scale in _SECONDS:
-        if span_s >= 2.0 * scale:
-            return name, scale
-    return "s", 1.0
+from spinevo.units import time_unit  # noqa: E402
 
 
 def time_axis(t_s: np.ndarray) -> tuple[np.ndarray, str]:

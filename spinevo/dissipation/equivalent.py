@@ -6,7 +6,7 @@ its deflected, flapping appendages carry more |H| and energy, and even relaxed, 
 about the deformed major axis has a different energy than |H|^2 / 2 I_max. Comparing the two
 models, or placing a flexible measurement (a dissipation-table node) at a rigid state, needs a
 map between their states; :class:`EquivalentRigidMap` is the one this package uses
-(``TableOptions(label="equivalent")`` in :mod:`spinevo.dissipation_table`, the loop-closure
+(``TableOptions(label="equivalent")`` in :mod:`spinevo.dissipation.table`, the loop-closure
 validation). The effect is of order (spin / first appendage mode)^2 times the appendages' share
 of the inertia: up to 0.85 % of I_max for the loop-closure structure (ratio 0.2), 2.4e-4 of the
 distance to I_max for the GOES-like structure of ``scenarios/goes8_detumble.toml`` (0.04).
@@ -92,11 +92,13 @@ def equivalent_rigid_map(structure, H_values, *, reduced=None) -> EquivalentRigi
     Spins are solved at the rates H / I_max (H / I_int) for every value of ``H_values`` and at
     1.01 times the largest (so the power law has a slope); their |H_N| and E are evaluated by
     :func:`spinevo.flexible.initial_invariants`, the same accounting as any flexible run.
-    The major-axis hinges are on the virgin curve (:func:`spinevo.flexible.steady_spin_state`);
+    The major-axis hinges are on the virgin curve (:func:`spinevo.appendage.steady.steady_spin_state`);
     a shaken-down hinge at the same load stores a slightly different energy — of the order of
     (1 - a) k u_y^2 per Bouc–Wen hinge, the uncertainty of the relaxed level.
     """
-    from spinevo.flexible import initial_invariants, reduce_satellite, steady_spin_state
+    from spinevo.appendage.model import reduce_satellite
+    from spinevo.appendage.steady import steady_spin_state
+    from spinevo.flexible import initial_invariants
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     H = np.atleast_1d(np.asarray(H_values, dtype=float))
     check(H.ndim == 1 and H.size >= 1 and bool(np.all(np.isfinite(H) & (H > 0))), "H_values", H_values,

@@ -5,7 +5,7 @@ inertial axes) and its children ``/world/sat/bus`` and ``/world/sat/panel_k`` ar
 geometry; ``/world/omega`` and ``/world/H`` are inertial arrows; ``/plots/...`` hold the time series
 (T, I_d, nutation angle, P_d, periods, and the light curve when the dataset has one).
 
-Flexible windows (:mod:`spinevo.windows`) get their own 3D view ``/window``: ``/window/sat``
+Flexible windows (:mod:`spinevo.run.windows`) get their own 3D view ``/window``: ``/window/sat``
 carries the flexible run's bus attitude, ``/window/sat/bus`` the bus box and
 ``/window/sat/appendages`` the beam elements at their deformed node positions, the deflection
 exaggerated by the window's ``display_deformation_scale`` (logged as ``/window/deformation_scale``),
@@ -33,10 +33,9 @@ from pathlib import Path
 from urllib.parse import urlparse
 
 import numpy as np
-import xarray as xr
-
 import rerun as rr
 import rerun.blueprint as rrb
+import xarray as xr
 from scipy.spatial.transform import Rotation
 
 #: The local viewer's default gRPC address (``rerun`` listens on port 9876).
@@ -369,7 +368,7 @@ class Display:
         w_eye = tuple(float(x) for x in centre + view_dir * 2.6 * radius)
         scales = ()
         if "flexible_windows" in ds.attrs:
-            from spinevo.windows import extract_windows
+            from spinevo.run.windows import extract_windows
 
             scales = tuple(float(w.attrs.get("display_deformation_scale", 1.0)) for w in extract_windows(ds))
         return cls(span, speed, SEQUENCE_RATE / speed, units, w0 * step / (2 * np.pi), step, eye, arrow,
@@ -487,7 +486,7 @@ class Stream:
     Besides the long-run frames (timelines ``frame`` and ``sim_time``) the stream logs
     *animation windows* on the sequence timeline ``spin_frame``: a few rotations of the true
     attitude, reconstructed from a saved state with the closed-form torque-free solution
-    (:class:`spinevo.torquefree.TorqueFreeMotion`) at :data:`FRAMES_PER_ROTATION` frames per
+    (:class:`spinevo.rigid.torquefree.TorqueFreeMotion`) at :data:`FRAMES_PER_ROTATION` frames per
     rotation. They are anchored at the first saved state, at the first regime changes
     (e.g. LAM → SAM at the separatrix) and, on :meth:`close`, at the last saved state (ending there).
     """
@@ -575,8 +574,8 @@ class Stream:
     def _state_series(self, child: str, what: str, index, omega_B, I_B, P_d) -> None:
         """Plot values of body rates ``omega_B`` (n, 3) on a window/animation timeline, under
         ``/plots/<name>/<child>``, so the long-run plots are not empty there."""
-        from spinevo.rigid import dynamic_inertia, kinetic_energy, nutation_angle
-        from spinevo.torquefree import periods
+        from spinevo.rigid.euler import dynamic_inertia, kinetic_energy, nutation_angle
+        from spinevo.rigid.torquefree import periods
 
         omega_B = np.asarray(omega_B, dtype=float)
         P_psi, P_phi = periods(omega_B, I_B)
@@ -665,7 +664,7 @@ class Stream:
         says so); ``backward`` ends the window at t0 instead of starting there. Returns the
         number of frames.
         """
-        from spinevo.torquefree import TorqueFreeMotion
+        from spinevo.rigid.torquefree import TorqueFreeMotion
 
         omega_B = np.asarray(omega_B, dtype=float)
         q_BN = np.asarray(q_BN, dtype=float)
@@ -698,7 +697,7 @@ class Stream:
     # -- flexible windows ----------------------------------------------------------------------
 
     def send_window(self, wds: xr.Dataset, max_frames: int = 200) -> int:
-        """Log a flexible window (see :func:`spinevo.windows.window_dataset`) in columns.
+        """Log a flexible window (see :func:`spinevo.run.windows.window_dataset`) in columns.
 
         Node positions are drawn as p_rest + s (p − p_rest) with s the window's
         ``display_deformation_scale``; return the number of frames logged. On ``sim_time`` the
@@ -924,7 +923,7 @@ def stream_result(dataset: xr.Dataset, *, rrd=None, address=None, max_frames: in
         return 0
     try:
         n = stream.send(dataset, int(max_frames))
-        from spinevo.windows import extract_windows
+        from spinevo.run.windows import extract_windows
 
         for wds in extract_windows(dataset):
             stream.send_window(wds, int(max_frames))

@@ -6,7 +6,7 @@ import sys
 import time
 from dataclasses import dataclass
 
-from spinevo.plots import time_unit
+from spinevo.units import time_unit
 
 
 @dataclass(frozen=True)

@@ -3,7 +3,7 @@
 For a :class:`~spinevo.structure.satellite.SatelliteStructure` the cycle-averaged dissipated
 power is computed at every node of a (|H|, I_d) grid — by the quasi-static hysteretic solve of
 the appendages driven by the rigid torque-free motion (default), or by short direct Exudyn
-runs — and returned as a :class:`spinevo.dissipation.TabulatedLaw`, cached on disk under a key
+runs — and returned as a :class:`spinevo.dissipation.laws.TabulatedLaw`, cached on disk under a key
 made of the structure digest (which covers the joint and Bouc–Wen parameters), the grid, the
 method and its options.
 
@@ -23,7 +23,7 @@ Labelling a flexible state as a rigid one
 -----------------------------------------
 The rigid model carries the undeformed inertia; a flexible assembly at the same body rates
 carries more |H| and energy (its deformed inertia is larger, by ~(spin / first mode)^2 of the
-appendage share). :class:`spinevo.rigid_equivalent.EquivalentRigidMap` maps a flexible state to the rigid state with the
+appendage share). :class:`spinevo.dissipation.equivalent.EquivalentRigidMap` maps a flexible state to the rigid state with the
 same total energy and the same energy excess over the relaxed (steady deformed major-axis)
 spin; ``TableOptions(label="equivalent")`` places every node there, and the loop-closure
 validation reads the direct run through the same map.
@@ -40,15 +40,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from spinevo.dissipation import TabulatedLaw
+from spinevo.dissipation.equivalent import EquivalentRigidMap, equivalent_rigid_map
+from spinevo.dissipation.laws import TabulatedLaw
 from spinevo.errors import check
-from spinevo.rigid_equivalent import EquivalentRigidMap, equivalent_rigid_map
-from spinevo.torquefree import TorqueFreeMotion
+from spinevo.rigid.torquefree import TorqueFreeMotion
 
 __all__ = ["TableOptions", "NodePower", "TableBuild", "state_from_invariants", "id_nodes", "node_power",
            "build_table", "table_key", "bouc_wen_law"]
 
-_KEY_VERSION = "spinevo.dissipation_table v1"
+_KEY_VERSION = "spinevo.dissipation.table v1"
 
 
 @dataclass(frozen=True)
@@ -58,7 +58,7 @@ class TableOptions:
     Parameters
     ----------
     method : {"quasi-static", "direct"}
-        ``spinevo.flexible.power.quasi_static_response`` along the analytic torque-free motion
+        ``spinevo.appendage.quasistatic.quasi_static_response`` along the analytic torque-free motion
         (fast; valid for tumbling frequencies far below the first appendage mode, error
         ~ (ratio)^2: for the loop-closure structure at spin/first-mode = 0.2 direct runs give
         0.84-1.06 times it at the same body rates and 1.03-1.12 times it at the same
@@ -211,7 +211,7 @@ def state_from_invariants(I_B, H: float, I_d: float) -> np.ndarray:
     """Body rates (3,) [rad/s] of a torque-free state with |H| = H and I_d = H^2/(2T).
 
     The state is the reference point (phase 0) of
-    :meth:`spinevo.torquefree.TorqueFreeMotion.from_invariants`.
+    :meth:`spinevo.rigid.torquefree.TorqueFreeMotion.from_invariants`.
     """
     return np.asarray(TorqueFreeMotion.from_invariants(float(H), float(I_d), np.asarray(I_B, float)).omega_B(0.0),
                       dtype=float)
@@ -264,7 +264,7 @@ def _torque_free_rates(motion: TorqueFreeMotion, I_B: np.ndarray, dcm_BS: np.nda
 def _qs_cycles(structure, reduced, motion, I_B, dcm_BS, n_total: int, steps_per_cycle: int):
     """Per-cycle dissipated energies (n_total,) [J] of one quasi-static history from the virgin
     state, and the history itself (its end is phase 0 of the motion)."""
-    from spinevo.flexible.power import quasi_static_response
+    from spinevo.appendage.quasistatic import quasi_static_response
     period = float(motion.period_omega)
     qs = quasi_static_response(structure, None, n_total * period, steps_per_cycle, reduced,
                                rates_S=_torque_free_rates(motion, I_B, dcm_BS), period=period)
@@ -304,8 +304,8 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
     False when the run's status is not "ok". The state relaxes during the run (it is labelled
     by its start), which is why the run is kept short.
     """
-    from spinevo.flexible.power import first_appendage_frequency
-    from spinevo.flexible.model import reduce_satellite
+    from spinevo.appendage.model import reduce_satellite
+    from spinevo.appendage.quasistatic import first_appendage_frequency
     options = TableOptions() if options is None else options
     reduced = reduce_satellite(structure) if reduced is None else reduced
     I_B, dcm_BS = structure.principal_inertia()
@@ -340,16 +340,16 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
 def _qs_flexible_state(structure, reduced, motion, qs):
     """|H_N| and E of the flexible assembly with the motion's body rates at phase 0 and the panels
     in the state that ends the quasi-static history ``qs``."""
+    from spinevo.appendage.quasistatic import initial_from_response
     from spinevo.flexible import initial_invariants
-    from spinevo.flexible.power import initial_from_response
     return initial_invariants(structure, np.asarray(motion.omega_B(0.0), dtype=float),
                               initial_from_response(qs, reduced), reduced)
 
 
 def _direct_node(structure, reduced, motion, options: TableOptions, ratio: float, period: float) -> NodePower:
     """Direct Exudyn estimate of one node (see :func:`node_power`, Notes)."""
+    from spinevo.appendage.quasistatic import quasi_static_initial
     from spinevo.flexible import FlexibleSettings, run_flexible
-    from spinevo.flexible.power import quasi_static_initial
     omega_B = np.asarray(motion.omega_B(0.0), dtype=float)
     dt = min(0.05, period / 2000) if options.dt is None else float(options.dt)
     init = quasi_static_initial(structure, omega_B, options.transient, options.steps_per_cycle, reduced)
@@ -410,8 +410,8 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
     law's grid is the nodes' rigid-equivalent labels (one |H| row: exactly; several: the rows'
     mean labels, each row interpolated onto them) and ``rigid_map`` is the map used.
     """
-    from spinevo.flexible.model import reduce_satellite
-    from spinevo.flexible.power import first_appendage_frequency
+    from spinevo.appendage.model import reduce_satellite
+    from spinevo.appendage.quasistatic import first_appendage_frequency
     options = TableOptions() if options is None else options
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     H_grid = np.atleast_1d(np.asarray(H_grid, dtype=float))

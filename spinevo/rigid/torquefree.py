@@ -71,7 +71,7 @@ import numpy as np
 from scipy.special import ellipkm1, elliprf, elliprj
 
 from spinevo.errors import check
-from spinevo.rigid import _inertia, _omega
+from spinevo.rigid.euler import _inertia, _omega
 
 __all__ = ["TorqueFreeMotion", "periods"]
 
@@ -177,7 +177,7 @@ class TorqueFreeMotion:
     I_d : float
         Dynamic inertia H²/(2T), kg m².
     regime : str
-        "SAM", "LAM", "principal" or "separatrix", classified as :func:`spinevo.rigid.regime`
+        "SAM", "LAM", "principal" or "separatrix", classified as :func:`spinevo.rigid.euler.regime`
         with its default tol = 1e-9.
     k2 : float
         Elliptic parameter m = k² in [0, 1].
@@ -472,7 +472,7 @@ class TorqueFreeMotion:
         ``φ(t) = H t/J_z ± H (I3−I1)/(I1 I3 λ) [G(u) − G(u0)]``, ``G(u) = ∫_0^u du/(1 − n sn²)``.
         Then ``dcm_BN(t) = dcm_BE dcm_EH(t) dcm_EH(0)ᵀ dcm_EB dcm_BN(0)``.
         """
-        from spinevo.rotations import dcm_to_quat, quat_to_dcm, quat_multiply
+        from spinevo.rotations import dcm_to_quat, quat_multiply, quat_to_dcm
 
         t = np.asarray(t, dtype=float)
         q0 = np.asarray(q0_BN, dtype=float)
@@ -619,7 +619,7 @@ def _sorting(I):
 
 
 def _regime_from_differences(d1, d2, d3, I3, tol=1e-9):
-    """Same classification as :func:`spinevo.rigid.regime` from I_d − I_k (k = min, int, max)."""
+    """Same classification as :func:`spinevo.rigid.euler.regime` from I_d − I_k (k = min, int, max)."""
     scale = tol * I3
     if abs(d1) <= scale or abs(d3) <= scale:
         return "principal"

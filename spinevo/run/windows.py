@@ -12,7 +12,7 @@ long-horizon ``omega_BN_B`` and ``q_BN`` are handed over unchanged, which requir
 long-horizon inertias ``I_B`` to be the structure's own principal moments (checked: a scenario
 with an ``inertia`` override that differs is refused). The flexible run starts on the
 quasi-static steady response of the appendages at that body rate
-(:func:`spinevo.flexible.quasi_static_initial`), so it begins without a release transient;
+(:func:`spinevo.appendage.quasistatic.quasi_static_initial`), so it begins without a release transient;
 its H_N then differs from ``dcm_NB I_B omega`` by the small momentum of the deformation.
 
 A window's result is a small xarray Dataset (see :func:`window_dataset`) on its own ``time``
@@ -90,7 +90,8 @@ def window_settings(structure, omega_B, base=None, reduced=None):
     """
     from dataclasses import replace
 
-    from spinevo.flexible import FlexibleSettings, body_rate_period, first_appendage_frequency
+    from spinevo.appendage.quasistatic import body_rate_period, first_appendage_frequency
+    from spinevo.flexible import FlexibleSettings
 
     base = FlexibleSettings() if base is None else base
     dt = min(base.dt, body_rate_period(structure, omega_B) / 2000.0)
@@ -135,7 +136,9 @@ def run_window(structure, omega_BN_B, q_BN, I_B, t_start: float, duration: float
     -------
     WindowRun
     """
-    from spinevo.flexible import quasi_static_initial, reduce_satellite, run_flexible
+    from spinevo.appendage.model import reduce_satellite
+    from spinevo.appendage.quasistatic import quasi_static_initial
+    from spinevo.flexible import run_flexible
     from spinevo.rotations import quat_to_dcm
 
     check(np.isfinite(duration) and duration > 0, "flexible_window.duration", duration, "a time > 0 s")

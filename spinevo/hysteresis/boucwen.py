@@ -94,6 +94,7 @@ __all__ = [
     "loop_area",
     "increment_n1",
     "work_n1",
+    "dissipated_increment",
 ]
 
 #: Relative tolerance of the ODE-in-u integration used for n != 1.
@@ -796,3 +797,21 @@ def loop_area(u, F):
         u = np.append(u, u[0])
         F = np.append(F, F[0])
     return float(np.sum(0.5 * (F[:-1] + F[1:]) * np.diff(u)))
+
+
+def dissipated_increment(bw, z0: float, du: float) -> tuple[float, float, float]:
+    """Exact (z1, W_h, dE_diss) of a monotonic hinge increment for n = 1.
+
+    Returns
+    -------
+    z1 : float
+        Hysteretic state after the increment [rad].
+    W_h : float
+        Absorbed work (1 - a) k int z du [J].
+    dE_diss : float
+        Dissipated energy W_h - Delta V_z [J], >= 0 up to round-off.
+    """
+    z1 = increment_n1(z0, du, bw.A, bw.beta, bw.gamma, bw.u_y)
+    kh = (1.0 - bw.a) * bw.k
+    w = kh * work_n1(z0, du, bw.A, bw.beta, bw.gamma, bw.u_y)
+    return z1, w, w - kh * (z1 * z1 - z0 * z0) / (2.0 * bw.A)

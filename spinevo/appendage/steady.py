@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from spinevo.appendage.model import ReducedSatellite, reduce_satellite
 from spinevo.errors import check
-from spinevo.flexible.model import ReducedSatellite, reduce_satellite
 
 __all__ = ["steady_spin_state"]
 
@@ -52,7 +52,7 @@ def _deformed_mass_properties(reduced: ReducedSatellite, qs):
 
 def _static_deflection(reduced: ReducedSatellite, omega_S, xs, c):
     """Reduced coordinates and Bouc–Wen states balancing the centrifugal loads of (xs, c)."""
-    from spinevo.flexible.power import _qs_hinge_n1  # the static hinge solver (virgin loading)
+    from spinevo.appendage.quasistatic import _qs_hinge_n1  # the static hinge solver (virgin loading)
 
     qs, zs = [], []
     for app, am, x in zip(reduced.structure.appendages, reduced.appendages, xs):

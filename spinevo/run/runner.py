@@ -15,10 +15,10 @@ Output folder layout::
     result.nc, result.run.json   the Result (see spinevo.result) and its volatile provenance
     checkpoint.json              last completed chunk and state
     chunks/chunk_00000.nc ...    per-chunk results (a crash leaves these readable)
-    windows/window_0.nc ...      flexible windows (spinevo.windows), also embedded in result.nc
-    plots/*.png                  standard figures (spinevo.plots)
+    windows/window_0.nc ...      flexible windows (spinevo.run.windows), also embedded in result.nc
+    plots/*.png                  standard figures (spinevo.view.plots)
 
-Flexible windows: a ``[[flexible_window]]`` starting at t_w is run (:func:`spinevo.windows.run_window`)
+Flexible windows: a ``[[flexible_window]]`` starting at t_w is run (:func:`spinevo.run.windows.run_window`)
 from the long-horizon state at t_w: the saved state when t_w is a save time, else a side
 integration from the last save time before t_w, so the long-horizon result is bit-for-bit the
 same with or without windows. The window is a diagnostic zoom: the long-horizon run continues
@@ -32,9 +32,9 @@ import inspect
 import json
 import math
 import os
-import time
 import socket
 import sys
+import time
 import warnings
 from dataclasses import dataclass
 from datetime import datetime, timezone
@@ -44,9 +44,9 @@ import numpy as np
 
 from spinevo.errors import SpinevoError, check
 from spinevo.evolve.cost import estimate_cost, judge_cost
-from spinevo.interrupt import cleanup_phase, interrupt_guard, raise_if_interrupted
-from spinevo.progress import ChunkProgress, ProgressPrinter, WallClock
 from spinevo.result import REGIME_CODES, Result, display_geometry, load_chunks, stack
+from spinevo.run.interrupt import cleanup_phase, interrupt_guard, raise_if_interrupted
+from spinevo.run.progress import ChunkProgress, ProgressPrinter, WallClock
 
 CHECKPOINT_FORMAT = 1
 _REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
@@ -268,7 +268,7 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
         holding a result, checkpoint or chunks is refused, naming what is there.
     progress : bool or callable
         True: bar on a terminal, log lines otherwise (stderr); False: silent; a callable is
-        called with a :class:`spinevo.progress.ChunkProgress` after each checkpointed chunk.
+        called with a :class:`spinevo.run.progress.ChunkProgress` after each checkpointed chunk.
     saves_per_chunk : int, optional
         Save intervals per chunk (default: about 20 chunks, so a crash loses at most ~5 % of the
         run). Part of the checkpoint: a resume must use the same value.
@@ -443,7 +443,7 @@ def _window_structure(scenario, I_B):
             "the scenario has [[flexible_window]] entries but no structural model (satellite.model "
             "= 'rigid'): flexible windows need a beam model; choose a structural satellite.model or "
             "remove the windows")
-    from spinevo.windows import check_window_inertia
+    from spinevo.run.windows import check_window_inertia
 
     check_window_inertia(structure, I_B)
     return structure
@@ -483,7 +483,7 @@ def _state_at(traj, t_rel: np.ndarray, t: float, I_B, law, settings, evolve):
 def _run_one_window(structure, state, I_B, window, j: int, win_dir: Path):
     """Run window ``j`` from the long-horizon ``state``; write windows/window_<j>.nc."""
     from spinevo.result import write_netcdf
-    from spinevo.windows import run_window
+    from spinevo.run.windows import run_window
 
     omega, q, H_N = state
     wr = run_window(structure, omega, q, I_B, float(window.start), float(window.duration), index=j,
@@ -494,7 +494,7 @@ def _run_one_window(structure, state, I_B, window, j: int, win_dir: Path):
 
 
 def _load_window(win_dir: Path, j: int):
-    from spinevo.windows import load_window
+    from spinevo.run.windows import load_window
 
     return load_window(win_dir / f"window_{j}.nc")
 
@@ -535,7 +535,7 @@ def _open_live(results, stream, rrd, max_frames, n_chunks, geometry="", windows=
     Streaming happens at chunk ends only, in columns, with a frame budget of
     ``max_frames // n_chunks`` per chunk so the whole run stays within ``max_frames``.
     """
-    from spinevo.stream import DEFAULT_ADDRESS, open_stream
+    from spinevo.view.stream import DEFAULT_ADDRESS, open_stream
 
     address = DEFAULT_ADDRESS if stream is True else (stream or None)
     first = results[0].to_dataset()
@@ -572,7 +572,7 @@ def _finish(results, out_dir, scenario, status, message, plots, resume, start, g
         final = Result(final.dataset.assign_attrs(geometry=geometry), final.status, final.message,
                        final.provenance)
     if windows:
-        from spinevo.windows import embed_windows
+        from spinevo.run.windows import embed_windows
 
         final = Result(embed_windows(final.dataset, windows), final.status, final.message, final.provenance)
     prov = dict(final.provenance)
@@ -587,7 +587,7 @@ def _finish(results, out_dir, scenario, status, message, plots, resume, start, g
     final = Result(final.dataset, final.status, final.message, prov)
     final.save(out_dir / "result.nc")
     if plots:
-        from spinevo.plots import write_standard_plots
+        from spinevo.view.plots import write_standard_plots
 
         write_standard_plots(final.to_dataset(), out_dir / "plots")
     return final
@@ -623,7 +623,7 @@ def run_summary(ds, relax_fraction: float = 0.99) -> dict:
 
 def summary_text(result: Result) -> str:
     """A few lines describing the run's outcome (see :func:`run_summary`)."""
-    from spinevo.plots import time_unit
+    from spinevo.units import time_unit
 
     s = run_summary(result.dataset)
     unit, f = time_unit(s["t_final"])
@@ -665,7 +665,7 @@ def _summary_lines(result, s, unit, f) -> list[str]:
 
 
 def _duration(seconds: float) -> str:
-    from spinevo.plots import time_unit
+    from spinevo.units import time_unit
 
     unit, f = time_unit(seconds)
     return f"{seconds / f:.4g} {unit}"

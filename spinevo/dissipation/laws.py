@@ -1,7 +1,7 @@
 """Dissipation laws: the power P_d >= 0 an internally dissipating body loses at a spin state.
 
 A law maps a body-frame spin state (omega_BN_B, I_B) to the dissipated power P_d in W. Every law
-here vanishes at principal-axis spin (the energy sink of :mod:`spinevo.sink` can do no work there).
+here vanishes at principal-axis spin (the energy sink of :mod:`spinevo.evolve.sink` can do no work there).
 Three laws are provided:
 
 - :class:`ViscousNutationLaw`: P_d = kappa theta^2 (a linear-damper model);
