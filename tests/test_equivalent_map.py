@@ -17,7 +17,8 @@ from spinevo.appendage.steady import steady_spin_state
 from spinevo.dissipation.equivalent import EquivalentRigidMap, equivalent_rigid_map
 from spinevo.dissipation.table import TableOptions, build_table, state_from_invariants
 from spinevo.errors import ParameterError
-from spinevo.flexible import FlexibleSettings, initial_invariants, run_flexible
+from spinevo.appendage.invariants import initial_invariants
+from spinevo.flexible import FlexibleSettings, run_flexible
 from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.satellite import JointLaw, seed_satellite
 
@@ -46,7 +47,7 @@ def test_relaxed_state_maps_to_the_major_axis(bouc_wen):
     H = _H(s, 10.0)
     emap = equivalent_rigid_map(s, [H], reduced=red)
     w, init, _ = steady_spin_state(s, 1.005 * H / I[2], red)
-    H_s, E_s = initial_invariants(s, w, init, red)
+    H_s, E_s = initial_invariants(red, w, init)
     assert emap.H_major[0] < H_s < emap.H_major[-1]
     H_r, I_r = emap.rigid(H_s, E_s)
     assert_allclose(I_r, I[2], rtol=1e-6)

@@ -6,7 +6,7 @@ import numpy as np
 
 from spinevo.appendage.model import ReducedSatellite
 
-__all__ = ["state_invariants"]
+__all__ = ["state_invariants", "initial_invariants", "joint_potential"]
 
 
 def state_invariants(reduced: ReducedSatellite, p, R, v, w_loc, qs, qds):
@@ -51,3 +51,53 @@ def state_invariants(reduced: ReducedSatellite, p, R, v, w_loc, qs, qds):
         mv = mv + m @ vv
     r_cm, v_cm = mr / msum, mv / msum
     return T, H - msum * np.cross(r_cm, v_cm), r_cm, v_cm
+
+
+def joint_potential(reduced: ReducedSatellite, qs, z) -> float:
+    """Elastic + recoverable hysteretic energy of all hinges [J].
+
+    Hinge j of appendage k has angle u = q_k[j] (its Craig–Bampton static-mode coordinate); the
+    linear part stores k_el u^2/2 and the Bouc–Wen part (1 - a) k z^2 / (2 A), the energy its
+    hysteretic state gives back on unloading; ``z`` lists the states hinge by hinge (zeros when
+    None or for a hinge without hysteresis).
+    """
+    V, i = 0.0, 0
+    for app, am, q in zip(reduced.structure.appendages, reduced.appendages, qs):
+        bw = app.joint.bouc_wen
+        for j in range(am.n_hinge):
+            u = float(q[j])
+            V += 0.5 * app.joint.elastic_stiffness * u * u
+            if bw is not None and z is not None:
+                V += (1.0 - bw.a) * bw.k * float(z[i]) ** 2 / (2.0 * bw.A)
+            i += 1
+    return V
+
+
+def initial_invariants(reduced: ReducedSatellite, omega_B, initial=None) -> tuple[float, float]:
+    """(|H_N| [kg m^2/s], E [J]) of a flexible state before it moves, in closed form.
+
+    The state is the one :func:`spinevo.flexible.run.run_flexible` starts from: the bus node at
+    p = -R c (c the model's centre of mass in S), moving rigidly with the body rate, v = omega x p;
+    the appendages at ``initial`` (its dict ``{"q", "qd", "z"}``; None: undeformed, at rest in
+    the bus frame, z = 0). E = T + sum q K_red q / 2 + the hinge potential. |H_N| and E do not
+    depend on the attitude, so it is taken as the identity.
+
+    Parameters
+    ----------
+    reduced : ReducedSatellite
+    omega_B : array_like, shape (3,)
+        Body rates of the undeformed assembly in B [rad/s].
+    initial : dict, optional
+    """
+    initial = {} if initial is None else initial
+    _, dcm_BS = reduced.structure.principal_inertia()
+    w_S = dcm_BS.T @ np.asarray(omega_B, dtype=float)
+    zero = [np.zeros(am.n_red) for am in reduced.appendages]
+    qs = [np.asarray(q, dtype=float) for q in initial.get("q") or zero]
+    qds = [np.asarray(q, dtype=float) for q in initial.get("qd") or zero]
+    R = np.eye(3)
+    p = -reduced.center_of_mass
+    v = np.cross(w_S, p)
+    T, H, _, _ = state_invariants(reduced, p, R, v, w_S, qs, qds)
+    elastic = sum(0.5 * float(q @ am.K_red @ q) for am, q in zip(reduced.appendages, qs))
+    return float(np.linalg.norm(H)), float(T + elastic + joint_potential(reduced, qs, initial.get("z")))

@@ -11,7 +11,7 @@ validation). The effect is of order (spin / first appendage mode)^2 times the ap
 of the inertia: up to 0.85 % of I_max for the loop-closure structure (ratio 0.2), 2.4e-4 of the
 distance to I_max for the GOES-like structure of ``scenarios/goes8_detumble.toml`` (0.04).
 
-Only :func:`equivalent_rigid_map` imports :mod:`spinevo.flexible` (and so Exudyn).
+numpy only: the flexible states are evaluated in closed form (:mod:`spinevo.appendage`).
 """
 
 from __future__ import annotations
@@ -91,14 +91,15 @@ def equivalent_rigid_map(structure, H_values, *, reduced=None) -> EquivalentRigi
 
     Spins are solved at the rates H / I_max (H / I_int) for every value of ``H_values`` and at
     1.01 times the largest (so the power law has a slope); their |H_N| and E are evaluated by
-    :func:`spinevo.flexible.initial_invariants`, the same accounting as any flexible run.
+    :func:`spinevo.appendage.invariants.initial_invariants`, in closed form with the accounting of
+    any flexible run.
     The major-axis hinges are on the virgin curve (:func:`spinevo.appendage.steady.steady_spin_state`);
     a shaken-down hinge at the same load stores a slightly different energy — of the order of
     (1 - a) k u_y^2 per Bouc–Wen hinge, the uncertainty of the relaxed level.
     """
     from spinevo.appendage.model import reduce_satellite
     from spinevo.appendage.steady import steady_spin_state
-    from spinevo.flexible import initial_invariants
+    from spinevo.appendage.invariants import initial_invariants
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     H = np.atleast_1d(np.asarray(H_values, dtype=float))
     check(H.ndim == 1 and H.size >= 1 and bool(np.all(np.isfinite(H) & (H > 0))), "H_values", H_values,
@@ -110,7 +111,7 @@ def equivalent_rigid_map(structure, H_values, *, reduced=None) -> EquivalentRigi
         hs, es = [], []
         for h in H:
             omega_B, initial, _ = steady_spin_state(structure, float(h / inertia), reduced, axis=axis)
-            h_flex, e_flex = initial_invariants(structure, omega_B, initial, reduced)
+            h_flex, e_flex = initial_invariants(reduced, omega_B, initial)
             hs.append(h_flex)
             es.append(e_flex)
         order = np.argsort(hs)

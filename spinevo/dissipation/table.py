@@ -340,10 +340,10 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
 def _qs_flexible_state(structure, reduced, motion, qs):
     """|H_N| and E of the flexible assembly with the motion's body rates at phase 0 and the panels
     in the state that ends the quasi-static history ``qs``."""
+    from spinevo.appendage.invariants import initial_invariants
     from spinevo.appendage.quasistatic import initial_from_response
-    from spinevo.flexible import initial_invariants
-    return initial_invariants(structure, np.asarray(motion.omega_B(0.0), dtype=float),
-                              initial_from_response(qs, reduced), reduced)
+    return initial_invariants(reduced, np.asarray(motion.omega_B(0.0), dtype=float),
+                              initial_from_response(qs, reduced))
 
 
 def _direct_node(structure, reduced, motion, options: TableOptions, ratio: float, period: float) -> NodePower:

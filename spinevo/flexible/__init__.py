@@ -4,7 +4,7 @@ The model without a clock (reduction, quasi-static response, steady spin, invari
 :mod:`spinevo.appendage`; this package integrates it in time. Public API::
 
     FlexibleSettings                                        (settings.py)
-    run_flexible, FlexibleRun, initial_invariants           (run.py)
+    run_flexible, FlexibleRun                               (run.py)
     build_system, ExudynSystem                              (model.py)
     dissipated_power                                        (power.py: the direct-run estimate)
     prescribed_hinge_cycles                                 (prescribed.py)
@@ -13,8 +13,8 @@ The model without a clock (reduction, quasi-static response, steady spin, invari
 from spinevo.flexible.model import ExudynSystem, build_system
 from spinevo.flexible.power import dissipated_power
 from spinevo.flexible.prescribed import prescribed_hinge_cycles
-from spinevo.flexible.run import FlexibleRun, initial_invariants, run_flexible
+from spinevo.flexible.run import FlexibleRun, run_flexible
 from spinevo.flexible.settings import FlexibleSettings
 
-__all__ = ["FlexibleSettings", "FlexibleRun", "run_flexible", "initial_invariants", "ExudynSystem",
+__all__ = ["FlexibleSettings", "FlexibleRun", "run_flexible", "ExudynSystem",
            "build_system", "dissipated_power", "prescribed_hinge_cycles"]

@@ -31,7 +31,7 @@ from spinevo.flexible.model import ExudynSystem, build_system
 from spinevo.flexible.settings import FlexibleSettings
 from spinevo.rotations import from_exudyn_rotation_matrix, to_exudyn_rotation_matrix
 
-__all__ = ["FlexibleRun", "run_flexible", "initial_invariants", "mechanical_energy",
+__all__ = ["FlexibleRun", "run_flexible", "mechanical_energy",
            "ledger_status"]
 
 
@@ -324,14 +324,3 @@ def ledger_status(ledger, energy, E_loss: float, H_N, settings: FlexibleSettings
         return "momentum", f"|H_N| drift {dH:.3e} > tolerance {settings.momentum_tolerance:.1e}"
     tail = f", {rel:.2e} of E_diss + E_visc" if dissipative and E_loss > 0 else ""
     return "ok", f"ledger {led:.2e} E(0){tail}, |dH_N|/|H_N| {dH:.2e}"
-
-
-def initial_invariants(structure, omega_B, initial=None, reduced=None) -> tuple[float, float]:
-    """(|H_N| [kg m^2/s], E [J]) of a flexible state before it moves: the bus at body rates
-    ``omega_B`` (B frame of the undeformed structure, rad/s), the appendages in ``initial``
-    (``run_flexible``'s dict; None: undeformed). Evaluated by ``run_flexible`` at t = 0, so with
-    exactly the accounting of any run (a 4-step, 0.4-ms run; only its first record is used)."""
-    from spinevo.flexible.settings import FlexibleSettings
-    run = run_flexible(structure, omega_B, t_end=4e-4, settings=FlexibleSettings(dt=1e-4), save_every=1e-4,
-                       initial=initial, reduced=reduced)
-    return float(np.linalg.norm(run.H_N[0])), float(run.energy[0])
