@@ -246,14 +246,20 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _finished(out: Path) -> bool:
-    """True when OUT holds a completed run: every chunk checkpointed and result.nc with status ok."""
-    from spinevo.result import Result
-    from spinevo.run.runner import Checkpoint
+    """True when OUT holds a completed run: every chunk checkpointed and result.nc with status ok.
 
+    Called while handling an interrupt, which may have cut an import short: it imports nothing
+    unless a checkpoint exists, and any failure means "not finished".
+    """
+    if not (out / "checkpoint.json").is_file() or not (out / "result.nc").is_file():
+        return False
     try:
+        from spinevo.result import Result
+        from spinevo.run.runner import Checkpoint
+
         ck = Checkpoint.load(out / "checkpoint.json")
         return ck.chunks_done >= ck.n_chunks and Result.load(out / "result.nc").status == "ok"
-    except (SpinevoError, OSError):
+    except Exception:
         return False
 
 

@@ -37,3 +37,19 @@ def test_the_appendage_model_runs_without_exudyn():
         "P = quasi_static_power(s, np.array([0.1, 0.2, 0.3]), steps_per_cycle=200)\n"
         "assert P.P_d > 0")
     assert "exudyn" not in mods
+
+
+def test_a_bouc_wen_scenario_with_the_quasi_static_table_runs_without_exudyn(tmp_path):
+    """The main job's path (GOES-like structure, quasi-static Bouc–Wen table, averaged integrator),
+    at a coarse table and a short horizon, never imports Exudyn."""
+    root = __import__("pathlib").Path(__file__).resolve().parent.parent
+    sc = tmp_path / "small.toml"
+    sc.write_text(f'extends = "{(root / "scenarios" / "goes8_detumble.toml").as_posix()}"\n'
+                  "[dissipation]\ntable_points = 2\n[solver]\nhorizon_yr = 0.05\n[output]\nplots = false\n")
+    mods = _modules_after(
+        "import os\n"
+        f"os.environ['SPINEVO_CACHE'] = {str(tmp_path / 'cache')!r}\n"
+        "from spinevo.run.runner import run_scenario\n"
+        f"r = run_scenario({str(sc)!r}, {str(tmp_path / 'out')!r}, progress=False, summary=False)\n"
+        "assert r.status == 'ok', r.message")
+    assert "exudyn" not in mods
