@@ -586,8 +586,8 @@ class Stream:
         for name, (var, _, symbol, _, _, color) in SERIES.items():
             path = f"/plots/{name}/{child}"
             if path not in self._styled:
-                self.rec.log(path, rr.SeriesLines(names=f"{symbol.split(' ')[0]}, {what} [{self.display.units[name][1]}]",
-                                                  colors=[color], widths=[2.0]), static=True)
+                label = f"{symbol.split(' ')[0]}, {what} [{self.display.units[name][1]}]"
+                self.rec.log(path, rr.SeriesLines(names=label, colors=[color], widths=[2.0]), static=True)
                 self._styled.add(path)
             v = np.where(np.isfinite(values[var]), values[var], np.nan) * self.display.units[name][0]
             rr.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=v), recording=self.rec)

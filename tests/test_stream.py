@@ -412,7 +412,8 @@ def _blueprint_components(path):
         for name in batch.schema.names:
             if ":" in name:
                 value = batch.column(name).to_pylist()[-1]
-                out.setdefault(str(entity), {})[name] = value[0] if isinstance(value, list) and len(value) == 1 else value
+                single = isinstance(value, list) and len(value) == 1
+                out.setdefault(str(entity), {})[name] = value[0] if single else value
     return out
 
 

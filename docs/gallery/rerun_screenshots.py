@@ -21,9 +21,9 @@ Shots, each a fresh viewer with the recording's own default blueprint:
 * ``rerun_demo_window.png``: demo_window.toml on timeline ``window_frame``: the flexible window
   with its exaggeration factor, and the long-run plots.
 
-A timeline other than the default is chosen the way a user would, in the time panel's timeline
-menu, here by a blueprint file (``.rbl``) opened with the recording: it is the recording's own
-blueprint with only the time panel's timeline changed.
+A timeline other than the default is what a user picks in the time panel's timeline menu; here
+it is set by a blueprint file (``.rbl``) opened with the recording: the blueprint ``spinevo run``
+gave the recording, rebuilt from the run folder, with only the time panel's timeline changed.
 """
 
 from __future__ import annotations
@@ -80,14 +80,22 @@ def record(scenario: str, work: Path) -> Path:
 
 
 def blueprint_file(rrd: Path, timeline: str, out: Path) -> Path:
-    """The recording's default blueprint with the time panel on ``timeline``, as an .rbl file."""
+    """The blueprint ``spinevo run`` gave the recording, with the time panel on ``timeline``.
+
+    ``spinevo run`` builds it from the first chunk (plus the display geometry and the number of
+    flexible windows), so that is rebuilt here from the run folder beside the .rrd.
+    """
     import xarray as xr
 
     from spinevo.stream import Display, blueprint
 
-    result = rrd.parent / rrd.stem / "result.nc"
-    ds = xr.open_dataset(result).load()
-    bp = blueprint(ds, display=Display.of(ds), timeline=timeline)
+    run = rrd.parent / rrd.stem
+    first = xr.open_dataset(run / "chunks" / "chunk_00000.nc").load()
+    result = xr.open_dataset(run / "result.nc")
+    if "geometry" in result.attrs:
+        first.attrs["geometry"] = result.attrs["geometry"]
+    first.attrs["n_flexible_windows"] = len(list((run / "windows").glob("window_*.nc")))
+    bp = blueprint(first, display=Display.of(first), timeline=timeline)
     bp.save("spinevo", str(out))
     return out
 
