@@ -2,23 +2,35 @@
 
 Layout (see :func:`blueprint`): ``/world/sat`` carries the attitude (a transform from body to
 inertial axes) and its children ``/world/sat/bus`` and ``/world/sat/panel_k`` are static body-frame
-geometry; ``/world/omega`` and ``/world/H`` are inertial arrows; ``/plots/...`` hold the time series
+geometry; ``/world/omega`` and ``/world/H`` are inertial arrows labelled with their magnitudes,
+``/world/caption`` a text label saying what the 3D view shows; ``/plots/...`` hold the time series
 (T, I_d, nutation angle, P_d, periods, and the light curve when the dataset has one).
 
-Flexible windows (:mod:`spinevo.windows`) get their own 3D view ``/window``: ``/window/sat``
-carries the flexible run's bus attitude, ``/window/sat/bus`` the bus box and
-``/window/sat/appendages`` the beam elements at their deformed node positions, the deflection
-exaggerated by the window's ``display_deformation_scale`` (logged as ``/window/deformation_scale``),
-and ``/plots/window/hinge_angles`` the hinge angles. They are logged on the ``sim_time``
-timeline at the window's own times (so scrubbing through a window's epoch shows it) and on a
-``window_frame`` sequence; the long-horizon ``frame`` budget is not touched.
+Timelines, and what a user sees on each (the blueprint starts on ``sim_time``, playing the whole run
+in about :data:`PLAYBACK_WALL_S` seconds; sequence timelines then advance :data:`SEQUENCE_RATE`
+frames per second):
+
+* ``sim_time`` (duration) and ``frame`` (sequence): the long run, one frame per (decimated) saved
+  state. The 3D view is a *time-lapse* of the spin state: frames lie many rotations apart (or
+  about one, which aliases the spin), and its title and caption say so.
+* ``spin_frame`` (sequence): *animation windows* of true rotation, a few turns reconstructed from
+  a saved state with the closed-form torque-free motion at :data:`FRAMES_PER_ROTATION` frames per
+  rotation (see :class:`Stream`); the plots show the reconstruction's own T, I_d, θ, P_d, periods.
+* ``window_frame`` (sequence): flexible windows (:mod:`spinevo.windows`), in their own 3D view
+  ``/window``: ``/window/sat`` carries the flexible run's bus attitude, ``/window/sat/bus`` the
+  bus box, ``/window/sat/appendages`` the beam elements at their deformed node positions, the
+  deflection exaggerated by the window's ``display_deformation_scale`` (logged as
+  ``/window/deformation_scale`` and stated in ``/window/caption``), ``/plots/window/hinge_angles``
+  the hinge angles at true size. The main view and the plots show the flexible model there too.
+  Windows are also logged on ``sim_time`` at their own times and cleared after their last sample,
+  so the view is empty, not stale, outside them. The long-horizon ``frame`` budget is not touched.
 
 Everything is logged in columns (``send_columns``; per-row logging costs ~2 ms a frame, see the
-project notes on Rerun 0.41 §1.5) on two timelines, ``frame`` (sequence) and ``sim_time``
-(duration), and a long run is decimated to at most ``max_frames`` frames so the viewer's memory
-stays bounded. A live viewer is probed with a plain TCP connect before a gRPC sink is attached,
-because attaching to a port where nothing listens stalls for ~5 s twice: a missing viewer costs one
-warning and returns immediately.
+project notes on Rerun 0.41 §1.5), and a long run is decimated to at most ``max_frames`` frames so
+the viewer's memory stays bounded. A live viewer is probed before a gRPC sink is attached: a TCP
+connect (attaching to a port where nothing listens stalls for ~5 s twice) and an HTTP/2 handshake
+(rerun's gRPC flush waits forever on a listener that is not a gRPC server). A missing or foreign
+listener costs one warning and returns immediately; :meth:`Stream.close` is bounded in time.
 """
 
 from __future__ import annotations
@@ -305,11 +317,11 @@ def _duration_text(seconds: float) -> str:
         return f"{s:.0f} s"
     if s < 7200:
         return f"{s / 60:.0f} min"
-    if s < 3 * 86400:
+    if s < 86400 - 30:
         h, m = divmod(int(round(s / 60)), 60)
         return f"{h} h {m:02d} min"
     if s < 2 * 365.25 * 86400:
-        return f"{s / 86400:.0f} d"
+        return f"{s / 86400:.3g} d"
     return f"{s / (365.25 * 86400):.3g} yr"
 
 
@@ -688,7 +700,7 @@ class Stream:
         k = len(self.animations)
         self._caption("/world", index, [
             f"true rotation {k + 1} ({reason}): t = {_duration_text(t0)} {'+' if x >= 0 else '−'} "
-            f"{abs(x):.0f} s, torque-free from the saved state, {FRAMES_PER_ROTATION} frames/rotation"
+            f"{_duration_text(x)}, torque-free from the saved state, {FRAMES_PER_ROTATION} frames/rotation"
             for x in tau])
         self._state_series("torque_free", "torque-free", index, w_B, I_B, P_d)
         self.animations.append({"t0": float(t0), "tau": tau, "frames": frames, "reason": reason})

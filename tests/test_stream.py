@@ -648,3 +648,10 @@ def test_window_view_is_cleared_after_the_window_on_sim_time(tmp_path, ds):
         assert times == [int(round(160.0 * 1e9)) + 1], entity
     cap = _column(path, "/window/caption", "Points3D:labels", index="sim_time")
     assert "deflection ×500" in cap.column("Points3D:labels").to_pylist()[0][0]
+    # on window_frame the long-run plots are not empty: they show the flexible model's T = ½ Σ I ω²
+    T = _rows(_column(path, "/plots/energy/flexible_window", "Scalars:scalars", index="window_frame"),
+              "Scalars:scalars")
+    expected = 0.5 * np.sum(ds["I_B"].values * wds["omega_BN_B"].values**2, axis=1)
+    assert_allclose(T, expected * stream.display.units["energy"][0], rtol=1e-12)
+    # and the main view follows the flexible model's bus there
+    assert _column(path, "/world/sat", "Transform3D:quaternion", index="window_frame").num_rows == n
