@@ -128,7 +128,12 @@ def test_axial_torsion_convergence_order_is_two(bc, fam):
 def test_both_bending_planes_converge_identically():
     """The relative error depends only on the mesh, so both planes of a strip agree (a plane mix-up would break it)."""
     e_xy, e_xz = _relative_errors("cantilever", "bend_xy"), _relative_errors("cantilever", "bend_xz")
-    assert_allclose(e_xz[8], e_xy[8], rtol=1e-3)  # the weak-axis fundamental carries roundoff ~1e-10 absolute
+    lam = modal_analysis(*_strip(8).assemble(), _strip(8).node_dofs(0)).eigenvalues
+    # eigh leaves each λ_i an absolute error ≲ n ε λ_max, so e_i carries ~n ε λ_max / (2 ω_i²): ~1e-6 on the
+    # weak-axis fundamental (e ≈ 2e-6, resolved only to its order there), negligible on the others
+    noise = 0.5 * lam.size * np.finfo(float).eps * lam.max() * (_exact("cantilever", "bend_xz") ** -2.0
+                                                                 + _exact("cantilever", "bend_xy") ** -2.0)
+    assert np.all(np.abs(e_xz[8] - e_xy[8]) <= 1e-3 * np.abs(e_xy[8]) + noise), (e_xz[8], e_xy[8], noise)
 
 
 @pytest.mark.parametrize("direction", [(1.0, 2.0, 3.0), (0.0, 0.0, 1.0), (-1.0, 0.5, 0.0)])
@@ -137,7 +142,8 @@ def test_strip_frequencies_independent_of_direction(direction):
     f0, f1 = _strip(8), _strip(8, direction)
     r0 = modal_analysis(*f0.assemble(), f0.node_dofs(0))
     r1 = modal_analysis(*f1.assemble(), f1.node_dofs(0))
-    assert_allclose(r1.omega, r0.omega, rtol=1e-8)  # eigenvalue roundoff, eps * cond ~ 1e-16 * 1e8
+    # eigh: each λ_i to ~n ε λ_max absolute (relative error n ε λ_max/λ_1 ≈ 2e-6 on the fundamental)
+    assert_allclose(r1.eigenvalues, r0.eigenvalues, rtol=0, atol=r0.eigenvalues.size * np.finfo(float).eps * r0.eigenvalues.max())
 
 
 def test_modes_are_mass_orthonormal():
@@ -322,7 +328,8 @@ def test_cantilever_tip_load_matches_beam_theory(direction):
         disp_local = R @ u[6 * tip : 6 * tip + 3]
         rot_local = R @ u[6 * tip + 3 : 6 * tip + 6]
         got = disp_local[k] if k < 3 else rot_local[0]
-        assert_allclose(got, expected, rtol=1e-9)  # exact in exact arithmetic; solve roundoff ~ eps * cond(K) ~ 1e-10
+        # exact in exact arithmetic; a backward-stable solve leaves ~ε·cond(K_ff) relative (cond ≈ 2e8 here)
+        assert_allclose(got, expected, rtol=np.finfo(float).eps * np.linalg.cond(K[np.ix_(free, free)]))
 
 
 def _random_tree(seed):
