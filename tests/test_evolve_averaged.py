@@ -177,13 +177,15 @@ def test_full_with_table_law_matches_averaged_with_table_law():
     """A table law is constant along a torque-free orbit, so full and averaged runs agree closely.
 
     With no within-cycle variation of P_d only the integration errors separate them: a budget of
-    1e-7 of (I_max - I_min) (1000 x rtol of the averaged run; measured 5e-9 kg m^2).
+    1e-7 of (I_max - I_min). Across the separatrix the averaged rate is log-singular and the averaged
+    run's error depends on where its steps land: 50-1500 x its rtol over OpenBLAS kernels at rtol 1e-10
+    (up to 1.5e-7 kg m^2), so it runs at rtol 1e-11 (<= 8e-10); full vs averaged: ~4e-9 kg m^2.
     """
     H0 = np.linalg.norm(I_STD * W_LAM)
     Id = np.linspace(1.0, 3.0, 21)
     fn = lambda H, I_d: 2e-4 * (H / H0) ** 3 * (3.0 - I_d) * (I_d - 1.0)
     table = TabulatedLaw.from_callable(fn, [0.5 * H0, 2 * H0], Id, I_STD)
     full = evolve(W_LAM, Q0, I_STD, table, 8000.0, SolverSettings(rtol=1e-11, save_every=40.0))
-    avg = evolve(W_LAM, Q0, I_STD, table, 8000.0, SolverSettings(method="averaged", rtol=1e-10, save_every=40.0))
+    avg = evolve(W_LAM, Q0, I_STD, table, 8000.0, SolverSettings(method="averaged", rtol=1e-11, save_every=40.0))
     assert full.status == "ok"
     assert_allclose(full.dynamic_inertia, avg.dynamic_inertia, atol=1e-7 * (I_STD.max() - I_STD.min()))
