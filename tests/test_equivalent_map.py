@@ -106,7 +106,10 @@ def test_intermediate_axis_steady_spin_is_a_fixed_point(bouc_wen):
     assert np.max(np.abs(run.omega_B - run.omega_B[0])) < 1e-10 * np.linalg.norm(w)
     u = run.hinge_angles
     assert np.max(np.ptp(u, axis=0)) < 1e-10 * np.max(np.abs(u))
-    assert run.E_diss[-1] < 1e-15  # J; a tumbling state at this |H| dissipates ~1e-6 W
+    # noise: the hinge moment (≤ k max|u|) working through a wobble of the size just bounded (1e-10 max|u|);
+    # (measured ≤ 0.01 of it: E_diss ≈ 0.15 k max|u| ptp(u)); a tumbling state at this |H| dissipates ~1e-6 W
+    k_hinge = s.appendages[0].joint.bouc_wen.k
+    assert run.E_diss[-1] < k_hinge * np.max(np.abs(u)) * 1e-10 * np.max(np.abs(u))
     h = I * w
     assert abs(h @ h / (w @ h) - I[1]) < 1e-2 * (I[2] - I[1])  # about the (slightly tilted) intermediate axis
 
