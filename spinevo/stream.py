@@ -802,6 +802,16 @@ class Stream:
         rec.set_time("sim_time", duration=np.timedelta64(int(round(t_b * 1e9)) + 1, "ns"))
         for entity in WINDOW_ENTITIES:
             rec.log(entity, rr.Clear(recursive=False))
+        # ... and say so, before the first window and after each one
+        where = centre - [0.0, 0.0, 1.05 * radius]
+        span = f"{_duration_text(t_a)} – {_duration_text(t_b)}"
+        if j == 0 and t_a > 0.0:
+            rec.set_time("sim_time", duration=np.timedelta64(0, "ns"))
+            rec.log("/window/caption", rr.Points3D([where], labels=[
+                f"no flexible window yet: window 0 is at t = {span} (timeline window_frame plays it)"]))
+        rec.set_time("sim_time", duration=np.timedelta64(int(round(t_b * 1e9)) + 2, "ns"))
+        rec.log("/window/caption", rr.Points3D([where], labels=[
+            f"outside the flexible windows: window {j} was at t = {span} (timeline window_frame plays it)"]))
         rec.reset_time()
         self.window_frames += idx.size
         return int(idx.size)

@@ -647,7 +647,11 @@ def test_window_view_is_cleared_after_the_window_on_sim_time(tmp_path, ds):
         times = [v for c in chunks for v in c.to_record_batch().column("sim_time").cast(pa.int64()).to_pylist()]
         assert times == [int(round(160.0 * 1e9)) + 1], entity
     cap = _column(path, "/window/caption", "Points3D:labels", index="sim_time")
-    assert "deflection ×500" in cap.column("Points3D:labels").to_pylist()[0][0]
+    labels = cap.column("Points3D:labels").to_pylist()
+    t_cap = np.array(cap.column("sim_time").cast(pa.int64()).to_pylist())
+    assert t_cap[0] == 0 and labels[0][0].startswith("no flexible window yet")  # marked before it
+    assert "deflection ×500" in labels[1][0]
+    assert t_cap[-1] > int(round(160.0 * 1e9)) and labels[-1][0].startswith("outside the flexible windows")
     # on window_frame the long-run plots are not empty: they show the flexible model's T = ½ Σ I ω²
     T = _rows(_column(path, "/plots/energy/flexible_window", "Scalars:scalars", index="window_frame"),
               "Scalars:scalars")

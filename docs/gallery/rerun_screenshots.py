@@ -18,8 +18,10 @@ Shots, each a fresh viewer with the recording's own default blueprint:
   length / 60 s; the plots show the whole run).
 * ``rerun_demo_spin.png``: the same recording on timeline ``spin_frame``, the animation windows
   of true rotation (torque-free reconstruction between saved states).
+* ``rerun_demo_window_sim.png``: demo_window.toml as it opens: the flexible-window view is
+  empty (and says so) outside its window; the hinge plot shows where the window lies in the run.
 * ``rerun_demo_window.png``: demo_window.toml on timeline ``window_frame``: the flexible window
-  with its exaggeration factor, and the long-run plots.
+  with its exaggeration factor; the main view and the plots show the flexible model.
 
 A timeline other than the default is what a user picks in the time panel's timeline menu; here
 it is set by a blueprint file (``.rbl``) opened with the recording: the blueprint ``spinevo run``
@@ -140,6 +142,7 @@ def main(argv=None) -> int:
         shoot([demo], args.out / "rerun_demo.png", env, args.wait)
         shoot([demo, blueprint_file(demo, "spin_frame", tmp / "spin.rbl")], args.out / "rerun_demo_spin.png",
               env, args.wait)
+        shoot([window], args.out / "rerun_demo_window_sim.png", env, args.wait)
         shoot([window, blueprint_file(window, "window_frame", tmp / "window.rbl")],
               args.out / "rerun_demo_window.png", env, args.wait)
     finally:
