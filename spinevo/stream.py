@@ -281,13 +281,15 @@ def _provenance(ds: xr.Dataset) -> dict:
 
 def run_span(ds: xr.Dataset) -> float:
     """Length of the run [s]: the dataset's time span, or, for the first chunk of a chunked run,
-    n_chunks × saves_per_chunk × save_every from its provenance (whichever is longer)."""
+    n_chunks × saves_per_chunk × save_every from its provenance (the save interval read from the
+    data when the settings lack it), whichever is longer."""
     t = np.asarray(ds["time"].values, dtype=float)
     span = float(t[-1] - t[0]) if t.size else 0.0
     prov = _provenance(ds)
+    settings = prov.get("solver_settings") if isinstance(prov.get("solver_settings"), dict) else {}
+    step = settings.get("save_every") or (float(np.median(np.diff(t))) if t.size > 1 else 0.0)
     try:
-        planned = (float(prov["n_chunks"]) * float(prov["saves_per_chunk"])
-                   * float(prov["solver_settings"]["save_every"]))
+        planned = float(prov["n_chunks"]) * float(prov["saves_per_chunk"]) * float(step)
     except (KeyError, TypeError, ValueError):
         planned = 0.0
     if np.isfinite(planned):

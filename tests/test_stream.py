@@ -303,6 +303,11 @@ def test_run_streams_every_chunk_within_the_frame_budget(monkeypatch, tmp_path):
     assert tbl.num_rows <= 24
     assert t[0] == 0.0 and t[-1] == pytest.approx(400.0)  # first and last save time present
     assert np.all(np.diff(t) > 0)
+    # the stream was opened on the first chunk (80 s of 400 s): the speed still plays all 400 s in a minute
+    from spinevo.stream import PLAYBACK_WALL_S
+
+    panel = _blueprint_components(path)["/time_panel"]
+    assert_allclose(panel["TimePanelBlueprint:playback_speed"], 400.0 / PLAYBACK_WALL_S, rtol=1e-12)
 
 
 def test_structure_display_geometry_is_a_rigid_transform():
