@@ -704,7 +704,8 @@ class Stream:
             f"true rotation {k + 1} ({reason}): t = {_duration_text(t0)} {'+' if x >= 0 else '−'} "
             f"{_duration_text(x)}, torque-free from the saved state, {FRAMES_PER_ROTATION} frames/rotation"
             for x in tau])
-        self._state_series("torque_free", "torque-free", index, w_B, I_B, P_d)
+        if np.linalg.norm(omega_B) > 0.0:  # the periods of a body at rest are undefined
+            self._state_series("torque_free", "torque-free", index, w_B, I_B, P_d)
         self.animations.append({"t0": float(t0), "tau": tau, "frames": frames, "reason": reason})
         self.spin_frames += tau.size
         return int(tau.size)
