@@ -77,7 +77,8 @@ def test_rigid_translation_mass_is_element_mass():
     _, M = beam_element_matrices(L_E, SEED_MATERIAL, SEED_SECTION, orientation=R)
     Phi = _rigid_modes(np.zeros(3), L_E * R[0])[:, :3]
     m = SEED_MATERIAL.rho * SEED_SECTION.area * L_E
-    assert_allclose(Phi.T @ M @ Phi, m * np.eye(3), rtol=1e-12, atol=1e-15 * m)  # exact algebra, roundoff only
+    # exact algebra; each entry sums 12 x 12 products of entries ≲ m: rounding ≲ 12 ε m off the diagonal
+    assert_allclose(Phi.T @ M @ Phi, m * np.eye(3), rtol=1e-12, atol=12 * np.finfo(float).eps * m)
 
 
 def test_element_rotation_is_proper_and_follows_up_rule():
@@ -85,7 +86,7 @@ def test_element_rotation_is_proper_and_follows_up_rule():
     p1, p2 = np.zeros(3), np.array([1.0, 1.0, 1.0])
     up = np.array([0.0, 0.0, 1.0])
     R = element_rotation(p1, p2, up)
-    assert_allclose(R @ R.T, np.eye(3), atol=1e-15)  # unit-norm Gram-Schmidt, roundoff only
+    assert_allclose(R @ R.T, np.eye(3), atol=8 * np.finfo(float).eps)  # rows unit to ~2 ε each, 3-term dots add 3 ε
     assert_allclose(np.linalg.det(R), 1.0, rtol=1e-15)  # right-handed triad
     assert_allclose(R[0], np.ones(3) / np.sqrt(3.0), rtol=1e-15)  # local x along p2 - p1
     z_expected = up - np.dot(up, R[0]) * R[0]

@@ -157,7 +157,8 @@ def test_increment_n1_callable_from_compiled_code():
     u = np.concatenate([[0.0], np.cumsum(steps)])
     z_ref = bw.response(u, 0.0)
     z, w = chain(0.0, steps, 1.0, 5.0, -4.0, 1.0)
-    assert_allclose(z, z_ref[-1], rtol=1e-15)  # same kernel, same order of operations
+    # same kernel; response() steps by diff(cumsum(steps)), off by ≲ 2 ε |u| each, and |dz/du| ≤ A = 1 carries that to z
+    assert_allclose(z, z_ref[-1], rtol=0, atol=2 * np.finfo(float).eps * np.abs(u).sum())
     assert_allclose(w, bw.absorbed_energy(u, z_ref)[-1] / ((1 - bw.a) * bw.k), rtol=1e-14)
 
 

@@ -119,8 +119,9 @@ def test_dynamic_inertia_and_energy_ratio_at_principal_spin():
     """Spin about axis k: I_d = I_k; E/E0 = 1 only about the major axis."""
     I = np.array([3.0, 1.0, 2.0])
     w = np.eye(3) * 0.7
-    assert_allclose(dynamic_inertia(w, I), I, rtol=1e-15)  # exact ratio of equal terms
-    assert_allclose(energy_ratio(w, I), [1.0, 3.0, 1.5], rtol=1e-15)  # exact
+    rounding = 8 * np.finfo(float).eps  # exact in exact arithmetic; ≲ 8 roundings (H², 2T, their ratio, I_max)
+    assert_allclose(dynamic_inertia(w, I), I, rtol=rounding)
+    assert_allclose(energy_ratio(w, I), [1.0, 3.0, 1.5], rtol=rounding)
 
 
 @given(st.lists(st.floats(-1, 1, allow_nan=False), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 1e-3))

@@ -48,7 +48,8 @@ def test_extent(model):
 
 def test_center_of_mass_at_origin(model):
     """Seed sec. 3.2: coordinate [0 0 0] is the centre of mass."""
-    assert_allclose(model.frame.center_of_mass(), 0.0, atol=1e-15)  # roundoff of a sum of ~1 m coordinates
+    f = model.frame  # a mass-weighted sum over the elements: ≲ n_e ε max|x| of rounding
+    assert_allclose(f.center_of_mass(), 0.0, atol=len(f.elements) * np.finfo(float).eps * np.abs(f.nodes).max())
 
 
 def test_seed_section_and_material(model):

@@ -70,7 +70,7 @@ def test_invariants_of_the_motion():
     m = TorqueFreeMotion.from_state(w0, I)
     assert_allclose(m.H, np.linalg.norm(angular_momentum_B(w0, I)), rtol=1e-15)  # rounding
     assert_allclose(m.T, kinetic_energy(w0, I), rtol=1e-15)  # rounding
-    assert_allclose(m.I_d, dynamic_inertia(w0, I), rtol=1e-15)  # rounding
+    assert_allclose(m.I_d, dynamic_inertia(w0, I), rtol=16 * np.finfo(float).eps)  # H²/2T on two code paths, ≲ 8 ε each
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
