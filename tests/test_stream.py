@@ -303,6 +303,11 @@ def test_run_streams_every_chunk_within_the_frame_budget(monkeypatch, tmp_path):
     assert tbl.num_rows <= 24
     assert t[0] == 0.0 and t[-1] == pytest.approx(400.0)  # first and last save time present
     assert np.all(np.diff(t) > 0)
+    # the stream was opened on the first chunk (80 s of 400 s): the speed still plays all 400 s in a minute
+    from spinevo.view.stream import PLAYBACK_WALL_S
+
+    panel = _blueprint_components(path)["/time_panel"]
+    assert_allclose(panel["TimePanelBlueprint:playback_speed"], 400.0 / PLAYBACK_WALL_S, rtol=1e-12)
 
 
 def test_structure_display_geometry_is_a_rigid_transform():
@@ -412,7 +417,8 @@ def _blueprint_components(path):
         for name in batch.schema.names:
             if ":" in name:
                 value = batch.column(name).to_pylist()[-1]
-                out.setdefault(str(entity), {})[name] = value[0] if isinstance(value, list) and len(value) == 1 else value
+                single = isinstance(value, list) and len(value) == 1
+                out.setdefault(str(entity), {})[name] = value[0] if single else value
     return out
 
 
@@ -647,4 +653,15 @@ def test_window_view_is_cleared_after_the_window_on_sim_time(tmp_path, ds):
         times = [v for c in chunks for v in c.to_record_batch().column("sim_time").cast(pa.int64()).to_pylist()]
         assert times == [int(round(160.0 * 1e9)) + 1], entity
     cap = _column(path, "/window/caption", "Points3D:labels", index="sim_time")
-    assert "deflection ×500" in cap.column("Points3D:labels").to_pylist()[0][0]
+    labels = cap.column("Points3D:labels").to_pylist()
+    t_cap = np.array(cap.column("sim_time").cast(pa.int64()).to_pylist())
+    assert t_cap[0] == 0 and labels[0][0].startswith("no flexible window yet")  # marked before it
+    assert "deflection ×500" in labels[1][0]
+    assert t_cap[-1] > int(round(160.0 * 1e9)) and labels[-1][0].startswith("outside the flexible windows")
+    # on window_frame the long-run plots are not empty: they show the flexible model's T = ½ Σ I ω²
+    T = _rows(_column(path, "/plots/energy/flexible_window", "Scalars:scalars", index="window_frame"),
+              "Scalars:scalars")
+    expected = 0.5 * np.sum(ds["I_B"].values * wds["omega_BN_B"].values**2, axis=1)
+    assert_allclose(T, expected * stream.display.units["energy"][0], rtol=1e-12)
+    # and the main view follows the flexible model's bus there
+    assert _column(path, "/world/sat", "Transform3D:quaternion", index="window_frame").num_rows == n
