@@ -210,7 +210,7 @@ def _preflight(args: argparse.Namespace):
         _check_file_target(args.rrd, "--rrd")
     address = None
     if args.stream or args.address is not None:
-        from spinevo.view.stream import DEFAULT_ADDRESS, check_address
+        from spinevo.view.address import DEFAULT_ADDRESS, check_address
 
         address = check_address(args.address if args.address is not None else DEFAULT_ADDRESS)
     prepare_out_dir(_out_dir(args), resume=args.resume, overwrite=args.overwrite)
@@ -292,7 +292,8 @@ def _save_horizon(sc) -> float:
 
 def _stream(args: argparse.Namespace) -> int:
     from spinevo.result import Result
-    from spinevo.view.stream import DEFAULT_ADDRESS, check_address, stream_result
+    from spinevo.view.address import DEFAULT_ADDRESS, check_address
+    from spinevo.view.stream import stream_result
 
     if args.rrd is not None:
         _check_file_target(args.rrd, "--rrd")
