@@ -17,7 +17,9 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 from spinevo.errors import ParameterError
-from spinevo.hysteresis.boucwen import BoucWen, _run_general, increment_n1, loop_area, work_n1
+from spinevo.hysteresis.boucwen import BoucWen, loop_area
+from spinevo.hysteresis.general import _run_general
+from spinevo.hysteresis.n1 import increment_n1, work_n1
 
 SEED_BETAS = (1.0, 5.0, 10.0, 20.0)
 

@@ -6,7 +6,8 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 from spinevo.errors import ParameterError
-from spinevo.hysteresis.boucwen import BoucWen, increment_n1
+from spinevo.hysteresis.boucwen import BoucWen
+from spinevo.hysteresis.n1 import increment_n1
 from spinevo.seed.fem_dynamics import (
     HystereticFEM,
     bouc_wen_increment_n1,

@@ -21,7 +21,7 @@ from scipy.optimize import brentq
 
 from spinevo.appendage.model import ReducedSatellite, reduce_satellite
 from spinevo.errors import check
-from spinevo.hysteresis.boucwen import dissipated_increment, increment_n1
+from spinevo.hysteresis.n1 import dissipated_increment, increment_n1
 from spinevo.rigid.torquefree import TorqueFreeMotion
 
 __all__ = ["PowerEstimate", "QuasiStaticResponse", "quasi_static_power",

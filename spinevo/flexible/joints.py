@@ -43,7 +43,7 @@ import numpy as np
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from spinevo.errors import check
-from spinevo.hysteresis.boucwen import dissipated_increment, increment_n1
+from spinevo.hysteresis.n1 import dissipated_increment, increment_n1
 
 __all__ = ["HingeSpec", "HingeBank", "symbolic_increment"]
 

@@ -80,14 +80,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import KW_ONLY, dataclass
-from typing import NamedTuple
 
-import numba
 import numpy as np
-from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from spinevo.errors import check
+from spinevo.hysteresis.general import _g, _run_general
+from spinevo.hysteresis.n1 import (
+    _response_n1,
+    _work_n1_flat,
+    dissipated_increment,
+    increment_n1,
+    increment_n1_array,
+    work_n1,
+)
 
 __all__ = [
     "BoucWen",
@@ -97,10 +103,6 @@ __all__ = [
     "dissipated_increment",
 ]
 
-#: Relative tolerance of the ODE-in-u integration used for n != 1.
-ODE_RTOL = 1e-12
-#: Absolute tolerance of the ODE-in-u integration (n != 1), relative to the run's own scale.
-ODE_ATOL = 1e-14
 #: Tolerance on A/(beta+gamma) == 1 when ``normalised=True`` (seed eq. 14).
 NORMALISATION_TOL = 1e-12
 
@@ -111,141 +113,24 @@ NORMALISATION_TOL = 1e-12
 # --------------------------------------------------------------------------------------------
 
 
-@numba.njit(cache=True)
-def _h(x):
-    """(1 - exp(-x))/x, with its limit 1 at x = 0."""
-    if x == 0.0:
-        return 1.0
-    return -math.expm1(-x) / x
 
 
-@numba.njit(cache=True)
-def _q(x):
-    """(x - 1 + exp(-x))/x**2, with a series where the closed form cancels."""
-    if abs(x) < 1e-3:
-        # truncation error x**5/5040 relative to 1/2 stays below 1e-18 here
-        return 0.5 + x * (-1.0 / 6.0 + x * (1.0 / 24.0 + x * (-1.0 / 120.0 + x / 720.0)))
-    return (x + math.expm1(-x)) / (x * x)
 
 
-@numba.njit(cache=True)
-def _crossing(y0, A, c):
-    """v at which y reaches 0 on the branch dy/dv = A - c y from y0 < 0 (c >= 0)."""
-    x = -y0 * c / A
-    if x == 0.0:
-        return -y0 / A
-    return (-y0 / A) * (math.log1p(x) / x)
 
 
-@numba.njit(cache=True)
-def _branch(y0, v, A, c):
-    """y(v) on dy/dv = A - c y."""
-    return y0 * math.exp(-c * v) + A * v * _h(c * v)
 
 
-@numba.njit(cache=True)
-def _branch_work(y0, v, A, c):
-    """Integral of y over [0, v] on dy/dv = A - c y."""
-    return y0 * v * _h(c * v) + A * v * v * _q(c * v)
 
 
-@numba.njit(cache=True)
-def increment_n1(z0, du, A, beta, gamma, u_y):
-    """z after a monotonic change ``du`` of u, exact for n = 1 (scalar, compiled).
-
-    Parameters
-    ----------
-    z0 : float
-        Hysteretic state at the start of the increment, units of u.
-    du : float
-        Monotonic change of u, units of u (sign gives the direction).
-    A, beta, gamma : float
-        Bouc–Wen shape parameters (admissible: A > 0, beta + gamma > 0, beta - gamma >= 0;
-        not checked here — validate with :class:`BoucWen`).
-    u_y : float
-        Yield scale (> 0), units of u.
-
-    Returns
-    -------
-    float
-        z after the increment, units of u.
-
-    Notes
-    -----
-    With s = sign(du), v = |du|/u_y, y = s z/u_y: dy/dv = A - (beta+gamma) y for y >= 0 and
-    A - (beta-gamma) y for y < 0; both are solved in closed form (module docstring).
-    """
-    if du == 0.0:
-        return z0
-    s = 1.0 if du > 0.0 else -1.0
-    v = abs(du) / u_y
-    y0 = s * z0 / u_y
-    c1 = beta + gamma
-    c2 = beta - gamma
-    if y0 >= 0.0:
-        y = _branch(y0, v, A, c1)
-    else:
-        vstar = _crossing(y0, A, c2)
-        if v <= vstar:
-            y = _branch(y0, v, A, c2)
-        else:
-            y = _branch(0.0, v - vstar, A, c1)
-    return s * y * u_y
 
 
-@numba.njit(cache=True)
-def work_n1(z0, du, A, beta, gamma, u_y):
-    """Exact integral of z du over a monotonic change ``du`` of u from state z0, n = 1 (scalar).
-
-    Parameters are as for :func:`increment_n1`.  Returns the integral in units of u²;
-    the absorbed energy of the increment is ``(1 - a) * k * work_n1(...)``.
-
-    Notes
-    -----
-    int z du = u_y**2 int_0^v y dv', with the branch integrals y0 v h(cv) + A v**2 q(cv).
-    """
-    if du == 0.0:
-        return 0.0
-    s = 1.0 if du > 0.0 else -1.0
-    v = abs(du) / u_y
-    y0 = s * z0 / u_y
-    c1 = beta + gamma
-    c2 = beta - gamma
-    if y0 >= 0.0:
-        w = _branch_work(y0, v, A, c1)
-    else:
-        vstar = _crossing(y0, A, c2)
-        if v <= vstar:
-            w = _branch_work(y0, v, A, c2)
-        else:
-            w = _branch_work(y0, vstar, A, c2) + _branch_work(0.0, v - vstar, A, c1)
-    return u_y * u_y * w
 
 
-@numba.njit(cache=True)
-def increment_n1_array(z0, du, A, beta, gamma, u_y):
-    """:func:`increment_n1` over 1-D float arrays ``z0``, ``du`` of equal length (compiled loop)."""
-    out = np.empty(z0.shape[0])
-    for i in range(z0.shape[0]):
-        out[i] = increment_n1(z0[i], du[i], A, beta, gamma, u_y)
-    return out
 
 
-@numba.njit(cache=True)
-def _work_n1_flat(z0, du, A, beta, gamma, u_y):
-    out = np.empty(z0.shape[0])
-    for i in range(z0.shape[0]):
-        out[i] = work_n1(z0[i], du[i], A, beta, gamma, u_y)
-    return out
 
 
-@numba.njit(cache=True)
-def _response_n1(u, z0, A, beta, gamma, u_y):
-    z = np.empty(u.shape[0])
-    z[0] = z0
-    for i in range(1, u.shape[0]):
-        z[i] = increment_n1(z[i - 1], u[i] - u[i - 1], A, beta, gamma, u_y)
-    return z
 
 
 # --------------------------------------------------------------------------------------------
@@ -253,96 +138,12 @@ def _response_n1(u, z0, A, beta, gamma, u_y):
 # --------------------------------------------------------------------------------------------
 
 
-def _g(y, A, beta, gamma, n):
-    """dy/dv along a monotone run (vectorised), dimensionless."""
-    ay = np.abs(y)
-    return A - beta * ay ** (n - 1.0) * y - gamma * ay**n
 
 
-def _g_nonlinear(y, beta, gamma, n):
-    """g(y) - A: the part of dy/dv that bends the path away from the line y0 + A v."""
-    ay = np.abs(y)
-    return -beta * ay ** (n - 1.0) * y - gamma * ay**n
 
 
-class _Run(NamedTuple):
-    """Result of one monotone run of the general-n integrator (dimensionless).
-
-    ``y`` at the requested v, ``work`` = int_0^{v_end} y dv, ``dev`` = y_end - y0 - A v_end and
-    ``dev_work`` = int_0^{v_end} (y - y0 - A v) dv.  The deviations are integrated directly,
-    so they keep full relative accuracy at small amplitude where y ~ y0 + A v.
-    """
-
-    y: np.ndarray
-    work: float
-    dev: float
-    dev_work: float
 
 
-def _run_general(y0, v_eval, A, beta, gamma, n):
-    """Integrate dy/dv = g(y) along one monotone run from y0, for any n >= 1.
-
-    The state is the deviation w = y - y_start - A v from the initial tangent line and its
-    integral; the run is split at the (at most one) crossing of y = 0, so each piece has a
-    smooth right-hand side.  DOP853 with rtol ODE_RTOL and absolute tolerances scaled to the
-    size of the deviation.
-
-    Parameters
-    ----------
-    y0 : float
-        Start value of y = s z/u_y.
-    v_eval : array_like, shape (M,)
-        Non-decreasing path lengths v = |u - u_start|/u_y at which y is wanted; the run ends at
-        ``v_eval[-1]``.
-
-    Returns
-    -------
-    _Run
-    """
-    v_eval = np.atleast_1d(np.asarray(v_eval, dtype=float))
-    v_end = float(v_eval[-1]) if v_eval.size else 0.0
-    y_out = np.full(v_eval.shape, float(y0))
-    if v_end <= 0.0:
-        return _Run(y_out, 0.0, 0.0, 0.0)
-    y_bound = (A / (beta + gamma)) ** (1.0 / n)
-    v_off, y_start = 0.0, float(y0)
-    work = dev = dev_work = 0.0
-    for _ in range(2):  # y moves monotonically, so it crosses 0 at most once per run
-        span = v_end - v_off
-        y_scale = max(abs(y_start), min(A * span, y_bound))
-        w_scale = max(min((beta + abs(gamma)) * y_scale**n * span,
-                          abs(y_start) + A * span + y_bound), 1e-300)
-        atol = ODE_ATOL * np.array([w_scale, w_scale * span])
-
-        def rhs(v, state, y_start=y_start):
-            return np.array([_g_nonlinear(y_start + A * v + state[0], beta, gamma, n), state[0]])
-
-        def hits_zero(v, state, y_start=y_start):
-            return y_start + A * v + state[0]
-
-        hits_zero.terminal = True
-        hits_zero.direction = 1.0
-        sol = solve_ivp(rhs, (0.0, span), np.zeros(2), method="DOP853", rtol=ODE_RTOL,
-                        atol=atol, dense_output=True,
-                        events=hits_zero if y_start < 0.0 else None)
-        if not sol.success:
-            raise RuntimeError(f"Bouc-Wen path integration failed: {sol.message}")
-        v_stop = float(sol.t[-1])
-        sel = (v_eval >= v_off) & (v_eval <= v_off + v_stop)
-        if np.any(sel):
-            vv = v_eval[sel] - v_off
-            y_out[sel] = y_start + A * vv + sol.sol(vv)[0]
-        w_end, q_end = sol.y[:, -1]
-        work += y_start * v_stop + 0.5 * A * v_stop**2 + q_end
-        # global deviation from y0 + A v: earlier pieces contribute their end deviation
-        dev_work += dev * v_stop + q_end
-        dev += w_end
-        if sol.status == 1 and v_stop < span:
-            v_off += v_stop
-            y_start = 0.0  # restart exactly on the other branch
-            continue
-        break
-    return _Run(y_out, float(work), float(dev), float(dev_work))
 
 
 def _as_float_array(x, name):
@@ -799,19 +600,3 @@ def loop_area(u, F):
     return float(np.sum(0.5 * (F[:-1] + F[1:]) * np.diff(u)))
 
 
-def dissipated_increment(bw, z0: float, du: float) -> tuple[float, float, float]:
-    """Exact (z1, W_h, dE_diss) of a monotonic hinge increment for n = 1.
-
-    Returns
-    -------
-    z1 : float
-        Hysteretic state after the increment [rad].
-    W_h : float
-        Absorbed work (1 - a) k int z du [J].
-    dE_diss : float
-        Dissipated energy W_h - Delta V_z [J], >= 0 up to round-off.
-    """
-    z1 = increment_n1(z0, du, bw.A, bw.beta, bw.gamma, bw.u_y)
-    kh = (1.0 - bw.a) * bw.k
-    w = kh * work_n1(z0, du, bw.A, bw.beta, bw.gamma, bw.u_y)
-    return z1, w, w - kh * (z1 * z1 - z0 * z0) / (2.0 * bw.A)

@@ -38,7 +38,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from spinevo.errors import check
-from spinevo.hysteresis.boucwen import increment_n1_array
+from spinevo.hysteresis.n1 import increment_n1_array
 
 
 @dataclass(frozen=True)

@@ -112,7 +112,7 @@ def _fundamental(t, u, period):
 
 def _biased_loop_energy(bw, mean, X, n=4000):
     """Steady dissipation per cycle of u = mean + X sin (exact increments; 2 settling cycles)."""
-    from spinevo.hysteresis.boucwen import dissipated_increment
+    from spinevo.hysteresis.n1 import dissipated_increment
     u = mean + X * np.sin(np.linspace(0.0, 2 * np.pi * 3, 3 * n + 1)) + 0.0
     u = np.concatenate([np.linspace(0.0, mean, n + 1)[:-1], u])   # virgin loading to the mean
     z, e = 0.0, []
