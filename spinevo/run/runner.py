@@ -31,12 +31,10 @@ from __future__ import annotations
 import inspect
 import json
 import math
-import os
 import socket
 import sys
 import time
 import warnings
-from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -44,12 +42,21 @@ import numpy as np
 
 from spinevo.errors import SpinevoError, check
 from spinevo.evolve.cost import estimate_cost, judge_cost
-from spinevo.result import REGIME_CODES, Result, display_geometry, load_chunks, stack
+from spinevo.result import Result, display_geometry, load_chunks, stack
 from spinevo.run.interrupt import cleanup_phase, interrupt_guard, raise_if_interrupted
+from spinevo.run.outdir import (
+    Checkpoint,
+    describe_run_files,
+    prepare_out_dir,
+)
 from spinevo.run.progress import ChunkProgress, ProgressPrinter, WallClock
-
-CHECKPOINT_FORMAT = 1
-_REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
+from spinevo.run.summary import (
+    _REGIME_NAMES,
+    _duration,
+    _print_summary,
+    run_summary,
+    summary_text,
+)
 
 
 def _default_evolve():
@@ -64,75 +71,10 @@ def _evolve():
     return _default_evolve()
 
 
-#: Files and folders of a run in its output folder (what ``--overwrite`` replaces).
-RUN_FILES = ("result.nc", "result.run.json", "checkpoint.json", "checkpoint.json.tmp")
-RUN_DIRS = ("chunks", "windows", "plots")
 
 
-def prepare_out_dir(out_dir, *, resume: bool = False, overwrite: bool = False) -> Path:
-    """Check (and create) a run's output folder before any work is done.
-
-    A folder that holds another run's files (result, checkpoint, chunks, windows) is refused
-    unless ``resume`` (continue it) or ``overwrite`` (its run files are deleted first; other
-    files in it are left alone). Paths that are files, or folders that cannot be written, are a
-    :class:`SpinevoError` naming the path. Returns the folder.
-    """
-    out_dir = Path(out_dir)
-    if str(out_dir).strip() == "":
-        raise SpinevoError("output folder '' is empty: expected a folder path (e.g. -o results/demo)")
-    for parent in [out_dir, *out_dir.parents]:
-        if parent.exists() and not parent.is_dir():
-            raise SpinevoError(f"output folder {out_dir}: {parent} exists and is not a folder")
-    found = describe_run_files(out_dir)
-    if found and not resume:
-        if not overwrite:
-            raise SpinevoError(
-                f"output folder {out_dir} holds {found}; continue it with --resume, replace it "
-                "with --overwrite, or choose another folder with -o")
-        for name in RUN_FILES:
-            (out_dir / name).unlink(missing_ok=True)
-        for name in RUN_DIRS:
-            folder = out_dir / name
-            if folder.is_dir():
-                for f in [*folder.glob("chunk_*"), *folder.glob("window_*.nc"), *folder.glob("*.png")]:
-                    f.unlink()
-    try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-        probe = out_dir / f".spinevo-write-test-{os.getpid()}"
-        probe.write_bytes(b"")
-        probe.unlink()
-    except OSError as exc:
-        raise SpinevoError(f"output folder {out_dir} cannot be written: {exc.strerror or exc}") from exc
-    return out_dir
 
 
-def describe_run_files(out_dir) -> str:
-    """What a previous run left in ``out_dir``, in words ("" when nothing)."""
-    out_dir = Path(out_dir)
-    if not out_dir.is_dir():
-        return ""
-    chunks = sorted((out_dir / "chunks").glob("chunk_*.nc")) if (out_dir / "chunks").is_dir() else []
-    ckpt = out_dir / "checkpoint.json"
-    result = out_dir / "result.nc"
-    parts = []
-    if ckpt.is_file():
-        try:
-            ck = Checkpoint.load(ckpt)
-            state = "a finished run" if ck.chunks_done >= ck.n_chunks else \
-                f"an interrupted run ({ck.chunks_done} of {ck.n_chunks} chunks done)"
-            parts.append(f"{state} of scenario digest {ck.scenario_digest[:12]}…")
-        except SpinevoError:
-            parts.append("an unreadable checkpoint.json")
-    names = [n for n in ("result.nc", "checkpoint.json") if (out_dir / n).is_file()]
-    if chunks:
-        names.append(f"{len(chunks)} chunk file{'s' if len(chunks) != 1 else ''}")
-    if (out_dir / "windows").is_dir() and any((out_dir / "windows").glob("window_*.nc")):
-        names.append("flexible-window files")
-    if not names:
-        return ""
-    if not parts and result.is_file():
-        parts.append("a result")
-    return f"{' '.join(parts) or 'run files'} ({', '.join(names)})"
 
 
 class _ChunkPoll:
@@ -196,37 +138,6 @@ def chunk_slices(n_save: int, saves_per_chunk: int) -> list[tuple[int, int]]:
     return list(zip(bounds[:-1], bounds[1:]))
 
 
-@dataclass(frozen=True)
-class Checkpoint:
-    """State after the last completed chunk (JSON floats round-trip float64 exactly)."""
-
-    scenario_digest: str
-    saves_per_chunk: int
-    n_chunks: int
-    chunks_done: int
-    t: float
-    omega_BN_B: tuple
-    q_BN: tuple
-    E_diss: float
-
-    def save(self, path: Path) -> None:
-        data = {"format": CHECKPOINT_FORMAT, **self.__dict__,
-                "omega_BN_B": list(self.omega_BN_B), "q_BN": list(self.q_BN)}
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(json.dumps(data, indent=2))
-        os.replace(tmp, path)
-
-    @classmethod
-    def load(cls, path: Path) -> "Checkpoint":
-        try:
-            data = json.loads(Path(path).read_text())
-        except (OSError, ValueError) as exc:
-            raise SpinevoError(f"cannot read checkpoint {path}: {exc}") from exc
-        if data.pop("format", None) != CHECKPOINT_FORMAT:
-            raise SpinevoError(f"checkpoint {path} has an unknown format; run again without --resume")
-        data["omega_BN_B"] = tuple(data["omega_BN_B"])
-        data["q_BN"] = tuple(data["q_BN"])
-        return cls(**data)
 
 
 def _as_scenario(scenario):
@@ -593,87 +504,16 @@ def _finish(results, out_dir, scenario, status, message, plots, resume, start, g
     return final
 
 
-def run_summary(ds, relax_fraction: float = 0.99) -> dict:
-    """Headline numbers of a result dataset.
-
-    Returns a dict with the final time [s], |ω| [rad/s], spin period 2π/|ω| [s], I_d/I_max,
-    nutation angle [deg], regime; ``t_relax`` the first time I_d ≥ ``relax_fraction``·I_max [s]
-    (NaN if never); ``H_N_rel_error`` = max_t |H_N(t) − H_N(0)|/|H_N(0)|; ``ledger_rel_error`` =
-    max_t |T(0) − T(t) − E_diss(t)| / T(0).
-    """
-    I_max = float(np.max(ds["I_B"].values))
-    ratio = ds["I_d"].values / I_max
-    t = ds["time"].values
-    hit = np.nonzero(ratio >= relax_fraction)[0]
-    H = ds["H_N"].values
-    T = ds["T"].values
-    w = float(np.linalg.norm(ds["omega_BN_B"].values[-1]))
-    return {
-        "t_final": float(t[-1]),
-        "omega_norm": w,
-        "spin_period": 2.0 * np.pi / w if w > 0 else float("inf"),
-        "I_d_ratio": float(ratio[-1]),
-        "nutation_deg": float(np.degrees(ds["nutation_angle"].values[-1])),
-        "regime": _REGIME_NAMES.get(int(ds["regime"].values[-1]), "?"),
-        "t_relax": float(t[hit[0]]) if hit.size else float("nan"),
-        "H_N_rel_error": float(np.max(np.linalg.norm(H - H[0], axis=1)) / np.linalg.norm(H[0])),
-        "ledger_rel_error": float(np.max(np.abs(T[0] - T - ds["E_diss"].values)) / T[0]),
-    }
 
 
-def summary_text(result: Result) -> str:
-    """A few lines describing the run's outcome (see :func:`run_summary`)."""
-    from spinevo.units import time_unit
-
-    s = run_summary(result.dataset)
-    unit, f = time_unit(s["t_final"])
-    return "\n".join([*_summary_lines(result, s, unit, f), *_window_lines(result.dataset)])
 
 
-def _window_lines(ds) -> list[str]:
-    """One line per flexible window: status, invariants, dissipation, deflection."""
-    if "flexible_windows" not in ds.attrs:
-        return []
-    lines = []
-    for w in json.loads(ds.attrs["flexible_windows"]):
-        lines.append(
-            f"  flexible window {w['window']} at t = {_duration(w['start'])} for {_duration(w['duration'])}: "
-            f"status {w['status']}, max |ΔH_N|/|H| = {w['momentum_drift']:.2e}, "
-            f"max |ledger|/E(0) = {w['ledger_drift']:.2e}, E_diss = {w['E_diss']:.3e} J "
-            f"({w['E_diss_over_E0']:.2e} E(0)), max hinge angle {w['max_hinge_angle']:.2e} rad, "
-            f"max deflection {w['max_deflection']:.2e} m (shown x{w['display_deformation_scale']:.3g})")
-    return lines
 
 
-def _summary_lines(result, s, unit, f) -> list[str]:
-    if not np.isfinite(s["t_relax"]):
-        relax = "not reached within the horizon"
-    elif s["t_relax"] == float(result.dataset["time"].values[0]):
-        relax = "already there at the start"
-    else:
-        relax = f"{s['t_relax'] / f:.4g} {unit}"
-    name = result.provenance.get("scenario_name", "")
-    return [
-        f"spinevo run {name}: status {result.status} ({result.message})",
-        f"  final state at t = {s['t_final'] / f:.4g} {unit}: {s['regime']}, |ω| = {s['omega_norm']:.4g} rad/s "
-        f"(2π/|ω| = {_duration(s['spin_period'])}), I_d/I_max = {s['I_d_ratio']:.6f}, "
-        f"nutation {s['nutation_deg']:.3f} deg",
-        f"  time to relax to I_d = 0.99 I_max: {relax}",
-        f"  invariants: max |ΔH_N|/|H| = {s['H_N_rel_error']:.2e}, "
-        f"max |T(0) − T − E_diss|/T(0) = {s['ledger_rel_error']:.2e}",
-    ]
 
 
-def _duration(seconds: float) -> str:
-    from spinevo.units import time_unit
-
-    unit, f = time_unit(seconds)
-    return f"{seconds / f:.4g} {unit}"
 
 
-def _print_summary(result: Result, enabled: bool) -> None:
-    if enabled:
-        print(summary_text(result), file=sys.stdout, flush=True)
 
 
 __all__ = ["run_scenario", "run_summary", "summary_text", "chunk_slices", "Checkpoint", "load_chunks",
