@@ -25,7 +25,7 @@ def test_overrides_apply_and_unknown_keys_raise():
 
 
 def test_first_appendage_mode_far_above_tumbling_frequencies():
-    """Quasi-static premise (DESIGN §6): the lowest appendage mode (~0.13 Hz) >> 1/600 Hz."""
+    """Quasi-static premise: the lowest appendage mode (~0.13 Hz) >> 1/600 Hz."""
     s = goes_like_satellite()
     f = first_appendage_frequency(s, reduce_satellite(s)) / (2 * np.pi)
     assert f > 30.0 / 600.0

@@ -17,7 +17,7 @@ the torque is set to zero explicitly when |omega x H| <= PRINCIPAL_TOL |omega| |
 
 References
 ----------
-spinevo DESIGN §6 (energy sink). Sharma, Burns & Hui (2005), Nutational damping times in solids
+Sharma, Burns & Hui (2005), Nutational damping times in solids
 of revolution, MNRAS 359, 79-92 (dissipation at fixed angular momentum).
 """
 
