@@ -342,19 +342,7 @@ class Stream:
         rec = self.rec
         g = self.geometry
         if not self._window_static:
-            rec.log("/window", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-            rec.log("/window/sat/appendages", rr.LineStrips3D.from_fields(radii=[0.01 * g.size],
-                                                                         colors=[[230, 120, 40]]),
-                    static=True)
-            rec.log("/window/caption", rr.Points3D.from_fields(radii=[0.002 * self.arrow_length],
-                                                               colors=[[230, 230, 230]], show_labels=True),
-                    static=True)
-            self._log_arrow_styles("/window")
-            rec.log("/plots/window/hinge_angles", rr.SeriesLines(
-                names=[f"hinge {j} [mrad]" for j in range(wds.sizes.get("hinge", 0))],
-                colors=[[227, 119, 194], [140, 86, 75], [188, 189, 34], [127, 127, 127]][:wds.sizes.get("hinge", 0)]),
-                static=True)
-            self._window_static = True
+            self._log_window_static(wds)
         if self._scale is None:
             self._scale = (float(np.linalg.norm(wds["omega_BN_B"].values[0])) or 1.0,
                            float(np.linalg.norm(wds["H_N"].values[0])) or 1.0)
@@ -417,12 +405,36 @@ class Stream:
             rr.send_columns("/plots/window/hinge_angles", indexes=index,
                             columns=rr.Scalars.columns(scalars=1e3 * np.asarray(wds["hinge_angle"].values)[idx]),
                             recording=rec)
+        self._close_window_view(j, t_a, t_b, centre - [0.0, 0.0, 1.05 * radius])
+        rec.reset_time()
+        self.window_frames += idx.size
+        return int(idx.size)
+
+    def _log_window_static(self, wds: xr.Dataset) -> None:
+        """The window view's static styles (once per stream)."""
+        rec, g = self.rec, self.geometry
+        rec.log("/window", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        rec.log("/window/sat/appendages", rr.LineStrips3D.from_fields(radii=[0.01 * g.size],
+                                                                     colors=[[230, 120, 40]]),
+                static=True)
+        rec.log("/window/caption", rr.Points3D.from_fields(radii=[0.002 * self.arrow_length],
+                                                           colors=[[230, 230, 230]], show_labels=True),
+                static=True)
+        self._log_arrow_styles("/window")
+        rec.log("/plots/window/hinge_angles", rr.SeriesLines(
+            names=[f"hinge {j} [mrad]" for j in range(wds.sizes.get("hinge", 0))],
+            colors=[[227, 119, 194], [140, 86, 75], [188, 189, 34], [127, 127, 127]][:wds.sizes.get("hinge", 0)]),
+            static=True)
+        self._window_static = True
+
+    def _close_window_view(self, j: int, t_a: float, t_b: float, where) -> None:
+        """Empty the flexible view after window ``j`` on sim_time and say where the windows are."""
+        rec = self.rec
         # empty the flexible view after the window on sim_time (a stale frame would look current)
         rec.set_time("sim_time", duration=np.timedelta64(int(round(t_b * 1e9)) + 1, "ns"))
         for entity in WINDOW_ENTITIES:
             rec.log(entity, rr.Clear(recursive=False))
         # ... and say so, before the first window and after each one
-        where = centre - [0.0, 0.0, 1.05 * radius]
         span = f"{_duration_text(t_a)} – {_duration_text(t_b)}"
         if j == 0 and t_a > 0.0:
             rec.set_time("sim_time", duration=np.timedelta64(0, "ns"))
@@ -431,9 +443,6 @@ class Stream:
         rec.set_time("sim_time", duration=np.timedelta64(int(round(t_b * 1e9)) + 2, "ns"))
         rec.log("/window/caption", rr.Points3D([where], labels=[
             f"outside the flexible windows: window {j} was at t = {span} (timeline window_frame plays it)"]))
-        rec.reset_time()
-        self.window_frames += idx.size
-        return int(idx.size)
 
     def _send_light_curve(self, lc: xr.DataArray, max_frames: int) -> None:
         tdim = lc.dims[0]
