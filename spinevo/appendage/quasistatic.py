@@ -22,6 +22,7 @@ from scipy.optimize import brentq
 from spinevo.appendage.model import ReducedSatellite, reduce_satellite
 from spinevo.errors import check
 from spinevo.hysteresis.n1 import dissipated_increment, increment_n1
+from spinevo.rigid.euler import euler_rhs
 from spinevo.rigid.torquefree import TorqueFreeMotion
 
 __all__ = ["PowerEstimate", "QuasiStaticResponse", "quasi_static_power",
@@ -87,14 +88,10 @@ def first_appendage_frequency(structure, reduced: ReducedSatellite | None = None
 
 def _rigid_rates(I, omega_B, t):
     """omega_B(t) and its derivative from the torque-free Euler equations (DOP853, tight)."""
-    def rhs(_, w):
-        return np.array([(I[1] - I[2]) * w[1] * w[2] / I[0], (I[2] - I[0]) * w[2] * w[0] / I[1],
-                         (I[0] - I[1]) * w[0] * w[1] / I[2]])
-    sol = solve_ivp(rhs, (t[0], t[-1]), np.asarray(omega_B, float), method="DOP853", t_eval=t,
-                    rtol=1e-12, atol=1e-15 * np.linalg.norm(omega_B))
+    sol = solve_ivp(lambda _, w: euler_rhs(w, I), (t[0], t[-1]), np.asarray(omega_B, float), method="DOP853",
+                    t_eval=t, rtol=1e-12, atol=1e-15 * np.linalg.norm(omega_B))
     w = sol.y.T
-    wd = np.array([rhs(0.0, wi) for wi in w])
-    return w, wd
+    return w, euler_rhs(w, I)
 
 
 @numba.njit(cache=True)

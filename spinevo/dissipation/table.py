@@ -43,6 +43,7 @@ import numpy as np
 from spinevo.dissipation.equivalent import EquivalentRigidMap, equivalent_rigid_map
 from spinevo.dissipation.laws import TabulatedLaw
 from spinevo.errors import check
+from spinevo.rigid.euler import euler_rhs
 from spinevo.rigid.torquefree import TorqueFreeMotion
 
 __all__ = ["TableOptions", "NodePower", "TableBuild", "state_from_invariants", "id_nodes", "node_power",
@@ -250,13 +251,9 @@ def id_nodes(I_B, n_lam: int = 8, n_sam: int = 10, *, inner: float = 0.005, oute
 
 def _torque_free_rates(motion: TorqueFreeMotion, I_B: np.ndarray, dcm_BS: np.ndarray):
     """Callable t -> (omega_S, omega_dot_S) in structure axes from the analytic motion."""
-    I0, I1, I2 = I_B
-
     def rates(t):
         w = motion.omega_B(t)
-        wd = np.stack([(I1 - I2) * w[:, 1] * w[:, 2] / I0, (I2 - I0) * w[:, 2] * w[:, 0] / I1,
-                       (I0 - I1) * w[:, 0] * w[:, 1] / I2], axis=1)
-        return w @ dcm_BS, wd @ dcm_BS
+        return w @ dcm_BS, euler_rhs(w, I_B) @ dcm_BS
 
     return rates
 
