@@ -70,6 +70,7 @@ def _run_general(y0, v_eval, A, beta, gamma, n):
     y_bound = (A / (beta + gamma)) ** (1.0 / n)
     v_off, y_start = 0.0, float(y0)
     work = dev = dev_work = 0.0
+    todo = np.ones(v_eval.shape, dtype=bool)  # samples not yet assigned to a piece
     for _ in range(2):  # y moves monotonically, so it crosses 0 at most once per run
         span = v_end - v_off
         y_scale = max(abs(y_start), min(A * span, y_bound))
@@ -91,10 +92,14 @@ def _run_general(y0, v_eval, A, beta, gamma, n):
         if not sol.success:
             raise RuntimeError(f"Bouc-Wen path integration failed: {sol.message}")
         v_stop = float(sol.t[-1])
-        sel = (v_eval >= v_off) & (v_eval <= v_off + v_stop)
+        last = not (sol.status == 1 and v_stop < span)
+        # the piece that runs to the end takes every sample still unassigned: v_off + (v_end - v_off)
+        # can round one ulp below v_end, and a test against it would leave the last sample unset
+        sel = todo & ((v_eval - v_off <= v_stop) | last)
         if np.any(sel):
-            vv = v_eval[sel] - v_off
+            vv = np.clip(v_eval[sel] - v_off, 0.0, v_stop)
             y_out[sel] = y_start + A * vv + sol.sol(vv)[0]
+            todo &= ~sel
         w_end, q_end = sol.y[:, -1]
         work += y_start * v_stop + 0.5 * A * v_stop**2 + q_end
         # global deviation from y0 + A v: earlier pieces contribute their end deviation
