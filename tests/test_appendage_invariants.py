@@ -26,9 +26,8 @@ def test_closed_form_matches_the_exudyn_first_record(sat, deformed):
     elastic, hinge and Bouc–Wen terms all contribute."""
     s, red = sat
     w = np.array([0.02, 0.05, 0.2])
-    init = quasi_static_initial(s, w, reduced=red) if deformed else None
-    run = run_flexible(s, w, t_end=4e-4, settings=FlexibleSettings(dt=1e-4), save_every=1e-4, initial=init,
-                       reduced=red)
+    init = quasi_static_initial(red, w) if deformed else None
+    run = run_flexible(red, w, t_end=4e-4, settings=FlexibleSettings(dt=1e-4), save_every=1e-4, initial=init)
     H, E = initial_invariants(red, w, init)
     assert_allclose(H, np.linalg.norm(run.H_N[0]), rtol=1e-13)
     assert_allclose(E, run.energy[0], rtol=1e-13)

@@ -45,8 +45,7 @@ def sat():
 @pytest.fixture(scope="module")
 def table(sat):
     s, red, I_B, H = sat
-    return build_table(s, [H], id_nodes(I_B, n_lam=2, n_sam=4, inner=0.01, outer=0.8), OPT,
-                       progress=None, reduced=red)
+    return build_table(s, [H], id_nodes(I_B, n_lam=2, n_sam=4, inner=0.01, outer=0.8), OPT, progress=None)
 
 
 def test_table_power_is_non_negative(table):
@@ -91,9 +90,9 @@ def test_table_interpolation_error_between_dense_nodes(sat):
     s, red, I_B, H = sat
     d = (I_B[2] - I_B[1]) * np.array([0.3, 0.2, 0.3 / 1.5**2])
     nodes = np.sort(I_B[2] - d)
-    law = build_table(s, [H], nodes, OPT, progress=None, reduced=red).law
+    law = build_table(s, [H], nodes, OPT, progress=None).law
     mids = I_B[2] - np.sqrt(d[:-1] * d[1:])
-    exact = np.array([node_power(s, H, m, OPT, reduced=red).P_d for m in mids])
+    exact = np.array([node_power(red, H, m, OPT).P_d for m in mids])
     assert_allclose(law.power_at(H, mids), exact, rtol=0.05)  # bound stated in the docstring
 
 
@@ -106,8 +105,8 @@ def test_steady_loop_power_does_not_depend_on_the_transient(sat):
     """
     s, red, I_B, H = sat
     Id = I_B[2] - 0.02 * (I_B[2] - I_B[1])
-    a = node_power(s, H, Id, TableOptions(steps_per_cycle=200, transient=4), reduced=red)
-    b = node_power(s, H, Id, TableOptions(steps_per_cycle=200, transient=64), reduced=red)
+    a = node_power(red, H, Id, TableOptions(steps_per_cycle=200, transient=4))
+    b = node_power(red, H, Id, TableOptions(steps_per_cycle=200, transient=64))
     assert a.converged and b.converged
     assert_allclose(a.P_d, b.P_d, rtol=3e-3)  # shakedown_rtol = 1e-3 per cycle, a few cycles' worth
 
@@ -122,7 +121,7 @@ DIRECT = TableOptions(method="direct", dt=0.00625, transient=16, n_cycles=2, dir
 def direct_node(sat):
     s, red, I_B, H = sat
     Id = I_B[2] - 0.4 * (I_B[2] - I_B[1])
-    return Id, node_power(s, H, Id, DIRECT, reduced=red)
+    return Id, node_power(red, H, Id, DIRECT)
 
 
 def test_direct_node_matches_quasi_static_node_in_the_quasi_static_regime(sat, direct_node):
@@ -130,7 +129,7 @@ def test_direct_node_matches_quasi_static_node_in_the_quasi_static_regime(sat, d
     quasi-static solve."""
     s, red, I_B, H = sat
     Id, d = direct_node
-    q = node_power(s, H, Id, TableOptions(steps_per_cycle=600), reduced=red)
+    q = node_power(red, H, Id, TableOptions(steps_per_cycle=600))
     assert d.converged and d.frequency_ratio < 0.1
     # quasi-static error O(f/f_mode)^2 < 1 % plus the 1 + 2-cycle node run's start-up and
     # relaxation drift (a 3 + 4-cycle run differs by ~10 %, measured in the loop-closure REPORT)
@@ -157,7 +156,7 @@ def test_direct_node_reports_the_flexible_state_it_measured(sat, direct_node):
     Id, d = direct_node
     assert d.H_flex is not None and abs(d.H_flex / H - 1) < 0.02
     assert d.E_flex is not None and abs(d.E_flex / (H**2 / (2 * Id)) - 1) < 0.02
-    q = node_power(s, H, Id, TableOptions(steps_per_cycle=100), reduced=red)
+    q = node_power(red, H, Id, TableOptions(steps_per_cycle=100))
     assert q.H_flex is None and q.E_flex is None
 
 
@@ -181,7 +180,7 @@ def test_state_from_invariants_round_trip(sat):
 def test_bad_node_rejected(sat):
     s, red, I_B, H = sat
     with pytest.raises(ParameterError, match="I_d"):
-        node_power(s, H, I_B[2] * 1.01, OPT, reduced=red)
+        node_power(red, H, I_B[2] * 1.01, OPT)
 
 
 # -- cache ---------------------------------------------------------------------------------------
@@ -189,9 +188,9 @@ def test_bad_node_rejected(sat):
 def _counting(monkeypatch):
     calls = []
 
-    def fake(structure, H, I_d, options=None, *, reduced=None, first_mode=None):
+    def fake(reduced, H, I_d, options=None):
         calls.append((H, I_d))
-        return dt_mod.NodePower(1e-6 * (I_d - structure.principal_inertia()[0][0]), 0.0, 0.1, 4, True, 10.0)
+        return dt_mod.NodePower(1e-6 * (I_d - reduced.structure.principal_inertia()[0][0]), 0.0, 0.1, 4, True, 10.0)
 
     monkeypatch.setattr(dt_mod, "node_power", fake)
     return calls
@@ -243,14 +242,12 @@ def _relaxation_exponent(u_y):
 
     tau: time from I_d = I_max - 0.5 w to I_max - 0.1 w (w = I_max - I_int).
     """
-    from spinevo.appendage.model import reduce_satellite
     s = _structure(u_y=u_y)
-    red = reduce_satellite(s)
     I_B = s.principal_inertia()[0]
     w = I_B[2] - I_B[1]
     nodes = I_B[2] - w * np.geomspace(0.6, 0.05, 6)
     Hs = I_B[2] * 2 * math.pi / np.array([20.0, 10.0])
-    law = build_table(s, Hs, nodes, OPT, progress=None, reduced=red).law
+    law = build_table(s, Hs, nodes, OPT, progress=None).law
     taus = []
     for H in Hs:
         w0 = state_from_invariants(I_B, H, I_B[2] - 0.5 * w)
@@ -274,7 +271,7 @@ def _power_exponent(beta, u_y, frac):
     red = reduce_satellite(s)
     I_B = s.principal_inertia()[0]
     Id = I_B[2] - frac * (I_B[2] - I_B[1])
-    P = [node_power(s, I_B[2] * 2 * math.pi / per, Id, OPT, reduced=red) for per in (20.0, 10.0)]
+    P = [node_power(red, I_B[2] * 2 * math.pi / per, Id, OPT) for per in (20.0, 10.0)]
     assert all(n.converged for n in P), "shakedown not converged"
     return 2.0 - float(np.log(P[1].P_d / P[0].P_d) / np.log(2.0))
 

@@ -45,8 +45,8 @@ def test_relaxed_state_maps_to_the_major_axis(bouc_wen):
     s, red = bouc_wen
     I = s.principal_inertia()[0]
     H = _H(s, 10.0)
-    emap = equivalent_rigid_map(s, [H], reduced=red)
-    w, init, _ = steady_spin_state(s, 1.005 * H / I[2], red)
+    emap = equivalent_rigid_map(red, [H])
+    w, init, _ = steady_spin_state(red, 1.005 * H / I[2])
     H_s, E_s = initial_invariants(red, w, init)
     assert emap.H_major[0] < H_s < emap.H_major[-1]
     H_r, I_r = emap.rigid(H_s, E_s)
@@ -60,7 +60,7 @@ def test_energy_below_the_relaxed_level_is_impossible_so_mapped_states_stay_insi
     s, red = bouc_wen
     I = s.principal_inertia()[0]
     H = _H(s, 10.0)
-    emap = equivalent_rigid_map(s, [H], reduced=red)
+    emap = equivalent_rigid_map(red, [H])
     E = float(emap.E_min(H)) * np.linspace(1.2, 1.0, 21)
     _, I_r = emap.rigid(H, E)
     assert np.all(np.diff(I_r) > 0)
@@ -75,7 +75,7 @@ def test_deformed_major_inertia_exceeds_the_undeformed_one_as_spin_squared(linea
     I = linear.principal_inertia()[0]
     excess = []
     for period in (80.0, 40.0, 20.0):
-        emap = equivalent_rigid_map(linear, [_H(linear, period)])
+        emap = equivalent_rigid_map(reduce_satellite(linear), [_H(linear, period)])
         excess.append(emap.H_major[0] ** 2 / (2 * emap.E_major[0]) / I[2] - 1)
     assert excess[0] > 0
     assert_allclose(np.array(excess[1:]) / np.array(excess[:-1]), 4.0, rtol=0.02)
@@ -88,8 +88,9 @@ def test_map_is_the_identity_for_a_stiff_structure():
     stiff = seed_satellite("asymmetric", JointLaw(k=1e4), n_modes=4)
     I = stiff.principal_inertia()[0]
     H, Id = _H(stiff, 100.0), 0.5 * (I[1] + I[2])
-    emap = equivalent_rigid_map(stiff, [H])
-    run = run_flexible(stiff, state_from_invariants(I, H, Id), t_end=0.02, settings=FlexibleSettings(dt=0.01),
+    red = reduce_satellite(stiff)
+    emap = equivalent_rigid_map(red, [H])
+    run = run_flexible(red, state_from_invariants(I, H, Id), t_end=0.02, settings=FlexibleSettings(dt=0.01),
                        save_every=0.01)
     H_r, I_r = emap.rigid(float(np.linalg.norm(run.H_N[0])), float(run.energy[0]))
     assert_allclose([H_r, I_r, emap.separatrix(H)], [H, Id, I[1]], rtol=1e-7)
@@ -101,10 +102,10 @@ def test_intermediate_axis_steady_spin_is_a_fixed_point(bouc_wen):
     grows ~14x: bounds 1e-10 of the rate / deflection (measured 3e-15 / 1e-12), E_diss at noise."""
     s, red = bouc_wen
     I = s.principal_inertia()[0]
-    w, init, info = steady_spin_state(s, 2 * math.pi / 10, red, axis="intermediate")
+    w, init, info = steady_spin_state(red, 2 * math.pi / 10, axis="intermediate")
     assert info["residual"] <= 1e-14
-    run = run_flexible(s, w, t_end=10.0, settings=FlexibleSettings(solver="RK44", dt=0.0025), save_every=0.5,
-                       initial=init, reduced=red)
+    run = run_flexible(red, w, t_end=10.0, settings=FlexibleSettings(solver="RK44", dt=0.0025), save_every=0.5,
+                       initial=init)
     assert np.max(np.abs(run.omega_B - run.omega_B[0])) < 1e-10 * np.linalg.norm(w)
     u = run.hinge_angles
     assert np.max(np.ptp(u, axis=0)) < 1e-10 * np.max(np.abs(u))
@@ -119,7 +120,7 @@ def test_intermediate_axis_steady_spin_is_a_fixed_point(bouc_wen):
 def test_bad_axis_rejected(bouc_wen):
     s, red = bouc_wen
     with pytest.raises(ParameterError, match="axis"):
-        steady_spin_state(s, 0.5, red, axis="long")
+        steady_spin_state(red, 0.5, axis="long")
 
 
 def test_equivalent_label_options():
@@ -140,13 +141,13 @@ def test_quasi_static_node_reports_its_flexible_state(bouc_wen):
     I = s.principal_inertia()[0]
     H, Id = _H(s, 10.0), I[2] - 0.3 * (I[2] - I[1])
     opt = TableOptions(steps_per_cycle=200)
-    a = dt_mod.node_power(s, H, Id, opt, reduced=red)
-    b = dt_mod.node_power(s, H, Id, TableOptions(steps_per_cycle=200, label="equivalent"), reduced=red)
+    a = dt_mod.node_power(red, H, Id, opt)
+    b = dt_mod.node_power(red, H, Id, TableOptions(steps_per_cycle=200, label="equivalent"))
     assert a.H_flex is None and b.P_d == a.P_d
     from spinevo.appendage.quasistatic import quasi_static_initial
     w = state_from_invariants(I, H, Id)
-    run = run_flexible(s, w, t_end=0.02, settings=FlexibleSettings(dt=0.01), save_every=0.01, reduced=red,
-                       initial=quasi_static_initial(s, w, b.transient + opt.n_cycles, 200, red))
+    run = run_flexible(red, w, t_end=0.02, settings=FlexibleSettings(dt=0.01), save_every=0.01,
+                       initial=quasi_static_initial(red, w, b.transient + opt.n_cycles, 200))
     assert_allclose([b.H_flex, b.E_flex], [np.linalg.norm(run.H_N[0]), run.energy[0]], rtol=1e-12)
     # the deformed, flapping panel adds |H| and E at the same bus rates (order (spin / mode)^2 ~ 4 %
     # of the panel's share; measured ~0.6 % at this structure's LAM / SAM nodes)
@@ -161,13 +162,13 @@ class _Map(EquivalentRigidMap):
 
 def _fake_nodes(monkeypatch, shift):
     """Node runs that 'relaxed' by ``shift(H, I_d)`` in I_d, with P_d = 1e-6 (I_d - I_min)."""
-    def fake(structure, H, I_d, options=None, *, reduced=None, first_mode=None):
-        I0 = structure.principal_inertia()[0][0]
+    def fake(reduced, H, I_d, options=None):
+        I0 = reduced.structure.principal_inertia()[0][0]
         Id_run = I_d + shift(H, I_d)
         return dt_mod.NodePower(1e-6 * (I_d - I0), 0.0, 0.1, 4, True, 10.0, None, None, H, H**2 / (2 * Id_run))
 
-    def fake_map(structure, H_values, *, reduced=None):
-        I = np.asarray(structure.principal_inertia()[0], float)
+    def fake_map(reduced, H_values):
+        I = np.asarray(reduced.structure.principal_inertia()[0], float)
         H = np.array([1.0, 2.0]) * I[2]
         return _Map(I, H, H**2 / (2 * I[2]), H, H**2 / (2 * I[1]))
 
@@ -219,6 +220,6 @@ def test_unloaded_spin_converges():
     from spinevo.structure.goes import goes_like_satellite
     s = goes_like_satellite()
     I = s.principal_inertia()[0]
-    _, init, info = steady_spin_state(s, 2 * math.pi / 600 * I[2] / I[1], axis="intermediate")
+    _, init, info = steady_spin_state(reduce_satellite(s), 2 * math.pi / 600 * I[2] / I[1], axis="intermediate")
     assert info["residual"] <= 1e-10
     assert max(float(np.max(np.abs(q))) for q in init["q"]) < 1e-12

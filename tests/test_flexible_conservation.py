@@ -27,7 +27,7 @@ def linear_seed():
 def test_linear_joints_conserve_momentum_and_energy_rk44(linear_seed):
     """RK44 (Lie group), dt = 2.5 ms, 10 tumbling periods of 10 s: |dH|/|H| <= 1e-8, |dE|/E <= 1e-6."""
     period = 10.0
-    run = run_flexible(linear_seed, 2 * np.pi / period * AXIS, t_end=10 * period,
+    run = run_flexible(reduce_satellite(linear_seed), 2 * np.pi / period * AXIS, t_end=10 * period,
                        settings=FlexibleSettings(solver="RK44", dt=0.0025))
     assert run.ok, run.message
     assert np.abs(run.hinge_angles).max() > 1e-7  # the joints are actually loaded
@@ -43,7 +43,7 @@ def test_linear_joints_conserve_momentum_and_energy_ga_production():
     so the 1e-8 bound needs dt = 0.025 s.
     """
     s = seed_satellite("asymmetric", JointLaw(k=100.0), n_modes=4)
-    run = run_flexible(s, 2 * np.pi / 600.0 * AXIS, t_end=6000.0,
+    run = run_flexible(reduce_satellite(s), 2 * np.pi / 600.0 * AXIS, t_end=6000.0,
                        settings=FlexibleSettings(solver="GA", dt=0.025, momentum_tolerance=1e-8))
     assert run.momentum_drift() <= 1e-8  # issue-3 bound (GA error ~ (omega dt)^2 = 3e-7 per radian)
     assert np.max(np.abs(run.energy - run.energy[0])) / run.energy[0] <= 1e-6  # issue-3 bound
@@ -72,7 +72,7 @@ def test_point_cloud_kinetic_energy_equals_exudyn_output(linear_seed):
 def test_initial_momentum_equals_rigid_body_value(linear_seed):
     """Undeformed start: H_N(0) = R_NB I_B omega_B with the structure's principal inertia."""
     w_B = 2 * np.pi / 60.0 * AXIS
-    run = run_flexible(linear_seed, w_B, t_end=0.5, settings=FlexibleSettings(dt=0.05))
+    run = run_flexible(reduce_satellite(linear_seed), w_B, t_end=0.5, settings=FlexibleSettings(dt=0.05))
     I, _ = linear_seed.principal_inertia()
     assert_allclose(run.H_N[0], I * w_B, rtol=1e-12)  # q_BN = identity: N = B at t = 0
     assert_allclose(run.energy[0], 0.5 * w_B @ (I * w_B), rtol=1e-12)  # no deformation yet
@@ -84,7 +84,7 @@ def test_bad_run_parameters_raise(linear_seed, kwargs):
 
     args = dict(omega_B=[0.0, 0.0, 0.1], t_end=1.0) | kwargs
     with pytest.raises(ParameterError):
-        run_flexible(linear_seed, args["omega_B"], t_end=args["t_end"])
+        run_flexible(reduce_satellite(linear_seed), args["omega_B"], t_end=args["t_end"])
 
 
 def test_default_spectral_radius_is_one():

@@ -28,7 +28,7 @@ def hysteretic():
 
 @pytest.fixture(scope="module")
 def rk_run(hysteretic):
-    return run_flexible(hysteretic, W, t_end=40.0, settings=FlexibleSettings(solver="RK44", dt=0.0025))
+    return run_flexible(reduce_satellite(hysteretic), W, t_end=40.0, settings=FlexibleSettings(solver="RK44", dt=0.0025))
 
 
 def test_momentum_conserved_with_hysteresis(rk_run):
@@ -58,9 +58,9 @@ def test_numerical_damping_guard(hysteretic):
     1 % of the hysteretic dissipation measured over the same window with it on."""
     P = body_rate_period(hysteretic, W)
     st = FlexibleSettings(solver="GA", dt=0.05, spectral_radius=1.0)
-    on = run_flexible(hysteretic, W, t_end=2 * P, settings=st)
+    on = run_flexible(reduce_satellite(hysteretic), W, t_end=2 * P, settings=st)
     linear = seed_satellite("asymmetric", JointLaw(k=BW.k), n_modes=4)
-    off = run_flexible(linear, W, t_end=2 * P, settings=st)
+    off = run_flexible(reduce_satellite(linear), W, t_end=2 * P, settings=st)
     drift = np.max(np.abs(off.energy - off.energy[0]))
     assert drift < 0.01 * on.E_diss[-1]  # issue-3 guard
 
@@ -71,10 +71,9 @@ def major_axis(hysteretic):
     red = reduce_satellite(hysteretic)
     P = body_rate_period(hysteretic, W)
     st = FlexibleSettings(solver="GA", dt=0.05)
-    w_steady, init, info = steady_spin_state(hysteretic, float(np.linalg.norm(W)), red)
-    spin = run_flexible(hysteretic, w_steady, t_end=2 * P, settings=st, reduced=red, initial=init)
-    tumble = run_flexible(hysteretic, W, t_end=2 * P, settings=st, reduced=red,
-                          initial=quasi_static_initial(hysteretic, W, transient=1, reduced=red))
+    w_steady, init, info = steady_spin_state(red, float(np.linalg.norm(W)))
+    spin = run_flexible(red, w_steady, t_end=2 * P, settings=st, initial=init)
+    tumble = run_flexible(red, W, t_end=2 * P, settings=st, initial=quasi_static_initial(red, W, transient=1))
     return spin, tumble, info, red, P, st
 
 
@@ -113,8 +112,8 @@ def test_spin_about_undeformed_major_axis_nutates_and_dissipates(hysteretic, maj
     spin, tumble, info, red, P, st = major_axis
     assert info["tilt"] > 1e-3  # the deformed major axis is really tilted (measured 2.48e-3 rad)
     w_major = np.array([0.0, 0.0, np.linalg.norm(W)])
-    naive = run_flexible(hysteretic, w_major, t_end=2 * P, settings=st, reduced=red,
-                         initial=quasi_static_initial(hysteretic, w_major, transient=0, reduced=red))
+    naive = run_flexible(red, w_major, t_end=2 * P, settings=st,
+                         initial=quasi_static_initial(red, w_major, transient=0))
     assert naive.E_diss[-1] > 1e-4 * tumble.E_diss[-1]  # measured 8.7e-3: real yielding, not noise
     assert naive.E_diss[-1] > 1e6 * spin.E_diss[-1]  # vs the steady state (measured 1.4e10)
 
@@ -123,10 +122,10 @@ def test_ga_ledger_converges_second_order(hysteretic):
     """Halving dt divides the GA ledger residual (relative to E_diss) by ~4: the hysteretic
     energy accounts are consistent with the solver to its own order (measured 4.0)."""
     red = reduce_satellite(hysteretic)
-    init = quasi_static_initial(hysteretic, W, transient=1, reduced=red)
+    init = quasi_static_initial(red, W, transient=1)
     res = []
     for dt in (0.05, 0.025):
-        run = run_flexible(hysteretic, W, t_end=80.0, settings=FlexibleSettings(dt=dt), reduced=red, initial=init)
+        run = run_flexible(red, W, t_end=80.0, settings=FlexibleSettings(dt=dt), initial=init)
         res.append(np.max(np.abs(run.ledger)) / run.E_diss[-1])
     order = np.log2(res[0] / res[1])
     assert 1.6 < order < 2.4  # second order +- 0.4 (the max over a sampled oscillating residual)
@@ -140,9 +139,10 @@ def test_fast_relaxation_regime_reaches_major_axis_spin():
     s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=BoucWen.seed(20.0, k=0.5, u_y=1e-2)), n_modes=2)
     w = 2 * np.pi / 10.0 * AXIS
     I, _ = s.principal_inertia()
-    run = run_flexible(s, w, t_end=3600.0, settings=FlexibleSettings(dt=0.05, ledger_tolerance=1e-3,
-                                                                     momentum_tolerance=1e-3),
-                       save_every=30.0, initial=quasi_static_initial(s, w, transient=1))
+    red = reduce_satellite(s)
+    run = run_flexible(red, w, t_end=3600.0, settings=FlexibleSettings(dt=0.05, ledger_tolerance=1e-3,
+                                                                       momentum_tolerance=1e-3),
+                       save_every=30.0, initial=quasi_static_initial(red, w, transient=1))
     assert run.ok, run.message
     I_d = run.dynamic_inertia
     assert I_d[0] < I[2] - 0.05 * (I[2] - I[1])  # starts as a genuine tumble

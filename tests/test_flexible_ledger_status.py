@@ -28,12 +28,12 @@ T_END = 300.0
 def goes():
     s = goes_like_satellite(n_modes=3, joint=JointLaw(k=0.0, bouc_wen=BoucWen.seed(5.0, k=2000.0, u_y=1e-5)))
     red = reduce_satellite(s)
-    return s, red, quasi_static_initial(s, W, transient=1, reduced=red)
+    return s, red, quasi_static_initial(red, W, transient=1)
 
 
 def test_too_coarse_step_fails_loudly_naming_the_bound(goes):
     s, red, init = goes
-    run = run_flexible(s, W, t_end=T_END, settings=FlexibleSettings(solver="GA", dt=0.2), reduced=red, initial=init)
+    run = run_flexible(red, W, t_end=T_END, settings=FlexibleSettings(solver="GA", dt=0.2), initial=init)
     assert run.ledger_drift() < run.settings.ledger_tolerance  # precondition: the old E(0) bound alone passes it
     assert run.status == "ledger"
     assert "dissipation_tolerance" in run.message and "of the dissipated energy" in run.message
@@ -43,8 +43,7 @@ def test_too_coarse_step_fails_loudly_naming_the_bound(goes):
 def test_fine_step_passes(goes):
     """RK44, dt = 0.05 s: ledger ~3e-7 of E_diss (measured), status ok."""
     s, red, init = goes
-    run = run_flexible(s, W, t_end=T_END, settings=FlexibleSettings(solver="RK44", dt=0.05), reduced=red,
-                       initial=init)
+    run = run_flexible(red, W, t_end=T_END, settings=FlexibleSettings(solver="RK44", dt=0.05), initial=init)
     assert run.ok, run.message
     assert run.ledger_over_dissipation() < 1e-4  # RK44 truncation at 0.05 s; measured ~3e-7
 
@@ -56,12 +55,11 @@ def test_dissipated_power_propagates_the_status():
     s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=BoucWen.seed(5.0, k=2.0, u_y=2e-4)), n_modes=2)
     red = reduce_satellite(s)
     w = 2 * np.pi / 20.0 * AXIS
-    strict = dissipated_power(s, w, settings=FlexibleSettings(dt=0.05, dissipation_tolerance=1e-4), reduced=red,
+    strict = dissipated_power(red, w, settings=FlexibleSettings(dt=0.05, dissipation_tolerance=1e-4),
                               n_cycles=1, steps_per_cycle_qs=400)
     assert strict.status == "ledger" and not strict.ok
     assert strict.details["status"] == "ledger" and "dissipation_tolerance" in strict.message
-    default = dissipated_power(s, w, settings=FlexibleSettings(dt=0.05), reduced=red, n_cycles=1,
-                               steps_per_cycle_qs=400)
+    default = dissipated_power(red, w, settings=FlexibleSettings(dt=0.05), n_cycles=1, steps_per_cycle_qs=400)
     assert default.ok, default.message
     assert default.details["ledger_over_dissipation"] < 0.05  # the default bound (see FlexibleSettings)
 

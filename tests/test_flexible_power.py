@@ -28,9 +28,9 @@ def test_direct_and_quasi_static_power_agree(sat):
     start-up ringing and GA's (omega dt)^2 error; measured 0.6 % (dt = 0.02) to 1.2 % (dt = 0.05).
     """
     s, red = sat
-    qs = quasi_static_power(s, W, reduced=red)
+    qs = quasi_static_power(red, W)
     assert qs.details["frequency_ratio"] < 0.05  # precondition: quasi-static regime (measured 0.025)
-    direct = dissipated_power(s, W, settings=FlexibleSettings(dt=0.05), reduced=red)
+    direct = dissipated_power(red, W, settings=FlexibleSettings(dt=0.05))
     assert direct.details["status"] == "ok", direct.details["message"]
     assert_allclose(direct.P_d, qs.P_d, rtol=2e-2)
 
@@ -38,12 +38,12 @@ def test_direct_and_quasi_static_power_agree(sat):
 def test_quasi_static_power_vanishes_for_major_axis_spin(sat):
     """Constant load, no loops: P_d = 0 exactly on the quasi-static path."""
     s, red = sat
-    qs = quasi_static_power(s, np.array([0.0, 0.0, 0.3]), reduced=red, steps_per_cycle=200)
+    qs = quasi_static_power(red, np.array([0.0, 0.0, 0.3]), steps_per_cycle=200)
     assert qs.P_d == 0.0
 
 
 def test_quasi_static_power_converges_with_sampling(sat):
     """Loop-area error ~ 1/N^2: the N vs N/2 estimate (sigma) is tiny against P_d."""
     s, red = sat
-    qs = quasi_static_power(s, W, reduced=red)
+    qs = quasi_static_power(red, W)
     assert qs.sigma < 1e-4 * qs.P_d  # measured ~1e-8

@@ -27,7 +27,7 @@ def test_damped_hinge_dissipates_exactly_what_the_energy_loses():
     """Tumbling hub: the viscous hinge removes energy, H_N stays, and E(0) - E(t) = E_visc(t)."""
     s = hub_with_panel(0.02)
     w = 0.3 * np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
-    run = run_flexible(s, w, t_end=100.0, settings=FlexibleSettings(solver="RK44", dt=0.01))
+    run = run_flexible(reduce_satellite(s), w, t_end=100.0, settings=FlexibleSettings(solver="RK44", dt=0.01))
     assert run.ok, run.message
     assert run.E_visc[-1] > 1e-3 * run.energy[0]  # the damper is really at work
     assert run.momentum_drift() <= 1e-9  # internal damping; RK44 error ~1e-12

@@ -5,7 +5,6 @@ import pytest
 from numpy.testing import assert_allclose
 
 from spinevo.appendage.model import reduce_satellite
-from spinevo.appendage.quasistatic import first_appendage_frequency
 from spinevo.errors import ParameterError
 from spinevo.structure.goes import GoesParameters, goes_like_satellite
 
@@ -27,5 +26,5 @@ def test_overrides_apply_and_unknown_keys_raise():
 def test_first_appendage_mode_far_above_tumbling_frequencies():
     """Quasi-static premise: the lowest appendage mode (~0.13 Hz) >> 1/600 Hz."""
     s = goes_like_satellite()
-    f = first_appendage_frequency(s, reduce_satellite(s)) / (2 * np.pi)
+    f = reduce_satellite(s).first_appendage_frequency / (2 * np.pi)
     assert f > 30.0 / 600.0

@@ -30,11 +30,12 @@ def test_the_appendage_model_runs_without_exudyn():
     """The quasi-static power of the seed structure is computed with Exudyn never imported."""
     mods = _modules_after(
         "import numpy as np\n"
+        "from spinevo.appendage.model import reduce_satellite\n"
         "from spinevo.appendage.quasistatic import quasi_static_power\n"
         "from spinevo.hysteresis import BoucWen\n"
         "from spinevo.structure.satellite import JointLaw, seed_satellite\n"
         "s = seed_satellite('asymmetric', JointLaw(k=0.0, bouc_wen=BoucWen.seed(5.0, k=2.0, u_y=2e-4)), n_modes=4)\n"
-        "P = quasi_static_power(s, np.array([0.1, 0.2, 0.3]), steps_per_cycle=200)\n"
+        "P = quasi_static_power(reduce_satellite(s), np.array([0.1, 0.2, 0.3]), steps_per_cycle=200)\n"
         "assert P.P_d > 0")
     assert "exudyn" not in mods
 

@@ -7,9 +7,12 @@ the steady deformed spin (:mod:`spinevo.appendage.steady`) and the Exudyn model 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
+import scipy.linalg
 
 from spinevo.appendage.pointcloud import PointCloud, point_cloud
 from spinevo.structure.reduction import CraigBamptonBasis
@@ -48,13 +51,30 @@ class AppendageModel:
 
 @dataclass(frozen=True, eq=False)
 class ReducedSatellite:
-    """Everything the Exudyn model needs, in the structure axes S (numpy only)."""
+    """The reduced flexible satellite: its structure, one :class:`AppendageModel` per appendage
+    and the model's own mass properties, in the structure axes S (numpy only).
+
+    Every function of the flexible model takes this one object (it carries its ``structure``);
+    make it once with :func:`reduce_satellite` and reuse it.
+    """
 
     structure: object
     appendages: tuple
     mass: float
     center_of_mass: np.ndarray
     inertia: np.ndarray
+
+    @cached_property
+    def first_appendage_frequency(self) -> float:
+        """Lowest natural frequency [rad/s] of any appendage on its hinge (initial joint stiffness,
+        bus fixed); computed once per object (the instance is frozen, the cache is its ``__dict__``)."""
+        w_min = np.inf
+        for app, am in zip(self.structure.appendages, self.appendages):
+            K = am.K_red.copy()
+            K[np.arange(am.n_hinge), np.arange(am.n_hinge)] += app.joint.initial_stiffness
+            w2 = scipy.linalg.eigh(K, am.M_red, eigvals_only=True)
+            w_min = min(w_min, math.sqrt(max(w2[0], 0.0)))
+        return w_min
 
 
 def reduce_appendage(app) -> AppendageModel:

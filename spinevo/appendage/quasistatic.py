@@ -10,14 +10,11 @@ only; the direct Exudyn estimate is :func:`spinevo.flexible.power.dissipated_pow
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numba
 import numpy as np
-import scipy.linalg
 from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
 
 from spinevo.appendage.model import ReducedSatellite, reduce_satellite
 from spinevo.errors import check
@@ -74,16 +71,16 @@ def body_rate_period(structure, omega_B) -> float:
     return float(P)
 
 
-def first_appendage_frequency(structure, reduced: ReducedSatellite | None = None) -> float:
-    """Lowest natural frequency [rad/s] of any appendage on its hinge (initial joint stiffness, bus fixed)."""
-    reduced = reduce_satellite(structure) if reduced is None else reduced
-    w_min = np.inf
-    for app, am in zip(structure.appendages, reduced.appendages):
-        K = am.K_red.copy()
-        K[np.arange(am.n_hinge), np.arange(am.n_hinge)] += app.joint.initial_stiffness
-        w2 = scipy.linalg.eigh(K, am.M_red, eigvals_only=True)
-        w_min = min(w_min, math.sqrt(max(w2[0], 0.0)))
-    return w_min
+def first_appendage_frequency(model) -> float:
+    """Lowest natural frequency [rad/s] of any appendage on its hinge (initial joint stiffness, bus fixed).
+
+    ``model`` is a :class:`ReducedSatellite` (its cached
+    :attr:`~ReducedSatellite.first_appendage_frequency`) or a structure, reduced here once: the
+    form for a caller that holds only the structure (the scenario's regime warning).
+    """
+    if not isinstance(model, ReducedSatellite):
+        model = reduce_satellite(model)
+    return model.first_appendage_frequency
 
 
 def _rigid_rates(I, omega_B, t):
@@ -154,7 +151,7 @@ class QuasiStaticResponse:
     period: float
 
 
-def _hinge_loads(structure, reduced, omega_S, omegad_S):
+def _hinge_loads(reduced: ReducedSatellite, omega_S, omegad_S):
     """Generalised inertial loads on every appendage's reduced coordinates, (n, n_r) each."""
     c = reduced.center_of_mass
     loads = []
@@ -169,16 +166,15 @@ def _hinge_loads(structure, reduced, omega_S, omegad_S):
     return loads
 
 
-def quasi_static_response(structure, omega_B, t_end: float, steps_per_cycle: int = 2000,
-                          reduced: ReducedSatellite | None = None, rates_S=None,
-                          period: float | None = None) -> QuasiStaticResponse:
-    """Quasi-static appendage response along the rigid torque-free motion from omega_B.
+def quasi_static_response(reduced: ReducedSatellite, omega_B, t_end: float, steps_per_cycle: int = 2000, *,
+                          rates_S=None, period: float | None = None) -> QuasiStaticResponse:
+    """Quasi-static appendage response of ``reduced`` along the rigid torque-free motion from omega_B.
 
     ``rates_S`` (optional) replaces the torque-free motion by a prescribed kinematic one:
     a callable ``t (n,) -> (omega_S (n, 3), omega_dot_S (n, 3))`` in the structure axes
     (e.g. the seed's coning motion); then ``period`` [s] sets the sampling cycle.
     """
-    reduced = reduce_satellite(structure) if reduced is None else reduced
+    structure = reduced.structure
     I, dcm_BS = structure.principal_inertia()
     if period is None:
         period = body_rate_period(structure, omega_B)
@@ -189,7 +185,7 @@ def quasi_static_response(structure, omega_B, t_end: float, steps_per_cycle: int
         w_S, wd_S = w_B @ dcm_BS, wd_B @ dcm_BS
     else:
         w_S, wd_S = (np.asarray(a, dtype=float) for a in rates_S(t))
-    loads = _hinge_loads(structure, reduced, w_S, wd_S)
+    loads = _hinge_loads(reduced, w_S, wd_S)
     dt = t[1] - t[0]
     us, zs, Fs, etas = [], [], [], []
     E = np.zeros(n + 1)
@@ -223,13 +219,13 @@ def quasi_static_response(structure, omega_B, t_end: float, steps_per_cycle: int
                                E_diss=np.cumsum(E), F=np.array(Fs).T, period=period)
 
 
-def quasi_static_power(structure, omega_B, I_B=None, *, n_cycles: int = 2, transient: int = 1,
-                       steps_per_cycle: int = 2000, reduced: ReducedSatellite | None = None) -> PowerEstimate:
+def quasi_static_power(reduced: ReducedSatellite, omega_B, I_B=None, *, n_cycles: int = 2, transient: int = 1,
+                       steps_per_cycle: int = 2000) -> PowerEstimate:
     """Quasi-static dissipated power at a spin state (see module notes).
 
     Parameters
     ----------
-    structure : SatelliteStructure
+    reduced : ReducedSatellite
     omega_B : (3,) body rates in B [rad/s]
     I_B : ignored if None (the structure's principal inertia is used); accepted for the
         evolution side's signature
@@ -245,13 +241,12 @@ def quasi_static_power(structure, omega_B, I_B=None, *, n_cycles: int = 2, trans
     """
     check(isinstance(n_cycles, int) and n_cycles >= 1, "n_cycles", n_cycles, "an integer >= 1")
     check(isinstance(transient, int) and transient >= 0, "transient", transient, "an integer >= 0")
-    reduced = reduce_satellite(structure) if reduced is None else reduced
-    period = body_rate_period(structure, omega_B)
-    w_app = first_appendage_frequency(structure, reduced)
+    period = body_rate_period(reduced.structure, omega_B)
+    w_app = reduced.first_appendage_frequency
     ratio = 2 * np.pi / period / w_app
 
     def run(spc):
-        qs = quasi_static_response(structure, omega_B, (transient + n_cycles) * period, spc, reduced)
+        qs = quasi_static_response(reduced, omega_B, (transient + n_cycles) * period, spc)
         idx = [int(round((transient + k) * spc)) for k in range(n_cycles + 1)]
         idx = [min(i, qs.t.size - 1) for i in idx]
         e = np.diff(qs.E_diss[idx])
@@ -265,8 +260,8 @@ def quasi_static_power(structure, omega_B, I_B=None, *, n_cycles: int = 2, trans
                                   "first_appendage_frequency": w_app, "max_hinge_angle": float(np.abs(qs.u).max())})
 
 
-def quasi_static_initial(structure, omega_B, transient: int = 1, steps_per_cycle: int = 2000,
-                         reduced: ReducedSatellite | None = None) -> dict:
+def quasi_static_initial(reduced: ReducedSatellite, omega_B, transient: int = 1,
+                         steps_per_cycle: int = 2000) -> dict:
     """Initial state for :func:`run_flexible` on the quasi-static steady loop at phase 0.
 
     The quasi-static solve runs ``transient`` whole body-rate cycles (so z is on its
@@ -274,10 +269,9 @@ def quasi_static_initial(structure, omega_B, transient: int = 1, steps_per_cycle
     0), and the reduced coordinates, their rates (one-sided difference) and z are taken
     at its end. ``transient = 0`` gives the static state at t = 0 on the virgin curve.
     """
-    reduced = reduce_satellite(structure) if reduced is None else reduced
-    period = body_rate_period(structure, omega_B)
+    period = body_rate_period(reduced.structure, omega_B)
     t_end = max(transient, 1e-3) * period
-    return initial_from_response(quasi_static_response(structure, omega_B, t_end, steps_per_cycle, reduced), reduced)
+    return initial_from_response(quasi_static_response(reduced, omega_B, t_end, steps_per_cycle), reduced)
 
 
 def initial_from_response(qs: QuasiStaticResponse, reduced: ReducedSatellite) -> dict:

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from spinevo.appendage.model import ReducedSatellite, reduce_satellite
+from spinevo.appendage.model import ReducedSatellite
 from spinevo.errors import check
 
 __all__ = ["steady_spin_state"]
@@ -77,16 +77,15 @@ def _static_deflection(reduced: ReducedSatellite, omega_S, xs, c):
     return qs, zs
 
 
-def steady_spin_state(structure, spin_rate: float, reduced: ReducedSatellite | None = None, *,
+def steady_spin_state(reduced: ReducedSatellite, spin_rate: float, *,
                       tol: float = 1e-14, max_iter: int = 200, axis: str = "major"):
     """Steady spin about the deformed major (or intermediate, or minor) axis at ``spin_rate``.
 
     Parameters
     ----------
-    structure : SatelliteStructure
+    reduced : ReducedSatellite
     spin_rate : float
         |omega| [rad/s].
-    reduced : ReducedSatellite, optional
     tol : float
         Convergence of the iteration: relative change of the reduced coordinates and of the
         spin axis per iteration.
@@ -118,8 +117,7 @@ def steady_spin_state(structure, spin_rate: float, reduced: ReducedSatellite | N
     axes = {"minor": 0, "intermediate": 1, "major": 2}
     check(axis in axes, "axis", axis, "'major', 'intermediate' or 'minor'")
     k = axes[axis]
-    reduced = reduce_satellite(structure) if reduced is None else reduced
-    _, dcm_BS = structure.principal_inertia()
+    _, dcm_BS = reduced.structure.principal_inertia()
     e0 = dcm_BS[k]                      # undeformed principal axis in S
     e = e0.copy()
     qs = [np.zeros(am.n_red) for am in reduced.appendages]

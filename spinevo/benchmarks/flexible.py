@@ -53,10 +53,10 @@ def _row(label, run, t_end):
           f"E_diss={loss:.4e} J", flush=True)
 
 
-def _best(structure, omega_B, t_end, settings, red, init, repeats):
+def _best(red, omega_B, t_end, settings, init, repeats):
     best = None
     for _ in range(repeats):
-        run = run_flexible(structure, omega_B, t_end=t_end, reduced=red, initial=init, settings=settings)
+        run = run_flexible(red, omega_B, t_end=t_end, initial=init, settings=settings)
         if best is None or run.wall_time < best.wall_time:
             best = run
     return best
@@ -64,11 +64,11 @@ def _best(structure, omega_B, t_end, settings, red, init, repeats):
 
 def _callbacks(label, structure, omega_B, t_end, dt, repeats):
     red = reduce_satellite(structure)
-    init = quasi_static_initial(structure, omega_B, transient=1, reduced=red)
+    init = quasi_static_initial(red, omega_B, transient=1)
     out = {}
     for cb in ("python", "symbolic"):
-        out[cb] = _best(structure, omega_B, t_end, FlexibleSettings(dt=dt, newton_tolerance=1e-8, joint_callback=cb),
-                        red, init, repeats)
+        out[cb] = _best(red, omega_B, t_end, FlexibleSettings(dt=dt, newton_tolerance=1e-8, joint_callback=cb),
+                        init, repeats)
         _row(f"{label} GA {cb} dt={dt}", out[cb], t_end)
     print(f"{label} python/symbolic wall ratio = {out['python'].wall_time / out['symbolic'].wall_time:.2f}",
           flush=True)
@@ -86,18 +86,17 @@ def main(quick: bool = False) -> dict:
 
     cases = {}
     for n_modes in (6, 3, 2, 1):
-        s = _goes(n_modes)
-        red = reduce_satellite(s)
-        cases[n_modes] = (s, red, quasi_static_initial(s, w_goes, transient=1, reduced=red))
+        red = reduce_satellite(_goes(n_modes))
+        cases[n_modes] = (red, quasi_static_initial(red, w_goes, transient=1))
     runs = {}
     for dt in (0.1, 0.05):
-        s, red, init = cases[6]
-        runs[("GA", 6, dt)] = r = _best(s, w_goes, t_goes, FlexibleSettings(dt=dt, newton_tolerance=1e-8), red, init, 1)
+        red, init = cases[6]
+        runs[("GA", 6, dt)] = r = _best(red, w_goes, t_goes, FlexibleSettings(dt=dt, newton_tolerance=1e-8), init, 1)
         _row(f"GOES-like GA 6 modes dt={dt}", r, t_goes)
     for n_modes in (3, 2, 1):
-        s, red, init = cases[n_modes]
-        runs[("RK44", n_modes, 0.05)] = r = _best(s, w_goes, t_goes, FlexibleSettings(solver="RK44", dt=0.05),
-                                                   red, init, repeats)
+        red, init = cases[n_modes]
+        runs[("RK44", n_modes, 0.05)] = r = _best(red, w_goes, t_goes, FlexibleSettings(solver="RK44", dt=0.05),
+                                                   init, repeats)
         _row(f"GOES-like RK44 {n_modes} modes dt=0.05", r, t_goes)
     # reference: step-converged explicit run (RK44 has no Newton iteration, so no iteration noise
     # in the sharply yielding hinge; its E_diss changes by 0.4 % from dt = 0.05 to 0.025 s and
@@ -105,13 +104,13 @@ def main(quick: bool = False) -> dict:
     # dt = 0.025 s: 3.85e-8 J at the default tolerance 1e-10 vs 1.136e-8 J at 1e-12, with the
     # ledger closed to 1e-3 both times: Newton noise drives spurious micro-loops in the sharply
     # yielding hinge, u_y = 1e-5 rad, which the ledger cannot see because they are dissipated)
-    s, red, init = cases[3]
-    runs["reference"] = ref = run_flexible(s, w_goes, t_end=t_goes, reduced=red, initial=init,
+    red, init = cases[3]
+    runs["reference"] = ref = run_flexible(red, w_goes, t_end=t_goes, initial=init,
                                            settings=FlexibleSettings(solver="RK44", dt=0.025))
     _row("reference RK44 3 modes dt=0.025", ref, t_goes)
     if not quick:  # the 6-mode model at GA's tighter settings: does the mode count matter?
-        s, red, init = cases[6]
-        runs[("GA", 6, 0.05, "tight")] = r = run_flexible(s, w_goes, t_end=t_goes, reduced=red, initial=init,
+        red, init = cases[6]
+        runs[("GA", 6, 0.05, "tight")] = r = run_flexible(red, w_goes, t_end=t_goes, initial=init,
                                                           settings=FlexibleSettings(dt=0.05, newton_tolerance=1e-10))
         _row("GOES-like GA 6 modes dt=0.05 tol=1e-10", r, t_goes)
     results["goes"] = runs

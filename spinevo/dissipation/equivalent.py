@@ -85,9 +85,10 @@ class EquivalentRigidMap:
         return float(self.I_B[2]) * self.E_min(H_flex) / self.E_sep(H_flex)
 
 
-def equivalent_rigid_map(structure, H_values, *, reduced=None) -> EquivalentRigidMap:
-    """Solve the steady deformed major- and intermediate-axis spins of ``structure`` and return
-    the :class:`EquivalentRigidMap`.
+def equivalent_rigid_map(reduced, H_values) -> EquivalentRigidMap:
+    """Solve the steady deformed major- and intermediate-axis spins of the reduced satellite
+    ``reduced`` (:class:`spinevo.appendage.model.ReducedSatellite`) and return the
+    :class:`EquivalentRigidMap`.
 
     Spins are solved at the rates H / I_max (H / I_int) for every value of ``H_values`` and at
     1.01 times the largest (so the power law has a slope); their |H_N| and E are evaluated by
@@ -97,20 +98,18 @@ def equivalent_rigid_map(structure, H_values, *, reduced=None) -> EquivalentRigi
     a shaken-down hinge at the same load stores a slightly different energy — of the order of
     (1 - a) k u_y^2 per Bouc–Wen hinge, the uncertainty of the relaxed level.
     """
-    from spinevo.appendage.model import reduce_satellite
     from spinevo.appendage.steady import steady_spin_state
     from spinevo.appendage.invariants import initial_invariants
-    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+    I_B = np.asarray(reduced.structure.principal_inertia()[0], dtype=float)
     H = np.atleast_1d(np.asarray(H_values, dtype=float))
     check(H.ndim == 1 and H.size >= 1 and bool(np.all(np.isfinite(H) & (H > 0))), "H_values", H_values,
           "angular momenta > 0 kg m^2/s")
-    reduced = reduce_satellite(structure) if reduced is None else reduced
     H = np.unique(np.concatenate([H, [1.01 * H.max()]]))
     out = {}
     for axis, inertia in (("major", I_B[2]), ("intermediate", I_B[1])):
         hs, es = [], []
         for h in H:
-            omega_B, initial, _ = steady_spin_state(structure, float(h / inertia), reduced, axis=axis)
+            omega_B, initial, _ = steady_spin_state(reduced, float(h / inertia), axis=axis)
             h_flex, e_flex = initial_invariants(reduced, omega_B, initial)
             hs.append(h_flex)
             es.append(e_flex)

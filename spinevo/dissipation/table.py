@@ -258,29 +258,27 @@ def _torque_free_rates(motion: TorqueFreeMotion, I_B: np.ndarray, dcm_BS: np.nda
     return rates
 
 
-def _qs_cycles(structure, reduced, motion, I_B, dcm_BS, n_total: int, steps_per_cycle: int):
+def _qs_cycles(reduced, motion, I_B, dcm_BS, n_total: int, steps_per_cycle: int):
     """Per-cycle dissipated energies (n_total,) [J] of one quasi-static history from the virgin
     state, and the history itself (its end is phase 0 of the motion)."""
     from spinevo.appendage.quasistatic import quasi_static_response
     period = float(motion.period_omega)
-    qs = quasi_static_response(structure, None, n_total * period, steps_per_cycle, reduced,
+    qs = quasi_static_response(reduced, None, n_total * period, steps_per_cycle,
                                rates_S=_torque_free_rates(motion, I_B, dcm_BS), period=period)
     idx = np.minimum(np.arange(n_total + 1) * steps_per_cycle, qs.t.size - 1)
     return np.diff(qs.E_diss[idx]), qs
 
 
-def node_power(structure, H: float, I_d: float, options: TableOptions | None = None, *,
-               reduced=None, first_mode: float | None = None) -> NodePower:
-    """Steady cycle-averaged dissipated power of ``structure`` at (|H|, I_d).
+def node_power(reduced, H: float, I_d: float, options: TableOptions | None = None) -> NodePower:
+    """Steady cycle-averaged dissipated power of the reduced satellite at (|H|, I_d).
 
     Parameters
     ----------
-    structure : SatelliteStructure
+    reduced : ReducedSatellite (:func:`spinevo.appendage.model.reduce_satellite`; reuse it
+        across nodes)
     H : float [kg m^2/s]; I_d : float [kg m^2], strictly between I_min and I_max and off the
         separatrix
     options : TableOptions
-    reduced : ReducedSatellite, optional (reused across nodes)
-    first_mode : float, optional; lowest appendage frequency [rad/s] (computed if None)
 
     Returns
     -------
@@ -301,24 +299,20 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
     False when the run's status is not "ok". The state relaxes during the run (it is labelled
     by its start), which is why the run is kept short.
     """
-    from spinevo.appendage.model import reduce_satellite
-    from spinevo.appendage.quasistatic import first_appendage_frequency
     options = TableOptions() if options is None else options
-    reduced = reduce_satellite(structure) if reduced is None else reduced
-    I_B, dcm_BS = structure.principal_inertia()
+    I_B, dcm_BS = reduced.structure.principal_inertia()
     I_B = np.asarray(I_B, dtype=float)
     check(math.isfinite(H) and H > 0, "H", H, "an angular momentum > 0 kg m^2/s")
     check(I_B[0] < I_d < I_B[2], "I_d", I_d, f"a dynamic inertia strictly inside ({I_B[0]}, {I_B[2]}) kg m^2")
     motion = TorqueFreeMotion.from_invariants(float(H), float(I_d), I_B)
     period = float(motion.period_omega)
     check(math.isfinite(period), "I_d", I_d, "a dynamic inertia off the separatrix (finite cycle period)")
-    w_app = first_appendage_frequency(structure, reduced) if first_mode is None else float(first_mode)
-    ratio = 2 * math.pi / period / w_app
+    ratio = 2 * math.pi / period / reduced.first_appendage_frequency
     if options.method == "direct":
-        return _direct_node(structure, reduced, motion, options, ratio, period)
+        return _direct_node(reduced, motion, options, ratio, period)
     n_tr, e_prev = options.transient, None
     while True:
-        e, qs = _qs_cycles(structure, reduced, motion, I_B, dcm_BS, n_tr + options.n_cycles, options.steps_per_cycle)
+        e, qs = _qs_cycles(reduced, motion, I_B, dcm_BS, n_tr + options.n_cycles, options.steps_per_cycle)
         last = float(np.mean(e[-options.n_cycles:]))
         # a slowly ratcheting z changes little from one cycle to the next yet is far from its
         # limit: require agreement with the attempt of half the transient as well
@@ -330,11 +324,11 @@ def node_power(structure, H: float, I_d: float, options: TableOptions | None = N
     P = last / period
     H_flex = E_flex = None
     if options.label == "equivalent":
-        H_flex, E_flex = _qs_flexible_state(structure, reduced, motion, qs)
+        H_flex, E_flex = _qs_flexible_state(reduced, motion, qs)
     return NodePower(max(P, 0.0), resid / period, ratio, n_tr, bool(converged), period, None, None, H_flex, E_flex)
 
 
-def _qs_flexible_state(structure, reduced, motion, qs):
+def _qs_flexible_state(reduced, motion, qs):
     """|H_N| and E of the flexible assembly with the motion's body rates at phase 0 and the panels
     in the state that ends the quasi-static history ``qs``."""
     from spinevo.appendage.invariants import initial_invariants
@@ -343,17 +337,17 @@ def _qs_flexible_state(structure, reduced, motion, qs):
                               initial_from_response(qs, reduced))
 
 
-def _direct_node(structure, reduced, motion, options: TableOptions, ratio: float, period: float) -> NodePower:
+def _direct_node(reduced, motion, options: TableOptions, ratio: float, period: float) -> NodePower:
     """Direct Exudyn estimate of one node (see :func:`node_power`, Notes)."""
     from spinevo.appendage.quasistatic import quasi_static_initial
     from spinevo.flexible import FlexibleSettings, run_flexible
     omega_B = np.asarray(motion.omega_B(0.0), dtype=float)
     dt = min(0.05, period / 2000) if options.dt is None else float(options.dt)
-    init = quasi_static_initial(structure, omega_B, options.transient, options.steps_per_cycle, reduced)
+    init = quasi_static_initial(reduced, omega_B, options.transient, options.steps_per_cycle)
     n_run = options.direct_discard + options.n_cycles
     save = period / 50
-    run = run_flexible(structure, omega_B, (1.0, 0.0, 0.0, 0.0), n_run * period, FlexibleSettings(dt=dt),
-                       save_every=save, initial=init, reduced=reduced)
+    run = run_flexible(reduced, omega_B, (1.0, 0.0, 0.0, 0.0), n_run * period, FlexibleSettings(dt=dt),
+                       save_every=save, initial=init)
     E = run.E_diss + run.E_visc
     marks = [int(np.argmin(np.abs(run.t - (options.direct_discard + k) * period))) for k in range(options.n_cycles + 1)]
     win = float(run.t[marks[-1]] - run.t[marks[0]])
@@ -400,6 +394,8 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
     progress : text stream or None
         One line per node (value, shakedown cycles, elapsed and remaining wall time).
     reduced : ReducedSatellite, optional
+        The reduction of ``structure`` to reuse (it must be ``reduce_satellite(structure)``'s
+        result for this very structure object; default: reduced here, once).
 
     Returns
     -------
@@ -408,7 +404,10 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
     mean labels, each row interpolated onto them) and ``rigid_map`` is the map used.
     """
     from spinevo.appendage.model import reduce_satellite
-    from spinevo.appendage.quasistatic import first_appendage_frequency
+    if reduced is None:
+        reduced = reduce_satellite(structure)
+    check(reduced.structure is structure, "build_table reduced", type(reduced).__name__,
+          "the ReducedSatellite of the structure the table is built for")
     options = TableOptions() if options is None else options
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     H_grid = np.atleast_1d(np.asarray(H_grid, dtype=float))
@@ -417,8 +416,6 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
           "strictly increasing values > 0 kg m^2/s")
     check(bool(np.all(np.diff(Id_grid) > 0)) and bool(np.all((Id_grid > I_B[0]) & (Id_grid < I_B[2]))),
           "Id_grid", Id_grid, f"strictly increasing values inside ({I_B[0]}, {I_B[2]}) kg m^2")
-    reduced = reduce_satellite(structure) if reduced is None else reduced
-    w_app = first_appendage_frequency(structure, reduced)
     shape = (H_grid.size, Id_grid.size)
     P, sig, rat, ntr = (np.zeros(shape) for _ in range(4))
     conv = np.ones(shape, dtype=bool)
@@ -427,7 +424,7 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
     _report(f"dissipation table '{structure.name}': {n_all} nodes ({options.method})", progress)
     for i, H in enumerate(H_grid):
         for j, Id in enumerate(Id_grid):
-            node = node_power(structure, float(H), float(Id), options, reduced=reduced, first_mode=w_app)
+            node = node_power(reduced, float(H), float(Id), options)
             P[i, j], sig[i, j], rat[i, j], ntr[i, j], conv[i, j] = (node.P_d, node.sigma, node.frequency_ratio,
                                                                     node.transient, node.converged)
             nodes.append(node)
@@ -440,7 +437,7 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
     key = table_key(structure, H_grid, Id_grid, options)
     emap = None
     if options.label == "equivalent":
-        emap = equivalent_rigid_map(structure, H_grid, reduced=reduced)
+        emap = equivalent_rigid_map(reduced, H_grid)
         law = _equivalent_law(nodes, P, emap, I_B, key)
     else:
         law = TabulatedLaw(H_grid, Id_grid, P, I_B, digest=key)

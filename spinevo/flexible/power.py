@@ -16,13 +16,8 @@ import math
 
 import numpy as np
 
-from spinevo.appendage.model import ReducedSatellite, reduce_satellite
-from spinevo.appendage.quasistatic import (
-    PowerEstimate,
-    body_rate_period,
-    first_appendage_frequency,
-    quasi_static_initial,
-)
+from spinevo.appendage.model import ReducedSatellite
+from spinevo.appendage.quasistatic import PowerEstimate, body_rate_period, quasi_static_initial
 from spinevo.errors import check
 from spinevo.flexible.run import run_flexible
 from spinevo.flexible.settings import FlexibleSettings
@@ -30,14 +25,13 @@ from spinevo.flexible.settings import FlexibleSettings
 __all__ = ["dissipated_power"]
 
 
-def dissipated_power(structure, omega_B, q_BN=None, *, settings: FlexibleSettings | None = None,
-                     n_cycles: int = 2, transient: int = 1, reduced: ReducedSatellite | None = None,
-                     steps_per_cycle_qs: int = 2000) -> PowerEstimate:
+def dissipated_power(reduced: ReducedSatellite, omega_B, q_BN=None, *, settings: FlexibleSettings | None = None,
+                     n_cycles: int = 2, transient: int = 1, steps_per_cycle_qs: int = 2000) -> PowerEstimate:
     """Mean dissipated power of the direct free-floating flexible model at a spin state.
 
     Parameters
     ----------
-    structure : SatelliteStructure
+    reduced : ReducedSatellite
     omega_B : (3,) [rad/s]
     q_BN : (4,), optional (irrelevant for the torque-free internal dissipation)
     settings : FlexibleSettings (default GA, rho_inf = 1, dt = period/2000 capped at 0.05 s)
@@ -52,17 +46,15 @@ def dissipated_power(structure, omega_B, q_BN=None, *, settings: FlexibleSetting
     E_cycle, run (FlexibleRun), status, message, ledger_over_dissipation.
     """
     check(isinstance(n_cycles, int) and n_cycles >= 1, "n_cycles", n_cycles, "an integer >= 1")
-    reduced = reduce_satellite(structure) if reduced is None else reduced
-    period = body_rate_period(structure, omega_B)
+    period = body_rate_period(reduced.structure, omega_B)
     if settings is None:
         settings = FlexibleSettings(dt=min(0.05, period / 2000))
     q_BN = (1.0, 0.0, 0.0, 0.0) if q_BN is None else q_BN
-    init = quasi_static_initial(structure, omega_B, transient, steps_per_cycle_qs, reduced)
+    init = quasi_static_initial(reduced, omega_B, transient, steps_per_cycle_qs)
     t_end = (transient + n_cycles) * period
     steps_per_cycle = period / settings.dt
     save = period / max(1, int(round(steps_per_cycle / 50)))
-    run = run_flexible(structure, omega_B, q_BN, t_end, settings, save_every=save, initial=init,
-                       reduced=reduced)
+    run = run_flexible(reduced, omega_B, q_BN, t_end, settings, save_every=save, initial=init)
     E = run.E_diss + run.E_visc
     marks = [int(np.argmin(np.abs(run.t - (transient + k) * period))) for k in range(n_cycles + 1)]
     e_cycle = np.diff(E[marks])
@@ -70,7 +62,7 @@ def dissipated_power(structure, omega_B, q_BN=None, *, settings: FlexibleSetting
     P = float((E[marks[-1]] - E[marks[0]]) / dt_win)
     stat = float(np.std(e_cycle / period, ddof=1) / np.sqrt(n_cycles)) if n_cycles > 1 else 0.0
     led = float(np.max(np.abs(run.ledger[marks[0]:marks[-1] + 1] - run.ledger[marks[0]])) / dt_win)
-    ratio = 2 * np.pi / period / first_appendage_frequency(structure, reduced)
+    ratio = 2 * np.pi / period / reduced.first_appendage_frequency
     return PowerEstimate(P_d=P, sigma=math.hypot(stat, led), method="direct",
                          details={"period": period, "frequency_ratio": ratio, "E_cycle": e_cycle,
                                   "run": run, "status": run.status, "message": run.message,

@@ -25,7 +25,7 @@ import exudyn as exu
 import numpy as np
 
 from spinevo.appendage.invariants import state_invariants
-from spinevo.appendage.model import ReducedSatellite, reduce_satellite
+from spinevo.appendage.model import ReducedSatellite
 from spinevo.errors import check
 from spinevo.flexible.model import ExudynSystem, build_system
 from spinevo.flexible.settings import FlexibleSettings
@@ -150,14 +150,16 @@ def _attitude_S(structure, q_BN):
     return dcm_BS, R_NB @ dcm_BS
 
 
-def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 600.0,
+def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 600.0,
                  settings: FlexibleSettings | None = None, *, save_every: float | None = None,
-                 initial=None, reduced: ReducedSatellite | None = None) -> FlexibleRun:
+                 initial=None) -> FlexibleRun:
     """Integrate the free-floating flexible satellite (torque-free, no gravity).
 
     Parameters
     ----------
-    structure : SatelliteStructure
+    reduced : ReducedSatellite
+        The reduced satellite (:func:`spinevo.appendage.model.reduce_satellite`; reuse it
+        across runs of the same structure).
     omega_B : array_like, shape (3,)
         Initial angular velocity of the undeformed assembly in B [rad/s].
     q_BN : array_like, shape (4,)
@@ -174,8 +176,6 @@ def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 6
         ``{"q": [q_k], "qd": [qd_k], "z": [z_j]}`` initial reduced coordinates/rates per
         appendage and Bouc–Wen states per hinge (default: undeformed, z = 0); see
         :func:`spinevo.appendage.quasistatic.quasi_static_initial`.
-    reduced : ReducedSatellite, optional
-        Pre-computed reduction (reuse across runs of the same structure).
 
     Returns
     -------
@@ -188,8 +188,7 @@ def run_flexible(structure, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), t_end: float = 6
     n_steps = max(1, int(round(t_end / settings.dt)))
     dt = t_end / n_steps
     stride = max(1, n_steps // 200) if save_every is None else max(1, int(round(save_every / dt)))
-    reduced = reduce_satellite(structure) if reduced is None else reduced
-    dcm_BS, R_NS = _attitude_S(structure, q_BN)
+    dcm_BS, R_NS = _attitude_S(reduced.structure, q_BN)
     initial = {} if initial is None else initial
     system = build_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
                           q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))

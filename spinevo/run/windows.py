@@ -79,8 +79,9 @@ def check_window_inertia(structure, I_B) -> np.ndarray:
     return I_s
 
 
-def window_settings(structure, omega_B, base=None, reduced=None):
-    """Flexible settings of a window: the base (default GA) with dt resolving body rate and panels.
+def window_settings(reduced, omega_B, base=None):
+    """Flexible settings of a window of the reduced satellite ``reduced``: the base (default GA)
+    with dt resolving body rate and panels.
 
     Notes
     -----
@@ -90,19 +91,19 @@ def window_settings(structure, omega_B, base=None, reduced=None):
     """
     from dataclasses import replace
 
-    from spinevo.appendage.quasistatic import body_rate_period, first_appendage_frequency
+    from spinevo.appendage.quasistatic import body_rate_period
     from spinevo.flexible import FlexibleSettings
 
     base = FlexibleSettings() if base is None else base
-    dt = min(base.dt, body_rate_period(structure, omega_B) / 2000.0)
-    w1 = first_appendage_frequency(structure, reduced)
+    dt = min(base.dt, body_rate_period(reduced.structure, omega_B) / 2000.0)
+    w1 = reduced.first_appendage_frequency
     if np.isfinite(w1) and w1 > 0:
         dt = min(dt, 2.0 * np.pi / (40.0 * w1))
     return replace(base, dt=float(dt))
 
 
 def run_window(structure, omega_BN_B, q_BN, I_B, t_start: float, duration: float, *, index: int = 0,
-               n_save: int = 200, settings=None, reduced=None, H_N_long=None,
+               n_save: int = 200, settings=None, H_N_long=None,
                display_fraction: float = DISPLAY_FRACTION) -> WindowRun:
     """Run the flexible model from a long-horizon state for one window.
 
@@ -124,8 +125,6 @@ def run_window(structure, omega_BN_B, q_BN, I_B, t_start: float, duration: float
         Saved samples of the window (about; the flexible run rounds to whole steps).
     settings : FlexibleSettings, optional
         Base settings (see :func:`window_settings`).
-    reduced : ReducedSatellite, optional
-        Reuse a reduction of ``structure``.
     H_N_long : (3,) array, optional
         Long-horizon H_N at the start [N m s] (recorded for the comparison; default I_B ω in N).
     display_fraction : float
@@ -135,6 +134,11 @@ def run_window(structure, omega_BN_B, q_BN, I_B, t_start: float, duration: float
     Returns
     -------
     WindowRun
+
+    Notes
+    -----
+    The structure is reduced here, once per window (:func:`spinevo.appendage.model.reduce_satellite`),
+    and the reduced satellite is passed to the settings, the start state and the run.
     """
     from spinevo.appendage.model import reduce_satellite
     from spinevo.appendage.quasistatic import quasi_static_initial
@@ -148,20 +152,20 @@ def run_window(structure, omega_BN_B, q_BN, I_B, t_start: float, duration: float
     I_s = check_window_inertia(structure, I_B)
     omega = np.asarray(omega_BN_B, dtype=float).reshape(3)
     q = np.asarray(q_BN, dtype=float).reshape(4)
-    reduced = reduce_satellite(structure) if reduced is None else reduced
-    st = window_settings(structure, omega, settings, reduced)
-    initial = quasi_static_initial(structure, omega, reduced=reduced)
-    run = run_flexible(structure, omega, q, float(duration), st, save_every=float(duration) / int(n_save),
-                       initial=initial, reduced=reduced)
+    reduced = reduce_satellite(structure)
+    st = window_settings(reduced, omega, settings)
+    initial = quasi_static_initial(reduced, omega)
+    run = run_flexible(reduced, omega, q, float(duration), st, save_every=float(duration) / int(n_save),
+                       initial=initial)
     if H_N_long is None:
         H_N_long = quat_to_dcm(q).T @ (I_s * omega)
-    ds = window_dataset(run, structure, reduced, t_start=float(t_start), index=int(index),
+    ds = window_dataset(run, reduced, t_start=float(t_start), index=int(index),
                         omega_long=omega, q_long=q, H_N_long=np.asarray(H_N_long, dtype=float),
                         I_B=I_s, display_fraction=display_fraction)
     return WindowRun(ds, run)
 
 
-def _deformed_nodes(structure, reduced, run) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _deformed_nodes(reduced, run) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Rest (n_nodes, 3) and deformed (n_t, n_nodes, 3) node positions in B [m], elements, owner.
 
     Notes
@@ -170,6 +174,7 @@ def _deformed_nodes(structure, reduced, run) -> tuple[np.ndarray, np.ndarray, np
     hinge rotation); p_B = dcm_BS (p_S − c) with c the undeformed system centre of mass, the
     transform of :func:`spinevo.result.display_geometry`.
     """
+    structure = reduced.structure
     _, dcm_BS = structure.principal_inertia()
     c = np.asarray(structure.center_of_mass(), dtype=float)
     rest, moved, elems, owner = [], [], [], []
@@ -187,7 +192,7 @@ def _deformed_nodes(structure, reduced, run) -> tuple[np.ndarray, np.ndarray, np
             np.concatenate(owner))
 
 
-def window_dataset(run, structure, reduced, *, t_start: float, index: int, omega_long, q_long,
+def window_dataset(run, reduced, *, t_start: float, index: int, omega_long, q_long,
                    H_N_long, I_B, display_fraction: float = DISPLAY_FRACTION) -> xr.Dataset:
     """Dataset of a flexible run as a window (times shifted to ``t_start`` since the epoch).
 
@@ -199,7 +204,7 @@ def window_dataset(run, structure, reduced, *, t_start: float, index: int, omega
     their tolerances, solver, dt, the long-horizon state handed over, and
     ``display_deformation_scale``.
     """
-    rest, moved, elems, owner = _deformed_nodes(structure, reduced, run)
+    rest, moved, elems, owner = _deformed_nodes(reduced, run)
     defl = float(np.max(np.linalg.norm(moved - rest[None], axis=2))) if moved.size else 0.0
     size = max((float(np.ptp(rest[owner == k], axis=0).max()) for k in np.unique(owner)), default=1.0)
     scale = display_fraction * size / defl if defl > 0 else 1.0

@@ -40,8 +40,8 @@ def _ledger(out, lines, results):
     s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=STRONG_BW), n_modes=4)
     red = reduce_satellite(s)
     P = body_rate_period(s, W_STRONG)
-    run = run_flexible(s, W_STRONG, t_end=3 * P, settings=FlexibleSettings(dt=0.025), reduced=red,
-                       initial=quasi_static_initial(s, W_STRONG, transient=1, reduced=red))
+    run = run_flexible(red, W_STRONG, t_end=3 * P, settings=FlexibleSettings(dt=0.025),
+                       initial=quasi_static_initial(red, W_STRONG, transient=1))
     fig, ax = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     ax[0].plot(run.t, run.E_diss, label="E_diss (hysteretic)")
     ax[0].plot(run.t, run.energy[0] - run.energy, "--", label="E(0) - E(t)")
@@ -68,13 +68,13 @@ def _ledger(out, lines, results):
 
 
 def _power_and_modes(out, lines, results, fast):
-    s, red = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=STRONG_BW), n_modes=4), None
-    qs = quasi_static_power(s, W_STRONG)
+    s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=STRONG_BW), n_modes=4)
+    qs = quasi_static_power(reduce_satellite(s), W_STRONG)
     rows = []
     for n in ((1, 2, 4, 6) if fast else (1, 2, 4, 6, 8, 10)):
         sn = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=STRONG_BW), n_modes=n)
-        d = dissipated_power(sn, W_STRONG, settings=FlexibleSettings(dt=0.05))
         rn = reduce_satellite(sn)
+        d = dissipated_power(rn, W_STRONG, settings=FlexibleSettings(dt=0.05))
         f = np.sqrt(np.diag(rn.appendages[0].K_red)[2:5]) / (2 * np.pi)
         rows.append((n, d.P_d, d.sigma, d.details["status"], f))
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -131,7 +131,7 @@ def _seed_crosscheck(out, lines, results, fast):
     for P in periods:
         w0 = 2 * np.pi / P
         spc = 800
-        qs = quasi_static_response(s, None, 2 * P, spc, red, rates_S=lambda t: seed_omega(t, w0, SEED_ALPHA),
+        qs = quasi_static_response(red, None, 2 * P, spc, rates_S=lambda t: seed_omega(t, w0, SEED_ALPHA),
                                    period=P)
         i0 = spc
         e_seedkin = float(qs.E_diss[-1] - qs.E_diss[i0])
@@ -141,7 +141,7 @@ def _seed_crosscheck(out, lines, results, fast):
             e_sdof += k * SEED_BW.cycle_energy(X)
             e_sdof_mean += k * _biased_loop_energy(SEED_BW, um, X)
         wB = dcm_BS @ np.array([SEED_ALPHA * w0, 0.0, w0])
-        tf = quasi_static_power(s, wB, reduced=red, steps_per_cycle=400)
+        tf = quasi_static_power(red, wB, steps_per_cycle=400)
         row = {"P": P, "hinge_seed_kinematics": e_seedkin, "hinge_sdof_of_own_history": e_sdof,
                "hinge_sdof_with_mean": e_sdof_mean,
                "hinge_torque_free_per_P": tf.P_d * P, "torque_free_body_period": tf.details["period"]}
@@ -157,8 +157,7 @@ def _seed_crosscheck(out, lines, results, fast):
     if not fast:
         w0 = 2 * np.pi / 600.0
         wB = dcm_BS @ np.array([SEED_ALPHA * w0, 0.0, w0])
-        d = dissipated_power(s, wB, settings=FlexibleSettings(dt=0.2), reduced=red, n_cycles=1,
-                             steps_per_cycle_qs=400)
+        d = dissipated_power(red, wB, settings=FlexibleSettings(dt=0.2), n_cycles=1, steps_per_cycle_qs=400)
         rows[0]["hinge_torque_free_direct_per_P"] = d.P_d * 600.0
         rows[0]["direct_status"] = d.details["status"]
     results["seed_crosscheck"] = rows
@@ -210,24 +209,22 @@ def _major_axis(out, lines, results, fast):
     red = reduce_satellite(s)
     P = body_rate_period(s, W_STRONG)
     rate = float(np.linalg.norm(W_STRONG))
-    w_steady, init, info = steady_spin_state(s, rate, red)
+    w_steady, init, info = steady_spin_state(red, rate)
     ga = FlexibleSettings(dt=0.05)
-    tumble = run_flexible(s, W_STRONG, t_end=2 * P, settings=ga, reduced=red,
-                          initial=quasi_static_initial(s, W_STRONG, transient=1, reduced=red))
+    tumble = run_flexible(red, W_STRONG, t_end=2 * P, settings=ga, initial=quasi_static_initial(red, W_STRONG, transient=1))
     E_t = float(tumble.E_diss[-1])
     w_naive = np.array([0.0, 0.0, rate])
-    naive = run_flexible(s, w_naive, t_end=2 * P, settings=ga, reduced=red,
-                         initial=quasi_static_initial(s, w_naive, transient=0, reduced=red))
+    naive = run_flexible(red, w_naive, t_end=2 * P, settings=ga, initial=quasi_static_initial(red, w_naive, transient=0))
     study = [FlexibleSettings(dt=0.05), FlexibleSettings(dt=0.025)]
     if not fast:
         study += [FlexibleSettings(dt=0.0125), FlexibleSettings(solver="RK44", dt=0.0025)]
     rows = []
     for st in study:
-        r = run_flexible(s, w_steady, t_end=2 * P, settings=st, reduced=red, initial=init)
+        r = run_flexible(red, w_steady, t_end=2 * P, settings=st, initial=init)
         u = r.hinge_angles
         rows.append({"solver": st.solver, "dt": st.dt, "E_diss": float(r.E_diss[-1]), "ratio": float(r.E_diss[-1]) / E_t,
                      "u_ptp": float(np.max(np.ptp(u, axis=0))), "ledger_over_E0": r.ledger_drift(), "status": r.status})
-    u_qs = float(quasi_static_initial(s, w_naive, transient=0, reduced=red)["q"][0][1])
+    u_qs = float(quasi_static_initial(red, w_naive, transient=0)["q"][0][1])
     u_st = float(init["q"][0][1])
     results["major_axis"] = {"steady": rows, "tumble_E_diss": E_t, "naive_E_diss": float(naive.E_diss[-1]),
                              "tilt": info["tilt"], "com_shift": info["com_shift"], "iterations": info["iterations"],
@@ -235,7 +232,7 @@ def _major_axis(out, lines, results, fast):
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.semilogy(tumble.t, np.maximum(tumble.E_diss, 1e-30), label="tumbling (same |omega|)")
     ax.semilogy(naive.t, np.maximum(naive.E_diss, 1e-30), label="spin about the undeformed major axis")
-    r0 = run_flexible(s, w_steady, t_end=2 * P, settings=ga, reduced=red, initial=init)
+    r0 = run_flexible(red, w_steady, t_end=2 * P, settings=ga, initial=init)
     ax.semilogy(r0.t, np.maximum(r0.E_diss, 1e-30), label="steady deformed major-axis spin (GA 0.05 s)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("E_diss [J]")

@@ -122,7 +122,7 @@ def relaxation_exponent(structure, reduced, I_B, periods=(20.0, 14.142, 10.0)):
     w = I_B[2] - I_B[1]
     nodes = I_B[2] - w * np.geomspace(0.6, 0.05, 8)
     Hs = np.sort(I_B[2] * 2 * math.pi / np.asarray(periods))
-    law = build_table(structure, Hs, nodes, TableOptions(steps_per_cycle=300), progress=None, reduced=reduced).law
+    law = build_table(structure, Hs, nodes, TableOptions(steps_per_cycle=300), progress=None).law
     taus = []
     for H in Hs:
         tr = evolve(state_from_invariants(I_B, H, I_B[2] - 0.5 * w), [1.0, 0, 0, 0], I_B, law, 1e9,
@@ -141,9 +141,9 @@ def sam_control(case: Case, structure, reduced, I_B, law, H0, emap, frac=0.93, t
     from spinevo.flexible import FlexibleSettings, run_flexible
     Imax = I_B[2]
     w0 = state_from_invariants(I_B, H0, frac * Imax)
-    init = quasi_static_initial(structure, w0, case.qs_transient, 2000, reduced)
-    run = run_flexible(structure, w0, t_end=t_end, settings=FlexibleSettings(dt=case.dt, ledger_tolerance=1e-3,
-                       momentum_tolerance=1e-3), save_every=5.0, initial=init, reduced=reduced)
+    init = quasi_static_initial(reduced, w0, case.qs_transient, 2000)
+    run = run_flexible(reduced, w0, t_end=t_end, settings=FlexibleSettings(dt=case.dt, ledger_tolerance=1e-3,
+                       momentum_tolerance=1e-3), save_every=5.0, initial=init)
     assert run.ok, f"SAM control run failed: {run.status}: {run.message}"
     H_r, Id_map = emap.rigid(np.linalg.norm(run.H_N, axis=1), run.energy)
     full = evolve(state_from_invariants(I_B, float(H_r[0]), float(Id_map[0])), [1.0, 0, 0, 0], I_B, law, t_end,
@@ -169,9 +169,9 @@ def node_checks(case: Case, structure, reduced, I_B, H0, law_qs, law_qs_node, em
     rows = []
     for f in fracs:
         Id = f * I_B[2]
-        a = node_power(structure, H0, Id, base, reduced=reduced)
-        b = node_power(structure, H0, Id, longer, reduced=reduced)
-        c = node_power(structure, H0, Id, fine, reduced=reduced)
+        a = node_power(reduced, H0, Id, base)
+        b = node_power(reduced, H0, Id, longer)
+        c = node_power(reduced, H0, Id, fine)
         lab = float(emap.rigid(a.H_flex, a.E_flex)[1] / I_B[2])
         rows.append(dict(Id=f, P=a.P_d, ok=a.converged, label_map=lab, label_E=float(a.I_d_label / I_B[2]),
                          label_bus=float(a.I_d_bus_label / I_B[2]), P_longer=b.P_d,
@@ -191,7 +191,7 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     """Run the validation; ``case`` (default: the committed regime) is for scratch studies —
     a non-default case never overwrites the committed REPORT.md / figure."""
     from spinevo.appendage.model import reduce_satellite
-    from spinevo.appendage.quasistatic import first_appendage_frequency, quasi_static_initial
+    from spinevo.appendage.quasistatic import quasi_static_initial
     from spinevo.flexible import FlexibleSettings, run_flexible
 
     out = Path(out) if out is not None else HERE / "output"
@@ -208,10 +208,10 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     H0 = Imax * 2 * math.pi / case.spin_period
     Id0 = Iint - case.lam_depth * (Iint - Imin)
     w0 = state_from_invariants(I_B, H0, Id0)
-    w_mode = first_appendage_frequency(s, red)
+    w_mode = red.first_appendage_frequency
 
     # -- the law, from the same structure; the map between flexible and rigid states ------------
-    emap = equivalent_rigid_map(s, [H0], reduced=red)
+    emap = equivalent_rigid_map(red, [H0])
     grid = id_grid(I_B, fast)
     t_tab = time.perf_counter()
     qs_opts = TableOptions(steps_per_cycle=300 if fast else 600, label="equivalent")
@@ -226,9 +226,9 @@ def main(fast: bool = False, out=None, case: Case | None = None):
 
     # -- direct flexible model -------------------------------------------------------------------
     print(f"loop-closure: direct Exudyn run of {case.t_end:.0f} s (dt = {case.dt} s) ...", file=log, flush=True)
-    init = quasi_static_initial(s, w0, case.qs_transient, 2000, red)
+    init = quasi_static_initial(red, w0, case.qs_transient, 2000)
     settings = FlexibleSettings(dt=case.dt, ledger_tolerance=1e-3, momentum_tolerance=1e-3)
-    run = run_flexible(s, w0, t_end=case.t_end, settings=settings, save_every=5.0, initial=init, reduced=red)
+    run = run_flexible(red, w0, t_end=case.t_end, settings=settings, save_every=5.0, initial=init)
     assert run.ok, f"direct flexible run failed: {run.status}: {run.message}"
     H_flex = np.linalg.norm(run.H_N, axis=1)
     H_r, Id_map = emap.rigid(H_flex, run.energy)

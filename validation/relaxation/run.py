@@ -128,7 +128,7 @@ def bouc_wen_exponent(cache_dir=None):
 
     def build():
         red = reduce_satellite(st)
-        fn = lambda H, Id: quasi_static_power(st, phase0_rates(H, Id, I)[0], reduced=red, steps_per_cycle=400).P_d
+        fn = lambda H, Id: quasi_static_power(red, phase0_rates(H, Id, I)[0], steps_per_cycle=400).P_d
         return TabulatedLaw.from_callable(fn, H_grid, Id_grid, I, digest=st.digest())
 
     law = TabulatedLaw.cached(build, st.digest() + "/relaxation-validation-v2", cache_dir)
