@@ -291,13 +291,14 @@ def node_power(reduced, H: float, I_d: float, options: TableOptions | None = Non
     mean cycle energy of this and of the previous attempt (N/2) agree to ``shakedown_rtol``;
     P_d is the mean of the last ``n_cycles`` cycle energies divided by the body-rate period.
 
-    Direct method: the free-floating Exudyn model starts from the bus rates of the rigid state
-    with its panels on the quasi-static loop after ``options.transient`` shakedown cycles,
-    runs ``direct_discard + n_cycles`` body-rate periods at step ``options.dt``, and P_d is
-    the slope of E_diss + E_visc over the last ``n_cycles`` periods. ``sigma`` combines the
-    cycle-to-cycle scatter and the energy-ledger residual over that window; ``converged`` is
-    False when the run's status is not "ok". The state relaxes during the run (it is labelled
-    by its start), which is why the run is kept short.
+    Direct method: :func:`spinevo.flexible.power.dissipated_power` at the rigid state's bus
+    rates: the free-floating Exudyn model starts with its panels on the quasi-static loop after
+    ``options.transient`` shakedown cycles, runs ``direct_discard + n_cycles`` body-rate periods
+    at step ``options.dt`` (50 saves per period), and P_d is the slope of E_diss + E_visc over
+    the last ``n_cycles`` periods. ``sigma`` combines the cycle-to-cycle scatter and the
+    energy-ledger residual over that window; ``converged`` is False when the run's status is
+    not "ok". The state relaxes during the run (it is labelled by its start), which is why the
+    run is kept short.
     """
     options = TableOptions() if options is None else options
     I_B, dcm_BS = reduced.structure.principal_inertia()
@@ -338,23 +339,15 @@ def _qs_flexible_state(reduced, motion, qs):
 
 
 def _direct_node(reduced, motion, options: TableOptions, ratio: float, period: float) -> NodePower:
-    """Direct Exudyn estimate of one node (see :func:`node_power`, Notes)."""
-    from spinevo.appendage.quasistatic import quasi_static_initial
-    from spinevo.flexible import FlexibleSettings, run_flexible
+    """Direct Exudyn estimate of one node (see :func:`node_power`, Notes), labelled by its run."""
+    from spinevo.flexible import FlexibleSettings, dissipated_power
     omega_B = np.asarray(motion.omega_B(0.0), dtype=float)
     dt = min(0.05, period / 2000) if options.dt is None else float(options.dt)
-    init = quasi_static_initial(reduced, omega_B, options.transient, options.steps_per_cycle)
-    n_run = options.direct_discard + options.n_cycles
-    save = period / 50
-    run = run_flexible(reduced, omega_B, (1.0, 0.0, 0.0, 0.0), n_run * period, FlexibleSettings(dt=dt),
-                       save_every=save, initial=init)
+    est = dissipated_power(reduced, omega_B, settings=FlexibleSettings(dt=dt), n_cycles=options.n_cycles,
+                           transient=options.transient, steps_per_cycle_qs=options.steps_per_cycle,
+                           discard=options.direct_discard, period=period, save_every=period / 50)
+    run, marks = est.details["run"], est.details["marks"]
     E = run.E_diss + run.E_visc
-    marks = [int(np.argmin(np.abs(run.t - (options.direct_discard + k) * period))) for k in range(options.n_cycles + 1)]
-    win = float(run.t[marks[-1]] - run.t[marks[0]])
-    P = float((E[marks[-1]] - E[marks[0]]) / win)
-    e_cyc = np.diff(E[marks]) / period
-    scatter = float(np.std(e_cyc, ddof=1) / math.sqrt(e_cyc.size)) if e_cyc.size > 1 else 0.0
-    ledger = float(np.max(np.abs(run.ledger[marks[0]:marks[-1] + 1] - run.ledger[marks[0]]))) / win
     H, I_d = float(motion.H), float(motion.I_d)
     T_node = H**2 / (2.0 * I_d)
     window = slice(marks[0], marks[-1] + 1)
@@ -362,7 +355,7 @@ def _direct_node(reduced, motion, options: TableOptions, ratio: float, period: f
     I_B = np.asarray(motion.I_B, dtype=float)
     w = run.omega_B[window]
     bus = float(np.mean(np.einsum("ni,i,ni->n", w, I_B**2, w) / np.einsum("ni,i,ni->n", w, I_B, w)))
-    return NodePower(max(P, 0.0), math.hypot(scatter, ledger), ratio, options.transient, run.status == "ok", period,
+    return NodePower(max(est.P_d, 0.0), est.sigma, ratio, options.transient, run.status == "ok", period,
                      label, bus, float(np.mean(np.linalg.norm(run.H_N[window], axis=1))),
                      float(np.mean(run.energy[window])))
 
