@@ -26,6 +26,7 @@ import numba
 import numpy as np
 
 from spinevo.errors import ParameterError, check
+from spinevo.files import atomic_write
 
 __all__ = [
     "DissipationLaw",
@@ -441,11 +442,9 @@ class TabulatedLaw:
         """Write the table to ``path`` (.npz)."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.name + ".tmp.npz")
-        np.savez(tmp, H_grid=self.H_grid, Id_grid=self.Id_grid, P_table=self.P_table, I_B=self.I_B,
-                 digest=np.array(self.digest))
-        os.replace(tmp, path)
-        return path
+        return atomic_write(path, lambda tmp: np.savez(
+            tmp, H_grid=self.H_grid, Id_grid=self.Id_grid, P_table=self.P_table, I_B=self.I_B,
+            digest=np.array(self.digest)), tmp_suffix=".tmp.npz")
 
     @classmethod
     def load(cls, path) -> "TabulatedLaw":

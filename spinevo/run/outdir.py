@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from spinevo.errors import SpinevoError
+from spinevo.files import atomic_write_text
 
 CHECKPOINT_FORMAT = 1
 
@@ -102,9 +103,7 @@ class Checkpoint:
     def save(self, path: Path) -> None:
         data = {"format": CHECKPOINT_FORMAT, **self.__dict__,
                 "omega_BN_B": list(self.omega_BN_B), "q_BN": list(self.q_BN)}
-        tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(json.dumps(data, indent=2))
-        os.replace(tmp, path)
+        atomic_write_text(path, json.dumps(data, indent=2))
 
     @classmethod
     def load(cls, path: Path) -> "Checkpoint":
