@@ -43,6 +43,7 @@ import numpy as np
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from spinevo.errors import check
+from spinevo.hysteresis.boucwen import admissibility_violation
 from spinevo.hysteresis.n1 import dissipated_increment, increment_n1
 
 __all__ = ["HingeSpec", "HingeBank", "symbolic_increment"]
@@ -192,5 +193,5 @@ def check_bouc_wen_for_solver(bw, where: str) -> None:
     """The in-solver law needs n = 1 (exact increment) and an admissible set."""
     check(float(bw.n) == 1.0, f"{where}.bouc_wen.n", bw.n,
           "n = 1 (the in-solver hysteresis uses the exact n = 1 increment)")
-    check(bw.beta + bw.gamma > 0 and bw.beta - bw.gamma >= 0 and bw.A > 0, f"{where}.bouc_wen",
+    check(admissibility_violation(bw.beta, bw.gamma) is None and bw.A > 0, f"{where}.bouc_wen",
           (bw.beta, bw.gamma, bw.A), "an admissible set: A > 0, beta + gamma > 0, beta >= gamma")

@@ -146,6 +146,20 @@ NORMALISATION_TOL = 1e-12
 
 
 
+def admissibility_violation(beta: float, gamma: float) -> tuple[str, float] | None:
+    """The first condition for bounded hysteresis that (beta, gamma) violate, else None.
+
+    The conditions are beta + gamma > 0 and beta - gamma >= 0 (Ikhouane, Mañosa & Rodellar 2007;
+    Ismail, Ikhouane & Rodellar 2009, §4); a violation is returned as ``(quantity, value)``, e.g.
+    ``("beta - gamma", -0.5)``, for the caller to word in its own context. NaN violates.
+    """
+    if not beta + gamma > 0.0:
+        return "beta + gamma", beta + gamma
+    if not beta - gamma >= 0.0:
+        return "beta - gamma", beta - gamma
+    return None
+
+
 def _as_float_array(x, name):
     arr = np.asarray(x, dtype=float)
     check(bool(np.all(np.isfinite(arr))), name, x, "finite values")
@@ -214,12 +228,14 @@ class BoucWen:
         check(self.n >= 1.0, "n", self.n, "n >= 1 (sharpness of yield)")
         check(self.u_y > 0.0, "u_y", self.u_y, "u_y > 0 (yield scale in units of u)")
         ref = "for bounded z (Ikhouane, Mañosa & Rodellar 2007; Ismail et al. 2009)"
-        check(self.beta > 0.0, "beta", self.beta,
-              f"beta > 0, implied by beta + gamma > 0 and beta - gamma >= 0 {ref}")
-        check(self.beta + self.gamma > 0.0, "beta + gamma", self.beta + self.gamma,
-              f"beta + gamma > 0 {ref} (beta = {self.beta!r}, gamma = {self.gamma!r})")
-        check(self.beta - self.gamma >= 0.0, "beta - gamma", self.beta - self.gamma,
-              f"beta - gamma >= 0 {ref} (beta = {self.beta!r}, gamma = {self.gamma!r})")
+        violated = admissibility_violation(self.beta, self.gamma)
+        if violated is not None:
+            check(self.beta > 0.0, "beta", self.beta,
+                  f"beta > 0, implied by beta + gamma > 0 and beta - gamma >= 0 {ref}")
+            quantity, value = violated
+            condition = {"beta + gamma": "beta + gamma > 0", "beta - gamma": "beta - gamma >= 0"}[quantity]
+            check(False, quantity, value,
+                  f"{condition} {ref} (beta = {self.beta!r}, gamma = {self.gamma!r})")
         check(isinstance(self.normalised, (bool, np.bool_)), "normalised", self.normalised,
               "True or False")
         if self.normalised:

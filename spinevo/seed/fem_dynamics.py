@@ -38,6 +38,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from spinevo.errors import check
+from spinevo.hysteresis.boucwen import admissibility_violation
 from spinevo.hysteresis.n1 import increment_n1_array
 
 
@@ -74,9 +75,11 @@ class HystereticFEM:
             check(bool(np.all(np.isfinite(mat))), name, "non-finite entries", "finite matrix")
         check(0.0 < self.a <= 1.0, "a", self.a, "0 < a <= 1")
         check(self.A > 0, "A", self.A, "A > 0")
-        check(self.beta + self.gamma > 0, "beta + gamma", self.beta + self.gamma, "> 0 (bounded z)")
-        check(self.beta - self.gamma >= 0, "beta - gamma", self.beta - self.gamma,
-              ">= 0 (the exact n = 1 increment assumes unloading toward zero)")
+        violated = admissibility_violation(self.beta, self.gamma)
+        if violated is not None:
+            quantity, value = violated
+            check(False, quantity, value, {"beta + gamma": "> 0 (bounded z)", "beta - gamma":
+                  ">= 0 (the exact n = 1 increment assumes unloading toward zero)"}[quantity])
         uy = np.broadcast_to(np.asarray(self.u_y, dtype=float), (n,))
         check(bool(np.all(uy > 0)), "u_y", self.u_y, "yield scale > 0")
 
