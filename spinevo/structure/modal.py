@@ -15,10 +15,14 @@ import scipy.linalg
 
 from spinevo.errors import check
 
-__all__ = ["ModalResult", "modal_analysis", "count_rigid_body_modes", "RIGID_MODE_RTOL"]
+__all__ = ["ModalResult", "modal_analysis", "count_rigid_body_modes", "RIGID_MODE_RTOL", "RIGID_MODE_GAP"]
 
 RIGID_MODE_RTOL = 1.0e-12
-"""Eigenvalues omega^2 below RIGID_MODE_RTOL * max|omega^2| count as rigid-body (zero) modes."""
+"""Eigenvalues omega^2 below RIGID_MODE_RTOL * max|omega^2| are candidates for rigid-body (zero) modes."""
+
+#: Smallest ratio between the first elastic and the last rigid |omega^2| (round-off vs physics: the
+#: rigid ones sit at ~n eps max|omega^2|; consecutive elastic modes differ by factors < ~1e2).
+RIGID_MODE_GAP = 1.0e3
 
 
 @dataclass(frozen=True, eq=False)
@@ -127,9 +131,24 @@ def modal_analysis(K, M, fixed_dofs=(), n_modes: int | None = None) -> ModalResu
 
 
 def count_rigid_body_modes(result: ModalResult, rtol: float = RIGID_MODE_RTOL) -> int:
-    """Number of modes with |omega^2| <= rtol * max|omega^2| (zero-energy modes).
+    """Number of zero-energy (rigid-body) modes of a free structure.
 
-    Meaningful only if ``result`` holds all modes (the maximum sets the scale).
+    A zero-energy mode's computed |omega^2| is round-off, which scales with the largest
+    eigenvalue; an elastic one is physics, which does not. So the candidates are the modes with
+    |omega^2| <= ``rtol`` max|omega^2|, and the rigid ones are those below the largest gap
+    (a ratio of at least :data:`RIGID_MODE_GAP`) among the candidates and the next mode: a fine
+    mesh (e.g. a 1.05-m strip at 200 elements) lifts max|omega^2| so far that its first elastic
+    mode is also a candidate, but it sits above the gap. No gap that large means no rigid mode.
+
+    Meaningful only if ``result`` holds all modes (the maximum sets the round-off scale).
     """
-    lam = np.abs(result.eigenvalues)
-    return int(np.count_nonzero(lam <= rtol * lam.max()))
+    lam = np.sort(np.abs(result.eigenvalues))
+    k = int(np.count_nonzero(lam <= rtol * lam.max()))
+    if k == 0:
+        return 0
+    head = lam[:min(k + 1, lam.size)]
+    if head.size == 1:
+        return 1
+    ratios = head[1:] / np.maximum(head[:-1], np.finfo(float).tiny * max(lam.max(), 1.0))
+    i = int(np.argmax(ratios))
+    return i + 1 if ratios[i] >= RIGID_MODE_GAP else 0
