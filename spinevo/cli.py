@@ -265,6 +265,7 @@ def _finished(out: Path) -> bool:
 
 def _check(args: argparse.Namespace) -> int:
     """Validate scenario files without running them: one line each, exit 2 if any is invalid."""
+    from spinevo.run import assembly
     from spinevo.scenario import load_scenario
 
     bad = 0
@@ -275,18 +276,20 @@ def _check(args: argparse.Namespace) -> int:
             bad += 1
             print(f"spinevo: error: {exc}", file=sys.stderr)
             continue
-        settings = sc.solver_settings()
+        settings = assembly.solver_settings(sc)
         horizon = float(_save_horizon(sc))
         from spinevo.units import time_unit
 
         unit, f = time_unit(horizon)
-        print(f"{path}: ok — {getattr(sc, 'name', '') or Path(path).stem}, digest {str(sc.digest)[:16]}…, "
+        print(f"{path}: ok — {sc.name or Path(path).stem}, digest {str(sc.digest)[:16]}…, "
               f"method {settings.method}, horizon {horizon / f:.4g} {unit}")
     return 2 if bad else 0
 
 
 def _save_horizon(sc) -> float:
-    ts = sc.save_times()
+    from spinevo.run import assembly
+
+    ts = assembly.save_times(sc)
     return float(ts[-1]) if len(ts) else 0.0
 
 

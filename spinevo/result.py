@@ -22,7 +22,6 @@ completed chunk readable (:func:`load_chunks`).
 from __future__ import annotations
 
 import json
-import os
 from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -31,6 +30,7 @@ import numpy as np
 import xarray as xr
 
 from spinevo.errors import SpinevoError
+from spinevo.files import atomic_write, atomic_write_text
 
 #: Integer codes of the rotation regime stored in the ``regime`` variable (CF flag convention).
 REGIME_CODES = {"principal": 0, "LAM": 1, "SAM": 2, "separatrix": 3}
@@ -176,7 +176,7 @@ class Result:
     provenance: dict = field(default_factory=dict)
 
     @classmethod
-    def from_trajectory(cls, traj, I_B, *, scenario=None, t=None, E_diss_offset: float = 0.0,
+    def from_trajectory(cls, traj, I_B, *, scenario=None, settings=None, t=None, E_diss_offset: float = 0.0,
                         extra_provenance: dict | None = None) -> "Result":
         """Build a Result from an integrator trajectory.
 
@@ -187,7 +187,10 @@ class Result:
         I_B : (3,) array, kg m2
             Principal inertias used for the integration.
         scenario : spinevo.scenario.Scenario, optional
-            Supplies the digest, name and epoch recorded in the provenance.
+            Supplies the digest, name and epoch recorded in the provenance (any object with
+            ``digest``, ``name`` and ``epoch_utc``).
+        settings : spinevo.evolve.SolverSettings, optional
+            The integrator settings, recorded as ``solver_settings``.
         t : (N,) array, s, optional
             Times to record instead of ``traj.t`` (a chunked run integrates each chunk from zero
             and records the scenario's own save times, so chunk boundaries do not add rounding).
@@ -207,6 +210,8 @@ class Result:
         prov["solver_stats"] = _jsonable(stats)
         if scenario is not None:
             prov.update(scenario_provenance(scenario))
+        if settings is not None:
+            prov["solver_settings"] = _jsonable(settings)
         prov.update(extra_provenance or {})
         return cls(ds, str(traj.status), str(traj.message), prov)
 
@@ -237,7 +242,7 @@ class Result:
         path.parent.mkdir(parents=True, exist_ok=True)
         write_netcdf(self.to_dataset(), path)
         volatile = {k: self.provenance[k] for k in VOLATILE_KEYS if k in self.provenance}
-        _atomic_write_text(path.with_suffix(".run.json"), json.dumps(_jsonable(volatile), indent=2))
+        atomic_write_text(path.with_suffix(".run.json"), json.dumps(_jsonable(volatile), indent=2))
         return path
 
     @classmethod
@@ -265,16 +270,9 @@ class Result:
 
 
 def scenario_provenance(scenario) -> dict:
-    """Digest, name, epoch and solver settings of a scenario, as plain JSON values."""
-    prov = {
-        "scenario_digest": str(getattr(scenario, "digest", "")),
-        "scenario_name": str(getattr(scenario, "name", "")),
-        "epoch_utc": getattr(scenario, "epoch_utc", None),
-    }
-    settings = getattr(scenario, "solver_settings", None)
-    if callable(settings):
-        prov["solver_settings"] = _jsonable(settings())
-    return prov
+    """Digest, name and epoch of a scenario, as plain JSON values."""
+    return {"scenario_digest": str(scenario.digest), "scenario_name": str(scenario.name),
+            "epoch_utc": scenario.epoch_utc}
 
 
 def display_geometry(structure) -> dict:
@@ -303,21 +301,12 @@ def display_geometry(structure) -> dict:
     }
 
 
-def _atomic_write_text(path: Path, text: str) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
 def write_netcdf(ds: xr.Dataset, path) -> None:
     """Write ``ds`` to ``path`` through a temporary file and an atomic rename.
 
     A crash during the write leaves either the previous file or none, never a truncated one.
     """
-    path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    ds.to_netcdf(tmp, engine=_ENGINE)
-    os.replace(tmp, path)
+    atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine=_ENGINE))
 
 
 def stack(results: list[Result], *, status: str | None = None, message: str | None = None) -> Result:

@@ -420,14 +420,16 @@ def test_cost_estimate_predicts_the_steps_of_a_real_run(reference):
     (|omega| changes by sqrt(I_max/I_min)-order factors as the tumble relaxes, which the estimate
     ignores)."""
     from spinevo.evolve.cost import estimate_cost
-    from spinevo.run.runner import _save_times, chunk_slices, default_saves_per_chunk
+    from spinevo.run import assembly
+    from spinevo.run.runner import chunk_slices, default_saves_per_chunk
     from spinevo.scenario import load_scenario
 
     sc_path, ref_out, _ = reference
     sc = load_scenario(sc_path)
-    ts = _save_times(sc)
+    ts = assembly.save_times(sc)
     slices = chunk_slices(ts.size, default_saves_per_chunk(ts.size))
-    est = estimate_cost(sc.initial_state()[0], sc.I_B, sc.dissipation_law(), sc.solver_settings(), ts, slices)
+    est = estimate_cost(sc.initial_state()[0], sc.I_B, assembly.dissipation_law(sc), assembly.solver_settings(sc),
+                        ts, slices)
     prov = Result.load(ref_out / "result.nc").provenance
     actual = float(prov["solver_stats"]["n_steps"]) if "solver_stats" in prov else float(prov["n_steps"])
     assert 0.5 < est.steps / actual < 2.0, (est.steps, actual)

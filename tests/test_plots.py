@@ -5,9 +5,10 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
+from conftest import I_TEST, synthetic_evolve, synthetic_result
 from numpy.testing import assert_allclose
-from test_result import I_TEST, synthetic_evolve, synthetic_result
 
+from spinevo.dissipation.laws import ViscousNutationLaw
 from spinevo.units import time_unit
 from spinevo.view.plots import STANDARD_PLOTS, reference_polhode, write_standard_plots
 
@@ -36,7 +37,7 @@ def test_reference_polhode_circulates_about_the_right_axis():
 def test_torque_free_run_stays_on_its_reference_polhode():
     """Without dissipation H_B/|H| of an integrated run lies on the analytic curve of its I_d."""
     omega0 = np.array([0.5, 0.05, 0.3])
-    traj = synthetic_evolve(omega0, np.array([1.0, 0, 0, 0]), I_TEST, 0.0, 200.0, None,
+    traj = synthetic_evolve(omega0, np.array([1.0, 0, 0, 0]), I_TEST, ViscousNutationLaw(0.0), 200.0, None,
                             t_save=np.linspace(0.0, 200.0, 101))
     H = traj.omega_BN_B * I_TEST
     h = H / np.linalg.norm(H, axis=1, keepdims=True)

@@ -1,98 +1,21 @@
 """Result: derived time series, CF attributes, netCDF round trip, reproducible files, chunk stacking.
 
-The trajectories here come from :func:`synthetic_evolve`, an independent scipy (DOP853)
-integration of Euler's equations with the DESIGN §6 energy sink and a viscous law
-P_d = κ θ², written in this file so the Result layer is tested without the project's integrator.
-Other test modules of the runner engineer import it from here.
+The trajectories here come from ``conftest.synthetic_evolve``, an independent scipy (DOP853)
+integration of Euler's equations with the energy sink and a viscous law P_d = κ θ², so the
+Result layer is tested without the project's integrator.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from types import SimpleNamespace
-
 import numpy as np
 import pytest
 import xarray as xr
+from conftest import I_TEST, FakeScenario, synthetic_result
 from numpy.testing import assert_allclose
-from scipy.integrate import solve_ivp
 
-from spinevo.result import REGIME_CODES, VOLATILE_KEYS, Result, derived_dataset, load_chunks, stack
-from spinevo.rigid.euler import angular_momentum_B, kinetic_energy, nutation_angle
-from spinevo.rotations import quat_to_dcm
-
-I_TEST = np.array([600.0, 800.0, 1000.0])  # kg m^2, triaxial, satisfies the triangle inequality
-KAPPA = 0.3  # W rad^-2: this LAM tumbler crosses the separatrix and reaches I_d > 0.99 I_max in 400 s
-
-
-def _quat_rate(q, w):
-    """q̇ = ½ q ⊗ (0, ω_B) for the scalar-first q_BN (Schaub & Junkins 2018 eq. 3.104)."""
-    return 0.5 * np.array([-q[1:] @ w, *(q[0] * w + np.cross(q[1:], w))])
-
-
-def _sink_rhs(t, y, I_B, kappa, major):
-    """Euler + kinematics + energy sink; plain numpy (the checked library functions are slower)."""
-    omega, q = y[:3], y[3:7]
-    H_B = I_B * omega
-    H2 = H_B @ H_B
-    theta = np.arccos(min(1.0, abs(H_B[major]) / np.sqrt(H2)))
-    P = kappa * theta**2
-    denom = (omega @ omega) * H2 - (H_B @ omega) ** 2
-    tau = -(P / denom) * (omega * H2 - H_B * (H_B @ omega)) if denom > 1e-300 else np.zeros(3)
-    delta = np.cross(tau, H_B) / H2
-    omega_dot = (np.cross(H_B, omega) + tau) / I_B
-    return np.concatenate([omega_dot, _quat_rate(q, omega + delta), [P]])
-
-
-def synthetic_evolve(omega0_B, q0_BN, I_B, law, t_end, settings, *, t_save=None, external_torque=None):
-    """Stand-in with the contract of ``spinevo.evolve.evolve`` (``law`` = κ in W/rad^2)."""
-    I_B = np.asarray(I_B, dtype=float)
-    t_save = np.linspace(0.0, t_end, 11) if t_save is None else np.asarray(t_save, dtype=float)
-    y0 = np.concatenate([omega0_B, q0_BN, [0.0]])
-    sol = solve_ivp(_sink_rhs, (0.0, t_end), y0, method="DOP853", t_eval=t_save, rtol=1e-10,
-                    atol=1e-12, args=(I_B, float(law), int(np.argmax(I_B))))
-    omega, q = sol.y[:3].T, sol.y[3:7].T
-    q = q / np.linalg.norm(q, axis=1, keepdims=True)
-    theta = nutation_angle(omega, I_B)
-    H_N = np.einsum("nji,nj->ni", quat_to_dcm(q), angular_momentum_B(omega, I_B))
-    return SimpleNamespace(t=sol.t, omega_BN_B=omega, q_BN=q, P_d=float(law) * theta**2,
-                           E_diss=sol.y[7], H_N=H_N, status="ok" if sol.success else "error",
-                           message=sol.message, stats={"n_steps": int(sol.nfev), "wall_s": 0.123})
-
-
-@dataclass(frozen=True)
-class FakeScenario:
-    """Duck-typed stand-in for ``spinevo.scenario.Scenario`` (the attributes the runner reads)."""
-
-    name: str = "synthetic"
-    digest: str = "0" * 64
-    I_B: tuple = tuple(I_TEST)
-    omega0: tuple = (0.5, 0.05, 0.3)
-    t_end: float = 400.0
-    n_save: int = 41
-    kappa: float = KAPPA
-    epoch_utc: str | None = "2014-06-01T00:00:00Z"
-    source_file: str | None = None
-    output: dict = field(default_factory=dict)
-
-    def initial_state(self):
-        return np.array(self.omega0), np.array([1.0, 0.0, 0.0, 0.0])
-
-    def save_times(self):
-        return np.linspace(0.0, self.t_end, self.n_save)
-
-    def dissipation_law(self):
-        return self.kappa
-
-    def solver_settings(self):
-        return {"method": "synthetic-dop853", "rtol": 1e-10}
-
-
-def synthetic_result(n: int = 41, t_end: float = 400.0) -> Result:
-    sc = FakeScenario(t_end=t_end, n_save=n)
-    omega0, q0 = sc.initial_state()
-    traj = synthetic_evolve(omega0, q0, I_TEST, KAPPA, t_end, None, t_save=sc.save_times())
-    return Result.from_trajectory(traj, I_TEST, scenario=sc)
+from spinevo.result import REGIME_CODES, VOLATILE_KEYS, Result, _jsonable, derived_dataset, load_chunks, stack
+from spinevo.rigid.euler import kinetic_energy
+from spinevo.run.assembly import solver_settings
 
 
 @pytest.fixture(scope="module")
@@ -134,7 +57,8 @@ def test_netcdf_round_trip_is_identical(result, tmp_path):
     xr.testing.assert_identical(result.dataset, back.dataset)
     assert back.status == result.status
     assert back.provenance["scenario_digest"] == result.provenance["scenario_digest"]
-    assert back.provenance["solver_settings"] == {"method": "synthetic-dop853", "rtol": 1e-10}
+    assert back.provenance["solver_settings"] == _jsonable(solver_settings(FakeScenario()))
+    assert back.provenance["solver_settings"]["rtol"] == 1e-10
 
 
 def test_volatile_provenance_stays_out_of_the_file(result, tmp_path):

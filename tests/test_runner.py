@@ -1,8 +1,8 @@
 """The chunked runner: files written, invariants across chunk boundaries, interrupt + resume, CLI.
 
 Most tests drive :func:`spinevo.run.runner.run_scenario` with the independent scipy integrator and
-duck-typed scenario of ``test_result.py`` (monkeypatched in as the integrator), so the runner's
-bookkeeping is checked on its own; the end-to-end tests use the shipped demo scenario and the
+the fake scenario of ``conftest.py`` (passed as ``integrate``), so the runner's bookkeeping is
+checked on its own; the end-to-end tests use the shipped demo scenario and the
 project's integrator.
 """
 
@@ -16,9 +16,10 @@ import numpy as np
 import pytest
 import xarray as xr
 from numpy.testing import assert_allclose
-from test_result import FakeScenario, synthetic_evolve
+from conftest import FakeScenario, synthetic_evolve
 
 import spinevo.run.runner as runner
+from spinevo.run import assembly
 from spinevo.errors import SpinevoError
 from spinevo.result import Result
 from spinevo.run.progress import ChunkProgress, ProgressPrinter
@@ -28,8 +29,7 @@ REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture
-def synthetic(monkeypatch):
-    monkeypatch.setattr(runner, "_evolve", lambda: synthetic_evolve)
+def synthetic():
     return FakeScenario()
 
 
@@ -38,15 +38,15 @@ def _run(sc, out, **kw):
     kw.setdefault("summary", False)
     kw.setdefault("saves_per_chunk", 8)
     kw.setdefault("plots", False)  # figures are checked once, on the module-wide full run
+    if not isinstance(sc, (str, Path)):
+        kw.setdefault("integrate", synthetic_evolve)  # the fake scenario runs on the fake integrator
     return runner.run_scenario(sc, out, **kw)
 
 
 @pytest.fixture(scope="module")
 def full_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("full")
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(runner, "_evolve", lambda: synthetic_evolve)
-        return _run(FakeScenario(), out, plots=True), out
+    return _run(FakeScenario(), out, plots=True), out
 
 
 def test_chunk_slices_cover_every_save_once():
@@ -62,7 +62,7 @@ def test_run_writes_netcdf_with_units_and_attributes(full_run):
     result, out = full_run
     back = Result.load(out / "result.nc")
     ds = back.dataset
-    assert_allclose(ds["time"].values, FakeScenario().save_times(), rtol=0)  # exactly the save times
+    assert_allclose(ds["time"].values, assembly.save_times(FakeScenario()), rtol=0)  # exactly the save times
     units = {"q_BN": "1", "omega_BN_B": "rad s-1", "H_N": "N m s", "T": "J", "I_d": "kg m2",
              "nutation_angle": "rad", "P_d": "W", "E_diss": "J", "period_omega": "s",
              "period_precession": "s", "E_over_E0": "1"}
@@ -109,10 +109,8 @@ def interrupted(tmp_path_factory):
         if p.chunk == 2:
             raise KeyboardInterrupt
 
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(runner, "_evolve", lambda: synthetic_evolve)
-        with pytest.raises(KeyboardInterrupt):
-            _run(FakeScenario(), out, progress=hook)
+    with pytest.raises(KeyboardInterrupt):
+        _run(FakeScenario(), out, progress=hook)
     return out
 
 
@@ -232,7 +230,7 @@ def test_demo_result_variables_units_and_provenance(demo_run):
     sc = load_scenario(DEMO)
     ds = back.dataset
     assert back.status == "ok"
-    assert_allclose(ds["time"].values, sc.save_times(), rtol=0)  # exactly the scenario's save times
+    assert_allclose(ds["time"].values, assembly.save_times(sc), rtol=0)  # exactly the scenario's save times
     assert ds["q_BN"].dims == ("time", "quat") and list(ds["quat"].values) == ["w", "x", "y", "z"]
     assert ds["omega_BN_B"].attrs["units"] == "rad s-1" and ds["P_d"].attrs["units"] == "W"
     assert back.provenance["scenario_digest"] == sc.digest
@@ -307,20 +305,18 @@ def _failing_after(n_ok: int, *, status=None):
     return evolve
 
 
-def test_integrator_exception_leaves_partial_result(monkeypatch, tmp_path):
+def test_integrator_exception_leaves_partial_result(tmp_path):
     """An exception in chunk 2 is re-raised after a partial result (status 'error') is written."""
-    monkeypatch.setattr(runner, "_evolve", lambda: _failing_after(2))
     with pytest.raises(FloatingPointError):
-        _run(FakeScenario(), tmp_path)
+        _run(FakeScenario(), tmp_path, integrate=_failing_after(2))
     part = Result.load(tmp_path / "result.nc")
     assert part.status == "error" and "FloatingPointError" in part.message and "--resume" in part.message
     assert part.dataset.sizes["time"] == 2 * 8 + 1
 
 
-def test_integrator_status_is_reported_not_raised(monkeypatch, tmp_path):
+def test_integrator_status_is_reported_not_raised(tmp_path):
     """A chunk returning status 'max_steps' ends the run with that status and its message."""
-    monkeypatch.setattr(runner, "_evolve", lambda: _failing_after(1, status="max_steps"))
-    res = _run(FakeScenario(), tmp_path)
+    res = _run(FakeScenario(), tmp_path, integrate=_failing_after(1, status="max_steps"))
     assert res.status == "max_steps" and "step budget exhausted" in res.message
     assert Result.load(tmp_path / "result.nc").status == "max_steps"
 
@@ -348,19 +344,18 @@ def test_cli_stream_without_viewer_is_one_warning_line(demo_run, capsys):
     assert len(err) == 1 and err[0].startswith("spinevo: warning: no Rerun viewer listening")
 
 
-def test_bouc_wen_table_build_is_announced_before_it_starts(synthetic, tmp_path, capsys):
-    """A 'building Bouc–Wen dissipation table' line reaches stderr before dissipation_law() runs."""
+def test_bouc_wen_table_build_is_announced_before_it_starts(monkeypatch, tmp_path, capsys):
+    """A 'building Bouc–Wen dissipation table' line reaches stderr before the table is built."""
     import sys
-    from types import SimpleNamespace
 
-    class BoucWen(FakeScenario):
-        dissipation = SimpleNamespace(law="bouc_wen")
+    from spinevo.dissipation.laws import ViscousNutationLaw
 
-        def dissipation_law(self):
-            print("<table build>", file=sys.stderr)
-            return super().dissipation_law()
+    def table(scn, *, progress=sys.stderr):
+        print("<table build>", file=sys.stderr)
+        return ViscousNutationLaw(scn.kappa)
 
-    _run(BoucWen(), tmp_path, progress=lambda p: None)
+    monkeypatch.setattr(assembly, "bouc_wen_law", table)
+    _run(FakeScenario(law="bouc_wen"), tmp_path, progress=lambda p: None)
     err = capsys.readouterr().err
     assert "building Bouc–Wen dissipation table (cached)" in err
     assert err.index("building Bouc–Wen") < err.index("<table build>")

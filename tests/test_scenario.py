@@ -19,9 +19,10 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from spinevo.errors import SpinevoError
+from spinevo.run import assembly
+from spinevo.run.assembly import table_grid
 from spinevo.scenario import ScenarioError, load_scenario, reference_markdown, scenario_from_dict
 from spinevo.scenario.initial import initial_omega, separatrix_sin2
-from spinevo.scenario.model import table_grid
 from spinevo.scenario.schema import BEGIN_MARK, END_MARK, KEYS
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -93,8 +94,8 @@ def test_demo_relaxes_from_lam_to_major_axis_spin():
     from spinevo.evolve import evolve
     scn = load_scenario(SCENARIOS / "demo.toml")
     omega, q = scn.initial_state()
-    traj = evolve(omega, q, scn.I_B, scn.dissipation_law(), scn.t_end, scn.solver_settings(),
-                  t_save=scn.save_times())
+    traj = evolve(omega, q, scn.I_B, assembly.dissipation_law(scn), scn.t_end, assembly.solver_settings(scn),
+                  t_save=assembly.save_times(scn))
     assert traj.status == "ok", traj.message
     I = scn.I_B
     Id = np.sum((I * traj.omega_BN_B) ** 2, axis=1) / np.sum(I * traj.omega_BN_B**2, axis=1)
@@ -106,8 +107,8 @@ def _evolve_Id(scn, **overrides):
     from spinevo.evolve import evolve
     scn = scn.with_overrides(overrides) if overrides else scn
     omega, q = scn.initial_state()
-    traj = evolve(omega, q, scn.I_B, scn.dissipation_law(), scn.t_end, scn.solver_settings(),
-                  t_save=scn.save_times())
+    traj = evolve(omega, q, scn.I_B, assembly.dissipation_law(scn), scn.t_end, assembly.solver_settings(scn),
+                  t_save=assembly.save_times(scn))
     assert traj.status == "ok", traj.message
     I = scn.I_B
     w = traj.omega_BN_B
@@ -579,12 +580,50 @@ def test_scenario_is_frozen():
     assert scenario_from_dict(scn.to_dict()).digest == digest
 
 
+def test_checks_only_check_and_the_loader_fills_the_defaults():
+    """validate_raw fills the conditional defaults (law parameter, save_every); check_consistency
+    leaves the content as it found it."""
+    import copy
+
+    from spinevo.scenario.checks import check_consistency
+    from spinevo.scenario.loader import read_layers, validate_raw
+
+    for name, filled in (("goes8_detumble.toml", ("dissipation", "table_points")),
+                         ("demo.toml", ("solver", "save_every"))):
+        raw, prov = read_layers(SCENARIOS / name)
+        table, key = filled
+        for spelling in [k for k in raw[table] if k.startswith(key)]:
+            del raw[table][spelling]  # the file's own value: the default must come from the loader
+        content, origins = validate_raw(raw, prov, name)
+        assert content[table][key] == {"table_points": 6, "save_every": content["solver"]["horizon"] / 1000}[key]
+        before = copy.deepcopy(content)
+        check_consistency(content, origins, name)
+        assert content == before
+
+
+def test_one_admissibility_rule_behind_every_bouc_wen_check():
+    """The scenario check, BoucWen and the in-solver check refuse the same (beta, gamma) pairs,
+    through spinevo.hysteresis.boucwen.admissibility_violation."""
+    from spinevo.errors import ParameterError
+    from spinevo.hysteresis.boucwen import BoucWen, admissibility_violation
+
+    assert admissibility_violation(5.0, -4.0) is None
+    assert admissibility_violation(0.5, 0.7) == ("beta - gamma", pytest.approx(-0.2))
+    assert admissibility_violation(-1.0, 0.5)[0] == "beta + gamma"
+    assert admissibility_violation(float("nan"), 0.0) is not None
+    base = load_scenario(SCENARIOS / "seed_symmetric_600s.toml")
+    with pytest.raises(ScenarioError, match="admissible Bouc-Wen pair"):
+        base.with_overrides({"satellite.joint.bouc_wen.beta": 0.5, "satellite.joint.bouc_wen.gamma": 0.7})
+    with pytest.raises(ParameterError, match="beta - gamma >= 0"):
+        BoucWen(1.0, 0.5, 0.7)
+
+
 def test_save_times_span_horizon():
     scn = load_scenario(SCENARIOS / "demo.toml")
-    t = scn.save_times()
+    t = assembly.save_times(scn)
     assert t[0] == 0.0 and t[-1] == scn.t_end and len(t) == 481
     assert_allclose(np.diff(t), 60.0, rtol=1e-12)  # multiples of save_every
-    odd = scn.with_overrides({"solver.save_every": 7000.0}).save_times()
+    odd = assembly.save_times(scn.with_overrides({"solver.save_every": 7000.0}))
     assert odd.tolist() == [0.0, 7000.0, 14000.0, 21000.0, 28000.0, 28800.0]
 
 
@@ -595,19 +634,19 @@ def test_relaxation_time_calibration_matches_formula():
     scn = load_scenario(SCENARIOS / "demo.toml")
     omega, _ = scn.initial_state()
     H2 = np.sum((scn.I_B * omega) ** 2)
-    assert_allclose(scn.dissipation_law().kappa, H2 * (200 - 150) / (3600 * 200 * 150),
+    assert_allclose(assembly.dissipation_law(scn).kappa, H2 * (200 - 150) / (3600 * 200 * 150),
                     rtol=1e-14)
 
 
 def test_factories_build_evolve_objects():
     from spinevo.evolve import SolverSettings
     scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
-    s = scn.solver_settings()
+    s = assembly.solver_settings(scn)
     assert isinstance(s, SolverSettings)
     assert (s.method, s.rtol, s.save_every) == ("averaged", 1e-9, 86400.0)
     none = load_scenario(CASES / "base_ok.toml").with_overrides({"dissipation.law": "none"})
     omega, _ = none.initial_state()
-    assert none.dissipation_law().power(omega, none.I_B) == 0.0  # law 'none' dissipates nothing
+    assert assembly.dissipation_law(none).power(omega, none.I_B) == 0.0  # law 'none' dissipates nothing
 
 
 def test_seed_structure_carries_the_joint():
@@ -632,7 +671,7 @@ def test_bouc_wen_table_at_seed_normalisation_is_negligible(tmp_path, monkeypatc
     monkeypatch.setenv("SPINEVO_CACHE", str(tmp_path))
     scn = load_scenario(SCENARIOS / "seed_asymmetric_600s.toml").with_overrides(
         {"initial.nutation_deg": 10.0, "dissipation.table_points": 2})
-    law = scn.dissipation_law()
+    law = assembly.dissipation_law(scn)
     omega, _ = scn.initial_state()
     I = scn.I_B
     T0 = 0.5 * np.sum(I * omega**2)
@@ -660,7 +699,7 @@ def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
 
     monkeypatch.setattr(dt, "build_table", fake_build)
     scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
-    law = scn.dissipation_law()
+    law = assembly.dissipation_law(scn)
     (structure, H, Id, options), = calls
     omega, _ = scn.initial_state()
     n = scn.dissipation.table_points
@@ -668,7 +707,7 @@ def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
     assert_allclose(H, [np.linalg.norm(scn.I_B * omega)], rtol=1e-15)  # the initial |H|
     assert_allclose(Id, table_grid(scn.I_B, n), rtol=0)  # the same nodes, exactly
     assert law.digest == dt.table_key(structure, H, Id, dt.TableOptions())
-    scn.dissipation_law()
+    assembly.dissipation_law(scn)
     assert len(calls) == 1  # the second call is served from the cache
 
 
@@ -717,7 +756,7 @@ def test_bouc_wen_law_warns_outside_the_quasi_static_regime():
     its shipped 600-s spin (ratio 0.0044) is not."""
     import warnings
 
-    from spinevo.scenario.model import QUASI_STATIC_LIMIT, warn_outside_quasi_static_regime
+    from spinevo.run.assembly import QUASI_STATIC_LIMIT, warn_outside_quasi_static_regime
     slow = load_scenario(ROOT / "scenarios" / "seed_asymmetric_600s.toml")
     fast = slow.with_overrides({"initial.spin_period": 10.0})
     for scn, warned in ((slow, False), (fast, True)):

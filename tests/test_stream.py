@@ -12,10 +12,10 @@ import pyarrow as pa
 import pytest
 import rerun as rr
 import xarray as xr
+from conftest import FakeScenario, synthetic_evolve, synthetic_result
 from numpy.testing import assert_allclose
 from rerun.chunk import RrdReader
 from scipy.spatial.transform import Rotation
-from test_result import FakeScenario, synthetic_evolve, synthetic_result
 
 import spinevo.run.runner as runner
 from spinevo.view.stream import SERIES, StreamWarning, decimate, stream_result
@@ -227,7 +227,7 @@ def test_close_is_bounded_when_a_viewer_stops_answering(tmp_path):
     code = (
         "import sys, time, warnings\n"
         "sys.path.insert(0, sys.argv[3])\n"
-        "from test_result import synthetic_result\n"
+        "from conftest import synthetic_result\n"
         "from spinevo.view.stream import stream_result, StreamWarning\n"
         "ds = synthetic_result(n=41).to_dataset()\n"
         "with warnings.catch_warnings(record=True) as w:\n"
@@ -288,15 +288,15 @@ def test_check_address_rejects_with_one_line_naming_the_address(address, why):
     assert "\n" not in msg and repr(address) in msg and why in msg and "rerun+http://HOST:PORT/proxy" in msg
 
 
-def test_run_streams_every_chunk_within_the_frame_budget(monkeypatch, tmp_path):
+def test_run_streams_every_chunk_within_the_frame_budget(tmp_path):
     """run_scenario(rrd=...) logs each chunk as it completes; frames stay within max_frames."""
-    monkeypatch.setattr(runner, "_evolve", lambda: synthetic_evolve)
     path = tmp_path / "run.rrd"
     address = f"rerun+http://127.0.0.1:{_free_port()}/proxy"  # nothing listens there
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        runner.run_scenario(FakeScenario(), tmp_path / "out", rrd=path, stream=address, progress=False,
-                            summary=False, plots=False, saves_per_chunk=8, max_frames=24)
+        runner.run_scenario(FakeScenario(), tmp_path / "out", integrate=synthetic_evolve, rrd=path,
+                            stream=address, progress=False, summary=False, plots=False, saves_per_chunk=8,
+                            max_frames=24)
     assert sum(w.category is StreamWarning for w in caught) == 1  # one warning for the whole run
     tbl = _column(path, "/world/sat", "Transform3D:quaternion", index="sim_time")
     t = np.array(tbl.column("sim_time").cast(pa.int64()).to_pylist()) * 1e-9
@@ -581,31 +581,24 @@ def test_animation_windows_sample_each_rotation_at_least_12_times(rrd):
 def test_animation_frames_are_the_torque_free_motion(tmp_path):
     """Without dissipation the reconstructed frames between saved states equal an independent
     numerical integration (DOP853, rtol 1e-10) at the same times, to float32 storage."""
-    from test_result import I_TEST
+    from conftest import I_TEST
 
+    from spinevo.dissipation.laws import ViscousNutationLaw
     from spinevo.view.stream import animation_times
 
     sc = FakeScenario(kappa=0.0, n_save=11, t_end=100.0)
     omega0, q0 = sc.initial_state()
-    ds = synthetic_result_for(sc).to_dataset()
+    ds = synthetic_result(scenario=sc).to_dataset()
     path = tmp_path / "free.rrd"
     stream_result(ds, rrd=path, max_frames=11)
     frames, q_logged, captions = _spin_frames(path)
     first = np.array([c.startswith("true rotation 1 ") for c in captions])
     tau = animation_times(omega0, I_TEST)
     assert first.sum() == tau.size
-    ref = synthetic_evolve(omega0, q0, I_TEST, 0.0, float(tau[-1]), None, t_save=tau)
+    ref = synthetic_evolve(omega0, q0, I_TEST, ViscousNutationLaw(0.0), float(tau[-1]), None, t_save=tau)
     q_ref = np.column_stack([ref.q_BN[:, 1:], ref.q_BN[:, :1]])  # scalar-last, body → inertial
     angle = (Rotation.from_quat(q_logged[first]) * Rotation.from_quat(q_ref).inv()).magnitude()
     assert angle.max() < 2e-6  # float32 quaternions (~1e-7) and rtol 1e-10 over ~3 rotations
-
-
-def synthetic_result_for(sc):
-    from spinevo.result import Result
-
-    omega0, q0 = sc.initial_state()
-    traj = synthetic_evolve(omega0, q0, np.asarray(sc.I_B), sc.kappa, sc.t_end, None, t_save=sc.save_times())
-    return Result.from_trajectory(traj, np.asarray(sc.I_B), scenario=sc)
 
 
 def test_animation_keeps_H_fixed_and_omega_consistent_with_the_attitude(rrd, ds):

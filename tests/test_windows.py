@@ -14,12 +14,13 @@ import numpy as np
 import pyarrow as pa
 import pytest
 import xarray as xr
+from conftest import FakeScenario, _quat_rate
 from numpy.testing import assert_allclose
 from rerun.chunk import RrdReader
-from test_result import FakeScenario, _quat_rate
 
 import spinevo.run.runner as runner
 from spinevo.errors import SpinevoError
+from spinevo.run import assembly
 from spinevo.result import Result
 from spinevo.run.progress import ChunkProgress
 from spinevo.run.windows import DISPLAY_FRACTION, extract_windows, load_window
@@ -107,7 +108,7 @@ def test_window_starts_from_the_long_horizon_state(setup, window):
     assert ds["time"].values[i] == 1800.0 and ds["regime"].values[i] == 1  # precondition: LAM, t_w off-grid
     y0 = np.concatenate([ds["omega_BN_B"].values[i], ds["q_BN"].values[i]])
     sol = solve_ivp(_sink_rhs, (1800.0, T_W), y0, method="DOP853", rtol=1e-12, atol=1e-14,
-                    args=(sc.I_B, sc.dissipation_law()))
+                    args=(sc.I_B, assembly.dissipation_law(sc)))
     # 30 s (half a spin period) at the project's rtol 1e-9 against DOP853 at 1e-12: 1e-8 covers
     # the accumulated local errors of both
     assert_allclose(window.attrs["omega_BN_B_long"], sol.y[:3, -1], rtol=1e-8, atol=1e-10)
@@ -263,31 +264,27 @@ def test_rigid_satellite_with_a_window_is_a_scenario_error(tmp_path):
         load_scenario(path)
 
 
-def test_runner_refuses_windows_without_a_structure_before_integrating(monkeypatch, tmp_path):
+def _never(*args, **kwargs):
+    raise AssertionError("the integrator ran")
+
+
+def test_runner_refuses_windows_without_a_structure_before_integrating(tmp_path):
     """A scenario object with windows but no structure: a SpinevoError, the integrator never called."""
+    from spinevo.scenario import FlexibleWindow
 
-    class RigidWithWindow(FakeScenario):
-        flexible_windows = (type("W", (), {"start": 100.0, "duration": 10.0})(),)
-
-        def structure(self):
-            return None
-
-    def never(*args, **kwargs):
-        raise AssertionError("the integrator ran")
-
-    monkeypatch.setattr(runner, "_evolve", lambda: never)
+    rigid_with_window = FakeScenario(flexible_windows=(FlexibleWindow(100.0, 10.0),))  # structure() is None
     with pytest.raises(SpinevoError, match="no structural model"):
-        runner.run_scenario(RigidWithWindow(), tmp_path, progress=False, summary=False, plots=False)
+        runner.run_scenario(rigid_with_window, tmp_path, integrate=_never, progress=False, summary=False,
+                            plots=False)
 
 
-def test_inertia_override_with_windows_is_refused(monkeypatch, tmp_path):
+def test_inertia_override_with_windows_is_refused(tmp_path):
     """Windows need the structure's own inertias: an inherited satellite.inertia is a clear error."""
     path = tmp_path / "override.toml"
     path.write_text(f'extends = "{(REPO / "scenarios" / "demo_window.toml").as_posix()}"\n'
                     '[satellite]\ninertia = [100.0, 150.0, 200.0]\n')
-    monkeypatch.setattr(runner, "_evolve", lambda: None)
     with pytest.raises(SpinevoError, match="principal moments"):
-        runner.run_scenario(path, tmp_path / "o", progress=False, summary=False, plots=False)
+        runner.run_scenario(path, tmp_path / "o", integrate=_never, progress=False, summary=False, plots=False)
 
 
 def test_window_stream_keeps_the_frame_budget_and_logs_the_scale(setup, window, tmp_path):

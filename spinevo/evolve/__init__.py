@@ -7,6 +7,8 @@ slow variables stepped with the dissipation averaged over the torque-free cycle)
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from spinevo.errors import check
@@ -16,13 +18,22 @@ __all__ = ["evolve", "save_times", "SolverSettings", "Trajectory", "ExternalTorq
 
 
 def save_times(t_end: float, save_every: float | None) -> np.ndarray:
-    """0, save_every, 2 save_every, ... and t_end (s)."""
+    """Save times (N,) [s]: 0, save_every, 2 save_every, ..., ending exactly at t_end.
+
+    A last multiple within 1e-9 t_end of t_end is replaced by t_end (no sliver of an interval at
+    the end); ``save_every`` None or >= t_end gives [0, t_end]. The one save-time rule of the
+    package: the integrator's default and a scenario's run (:func:`spinevo.run.assembly.save_times`).
+    """
+    t_end = float(t_end)
     if save_every is None or save_every >= t_end:
-        return np.array([0.0, float(t_end)])
-    t = np.arange(0.0, t_end, save_every)
-    if t_end - t[-1] < 1e-9 * save_every:
-        t = t[:-1]
-    return np.append(t, float(t_end))
+        return np.array([0.0, t_end])
+    n = int(math.floor(t_end / save_every * (1.0 + 1e-12)))
+    t = save_every * np.arange(n + 1, dtype=float)
+    if t_end - t[-1] > 1e-9 * t_end:
+        t = np.append(t, t_end)
+    else:
+        t[-1] = t_end
+    return t
 
 
 def evolve(omega0_B, q0_BN, I_B, law, t_end, settings: SolverSettings | None = None, *, t_save=None,

@@ -1,9 +1,11 @@
 """``spinevo run``: integrate a scenario in checkpointed chunks and write result, plots and summary.
 
 A run is cut into chunks at fixed save-time indices that depend only on the scenario (every
-``saves_per_chunk`` save times). Each chunk calls :func:`spinevo.evolve.evolve` from the previous
-chunk's end state, so the integrator restarts at the same boundaries whether or not the run was
-interrupted: a resumed run is bit-for-bit equal to an uninterrupted one.
+``saves_per_chunk`` save times). Each chunk calls the integrator (``integrate``, by default
+:func:`spinevo.evolve.evolve`) from the previous chunk's end state, so the integrator restarts at
+the same boundaries whether or not the run was interrupted: a resumed run is bit-for-bit equal to
+an uninterrupted one. The physics (dissipation law, solver settings, save times) is assembled from
+the scenario by :mod:`spinevo.run.assembly`.
 
 After every chunk the runner writes ``chunks/chunk_<k>.nc`` and ``checkpoint.json`` (last state,
 scenario digest, chunking), each atomically. Ctrl-C or an exception stacks the completed chunks
@@ -35,14 +37,18 @@ import socket
 import sys
 import time
 import warnings
+from collections.abc import Callable
+from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
 
 import numpy as np
 
 from spinevo.errors import SpinevoError, check
+from spinevo.evolve import evolve
 from spinevo.evolve.cost import estimate_cost, judge_cost
 from spinevo.result import Result, display_geometry, load_chunks, stack
+from spinevo.run import assembly
 from spinevo.run.interrupt import cleanup_phase, interrupt_guard, raise_if_interrupted
 from spinevo.run.outdir import (
     Checkpoint,
@@ -57,24 +63,6 @@ from spinevo.run.summary import (
     run_summary,
     summary_text,
 )
-
-
-def _default_evolve():
-    """The integrator entry point (resolved lazily so importing the runner stays cheap)."""
-    from spinevo.evolve import evolve
-
-    return evolve
-
-
-def _evolve():
-    """The integrator the runner uses (a seam: tests substitute an independent one)."""
-    return _default_evolve()
-
-
-
-
-
-
 
 
 class _ChunkPoll:
@@ -138,8 +126,6 @@ def chunk_slices(n_save: int, saves_per_chunk: int) -> list[tuple[int, int]]:
     return list(zip(bounds[:-1], bounds[1:]))
 
 
-
-
 def _as_scenario(scenario):
     if isinstance(scenario, (str, Path)):
         from spinevo.scenario import load_scenario
@@ -148,25 +134,65 @@ def _as_scenario(scenario):
     return scenario
 
 
-def _save_times(scenario) -> np.ndarray:
-    ts = np.asarray(scenario.save_times(), dtype=float)
-    if ts.size == 0 or ts[0] != 0.0:
-        ts = np.concatenate([[0.0], ts])  # the initial state is always recorded
-    return ts
+@dataclass
+class _Plan:
+    """What a run is, fixed before its first chunk: the scenario's physics and the chunking."""
+
+    scenario: object
+    out_dir: Path
+    ts: np.ndarray
+    spc: int
+    slices: list
+    I_B: np.ndarray
+    law: object
+    settings: object
+    integrate: Callable
+    windows: tuple
+    window_chunk: list
+    structure: object
+    max_frames: int
+    plots: bool
+    extra: dict
+    geometry: str = ""
+
+    @property
+    def ckpt_path(self) -> Path:
+        return self.out_dir / "checkpoint.json"
+
+    @property
+    def n(self) -> int:
+        return len(self.slices)
 
 
-def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = False,
-                 overwrite: bool = False, progress=True, saves_per_chunk: int | None = None,
-                 max_frames: int | None = None, plots: bool | None = None, summary: bool = True,
-                 allow_long: bool = False) -> Result:
+@dataclass
+class _Progress:
+    """Where a run stands: the chunks and windows done and the state to continue from."""
+
+    results: list
+    done_windows: list
+    omega: np.ndarray
+    q: np.ndarray
+    E0: float
+    start: int
+
+
+def run_scenario(scenario, out_dir, *, integrate: Callable = evolve, stream=None, rrd=None,
+                 resume: bool = False, overwrite: bool = False, progress=True,
+                 saves_per_chunk: int | None = None, max_frames: int | None = None,
+                 plots: bool | None = None, summary: bool = True, allow_long: bool = False) -> Result:
     """Run a scenario in checkpointed chunks; write result, plots and summary into ``out_dir``.
 
     Parameters
     ----------
     scenario : Scenario or path
-        A loaded :class:`spinevo.scenario.Scenario` or the path of its TOML file.
+        A loaded :class:`spinevo.scenario.Scenario` (or an object with the attributes of
+        :class:`spinevo.run.assembly.RunnableScenario`) or the path of its TOML file.
     out_dir : path
         Output folder (created).
+    integrate : callable
+        The integrator, with the signature of :func:`spinevo.evolve.evolve` (the default); a
+        ``poll`` keyword is passed when it accepts one. The full method's cost estimate is made
+        for the default only.
     stream : None, True or str
         Live-stream to a Rerun viewer: True for the local default address, or a gRPC URL.
         A viewer that is not listening costs one warning.
@@ -184,9 +210,9 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
         Save intervals per chunk (default: about 20 chunks, so a crash loses at most ~5 % of the
         run). Part of the checkpoint: a resume must use the same value.
     max_frames : int, optional
-        Frame budget of the Rerun stream (default: the scenario's ``output.max_frames``, else 2000).
+        Frame budget of the Rerun stream (default: the scenario's ``output.max_frames``).
     plots : bool, optional
-        Write the standard PNGs (default: the scenario's ``output.plots``, else True).
+        Write the standard PNGs (default: the scenario's ``output.plots``).
     summary : bool
         Print the summary to stdout.
     allow_long : bool
@@ -202,153 +228,197 @@ def run_scenario(scenario, out_dir, *, stream=None, rrd=None, resume: bool = Fal
     scenario = _as_scenario(scenario)
     out_dir = Path(out_dir)
     prepare_out_dir(out_dir, resume=resume, overwrite=overwrite)
-    chunk_dir = out_dir / "chunks"
-    win_dir = out_dir / "windows"
-    ckpt_path = out_dir / "checkpoint.json"
-    digest = str(scenario.digest)
-    I_B = np.asarray(scenario.I_B, dtype=float)
-    ts = _save_times(scenario)
-    spc = int(saves_per_chunk) if saves_per_chunk is not None else default_saves_per_chunk(ts.size)
-    slices = chunk_slices(ts.size, spc)
-    output = getattr(scenario, "output", None)
-    if max_frames is None:
-        max_frames = int(getattr(output, "max_frames", 2000) or 2000)
-    if plots is None:
-        plots = bool(getattr(output, "plots", True))
-    check(int(max_frames) >= 1, "max_frames", max_frames, "an integer >= 1")
-    windows = tuple(getattr(scenario, "flexible_windows", ()) or ())
-    structure = _window_structure(scenario, I_B) if windows else None
-    window_chunk = _assign_windows(windows, ts, slices)
-    if progress and getattr(getattr(scenario, "dissipation", None), "law", None) == "bouc_wen":
-        print("spinevo run: building Bouc–Wen dissipation table (cached) …", file=sys.stderr, flush=True)
-    law = scenario.dissipation_law()
-    settings = scenario.solver_settings()
-    evolve = _evolve()
+    plan = _plan(scenario, out_dir, integrate, saves_per_chunk, max_frames, plots, progress)
     hook = ProgressPrinter() if progress is True else (progress or None)
     if hook is not None and not callable(hook):
         raise SpinevoError(f"progress = {progress!r} is invalid: expected True, False or a callable")
-    if getattr(settings, "method", None) == "full" and evolve is _default_evolve():
-        cost = estimate_cost(scenario.initial_state()[0], I_B, law, settings, ts, slices)
-        judge_cost(cost, settings, allow_long, progress)
-    chunk_dir.mkdir(parents=True, exist_ok=True)
-
-    results: list[Result] = []
-    if resume:
-        if not ckpt_path.is_file():
-            raise SpinevoError(f"cannot resume: no checkpoint {ckpt_path}; run without --resume first")
-        ck = Checkpoint.load(ckpt_path)
-        if ck.scenario_digest != digest:
-            raise SpinevoError(
-                f"cannot resume from {ckpt_path}: it was written for scenario digest "
-                f"{ck.scenario_digest[:16]}…, but this scenario has digest {digest[:16]}… (the scenario "
-                "changed since the interrupted run); run without --resume to start afresh")
-        if ck.saves_per_chunk != spc or ck.n_chunks != len(slices):
-            raise SpinevoError(
-                f"cannot resume from {ckpt_path}: it used saves_per_chunk = {ck.saves_per_chunk} "
-                f"({ck.n_chunks} chunks), this run asks for {spc} ({len(slices)} chunks)")
-        results = [Result.load(chunk_dir / f"chunk_{k:05d}.nc") for k in range(ck.chunks_done)]
-        done_windows = [_load_window(win_dir, j) for j, k in enumerate(window_chunk) if k < ck.chunks_done]
-        omega, q, E0 = np.array(ck.omega_BN_B), np.array(ck.q_BN), float(ck.E_diss)
-        start = ck.chunks_done
-    else:
-        done_windows = []
-        omega, q = (np.asarray(x, dtype=float) for x in scenario.initial_state())
-        E0, start = 0.0, 0
-
-    extra = {"saves_per_chunk": spc, "n_chunks": len(slices), "scenario_file": _source(scenario)}
-    geometry = _geometry_json(scenario)
-    clock = WallClock()
-    f0 = ts[slices[start][0]] / ts[-1] if start < len(slices) else 1.0
-    want_stream = stream not in (None, False) or rrd is not None
-    streamer = None
-    accepts_poll = "poll" in inspect.signature(evolve).parameters
-    partial = _PartialWriter()
-    with interrupt_guard():
-        try:
-            if want_stream and results:
-                streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry,
-                                                   done_windows, len(windows)), False
-            last_info = _progress_info(results[-1], start - 1, len(slices), ts[-1], clock(), f0) \
-                if results else None
-            for k in range(start, len(slices)):
-                raise_if_interrupted()
-                a, b = slices[k]
-                t_a = ts[a]
-                t_rel = ts[a:b + 1] - t_a
-                poll = {"poll": _ChunkPoll(hook, k, len(slices), t_a, ts[-1], clock, f0, last_info)} \
-                    if accepts_poll else {}
-                traj = evolve(omega, q, I_B, law, float(t_rel[-1]), settings, t_save=t_rel, **poll)
-                raise_if_interrupted()
-                if len(traj.t) == b - a + 1 and traj.status == "ok":
-                    for j in (j for j, kk in enumerate(window_chunk) if kk == k):
-                        if progress:
-                            print(f"spinevo run: flexible window {j}: {_duration(float(windows[j].duration))} "
-                                  f"of the Exudyn model from t = {_duration(float(windows[j].start))} …",
-                                  file=sys.stderr, flush=True)
-                        state = _state_at(traj, t_rel, float(windows[j].start) - t_a, I_B, law, settings,
-                                          evolve)
-                        wds = _run_one_window(structure, state, I_B, windows[j], j, win_dir)
-                        done_windows.append(wds)
-                        if streamer is not None:
-                            streamer.send_window(wds, max_frames)
-                rows = slice(0, None) if k == 0 else slice(1, None)  # the boundary row is the previous chunk's last
-                piece = Result.from_trajectory(
-                    _rows(traj, rows), I_B, scenario=scenario,
-                    t=ts[a:b + 1][rows] if len(traj.t) == b - a + 1 else None,
-                    E_diss_offset=E0, extra_provenance=extra)
-                piece.save(chunk_dir / f"chunk_{k:05d}.nc")
-                results.append(piece)
-                if piece.status != "ok" or len(traj.t) != b - a + 1:
-                    raise _ChunkFailed(piece.status, f"chunk {k} ({t_a:.6g} s to {ts[b]:.6g} s): {piece.message}")
-                omega = np.asarray(traj.omega_BN_B[-1], dtype=float)
-                q = np.asarray(traj.q_BN[-1], dtype=float)
-                E0 = float(piece.dataset["E_diss"].values[-1])
-                Checkpoint(digest, spc, len(slices), k + 1, float(ts[b]), tuple(map(float, omega)),
-                           tuple(map(float, q)), E0).save(ckpt_path)
-                if k + 1 < len(slices):
-                    partial.maybe_write(results, out_dir, k + 1, len(slices), geometry)
-                if want_stream:  # first chunk of this session: open (replays every chunk done so far)
-                    streamer, want_stream = _open_live(results, stream, rrd, max_frames, len(slices), geometry,
-                                                       done_windows, len(windows)), False
-                elif streamer is not None:
-                    streamer.send(piece.dataset, max(1, max_frames // len(slices)))
-                last_info = _progress_info(piece, k, len(slices), ts[-1], clock(), f0)
-                if hook is not None:
-                    hook(last_info)
-            raise_if_interrupted()
-            with cleanup_phase():
-                final = _finish(results, out_dir, scenario, "ok", "completed", plots, resume, start, geometry,
-                                done_windows, clock_total())
-        except _ChunkFailed as exc:
-            with cleanup_phase():
-                final = _finish(results, out_dir, scenario, exc.status, str(exc), plots, resume, start,
-                                geometry, done_windows, clock_total())
-        except BaseException as exc:
-            with cleanup_phase():
-                status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "error"
-                done = len(results)
-                msg = (f"{status} after {done} of {len(slices)} chunks"
-                       + (f" (t = {results[-1].dataset['time'].values[-1]:.6g} s)" if results else "")
-                       + f": {type(exc).__name__}: {exc}; continue with `spinevo run ... --resume`")
-                if results:
-                    _finish(results, out_dir, scenario, status, msg, plots, resume, start, geometry,
-                            done_windows, clock_total())
-                if streamer is not None:
-                    streamer.close()
-                    streamer = None
-            raise
-        finally:
-            if streamer is not None:  # after the result is on disk: a stuck viewer cannot cost it
-                with cleanup_phase():
-                    streamer.close()
+    if plan.settings.method == "full" and integrate is evolve:
+        cost = estimate_cost(scenario.initial_state()[0], plan.I_B, plan.law, plan.settings, plan.ts,
+                             plan.slices)
+        judge_cost(cost, plan.settings, allow_long, progress)
+    (out_dir / "chunks").mkdir(parents=True, exist_ok=True)
+    state = _resumed(plan) if resume else _fresh(scenario)
+    plan.geometry = _geometry_json(scenario)
+    final = _run_chunks(plan, state, hook, progress, stream, rrd, resume, clock_total)
     _print_summary(final, summary)
     return final
 
 
+def _plan(scenario, out_dir: Path, integrate, saves_per_chunk, max_frames, plots, progress) -> _Plan:
+    """The run's save times, chunks, windows and physics (the dissipation table is built here)."""
+    I_B = np.asarray(scenario.I_B, dtype=float)
+    ts = assembly.save_times(scenario)
+    spc = int(saves_per_chunk) if saves_per_chunk is not None else default_saves_per_chunk(ts.size)
+    slices = chunk_slices(ts.size, spc)
+    max_frames = int(scenario.output.max_frames) if max_frames is None else max_frames
+    plots = bool(scenario.output.plots) if plots is None else plots
+    check(int(max_frames) >= 1, "max_frames", max_frames, "an integer >= 1")
+    windows = tuple(scenario.flexible_windows)
+    structure = _window_structure(scenario, I_B) if windows else None
+    window_chunk = _assign_windows(windows, ts, slices)
+    if progress and scenario.dissipation.law == "bouc_wen":
+        print("spinevo run: building Bouc–Wen dissipation table (cached) …", file=sys.stderr, flush=True)
+    law = assembly.dissipation_law(scenario)
+    settings = assembly.solver_settings(scenario)
+    extra = {"saves_per_chunk": spc, "n_chunks": len(slices), "scenario_file": _source(scenario)}
+    return _Plan(scenario, out_dir, ts, spc, slices, I_B, law, settings, integrate, windows, window_chunk,
+                 structure, int(max_frames), plots, extra)
+
+
+def _fresh(scenario) -> _Progress:
+    omega, q = (np.asarray(x, dtype=float) for x in scenario.initial_state())
+    return _Progress([], [], omega, q, 0.0, 0)
+
+
+def _resumed(plan: _Plan) -> _Progress:
+    """The chunks and windows of the checkpoint; refused for another scenario or chunking."""
+    ckpt_path, digest = plan.ckpt_path, str(plan.scenario.digest)
+    if not ckpt_path.is_file():
+        raise SpinevoError(f"cannot resume: no checkpoint {ckpt_path}; run without --resume first")
+    ck = Checkpoint.load(ckpt_path)
+    if ck.scenario_digest != digest:
+        raise SpinevoError(
+            f"cannot resume from {ckpt_path}: it was written for scenario digest "
+            f"{ck.scenario_digest[:16]}…, but this scenario has digest {digest[:16]}… (the scenario "
+            "changed since the interrupted run); run without --resume to start afresh")
+    if ck.saves_per_chunk != plan.spc or ck.n_chunks != plan.n:
+        raise SpinevoError(
+            f"cannot resume from {ckpt_path}: it used saves_per_chunk = {ck.saves_per_chunk} "
+            f"({ck.n_chunks} chunks), this run asks for {plan.spc} ({plan.n} chunks)")
+    chunk_dir, win_dir = plan.out_dir / "chunks", plan.out_dir / "windows"
+    results = [Result.load(chunk_dir / f"chunk_{k:05d}.nc") for k in range(ck.chunks_done)]
+    done_windows = [_load_window(win_dir, j) for j, k in enumerate(plan.window_chunk) if k < ck.chunks_done]
+    return _Progress(results, done_windows, np.array(ck.omega_BN_B), np.array(ck.q_BN), float(ck.E_diss),
+                     ck.chunks_done)
+
+
+class _Session:
+    """The live parts of one session: progress hook, stream, partial writer, wall clocks."""
+
+    def __init__(self, plan: _Plan, state: _Progress, hook, progress, stream, rrd):
+        self.plan, self.state, self.hook, self.progress = plan, state, hook, progress
+        self.stream, self.rrd = stream, rrd
+        self.clock = WallClock()
+        ts, start = plan.ts, state.start
+        self.f0 = ts[plan.slices[start][0]] / ts[-1] if start < plan.n else 1.0
+        self.want_stream = stream not in (None, False) or rrd is not None
+        self.streamer = None
+        self.accepts_poll = "poll" in inspect.signature(plan.integrate).parameters
+        self.partial = _PartialWriter()
+        self.last_info = None
+
+    def open_stream(self) -> None:
+        """Open the stream once, replaying every chunk and window done so far."""
+        p, s = self.plan, self.state
+        self.streamer = _open_live(s.results, self.stream, self.rrd, p.max_frames, p.n, p.geometry,
+                                   s.done_windows, len(p.windows))
+        self.want_stream = False
+
+    def close_stream(self) -> None:
+        if self.streamer is not None:
+            self.streamer.close()
+            self.streamer = None
+
+
+def _run_chunks(plan: _Plan, state: _Progress, hook, progress, stream, rrd, resume, clock_total) -> Result:
+    """The chunk loop under the interrupt guard; a partial result on any failure, then re-raise."""
+    session = _Session(plan, state, hook, progress, stream, rrd)
+    finish = lambda status, message: _finish(  # noqa: E731
+        state.results, plan.out_dir, plan.scenario, status, message, plan.plots, resume, state.start,
+        plan.geometry, state.done_windows, clock_total())
+    with interrupt_guard():
+        try:
+            if session.want_stream and state.results:
+                session.open_stream()
+            if state.results:
+                session.last_info = _progress_info(state.results[-1], state.start - 1, plan.n, plan.ts[-1],
+                                                   session.clock(), session.f0)
+            for k in range(state.start, plan.n):
+                _one_chunk(session, k)
+            raise_if_interrupted()
+            with cleanup_phase():
+                final = finish("ok", "completed")
+        except _ChunkFailed as exc:
+            with cleanup_phase():
+                final = finish(exc.status, str(exc))
+        except BaseException as exc:
+            with cleanup_phase():
+                status = "interrupted" if isinstance(exc, KeyboardInterrupt) else "error"
+                results = state.results
+                msg = (f"{status} after {len(results)} of {plan.n} chunks"
+                       + (f" (t = {results[-1].dataset['time'].values[-1]:.6g} s)" if results else "")
+                       + f": {type(exc).__name__}: {exc}; continue with `spinevo run ... --resume`")
+                if results:
+                    finish(status, msg)
+                session.close_stream()
+            raise
+        finally:
+            if session.streamer is not None:  # after the result is on disk: a stuck viewer cannot cost it
+                with cleanup_phase():
+                    session.streamer.close()
+    return final
+
+
+def _one_chunk(session: _Session, k: int) -> None:
+    """Integrate chunk ``k``, run its windows, write its file and the checkpoint, report it."""
+    plan, state = session.plan, session.state
+    raise_if_interrupted()
+    a, b = plan.slices[k]
+    ts = plan.ts
+    t_a = ts[a]
+    t_rel = ts[a:b + 1] - t_a
+    poll = {"poll": _ChunkPoll(session.hook, k, plan.n, t_a, ts[-1], session.clock, session.f0,
+                               session.last_info)} if session.accepts_poll else {}
+    traj = plan.integrate(state.omega, state.q, plan.I_B, plan.law, float(t_rel[-1]), plan.settings,
+                          t_save=t_rel, **poll)
+    raise_if_interrupted()
+    complete = len(traj.t) == b - a + 1
+    if complete and traj.status == "ok":
+        _chunk_windows(session, k, traj, t_rel, t_a)
+    rows = slice(0, None) if k == 0 else slice(1, None)  # the boundary row is the previous chunk's last
+    piece = Result.from_trajectory(
+        _rows(traj, rows), plan.I_B, scenario=plan.scenario, settings=plan.settings,
+        t=ts[a:b + 1][rows] if complete else None, E_diss_offset=state.E0, extra_provenance=plan.extra)
+    piece.save(plan.out_dir / "chunks" / f"chunk_{k:05d}.nc")
+    state.results.append(piece)
+    if piece.status != "ok" or not complete:
+        raise _ChunkFailed(piece.status, f"chunk {k} ({t_a:.6g} s to {ts[b]:.6g} s): {piece.message}")
+    state.omega = np.asarray(traj.omega_BN_B[-1], dtype=float)
+    state.q = np.asarray(traj.q_BN[-1], dtype=float)
+    state.E0 = float(piece.dataset["E_diss"].values[-1])
+    Checkpoint(str(plan.scenario.digest), plan.spc, plan.n, k + 1, float(ts[b]), tuple(map(float, state.omega)),
+               tuple(map(float, state.q)), state.E0).save(plan.ckpt_path)
+    if k + 1 < plan.n:
+        session.partial.maybe_write(state.results, plan.out_dir, k + 1, plan.n, plan.geometry)
+    if session.want_stream:  # first chunk of this session: open (replays every chunk done so far)
+        session.open_stream()
+    elif session.streamer is not None:
+        session.streamer.send(piece.dataset, max(1, plan.max_frames // plan.n))
+    session.last_info = _progress_info(piece, k, plan.n, ts[-1], session.clock(), session.f0)
+    if session.hook is not None:
+        session.hook(session.last_info)
+
+
+def _chunk_windows(session: _Session, k: int, traj, t_rel, t_a: float) -> None:
+    """Run the flexible windows that start in chunk ``k`` (before the chunk is checkpointed)."""
+    plan = session.plan
+    for j in (j for j, kk in enumerate(plan.window_chunk) if kk == k):
+        window = plan.windows[j]
+        if session.progress:
+            print(f"spinevo run: flexible window {j}: {_duration(float(window.duration))} "
+                  f"of the Exudyn model from t = {_duration(float(window.start))} …",
+                  file=sys.stderr, flush=True)
+        state = _state_at(traj, t_rel, float(window.start) - t_a, plan.I_B, plan.law, plan.settings,
+                          plan.integrate)
+        wds = _run_one_window(plan.structure, state, plan.I_B, window, j, plan.out_dir / "windows")
+        session.state.done_windows.append(wds)
+        if session.streamer is not None:
+            session.streamer.send_window(wds, plan.max_frames)
+
+
 def _window_structure(scenario, I_B):
     """The structure a scenario's windows run on; SpinevoError for a rigid body or other inertias."""
-    structure_of = getattr(scenario, "structure", None)
-    structure = structure_of() if callable(structure_of) else None
+    structure = scenario.structure()
     if structure is None:
         raise SpinevoError(
             "the scenario has [[flexible_window]] entries but no structural model (satellite.model "
@@ -372,7 +442,7 @@ def _assign_windows(windows, ts, slices) -> list[int]:
     return out
 
 
-def _state_at(traj, t_rel: np.ndarray, t: float, I_B, law, settings, evolve):
+def _state_at(traj, t_rel: np.ndarray, t: float, I_B, law, settings, integrate):
     """Long-horizon (omega_BN_B, q_BN, H_N) at chunk-relative time ``t``.
 
     A save time is read from the chunk; otherwise the state is integrated from the last save
@@ -384,7 +454,7 @@ def _state_at(traj, t_rel: np.ndarray, t: float, I_B, law, settings, evolve):
     if t_rel[i] == t:
         return row(traj, i)
     omega, q, _ = row(traj, i)
-    side = evolve(omega, q, I_B, law, float(t - t_rel[i]), settings)
+    side = integrate(omega, q, I_B, law, float(t - t_rel[i]), settings)
     if side.status != "ok":
         raise SpinevoError(f"cannot reach the flexible window start t = {t:.6g} s (chunk-relative): "
                            f"{side.message}")
@@ -417,7 +487,7 @@ class _ChunkFailed(Exception):
 
 
 def _source(scenario) -> str:
-    src = getattr(scenario, "source_file", None)
+    src = scenario.source_file
     return Path(src).name if src else ""
 
 
@@ -464,11 +534,8 @@ def _open_live(results, stream, rrd, max_frames, n_chunks, geometry="", windows=
 
 def _geometry_json(scenario) -> str:
     """Display geometry of the scenario's structure as JSON ("" for a rigid body or on failure)."""
-    structure_of = getattr(scenario, "structure", None)
-    if not callable(structure_of):
-        return ""
     try:
-        structure = structure_of()
+        structure = scenario.structure()
         return json.dumps(display_geometry(structure)) if structure is not None else ""
     except Exception as exc:  # display only: never let it stop a run, but say so
         warnings.warn(f"no display geometry for the Rerun view ({type(exc).__name__}: {exc}); "
@@ -502,18 +569,6 @@ def _finish(results, out_dir, scenario, status, message, plots, resume, start, g
 
         write_standard_plots(final.to_dataset(), out_dir / "plots")
     return final
-
-
-
-
-
-
-
-
-
-
-
-
 
 
 __all__ = ["run_scenario", "run_summary", "summary_text", "chunk_slices", "Checkpoint", "load_chunks",

@@ -24,10 +24,20 @@ def origin_of(origins, key: str, source: str, fallback_value="a table") -> Origi
 
 
 def check_consistency(c: dict, origins, source: str) -> None:
-    """Cross-key checks on the canonical content; fills conditional defaults in place."""
-    sat, ini, dis, sol = c["satellite"], c["initial"], c["dissipation"], c["solver"]
+    """Cross-key checks on the canonical content (defaults already filled by the loader)."""
+    _check_satellite(c, origins, source)
+    _check_initial_keys(c["initial"], source)
+    _check_dissipation(c, origins, source)
+    if c["output"].get("light_curve"):
+        raise fail(origin_of(origins, "output.light_curve", source, True),
+                   "false: synthetic light curves are not implemented yet in this version",
+                   "Remove the key or set it to false.")
+    _check_solver_and_windows(c, origins, source)
+
+
+def _check_satellite(c: dict, origins, source: str) -> None:
+    sat = c["satellite"]
     model = sat["model"]
-    # satellite
     if model == "rigid":
         if "inertia" not in sat:
             raise missing(source, "satellite.inertia", "principal inertias [I_1, I_2, I_3] "
@@ -66,18 +76,26 @@ def check_consistency(c: dict, origins, source: str) -> None:
                        "no restoring moment is a mechanism)")
         if "bouc_wen" in j:
             bw = j["bouc_wen"]
-            if not (bw["beta"] + bw["gamma"] > 0.0 and bw["beta"] - bw["gamma"] >= 0.0):
+            from spinevo.hysteresis.boucwen import admissibility_violation
+
+            if admissibility_violation(bw["beta"], bw["gamma"]) is not None:
                 raise fail(origin_of(origins, "satellite.joint.bouc_wen.gamma", source),
                            f"an admissible Bouc-Wen pair: beta + gamma > 0 and beta - gamma "
                            f">= 0 for bounded hysteresis (beta = {bw['beta']!r}; Ikhouane, "
                            "Manosa & Rodellar 2007)")
-    # initial
+
+
+def _check_initial_keys(ini: dict, source: str) -> None:
     for group, keys in (("spin", ("spin_rate", "spin_period")),
                         ("nutation", ("nutation", "dynamic_inertia_ratio"))):
         if not any(k in ini for k in keys):
             raise missing(source, f"initial.{keys[0]}", "one of " + ", ".join(
                 f"'initial.{k}'" for k in keys) + " (with an optional unit suffix)")
-    # dissipation
+
+
+def _check_dissipation(c: dict, origins, source: str) -> None:
+    sat, dis = c["satellite"], c["dissipation"]
+    model = sat["model"]
     law = dis["law"]
     allowed = {"none": (), "viscous": ("kappa", "relaxation_time"),
                "constant_q": ("Q", "rigidity", "density", "radius", "shape_factor"),
@@ -93,7 +111,6 @@ def check_consistency(c: dict, origins, source: str) -> None:
         for key in ("Q", "rigidity", "density", "radius"):
             if key not in dis:
                 raise missing(source, f"dissipation.{key}", f"a value for law = 'constant_q'")
-        dis.setdefault("shape_factor", 0.01)
     if law == "bouc_wen":
         if model == "rigid" or "bouc_wen" not in sat.get("joint", {}):
             raise fail(origin_of(origins, "dissipation.law", source),
@@ -103,16 +120,11 @@ def check_consistency(c: dict, origins, source: str) -> None:
             raise fail(origin_of(origins, "satellite.inertia", source),
                        "no inertia override with dissipation.law = 'bouc_wen' (the table is "
                        "computed from the structure, whose own inertias must drive the run)")
-        dis.setdefault("table_points", 6)
-    # output
-    if c["output"].get("light_curve"):
-        raise fail(origin_of(origins, "output.light_curve", source, True),
-                   "false: synthetic light curves are not implemented yet in this version",
-                   "Remove the key or set it to false.")
-    # solver
+
+
+def _check_solver_and_windows(c: dict, origins, source: str) -> None:
+    sol = c["solver"]
     horizon = sol["horizon"]
-    if "save_every" not in sol:
-        sol["save_every"] = horizon / 1000.0
     save_o = origin_of(origins, "solver.save_every", source, sol["save_every"])
     if sol["save_every"] > horizon:
         raise fail(save_o, f"an interval <= the horizon ({horizon:.6g} s)")

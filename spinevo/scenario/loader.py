@@ -316,7 +316,23 @@ def validate_raw(raw: dict, prov: dict, leaf: str) -> tuple[dict, dict]:
     if not content.get("flexible_window", True):
         del content["flexible_window"]  # an empty array says the same as no array
     _fill_defaults(content, "", "", leaf, origins)
+    fill_conditional_defaults(content)
     return content, origins
+
+
+#: Defaults that depend on another key: dissipation law -> (key, value).
+LAW_DEFAULTS = {"constant_q": ("shape_factor", 0.01), "bouc_wen": ("table_points", 6)}
+
+
+def fill_conditional_defaults(content: dict) -> None:
+    """Fill the defaults that depend on other keys (in place): the law's own parameter
+    (:data:`LAW_DEFAULTS`) and ``solver.save_every`` = horizon / 1000."""
+    dis, sol = content["dissipation"], content["solver"]
+    if dis.get("law") in LAW_DEFAULTS:
+        key, value = LAW_DEFAULTS[dis["law"]]
+        dis.setdefault(key, value)
+    if "save_every" not in sol and "horizon" in sol:
+        sol["save_every"] = sol["horizon"] / 1000.0
 
 
 def _walk(table: dict, section: str, label: str, prov: dict, leaf: str,

@@ -1,8 +1,10 @@
 """The frozen, validated :class:`Scenario` tree and its physical consistency checks.
 
-A Scenario is built from the canonical content of :mod:`spinevo.scenario.loader`.  Factories
-(``dissipation_law``, ``solver_settings``, ``structure``) import their target modules lazily,
-so loading a scenario never imports Exudyn.
+A Scenario is built from the canonical content of :mod:`spinevo.scenario.loader` (every default
+filled there) and is data: the physics of a run (dissipation law and its table, solver settings,
+save times) is assembled from it by :mod:`spinevo.run.assembly`.  ``structure()`` builds the
+satellite's beam model (cached; it supplies the principal inertias); loading a scenario never
+imports Exudyn.
 """
 
 from __future__ import annotations
@@ -220,17 +222,6 @@ class Scenario:
         """Simulated horizon [s]."""
         return self.solver.horizon
 
-    def save_times(self) -> np.ndarray:
-        """Save times (N,) [s]: 0, save_every, 2 save_every, ..., ending exactly at t_end."""
-        dt, t_end = self.solver.save_every, self.solver.horizon
-        n = int(math.floor(t_end / dt * (1.0 + 1e-12)))
-        t = dt * np.arange(n + 1, dtype=float)
-        if t_end - t[-1] > 1e-9 * t_end:
-            t = np.append(t, t_end)
-        else:
-            t[-1] = t_end
-        return t
-
     def _sin2(self) -> float:
         ini = self.initial
         if ini.nutation is not None:
@@ -258,98 +249,10 @@ class Scenario:
         omega, _ = self.initial_state()
         return _init.kappa_from_relaxation_time(self.I_B, omega, d.relaxation_time)
 
-    # ------------------------------------------------------------------ lazy factories
-    def dissipation_law(self):
-        """The dissipation law object of ``spinevo.dissipation.laws``.
-
-        law = 'none' gives ``ViscousNutationLaw(0.0)``: zero power, accepted by every integrator.
-        """
-        d = self.dissipation
-        from spinevo.dissipation import laws as _dis
-        if d.law == "none":
-            return _dis.ViscousNutationLaw(0.0)
-        if d.law == "viscous":
-            return _dis.ViscousNutationLaw(self.kappa)
-        if d.law == "constant_q":
-            return _dis.ConstantQLaw(d.Q, d.rigidity, d.density, d.radius,
-                                     shape_factor=d.shape_factor)
-        return _bouc_wen_law(self)
-
-    def solver_settings(self):
-        """``spinevo.evolve.SolverSettings`` for this scenario."""
-        from spinevo.evolve import SolverSettings
-        s = self.solver
-        kwargs = dict(method=s.method, rtol=s.rtol, atol=s.atol, save_every=s.save_every)
-        if s.max_step is not None:
-            kwargs["max_step"] = s.max_step
-        return SolverSettings(**kwargs)
-
+    # ------------------------------------------------------------------ the structure
     def structure(self):
         """The ``spinevo.structure`` satellite, or None for model = 'rigid'."""
         return _structure(self.satellite, self._origins, self.source_file)
-
-
-def table_grid(I_B, n: int) -> np.ndarray:
-    """I_d nodes (<= 4n,) [kg m^2] of a scenario's Bouc-Wen table, ``n = table_points``.
-
-    The union of :func:`spinevo.dissipation.table.id_nodes` (n per regime, geometric toward
-    the principal axes, where P_d falls like a power of the distance) and
-    :func:`spinevo.scenario.initial.table_nodes` (n Chebyshev points per regime, clustered
-    toward the axes *and* the separatrix).  Measured for goes8_detumble.toml: with the
-    geometric nodes alone the separatrix crossing time converges only like 1/n (2.06, 1.93,
-    1.86 yr at n = 16, 24, 32) because the LAM side next to the separatrix, where P_d drops
-    by two decades, is left between two distant nodes; the union gives 1.64 yr at n = 8.
-    """
-    from spinevo.dissipation.table import id_nodes
-    return np.unique(np.concatenate([id_nodes(I_B, n, n), _init.table_nodes(I_B, n)]))
-
-
-def _bouc_wen_law(scn: Scenario):
-    """The structure's steady-loop Bouc-Wen law over I_d at the initial |H| (cached on disk).
-
-    A thin front end to :func:`spinevo.dissipation.table.bouc_wen_law`: one |H| node, the
-    initial |H| (internal dissipation conserves it; the table extrapolates in |H| as a power
-    law), and the I_d nodes of :func:`table_grid` (the axes themselves carry P_d = 0). Each
-    node is run to its shaken-down loop; the cache key covers the structure digest (joint and
-    Bouc-Wen parameters, the ``[satellite.goes]`` geometry), the grid and the node options.
-    Node progress lines go to stderr.
-    """
-    import sys
-
-    from spinevo.dissipation.table import bouc_wen_law
-    structure = scn.structure()
-    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
-    omega0, _ = scn.initial_state()
-    H0 = float(np.linalg.norm(I_B * omega0))
-    warn_outside_quasi_static_regime(scn, structure, H0 / float(I_B[2]))
-    Id_grid = table_grid(I_B, scn.dissipation.table_points)
-    return bouc_wen_law(structure, [H0], Id_grid, progress=sys.stderr)
-
-
-QUASI_STATIC_LIMIT = 0.1  # spin / first appendage mode above which the scenario law is warned about
-
-
-def warn_outside_quasi_static_regime(scn: Scenario, structure, spin_rate: float) -> float:
-    """Warn when the spin rate is not small against the first appendage mode; returns the ratio.
-
-    A scenario's Bouc-Wen table is the quasi-static solve labelled at its rigid nodes. Both
-    approximations grow like (spin / first mode)^2: measured for the loop-closure structure at
-    0.2, the flexible assembly's states sit up to 0.85 % of I_max from the rigid nodes and the
-    relaxation on the quasi-static table ends 7 % later than on direct runs
-    (validation/loop_closure/REPORT.md); at the main job's 0.04 the shift is 2.4e-4 of the
-    distance to I_max. Above ``QUASI_STATIC_LIMIT`` = 0.1 the scenario says so.
-    """
-    import warnings
-
-    from spinevo.appendage.quasistatic import first_appendage_frequency
-    ratio = float(spin_rate / first_appendage_frequency(structure))
-    if ratio > QUASI_STATIC_LIMIT:
-        warnings.warn(f"{scn.source_file}: spin rate / first appendage mode = {ratio:.3f} > {QUASI_STATIC_LIMIT}: "
-                      "the quasi-static Bouc-Wen table and its rigid-node labels lose accuracy like the square of "
-                      "this ratio (at 0.2, ~7 % in the relaxation time; validation/loop_closure/REPORT.md); a "
-                      "direct-run table with TableOptions(method='direct', label='equivalent') is the remedy",
-                      stacklevel=2)
-    return ratio
 
 
 @functools.lru_cache(maxsize=32)

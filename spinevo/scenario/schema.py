@@ -294,7 +294,7 @@ KEYS: tuple[Key, ...] = (
         default_doc="0.01 for law 'constant_q'"),
     Key("dissipation.table_points", "int", "", "Law 'bouc_wen': resolution n of the "
         "dissipation table over I_d; per regime (LAM, SAM) n nodes geometric toward the "
-        "principal axis plus n Chebyshev nodes (up to 4 n nodes; spinevo.scenario.model."
+        "principal axis plus n Chebyshev nodes (up to 4 n nodes; spinevo.run.assembly."
         "table_grid), each a quasi-static Bouc-Wen solve of the structure run to its steady "
         "(shaken-down) loop (spinevo.dissipation.table; about a second each); the table is "
         "cached by structure digest under $SPINEVO_CACHE or ~/.cache/spinevo. A spin rate above "

@@ -1,0 +1,137 @@
+"""The physics of a run, assembled from a scenario: dissipation law, solver settings, save times.
+
+:class:`spinevo.scenario.Scenario` is data (validated values with their defaults); this module
+does the work a run needs from it: it builds the Bouc–Wen dissipation table (quasi-static solves
+of the structure, cached on disk, progress on stderr), reads the first appendage mode to warn when
+that table is outside its regime, and turns the solver table into
+:class:`spinevo.evolve.SolverSettings`. Heavy modules are imported only by the function that needs
+them, so importing this module stays cheap.
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from typing import Protocol
+
+import numpy as np
+
+#: Spin rate / first appendage mode above which a scenario's Bouc-Wen law is warned about.
+QUASI_STATIC_LIMIT = 0.1
+
+
+class RunnableScenario(Protocol):
+    """What the runner and this module read of a scenario; :class:`spinevo.scenario.Scenario` is one.
+
+    Identity (``name``, ``digest``, ``epoch_utc``, ``source_file``), the specs of
+    :mod:`spinevo.scenario.model` (``dissipation``, ``solver``, ``output``, ``flexible_windows``),
+    the derived ``I_B`` (3,) [kg m^2] and ``kappa`` [W/rad^2], ``initial_state()`` and
+    ``structure()`` (None for a rigid body). A test may pass another object with these.
+    """
+
+    name: str
+    digest: str
+    epoch_utc: str | None
+    source_file: str | None
+    dissipation: object
+    solver: object
+    output: object
+    flexible_windows: tuple
+    I_B: np.ndarray
+    kappa: float | None
+
+    def initial_state(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def structure(self): ...
+
+
+def dissipation_law(scn, *, progress=sys.stderr):
+    """The dissipation law object of :mod:`spinevo.dissipation.laws` for a scenario.
+
+    law = 'none' gives ``ViscousNutationLaw(0.0)``: zero power, accepted by every integrator.
+    law = 'bouc_wen' builds (or reads from the cache) the table of :func:`bouc_wen_law`; its node
+    progress lines go to ``progress`` (None: silent).
+    """
+    from spinevo.dissipation import laws as _dis
+
+    d = scn.dissipation
+    if d.law == "none":
+        return _dis.ViscousNutationLaw(0.0)
+    if d.law == "viscous":
+        return _dis.ViscousNutationLaw(scn.kappa)
+    if d.law == "constant_q":
+        return _dis.ConstantQLaw(d.Q, d.rigidity, d.density, d.radius, shape_factor=d.shape_factor)
+    return bouc_wen_law(scn, progress=progress)
+
+
+def solver_settings(scn):
+    """:class:`spinevo.evolve.SolverSettings` of a scenario's ``[solver]`` table."""
+    from spinevo.evolve import SolverSettings
+
+    s = scn.solver
+    kwargs = dict(method=s.method, rtol=s.rtol, atol=s.atol, save_every=s.save_every)
+    if s.max_step is not None:
+        kwargs["max_step"] = s.max_step
+    return SolverSettings(**kwargs)
+
+
+def save_times(scn) -> np.ndarray:
+    """Save times (N,) [s] of a scenario: 0, save_every, ..., ending exactly at its horizon
+    (:func:`spinevo.evolve.save_times`)."""
+    from spinevo.evolve import save_times as _save_times
+
+    return _save_times(scn.solver.horizon, scn.solver.save_every)
+
+
+def table_grid(I_B, n: int) -> np.ndarray:
+    """I_d nodes (<= 4n,) [kg m^2] of a scenario's Bouc-Wen table, ``n = table_points``.
+
+    The union of :func:`spinevo.dissipation.table.id_nodes` (n per regime, geometric toward the
+    principal axes, where P_d falls like a power of the distance) and
+    :func:`spinevo.scenario.initial.table_nodes` (n Chebyshev points per regime, clustered toward
+    the axes *and* the separatrix, where the geometric nodes alone leave the LAM side, on which
+    P_d drops by two decades, between two distant nodes).
+    """
+    from spinevo.dissipation.table import id_nodes
+    from spinevo.scenario.initial import table_nodes
+
+    return np.unique(np.concatenate([id_nodes(I_B, n, n), table_nodes(I_B, n)]))
+
+
+def bouc_wen_law(scn, *, progress=sys.stderr):
+    """The structure's steady-loop Bouc-Wen law over I_d at the initial |H| (cached on disk).
+
+    A thin front end to :func:`spinevo.dissipation.table.bouc_wen_law`: one |H| node, the initial
+    |H| (internal dissipation conserves it; the table extrapolates in |H| as a power law), and the
+    I_d nodes of :func:`table_grid` (the axes themselves carry P_d = 0). Each node is run to its
+    shaken-down loop; the cache key covers the structure digest (joint and Bouc-Wen parameters,
+    the ``[satellite.goes]`` geometry), the grid and the node options.
+    """
+    from spinevo.dissipation.table import bouc_wen_law as _table_law
+
+    structure = scn.structure()
+    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+    omega0, _ = scn.initial_state()
+    H0 = float(np.linalg.norm(I_B * omega0))
+    warn_outside_quasi_static_regime(scn, structure, H0 / float(I_B[2]))
+    Id_grid = table_grid(I_B, scn.dissipation.table_points)
+    return _table_law(structure, [H0], Id_grid, progress=progress)
+
+
+def warn_outside_quasi_static_regime(scn, structure, spin_rate: float) -> float:
+    """Warn when the spin rate is not small against the first appendage mode; returns the ratio.
+
+    A scenario's Bouc-Wen table is the quasi-static solve labelled at its rigid nodes. Both
+    approximations grow like (spin / first mode)^2 (validation/loop_closure/REPORT.md measures
+    them); above :data:`QUASI_STATIC_LIMIT` the run says so.
+    """
+    from spinevo.appendage.quasistatic import first_appendage_frequency
+
+    ratio = float(spin_rate / first_appendage_frequency(structure))
+    if ratio > QUASI_STATIC_LIMIT:
+        warnings.warn(f"{scn.source_file}: spin rate / first appendage mode = {ratio:.3f} > {QUASI_STATIC_LIMIT}: "
+                      "the quasi-static Bouc-Wen table and its rigid-node labels lose accuracy like the square of "
+                      "this ratio (at 0.2, ~7 % in the relaxation time; validation/loop_closure/REPORT.md); a "
+                      "direct-run table with TableOptions(method='direct', label='equivalent') is the remedy",
+                      stacklevel=2)
+    return ratio
