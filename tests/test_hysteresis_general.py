@@ -48,3 +48,19 @@ def test_first_cycle_energy_of_a_sine_for_n_2_matches_a_fine_reference():
         return bw.absorbed_energy(u, z)[-1]
 
     assert_allclose(energy(400), energy(4000), rtol=1e-6)
+
+
+def test_a_vanishing_increment_returns_at_once():
+    """A path step of 1e-120 (found by a property test) made the solver's tolerances underflow to
+    zero and BoucWen.response never returned. It now returns the first-order state, exact to
+    round-off at that size, within seconds (run in a child process so a regression fails instead
+    of hanging the suite)."""
+    import subprocess
+    import sys
+
+    code = ("from spinevo.hysteresis import BoucWen\n"
+            "bw = BoucWen(22.5, 29.0, -2.346, a=0.255, A=0.216, n=2.0, u_y=1.0)\n"
+            "z = bw.response([0.0, 1e-120], 8.9e-127)\n"
+            "assert abs(z[-1] - (8.9e-127 + 0.216e-120)) <= 1e-3 * 0.216e-120, z\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr

@@ -28,6 +28,11 @@ def _g_nonlinear(y, beta, gamma, n):
     return -beta * ay ** (n - 1.0) * y - gamma * ay**n
 
 
+#: A monotone run shorter than this (times (beta + |gamma|) n, dimensionless) is advanced to first
+#: order in closed form: its second-order term is ~ TINY_SPAN x span relative, far below eps.
+TINY_SPAN = 1e-10
+
+
 class _Run(NamedTuple):
     """Result of one monotone run of the general-n integrator (dimensionless).
 
@@ -73,6 +78,16 @@ def _run_general(y0, v_eval, A, beta, gamma, n):
     todo = np.ones(v_eval.shape, dtype=bool)  # samples not yet assigned to a piece
     for _ in range(2):  # y moves monotonically, so it crosses 0 at most once per run
         span = v_end - v_off
+        if span * (beta + abs(gamma)) * n <= TINY_SPAN:
+            # the deviation from the tangent line is ~ g' g span^2 / 2, below round-off: first order
+            # is exact, and an ODE solve on it would scale its tolerances to zero and never finish
+            gnl = float(_g_nonlinear(y_start, beta, gamma, n))
+            vv = np.clip(v_eval[todo] - v_off, 0.0, span)
+            y_out[todo] = y_start + (A + gnl) * vv
+            work += y_start * span + 0.5 * (A + gnl) * span**2
+            dev_work += dev * span + 0.5 * gnl * span**2
+            dev += gnl * span
+            break
         y_scale = max(abs(y_start), min(A * span, y_bound))
         w_scale = max(min((beta + abs(gamma)) * y_scale**n * span,
                           abs(y_start) + A * span + y_bound), 1e-300)
