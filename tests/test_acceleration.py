@@ -39,9 +39,9 @@ def test_eq6_is_the_centrifugal_part_for_the_seed_omega(period, alpha):
     w0 = 2 * np.pi / period
     t = RNG.uniform(0, 5 * period, size=50)
     omega, _ = seed_omega(t, w0, alpha)
-    # entries scale as w0^2 ~ 1e-4..1e-7 1/s^2: relative round-off
+    # entries scale as w0^2 ~ 1e-4..1e-7 1/s^2: each a ≲ 3-term sum of products ≤ w0^2 (1 + alpha^2), ≲ 8 ε of that
     assert_allclose(seed_acceleration_matrix(t, w0, alpha), centrifugal_matrix(omega),
-                    rtol=1e-12, atol=1e-15 * w0**2)
+                    rtol=1e-12, atol=8 * np.finfo(float).eps * w0**2 * (1 + alpha**2))
 
 
 def test_eq6_hand_evaluated_entry():
