@@ -200,9 +200,8 @@ def test_k_system_is_the_slope_of_a_linear_record():
 def test_k_system_equals_panel_stiffness_independent_of_spin(grid):
     """Quasi-static linear structure: K_system does not depend on the spin rate."""
     ks = [grid["asymmetric", P, 10.0].k_system for P in PERIODS]
-    # dynamic amplification (w0/w1)^2 ~ 1e-7 and the alpha^2 terms: far below 1e-4. The floor is numerical: Newton
-    # steps stalled at the stiff solve's round-off are accepted at residual 1e-7 of the load (fem_dynamics), which is
-    # ~200x the panel's oscillating force here, so K_system scatters by up to ~2e-5 with the BLAS kernel (1.3e-5 seen)
+    # dynamic amplification (w0/w1)^2 ~ 1e-7 and the alpha^2 terms: far below 1e-4. Numerically K_system scatters
+    # with the BLAS kernel by up to 1.3e-5 (3e-7 on others; not the Newton tolerances, whose share is ~1e-8): unexplained
     assert_allclose(ks, ks[0], rtol=1e-4)
 
 
