@@ -350,7 +350,7 @@ def test_bouc_wen_table_build_is_announced_before_it_starts(monkeypatch, tmp_pat
 
     from spinevo.dissipation.laws import ViscousNutationLaw
 
-    def table(scn, *, progress=sys.stderr):
+    def table(scn, *, progress=None):
         print("<table build>", file=sys.stderr)
         return ViscousNutationLaw(scn.kappa)
 

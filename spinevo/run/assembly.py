@@ -19,6 +19,9 @@ import numpy as np
 #: Spin rate / first appendage mode above which a scenario's Bouc-Wen law is warned about.
 QUASI_STATIC_LIMIT = 0.1
 
+#: Default ``progress`` of the table build: the ``sys.stderr`` of the moment of the call.
+STDERR = "stderr"
+
 
 class RunnableScenario(Protocol):
     """What the runner and this module read of a scenario; :class:`spinevo.scenario.Scenario` is one.
@@ -45,7 +48,7 @@ class RunnableScenario(Protocol):
     def structure(self): ...
 
 
-def dissipation_law(scn, *, progress=sys.stderr):
+def dissipation_law(scn, *, progress=STDERR):
     """The dissipation law object of :mod:`spinevo.dissipation.laws` for a scenario.
 
     law = 'none' gives ``ViscousNutationLaw(0.0)``: zero power, accepted by every integrator.
@@ -98,14 +101,15 @@ def table_grid(I_B, n: int) -> np.ndarray:
     return np.unique(np.concatenate([id_nodes(I_B, n, n), table_nodes(I_B, n)]))
 
 
-def bouc_wen_law(scn, *, progress=sys.stderr):
+def bouc_wen_law(scn, *, progress=STDERR):
     """The structure's steady-loop Bouc-Wen law over I_d at the initial |H| (cached on disk).
 
     A thin front end to :func:`spinevo.dissipation.table.bouc_wen_law`: one |H| node, the initial
     |H| (internal dissipation conserves it; the table extrapolates in |H| as a power law), and the
     I_d nodes of :func:`table_grid` (the axes themselves carry P_d = 0). Each node is run to its
     shaken-down loop; the cache key covers the structure digest (joint and Bouc-Wen parameters,
-    the ``[satellite.goes]`` geometry), the grid and the node options.
+    the ``[satellite.goes]`` geometry), the grid and the node options. Node progress lines go to
+    ``progress`` (a stream; None: silent; default: ``sys.stderr`` at the time of the call).
     """
     from spinevo.dissipation.table import bouc_wen_law as _table_law
 
@@ -115,7 +119,7 @@ def bouc_wen_law(scn, *, progress=sys.stderr):
     H0 = float(np.linalg.norm(I_B * omega0))
     warn_outside_quasi_static_regime(scn, structure, H0 / float(I_B[2]))
     Id_grid = table_grid(I_B, scn.dissipation.table_points)
-    return _table_law(structure, [H0], Id_grid, progress=progress)
+    return _table_law(structure, [H0], Id_grid, progress=sys.stderr if progress == STDERR else progress)
 
 
 def warn_outside_quasi_static_regime(scn, structure, spin_rate: float) -> float:
