@@ -67,8 +67,15 @@ def reference(tmp_path_factory):
     return sc, folder / "out", time.perf_counter() - t0
 
 
-def _interrupt_trial(sc: Path, out: Path, delay: float) -> dict:
+def _interrupt_trial(sc: Path, out: Path, delay: float, after_first_chunk: bool = False) -> dict:
+    """Start a run and SIGINT its process group ``delay`` s after the start, or (``after_first_chunk``)
+    ``delay`` s after its first checkpoint appears, so that half the trials land among the chunks
+    however slow the start-up is on a loaded machine."""
     proc = _start(sc, out)
+    if after_first_chunk:
+        t_end = time.perf_counter() + 120
+        while not (out / "checkpoint.json").exists() and proc.poll() is None and time.perf_counter() < t_end:
+            time.sleep(0.01)
     time.sleep(delay)
     sent = time.perf_counter()
     try:
@@ -85,7 +92,8 @@ def _interrupt_trial(sc: Path, out: Path, delay: float) -> dict:
 
 
 def test_ctrl_c_at_random_moments_always_stops_and_leaves_a_valid_state(reference, tmp_path):
-    """20 trials, SIGINT to the process group at a random moment of the run (seeded).
+    """20 trials, SIGINT to the process group at a random moment of the run (seeded; half of them
+    among the chunks).
 
     Every trial: exit 130 within STOP_WITHIN_S with no traceback, and either a checkpoint plus a
     valid result.nc (status 'interrupted', ending at the checkpoint's time) or, when nothing was
@@ -97,10 +105,12 @@ def test_ctrl_c_at_random_moments_always_stops_and_leaves_a_valid_state(referenc
     """
     sc, ref_out, ref_wall = reference
     rng = random.Random(20261217)
-    delays = [rng.uniform(0.3, 0.95 * ref_wall) for _ in range(20)]
+    # even trials: any moment of the run (start-up, table, chunks, writing); odd ones: a moment
+    # among the chunks (after the first checkpoint, within the first ~half of the integration)
+    plan = [(rng.uniform(0.3, 0.95 * ref_wall), False) if k % 2 == 0 else (rng.uniform(0.0, 0.3 * ref_wall), True)
+            for k in range(20)]
     with ThreadPoolExecutor(max_workers=2) as pool:
-        trials = list(pool.map(lambda kd: _interrupt_trial(sc, tmp_path / f"t{kd[0]}", kd[1]),
-                               enumerate(delays)))
+        trials = list(pool.map(lambda kd: _interrupt_trial(sc, tmp_path / f"t{kd[0]}", *kd[1]), enumerate(plan)))
     mid_run = 0
     for tr in trials:
         label = f"trial with delay {tr['delay']:.2f} s"
