@@ -375,7 +375,7 @@ def _report(msg: str, stream) -> None:
 
 
 def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = None, *,
-                progress=sys.stderr, reduced=None) -> TableBuild:
+                progress=sys.stderr) -> TableBuild:
     """Compute the dissipation table of ``structure`` (no cache; see :func:`bouc_wen_law`).
 
     Parameters
@@ -386,9 +386,6 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
     options : TableOptions
     progress : text stream or None
         One line per node (value, shakedown cycles, elapsed and remaining wall time).
-    reduced : ReducedSatellite, optional
-        The reduction of ``structure`` to reuse (it must be ``reduce_satellite(structure)``'s
-        result for this very structure object; default: reduced here, once).
 
     Returns
     -------
@@ -397,10 +394,7 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
     mean labels, each row interpolated onto them) and ``rigid_map`` is the map used.
     """
     from spinevo.appendage.model import reduce_satellite
-    if reduced is None:
-        reduced = reduce_satellite(structure)
-    check(reduced.structure is structure, "build_table reduced", type(reduced).__name__,
-          "the ReducedSatellite of the structure the table is built for")
+    reduced = reduce_satellite(structure)  # once; every node runs on this one reduced model
     options = TableOptions() if options is None else options
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     H_grid = np.atleast_1d(np.asarray(H_grid, dtype=float))
