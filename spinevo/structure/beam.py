@@ -123,7 +123,7 @@ def local_mass(L: float, material: Material, section: Section) -> np.ndarray:
     rho Ip L / 3 and rho Ip L / 6 (linear twist). Bending rotary inertia (the Rayleigh
     term rho I) is not included: this is the Euler-Bernoulli element of [1]_ and of the
     seed's eq. 26 [3]_. The seed's eq. 26 as printed agrees entry by entry with this
-    matrix (checked in ``tests/test_beam.py``).
+    matrix (checked in ``tests/structure/test_beam.py``).
     """
     L = _check_length(L)
     m = material.rho * section.area * L / 420.0

@@ -484,7 +484,7 @@ version of this validation, reported for the Discussion.)
   {S['direct_Id_ke_end']:.5f} I_max; the bus-rate I_d ends at {S['direct_Id_bus_end']:.5f} I_max.
 - Bouc–Wen-derived relaxation-time exponent (this structure, averaged integrator on a 3-|H| table,
   from I_d = I_max - 0.5 (I_max - I_int) to I_max - 0.1 (I_max - I_int)): {ex_txt}.
-  Limits (DESIGN §4, derived in tests/test_dissipation_table.py): omega^-5 for wobble amplitude
+  Limits (DESIGN §4, derived in tests/dissipation/test_dissipation_table.py): omega^-5 for wobble amplitude
   << u_y (loop area ~ X^3), omega^-1 for fully yielded loops; constant-Q gives omega^-3.
 - {sam_txt}
 - Wall: tables {S['wall_table_s']:.0f} s (quasi-static {S.get('wall_table_qs_s', float('nan')):.0f} s; 0 if cached),

@@ -69,7 +69,7 @@ def main(fast=False, out=None):
     out.mkdir(parents=True, exist_ok=True)
     t_start = time.perf_counter()
     betas = (1.0, 10.0) if fast else SEED_BETAS
-    # fast: the resolution of the pipeline tests (their claims hold there, tests/test_seed_pipeline.py)
+    # fast: the resolution of the pipeline tests (their claims hold there, tests/seed/test_seed_pipeline.py)
     opts = dict(n_periods=2.0, steps_per_period=100, sdof_cycles=2, sdof_steps=100) if fast else \
         dict(n_periods=3.0, steps_per_period=400, sdof_cycles=4, sdof_steps=400)
     cases, setups, linear = {}, {}, {}

@@ -25,7 +25,7 @@ from spinevo.scenario import ScenarioError, load_scenario, reference_markdown, s
 from spinevo.scenario.initial import initial_omega, separatrix_sin2
 from spinevo.scenario.schema import BEGIN_MARK, END_MARK, KEYS
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "scenarios"
 CASES = Path(__file__).resolve().parent / "scenario_cases"
 SHIPPED = sorted(SCENARIOS.glob("*.toml")) + sorted((SCENARIOS / "base").glob("*.toml"))

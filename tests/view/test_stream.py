@@ -20,7 +20,7 @@ from scipy.spatial.transform import Rotation
 import spinevo.run.runner as runner
 from spinevo.view.stream import SERIES, StreamWarning, decimate, stream_result
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(autouse=True)

@@ -27,7 +27,7 @@ from spinevo.cli import build_parser, main
 from spinevo.result import Result
 from spinevo.run.runner import Checkpoint
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 DEMO = REPO / "scenarios" / "demo.toml"
 ENV = {**os.environ, "PYTHONUNBUFFERED": "1", "MPLBACKEND": "Agg"}
 

@@ -25,7 +25,7 @@ from spinevo.result import Result
 from spinevo.run.progress import ChunkProgress, ProgressPrinter
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture

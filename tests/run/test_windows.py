@@ -27,7 +27,7 @@ from spinevo.run.windows import DISPLAY_FRACTION, extract_windows, load_window
 from spinevo.scenario import ScenarioError, load_scenario
 from spinevo.view.stream import stream_result
 
-REPO = Path(__file__).resolve().parent.parent
+REPO = Path(__file__).resolve().parents[2]
 T_W = 1830.0     # s, window start: between the save times 1800 s and 1860 s
 DURATION = 60.0  # s
 SPC = 10         # saves per chunk: 90 saves -> 9 chunks, the window in chunk 3 (1800 s, 2400 s]
