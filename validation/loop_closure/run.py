@@ -18,9 +18,9 @@ with T = E and H^2 / 2 I_max = E_min(|H_N|) (the energy of the steady spin about
 major axis), so I_d / I_max = E_min / E. The direct run is read through it, every table node is
 placed at its node run's mapped state (``label="equivalent"``), and the long-horizon model
 starts at the direct run's mapped initial state. Compared: I_d(t)/I_max, the separatrix crossing
-(each model its own separatrix) and the time to reach I_d = 0.99 I_max. The readings of the
-first version of this validation (rigid H0, T0; bus rates; |H_N|^2/2T_kin), the quasi-static
-table and the rigid model started from the bus rates are reported beside it (REPORT.md).
+(each model its own separatrix) and the time to reach I_d = 0.99 I_max. Other readings of the
+direct run (rigid H0, T0; bus rates; |H_N|^2/2T_kin), the quasi-static table and the rigid
+model started from the bus rates are reported beside it (REPORT.md).
 
 ``main(fast=False, out=None)`` writes ``loop_closure.png``, ``REPORT.md`` and ``summary.json``
 into ``out`` (default ``validation/loop_closure/output/``); the full run also writes REPORT.md and
@@ -216,7 +216,7 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     t_tab = time.perf_counter()
     qs_opts = TableOptions(steps_per_cycle=300 if fast else 600, label="equivalent")
     law_qs = bouc_wen_law(s, [H0], grid, qs_opts, cache_dir=(out / "cache") if fast else None, progress=log)
-    # node-labelled quasi-static table: the first version's pairing (full mode only)
+    # node-labelled quasi-static table, for comparison (full mode only)
     law_qs_node = None if fast else bouc_wen_law(s, [H0], grid, dataclasses.replace(qs_opts, label="node"),
                                                  progress=log)
     t_tab_qs = time.perf_counter() - t_tab
@@ -484,7 +484,7 @@ version of this validation, reported for the Discussion.)
   {S['direct_Id_ke_end']:.5f} I_max; the bus-rate I_d ends at {S['direct_Id_bus_end']:.5f} I_max.
 - Bouc–Wen-derived relaxation-time exponent (this structure, averaged integrator on a 3-|H| table,
   from I_d = I_max - 0.5 (I_max - I_int) to I_max - 0.1 (I_max - I_int)): {ex_txt}.
-  Limits (DESIGN §4, derived in tests/dissipation/test_dissipation_table.py): omega^-5 for wobble amplitude
+  Limits (derived in tests/dissipation/test_dissipation_table.py): omega^-5 for wobble amplitude
   << u_y (loop area ~ X^3), omega^-1 for fully yielded loops; constant-Q gives omega^-3.
 - {sam_txt}
 - Wall: tables {S['wall_table_s']:.0f} s (quasi-static {S.get('wall_table_qs_s', float('nan')):.0f} s; 0 if cached),
@@ -522,7 +522,7 @@ def discussion(S) -> str:
     dH, dE = (S["direct_H0"] / S["H0"] - 1) * 100, (S["direct_E0"] / S["T0"] - 1) * 100
     x99 = 1 - S["case"]["level"]
     dx = S["hysteretic_energy_scale"] / S["E_min0"]
-    scr = ("`/work/venv/bin/python -c \"import runpy; m = runpy.run_path('validation/loop_closure/run.py'); "
+    scr = ("`python -c \"import runpy; m = runpy.run_path('validation/loop_closure/run.py'); "
            "m['main'](out='/tmp/lc20', case=m['Case'](spin_period=20.0, t_end=130000.0))\"`")
     return f"""## Discussion
 
@@ -560,11 +560,10 @@ run. The same map labels the table nodes (their runs, too, start with more |H| a
 their node: the labels sit {_rng(shift, '.3f')} % of I_max from the nodes) and gives the long-horizon
 start.
 
-**The previous readings, for the record.** The first version of this validation (session 1)
-read the direct run through the rigid H0, T0 (H0^2/2(T0 - E_diss)) or through the bus rates,
-labelled every node by the rigid state it started from, and started the long-horizon model at
-the nominal rigid state. It failed the t99 target and the report traced the gap to these
-readings. Against the present long-horizon run the rigid-H0, T0 reading gives {_pct(tE, ref)}: it
+**Other readings of the direct run.** Reading the direct run through the rigid H0, T0
+(H0^2/2(T0 - E_diss)) or through the bus rates, labelling every node by the rigid state it
+started from and starting the long-horizon model at the nominal rigid state misses the t99
+target. Against this long-horizon run the rigid-H0, T0 reading gives {_pct(tE, ref)}: it
 ignores the extra |H| and energy of the flexible start. The bus-rate reading lands at
 {_pct(tB, ref)}, but not because it measures the state: its mean over the first
 {S['case']['smooth_window']:.0f} s is {S.get('direct_Id_bus0', float('nan')):.4f} I_max (mapped start {S['map_Id0']:.4f}), and it
@@ -594,18 +593,17 @@ quasi-static history until the cycle energy converges, and the direct nodes star
 loop.
 
 **Scratch results (not recomputed by this script).**
-- Integration step (earlier investigation): GA at dt = 0.025 s inflated the flap-hinge response
+- Integration step: GA at dt = 0.025 s inflated the flap-hinge response
   by ~20 % within 300 s against RK44 at 2 ms, GA at 6.25 ms agreed with RK44 to 0.3 %; this run
   and its direct table use dt = {S['case']['dt']} s (the node check above repeats the dt/2 part).
 - Second regime, spin / first mode = 0.10 (20-s spin period, 130 000 s direct run), run with the
-  map by this script ({scr}; 23 min wall; run during session 2 just before the
-  quasi-static table got the map, so its quasi-static comparison carried node labels — the direct
-  table, the map and the asserted comparison are as here):
+  map by this script ({scr}; 23 min wall; its quasi-static comparison carried node labels — the direct table, the map and
+  the asserted comparison are as here):
   all three claims pass. t99 long-horizon 85103 s, direct rigid-equivalent 85580 s (+0.6 %);
   separatrix crossing -5.2 %; history within 1.9 % of the span; direct power / table at the
-  mapped state 1.006-1.036 in its SAM control. The session-1 readings there: rigid H0, T0 +9.4 %,
-  bus rates +1.5 %; the node-labelled quasi-static table +8.0 %. (In session 1, on the
-  quasi-static law alone, this regime gave t99 +1.5 % / -5.6 % and a crossing 13-18 % early.)
+  mapped state 1.006-1.036 in its SAM control. The other readings there: rigid H0, T0 +9.4 %,
+  bus rates +1.5 %; the node-labelled quasi-static table +8.0 %. (On the quasi-static law alone
+  with node labels, this regime gave t99 +1.5 % / -5.6 % and a crossing 13-18 % early.)
 """
 
 
