@@ -223,7 +223,7 @@ def id_nodes(I_B, n_lam: int = 8, n_sam: int = 10, *, inner: float = 0.005, oute
 
     In each regime the distance from the stable axis (I_max for SAM, I_min for LAM) runs
     geometrically from ``outer`` to ``inner`` times the regime's width (I_max - I_int or
-    I_int - I_min): P_d falls like a power of that distance toward the axis (DESIGN §4), and the
+    I_int - I_min): P_d falls like a power of that distance toward the axis (the small-amplitude loop area ~ X^(n+2) of Bouc–Wen), and the
     table interpolates geometrically between nodes, so geometric spacing keeps the relative
     interpolation error uniform. ``outer`` < 1 keeps nodes off the separatrix.
 

@@ -1,6 +1,6 @@
 """Builder of the free-floating Exudyn model: rigid bus + FFRF appendages + hinge joints.
 
-Layout ("modal hinge", DESIGN §5): the bus ``ObjectRigidBody`` and every appendage's
+Layout ("modal hinge"): the bus ``ObjectRigidBody`` and every appendage's
 ``ObjectFFRFreducedOrder`` share one ``NodeRigidBodyRotVecLG``, so the floating frame of
 each appendage *is* the bus frame (structure axes S). An appendage's reduced basis is
 Craig–Bampton with respect to its root: the first coordinates are the hinge angles (static
@@ -13,7 +13,7 @@ implicit generalized-alpha and the explicit Lie-group solvers. No gravity.
 Why this layout rather than a separate FFRF frame node plus a 6-DOF penalty joint: the
 penalty joint makes the system stiff (explicit steps ~1e-4 s) and diverged with Bouc–Wen
 at production steps; the shared node has neither problem and is 6–12x cheaper
-(``shared/notes/exudyn.md`` §2.3–2.4, re-checked here by the conservation tests).
+(measured when the layout was chosen; re-checked by the conservation tests).
 """
 
 from __future__ import annotations

@@ -19,7 +19,7 @@ rotation) and saturates at
 The seed's normalisation (eq. 14, Table 3: :math:`A = 1`, :math:`\beta+\gamma = 1`, :math:`n = 1`,
 :math:`a = 0.5`, :math:`\beta \in \{1, 5, 10, 20\}`, :math:`\gamma = 1-\beta`) only fixes the shape;
 it makes z saturate at 1 *in the units of u*, so a physical model needs the yield scale
-:math:`u_y` (DESIGN §4).  :meth:`BoucWen.seed` with ``u_y = 1`` is the seed case.
+:math:`u_y`.  :meth:`BoucWen.seed` with ``u_y = 1`` is the seed case.
 
 Admissibility.  For :math:`A > 0` the state stays bounded for every input, with
 :math:`|z(t)| \le z_{max}` whenever :math:`|z(0)| \le z_{max}`, if and only if
@@ -73,7 +73,8 @@ References
    Bouc–Wen model, Systems & Control Letters 56(3), 197–205.
 .. [4] Ismail M., Ikhouane F., Rodellar J. (2009), The hysteresis Bouc–Wen model, a survey,
    Arch. Comput. Methods Eng. 16, 161–188.
-.. [5] Seed paper ``shared/seed/000_f43217e5d26f47f9.txt`` (AMOS 2019), eqs. 11–15, Tables 2–3.
+.. [5] Seed paper (AMOS 2019 conference paper on FEM + Bouc–Wen energy dissipation in defunct
+   satellites), eqs. 11–15, Tables 2–3.
 """
 
 from __future__ import annotations

@@ -230,7 +230,7 @@ def test_cache_misses_on_changed_structure_joint_grid_or_options(sat, tmp_path, 
 
 # -- relaxation-time exponent ---------------------------------------------------------------------
 #
-# DESIGN §4 / derivation: quasi-static inertial loads scale as omega^2, so the wobble amplitude of
+# Derivation: quasi-static inertial loads scale as omega^2, so the wobble amplitude of
 # the hinge angle X ~ omega^2 at fixed I_d. For X << u_y (n = 1) the steady loop area is ~ X^3,
 # P_d ~ omega * X^3 ~ omega^7; for X >> u_y the loops saturate, area ~ 4 (1-a) k u_y X, P_d ~ omega^3.
 # The energy to lose between two I_d levels is ~ H^2 ~ omega^2, so tau ~ omega^(2 - p):

@@ -86,7 +86,7 @@ def test_window_ledger_closes(window):
 
 
 def _sink_rhs(t, y, I_B, law):
-    """Euler + kinematics + the DESIGN §6 energy sink with the scenario law's P_d (plain numpy)."""
+    """Euler + kinematics + the energy sink (T lowered at fixed H_N) with the scenario law's P_d (plain numpy)."""
     omega, q = y[:3], y[3:7]
     H_B = I_B * omega
     H2 = H_B @ H_B
