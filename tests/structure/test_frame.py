@@ -79,7 +79,8 @@ def _relative_errors(bc, fam):
 
 
 def test_beta_roots_match_design_values():
-    """The characteristic-equation roots agree with the textbook values (1.8751, 4.6941, 7.8548 clamped-free; 4.7300, 7.8532, 10.9956 free-free)."""
+    """The characteristic-equation roots agree with the textbook values (beta L = 1.8751, 4.6941,
+    7.8548 clamped-free; 4.7300, 7.8532, 10.9956 free-free)."""
     assert_allclose(_beta_roots("cantilever"), [1.8751, 4.6941, 7.8548], atol=5e-5)  # values quoted to 4 decimals
     assert_allclose(_beta_roots("free"), [4.7300, 7.8532, 10.9956], atol=5e-5)  # values quoted to 4 decimals
 
