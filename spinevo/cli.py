@@ -221,12 +221,15 @@ def _run(args: argparse.Namespace) -> int:
     if args.resume and args.overwrite:
         raise SpinevoError("--resume and --overwrite contradict each other: give one")
     out = _out_dir(args)
-    try:
-        from spinevo.run.runner import run_scenario
+    from spinevo.run.interrupt import interrupt_guard
 
-        scenario, address = _preflight(args)
-        run_scenario(scenario, out, stream=address, rrd=args.rrd, resume=args.resume,
-                     overwrite=args.overwrite, max_frames=args.max_frames, allow_long=args.allow_long)
+    try:
+        with interrupt_guard():  # the whole command: an interrupt swallowed while loading is kept
+            from spinevo.run.runner import run_scenario
+
+            scenario, address = _preflight(args)
+            run_scenario(scenario, out, stream=address, rrd=args.rrd, resume=args.resume,
+                         overwrite=args.overwrite, max_frames=args.max_frames, allow_long=args.allow_long)
     except KeyboardInterrupt:
         newline = "\n" if sys.stderr.isatty() else ""  # end the progress bar's line first
         if _finished(out):  # the Ctrl-C came after the final result was written

@@ -23,7 +23,7 @@ import sys
 import threading
 from contextlib import contextmanager
 
-_state = {"count": 0, "cleanup": False}
+_state = {"count": 0, "cleanup": False, "depth": 0}
 
 
 def interrupted() -> bool:
@@ -57,14 +57,22 @@ def interrupt_guard():
     """Install the recording SIGINT handler for the duration of a run (main thread only).
 
     In another thread (where signal handlers cannot be installed) or when SIGINT is ignored by
-    the parent, this is a no-op and :func:`raise_if_interrupted` never raises.
+    the parent, this is a no-op and :func:`raise_if_interrupted` never raises. Guards nest: an
+    inner one keeps what the outer one recorded.
     """
     if threading.current_thread() is not threading.main_thread() \
             or signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
         yield
         return
+    if _state["depth"]:  # nested (the CLI guards the whole command, the runner its loop): keep the record
+        _state["depth"] += 1
+        try:
+            yield
+        finally:
+            _state["depth"] -= 1
+        return
     saved = dict(_state)
-    _state.update(count=0, cleanup=False)
+    _state.update(count=0, cleanup=False, depth=1)
     previous = signal.signal(signal.SIGINT, _handler)
     previous_hook = sys.unraisablehook
 

@@ -224,6 +224,13 @@ def run_scenario(scenario, out_dir, *, integrate: Callable = evolve, stream=None
     Result
         The stacked result, also saved as ``out_dir/result.nc``.
     """
+    with interrupt_guard():  # from the start: a Ctrl-C during the table build or a JIT compile is kept too
+        return _run_scenario(scenario, out_dir, integrate, stream, rrd, resume, overwrite, progress,
+                             saves_per_chunk, max_frames, plots, summary, allow_long)
+
+
+def _run_scenario(scenario, out_dir, integrate, stream, rrd, resume, overwrite, progress, saves_per_chunk,
+                  max_frames, plots, summary, allow_long) -> Result:
     clock_total = WallClock()
     scenario = _as_scenario(scenario)
     out_dir = Path(out_dir)
@@ -236,6 +243,7 @@ def run_scenario(scenario, out_dir, *, integrate: Callable = evolve, stream=None
         cost = estimate_cost(scenario.initial_state()[0], plan.I_B, plan.law, plan.settings, plan.ts,
                              plan.slices)
         judge_cost(cost, plan.settings, allow_long, progress)
+    raise_if_interrupted()  # one swallowed while the table was built or the integrator compiled
     (out_dir / "chunks").mkdir(parents=True, exist_ok=True)
     state = _resumed(plan) if resume else _fresh(scenario)
     plan.geometry = _geometry_json(scenario)

@@ -96,3 +96,17 @@ def test_slicing_is_bit_identical_without_dissipation_too(monkeypatch):
     """The torque-free case (kappa = 0, the sink's 0/0 limit taken every step) resumes exactly as well."""
     law = ViscousNutationLaw(kappa=0.0)
     np.testing.assert_array_equal(_run(10**9, monkeypatch, law=law).q_BN, _run(11, monkeypatch, law=law).q_BN)
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+def test_nested_guards_keep_an_interrupt_recorded_by_the_outer_one():
+    """The CLI guards the whole command and the runner its run: an interrupt swallowed while the
+    outer guard alone was active (e.g. inside a JIT compiler's ctypes callback) is still raised
+    at the inner guard's safe points."""
+    with interrupt_guard():
+        obj = _SignalsInFinaliser()
+        del obj
+        gc.collect()
+        with interrupt_guard():
+            with pytest.raises(KeyboardInterrupt):
+                raise_if_interrupted()
