@@ -93,7 +93,9 @@ def interrupt_guard():
 
 @contextmanager
 def cleanup_phase():
-    """While the partial result is written, a further Ctrl-C is recorded instead of raised."""
+    """While files are written (a chunk, the checkpoint, the partial or final result), Ctrl-C is
+    recorded instead of raised: an interrupt inside a netCDF write would leave an open file whose
+    finaliser fails later. The record is raised at the next safe point."""
     was = _state["cleanup"]
     _state["cleanup"] = True
     try:

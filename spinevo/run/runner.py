@@ -387,17 +387,20 @@ def _one_chunk(session: _Session, k: int) -> None:
     piece = Result.from_trajectory(
         _rows(traj, rows), plan.I_B, scenario=plan.scenario, settings=plan.settings,
         t=ts[a:b + 1][rows] if complete else None, E_diss_offset=state.E0, extra_provenance=plan.extra)
-    piece.save(plan.out_dir / "chunks" / f"chunk_{k:05d}.nc")
+    with cleanup_phase():  # files are written whole: an interrupt waits for the next safe point
+        piece.save(plan.out_dir / "chunks" / f"chunk_{k:05d}.nc")
     state.results.append(piece)
     if piece.status != "ok" or not complete:
         raise _ChunkFailed(piece.status, f"chunk {k} ({t_a:.6g} s to {ts[b]:.6g} s): {piece.message}")
     state.omega = np.asarray(traj.omega_BN_B[-1], dtype=float)
     state.q = np.asarray(traj.q_BN[-1], dtype=float)
     state.E0 = float(piece.dataset["E_diss"].values[-1])
-    Checkpoint(str(plan.scenario.digest), plan.spc, plan.n, k + 1, float(ts[b]), tuple(map(float, state.omega)),
-               tuple(map(float, state.q)), state.E0).save(plan.ckpt_path)
-    if k + 1 < plan.n:
-        session.partial.maybe_write(state.results, plan.out_dir, k + 1, plan.n, plan.geometry)
+    with cleanup_phase():
+        Checkpoint(str(plan.scenario.digest), plan.spc, plan.n, k + 1, float(ts[b]),
+                   tuple(map(float, state.omega)), tuple(map(float, state.q)), state.E0).save(plan.ckpt_path)
+        if k + 1 < plan.n:
+            session.partial.maybe_write(state.results, plan.out_dir, k + 1, plan.n, plan.geometry)
+    raise_if_interrupted()  # the chunk is whole and checkpointed: the right moment to stop
     if session.want_stream:  # first chunk of this session: open (replays every chunk done so far)
         session.open_stream()
     elif session.streamer is not None:
@@ -478,7 +481,8 @@ def _run_one_window(structure, state, I_B, window, j: int, win_dir: Path):
     wr = run_window(structure, omega, q, I_B, float(window.start), float(window.duration), index=j,
                     H_N_long=H_N)
     win_dir.mkdir(parents=True, exist_ok=True)
-    write_netcdf(wr.dataset, win_dir / f"window_{j}.nc")
+    with cleanup_phase():
+        write_netcdf(wr.dataset, win_dir / f"window_{j}.nc")
     return wr.dataset
 
 
