@@ -106,8 +106,9 @@ def test_ctrl_c_at_random_moments_always_stops_and_leaves_a_valid_state(referenc
     sc, ref_out, ref_wall = reference
     rng = random.Random(20261217)
     # even trials: any moment of the run (start-up, table, chunks, writing); odd ones: a moment
-    # among the chunks (after the first checkpoint, within the first ~half of the integration)
-    plan = [(rng.uniform(0.3, 0.95 * ref_wall), False) if k % 2 == 0 else (rng.uniform(0.0, 0.3 * ref_wall), True)
+    # among the chunks, 0-0.5 s after the first checkpoint (the integration lasts ~2 s, and longer
+    # on a loaded machine, so these land inside it however long the start-up took)
+    plan = [(rng.uniform(0.3, 0.95 * ref_wall), False) if k % 2 == 0 else (rng.uniform(0.0, 0.5), True)
             for k in range(20)]
     with ThreadPoolExecutor(max_workers=2) as pool:
         trials = list(pool.map(lambda kd: _interrupt_trial(sc, tmp_path / f"t{kd[0]}", *kd[1]), enumerate(plan)))
