@@ -201,8 +201,8 @@ def _check_file_target(path: str, what: str) -> None:
 
 
 def _preflight(args: argparse.Namespace):
-    """Everything that can be checked before any work: scenario, output folder, --rrd, address."""
-    from spinevo.run.runner import prepare_out_dir
+    """What the CLI checks before any work: scenario, --rrd, address (the runner checks the output
+    folder first thing, before the table build)."""
     from spinevo.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
@@ -213,7 +213,6 @@ def _preflight(args: argparse.Namespace):
         from spinevo.view.address import DEFAULT_ADDRESS, check_address
 
         address = check_address(args.address if args.address is not None else DEFAULT_ADDRESS)
-    prepare_out_dir(_out_dir(args), resume=args.resume, overwrite=args.overwrite)
     return scenario, address
 
 
@@ -279,21 +278,12 @@ def _check(args: argparse.Namespace) -> int:
             bad += 1
             print(f"spinevo: error: {exc}", file=sys.stderr)
             continue
+        from spinevo.units import format_duration
+
         settings = assembly.solver_settings(sc)
-        horizon = float(_save_horizon(sc))
-        from spinevo.units import time_unit
-
-        unit, f = time_unit(horizon)
         print(f"{path}: ok — {sc.name or Path(path).stem}, digest {str(sc.digest)[:16]}…, "
-              f"method {settings.method}, horizon {horizon / f:.4g} {unit}")
+              f"method {settings.method}, horizon {format_duration(float(sc.solver.horizon))}")
     return 2 if bad else 0
-
-
-def _save_horizon(sc) -> float:
-    from spinevo.run import assembly
-
-    ts = assembly.save_times(sc)
-    return float(ts[-1]) if len(ts) else 0.0
 
 
 def _stream(args: argparse.Namespace) -> int:

@@ -13,4 +13,10 @@ def time_unit(span_s: float) -> tuple[str, float]:
     return "s", 1.0
 
 
-__all__ = ["time_unit"]
+def format_duration(seconds: float) -> str:
+    """``seconds`` in :func:`time_unit` of itself, e.g. "2.198 yr", "16 min"."""
+    unit, f = time_unit(seconds)
+    return f"{seconds / f:.4g} {unit}"
+
+
+__all__ = ["time_unit", "format_duration"]

@@ -16,14 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from spinevo.errors import SpinevoError
-
-
-def _duration(seconds: float) -> str:
-    from spinevo.units import time_unit
-
-    unit, f = time_unit(seconds)
-    return f"{seconds / f:.4g} {unit}"
-
+from spinevo.units import format_duration as _duration
 
 #: Above this estimated wall time a full-method run is refused unless ``allow_long``.
 LONG_RUN_S = 6 * 3600.0

@@ -8,6 +8,7 @@ import sys
 import numpy as np
 
 from spinevo.result import REGIME_CODES, Result
+from spinevo.units import format_duration as _duration
 
 _REGIME_NAMES = {v: k for k, v in REGIME_CODES.items()}
 
@@ -83,11 +84,6 @@ def _summary_lines(result, s, unit, f) -> list[str]:
     ]
 
 
-def _duration(seconds: float) -> str:
-    from spinevo.units import time_unit
-
-    unit, f = time_unit(seconds)
-    return f"{seconds / f:.4g} {unit}"
 
 
 def _print_summary(result: Result, enabled: bool) -> None:
