@@ -220,15 +220,23 @@ def _run(args: argparse.Namespace) -> int:
     if args.resume and args.overwrite:
         raise SpinevoError("--resume and --overwrite contradict each other: give one")
     out = _out_dir(args)
-    from spinevo.run.interrupt import interrupt_guard
+    from spinevo.run.interrupt import interrupt_guard, interrupted
 
     try:
         with interrupt_guard():  # the whole command: an interrupt swallowed while loading is kept
-            from spinevo.run.runner import run_scenario
+            try:
+                from spinevo.run.runner import run_scenario
 
-            scenario, address = _preflight(args)
-            run_scenario(scenario, out, stream=address, rrd=args.rrd, resume=args.resume,
-                         overwrite=args.overwrite, max_frames=args.max_frames, allow_long=args.allow_long)
+                scenario, address = _preflight(args)
+                run_scenario(scenario, out, stream=address, rrd=args.rrd, resume=args.resume,
+                             overwrite=args.overwrite, max_frames=args.max_frames,
+                             allow_long=args.allow_long)
+            except Exception:
+                # C code that catches the KeyboardInterrupt and raises its own error instead: the
+                # user's Ctrl-C is what happened (what was completed is on disk either way)
+                if interrupted():
+                    raise KeyboardInterrupt from None
+                raise
     except KeyboardInterrupt:
         newline = "\n" if sys.stderr.isatty() else ""  # end the progress bar's line first
         if _finished(out):  # the Ctrl-C came after the final result was written

@@ -13,6 +13,12 @@ of at most ~0.1–0.5 s, between chunks): an interrupt that was swallowed once s
 Python's "Exception ignored" report of such a swallowed interrupt is silenced (it is not lost).
 A second Ctrl-C while the partial result is being written is recorded, not raised, so the
 write completes; a third one exits at once (exit status 130) for a user who really means it.
+
+An interrupt that lands while the main thread is importing a module is not raised there either:
+a C extension importing its own parts (numba's ``_dispatcher`` importing ``_devicearray``)
+turns the KeyboardInterrupt into an ``ImportError`` and prints a traceback, so a Ctrl-C during
+a lazy import used to end the run with exit 1. It is recorded and delivered again (a SIGINT
+to the main thread, not counted twice) as soon as the import is over.
 """
 
 from __future__ import annotations
@@ -21,9 +27,14 @@ import os
 import signal
 import sys
 import threading
+import time
 from contextlib import contextmanager
 
-_state = {"count": 0, "cleanup": False, "depth": 0}
+_state = {"count": 0, "cleanup": False, "depth": 0, "redelivery": False, "watching": False, "guard": 0}
+
+#: how often the re-delivery watcher looks whether the main thread's import is over [s]
+IMPORT_POLL_S = 0.02
+_BOOTSTRAP = "<frozen importlib._bootstrap"
 
 
 def interrupted() -> bool:
@@ -42,13 +53,45 @@ def raise_if_interrupted() -> None:
         raise KeyboardInterrupt
 
 
+def _importing(frame) -> bool:
+    """True when ``frame`` or one of its callers is importlib's import machinery."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith(_BOOTSTRAP):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _redeliver_after_import(guard: int) -> None:
+    """Watcher thread: once the main thread is out of its import, deliver the deferred interrupt."""
+    main = threading.main_thread().ident
+    while _state["guard"] == guard:
+        time.sleep(IMPORT_POLL_S)
+        frame = sys._current_frames().get(main)
+        if frame is None or not _importing(frame):
+            break
+    _state["watching"] = False  # before the delivery: the handler may need a new watcher at once
+    if _state["guard"] == guard:  # still the same run: the handler decides what to do with it
+        _state["redelivery"] = True
+        signal.pthread_kill(main, signal.SIGINT)  # a real signal: it also wakes a sleeping main thread
+
+
 def _handler(signum, frame):
-    _state["count"] += 1
-    if _state["count"] >= 3:  # the user insists: no more cleanup
-        print("\nspinevo: interrupted three times; exiting without cleanup", file=sys.stderr, flush=True)
-        os._exit(130)
+    if _state["redelivery"]:  # the watcher re-delivers one that was deferred: already counted
+        _state["redelivery"] = False
+    else:
+        _state["count"] += 1
+        if _state["count"] >= 3:  # the user insists: no more cleanup
+            print("\nspinevo: interrupted three times; exiting without cleanup", file=sys.stderr, flush=True)
+            os._exit(130)
     if _state["cleanup"]:
         return  # the partial result is being written: finish that first
+    if _importing(frame):  # raising here can become an ImportError: deliver it after the import
+        if not _state["watching"]:
+            _state["watching"] = True
+            threading.Thread(target=_redeliver_after_import, args=(_state["guard"],), daemon=True,
+                             name="spinevo-interrupt-redelivery").start()
+        return
     raise KeyboardInterrupt
 
 
@@ -72,7 +115,7 @@ def interrupt_guard():
             _state["depth"] -= 1
         return
     saved = dict(_state)
-    _state.update(count=0, cleanup=False, depth=1)
+    _state.update(count=0, cleanup=False, depth=1, redelivery=False, guard=_state["guard"] + 1)
     previous = signal.signal(signal.SIGINT, _handler)
     previous_hook = sys.unraisablehook
 
@@ -88,7 +131,7 @@ def interrupt_guard():
     finally:
         signal.signal(signal.SIGINT, previous)
         sys.unraisablehook = previous_hook
-        _state.update(saved)
+        _state.update(saved, guard=_state["guard"] + 1)  # a watcher of this guard stops
 
 
 @contextmanager

@@ -9,6 +9,7 @@ from __future__ import annotations
 import gc
 import os
 import signal
+import sys
 
 import numpy as np
 import pytest
@@ -110,3 +111,30 @@ def test_nested_guards_keep_an_interrupt_recorded_by_the_outer_one():
         with interrupt_guard():
             with pytest.raises(KeyboardInterrupt):
                 raise_if_interrupted()
+
+
+def test_an_interrupt_inside_an_import_is_delivered_once_the_import_is_over(tmp_path, monkeypatch):
+    """A Ctrl-C while a module is being imported is not raised inside the import (a C extension
+    importing its own parts turns it into an ImportError: numba's ``_dispatcher`` did, and the
+    run ended with exit 1), yet it still stops the run promptly once the import is complete."""
+    import importlib
+    import time
+
+    (tmp_path / "_spinevo_signalled_module.py").write_text(
+        "import os, signal, time\n"
+        "os.kill(os.getpid(), signal.SIGINT)\n"
+        "t = time.perf_counter()\n"
+        "while time.perf_counter() - t < 0.3:  # bytecodes: a raising handler would raise here\n"
+        "    pass\n"
+        "DONE = time.perf_counter()\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with interrupt_guard():
+        with pytest.raises(KeyboardInterrupt):
+            mod = importlib.import_module("_spinevo_signalled_module")
+            time.sleep(5.0)  # the deferred interrupt must cut this short
+        raised = time.perf_counter()
+        assert interrupted()
+    mod = sys.modules["_spinevo_signalled_module"]  # the import completed, whole
+    # the watcher polls every IMPORT_POLL_S; 0.5 s leaves room for a loaded machine's scheduling
+    assert 0.0 <= raised - mod.DONE < 0.5
+    del sys.modules["_spinevo_signalled_module"]
