@@ -309,6 +309,34 @@ def _stream(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from spinevo.scenario import load_scenario
+    from spinevo.sweep import load_grid, run_sweep
+    from spinevo.sweep.engine import read_case
+
+    grid = load_grid(load_scenario(args.base), args.grid)  # every case validated before anything runs
+    out = Path(args.out)
+    try:
+        res = run_sweep(grid.base, grid, out, workers=args.workers, scheduler=args.scheduler,
+                        allow_long=args.allow_long)
+    except KeyboardInterrupt:
+        n_done = sum(1 for c in grid.cases if (r := read_case(out, c)) and r["status"] == "finished")
+        print(f"\nspinevo: sweep interrupted; {n_done} of {len(grid.cases)} cases are finished in {out} "
+              f"(an interrupted case resumes from its checkpoint); continue with the same command",
+              file=sys.stderr)
+        return 130
+    n = len(grid.cases)
+    print(f"sweep: {n - len(res.failed)} of {n} cases finished ({len(res.ran)} run now, {len(res.skipped)} "
+          f"already done) in {out}: sweep.nc, plots/t_relax.png")
+    if res.failed:
+        for number in res.failed:
+            c = grid.cases[number]
+            rec = read_case(out, c) or {}
+            print(f"  case {number} ({c.label()}) failed: {rec.get('message', '?')}", file=sys.stderr)
+        return 1
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="spinevo",
@@ -363,6 +391,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenarios", nargs="+", metavar="SCENARIO.toml", help="scenario files")
     p.set_defaults(func=_cmd_check)
 
+    p = sub.add_parser("sweep", help="run a base scenario over a grid of parameter values on Dask",
+                       description="Run every case of GRID.toml (dotted scenario keys with value lists or ranges, "
+                                   "combined as a product or zipped; format in spinevo.sweep.grid) on a local Dask "
+                                   "cluster or an existing scheduler. Each case writes its own run folder under "
+                                   "OUT/cases as it finishes; rerunning the same command skips finished cases, "
+                                   "resumes interrupted ones and retries failed ones. Writes OUT/sweep.nc and "
+                                   "OUT/plots/t_relax.png.")
+    p.add_argument("base", metavar="BASE.toml", help="base scenario file")
+    p.add_argument("grid", metavar="GRID.toml", help="grid file")
+    p.add_argument("-o", "--out", metavar="OUT", type=_nonempty, action=_Once, required=True,
+                   help="sweep folder")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_positive_int, default=None, metavar="N", action=_Once,
+                       help="worker processes of the local cluster (default: one per core; bound to 127.0.0.1)")
+    where.add_argument("--scheduler", metavar="ADDRESS", action=_Once,
+                       help="address of an existing Dask scheduler, e.g. tcp://10.0.0.5:8786 (workers need "
+                            "spinevo installed and OUT on a shared file system)")
+    p.add_argument("--allow-long", action="store_true",
+                   help="let cases whose cost estimate exceeds 6 h of integration run")
+    p.set_defaults(func=_cmd_sweep)
+
     p = sub.add_parser("stream", help="replay a saved result in a Rerun viewer or into an .rrd file")
     p.add_argument("result", metavar="RESULT.nc", help="result file written by `spinevo run`")
     target = p.add_mutually_exclusive_group()
@@ -381,7 +430,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
-        print("spinevo: error: a command is required (validate, bench, run, check, stream)", file=sys.stderr)
+        print("spinevo: error: a command is required (validate, bench, run, check, sweep, stream)", file=sys.stderr)
         return 2
     try:
         return args.func(args)
