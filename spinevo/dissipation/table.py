@@ -28,6 +28,9 @@ same total energy and the same energy excess over the relaxed (steady deformed m
 spin; ``TableOptions(label="equivalent")`` places every node there, and the loop-closure
 validation reads the direct run through the same map.
 
+Hinges whose Bouc–Wen pair can dissipate negatively (beta < |gamma|) are refused: a table of
+"dissipated" power is energy accounting (:func:`spinevo.hysteresis.boucwen.admissibility_violation`).
+
 Only functions import :mod:`spinevo.flexible` (and so Exudyn); the module itself is numpy-only.
 """
 
@@ -47,7 +50,7 @@ from spinevo.rigid.euler import euler_rhs
 from spinevo.rigid.torquefree import TorqueFreeMotion
 
 __all__ = ["TableOptions", "NodePower", "TableBuild", "state_from_invariants", "id_nodes", "node_power",
-           "build_table", "table_key", "bouc_wen_law"]
+           "build_table", "table_key", "bouc_wen_law", "check_energy_admissible"]
 
 _KEY_VERSION = "spinevo.dissipation.table v1"
 
@@ -369,6 +372,30 @@ def table_key(structure, H_grid, Id_grid, options: TableOptions | None = None) -
             f"options={options.key()}")
 
 
+def check_energy_admissible(structure) -> None:
+    """Refuse a structure with a hinge whose Bouc–Wen pair can dissipate negatively.
+
+    A dissipation table is energy accounting: it needs beta >= |gamma| (a dissipation rate >= 0
+    for every motion; :data:`spinevo.hysteresis.boucwen.ADMISSIBILITY_RULES`), stricter than the
+    bounded-z condition the standalone law accepts.
+
+    Raises
+    ------
+    spinevo.errors.ParameterError
+        Naming ``appendages[k].joint.bouc_wen.<quantity>``, its value, the condition and why.
+    """
+    from spinevo.hysteresis.boucwen import admissibility_message
+    for k, app in enumerate(getattr(structure, "appendages", ())):
+        bw = getattr(getattr(app, "joint", None), "bouc_wen", None)
+        if bw is None:
+            continue
+        refused = admissibility_message(bw.beta, bw.gamma, energy=True)
+        if refused is not None:
+            quantity, value, expected = refused
+            check(False, f"appendages[{k}].joint.bouc_wen: {quantity}", value,
+                  f"{expected} — needed by a dissipation table")
+
+
 def _report(msg: str, stream) -> None:
     if stream is not None:
         print(msg, file=stream, flush=True)
@@ -394,6 +421,7 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
     mean labels, each row interpolated onto them) and ``rigid_map`` is the map used.
     """
     from spinevo.appendage.model import reduce_satellite
+    check_energy_admissible(structure)
     reduced = reduce_satellite(structure)  # once; every node runs on this one reduced model
     options = TableOptions() if options is None else options
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
@@ -440,6 +468,7 @@ def bouc_wen_law(structure, H_grid, Id_grid=None, options: TableOptions | None =
     parameters, grid, method, options) through :meth:`TabulatedLaw.cached`; ``cache_dir``
     defaults to ``$SPINEVO_CACHE`` or ``~/.cache/spinevo``.
     """
+    check_energy_admissible(structure)
     options = TableOptions() if options is None else options
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     Id = id_nodes(I_B) if Id_grid is None else np.atleast_1d(np.asarray(Id_grid, dtype=float))

@@ -21,11 +21,42 @@ The seed's normalisation (eq. 14, Table 3: :math:`A = 1`, :math:`\beta+\gamma = 
 it makes z saturate at 1 *in the units of u*, so a physical model needs the yield scale
 :math:`u_y`.  :meth:`BoucWen.seed` with ``u_y = 1`` is the seed case.
 
-Admissibility.  For :math:`A > 0` the state stays bounded for every input, with
-:math:`|z(t)| \le z_{max}` whenever :math:`|z(0)| \le z_{max}`, if and only if
-:math:`\beta + \gamma > 0` and :math:`\beta - \gamma \ge 0` (Ikhouane, Mañosa & Rodellar 2007;
-Ismail, Ikhouane & Rodellar 2009, §4).  Both together imply :math:`\beta > 0`.  The seed's sets
-have :math:`\beta + \gamma = 1` and :math:`\beta - \gamma = 2\beta - 1 \ge 1`: admissible.
+Admissibility: two conditions, for two uses.  Write :math:`z_{max}` as above and, for
+:math:`\gamma > \beta`, :math:`z_1 = u_y\,\bigl(A/(\gamma-\beta)\bigr)^{1/n}`.
+
+*Bounded z* (what a force history needs).  On a monotone run (below) y obeys
+:math:`dy/dv = A - (\beta+\gamma)y^n` for y ≥ 0 and :math:`A + (\beta-\gamma)|y|^n` for y < 0.
+With :math:`\beta+\gamma > 0` the positive branch decays to its fixed point
+:math:`(A/(\beta+\gamma))^{1/n}`.  The negative branch has :math:`dy/dv > 0` everywhere when
+:math:`\beta \ge \gamma`; when :math:`\gamma > \beta` it has a repelling point at
+:math:`-z_1/u_y`: from :math:`|z| < z_1` y still rises through 0 to the positive fixed point,
+from :math:`|z| > z_1` it runs away.  :math:`z_1 \ge z_{max}` holds iff :math:`\beta \ge 0`.
+So, for A > 0, z stays bounded for every input, with :math:`|z(t)| \le \max(|z(0)|, z_{max})`,
+if and only if :math:`\beta+\gamma > 0`, :math:`\beta \ge 0` and (when :math:`\gamma > \beta`)
+:math:`|z(0)| \le z_1` (cf. the bounded-input bounded-output classes of Ikhouane, Mañosa & Rodellar 2007).  A pair
+with :math:`\beta < \gamma`, e.g. β = 0.25, γ = 0.75, therefore has bounded z
+(:math:`|z| \le z_{max}` from a virgin start).
+
+*Non-negative dissipation* (what energy accounting needs).  The hysteretic spring stores
+:math:`\psi(z) = (1-a)\,k\,z^2/(2A)` (the elastic limit :math:`\dot z = A\dot u` makes
+:math:`(1-a)kz\dot u = \dot\psi`), and the rest of the absorbed power is dissipated:
+
+.. math::
+
+    D = (1-a)\,k\,z\,\dot u - \dot\psi = \frac{(1-a)\,k}{A}\,z\,(A\dot u - \dot z)
+      = \frac{(1-a)\,k\,u_y}{A}\,|\dot u|\,|\bar z|^{n+1}
+        \bigl(\beta + \gamma\,\operatorname{sign}(\dot u z)\bigr).
+
+D ≥ 0 for every motion iff :math:`\beta+\gamma \ge 0` (loading, :math:`\dot u z > 0`) and
+:math:`\beta-\gamma \ge 0` (unloading, :math:`\dot u z < 0`), i.e. :math:`\beta \ge |\gamma|`
+(Erlicher & Point 2004).  With :math:`\gamma > \beta` every unloading from :math:`z \ne 0` has
+D < 0: the law gives back more energy than its spring stored, so a hinge or a dissipation table
+built on it would count negative dissipation.  :func:`admissibility_violation` states both
+rules; :class:`BoucWen` (a force law) needs only the first, the hinges
+(:func:`spinevo.flexible.joints.check_bouc_wen_for_solver`, the scenario check) and the
+dissipation tables (:func:`spinevo.dissipation.table.build_table`) need both.  The seed's sets
+have :math:`\beta + \gamma = 1` and :math:`\beta - \gamma = 2\beta - 1 \ge 1`: admissible for
+both.
 
 Rate independence.  :math:`\dot z` is homogeneous of degree one in :math:`\dot u`, so along a
 monotone piece of path with direction :math:`s = \operatorname{sign}(\dot u)` the state obeys an
@@ -73,7 +104,9 @@ References
    Bouc–Wen model, Systems & Control Letters 56(3), 197–205.
 .. [4] Ismail M., Ikhouane F., Rodellar J. (2009), The hysteresis Bouc–Wen model, a survey,
    Arch. Comput. Methods Eng. 16, 161–188.
-.. [5] Seed paper (AMOS 2019 conference paper on FEM + Bouc–Wen energy dissipation in defunct
+.. [5] Erlicher S., Point N. (2004), Thermodynamic admissibility of Bouc–Wen type hysteresis
+   models, Comptes Rendus Mécanique 332(1), 51–57.
+.. [6] Seed paper (AMOS 2019 conference paper on FEM + Bouc–Wen energy dissipation in defunct
    satellites), eqs. 11–15, Tables 2–3.
 """
 
@@ -98,6 +131,9 @@ from spinevo.hysteresis.n1 import (
 
 __all__ = [
     "BoucWen",
+    "ADMISSIBILITY_RULES",
+    "admissibility_violation",
+    "admissibility_message",
     "loop_area",
     "increment_n1",
     "work_n1",
@@ -108,57 +144,65 @@ __all__ = [
 NORMALISATION_TOL = 1e-12
 
 
-# --------------------------------------------------------------------------------------------
-# Compiled scalar kernels for n = 1 (plain floats, no Python objects: callable from other njit
-# code and from Exudyn post-step functions).
-# --------------------------------------------------------------------------------------------
+
+#: The condition behind each quantity :func:`admissibility_violation` can return, and why it is needed.
+ADMISSIBILITY_RULES = {
+    "beta + gamma": ("beta + gamma > 0", "for bounded z: otherwise z has no saturation value and grows "
+                     "without bound on loading"),
+    "beta": ("beta >= 0", "for bounded z: with beta < 0 the unloading branch's repelling point "
+             "u_y (A/(gamma - beta))^(1/n) lies inside the saturation value z_max, and an unloading "
+             "from saturation runs away"),
+    "beta - gamma": ("beta - gamma >= 0, i.e. beta >= |gamma|", "for a non-negative dissipation rate: "
+                     "z stays bounded for beta < gamma too, but every unloading step then dissipates "
+                     "D = (1 - a) k u_y |du/dt| |z/u_y|^(n+1) (beta - gamma)/A < 0 (Erlicher & Point "
+                     "2004), and energy accounting (hinges, dissipation tables) would count negative "
+                     "dissipation"),
+}
 
 
+def admissibility_violation(beta: float, gamma: float, *, energy: bool = True) -> tuple[str, float] | None:
+    """The first admissibility condition that (beta, gamma) violate, else None.
 
+    Parameters
+    ----------
+    beta, gamma : float
+        Bouc–Wen shape parameters (A > 0 is checked separately).
+    energy : bool
+        True (default): the conditions of energy accounting — hinges, dissipation tables —
+        beta + gamma > 0 and beta - gamma >= 0 (bounded z from any start and a dissipation
+        rate >= 0 for every motion, Erlicher & Point 2004). False: the conditions of a force
+        history alone (:class:`BoucWen`), beta + gamma > 0 and beta >= 0 (bounded z from
+        |z0| <= :attr:`BoucWen.z_bound`); see the module docstring for both derivations.
 
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-
-# --------------------------------------------------------------------------------------------
-# General n: ODE in the path variable v on each monotone run.
-# --------------------------------------------------------------------------------------------
-
-
-
-
-
-
-
-
-
-
-def admissibility_violation(beta: float, gamma: float) -> tuple[str, float] | None:
-    """The first condition for bounded hysteresis that (beta, gamma) violate, else None.
-
-    The conditions are beta + gamma > 0 and beta - gamma >= 0 (Ikhouane, Mañosa & Rodellar 2007;
-    Ismail, Ikhouane & Rodellar 2009, §4); a violation is returned as ``(quantity, value)``, e.g.
-    ``("beta - gamma", -0.5)``, for the caller to word in its own context. NaN violates.
+    Returns
+    -------
+    (quantity, value) or None
+        e.g. ``("beta - gamma", -0.5)``; the quantity is a key of :data:`ADMISSIBILITY_RULES`
+        (condition and reason), for the caller to word in its own context. NaN violates.
     """
     if not beta + gamma > 0.0:
         return "beta + gamma", beta + gamma
-    if not beta - gamma >= 0.0:
-        return "beta - gamma", beta - gamma
+    if energy:
+        if not beta - gamma >= 0.0:
+            return "beta - gamma", beta - gamma
+    elif not beta >= 0.0:
+        return "beta", beta
     return None
+
+
+def admissibility_message(beta: float, gamma: float, *, energy: bool = True) -> tuple[str, float, str] | None:
+    """``(quantity, value, expected)`` for :func:`spinevo.errors.check` if (beta, gamma) violate
+    the rules of ``energy`` (see :func:`admissibility_violation`), else None.
+
+    ``expected`` names the condition, why it is needed and the pair, e.g. "beta - gamma >= 0, i.e.
+    beta >= |gamma|, for a non-negative dissipation rate: ... (beta = 0.25, gamma = 0.75)".
+    """
+    violated = admissibility_violation(beta, gamma, energy=energy)
+    if violated is None:
+        return None
+    quantity, value = violated
+    condition, reason = ADMISSIBILITY_RULES[quantity]
+    return quantity, value, f"{condition} {reason} (beta = {beta!r}, gamma = {gamma!r})"
 
 
 def _as_float_array(x, name):
@@ -176,7 +220,9 @@ class BoucWen:
     k : float
         Pre-yield stiffness, > 0 (N/m, or N·m/rad for a rotational joint).
     beta, gamma : float
-        Shape parameters; admissible (bounded z) iff beta + gamma > 0 and beta - gamma >= 0.
+        Shape parameters: beta + gamma > 0 and beta >= 0 (bounded z). beta < gamma is accepted
+        here (a force history), but its dissipation rate goes negative on unloading, so hinges and
+        dissipation tables refuse it (:attr:`energy_admissible`, module docstring).
     a : float, keyword-only
         Ratio of post- to pre-yield stiffness, 0 < a < 1 (seed: 0.5).
     A : float, keyword-only
@@ -228,15 +274,10 @@ class BoucWen:
         check(self.A > 0.0, "A", self.A, "A > 0")
         check(self.n >= 1.0, "n", self.n, "n >= 1 (sharpness of yield)")
         check(self.u_y > 0.0, "u_y", self.u_y, "u_y > 0 (yield scale in units of u)")
-        ref = "for bounded z (Ikhouane, Mañosa & Rodellar 2007; Ismail et al. 2009)"
-        violated = admissibility_violation(self.beta, self.gamma)
-        if violated is not None:
-            check(self.beta > 0.0, "beta", self.beta,
-                  f"beta > 0, implied by beta + gamma > 0 and beta - gamma >= 0 {ref}")
-            quantity, value = violated
-            condition = {"beta + gamma": "beta + gamma > 0", "beta - gamma": "beta - gamma >= 0"}[quantity]
-            check(False, quantity, value,
-                  f"{condition} {ref} (beta = {self.beta!r}, gamma = {self.gamma!r})")
+        # a force law needs bounded z only; energy accounting (hinges, tables) checks beta >= |gamma|
+        refused = admissibility_message(self.beta, self.gamma, energy=False)
+        if refused is not None:
+            check(False, *refused)
         check(isinstance(self.normalised, (bool, np.bool_)), "normalised", self.normalised,
               "True or False")
         if self.normalised:
@@ -266,8 +307,54 @@ class BoucWen:
     # ---------------------------------------------------------------- point-wise quantities
     @property
     def z_max(self) -> float:
-        """Bound on |z| in units of u: u_y (A/(beta+gamma))**(1/n)."""
+        """Saturation value of |z| in units of u: u_y (A/(beta+gamma))**(1/n); |z(t)| <= z_max from
+        |z(0)| <= z_max."""
         return self.u_y * (self.A / (self.beta + self.gamma)) ** (1.0 / self.n)
+
+    @property
+    def z_bound(self) -> float:
+        """Largest |z(0)| from which z stays bounded, units of u: inf for beta >= gamma, else the
+        unloading branch's repelling point u_y (A/(gamma - beta))**(1/n) (>= z_max)."""
+        if self.beta >= self.gamma:
+            return math.inf
+        return self.u_y * (self.A / (self.gamma - self.beta)) ** (1.0 / self.n)
+
+    @property
+    def energy_admissible(self) -> bool:
+        """True iff beta >= |gamma|: the dissipation rate (:meth:`dissipation_rate`) is >= 0 for
+        every motion, as energy accounting (hinges, dissipation tables) requires."""
+        return admissibility_violation(self.beta, self.gamma, energy=True) is None
+
+    def stored_energy(self, z):
+        """Energy stored in the hysteretic spring, psi = (1 - a) k z**2 / (2 A) (J), vectorised.
+
+        Parameters
+        ----------
+        z : array_like
+            Hysteretic state, units of u.
+        """
+        z = np.asarray(z, dtype=float)
+        return (1.0 - self.a) * self.k * z * z / (2.0 * self.A)
+
+    def dissipation_rate(self, u_dot, z):
+        """Dissipated power D = (1 - a) k z u_dot - d psi/dt = (1 - a) (k/A) z (A u_dot - dz/dt), W.
+
+        Parameters
+        ----------
+        u_dot : array_like
+            du/dt, units of u per s.
+        z : array_like
+            Hysteretic state, units of u.
+
+        Returns
+        -------
+        numpy.ndarray
+            D (W, or N·m·rad/s) = (1 - a) k u_y |u_dot| |zb|^(n+1) (beta + gamma sign(u_dot z))/A;
+            >= 0 everywhere iff beta >= |gamma| (module docstring).
+        """
+        u_dot = np.asarray(u_dot, dtype=float)
+        z = np.asarray(z, dtype=float)
+        return (1.0 - self.a) * self.k / self.A * z * (self.A * u_dot - self.z_rate(u_dot, z))
 
     def z_rate(self, u_dot, z):
         """Time derivative of z (vectorised with numpy broadcasting).
@@ -350,7 +437,7 @@ class BoucWen:
 
     def _monotone(self, z0, du, *, work: bool):
         """z after (work=False) or ∫ z du over (work=True) monotonic changes ``du`` from ``z0``."""
-        z0 = _as_float_array(z0, "z0")
+        z0 = self._check_start(_as_float_array(z0, "z0"))
         du = _as_float_array(du, "du")
         z0b, dub = np.broadcast_arrays(z0, du)
         shape = z0b.shape
@@ -389,7 +476,7 @@ class BoucWen:
         """
         u = _as_float_array(u, "u")
         check(u.ndim == 1 and u.size >= 1, "u", f"array of shape {u.shape}", "a 1-D array")
-        z0 = float(_as_float_array(z0, "z0"))
+        z0 = float(self._check_start(_as_float_array(z0, "z0")))
         if self.n == 1.0:
             return _response_n1(np.ascontiguousarray(u), z0, self.A, self.beta, self.gamma,
                                 self.u_y)
@@ -438,6 +525,16 @@ class BoucWen:
         out = np.zeros(u.shape)
         out[1:] = np.cumsum(seg)
         return (1.0 - self.a) * self.k * out
+
+    def dissipated_energy(self, u, z):
+        """Cumulative dissipated energy eps(t) - (psi(z) - psi(z[0])) along a sampled path (J).
+
+        Parameters and sampling as :meth:`absorbed_energy`; the stored energy psi is
+        :meth:`stored_energy`. Non-decreasing along every path iff :attr:`energy_admissible`
+        (for n == 1 both terms are exact, so a decrease is the law's, not the quadrature's).
+        """
+        z = _as_float_array(z, "z")
+        return self.absorbed_energy(u, z) - (self.stored_energy(z) - self.stored_energy(z[0]))
 
     # ---------------------------------------------------------------- steady cycles
     def steady_amplitude(self, amplitude):
@@ -556,6 +653,15 @@ class BoucWen:
         else:
             w_up = self.u_y**2 * self._steady_general(X / self.u_y)[1]
         return 2.0 * (1.0 - self.a) * self.k * w_up
+
+    def _check_start(self, z0):
+        """z0 itself, refused where z would run away (beta < gamma and |z0| > z_bound)."""
+        bound = self.z_bound
+        if bound < math.inf:
+            check(bool(np.all(np.abs(z0) <= bound)), "z0", np.asarray(z0).tolist(),
+                  f"|z0| <= {bound!r} = u_y (A/(gamma - beta))^(1/n): beyond it z runs away on "
+                  f"unloading (beta = {self.beta!r} < gamma = {self.gamma!r})")
+        return z0
 
     def _check_amplitude(self, amplitude):
         X = float(np.asarray(amplitude, dtype=float))

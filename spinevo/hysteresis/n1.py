@@ -28,7 +28,11 @@ def _q(x):
 
 @numba.njit(cache=True)
 def _crossing(y0, A, c):
-    """v at which y reaches 0 on the branch dy/dv = A - c y from y0 < 0 (c >= 0)."""
+    """v at which y reaches 0 on the branch dy/dv = A - c y from y0 < 0.
+
+    c = beta - gamma; c < 0 (beta < gamma) needs 1 + y0 c/A > 0, i.e. |y0| below the repelling
+    point A/|c| (:attr:`BoucWen.z_bound`), where the crossing exists.
+    """
     x = -y0 * c / A
     if x == 0.0:
         return -y0 / A
@@ -58,8 +62,9 @@ def increment_n1(z0, du, A, beta, gamma, u_y):
     du : float
         Monotonic change of u, units of u (sign gives the direction).
     A, beta, gamma : float
-        Bouc–Wen shape parameters (admissible: A > 0, beta + gamma > 0, beta - gamma >= 0;
-        not checked here — validate with :class:`BoucWen`).
+        Bouc–Wen shape parameters (bounded z: A > 0, beta + gamma > 0, beta >= 0, and
+        |z0| <= :attr:`BoucWen.z_bound` when beta < gamma; not checked here — validate with
+        :class:`BoucWen`).
     u_y : float
         Yield scale (> 0), units of u.
 
@@ -156,7 +161,8 @@ def dissipated_increment(bw, z0: float, du: float) -> tuple[float, float, float]
     W_h : float
         Absorbed work (1 - a) k int z du [J].
     dE_diss : float
-        Dissipated energy W_h - Delta V_z [J], >= 0 up to round-off.
+        Dissipated energy W_h - Delta V_z [J] (V_z = (1 - a) k z^2/(2 A)), >= 0 up to round-off
+        when beta >= |gamma| (the hinges' condition; negative on unloading otherwise).
     """
     z1 = increment_n1(z0, du, bw.A, bw.beta, bw.gamma, bw.u_y)
     kh = (1.0 - bw.a) * bw.k

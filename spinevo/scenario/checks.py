@@ -76,13 +76,13 @@ def _check_satellite(c: dict, origins, source: str) -> None:
                        "no restoring moment is a mechanism)")
         if "bouc_wen" in j:
             bw = j["bouc_wen"]
-            from spinevo.hysteresis.boucwen import admissibility_violation
+            from spinevo.hysteresis.boucwen import admissibility_message
 
-            if admissibility_violation(bw["beta"], bw["gamma"]) is not None:
+            # a hinge's energy ledger needs a dissipation rate >= 0: beta >= |gamma|
+            refused = admissibility_message(bw["beta"], bw["gamma"], energy=True)
+            if refused is not None:
                 raise fail(origin_of(origins, "satellite.joint.bouc_wen.gamma", source),
-                           f"an admissible Bouc-Wen pair: beta + gamma > 0 and beta - gamma "
-                           f">= 0 for bounded hysteresis (beta = {bw['beta']!r}; Ikhouane, "
-                           "Manosa & Rodellar 2007)")
+                           f"a Bouc-Wen pair a hinge can use: {refused[2]}")
 
 
 def _check_initial_keys(ini: dict, source: str) -> None:

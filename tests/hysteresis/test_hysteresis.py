@@ -51,9 +51,9 @@ path_lists = st.lists(st.floats(-1.0, 1.0), min_size=2, max_size=10)
 @pytest.mark.parametrize(
     "kwargs, name",
     [
-        (dict(k=1.0, beta=-1.0, gamma=-2.0), "beta"),  # beta < 0: beta + gamma < 0
+        (dict(k=1.0, beta=-1.0, gamma=-2.0), "beta + gamma"),  # beta + gamma < 0
         (dict(k=1.0, beta=1.0, gamma=-1.0), "beta + gamma"),  # beta + gamma = 0
-        (dict(k=1.0, beta=1.0, gamma=1.5), "beta - gamma"),  # beta - gamma < 0
+        (dict(k=1.0, beta=-0.1, gamma=0.5), "beta"),  # beta < 0: unloading from saturation runs away
         (dict(k=1.0, beta=1.0, gamma=0.0, a=1.0), "a"),
         (dict(k=1.0, beta=1.0, gamma=0.0, a=0.0), "a"),
         (dict(k=1.0, beta=1.0, gamma=0.0, A=0.0), "A"),

@@ -177,7 +177,7 @@ ERROR_TABLE = {
     "triangle.toml": ("triangle.toml", ["satellite.inertia = [1.0, 2.0, 5.0]",
                                         "triangle inequality", "5 > 1 + 2"]),
     "bouc_wen_inadmissible.toml": ("bouc_wen_inadmissible.toml", [
-        "satellite.joint.bouc_wen.gamma = 2.0", "beta + gamma > 0 and beta - gamma >= 0"]),
+        "satellite.joint.bouc_wen.gamma = 2.0", "beta >= |gamma|", "non-negative dissipation rate"]),
     "bouc_wen_a.toml": ("bouc_wen_a.toml", ["satellite.joint.bouc_wen.a = 1.5", "> 0 and < 1"]),
     "nan_value.toml": ("nan_value.toml", ["initial.nutation_deg = nan",
                                           "finite number >= 0 and <= 90 [deg]"]),
@@ -602,20 +602,24 @@ def test_checks_only_check_and_the_loader_fills_the_defaults():
 
 
 def test_one_admissibility_rule_behind_every_bouc_wen_check():
-    """The scenario check, BoucWen and the in-solver check refuse the same (beta, gamma) pairs,
-    through spinevo.hysteresis.boucwen.admissibility_violation."""
+    """One rule set (spinevo.hysteresis.boucwen.admissibility_violation), two uses: the scenario's
+    hinge check refuses beta < gamma for its negative dissipation rate (energy accounting), the
+    standalone BoucWen (a force history) accepts it, since z stays bounded."""
     from spinevo.errors import ParameterError
     from spinevo.hysteresis.boucwen import BoucWen, admissibility_violation
 
     assert admissibility_violation(5.0, -4.0) is None
     assert admissibility_violation(0.5, 0.7) == ("beta - gamma", pytest.approx(-0.2))
+    assert admissibility_violation(0.5, 0.7, energy=False) is None
+    assert admissibility_violation(-0.1, 0.7, energy=False) == ("beta", -0.1)
     assert admissibility_violation(-1.0, 0.5)[0] == "beta + gamma"
     assert admissibility_violation(float("nan"), 0.0) is not None
     base = load_scenario(SCENARIOS / "seed_symmetric_600s.toml")
-    with pytest.raises(ScenarioError, match="admissible Bouc-Wen pair"):
+    with pytest.raises(ScenarioError, match="non-negative dissipation rate"):
         base.with_overrides({"satellite.joint.bouc_wen.beta": 0.5, "satellite.joint.bouc_wen.gamma": 0.7})
-    with pytest.raises(ParameterError, match="beta - gamma >= 0"):
-        BoucWen(1.0, 0.5, 0.7)
+    assert not BoucWen(1.0, 0.5, 0.7).energy_admissible  # accepted as a force law
+    with pytest.raises(ParameterError, match="beta >= 0"):
+        BoucWen(1.0, -0.1, 0.7)
 
 
 def test_save_times_span_horizon():
