@@ -161,20 +161,63 @@ def _lerp_pos(a, b, f):
 
 
 @numba.njit(cache=True)
+def _end_exponent(d1, d2, p1, p2):
+    """Exponent p of P = p1 (d/d1)^p through the two nodes nearest an axis, at distances
+    d1 < d2 from it with powers p1, p2; 0.0 when no decaying power law fits (a node <= 0, or
+    p <= 0: the power does not fall toward the axis)."""
+    if p1 <= 0.0 or p2 <= 0.0 or d1 <= 0.0 or d2 <= d1:
+        return 0.0
+    p = np.log(p2 / p1) / np.log(d2 / d1)
+    return p if p > 0.0 else 0.0
+
+
+@numba.njit(cache=True)
+def _row_power(P_table, i, Id_grid, j, Id):
+    """P of table row i at I_d inside cell j (Id_grid[j] <= Id <= Id_grid[j + 1]).
+
+    Interior cells: geometric between positive nodes, linear next to a zero node. End cells
+    (j = 0 next to I_min, j = n - 2 next to I_max, whose axis node carries P = 0) with two
+    interior nodes on that side: the power law P ∝ d^p through the two nodes nearest the axis
+    (d = distance to the axis in I_d), linear to zero where no decaying power law fits.
+    """
+    n = Id_grid.shape[0]
+    a = P_table[i, j]
+    b = P_table[i, j + 1]
+    fj = (Id - Id_grid[j]) / (Id_grid[j + 1] - Id_grid[j])
+    if n >= 4 and j == 0 and a == 0.0:
+        d1 = Id_grid[1] - Id_grid[0]
+        p = _end_exponent(d1, Id_grid[2] - Id_grid[0], b, P_table[i, 2])
+        if p > 0.0:
+            return b * ((Id - Id_grid[0]) / d1) ** p
+    elif n >= 4 and j == n - 2 and b == 0.0:
+        d1 = Id_grid[n - 1] - Id_grid[n - 2]
+        p = _end_exponent(d1, Id_grid[n - 1] - Id_grid[n - 3], a, P_table[i, n - 3])
+        if p > 0.0:
+            return a * ((Id_grid[n - 1] - Id) / d1) ** p
+    return _lerp_pos(a, b, fj)
+
+
+@numba.njit(cache=True)
 def table_power_nb(H, Id, H_grid, Id_grid, P_table):
-    """P(H, I_d) from a table: power law in H (log-log, extrapolated), geometric/linear in I_d."""
+    """P(H, I_d) from a table (the rules of :class:`TabulatedLaw`, Notes).
+
+    I_d: geometric between positive nodes, linear next to a zero node, a power law in the
+    distance to the axis in the two end cells. |H|: one row is the law at that |H|; several rows
+    are interpolated log-log (a power law in |H| per cell, also beyond the outermost rows, fitted
+    to the two outermost rows), linearly in ln|H| and clipped at 0 where one of the two row
+    values is 0.
+    """
     if Id <= Id_grid[0] or Id >= Id_grid[Id_grid.shape[0] - 1] or H <= 0.0:
         return 0.0
     j = _interp_index(Id_grid, Id)
-    fj = (Id - Id_grid[j]) / (Id_grid[j + 1] - Id_grid[j])
     if H_grid.shape[0] == 1:
-        return _lerp_pos(P_table[0, j], P_table[0, j + 1], fj)
+        return _row_power(P_table, 0, Id_grid, j, Id)
     i = _interp_index(H_grid, H)
     lh0 = np.log(H_grid[i])
     lh1 = np.log(H_grid[i + 1])
     fi = (np.log(H) - lh0) / (lh1 - lh0)
-    p0 = _lerp_pos(P_table[i, j], P_table[i, j + 1], fj)
-    p1 = _lerp_pos(P_table[i + 1, j], P_table[i + 1, j + 1], fj)
+    p0 = _row_power(P_table, i, Id_grid, j, Id)
+    p1 = _row_power(P_table, i + 1, Id_grid, j, Id)
     if p0 > 0.0 and p1 > 0.0:
         return np.exp((1.0 - fi) * np.log(p0) + fi * np.log(p1))
     p = (1.0 - fi) * p0 + fi * p1
@@ -360,9 +403,24 @@ class TabulatedLaw:
     The table stores **averages over one torque-free cycle** <P_d>(H, I_d) (I_d < I_int is LAM,
     I_d > I_int SAM). Because H and I_d are constant along a torque-free orbit, the full
     integrator evaluates P_d(H, I_d) at the instantaneous state and the averaged integrator uses
-    the table value directly. The principal-axis boundaries I_d = I_min and I_d = I_max are added
-    with P = 0 when absent. Interpolation is log-log in H (a power law, also used to extrapolate
-    beyond the grid) and geometric in I_d between positive nodes, linear next to a zero node.
+    the table value directly (so the two integrators agree on a table law by construction). The
+    principal-axis boundaries I_d = I_min and I_d = I_max are added with P = 0 when absent.
+
+    In I_d: geometric between positive nodes, linear next to a zero node; in the two end cells,
+    between an axis and the nearest interior node, the power law P = P_1 (d/d_1)^p with d the
+    distance to that axis in I_d (I_d - I_min or I_max - I_d) and p fitted to the two interior
+    nodes nearest the axis (:attr:`end_exponents`), because the Bouc–Wen power falls like a power
+    of the wobble (measured p ~ 1.3-1.5 toward I_max); linear to zero where that fit has no
+    decaying power law (a zero node, p <= 0, fewer than two interior nodes on that side).
+
+    In |H|: **one row** holds P_d(I_d) at its own |H| and carries no |H| dependence; it is exact
+    for a run that conserves |H| (internal dissipation only, no external torque: the run's |H|
+    is the row's), and any state is evaluated at the row's |H|. Where |H| can change (external
+    torques) a table needs **at least two rows** (:meth:`require_H_dependence`;
+    ``spinevo.dissipation.table.build_table(..., varying_H=True)``). Between rows, and beyond the
+    outermost ones, P is a power law in |H| (log-log), fitted to the two enclosing rows — to the
+    two outermost rows beyond the grid, the documented extrapolation; where one of the two row
+    values is 0 it is linear in ln|H| and clipped at 0.
     """
 
     H_grid: np.ndarray
@@ -403,6 +461,41 @@ class TabulatedLaw:
             val = np.ascontiguousarray(val)
             val.setflags(write=False)
             object.__setattr__(self, name, val)
+
+    # -- |H| and end-cell rules -------------------------------------------------------------------
+    @property
+    def depends_on_H(self) -> bool:
+        """True with >= 2 |H| rows (a power law in |H|); a one-row table has no |H| dependence."""
+        return self.H_grid.size >= 2
+
+    def require_H_dependence(self, where: str = "law") -> None:
+        """Refuse a one-row table for a run whose |H| can change (external torques).
+
+        Raises
+        ------
+        spinevo.errors.ParameterError
+            Naming ``<where>.H_grid``, its value and the remedy, when the table has one row.
+        """
+        check(self.depends_on_H, f"{where}.H_grid", self.H_grid.tolist(),
+              "at least 2 |H| rows where |H| can change (external torques): a one-row table holds P_d "
+              "at its own |H| only and has no |H| dependence to interpolate or extrapolate; build it "
+              "over the run's |H| range (spinevo.dissipation.table.build_table(..., varying_H=True))")
+
+    @property
+    def end_exponents(self) -> np.ndarray:
+        """Exponents p (nH, 2) of the end cells' power laws P ∝ d^p, [I_min side, I_max side].
+
+        NaN where the end cell is linear to zero instead (see the class Notes).
+        """
+        out = np.full((self.H_grid.size, 2), np.nan)
+        Id, P, n = self.Id_grid, self.P_table, self.Id_grid.size
+        if n < 4:
+            return out
+        for i in range(self.H_grid.size):
+            lo = _end_exponent(Id[1] - Id[0], Id[2] - Id[0], P[i, 1], P[i, 2])
+            hi = _end_exponent(Id[-1] - Id[-2], Id[-1] - Id[-3], P[i, -2], P[i, -3])
+            out[i] = [lo if lo > 0 else np.nan, hi if hi > 0 else np.nan]
+        return out
 
     # -- evaluation --------------------------------------------------------------------------
     def numba_spec(self) -> LawSpec:

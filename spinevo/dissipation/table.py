@@ -28,6 +28,16 @@ same total energy and the same energy excess over the relaxed (steady deformed m
 spin; ``TableOptions(label="equivalent")`` places every node there, and the loop-closure
 validation reads the direct run through the same map.
 
+The table in |H| and near the axes
+----------------------------------
+Internal dissipation conserves |H|, so a run without external torques needs one |H| row, at its
+own |H|: exact there (the row's P_d(I_d) is the law at that |H|). Where |H| can change (external
+torques) pass ``varying_H=True``: the grid must then have at least two |H| rows, between and
+beyond which :class:`~spinevo.dissipation.laws.TabulatedLaw` interpolates and extrapolates a
+power law in |H| (fitted to the two outermost rows beyond the grid). Between an axis and the
+nearest I_d node the law is the power law P ∝ d^p through the two nodes nearest the axis
+(``TabulatedLaw.end_exponents``), not a straight line to zero.
+
 Hinges whose Bouc–Wen pair can dissipate negatively (beta < |gamma|) are refused: a table of
 "dissipated" power is energy accounting (:func:`spinevo.hysteresis.boucwen.admissibility_violation`).
 
@@ -396,23 +406,34 @@ def check_energy_admissible(structure) -> None:
                   f"{expected} — needed by a dissipation table")
 
 
+def _check_H_rows(H_grid: np.ndarray, varying_H: bool) -> None:
+    check(not varying_H or H_grid.size >= 2, "H_grid", H_grid.tolist(),
+          "at least 2 |H| rows with varying_H=True (|H| can change, e.g. under external torques): one "
+          "row has no |H| dependence; give the run's |H| range, e.g. np.geomspace(H_lo, H_hi, 3)")
+
+
 def _report(msg: str, stream) -> None:
     if stream is not None:
         print(msg, file=stream, flush=True)
 
 
 def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = None, *,
-                progress=sys.stderr) -> TableBuild:
+                progress=sys.stderr, varying_H: bool = False) -> TableBuild:
     """Compute the dissipation table of ``structure`` (no cache; see :func:`bouc_wen_law`).
 
     Parameters
     ----------
     structure : SatelliteStructure
+        Every Bouc–Wen hinge must have beta >= |gamma| (:func:`check_energy_admissible`).
     H_grid : array_like (nH,) increasing [kg m^2/s]
+        One row (the run's |H|) where |H| is conserved; >= 2 rows spanning the run's |H| where it
+        is not (``varying_H``).
     Id_grid : array_like (nI,) [kg m^2], optional; interior nodes (default :func:`id_nodes`)
     options : TableOptions
     progress : text stream or None
         One line per node (value, shakedown cycles, elapsed and remaining wall time).
+    varying_H : bool
+        True where the run's |H| can change (external torques): refuses a one-row ``H_grid``.
 
     Returns
     -------
@@ -422,15 +443,16 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
     """
     from spinevo.appendage.model import reduce_satellite
     check_energy_admissible(structure)
-    reduced = reduce_satellite(structure)  # once; every node runs on this one reduced model
     options = TableOptions() if options is None else options
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     H_grid = np.atleast_1d(np.asarray(H_grid, dtype=float))
+    _check_H_rows(H_grid, varying_H)
     Id_grid = id_nodes(I_B) if Id_grid is None else np.atleast_1d(np.asarray(Id_grid, dtype=float))
     check(H_grid.ndim == 1 and bool(np.all(H_grid > 0)) and bool(np.all(np.diff(H_grid) > 0)), "H_grid", H_grid,
           "strictly increasing values > 0 kg m^2/s")
     check(bool(np.all(np.diff(Id_grid) > 0)) and bool(np.all((Id_grid > I_B[0]) & (Id_grid < I_B[2]))),
           "Id_grid", Id_grid, f"strictly increasing values inside ({I_B[0]}, {I_B[2]}) kg m^2")
+    reduced = reduce_satellite(structure)  # once; every node runs on this one reduced model
     shape = (H_grid.size, Id_grid.size)
     P, sig, rat, ntr = (np.zeros(shape) for _ in range(4))
     conv = np.ones(shape, dtype=bool)
@@ -461,18 +483,20 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
 
 
 def bouc_wen_law(structure, H_grid, Id_grid=None, options: TableOptions | None = None, *,
-                 cache_dir=None, progress=sys.stderr) -> TabulatedLaw:
+                 cache_dir=None, progress=sys.stderr, varying_H: bool = False) -> TabulatedLaw:
     """The structure's dissipation law P_d(|H|, I_d), from the disk cache or built.
 
     The cache file is keyed by :func:`table_key` (structure digest incl. joint/Bouc–Wen
     parameters, grid, method, options) through :meth:`TabulatedLaw.cached`; ``cache_dir``
-    defaults to ``$SPINEVO_CACHE`` or ``~/.cache/spinevo``.
+    defaults to ``$SPINEVO_CACHE`` or ``~/.cache/spinevo``. ``varying_H`` and the hinge check as
+    in :func:`build_table` (both also before a cached table is read).
     """
     check_energy_admissible(structure)
     options = TableOptions() if options is None else options
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     Id = id_nodes(I_B) if Id_grid is None else np.atleast_1d(np.asarray(Id_grid, dtype=float))
     H = np.atleast_1d(np.asarray(H_grid, dtype=float))
+    _check_H_rows(H, varying_H)
     key = table_key(structure, H, Id, options)
-    return TabulatedLaw.cached(lambda: build_table(structure, H, Id, options, progress=progress).law,
-                               key, cache_dir)
+    return TabulatedLaw.cached(lambda: build_table(structure, H, Id, options, progress=progress,
+                                                   varying_H=varying_H).law, key, cache_dir)

@@ -101,15 +101,42 @@ def table_grid(I_B, n: int) -> np.ndarray:
     return np.unique(np.concatenate([id_nodes(I_B, n, n), table_nodes(I_B, n)]))
 
 
-def bouc_wen_law(scn, *, progress=STDERR):
-    """The structure's steady-loop Bouc-Wen law over I_d at the initial |H| (cached on disk).
+def table_H_grid(H0: float, H_range=None, n_rows: int = 3) -> np.ndarray:
+    """|H| rows (nH,) [kg m^2/s] of a scenario's Bouc-Wen table.
 
-    A thin front end to :func:`spinevo.dissipation.table.bouc_wen_law`: one |H| node, the initial
-    |H| (internal dissipation conserves it; the table extrapolates in |H| as a power law), and the
-    I_d nodes of :func:`table_grid` (the axes themselves carry P_d = 0). Each node is run to its
-    shaken-down loop; the cache key covers the structure digest (joint and Bouc-Wen parameters,
-    the ``[satellite.goes]`` geometry), the grid and the node options. Node progress lines go to
-    ``progress`` (a stream; None: silent; default: ``sys.stderr`` at the time of the call).
+    Parameters
+    ----------
+    H0 : float
+        Initial |H| [kg m^2/s].
+    H_range : (float, float) or None
+        None where |H| is conserved (internal dissipation only, no external torque: today every
+        scenario): one row at H0, exact for the run. Otherwise the |H| range [kg m^2/s] the run
+        can visit (e.g. under solar torques), H_lo < H0 < H_hi: ``n_rows`` geometric rows over it
+        with H0 added, so the law is a power law in |H| between rows and beyond them.
+    n_rows : int
+        Rows over ``H_range`` (>= 2).
+    """
+    from spinevo.errors import check
+
+    if H_range is None:
+        return np.array([float(H0)])
+    lo, hi = (float(x) for x in H_range)
+    check(0.0 < lo < float(H0) < hi, "H_range", H_range, f"(H_lo, H_hi) kg m^2/s with 0 < H_lo < H0 = {H0:.6g} < H_hi")
+    check(isinstance(n_rows, int) and n_rows >= 2, "n_rows", n_rows, "an integer >= 2 (|H| rows)")
+    return np.unique(np.concatenate([np.geomspace(lo, hi, n_rows), [float(H0)]]))
+
+
+def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
+    """The structure's steady-loop Bouc-Wen law over I_d (and |H|), cached on disk.
+
+    A thin front end to :func:`spinevo.dissipation.table.bouc_wen_law` on the rows of
+    :func:`table_H_grid` — one row at the initial |H| (exact: internal dissipation conserves |H|,
+    and no scenario has an external torque), or, with ``H_range``, >= 2 rows (``varying_H``) for
+    a run whose |H| can change — and the I_d nodes of :func:`table_grid` (the axes themselves carry
+    P_d = 0). Each node is run to its shaken-down loop; the cache key covers the structure digest
+    (joint and Bouc-Wen parameters, the ``[satellite.goes]`` geometry), the grid and the node
+    options. Warns (:func:`warn_outside_quasi_static_regime`) outside the quasi-static regime. Node progress lines go to ``progress`` (a stream; None: silent;
+    default: ``sys.stderr`` at the time of the call).
     """
     from spinevo.dissipation.table import bouc_wen_law as _table_law
 
@@ -119,7 +146,8 @@ def bouc_wen_law(scn, *, progress=STDERR):
     H0 = float(np.linalg.norm(I_B * omega0))
     warn_outside_quasi_static_regime(scn, structure, H0 / float(I_B[2]))
     Id_grid = table_grid(I_B, scn.dissipation.table_points)
-    return _table_law(structure, [H0], Id_grid, progress=sys.stderr if progress == STDERR else progress)
+    return _table_law(structure, table_H_grid(H0, H_range), Id_grid, varying_H=H_range is not None,
+                      progress=sys.stderr if progress == STDERR else progress)
 
 
 def warn_outside_quasi_static_regime(scn, structure, spin_rate: float) -> float:
