@@ -291,6 +291,8 @@ def _check(args: argparse.Namespace) -> int:
         settings = assembly.solver_settings(sc)
         print(f"{path}: ok — {sc.name or Path(path).stem}, digest {str(sc.digest)[:16]}…, "
               f"method {settings.method}, horizon {format_duration(float(sc.solver.horizon))}")
+        if sc.dissipation.law == "bouc_wen":  # the warning `spinevo run` gives before its table build
+            assembly.warn_outside_quasi_static_regime(sc, sc.structure())
     return 2 if bad else 0
 
 

@@ -9,7 +9,8 @@ map between their states; :class:`EquivalentRigidMap` is the one this package us
 (``TableOptions(label="equivalent")`` in :mod:`spinevo.dissipation.table`, the loop-closure
 validation). The effect is of order (spin / first appendage mode)^2 times the appendages' share
 of the inertia: up to 0.85 % of I_max for the loop-closure structure (ratio 0.2), 2.4e-4 of the
-distance to I_max for the GOES-like structure of ``scenarios/goes8_detumble.toml`` (0.04).
+distance to I_max for the GOES-like structure of ``scenarios/goes8_detumble.toml`` (relaxed spin
+|H|/I_max over the first mode: 0.04; the largest body rate of its initial tumble: 0.173).
 
 numpy only: the flexible states are evaluated in closed form (:mod:`spinevo.appendage`).
 """

@@ -16,7 +16,8 @@ from typing import Protocol
 
 import numpy as np
 
-#: Spin rate / first appendage mode above which a scenario's Bouc-Wen law is warned about.
+#: Largest body rate of the initial tumble / first appendage mode above which a scenario's
+#: Bouc-Wen law is warned about.
 QUASI_STATIC_LIMIT = 0.1
 
 #: Default ``progress`` of the table build: the ``sys.stderr`` of the moment of the call.
@@ -135,7 +136,8 @@ def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
     a run whose |H| can change — and the I_d nodes of :func:`table_grid` (the axes themselves carry
     P_d = 0). Each node is run to its shaken-down loop; the cache key covers the structure digest
     (joint and Bouc-Wen parameters, the ``[satellite.goes]`` geometry), the grid and the node
-    options. Warns (:func:`warn_outside_quasi_static_regime`) outside the quasi-static regime. Node progress lines go to ``progress`` (a stream; None: silent;
+    options. Warns (:func:`warn_outside_quasi_static_regime`) when the initial tumble is too fast
+    for the quasi-static table. Node progress lines go to ``progress`` (a stream; None: silent;
     default: ``sys.stderr`` at the time of the call).
     """
     from spinevo.dissipation.table import bouc_wen_law as _table_law
@@ -144,26 +146,81 @@ def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     omega0, _ = scn.initial_state()
     H0 = float(np.linalg.norm(I_B * omega0))
-    warn_outside_quasi_static_regime(scn, structure, H0 / float(I_B[2]))
+    warn_outside_quasi_static_regime(scn, structure, orbit_max_rate(omega0, I_B))
     Id_grid = table_grid(I_B, scn.dissipation.table_points)
     return _table_law(structure, table_H_grid(H0, H_range), Id_grid, varying_H=H_range is not None,
                       progress=sys.stderr if progress == STDERR else progress)
 
 
-def warn_outside_quasi_static_regime(scn, structure, spin_rate: float) -> float:
-    """Warn when the spin rate is not small against the first appendage mode; returns the ratio.
+def orbit_max_rate(omega_B, I_B) -> float:
+    """Largest body rate max_t |omega_B(t)| [rad/s] over the torque-free orbit through ``omega_B``.
 
-    A scenario's Bouc-Wen table is the quasi-static solve labelled at its rigid nodes. Both
-    approximations grow like (spin / first mode)^2 (validation/loop_closure/REPORT.md measures
-    them); above :data:`QUASI_STATIC_LIMIT` the run says so.
+    Parameters
+    ----------
+    omega_B : array_like (3,)
+        A state of the orbit [rad/s].
+    I_B : array_like (3,)
+        Principal inertias [kg m^2].
+
+    Notes
+    -----
+    On the orbit (Jacobi elliptic form, :class:`spinevo.rigid.torquefree.TorqueFreeMotion`)
+    cn^2 = 1 - sn^2 and dn^2 = 1 - m sn^2, so |omega|^2 is linear in sn^2: its extremes are the
+    states sn = 0 (phase 0 of ``from_invariants``) and sn^2 = 1 (a quarter period later; on the
+    separatrix, the intermediate-axis limit |H|/I_int). A stationary state has |omega| constant.
+    """
+    from spinevo.rigid.torquefree import TorqueFreeMotion
+
+    omega_B = np.asarray(omega_B, dtype=float)
+    I_B = np.asarray(I_B, dtype=float)
+    rate0 = float(np.linalg.norm(omega_B))
+    tf = TorqueFreeMotion.from_state(omega_B, I_B)
+    if tf.regime == "principal":
+        return rate0
+    m = TorqueFreeMotion.from_invariants(tf.H, tf.I_d, I_B)
+    rates = [rate0, float(np.linalg.norm(m.omega_B(0.0)))]
+    if np.isfinite(m.period_omega):
+        rates.append(float(np.linalg.norm(m.omega_B(0.25 * m.period_omega))))
+    else:
+        rates.append(tf.H / float(np.sort(I_B)[1]))
+    return max(rates)
+
+
+def quasi_static_ratio(scn, structure=None) -> float:
+    """Largest body rate of the initial torque-free orbit over the first appendage mode.
+
+    :func:`orbit_max_rate` of the scenario's initial state divided by
+    :func:`spinevo.appendage.quasistatic.first_appendage_frequency` (both rad/s); ``structure``
+    defaults to ``scn.structure()``.
     """
     from spinevo.appendage.quasistatic import first_appendage_frequency
 
-    ratio = float(spin_rate / first_appendage_frequency(structure))
+    structure = scn.structure() if structure is None else structure
+    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+    omega0, _ = scn.initial_state()
+    return float(orbit_max_rate(omega0, I_B) / first_appendage_frequency(structure))
+
+
+def warn_outside_quasi_static_regime(scn, structure, body_rate: float | None = None) -> float:
+    """Warn when the tumble's body rate is not small against the first appendage mode; returns the ratio.
+
+    ``body_rate`` [rad/s] is the largest body rate over the initial torque-free orbit
+    (:func:`orbit_max_rate`; None: computed from the scenario's initial state), not the relaxed
+    spin |H|/I_max, which is smaller for a tumble (goes8_detumble: 0.173 against 0.041). A scenario's
+    Bouc-Wen table is the quasi-static solve labelled at its rigid nodes. Both approximations grow
+    like (body rate / first mode)^2 (validation/loop_closure/REPORT.md measures them); above
+    :data:`QUASI_STATIC_LIMIT` the run (and ``spinevo check``) says so.
+    """
+    from spinevo.appendage.quasistatic import first_appendage_frequency
+
+    if body_rate is None:
+        I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+        body_rate = orbit_max_rate(scn.initial_state()[0], I_B)
+    ratio = float(body_rate / first_appendage_frequency(structure))
     if ratio > QUASI_STATIC_LIMIT:
-        warnings.warn(f"{scn.source_file}: spin rate / first appendage mode = {ratio:.3f} > {QUASI_STATIC_LIMIT}: "
-                      "the quasi-static Bouc-Wen table and its rigid-node labels lose accuracy like the square of "
-                      "this ratio (at 0.2, ~7 % in the relaxation time; validation/loop_closure/REPORT.md); a "
-                      "direct-run table with TableOptions(method='direct', label='equivalent') is the remedy",
-                      stacklevel=2)
+        warnings.warn(f"{scn.source_file}: largest body rate of the initial tumble / first appendage mode = "
+                      f"{ratio:.3f} > {QUASI_STATIC_LIMIT}: the quasi-static Bouc-Wen table and its rigid-node "
+                      "labels lose accuracy like the square of this ratio (at 0.2, ~7 % in the relaxation time; "
+                      "validation/loop_closure/REPORT.md); a direct-run table with TableOptions(method='direct', "
+                      "label='equivalent') is the remedy", stacklevel=2)
     return ratio

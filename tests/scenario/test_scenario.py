@@ -686,6 +686,7 @@ def test_bouc_wen_table_at_seed_normalisation_is_negligible(tmp_path, monkeypatc
     assert P > 0 and (T0 - T_min) / P > 1e4 * 365.25 * 86400
 
 
+@pytest.mark.filterwarnings("ignore:.*largest body rate of the initial tumble")  # goes8: tested in tests/run
 def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
     """law = 'bouc_wen' is spinevo.dissipation.table's builder (steady loops, default options)
     on the grid [initial |H|] x table_grid(I_B, n), cached under its table_key."""
@@ -756,11 +757,11 @@ def test_reference_lists_every_key_and_suffix():
 
 def test_bouc_wen_law_warns_outside_the_quasi_static_regime():
     """The scenario law is the quasi-static table at rigid-node labels, whose error grows like
-    (spin / first appendage mode)^2: a 10-s spin of the seed model (ratio ~0.27) is warned about,
-    its shipped 600-s spin (ratio 0.0044) is not."""
+    (body rate / first appendage mode)^2: a 10-s spin of the seed model (ratio ~0.27) is warned
+    about, its shipped 600-s spin (ratio 0.0044) is not."""
     import warnings
 
-    from spinevo.run.assembly import QUASI_STATIC_LIMIT, warn_outside_quasi_static_regime
+    from spinevo.run.assembly import QUASI_STATIC_LIMIT, orbit_max_rate, warn_outside_quasi_static_regime
     slow = load_scenario(ROOT / "scenarios" / "seed_asymmetric_600s.toml")
     fast = slow.with_overrides({"initial.spin_period": 10.0})
     for scn, warned in ((slow, False), (fast, True)):
@@ -768,6 +769,6 @@ def test_bouc_wen_law_warns_outside_the_quasi_static_regime():
         w0, _ = scn.initial_state()
         with warnings.catch_warnings(record=True) as got:
             warnings.simplefilter("always")
-            ratio = warn_outside_quasi_static_regime(scn, scn.structure(), float(np.linalg.norm(I * w0) / I[2]))
+            ratio = warn_outside_quasi_static_regime(scn, scn.structure(), orbit_max_rate(w0, I))
         assert (ratio > QUASI_STATIC_LIMIT) is warned
         assert [("first appendage mode" in str(w.message)) for w in got] == ([True] if warned else [])
