@@ -1,8 +1,13 @@
 """Validation: relaxation of a dissipating free rigid body (see source.md for the claims).
 
-1. LAM -> SAM relaxation of a triaxial body: full and averaged integrators on one plot; the
-   averaged I_d(t) follows the full one (max difference <= 1% of I_max - I_min, times to reach
-   four I_d levels within 0.5%).
+1. LAM -> SAM relaxation of a triaxial body with the viscous law, whose power varies along each
+   torque-free orbit: full and averaged integrators on one plot; the averaged I_d(t) follows the
+   full one (max difference <= 1% of I_max - I_min, times to reach four I_d levels within 0.5%).
+   The full integrator, run again without its per-step H_N projection, keeps H_N and the energy
+   ledger to rtol x (revolutions) — the drift the projection hides.
+   Not checks (exact by construction, reported as such): full vs averaged on a cycle-averaged
+   table law (P_d constant along each orbit), the averaged integrator's H_N and ledger, the
+   projected full run's H_N.
 2. Explorer-1-like prolate spinner started 1 deg off its minor axis flips to major-axis spin.
 3. Axisymmetric small-angle decay with the viscous law: fitted tau equals
    H^2 (I_a - I_t) / (kappa I_a I_t) within 0.1%.
@@ -46,13 +51,34 @@ def lam_to_sam(fast):
     t_end = 16000.0 if fast else 32000.0
     w0 = np.array([1.0, 0.15, 0.1])
     law = ViscousNutationLaw(kappa)
-    full = evolve(w0, Q0, I_STD, law, t_end, SolverSettings(rtol=1e-11, save_every=10.0))
+    full = evolve(w0, Q0, I_STD, law, t_end, SolverSettings(rtol=RTOL_FULL, save_every=10.0))
     avg = evolve(w0, Q0, I_STD, law, t_end, SolverSettings(method="averaged", rtol=1e-10, save_every=10.0))
+    # the full integrator restores H_N after every step (SolverSettings.project_invariants): its
+    # H_N error is then zero by construction; the same run without the projection shows the drift
+    free = evolve(w0, Q0, I_STD, law, t_end, SolverSettings(rtol=RTOL_FULL, save_every=10.0,
+                                                            project_invariants=False))
     levels = np.array([1.5, 2.0, 2.5, 2.9])
     tf = _crossing_times(full.t, full.dynamic_inertia, levels)
     ta = _crossing_times(avg.t, avg.dynamic_inertia, levels)
     dI = float(np.abs(avg.dynamic_inertia - full.dynamic_inertia).max())
-    return dict(full=full, avg=avg, levels=levels, t_full=tf, t_avg=ta, max_dI=dI, kappa=kappa)
+    return dict(full=full, avg=avg, free=free, levels=levels, t_full=tf, t_avg=ta, max_dI=dI, kappa=kappa,
+                free_dH=_H_drift(free), free_ledger=_ledger(free), full_ledger=_ledger(full),
+                free_dI=float(np.abs(free.dynamic_inertia - full.dynamic_inertia).max()))
+
+
+#: Relative tolerance of the full integrator in claim 1.
+RTOL_FULL = 1e-11
+
+
+def _H_drift(tr):
+    """max_t |H_N(t) - H_N(0)| / |H_N(0)| of a trajectory."""
+    return float(np.max(np.linalg.norm(tr.H_N - tr.H_N[0], axis=1)) / np.linalg.norm(tr.H_N[0]))
+
+
+def _ledger(tr):
+    """max_t |T(0) - T(t) - E_diss(t)| / T(0): the energy ledger's residual."""
+    T = tr.kinetic_energy
+    return float(np.max(np.abs(T[0] - T - tr.E_diss)) / T[0])
 
 
 def explorer1(fast):
@@ -196,6 +222,18 @@ def main(fast: bool = False, out=None) -> dict:
                                         for lv, tf, ta, r in zip(a["levels"], a["t_full"], a["t_avg"], rel_t)),
         f"   full: {a['full'].stats['n_steps']} steps, {a['full'].stats['wall_s']:.2f} s; "
         f"averaged: {a['avg'].stats['n_rhs']} cycle averages, {a['avg'].stats['wall_s']:.2f} s",
+        "   (the viscous law's power varies along each torque-free orbit, so this agreement tests the averaging)",
+        f"   full integrator without the H_N projection (rtol {RTOL_FULL:g}, {a['free'].stats['n_rotations']:.0f} "
+        f"revolutions): max |H_N(t) - H_N(0)|/|H_N| = {a['free_dH']:.2e}, energy ledger "
+        f"max |T0 - T - E_diss|/T0 = {a['free_ledger']:.2e} (limit rtol x revolutions = "
+        f"{RTOL_FULL * a['free'].stats['n_rotations']:.1e}); I_d differs from the projected run by at most "
+        f"{a['free_dI']:.1e} kg m^2; the projected run's largest per-step correction is "
+        f"{a['full'].stats['max_projection']:.1e} and its ledger {a['full_ledger']:.2e}",
+        "   exact by construction, hence not reported as agreement: with a cycle-averaged table law (TabulatedLaw)",
+        "   P_d(|H|, I_d) is constant along each torque-free orbit, so full and averaged integrators integrate the",
+        "   same dT/dt and agree to their tolerances whatever the law; the averaged integrator holds H_N fixed and",
+        "   steps T and E_diss with opposite rates (H_N and ledger errors zero to rounding); the projected full run's",
+        "   H_N is restored every step.",
         f"2. Explorer-1-like flip: regime {regime(tr.omega_BN_B[0], b['I'])} -> {regime(tr.omega_BN_B[-1], b['I'])}, "
         f"final |H_major|/|H| = {b['frac_major'][-1]:.12f}",
         f"3. axisymmetric decay: tau = {c['tau']:.3f} s, fitted {c['tau_fit']:.3f} s "
@@ -215,11 +253,16 @@ def main(fast: bool = False, out=None) -> dict:
     assert a["full"].status == "ok" and a["avg"].status == "ok", "an integrator did not reach t_end"
     assert a["max_dI"] <= 0.01 * 2.0, f"averaged I_d deviates from full by {a['max_dI']:.4f} kg m^2 (> 1% of range)"
     assert np.all(np.abs(rel_t) <= 5e-3), f"crossing times differ by {rel_t} (> 0.5%)"
+    # a global error growing linearly in time: at most rtol per revolution
+    bound = RTOL_FULL * a["free"].stats["n_rotations"]
+    assert a["free"].status == "ok" and a["free_dH"] <= bound, f"unprojected H_N drift {a['free_dH']:.2e} > {bound:.1e}"
+    assert a["free_ledger"] <= bound, f"unprojected ledger residual {a['free_ledger']:.2e} > {bound:.1e}"
     assert regime(tr.omega_BN_B[0], b["I"]) == "LAM" and b["frac_major"][-1] > 1 - 1e-9, "Explorer-1-like body did not flip"
     assert abs(c["tau_fit"] / c["tau"] - 1) <= 1e-3, f"axisymmetric tau off by {c['tau_fit'] / c['tau'] - 1:.2e}"
     for k in ("full_slope", "avg_slope"):
         assert abs(d[k] + 3.0) <= 0.03, f"constant-Q {k} = {d[k]:.4f}, expected -3"
-    return {"max_dI": a["max_dI"], "crossing_rel": rel_t, "tau_rel": c["tau_fit"] / c["tau"] - 1,
+    return {"max_dI": a["max_dI"], "crossing_rel": rel_t, "unprojected_H_drift": a["free_dH"],
+            "unprojected_ledger": a["free_ledger"], "tau_rel": c["tau_fit"] / c["tau"] - 1,
             "slope_full": d["full_slope"], "slope_avg": d["avg_slope"]}
 
 
