@@ -392,7 +392,7 @@ def check_energy_admissible(structure) -> None:
     Raises
     ------
     spinevo.errors.ParameterError
-        Naming ``appendages[k].joint.bouc_wen.<quantity>``, its value, the condition and why.
+        Naming ``appendages[k].joint.bouc_wen: <quantity>``, its value, the condition and why.
     """
     from spinevo.hysteresis.boucwen import admissibility_message
     for k, app in enumerate(getattr(structure, "appendages", ())):

@@ -81,7 +81,8 @@ def test_interior_cells_meet_the_stated_interpolation_error(law):
     p = 1.4 at node ratio 1.5) and the bound is attained to within a tenth (it is the real error)."""
     grid = _grid()
     for side, p in (("SAM", P_SAM), ("LAM", P_LAM)):
-        cells = [(a, b) for a, b in zip(grid[:-1], grid[1:]) if (a > I_B[1]) == (side == "SAM") and (b > I_B[1]) == (side == "SAM")]
+        sam = side == "SAM"
+        cells = [(a, b) for a, b in zip(grid[:-1], grid[1:]) if (a > I_B[1]) == sam and (b > I_B[1]) == sam]
         x = np.concatenate([np.linspace(a, b, 41)[1:-1] for a, b in cells])
         rel = law.power_at(2.0, x) / _law_fn(2.0, x) - 1.0
         bound = _geometric_error_bound(RATIO, p)
