@@ -177,7 +177,7 @@ ERROR_TABLE = {
     "triangle.toml": ("triangle.toml", ["satellite.inertia = [1.0, 2.0, 5.0]",
                                         "triangle inequality", "5 > 1 + 2"]),
     "bouc_wen_inadmissible.toml": ("bouc_wen_inadmissible.toml", [
-        "satellite.joint.bouc_wen.gamma = 2.0", "beta + gamma > 0 and beta - gamma >= 0"]),
+        "satellite.joint.bouc_wen.gamma = 2.0", "beta >= |gamma|", "non-negative dissipation rate"]),
     "bouc_wen_a.toml": ("bouc_wen_a.toml", ["satellite.joint.bouc_wen.a = 1.5", "> 0 and < 1"]),
     "nan_value.toml": ("nan_value.toml", ["initial.nutation_deg = nan",
                                           "finite number >= 0 and <= 90 [deg]"]),
@@ -602,20 +602,24 @@ def test_checks_only_check_and_the_loader_fills_the_defaults():
 
 
 def test_one_admissibility_rule_behind_every_bouc_wen_check():
-    """The scenario check, BoucWen and the in-solver check refuse the same (beta, gamma) pairs,
-    through spinevo.hysteresis.boucwen.admissibility_violation."""
+    """One rule set (spinevo.hysteresis.boucwen.admissibility_violation), two uses: the scenario's
+    hinge check refuses beta < gamma for its negative dissipation rate (energy accounting), the
+    standalone BoucWen (a force history) accepts it, since z stays bounded."""
     from spinevo.errors import ParameterError
     from spinevo.hysteresis.boucwen import BoucWen, admissibility_violation
 
     assert admissibility_violation(5.0, -4.0) is None
     assert admissibility_violation(0.5, 0.7) == ("beta - gamma", pytest.approx(-0.2))
+    assert admissibility_violation(0.5, 0.7, energy=False) is None
+    assert admissibility_violation(-0.1, 0.7, energy=False) == ("beta", -0.1)
     assert admissibility_violation(-1.0, 0.5)[0] == "beta + gamma"
     assert admissibility_violation(float("nan"), 0.0) is not None
     base = load_scenario(SCENARIOS / "seed_symmetric_600s.toml")
-    with pytest.raises(ScenarioError, match="admissible Bouc-Wen pair"):
+    with pytest.raises(ScenarioError, match="non-negative dissipation rate"):
         base.with_overrides({"satellite.joint.bouc_wen.beta": 0.5, "satellite.joint.bouc_wen.gamma": 0.7})
-    with pytest.raises(ParameterError, match="beta - gamma >= 0"):
-        BoucWen(1.0, 0.5, 0.7)
+    assert not BoucWen(1.0, 0.5, 0.7).energy_admissible  # accepted as a force law
+    with pytest.raises(ParameterError, match="beta >= 0"):
+        BoucWen(1.0, -0.1, 0.7)
 
 
 def test_save_times_span_horizon():
@@ -682,6 +686,7 @@ def test_bouc_wen_table_at_seed_normalisation_is_negligible(tmp_path, monkeypatc
     assert P > 0 and (T0 - T_min) / P > 1e4 * 365.25 * 86400
 
 
+@pytest.mark.filterwarnings("ignore:.*largest body rate of the initial tumble")  # goes8: tested in tests/run
 def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
     """law = 'bouc_wen' is spinevo.dissipation.table's builder (steady loops, default options)
     on the grid [initial |H|] x table_grid(I_B, n), cached under its table_key."""
@@ -752,11 +757,11 @@ def test_reference_lists_every_key_and_suffix():
 
 def test_bouc_wen_law_warns_outside_the_quasi_static_regime():
     """The scenario law is the quasi-static table at rigid-node labels, whose error grows like
-    (spin / first appendage mode)^2: a 10-s spin of the seed model (ratio ~0.27) is warned about,
-    its shipped 600-s spin (ratio 0.0044) is not."""
+    (body rate / first appendage mode)^2: a 10-s spin of the seed model (ratio ~0.27) is warned
+    about, its shipped 600-s spin (ratio 0.0044) is not."""
     import warnings
 
-    from spinevo.run.assembly import QUASI_STATIC_LIMIT, warn_outside_quasi_static_regime
+    from spinevo.run.assembly import QUASI_STATIC_LIMIT, orbit_max_rate, warn_outside_quasi_static_regime
     slow = load_scenario(ROOT / "scenarios" / "seed_asymmetric_600s.toml")
     fast = slow.with_overrides({"initial.spin_period": 10.0})
     for scn, warned in ((slow, False), (fast, True)):
@@ -764,6 +769,6 @@ def test_bouc_wen_law_warns_outside_the_quasi_static_regime():
         w0, _ = scn.initial_state()
         with warnings.catch_warnings(record=True) as got:
             warnings.simplefilter("always")
-            ratio = warn_outside_quasi_static_regime(scn, scn.structure(), float(np.linalg.norm(I * w0) / I[2]))
+            ratio = warn_outside_quasi_static_regime(scn, scn.structure(), orbit_max_rate(w0, I))
         assert (ratio > QUASI_STATIC_LIMIT) is warned
         assert [("first appendage mode" in str(w.message)) for w in got] == ([True] if warned else [])
