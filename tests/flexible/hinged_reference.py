@@ -70,6 +70,7 @@ approximation", ACM TOMS 29(3), 245–262.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -216,33 +217,34 @@ class HingedSystem:
             raise ValueError(f"HingedSystem.panels = {self.panels!r}: expected a sequence of Panel")
         object.__setattr__(self, "panels", panels)
 
-    @property
+    @cached_property
     def n_theta(self) -> int:
         """Total number of hinge angles."""
         return sum(p.n_axes for p in self.panels)
 
-    @property
+    @cached_property
     def total_mass(self) -> float:
         """System mass (kg)."""
         return self.hub_mass + sum(p.mass for p in self.panels)
 
-    @property
+    @cached_property
     def k(self) -> np.ndarray:
         """Hinge stiffnesses, shape (n_theta,), N m/rad, in the order of the angles."""
         return np.concatenate([p.k for p in self.panels]) if self.panels else np.zeros(0)
 
-    @property
+    @cached_property
     def c(self) -> np.ndarray:
         """Hinge viscous coefficients, shape (n_theta,), N m s/rad."""
         return np.concatenate([p.c for p in self.panels]) if self.panels else np.zeros(0)
 
+    @cached_property
     def slices(self):
-        """Slice of each panel's angles in the angle vector θ."""
+        """Slice of each panel's angles in the angle vector θ (a tuple)."""
         out, i = [], 0
         for p in self.panels:
             out.append(slice(i, i + p.n_axes))
             i += p.n_axes
-        return out
+        return tuple(out)
 
 
 # --- rotation maths (own; complex-safe: analytic functions and plain transposes only) ---------
@@ -275,63 +277,103 @@ def dcm_BN(q):
     return (q[0] ** 2 - e @ e) * np.eye(3) + 2.0 * np.outer(e, e) - 2.0 * q[0] * _skew(e)
 
 
+def _cross(a, b):
+    """a × b for 3-vectors (np.cross costs ~10x more on such small arrays)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _quat_rate(q, w):
     """q̇ = ½ q ⊗ (0, ω_B) for q_BN (Schaub & Junkins 2018 eq. 3.104)."""
-    return 0.5 * np.array([-q[1:] @ w, *(q[0] * w + np.cross(q[1:], w))])
+    return 0.5 * np.array([-q[1:] @ w, *(q[0] * w + _cross(q[1:], w))])
 
 
 def panel_rotation(panel: Panel, theta):
-    """Rotation of the panel relative to the hub, R(a_1, θ_1) [R(a_2, θ_2)], shape (3, 3)."""
+    """Rotation of the panel relative to the hub, R(a_1, θ_1) [R(a_2, θ_2)], shape (3, 3).
+
+    ``theta`` the panel's own angles, shape (n_axes,), rad.
+    """
+    theta = np.asarray(theta).reshape(-1)
     R = rotation(panel.axes[0], theta[0])
     if panel.n_axes == 2:
         R = R @ rotation(panel.axes[1], theta[1])
     return R
 
 
+def _skew_b(v):
+    """[v×] for a stack of vectors v (b, 3) -> (b, 3, 3); dtype follows v."""
+    K = np.zeros(v.shape[:-1] + (3, 3), dtype=v.dtype)
+    K[..., 0, 1], K[..., 0, 2], K[..., 1, 2] = -v[..., 2], v[..., 1], -v[..., 0]
+    K[..., 1, 0], K[..., 2, 0], K[..., 2, 1] = v[..., 2], -v[..., 1], v[..., 0]
+    return K
+
+
+def _rotation_b(axis, angles):
+    """R(a, θ) for a stack of angles (b,) -> (b, 3, 3) (Rodrigues, as :func:`rotation`)."""
+    c, s = np.cos(angles)[:, None, None], np.sin(angles)[:, None, None]
+    return c * np.eye(3) + s * _skew(axis) + (1.0 - c) * np.outer(axis, axis)
+
+
 def _panel_kinematics(panel: Panel, theta):
-    """(R, S, p): rotation, relative-rate matrix S (3, n_axes) with ω_rel = S θ̇, CoM position p."""
-    R1 = rotation(panel.axes[0], theta[0])
+    """(R, S, p) for a stack of panel angles theta (b, n_axes): rotation (b, 3, 3), relative-rate
+    matrix S (b, 3, n_axes) with ω_rel = S θ̇, centre of mass p (b, 3)."""
+    R1 = _rotation_b(panel.axes[0], theta[:, 0])
+    a1 = np.broadcast_to(panel.axes[0], (theta.shape[0], 3))
     if panel.n_axes == 2:
-        R = R1 @ rotation(panel.axes[1], theta[1])
-        S = np.column_stack([panel.axes[0].astype(R1.dtype), R1 @ panel.axes[1]])
+        R = R1 @ _rotation_b(panel.axes[1], theta[:, 1])
+        S = np.stack([a1, R1 @ panel.axes[1]], axis=-1)
     else:
-        R = R1
-        S = panel.axes[0].astype(R1.dtype)[:, None]
+        R, S = R1, a1[:, :, None].astype(R1.dtype)
     p = panel.hinge_point + R @ (panel.com - panel.hinge_point)
     return R, S, p
 
 
 def _bodies(system: HingedSystem, theta):
-    """Per body (hub first): mass, A (3, 3+n) with v = A u, Bm (3, 3+n) with ω_i = Bm u, I_B, ρ."""
-    theta = np.asarray(theta)
-    n = system.n_theta
+    """Per body (hub first), for a stack of angle vectors theta (b, n): mass, A (b, 3, 3+n) with
+    v = A u, Bm (b, 3, 3+n) with ω_i = Bm u, inertia in the hub frame I_B (b, 3, 3), ρ (b, 3)."""
+    b, n = theta.shape
     dt = np.result_type(theta, float)
-    kin, G = [], []
-    for p, sl in zip(system.panels, system.slices()):
-        R, S, pos = _panel_kinematics(p, theta[sl])
-        g = np.zeros((3, n), dtype=dt)
-        g[:, sl] = -_skew(pos - p.hinge_point) @ S  # ṗ = ω_rel × (p − h) = −[(p − h)×] S θ̇
-        kin.append((R, S, pos, sl))
-        G.append(g)
-    M_tot = system.total_mass
-    r_c = system.hub_mass * system.hub_com.astype(dt)
-    G_c = np.zeros((3, n), dtype=dt)
-    for p, (_, _, pos, _), g in zip(system.panels, kin, G):
+    kin = []
+    r_c = np.broadcast_to(system.hub_mass * system.hub_com, (b, 3)).astype(dt)
+    G_c = np.zeros((b, 3, n), dtype=dt)
+    for p, sl in zip(system.panels, system.slices):
+        R, S, pos = _panel_kinematics(p, theta[:, sl])
+        g = np.zeros((b, 3, n), dtype=dt)
+        g[:, :, sl] = -_skew_b(pos - p.hinge_point) @ S  # ṗ = ω_rel × (p − h) = −[(p − h)×] S θ̇
+        kin.append((R, S, pos, g, sl))
         r_c = r_c + p.mass * pos
         G_c = G_c + p.mass * g
-    r_c, G_c = r_c / M_tot, G_c / M_tot
-    out = []
+    r_c, G_c = r_c / system.total_mass, G_c / system.total_mass  # system CoM and ṙ_c = G_c θ̇
+    eye_b = np.broadcast_to(np.eye(3), (b, 3, 3))
     rho = system.hub_com - r_c
-    A = np.concatenate([-_skew(rho), -G_c], axis=1)
-    Bm = np.concatenate([np.eye(3, dtype=dt), np.zeros((3, n), dtype=dt)], axis=1)
-    out.append((system.hub_mass, A, Bm, system.hub_inertia.astype(dt), rho))
-    for p, (R, S, pos, sl), g in zip(system.panels, kin, G):
+    A = np.concatenate([-_skew_b(rho), -G_c], axis=-1)
+    Bm = np.concatenate([eye_b, np.zeros((b, 3, n))], axis=-1).astype(dt)
+    out = [(system.hub_mass, A, Bm, np.broadcast_to(system.hub_inertia, (b, 3, 3)), rho)]
+    for p, (R, S, pos, g, sl) in zip(system.panels, kin):
         rho = pos - r_c
-        A = np.concatenate([-_skew(rho), g - G_c], axis=1)
-        Bm = np.concatenate([np.eye(3, dtype=dt), np.zeros((3, n), dtype=dt)], axis=1)
-        Bm[:, 3 + sl.start:3 + sl.stop] = S
-        out.append((p.mass, A, Bm, R @ p.inertia @ R.T, rho))
+        A = np.concatenate([-_skew_b(rho), g - G_c], axis=-1)
+        Bm = np.concatenate([eye_b, np.zeros((b, 3, n))], axis=-1).astype(dt)
+        Bm[:, :, 3 + sl.start:3 + sl.stop] = S
+        out.append((p.mass, A, Bm, R @ p.inertia @ R.transpose(0, 2, 1), rho))
     return out
+
+
+def _mass_matrix_b(system: HingedSystem, theta):
+    """M for a stack of angle vectors theta (b, n) -> (b, 3+n, 3+n); plain transposes only."""
+    M = 0.0
+    for m, A, Bm, I, _ in _bodies(system, theta):
+        M = M + m * A.transpose(0, 2, 1) @ A + Bm.transpose(0, 2, 1) @ I @ Bm
+    return M
+
+
+def _theta_row(system, theta):
+    th = np.asarray(theta, dtype=float).reshape(-1)
+    if th.shape != (system.n_theta,):
+        raise ValueError(f"theta = {theta!r}: expected {system.n_theta} hinge angles (rad)")
+    return th[None, :]
+
+
+def _speeds(omega_B, theta_dot):
+    return np.concatenate([np.asarray(omega_B, float).reshape(3), np.asarray(theta_dot, float).reshape(-1)])
 
 
 def mass_matrix(system: HingedSystem, theta):
@@ -339,14 +381,15 @@ def mass_matrix(system: HingedSystem, theta):
 
     The ω–ω block is the composite inertia about the system centre of mass (kg m^2).
     """
-    return sum(m * A.T @ A + Bm.T @ I @ Bm for m, A, Bm, I, _ in _bodies(system, theta))
+    return _mass_matrix_b(system, _theta_row(system, theta))[0]
 
 
 def system_com(system: HingedSystem, theta):
     """System centre of mass in the hub frame, shape (3,), m."""
+    th = _theta_row(system, theta)
     r = system.hub_mass * system.hub_com
-    for p, sl in zip(system.panels, system.slices()):
-        r = r + p.mass * _panel_kinematics(p, np.asarray(theta, float)[sl])[2]
+    for p, sl in zip(system.panels, system.slices):
+        r = r + p.mass * _panel_kinematics(p, th[:, sl])[2][0]
     return r / system.total_mass
 
 
@@ -355,7 +398,7 @@ def composite_inertia(system: HingedSystem, theta):
 
     Built by the parallel-axis theorem (independently of the mass matrix).
     """
-    theta = np.asarray(theta, float)
+    th = _theta_row(system, theta)
     rc = system_com(system, theta)
 
     def shifted(m, J, r):
@@ -363,20 +406,20 @@ def composite_inertia(system: HingedSystem, theta):
         return J + m * ((d @ d) * np.eye(3) - np.outer(d, d))
 
     I = shifted(system.hub_mass, system.hub_inertia, system.hub_com)
-    for p, sl in zip(system.panels, system.slices()):
-        R, _, pos = _panel_kinematics(p, theta[sl])
-        I = I + shifted(p.mass, R @ p.inertia @ R.T, pos)
+    for p, sl in zip(system.panels, system.slices):
+        R, _, pos = _panel_kinematics(p, th[:, sl])
+        I = I + shifted(p.mass, R[0] @ p.inertia @ R[0].T, pos[0])
     return I
 
 
 def kinetic_energy(system: HingedSystem, theta, omega_B, theta_dot):
     """Total kinetic energy about the system centre of mass (J): Σ ½ m |v|² + ½ ω_iᵀ I_i ω_i."""
-    u = np.concatenate([np.asarray(omega_B, float), np.asarray(theta_dot, float)])
+    u = _speeds(omega_B, theta_dot)
     T = 0.0
-    for m, A, Bm, I, _ in _bodies(system, theta):
-        v, w = A @ u, Bm @ u
-        T += 0.5 * m * (v @ v) + 0.5 * w @ I @ w
-    return T
+    for m, A, Bm, I, _ in _bodies(system, _theta_row(system, theta)):
+        v, w = A[0] @ u, Bm[0] @ u
+        T += 0.5 * m * (v @ v) + 0.5 * w @ I[0] @ w
+    return float(T)
 
 
 def spring_energy(system: HingedSystem, theta):
@@ -390,27 +433,24 @@ def angular_momentum_B(system: HingedSystem, theta, omega_B, theta_dot):
 
     H_B = Σ m_i ρ_i × v_i + I_i ω_i, summed body by body.
     """
-    u = np.concatenate([np.asarray(omega_B, float), np.asarray(theta_dot, float)])
+    u = _speeds(omega_B, theta_dot)
     H = np.zeros(3)
-    for m, A, Bm, I, rho in _bodies(system, theta):
-        H += m * np.cross(rho, A @ u) + I @ (Bm @ u)
+    for m, A, Bm, I, rho in _bodies(system, _theta_row(system, theta)):
+        H += m * _cross(rho[0], A[0] @ u) + I[0] @ (Bm[0] @ u)
     return H
 
 
 def _mass_matrix_and_derivatives(system: HingedSystem, theta):
-    """M(θ) and ∂M/∂θ_k (k = 0..n−1) by complex step; M is the real part of any evaluation."""
+    """M(θ) (3+n, 3+n) and ∂M/∂θ_k stacked (n, 3+n, 3+n), by complex step, in one batched pass.
+
+    Row k of the batch is M(θ + i h e_k): its imaginary part / h is ∂M/∂θ_k, its real part is
+    M(θ) (cos(θ + ih) = cos θ cosh h − i sin θ sinh h and cosh h = 1 in floating point).
+    """
     n = system.n_theta
     if n == 0:
-        return mass_matrix(system, theta), []
-    dM, M = [], None
-    for k in range(n):
-        tc = theta.astype(complex)
-        tc[k] += 1j * _H_CS
-        Mc = mass_matrix(system, tc)
-        dM.append(Mc.imag / _H_CS)
-        if M is None:
-            M = Mc.real  # cos(θ + ih) = cos θ to rounding for h = 1e-30: the real part is M(θ)
-    return M, dM
+        return _mass_matrix_b(system, theta[None, :])[0], np.zeros((0, 3, 3))
+    Mc = _mass_matrix_b(system, theta[None, :] + 1j * _H_CS * np.eye(n))
+    return Mc[0].real, Mc.imag / _H_CS
 
 
 def rhs(t, y, system: HingedSystem):
@@ -419,16 +459,12 @@ def rhs(t, y, system: HingedSystem):
     q, w = y[0:4], y[4:7]
     th, thd = y[7:7 + n], y[7 + n:7 + 2 * n]
     M, dM = _mass_matrix_and_derivatives(system, th)
-    u = np.concatenate([w, thd])
+    u = y[4:7 + 2 * n][np.r_[0:3, 3 + n:3 + 2 * n]] if n else w
     p = M @ u
-    Mdot_u = np.zeros(3 + n)
-    f = np.zeros(3 + n)
-    f[:3] = np.cross(p[:3], w)
+    dMu = dM @ u  # (n, 3+n): row k is (∂M/∂θ_k) u
     k, c = system.k, system.c
-    for i in range(n):
-        Mdot_u += thd[i] * (dM[i] @ u)
-        f[3 + i] = 0.5 * u @ dM[i] @ u - k[i] * th[i] - c[i] * thd[i]
-    udot = np.linalg.solve(M, f - Mdot_u)
+    f = np.concatenate([_cross(p[:3], w), dMu @ u / 2.0 - k * th - c * thd]) - thd @ dMu  # − Ṁ u
+    udot = np.linalg.solve(M, f)
     return np.concatenate([_quat_rate(q, w), udot[:3], thd, udot[3:], [c @ thd**2]])
 
 
