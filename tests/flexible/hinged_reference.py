@@ -158,9 +158,9 @@ class Panel:
         object.__setattr__(self, "inertia", _inertia("Panel.inertia", self.inertia))
         object.__setattr__(self, "com", _vec3("Panel.com", self.com))
         object.__setattr__(self, "hinge_point", _vec3("Panel.hinge_point", self.hinge_point))
-        raw = self.axes
-        if isinstance(raw, str) or (np.ndim(raw) == 1 and not isinstance(raw[0], str)):
-            raw = [raw]
+        raw = [self.axes] if isinstance(self.axes, str) else list(self.axes)
+        if len(raw) == 3 and all(isinstance(x, (int, float, np.number)) for x in raw):
+            raw = [raw]  # a single axis given as a 3-vector
         axes = []
         for a in raw:
             v = np.array(_AXES[a], dtype=float) if isinstance(a, str) and a in _AXES else np.asarray(a, float)
@@ -487,7 +487,7 @@ class ReferenceRun:
     H_N : ndarray, shape (m, 3)
         Angular momentum about the system centre of mass, inertial frame (N m s).
     I_dyn : ndarray, shape (m,)
-        Dynamic inertia |H|² / 2T (kg m^2).
+        Dynamic inertia |H|² / 2T (kg m^2); nan where T = 0.
     status : str
         "ok" or "failed"; ``message`` says why.
     nfev, n_steps : int
@@ -588,8 +588,10 @@ def simulate(system: HingedSystem, t_eval, omega0_B, theta0=None, theta_dot0=Non
     H_N = np.einsum("tji,tj->ti", np.array([dcm_BN(qi) for qi in q]), H_B)  # H_N = dcm_BNᵀ H_B
     ok = bool(sol.success) and m == t_eval.size
     n_steps = len(sol.sol.ts) - 1 if sol.sol is not None else 0
+    with np.errstate(invalid="ignore", divide="ignore"):  # at rest T = 0: I_dyn is nan there
+        I_dyn = np.where(T > 0.0, np.einsum("ti,ti->t", H_B, H_B) / (2.0 * T), np.nan)
     return ReferenceRun(t=sol.t, q_BN=q, omega_BN_B=w, theta=th, theta_dot=thd, T=T, V=V, E=T + V,
-                        E_visc=Ev, H_N=H_N, I_dyn=np.einsum("ti,ti->t", H_B, H_B) / (2.0 * T),
+                        E_visc=Ev, H_N=H_N, I_dyn=I_dyn,
                         status="ok" if ok else "failed", message=str(sol.message), nfev=int(sol.nfev),
                         n_steps=n_steps, rtol=float(rtol), atol=float(atol), dense=sol.sol)
 

@@ -1,0 +1,367 @@
+"""Self-tests of the independent hub + hinged-panel reference (tests/flexible/hinged_reference.py).
+
+The reference is what the Exudyn finite-rotation hinge is checked against, so its own physics
+is checked here against invariants, closed-form linearised frequencies derived below, a rigid
+body integrated separately, and its own convergence.
+
+Preconditions of every run: no external force or torque, system centre of mass at rest, so
+the angular momentum about it H_N is conserved, and with c = 0 the energy T + V too.
+
+Tolerance bound used for the invariants (``_bound``): DOP853 keeps each accepted step's local
+error ≤ rtol relative per state (atol ≪ rtol |y| here); an invariant at most quadratic in the
+state doubles that, and the n_steps local errors add at most linearly: 2 · n_steps · rtol.
+"""
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from hinged_reference import (HingedSystem, Panel, angular_momentum_B, box_inertia, composite_inertia,
+                              dcm_BN, issue_case, kinetic_energy, mass_matrix, panel_rotation, simulate)
+from hinged_reference import _mass_matrix_and_derivatives, _panel_kinematics
+
+TUMBLE = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])  # no principal axis: tumbling
+RTOL = 1e-10
+
+
+def _bound(run):
+    return 2.0 * run.n_steps * run.rtol
+
+
+def _issue_run(axes, c, t_end=300.0, rate=0.2):
+    """Issue-11 hub + panel, k = 0.5 N m/rad, tumbling at 0.2 rad/s (> hinge frequency ≈ 0.09 rad/s)."""
+    return simulate(issue_case(k=0.5, c=c, axes=axes), np.linspace(0.0, t_end, 601), rate * TUMBLE,
+                    rtol=RTOL, atol=1e-3 * RTOL)
+
+
+def _crossing_times(run, index):
+    """Times where hinge angle ``index`` crosses zero, from the dense output (brentq on each bracket)."""
+    n = run.theta.shape[1]
+    t = np.linspace(run.t[0], run.t[-1], 40 * run.t.size)
+    th = run.dense(t)[7 + index]
+    f = lambda s: run.dense(s)[7 + index]  # noqa: E731
+    return np.array([brentq(f, t[i], t[i + 1], xtol=1e-12) for i in np.nonzero(np.diff(np.sign(th)))[0]
+                     if th[i] != 0.0]) if n else np.zeros(0)
+
+
+def _measured_frequency(run, index=0):
+    """Angular frequency (rad/s) of a small oscillation from a least-squares fit of its zero crossings."""
+    tc = _crossing_times(run, index)
+    assert tc.size >= 6, "fewer than three periods in the run"
+    half_period = np.polyfit(np.arange(tc.size), tc, 1)[0]
+    return np.pi / half_period
+
+
+# --- kinematics and mass properties (no integration) --------------------------------------------
+
+
+def _general_system():
+    """Two panels, one revolute and one Cardan, off-diagonal inertias, hub CoM off the origin."""
+    rng = np.random.default_rng(7)
+
+    def inertia(scale):
+        Q = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        return Q @ np.diag(scale * np.array([1.0, 1.4, 1.9])) @ Q.T
+
+    p1 = Panel(40.0, inertia(5.0), (1.4, 0.2, 0.1), (0.5, 0.1, 0.0), [(0.1, 1.0, 0.2)], k=3.0, c=0.1)
+    p2 = Panel(25.0, inertia(3.0), (-0.3, -1.3, 0.2), (0.0, -0.6, 0.1), ["x", (0.2, 0.1, 1.0)],
+               k=[2.0, 1.0], c=[0.05, 0.02])
+    return HingedSystem(300.0, inertia(60.0), (0.05, -0.02, 0.03), (p1, p2))
+
+
+def test_mass_matrix_spin_block_is_the_parallel_axis_composite_inertia():
+    """M's ω–ω block (from the velocity maps) equals the frozen system's inertia about its CoM
+    built by the parallel-axis theorem; both are exact, so only rounding (1e-12) separates them."""
+    s = _general_system()
+    for th in np.random.default_rng(1).uniform(-1.2, 1.2, size=(5, s.n_theta)):
+        assert_allclose(mass_matrix(s, th)[:3, :3], composite_inertia(s, th), rtol=1e-12, atol=1e-10)
+
+
+def test_velocity_maps_have_zero_linear_momentum():
+    """The translation is eliminated through the system CoM: Σ m_i v_i = 0 for any speeds u."""
+    from hinged_reference import _bodies
+    s = _general_system()
+    rng = np.random.default_rng(2)
+    th = rng.uniform(-1.0, 1.0, size=(1, s.n_theta))
+    u = rng.normal(size=3 + s.n_theta)
+    P = sum(m * A[0] @ u for m, A, _, _, _ in _bodies(s, th))
+    scale = sum(m * np.linalg.norm(A[0] @ u) for m, A, _, _, _ in _bodies(s, th))
+    assert np.linalg.norm(P) <= 1e-14 * scale  # exact cancellation up to rounding
+
+
+def test_relative_rate_matrix_is_the_derivative_of_the_cardan_rotation():
+    """[ω_rel×] = Ṙ Rᵀ for R = R(a1, θ1) R(a2, θ2), with ω_rel = S θ̇ (central differences,
+    h = 1e-6: truncation ~h² = 1e-12)."""
+    p = _general_system().panels[1]
+    th, thd, h = np.array([0.7, -0.4]), np.array([0.3, -1.1]), 1e-6
+    R, S, _ = _panel_kinematics(p, th[None, :])
+    Rdot = (panel_rotation(p, th + h * thd) - panel_rotation(p, th - h * thd)) / (2 * h)
+    W = Rdot @ R[0].T
+    w = S[0] @ thd
+    assert_allclose(W, [[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]], atol=1e-9)
+
+
+def test_complex_step_derivative_matches_central_differences():
+    """∂M/∂θ_k by complex step against central differences (h = 1e-5: error ~h² |M'''| ≈ 1e-8)."""
+    s = _general_system()
+    th = np.array([0.4, -0.8, 0.3])
+    M, dM = _mass_matrix_and_derivatives(s, th)
+    assert_allclose(M, mass_matrix(s, th), rtol=0, atol=1e-12 * np.abs(M).max())
+    for k in range(s.n_theta):
+        e = 1e-5 * np.eye(s.n_theta)[k]
+        fd = (mass_matrix(s, th + e) - mass_matrix(s, th - e)) / 2e-5
+        assert_allclose(dM[k], fd, rtol=0, atol=1e-7 * np.abs(M).max())
+
+
+def test_angular_momentum_is_the_spin_gradient_of_the_kinetic_energy():
+    """H_B = ∂T/∂ω (the identity the Euler–Poincaré equations rest on), by complex step on the
+    body-by-body energy sum against the body-by-body momentum sum; exact up to rounding."""
+    s = _general_system()
+    rng = np.random.default_rng(3)
+    th, w, thd = rng.uniform(-1, 1, s.n_theta), rng.normal(size=3), rng.normal(size=s.n_theta)
+    M = mass_matrix(s, th)
+    u = np.concatenate([w, thd])
+    assert_allclose(0.5 * u @ M @ u, kinetic_energy(s, th, w, thd), rtol=1e-13)
+    assert_allclose((M @ u)[:3], angular_momentum_B(s, th, w, thd), rtol=1e-12)
+
+
+def test_dcm_of_a_rotation_about_z():
+    """q_BN = (cos φ/2, 0, 0, sin φ/2): B is N turned by φ about z, so dcm_BN maps N's x to (cos φ, −sin φ, 0)."""
+    phi = 0.7
+    C = dcm_BN([np.cos(phi / 2), 0.0, 0.0, np.sin(phi / 2)])
+    assert_allclose(C @ [1.0, 0.0, 0.0], [np.cos(phi), -np.sin(phi), 0.0], atol=1e-15)
+
+
+# --- invariants --------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module", params=[("y",), ("y", "z")], ids=["revolute", "cardan"])
+def conservative_run(request):
+    return _issue_run(request.param, c=0.0)
+
+
+def test_conservative_run_reaches_large_hinge_angles(conservative_run):
+    """Precondition of the invariant tests: the hinge is deep in the nonlinear range (tens of degrees)."""
+    assert conservative_run.ok, conservative_run.message
+    assert np.degrees(np.abs(conservative_run.theta).max()) > 10.0
+
+
+def test_conservative_run_conserves_energy(conservative_run):
+    """c = 0: E = T + V is constant to 2 · n_steps · rtol."""
+    r = conservative_run
+    assert np.max(np.abs(r.E - r.E[0])) / r.E[0] <= _bound(r)
+
+
+def test_conservative_run_conserves_angular_momentum(conservative_run):
+    """No external torque: H_N about the system CoM is constant to 2 · n_steps · rtol."""
+    assert conservative_run.momentum_drift() <= _bound(conservative_run)
+
+
+@pytest.fixture(scope="module", params=[("y",), ("y", "z")], ids=["revolute", "cardan"])
+def damped_run(request):
+    return _issue_run(request.param, c=2.0)
+
+
+def test_damped_run_dissipates(damped_run):
+    """Precondition: the damper removes a sizeable share of the energy (≥ 2 %, 1e5 × the bound)."""
+    assert damped_run.ok, damped_run.message
+    assert damped_run.E_visc[-1] > 0.02 * damped_run.E[0]
+
+
+def test_damped_run_energy_ledger_closes(damped_run):
+    """c > 0: E(0) − E(t) = E_visc(t) = ∫ Σ c θ̇² dt to 2 · n_steps · rtol (of E(0))."""
+    assert damped_run.ledger_error() <= _bound(damped_run)
+
+
+def test_damped_run_conserves_angular_momentum(damped_run):
+    """Internal damping cannot change H_N: constant to 2 · n_steps · rtol."""
+    assert damped_run.momentum_drift() <= _bound(damped_run)
+
+
+def test_damped_run_energy_never_increases(damped_run):
+    """Ė = −Σ c θ̇² ≤ 0: no output step gains more than the integration bound."""
+    assert np.max(np.diff(damped_run.E)) <= _bound(damped_run) * damped_run.E[0]
+
+
+def test_dynamic_inertia_stays_within_the_principal_range(damped_run):
+    """T ≥ |H|²/2I_max of the system frozen at the current angles: I_min(θ) ≤ |H|²/2T ≤ I_max(θ)
+    (exact for a rigid body; with relative motion T only adds to the frozen body's energy, so the
+    upper bound holds at every instant)."""
+    s = issue_case(k=0.5, c=2.0, axes=("y", "z") if damped_run.theta.shape[1] == 2 else ("y",))
+    I_max = np.array([np.linalg.eigvalsh(composite_inertia(s, th))[-1] for th in damped_run.theta])
+    assert np.all(damped_run.I_dyn <= I_max * (1 + _bound(damped_run)))
+
+
+# --- linearised frequencies --------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("axis", ["y", "z"])
+def test_free_free_hinge_frequency_matches_the_two_body_value(axis):
+    """Non-spinning hub + panel, hinge along a principal axis, CoMs on the x axis through the hinge:
+    the motion is planar. With φ_h, φ_p the two bodies' rotations (φ_p − φ_h = θ), d_h the hub CoM
+    to hinge and d_p the hinge to panel CoM distances, the hinge point joins the bodies and the CoM
+    is fixed, so the relative translation is d_h φ_h + d_p φ_p and with μ = m_h m_p/(m_h + m_p)
+
+        T = ½ μ (d_h φ̇_h + d_p φ̇_p)² + ½ J_h φ̇_h² + ½ J_p φ̇_p²,  V = ½ k (φ_p − φ_h)².
+
+    det(K − ω² A) = 0 gives ω² = k (A11 + A22 + 2 A12)/det A =
+    k [J_h + J_p + μ (d_h + d_p)²] / [J_h J_p + μ (J_h d_p² + J_p d_h²)]
+    (→ k/(J_p + m_p d_p²) for an infinite hub). Amplitude 1e-3 rad: the nonlinear shift is ~θ² =
+    1e-6, the crossing fit ~1e-9, hence rtol 1e-5."""
+    k = 0.8
+    s = issue_case(k=k, c=0.0, axes=(axis,))
+    i = "xyz".index(axis)
+    m_h, m_p = s.hub_mass, s.panels[0].mass
+    J_h, J_p = s.hub_inertia[i, i], s.panels[0].inertia[i, i]
+    d_h, d_p = 0.5, 1.0  # issue_case: hinge on the hub's +x face at 0.5 m, panel CoM 1.0 m further
+    mu = m_h * m_p / (m_h + m_p)
+    w2 = k * (J_h + J_p + mu * (d_h + d_p) ** 2) / (J_h * J_p + mu * (J_h * d_p**2 + J_p * d_h**2))
+    period = 2 * np.pi / np.sqrt(w2)
+    run = simulate(s, np.linspace(0.0, 4.2 * period, 200), np.zeros(3), theta0=[1e-3], rtol=1e-12, atol=1e-16)
+    assert run.ok, run.message
+    assert_allclose(_measured_frequency(run), np.sqrt(w2), rtol=1e-5)
+
+
+def _umbrella(k, hub_mass=500.0, hub_size=(1.0, 1.2, 0.8), m_p=50.0, size=(2.0, 1.0, 0.02)):
+    """Hub with two panels at ±x, flap axes −y (at +x) and +y (at −x): equal positive angles lift
+    both panel tips to +z (a mode symmetric under the half-turn about z)."""
+    x_h = hub_size[0] / 2
+    J_p = box_inertia(m_p, *size)
+    right = Panel(m_p, J_p, (x_h + size[0] / 2, 0, 0), (x_h, 0, 0), ["-y"], k=k, c=0.0)
+    left = Panel(m_p, J_p, (-x_h - size[0] / 2, 0, 0), (-x_h, 0, 0), ["y"], k=k, c=0.0)
+    return HingedSystem(hub_mass, box_inertia(hub_mass, *hub_size), np.zeros(3), (right, left))
+
+
+@pytest.mark.parametrize("spin", [0.05, 0.3])
+def test_spin_about_the_panel_normal_stiffens_the_flap(spin):
+    """Two panels at ±x on flap hinges (axes ∓y), the system spinning at Ω about z (the panel
+    normal, the composite major axis: 368 > 327 > 95 kg m²). The symmetric flap (θ_1 = θ_2 = θ) is
+    invariant under the half-turn about z, so it decouples from the hub's tilts and the
+    antisymmetric flap; the hub only translates along z and Ω changes at O(θ²). Per panel, with d_h
+    the hinge radius and d_p the hinge to panel CoM distance, the centrifugal potential −½ Ω² I_zz(θ)
+    with I_zz ∋ m_p (d_h + d_p cos θ)² + J_xx sin²θ + J_zz cos²θ adds the stiffness
+    Ω² [m_p d_p (d_h + d_p) + J_zz − J_xx]; the kinetic energy of the mode is
+    ½ (μ₂ d_p² + 2 J_yy) θ̇² with μ₂ = 2 m_p m_h/(m_h + 2 m_p) (hub against both panels along z). So
+
+        ω² = 2 [k + Ω² (m_p d_p (d_h + d_p) + J_zz − J_xx)] / (μ₂ d_p² + 2 J_yy),
+
+    the k + J(ω_z² − ω_x²)-type stiffening a linearised hinge mode misses (it softens instead).
+    Ω = 0.3 rad/s is 3× the non-spinning flap frequency. Amplitude 1e-3 rad: rtol 1e-5 as above."""
+    k = 0.5
+    s = _umbrella(k)
+    p = s.panels[0]
+    m_h, m_p = s.hub_mass, p.mass
+    d_h, d_p = 0.5, 1.0
+    Jxx, Jyy, Jzz = np.diag(p.inertia)
+    mu2 = 2 * m_p * m_h / (m_h + 2 * m_p)
+    w2 = 2 * (k + spin**2 * (m_p * d_p * (d_h + d_p) + Jzz - Jxx)) / (mu2 * d_p**2 + 2 * Jyy)
+    w2_still = 2 * k / (mu2 * d_p**2 + 2 * Jyy)
+    period = 2 * np.pi / np.sqrt(w2)
+    run = simulate(s, np.linspace(0.0, 4.2 * period, 200), [0.0, 0.0, spin], theta0=[1e-3, 1e-3],
+                   rtol=1e-12, atol=1e-16)
+    assert run.ok, run.message
+    assert w2 > 1.2 * w2_still  # the spin term is a large part of the stiffness being checked
+    assert_allclose(_measured_frequency(run, 0), np.sqrt(w2), rtol=1e-5)
+    assert_allclose(run.theta[:, 1], run.theta[:, 0], atol=1e-9)  # the mode stays symmetric
+
+
+# --- rigid limit -------------------------------------------------------------------------------
+
+
+def _rigid_omega(I, w0, t):
+    """Euler's equations I ω̇ = (I ω) × ω for the frozen system (scipy DOP853, rtol 1e-12)."""
+    sol = solve_ivp(lambda _, w: np.linalg.solve(I, np.cross(I @ w, w)), (t[0], t[-1]), w0, method="DOP853",
+                    t_eval=t, rtol=1e-12, atol=1e-15)
+    return sol.y.T
+
+
+def _issue_composite_inertia():
+    """Hub + panel of issue_case at zero angles about the system CoM, written out by hand: both
+    CoMs on the x axis 1.5 m apart, so the parallel-axis terms are μ (1.5)² on y and z."""
+    m_h, m_p = 500.0, 50.0
+    J_h = m_h / 12 * np.array([1.2**2 + 0.8**2, 1.0**2 + 0.8**2, 1.0**2 + 1.2**2])
+    J_p = m_p / 12 * np.array([1.0**2 + 0.02**2, 2.0**2 + 0.02**2, 2.0**2 + 1.0**2])
+    mu = m_h * m_p / (m_h + m_p)
+    return np.diag(J_h + J_p + mu * 1.5**2 * np.array([0.0, 1.0, 1.0]))
+
+
+@pytest.fixture(scope="module")
+def stiff_runs():
+    """Rigid body of the combined inertia and the Cardan issue case at k = 250 and 1000 N m/rad
+    (hinge frequency ≈ 20× and 40× the 0.1 rad/s tumble), 40 s."""
+    I = _issue_composite_inertia()
+    t = np.linspace(0.0, 40.0, 201)
+    w0 = 0.1 * TUMBLE
+    runs = [simulate(issue_case(k=k, c=0.0, axes=("y", "z")), t, w0, rtol=1e-9, atol=1e-13) for k in (250.0, 1000.0)]
+    assert all(r.ok for r in runs)
+    return I, _rigid_omega(I, w0, t), runs
+
+
+def test_hand_written_composite_inertia_matches_the_reference():
+    """Precondition of the rigid-limit tests: the rigid body is the hub + panel frozen at θ = 0."""
+    assert_allclose(composite_inertia(issue_case(), [0.0]), _issue_composite_inertia(), rtol=1e-13)
+
+
+def test_stiff_hinges_follow_the_rigid_body_attitude(stiff_runs):
+    """k → ∞: the angular momentum seen from the hub, H_B(t) = dcm_BN H_N (the hub's attitude
+    relative to the fixed H_N), tends to the rigid body's I ω(t). The hinge deflects by
+    θ_s ≈ (inertial load)/k, which offsets the hub's attitude by ~θ_s J_hinge/I: O(1/k), so
+    quadrupling k must divide the gap by ≈ 4 (≥ 3: the O(1/k²) rest at k = 250). At k = 1000 the
+    load m_p d_p (d_h + d_p) ω² ≈ 0.75 N m gives θ_s ≈ 7.5e-4 rad and an offset ≈ 7.5e-4 · 67/400
+    ≈ 1.3e-4 of |H|: bound 2e-4."""
+    I, w_rigid, runs = stiff_runs
+    H_rigid = w_rigid @ I
+    gaps = [np.max(np.linalg.norm(r.H_B - H_rigid, axis=1)) / np.linalg.norm(H_rigid[0]) for r in runs]
+    assert gaps[0] / gaps[1] >= 3.0
+    assert gaps[1] <= 2e-4
+
+
+def test_stiff_hinges_follow_the_rigid_body_rates(stiff_runs):
+    """The hub's ω(t) tends to the rigid body's too, but more slowly: the hinge rings at
+    ω_h = √(k/J) with amplitude θ_s ∝ 1/k, so its rate θ_s ω_h, shared with the hub in the ratio
+    J_hinge/I, is O(1/√k): quadrupling k halves the gap (1.6–2.5 allows the ringing phase). At
+    k = 1000: 7.5e-4 · 3.9 rad/s · 67/400 ≈ 5e-4 rad/s, 5e-3 of |ω|: bound 5e-3."""
+    _, w_rigid, runs = stiff_runs
+    gaps = [np.max(np.linalg.norm(r.omega_BN_B - w_rigid, axis=1)) / np.linalg.norm(w_rigid[0]) for r in runs]
+    assert 1.6 <= gaps[0] / gaps[1] <= 2.5
+    assert gaps[1] <= 5e-3
+
+
+# --- convergence -------------------------------------------------------------------------------
+
+
+def test_halving_rtol_changes_the_outputs_by_less_than_the_error_bound():
+    """The damped Cardan case at rtol 1e-9 and 5e-10: angles, rates and energy change by less
+    than the global-error bound 2 · n_steps · rtol (in units of their range), and the run at
+    5e-10 is closer to an rtol-1e-12 run than the run at 1e-9 (the error shrinks with rtol)."""
+    s = issue_case(k=0.5, c=0.5, axes=("y", "z"))
+    t = np.linspace(0.0, 200.0, 201)
+    runs = [simulate(s, t, 0.2 * TUMBLE, rtol=r, atol=1e-3 * r) for r in (1e-9, 5e-10, 1e-12)]
+
+    def gap(a, b):
+        return max(np.max(np.abs(a.theta - b.theta)) / np.ptp(b.theta),
+                   np.max(np.abs(a.omega_BN_B - b.omega_BN_B)) / np.max(np.abs(b.omega_BN_B)),
+                   np.max(np.abs(a.E - b.E)) / b.E[0])
+
+    assert gap(runs[0], runs[1]) <= _bound(runs[0])
+    assert gap(runs[1], runs[2]) < gap(runs[0], runs[2])
+
+
+# --- input checks ------------------------------------------------------------------------------
+
+
+def test_parallel_cardan_axes_are_refused():
+    with pytest.raises(ValueError, match="parallel"):
+        Panel(1.0, [1.0, 1.0, 1.0], (1, 0, 0), (0, 0, 0), ["y", "-y"], k=1.0, c=0.0)
+
+
+def test_negative_stiffness_is_refused():
+    with pytest.raises(ValueError, match=r"Panel\.k"):
+        Panel(1.0, [1.0, 1.0, 1.0], (1, 0, 0), (0, 0, 0), ["y"], k=-1.0, c=0.0)
+
+
+def test_wrong_number_of_initial_angles_is_refused():
+    with pytest.raises(ValueError, match="theta0"):
+        simulate(issue_case(), [0.0, 1.0], [0.0, 0.0, 0.1], theta0=[0.1, 0.2])
