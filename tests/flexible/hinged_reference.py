@@ -88,8 +88,12 @@ __all__ = [
     "kinetic_energy",
     "spring_energy",
     "angular_momentum_B",
+    "BodyState",
+    "body_states",
     "rhs",
     "simulate",
+    "rigid_minimum_energy",
+    "relaxation_time",
     "box_inertia",
     "issue_case",
 ]
@@ -440,6 +444,43 @@ def angular_momentum_B(system: HingedSystem, theta, omega_B, theta_dot):
     return H
 
 
+@dataclass(frozen=True)
+class BodyState:
+    """One body's state, hub-frame components (what a compared model sets as its initial state).
+
+    Attributes
+    ----------
+    r : ndarray, shape (3,)
+        Centre of mass relative to the system centre of mass (m).
+    v : ndarray, shape (3,)
+        Inertial velocity of the centre of mass (m/s); Σ m v = 0.
+    omega : ndarray, shape (3,)
+        Inertial angular velocity of the body (rad/s).
+    R : ndarray, shape (3, 3)
+        Rotation of the body relative to the hub (identity for the hub).
+    """
+
+    r: np.ndarray
+    v: np.ndarray
+    omega: np.ndarray
+    R: np.ndarray
+
+
+def body_states(system: HingedSystem, theta, omega_B, theta_dot):
+    """Positions, velocities and angular velocities of the hub and each panel (hub first).
+
+    With the hub attitude dcm_BN these give each body's inertial state (x_N = dcm_BNᵀ r, ...),
+    the initial conditions under which a compared model starts as the reference does.
+    """
+    u = _speeds(omega_B, theta_dot)
+    out = []
+    R_all = [np.eye(3)] + [panel_rotation(p, np.asarray(theta, float).reshape(-1)[sl])
+                           for p, sl in zip(system.panels, system.slices)]
+    for (m, A, Bm, I, rho), R in zip(_bodies(system, _theta_row(system, theta)), R_all):
+        out.append(BodyState(r=rho[0].copy(), v=A[0] @ u, omega=Bm[0] @ u, R=R))
+    return out
+
+
 def _mass_matrix_and_derivatives(system: HingedSystem, theta):
     """M(θ) (3+n, 3+n) and ∂M/∂θ_k stacked (n, 3+n, 3+n), by complex step, in one batched pass.
 
@@ -626,3 +667,38 @@ def issue_case(k=0.5, c=0.05, axes=("y",), hub_mass=500.0, hub_size=(1.0, 1.2, 0
                   axes=axes, k=k, c=c)
     return HingedSystem(hub_mass=hub_mass, hub_inertia=box_inertia(hub_mass, *hub_size),
                         hub_com=np.zeros(3), panels=(panel,))
+
+
+def rigid_minimum_energy(system: HingedSystem, H, theta=None):
+    """|H|² / (2 I_max) of the system frozen at θ (zero by default), J.
+
+    The energy floor of a relaxation at angular momentum |H| = ``H`` (N m s) when the relaxed
+    state is a major-axis spin with the hinges at θ (at θ = 0 when the spin exerts no hinge
+    moment there, e.g. the issue case's flap and in-plane hinges with the panel on a principal
+    plane through the system centre of mass).
+    """
+    th = np.zeros(system.n_theta) if theta is None else theta
+    H = float(np.linalg.norm(H))
+    return H * H / (2.0 * np.linalg.eigvalsh(composite_inertia(system, th))[-1])
+
+
+def relaxation_time(run: ReferenceRun, fraction, E_end):
+    """First time (s) at which the run has dissipated ``fraction`` of E(0) − ``E_end`` (J).
+
+    Found on the dense output of the cumulated dissipation E_visc (monotone, and equal to
+    E(0) − E(t) to the integration tolerance) by Brent's method to 1e-9 s. Returns nan when the
+    run ends before that.
+    """
+    from scipy.optimize import brentq
+
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"fraction = {fraction!r}: expected a number in (0, 1)")
+    target = fraction * (run.E[0] - float(E_end))
+    if not target > 0.0:
+        raise ValueError(f"E_end = {E_end!r}: expected an energy below E(0) = {run.E[0]!r} J")
+    i = int(np.searchsorted(run.E_visc, target))
+    if i >= run.t.size:
+        return float("nan")
+    if i == 0:
+        return float(run.t[0])
+    return float(brentq(lambda t: run.dense(t)[-1] - target, run.t[i - 1], run.t[i], xtol=1e-9))

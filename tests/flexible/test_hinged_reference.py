@@ -18,8 +18,9 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from hinged_reference import (HingedSystem, Panel, angular_momentum_B, box_inertia, composite_inertia,
-                              dcm_BN, issue_case, kinetic_energy, mass_matrix, panel_rotation, simulate)
+from hinged_reference import (HingedSystem, Panel, angular_momentum_B, body_states, box_inertia, composite_inertia,
+                              dcm_BN, issue_case, kinetic_energy, mass_matrix, panel_rotation,
+                              relaxation_time, simulate)
 from hinged_reference import _mass_matrix_and_derivatives, _panel_kinematics
 
 TUMBLE = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])  # no principal axis: tumbling
@@ -365,3 +366,33 @@ def test_negative_stiffness_is_refused():
 def test_wrong_number_of_initial_angles_is_refused():
     with pytest.raises(ValueError, match="theta0"):
         simulate(issue_case(), [0.0, 1.0], [0.0, 0.0, 0.1], theta0=[0.1, 0.2])
+
+
+# --- helpers for the comparisons ---------------------------------------------------------------
+
+
+def test_body_states_carry_the_momenta_of_the_run():
+    """The bodies' states (used to start a compared model) have Σ m v = 0 and give H_B and T
+    back body by body: Σ m r × v + R J Rᵀ ω and Σ ½ m v² + ½ ωᵀ R J Rᵀ ω (exact up to rounding)."""
+    s = _general_system()
+    rng = np.random.default_rng(4)
+    th, w, thd = rng.uniform(-1, 1, s.n_theta), rng.normal(size=3), rng.normal(size=s.n_theta)
+    bodies = body_states(s, th, w, thd)
+    masses = [s.hub_mass] + [p.mass for p in s.panels]
+    J = [s.hub_inertia] + [p.inertia for p in s.panels]
+    P = sum(m * b.v for m, b in zip(masses, bodies))
+    H = sum(m * np.cross(b.r, b.v) + b.R @ Ji @ b.R.T @ b.omega for m, b, Ji in zip(masses, bodies, J))
+    T = sum(0.5 * m * b.v @ b.v + 0.5 * b.omega @ b.R @ Ji @ b.R.T @ b.omega for m, b, Ji in zip(masses, bodies, J))
+    assert np.linalg.norm(P) <= 1e-13 * sum(m * np.linalg.norm(b.v) for m, b in zip(masses, bodies))
+    assert_allclose(H, angular_momentum_B(s, th, w, thd), rtol=1e-12)
+    assert_allclose(T, kinetic_energy(s, th, w, thd), rtol=1e-12)
+
+
+def test_relaxation_time_is_where_the_dissipation_reaches_the_fraction(damped_run):
+    """relaxation_time returns the time, between output samples, at which the dense E_visc equals
+    fraction · (E(0) − E_end) (Brent to 1e-9 s: E_visc changes by < 1e-9 relative over that)."""
+    E_end = damped_run.E[0] - 1.6 * damped_run.E_visc[-1]  # 50 % is reached inside the run, 90 % not
+    t50 = relaxation_time(damped_run, 0.5, E_end)
+    assert damped_run.t[0] < t50 < damped_run.t[-1]
+    assert_allclose(damped_run.dense(t50)[-1], 0.5 * (damped_run.E[0] - E_end), rtol=1e-9)
+    assert np.isnan(relaxation_time(damped_run, 0.9, E_end))  # 90 % lies beyond the run
