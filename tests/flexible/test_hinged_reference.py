@@ -20,7 +20,7 @@ from scipy.optimize import brentq
 
 from hinged_reference import (HingedSystem, Panel, angular_momentum_B, body_states, box_inertia, composite_inertia,
                               dcm_BN, issue_case, kinetic_energy, mass_matrix, panel_rotation,
-                              relaxation_time, simulate)
+                              relaxation_time, rigid_minimum_energy, simulate)
 from hinged_reference import _mass_matrix_and_derivatives, _panel_kinematics
 
 TUMBLE = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])  # no principal axis: tumbling
@@ -193,6 +193,23 @@ def test_dynamic_inertia_stays_within_the_principal_range(damped_run):
     s = issue_case(k=0.5, c=2.0, axes=("y", "z") if damped_run.theta.shape[1] == 2 else ("y",))
     I_max = np.array([np.linalg.eigvalsh(composite_inertia(s, th))[-1] for th in damped_run.theta])
     assert np.all(damped_run.I_dyn <= I_max * (1 + _bound(damped_run)))
+
+
+@pytest.mark.slow
+def test_damped_tumble_relaxes_to_major_axis_spin():
+    """c > 0, 8000 s (~8 e-folding times of the relaxation, t90 ≈ 1000 s): the tumbling hub +
+    panel ends in spin about the major axis of the system at θ = 0 (where that spin loads neither
+    hinge): E → |H|²/2I_max and I_dyn → I_max. The residual energy above the floor decays
+    exponentially (≈ 1e-8 of E(0) − E_min at the end, measured), bound 1e-6; E never goes below
+    the floor by more than the integration bound (the failure the issue found in the linear hinge)."""
+    s = issue_case(k=0.5, c=2.0)
+    run = simulate(s, np.linspace(0.0, 8000.0, 801), 0.2 * TUMBLE, rtol=1e-9, atol=1e-12)
+    assert run.ok, run.message
+    E_min = rigid_minimum_energy(s, run.H_N[0])
+    I_max = np.linalg.eigvalsh(composite_inertia(s, [0.0]))[-1]
+    assert (run.E[-1] - E_min) / (run.E[0] - E_min) <= 1e-6
+    assert_allclose(run.I_dyn[-1], I_max, rtol=1e-6)
+    assert np.min(run.E - E_min) >= -_bound(run) * run.E[0]
 
 
 # --- linearised frequencies --------------------------------------------------------------------
