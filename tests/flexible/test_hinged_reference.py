@@ -285,6 +285,24 @@ def test_spin_about_the_panel_normal_stiffens_the_flap(spin):
     assert_allclose(run.theta[:, 1], run.theta[:, 0], atol=1e-9)  # the mode stays symmetric
 
 
+def test_spin_stiffens_a_single_flapping_panel_on_a_massive_hub():
+    """The issue's layout (one panel, flap axis +y) on a hub 1e6 times heavier, spinning at
+    Ω = 0.3 rad/s about z (3× the flap frequency at rest): the hub hardly moves, and the flap obeys
+    the fixed-base form of the expression above,
+    ω² = [k + Ω² (m_p d_p (d_h + d_p) + J_zz − J_xx)] / (J_yy + m_p d_p²). The hub's reaction is
+    O(m_p/m_h, J_p/J_h) = 1e-6 and the amplitude term ~θ² = 1e-6: rtol 1e-5."""
+    k, spin = 0.5, 0.3
+    s = issue_case(k=k, c=0.0, hub_mass=5e8)
+    p = s.panels[0]
+    Jxx, Jyy, Jzz = np.diag(p.inertia)
+    d_h, d_p = 0.5, 1.0
+    w2 = (k + spin**2 * (p.mass * d_p * (d_h + d_p) + Jzz - Jxx)) / (Jyy + p.mass * d_p**2)
+    period = 2 * np.pi / np.sqrt(w2)
+    run = simulate(s, np.linspace(0.0, 4.2 * period, 200), [0.0, 0.0, spin], theta0=[1e-3], rtol=1e-12, atol=1e-16)
+    assert run.ok, run.message
+    assert_allclose(_measured_frequency(run), np.sqrt(w2), rtol=1e-5)
+
+
 # --- rigid limit -------------------------------------------------------------------------------
 
 
