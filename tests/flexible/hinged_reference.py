@@ -39,9 +39,10 @@ The Lagrangian T − V does not depend on the hub attitude (free floating), so t
 (Euler–Poincaré / Hamel) equations with the body-frame quasi-velocity ω are ::
 
     d/dt (∂T/∂ω)  = (∂T/∂ω) × ω                         (3 equations; ∂T/∂ω = H_B)
-    d/dt (∂T/∂θ̇) − ∂T/∂θ = −K θ − C θ̇                 (one per hinge axis)
+    d/dt (∂T/∂θ̇) − ∂T/∂θ = −K θ − C θ̇                 (one per hinge axis; ∂T/∂θ at fixed u)
 
-Here ∂T/∂ω = Σ m_i ρ_i × v_i + R_i J_i R_iᵀ ω_i = H_B is the angular momentum about the system
+The spring and damper act on the Cardan angles as generalised forces; for orthogonal axes that
+is the torque −k₁θ₁ a₁ − k₂θ₂ R(a₁, θ₁) a₂ between hub and panel (a₁ ⊥ R(a₁, θ₁) a₂). Here ∂T/∂ω = Σ m_i ρ_i × v_i + R_i J_i R_iᵀ ω_i = H_B is the angular momentum about the system
 centre of mass in B, so the first line is Ḣ_N = 0. Written out, M u̇ = f − Ṁ u with
 f = (H_B × ω, ½ uᵀ (∂M/∂θ_k) u − k θ_k − c θ̇_k) and Ṁ = Σ_k (∂M/∂θ_k) θ̇_k. The partial
 derivatives ∂M/∂θ_k are taken by complex-step differentiation (M is built from analytic
@@ -61,7 +62,7 @@ References
 Kane, T. R., Ryan, R. R. & Banerjee, A. K. (1987), "Dynamics of a cantilever beam attached to a
 moving base", J. Guidance, Control, and Dynamics 10(2), 139–151 (the spin-softening error this
 reference exposes). Marsden, J. E. & Ratiu, T. S. (1999), *Introduction to Mechanics and
-Symmetry*, 2nd ed., §13.5 (Euler–Poincaré equations). Schaub, H. & Junkins, J. L. (2018),
+Symmetry*, 2nd ed., ch. 13 (Euler–Poincaré reduction). Schaub, H. & Junkins, J. L. (2018),
 *Analytical Mechanics of Space Systems*, 4th ed., eq. 3.104 (Euler-parameter kinematics).
 Martins, J. R. R. A., Sturdza, P. & Alonso, J. J. (2003), "The complex-step derivative
 approximation", ACM TOMS 29(3), 245–262.
@@ -167,7 +168,9 @@ class Panel:
             raw = [raw]  # a single axis given as a 3-vector
         axes = []
         for a in raw:
-            v = np.array(_AXES[a], dtype=float) if isinstance(a, str) and a in _AXES else np.asarray(a, float)
+            if isinstance(a, str) and a not in _AXES:
+                raise ValueError(f"Panel.axes entry {a!r}: expected one of {sorted(_AXES)} or a 3-vector")
+            v = np.array(_AXES[a] if isinstance(a, str) else a, dtype=float)
             if v.shape != (3,) or not np.all(np.isfinite(v)) or np.linalg.norm(v) == 0.0:
                 raise ValueError(f"Panel.axes entry {a!r}: expected 'x', '-y', ... or a non-zero 3-vector")
             axes.append(v / np.linalg.norm(v))
@@ -273,7 +276,7 @@ def rotation(axis, angle):
 def dcm_BN(q):
     """Direction cosine matrix mapping N components into B for the scalar-first q_BN, shape (3, 3).
 
-    Schaub & Junkins (2018) eq. 3.98: C = (q0² − ε·ε) I + 2 ε εᵀ − 2 q0 [ε×].
+    Euler parameters (Schaub & Junkins 2018): C = (q0² − ε·ε) I + 2 ε εᵀ − 2 q0 [ε×].
     """
     q = np.asarray(q, dtype=float)
     q = q / np.linalg.norm(q)

@@ -431,3 +431,21 @@ def test_relaxation_time_is_where_the_dissipation_reaches_the_fraction(damped_ru
     assert damped_run.t[0] < t50 < damped_run.t[-1]
     assert_allclose(damped_run.dense(t50)[-1], 0.5 * (damped_run.E[0] - E_end), rtol=1e-9)
     assert np.isnan(relaxation_time(damped_run, 0.9, E_end))  # 90 % lies beyond the run
+
+
+def test_unknown_axis_name_is_refused():
+    with pytest.raises(ValueError, match="Panel.axes entry 'w'"):
+        Panel(1.0, [1.0, 1.0, 1.0], (1, 0, 0), (0, 0, 0), ["w"], k=1.0, c=0.0)
+
+
+def test_reference_shares_no_code_with_spinevo():
+    """Independence is the reference's point: its module imports numpy and scipy only."""
+    import ast
+    from pathlib import Path
+
+    import hinged_reference
+
+    tree = ast.parse(Path(hinged_reference.__file__).read_text(encoding="utf-8"))
+    roots = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+    roots |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+    assert roots <= {"__future__", "dataclasses", "functools", "numpy", "scipy"}, roots
