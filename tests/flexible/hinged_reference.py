@@ -93,6 +93,7 @@ __all__ = [
     "body_states",
     "rhs",
     "simulate",
+    "hinge_frequencies",
     "rigid_minimum_energy",
     "relaxation_time",
     "box_inertia",
@@ -670,6 +671,23 @@ def issue_case(k=0.5, c=0.05, axes=("y",), hub_mass=500.0, hub_size=(1.0, 1.2, 0
                   axes=axes, k=k, c=c)
     return HingedSystem(hub_mass=hub_mass, hub_inertia=box_inertia(hub_mass, *hub_size),
                         hub_com=np.zeros(3), panels=(panel,))
+
+
+def hinge_frequencies(system: HingedSystem, theta=None):
+    """Linearised hinge frequencies of the non-spinning, free-floating system (rad/s), ascending.
+
+    At rest (ω = 0, H = 0) the hub's rotation follows the hinges, ω = −M_ωω⁻¹ M_ωθ θ̇, so the
+    hinge motion has the reduced mass matrix M_θθ − M_θω M_ωω⁻¹ M_ωθ (a Schur complement of M at
+    θ, zero by default) against the stiffness diag(k): ω² are the generalised eigenvalues. This is
+    the scale of "spin faster or slower than the hinge frequency" (spin changes it: see the
+    self-tests for the centrifugal stiffening).
+    """
+    from scipy.linalg import eigh
+
+    th = np.zeros(system.n_theta) if theta is None else np.asarray(theta, float)
+    M = mass_matrix(system, th)
+    M_red = M[3:, 3:] - M[3:, :3] @ np.linalg.solve(M[:3, :3], M[:3, 3:])
+    return np.sqrt(np.clip(eigh(np.diag(system.k), M_red, eigvals_only=True), 0.0, None))
 
 
 def rigid_minimum_energy(system: HingedSystem, H, theta=None):

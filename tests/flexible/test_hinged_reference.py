@@ -20,7 +20,7 @@ from scipy.optimize import brentq
 
 from hinged_reference import (HingedSystem, Panel, angular_momentum_B, body_states, box_inertia, composite_inertia,
                               dcm_BN, issue_case, kinetic_energy, mass_matrix, panel_rotation,
-                              relaxation_time, rigid_minimum_energy, simulate)
+                              hinge_frequencies, relaxation_time, rigid_minimum_energy, simulate)
 from hinged_reference import _mass_matrix_and_derivatives, _panel_kinematics
 
 TUMBLE = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])  # no principal axis: tumbling
@@ -32,7 +32,8 @@ def _bound(run):
 
 
 def _issue_run(axes, c, t_end=300.0, rate=0.2):
-    """Issue-11 hub + panel, k = 0.5 N m/rad, tumbling at 0.2 rad/s (> hinge frequency ≈ 0.09 rad/s)."""
+    """Issue-11 hub + panel, k = 0.5 N m/rad, tumbling at 0.2 rad/s (free-free hinge frequencies at
+    rest 0.13 and 0.15 rad/s: the spin is faster)."""
     return simulate(issue_case(k=0.5, c=c, axes=axes), np.linspace(0.0, t_end, 601), rate * TUMBLE,
                     rtol=RTOL, atol=1e-3 * RTOL)
 
@@ -227,7 +228,8 @@ def test_free_free_hinge_frequency_matches_the_two_body_value(axis):
     det(K − ω² A) = 0 gives ω² = k (A11 + A22 + 2 A12)/det A =
     k [J_h + J_p + μ (d_h + d_p)²] / [J_h J_p + μ (J_h d_p² + J_p d_h²)]
     (→ k/(J_p + m_p d_p²) for an infinite hub). Amplitude 1e-3 rad: the nonlinear shift is ~θ² =
-    1e-6, the crossing fit ~1e-9, hence rtol 1e-5."""
+    1e-6, the crossing fit ~1e-9, hence rtol 1e-5. hinge_frequencies (the Schur complement of the
+    mass matrix at rest) is the same linearisation: equal to rounding."""
     k = 0.8
     s = issue_case(k=k, c=0.0, axes=(axis,))
     i = "xyz".index(axis)
@@ -240,6 +242,7 @@ def test_free_free_hinge_frequency_matches_the_two_body_value(axis):
     run = simulate(s, np.linspace(0.0, 4.2 * period, 200), np.zeros(3), theta0=[1e-3], rtol=1e-12, atol=1e-16)
     assert run.ok, run.message
     assert_allclose(_measured_frequency(run), np.sqrt(w2), rtol=1e-5)
+    assert_allclose(hinge_frequencies(s), [np.sqrt(w2)], rtol=1e-12)  # the linearisation, exact
 
 
 def _umbrella(k, hub_mass=500.0, hub_size=(1.0, 1.2, 0.8), m_p=50.0, size=(2.0, 1.0, 0.02)):
@@ -326,7 +329,7 @@ def _issue_composite_inertia():
 @pytest.fixture(scope="module")
 def stiff_runs():
     """Rigid body of the combined inertia and the Cardan issue case at k = 250 and 1000 N m/rad
-    (hinge frequency ≈ 20× and 40× the 0.1 rad/s tumble), 40 s."""
+    (free-free hinge frequencies 2.8–6.5 rad/s: 30–65× the 0.1 rad/s tumble), 40 s."""
     I = _issue_composite_inertia()
     t = np.linspace(0.0, 40.0, 201)
     w0 = 0.1 * TUMBLE
@@ -345,8 +348,8 @@ def test_stiff_hinges_follow_the_rigid_body_attitude(stiff_runs):
     relative to the fixed H_N), tends to the rigid body's I ω(t). The hinge deflects by
     θ_s ≈ (inertial load)/k, which offsets the hub's attitude by ~θ_s J_hinge/I: O(1/k), so
     quadrupling k must divide the gap by ≈ 4 (≥ 3: the O(1/k²) rest at k = 250). At k = 1000 the
-    load m_p d_p (d_h + d_p) ω² ≈ 0.75 N m gives θ_s ≈ 7.5e-4 rad and an offset ≈ 7.5e-4 · 67/400
-    ≈ 1.3e-4 of |H|: bound 2e-4."""
+    load ≤ m_p d_p (d_h + d_p) |ω|² ≈ 0.75 N m gives θ_s ≤ 7.5e-4 rad and an offset ≤ 7.5e-4 · 67/400
+    ≈ 1.3e-4 of |H| (67 kg m² the panel about its hinge, 400 the system): bound 2e-4."""
     I, w_rigid, runs = stiff_runs
     H_rigid = w_rigid @ I
     gaps = [np.max(np.linalg.norm(r.H_B - H_rigid, axis=1)) / np.linalg.norm(H_rigid[0]) for r in runs]
@@ -358,11 +361,11 @@ def test_stiff_hinges_follow_the_rigid_body_rates(stiff_runs):
     """The hub's ω(t) tends to the rigid body's too, but more slowly: the hinge rings at
     ω_h = √(k/J) with amplitude θ_s ∝ 1/k, so its rate θ_s ω_h, shared with the hub in the ratio
     J_hinge/I, is O(1/√k): quadrupling k halves the gap (1.6–2.5 allows the ringing phase). At
-    k = 1000: 7.5e-4 · 3.9 rad/s · 67/400 ≈ 5e-4 rad/s, 5e-3 of |ω|: bound 5e-3."""
+    k = 1000 (upper estimate with the larger hinge frequency): 7.5e-4 · 6.5 rad/s · 67/400 ≈ 8e-4 rad/s, 8e-3 of |ω|."""
     _, w_rigid, runs = stiff_runs
     gaps = [np.max(np.linalg.norm(r.omega_BN_B - w_rigid, axis=1)) / np.linalg.norm(w_rigid[0]) for r in runs]
     assert 1.6 <= gaps[0] / gaps[1] <= 2.5
-    assert gaps[1] <= 5e-3
+    assert gaps[1] <= 8e-3
 
 
 # --- convergence -------------------------------------------------------------------------------
