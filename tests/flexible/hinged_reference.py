@@ -73,6 +73,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 
+import numba
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -92,6 +93,7 @@ __all__ = [
     "BodyState",
     "body_states",
     "rhs",
+    "rhs_compiled",
     "simulate",
     "hinge_frequencies",
     "rigid_minimum_energy",
@@ -513,6 +515,187 @@ def rhs(t, y, system: HingedSystem):
     return np.concatenate([_quat_rate(q, w), udot[:3], thd, udot[3:], [c @ thd**2]])
 
 
+# --- the same right-hand side compiled (numba): a line-by-line twin of `rhs`, checked against it
+
+
+@numba.njit(cache=True)
+def _nb_rot(a, th):
+    """R(a, θ) (Rodrigues) for a real axis and a complex angle."""
+    c, s = np.cos(th), np.sin(th)
+    R = np.empty((3, 3), np.complex128)
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = (1.0 - c) * a[i] * a[j]
+        R[i, i] += c
+    R[0, 1] -= s * a[2]
+    R[0, 2] += s * a[1]
+    R[1, 0] += s * a[2]
+    R[1, 2] -= s * a[0]
+    R[2, 0] -= s * a[1]
+    R[2, 1] += s * a[0]
+    return R
+
+
+@numba.njit(cache=True)
+def _nb_mm(A, B):
+    """A B for complex 3x3 matrices (loops: cheaper to compile than a complex matmul)."""
+    C = np.zeros((3, 3), np.complex128)
+    for i in range(3):
+        for j in range(3):
+            for k in range(3):
+                C[i, j] += A[i, k] * B[k, j]
+    return C
+
+
+@numba.njit(cache=True)
+def _nb_mv(A, v):
+    """A v for a complex 3x3 matrix and a 3-vector."""
+    out = np.zeros(3, np.complex128)
+    for i in range(3):
+        for k in range(3):
+            out[i] += A[i, k] * v[k]
+    return out
+
+
+@numba.njit(cache=True)
+def _nb_cross(a, b):
+    out = np.empty(3, np.complex128)
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+    return out
+
+
+@numba.njit(cache=True)
+def _nb_mass_matrix(th, m_h, J_h, c_h, m_p, J_p, com, hinge, naxes, axes, off):
+    """M(θ) for complex θ, assembled by blocks (the sums over bodies done by hand).
+
+    Σ m_i ρ_i = 0 removes the hub's and the CoM shift's share of the ω–θ block, and
+    Σ m_i D_iᵀ D_i = Σ_j m_j g_jᵀ g_j − M_tot G_cᵀ G_c (D_i the θ̇ columns of A_i, g_j the
+    panel's own ṗ_j = g_j θ̇_j, ṙ_c = G_c θ̇).
+    """
+    P = m_p.shape[0]
+    n = th.shape[0]
+    M_tot = m_h + m_p.sum()
+    M = np.zeros((3 + n, 3 + n), np.complex128)
+    pos = np.zeros((P, 3), np.complex128)
+    Rs = np.zeros((P, 3, 3), np.complex128)
+    S = np.zeros((P, 3, 2), np.complex128)
+    g = np.zeros((P, 3, 2), np.complex128)
+    r_c = m_h * c_h + 0j
+    G_c = np.zeros((3, n), np.complex128)
+    for j in range(P):
+        R1 = _nb_rot(axes[j, 0], th[off[j]])
+        for i in range(3):
+            S[j, i, 0] = axes[j, 0, i]
+        if naxes[j] == 2:
+            R = _nb_mm(R1, _nb_rot(axes[j, 1], th[off[j] + 1]))
+            S[j, :, 1] = _nb_mv(R1, axes[j, 1])
+        else:
+            R = R1
+        Rs[j] = R
+        d = _nb_mv(R, com[j] - hinge[j])
+        pos[j] = hinge[j] + d
+        for a in range(naxes[j]):
+            g[j, :, a] = _nb_cross(S[j, :, a].copy(), d)
+            G_c[:, off[j] + a] += m_p[j] * g[j, :, a]
+        r_c += m_p[j] * pos[j]
+    r_c /= M_tot
+    G_c /= M_tot
+    I_ww = J_h + 0j
+    rho = c_h - r_c
+    rr = rho[0] * rho[0] + rho[1] * rho[1] + rho[2] * rho[2]  # no conjugate: complex step
+    for i in range(3):
+        for k in range(3):
+            I_ww[i, k] -= m_h * rho[i] * rho[k]
+        I_ww[i, i] += m_h * rr
+    for j in range(P):
+        rho = pos[j] - r_c
+        rr = rho[0] * rho[0] + rho[1] * rho[1] + rho[2] * rho[2]
+        I_j = _nb_mm(_nb_mm(Rs[j], J_p[j] + 0j), Rs[j].T.copy())
+        for i in range(3):
+            for k in range(3):
+                I_ww[i, k] += I_j[i, k] - m_p[j] * rho[i] * rho[k]
+            I_ww[i, i] += m_p[j] * rr
+        for a in range(naxes[j]):
+            col = 3 + off[j] + a
+            M[:3, col] = m_p[j] * _nb_cross(rho, g[j, :, a].copy()) + _nb_mv(I_j, S[j, :, a].copy())
+            for b in range(naxes[j]):
+                v = m_p[j] * (g[j, 0, a] * g[j, 0, b] + g[j, 1, a] * g[j, 1, b] + g[j, 2, a] * g[j, 2, b])
+                IS = _nb_mv(I_j, S[j, :, b].copy())
+                v += S[j, 0, a] * IS[0] + S[j, 1, a] * IS[1] + S[j, 2, a] * IS[2]
+                M[col, 3 + off[j] + b] = v
+    M[:3, :3] = I_ww
+    for a in range(n):
+        for b in range(n):
+            M[3 + a, 3 + b] -= M_tot * (G_c[0, a] * G_c[0, b] + G_c[1, a] * G_c[1, b] + G_c[2, a] * G_c[2, b])
+        for i in range(3):
+            M[3 + a, i] = M[i, 3 + a]
+    return M
+
+
+@numba.njit(cache=True)
+def _nb_rhs(y, k, c, m_h, J_h, c_h, m_p, J_p, com, hinge, naxes, axes, off):
+    """Compiled twin of :func:`rhs` (same state layout, same equations)."""
+    n = k.shape[0]
+    q, w = y[0:4], y[4:7]
+    th, thd = y[7:7 + n], y[7 + n:7 + 2 * n]
+    u = np.empty(3 + n)
+    u[:3] = w
+    u[3:] = thd
+    M = np.empty((3 + n, 3 + n))
+    dM = np.empty((n, 3 + n, 3 + n))
+    if n == 0:
+        M[:, :] = _nb_mass_matrix(th.astype(np.complex128), m_h, J_h, c_h, m_p, J_p, com, hinge, naxes, axes, off).real
+    for i in range(n):
+        tc = th.astype(np.complex128)
+        tc[i] += 1j * _H_CS
+        Mc = _nb_mass_matrix(tc, m_h, J_h, c_h, m_p, J_p, com, hinge, naxes, axes, off)
+        dM[i] = Mc.imag / _H_CS
+        if i == 0:
+            M[:, :] = Mc.real
+    p = M @ u
+    f = np.zeros(3 + n)
+    f[0] = p[1] * w[2] - p[2] * w[1]
+    f[1] = p[2] * w[0] - p[0] * w[2]
+    f[2] = p[0] * w[1] - p[1] * w[0]
+    for i in range(n):
+        dMu = dM[i] @ u
+        f -= thd[i] * dMu  # − Ṁ u
+        f[3 + i] += 0.5 * (u @ dMu) - k[i] * th[i] - c[i] * thd[i]
+    udot = np.linalg.solve(M, f)
+    out = np.empty(y.shape[0])
+    out[0] = 0.5 * (-q[1] * w[0] - q[2] * w[1] - q[3] * w[2])
+    out[1] = 0.5 * (q[0] * w[0] + q[2] * w[2] - q[3] * w[1])
+    out[2] = 0.5 * (q[0] * w[1] + q[3] * w[0] - q[1] * w[2])
+    out[3] = 0.5 * (q[0] * w[2] + q[1] * w[1] - q[2] * w[0])
+    out[4:7] = udot[:3]
+    out[7:7 + n] = thd
+    out[7 + n:7 + 2 * n] = udot[3:]
+    out[-1] = (c * thd * thd).sum()
+    return out
+
+
+def _nb_args(system: HingedSystem):
+    """The system as the plain arrays the compiled right-hand side takes."""
+    P = len(system.panels)
+    axes = np.zeros((P, 2, 3))
+    for j, p in enumerate(system.panels):
+        axes[j, :p.n_axes] = p.axes
+    return (system.k, system.c, system.hub_mass, system.hub_inertia, system.hub_com,
+            np.array([p.mass for p in system.panels], float).reshape(P),
+            np.array([p.inertia for p in system.panels], float).reshape(P, 3, 3),
+            np.array([p.com for p in system.panels], float).reshape(P, 3),
+            np.array([p.hinge_point for p in system.panels], float).reshape(P, 3),
+            np.array([p.n_axes for p in system.panels], np.int64).reshape(P), axes,
+            np.array([sl.start for sl in system.slices], np.int64).reshape(P))
+
+
+def rhs_compiled(t, y, system: HingedSystem):
+    """:func:`rhs` compiled with numba (same state, same equations; ~30× faster per call)."""
+    return _nb_rhs(np.asarray(y, float), *_nb_args(system))
+
+
 @dataclass(frozen=True)
 class ReferenceRun:
     """Outputs of :func:`simulate` at the requested times (SI units).
@@ -583,7 +766,8 @@ class ReferenceRun:
 
 
 def simulate(system: HingedSystem, t_eval, omega0_B, theta0=None, theta_dot0=None,
-             q0_BN=(1.0, 0.0, 0.0, 0.0), *, rtol=1e-11, atol=1e-13, max_step=np.inf) -> ReferenceRun:
+             q0_BN=(1.0, 0.0, 0.0, 0.0), *, rtol=1e-11, atol=1e-13, max_step=np.inf,
+             compiled=True) -> ReferenceRun:
     """Integrate the free-floating hub + hinged panels with scipy DOP853.
 
     Parameters
@@ -602,6 +786,10 @@ def simulate(system: HingedSystem, t_eval, omega0_B, theta0=None, theta_dot0=Non
         DOP853 tolerances; atol applies to every state (quaternion, rad/s, rad, J).
     max_step : float
         Largest step (s).
+    compiled : bool
+        Integrate with the numba twin of the right-hand side (:func:`rhs_compiled`, checked
+        against :func:`rhs` by the self-tests; compiled once, then cached next to this file)
+        or with the numpy :func:`rhs` itself.
 
     Returns
     -------
@@ -621,7 +809,15 @@ def simulate(system: HingedSystem, t_eval, omega0_B, theta0=None, theta_dot0=Non
     if q0.shape != (4,) or not np.all(np.isfinite(q0)) or np.linalg.norm(q0) == 0.0:
         raise ValueError(f"q0_BN = {q0_BN!r}: expected a non-zero scalar-first quaternion")
     y0 = np.concatenate([q0 / np.linalg.norm(q0), w0, th0, thd0, [0.0]])
-    sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), y0, method="DOP853", t_eval=t_eval, args=(system,),
+    if compiled:
+        nb_args = _nb_args(system)
+
+        def fun(t, y):
+            return _nb_rhs(y, *nb_args)
+    else:
+        def fun(t, y):
+            return rhs(t, y, system)
+    sol = solve_ivp(fun, (t_eval[0], t_eval[-1]), y0, method="DOP853", t_eval=t_eval,
                     rtol=rtol, atol=atol, max_step=max_step, dense_output=True)
     Y = sol.y.T
     m = Y.shape[0]

@@ -20,7 +20,8 @@ from scipy.optimize import brentq
 
 from hinged_reference import (HingedSystem, Panel, angular_momentum_B, body_states, box_inertia, composite_inertia,
                               dcm_BN, issue_case, kinetic_energy, mass_matrix, panel_rotation,
-                              hinge_frequencies, relaxation_time, rigid_minimum_energy, simulate)
+                              hinge_frequencies, relaxation_time, rhs, rhs_compiled, rigid_minimum_energy,
+                              simulate)
 from hinged_reference import _mass_matrix_and_derivatives, _panel_kinematics
 
 TUMBLE = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])  # no principal axis: tumbling
@@ -134,6 +135,30 @@ def test_dcm_of_a_rotation_about_z():
     phi = 0.7
     C = dcm_BN([np.cos(phi / 2), 0.0, 0.0, np.sin(phi / 2)])
     assert_allclose(C @ [1.0, 0.0, 0.0], [np.cos(phi), -np.sin(phi), 0.0], atol=1e-15)
+
+
+@pytest.mark.parametrize("which", ["issue", "cardan", "general"])
+def test_compiled_right_hand_side_equals_the_numpy_one(which):
+    """simulate integrates the numba twin of rhs by default: both give the same ẏ (to rounding)
+    at random states, for one revolute panel, one Cardan panel and the general two-panel system."""
+    s = {"issue": issue_case(), "cardan": issue_case(axes=("y", "z")), "general": _general_system()}[which]
+    rng = np.random.default_rng(5)
+    for _ in range(5):
+        n = s.n_theta
+        y = np.concatenate([rng.normal(size=4), 0.3 * rng.normal(size=3), rng.uniform(-1.5, 1.5, n),
+                            0.3 * rng.normal(size=n), [0.0]])
+        a = rhs(0.0, y, s)
+        assert_allclose(rhs_compiled(0.0, y, s), a, rtol=0, atol=1e-12 * np.abs(a).max())
+
+
+def test_compiled_and_numpy_runs_agree():
+    """The two right-hand sides give the same run (the DOP853 steps see the same ẏ up to rounding,
+    which chaotic growth over 100 s does not lift above 1e-9 of the rates)."""
+    s = issue_case(k=0.5, c=0.5, axes=("y", "z"))
+    t = np.linspace(0.0, 100.0, 51)
+    a, b = (simulate(s, t, 0.2 * TUMBLE, rtol=1e-10, atol=1e-13, compiled=cmp) for cmp in (True, False))
+    assert_allclose(a.omega_BN_B, b.omega_BN_B, rtol=0, atol=1e-9 * 0.2)
+    assert_allclose(a.E, b.E, rtol=1e-9)
 
 
 # --- invariants --------------------------------------------------------------------------------
@@ -442,7 +467,7 @@ def test_unknown_axis_name_is_refused():
 
 
 def test_reference_shares_no_code_with_spinevo():
-    """Independence is the reference's point: its module imports numpy and scipy only."""
+    """Independence is the reference's point: its module imports numpy, scipy and numba only."""
     import ast
     from pathlib import Path
 
@@ -451,4 +476,4 @@ def test_reference_shares_no_code_with_spinevo():
     tree = ast.parse(Path(hinged_reference.__file__).read_text(encoding="utf-8"))
     roots = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     roots |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
-    assert roots <= {"__future__", "dataclasses", "functools", "numpy", "scipy"}, roots
+    assert roots <= {"__future__", "dataclasses", "functools", "numba", "numpy", "scipy"}, roots
