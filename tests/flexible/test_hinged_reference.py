@@ -221,7 +221,6 @@ def test_dynamic_inertia_stays_within_the_principal_range(damped_run):
     assert np.all(damped_run.I_dyn <= I_max * (1 + _bound(damped_run)))
 
 
-@pytest.mark.slow
 def test_damped_tumble_relaxes_to_major_axis_spin():
     """c > 0, 8000 s (~8 e-folding times of the relaxation, t90 ≈ 1000 s): the tumbling hub +
     panel ends in spin about the major axis of the system at θ = 0 (where that spin loads neither
