@@ -42,7 +42,9 @@ The Lagrangian T − V does not depend on the hub attitude (free floating), so t
     d/dt (∂T/∂θ̇) − ∂T/∂θ = −K θ − C θ̇                 (one per hinge axis; ∂T/∂θ at fixed u)
 
 The spring and damper act on the Cardan angles as generalised forces; for orthogonal axes that
-is the torque −k₁θ₁ a₁ − k₂θ₂ R(a₁, θ₁) a₂ between hub and panel (a₁ ⊥ R(a₁, θ₁) a₂). Here ∂T/∂ω = Σ m_i ρ_i × v_i + R_i J_i R_iᵀ ω_i = H_B is the angular momentum about the system
+is the torque −k₁θ₁ a₁ − k₂θ₂ R(a₁, θ₁) a₂ between hub and panel (a₁ ⊥ R(a₁, θ₁) a₂).
+
+Here ∂T/∂ω = Σ m_i ρ_i × v_i + R_i J_i R_iᵀ ω_i = H_B is the angular momentum about the system
 centre of mass in B, so the first line is Ḣ_N = 0. Written out, M u̇ = f − Ṁ u with
 f = (H_B × ω, ½ uᵀ (∂M/∂θ_k) u − k θ_k − c θ̇_k) and Ṁ = Σ_k (∂M/∂θ_k) θ̇_k. The partial
 derivatives ∂M/∂θ_k are taken by complex-step differentiation (M is built from analytic
@@ -50,6 +52,9 @@ functions only, so Im M(θ + i h e_k)/h equals ∂M/∂θ_k to rounding: no trun
 Attitude: q̇ = ½ q ⊗ (0, ω) for the scalar-first quaternion q_BN (Schaub & Junkins Euler
 parameters: dcm_BN(q) maps N components into B; H_N = dcm_BN(q)ᵀ H_B); q is renormalised in
 the outputs. The cumulated viscous dissipation E_visc = ∫ Σ c θ̇² dt is an extra ODE state.
+The right-hand side is written twice: :func:`rhs` (numpy, M summed body by body, the
+definition) and :func:`rhs_compiled` (numba, M assembled by blocks, what :func:`simulate` runs
+by default); the self-tests check they agree.
 
 Validity: exact rigid-body dynamics at any hinge angle (the two-axis Cardan hinge is singular
 only if a_2 ∥ a_1, which is refused). The initial state has the system centre of mass at rest
@@ -515,7 +520,7 @@ def rhs(t, y, system: HingedSystem):
     return np.concatenate([_quat_rate(q, w), udot[:3], thd, udot[3:], [c @ thd**2]])
 
 
-# --- the same right-hand side compiled (numba): a line-by-line twin of `rhs`, checked against it
+# --- the same right-hand side compiled (numba): M assembled by blocks, not body by body; checked against `rhs`
 
 
 @numba.njit(cache=True)

@@ -131,7 +131,8 @@ def test_angular_momentum_is_the_spin_gradient_of_the_kinetic_energy():
 
 
 def test_dcm_of_a_rotation_about_z():
-    """q_BN = (cos φ/2, 0, 0, sin φ/2): B is N turned by φ about z, so dcm_BN maps N's x to (cos φ, −sin φ, 0)."""
+    """q_BN = (cos φ/2, 0, 0, sin φ/2): B is N turned by φ about z, so dcm_BN maps N's x axis to
+    (cos φ, −sin φ, 0) in B components."""
     phi = 0.7
     C = dcm_BN([np.cos(phi / 2), 0.0, 0.0, np.sin(phi / 2)])
     assert_allclose(C @ [1.0, 0.0, 0.0], [np.cos(phi), -np.sin(phi), 0.0], atol=1e-15)
@@ -385,7 +386,8 @@ def test_stiff_hinges_follow_the_rigid_body_rates(stiff_runs):
     """The hub's ω(t) tends to the rigid body's too, but more slowly: the hinge rings at
     ω_h = √(k/J) with amplitude θ_s ∝ 1/k, so its rate θ_s ω_h, shared with the hub in the ratio
     J_hinge/I, is O(1/√k): quadrupling k halves the gap (1.6–2.5 allows the ringing phase). At
-    k = 1000 (upper estimate with the larger hinge frequency): 7.5e-4 · 6.5 rad/s · 67/400 ≈ 8e-4 rad/s, 8e-3 of |ω|."""
+    k = 1000 (upper estimate with the larger hinge frequency): 7.5e-4 · 6.5 rad/s · 67/400 ≈ 8e-4
+    rad/s, 8e-3 of |ω|."""
     _, w_rigid, runs = stiff_runs
     gaps = [np.max(np.linalg.norm(r.omega_BN_B - w_rigid, axis=1)) / np.linalg.norm(w_rigid[0]) for r in runs]
     assert 1.6 <= gaps[0] / gaps[1] <= 2.5
