@@ -105,6 +105,8 @@ __all__ = [
     "relaxation_time",
     "box_inertia",
     "issue_case",
+    "Case",
+    "comparison_cases",
 ]
 
 _AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0),
@@ -924,3 +926,51 @@ def relaxation_time(run: ReferenceRun, fraction, E_end):
     if i == 0:
         return float(run.t[0])
     return float(brentq(lambda t: run.dense(t)[-1] - target, run.t[i - 1], run.t[i], xtol=1e-9))
+
+
+@dataclass(frozen=True)
+class Case:
+    """A named comparison case: system, initial state and horizon (SI units).
+
+    Attributes
+    ----------
+    name : str
+    system : HingedSystem
+    omega0_B : ndarray, shape (3,)
+        Initial hub angular velocity (rad/s); the hinge rates start at zero.
+    theta0 : ndarray, shape (n,)
+        Initial hinge angles (rad).
+    t_end : float
+        Horizon (s): long enough for 90 % of the relaxation to E_end = rigid_minimum_energy.
+    note : str
+        The regime, in words.
+    """
+
+    name: str
+    system: HingedSystem
+    omega0_B: np.ndarray
+    theta0: np.ndarray
+    t_end: float
+    note: str
+
+
+def comparison_cases() -> dict:
+    """The issue-11 comparison regimes on the Cardan issue case (k = 0.5 N m/rad, c = 0.05 N m s/rad).
+
+    Both start tumbling about (0.3, 0.5, 0.8)/|·| (no principal axis) from q_BN = (1, 0, 0, 0).
+    The free–free hinge frequencies at rest are 0.127 and 0.145 rad/s.
+
+    - ``"fast_spin"``: 0.3 rad/s (about 2× the hinge frequencies) from θ = 0. The hinges swing to
+      23° and 29°. Measured (rtol 1e-9): t50 ≈ 1333 s and t90 ≈ 5981 s.
+    - ``"slow_spin"``: 0.05 rad/s (about 0.4× the hinge frequencies) from θ = (0.5, 0.3) rad
+      (29°, 17°). The hinge ring-down and the nutation both relax. Measured: t50 ≈ 396 s and
+      t90 ≈ 1733 s.
+    """
+    s = issue_case(k=0.5, c=0.05, axes=("y", "z"))
+    axis = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])
+    return {
+        "fast_spin": Case("fast_spin", s, 0.3 * axis, np.zeros(2), 8000.0,
+                          "tumble at ~2x the hinge frequencies, hinge angles of tens of degrees"),
+        "slow_spin": Case("slow_spin", s, 0.05 * axis, np.array([0.5, 0.3]), 4000.0,
+                          "tumble at ~0.4x the hinge frequencies, hinges released at 29 and 17 degrees"),
+    }

@@ -18,7 +18,7 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from hinged_reference import (HingedSystem, Panel, angular_momentum_B, body_states, box_inertia, composite_inertia,
+from hinged_reference import (HingedSystem, comparison_cases, Panel, angular_momentum_B, body_states, box_inertia, composite_inertia,
                               dcm_BN, issue_case, kinetic_energy, mass_matrix, panel_rotation,
                               hinge_frequencies, relaxation_time, rhs, rhs_compiled, rigid_minimum_energy,
                               simulate)
@@ -478,3 +478,34 @@ def test_reference_shares_no_code_with_spinevo():
     roots = {a.name.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
     roots |= {n.module.split(".")[0] for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
     assert roots <= {"__future__", "dataclasses", "functools", "numba", "numpy", "scipy"}, roots
+
+
+@pytest.mark.parametrize("name", ["fast_spin", "slow_spin"])
+def test_comparison_cases_are_in_their_regimes(name):
+    """The named cases are what they say. The spin is faster (fast_spin) or slower (slow_spin) than
+    every free–free hinge frequency, with the largest body rate ≥ 1.5× or ≤ 0.5× of it. The hinges
+    reach tens of degrees (≥ 15°) within the first 600 s."""
+    case = comparison_cases()[name]
+    ratio = np.abs(case.omega0_B).max() / hinge_frequencies(case.system).max()
+    assert (ratio >= 1.5) if name == "fast_spin" else (ratio <= 0.5)
+    run = simulate(case.system, np.linspace(0.0, 600.0, 601), case.omega0_B, theta0=case.theta0,
+                   rtol=1e-9, atol=1e-12)
+    assert run.ok, run.message
+    assert np.degrees(np.abs(run.theta).max()) >= 15.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["fast_spin", "slow_spin"])
+def test_comparison_cases_relax_90_percent_within_their_horizon(name):
+    """Each case's horizon contains its t90 (relative to E_end = |H|²/2I_max), so a comparison can
+    measure both relaxation times; and t50/t90 move by < 1e-6 relative from rtol 1e-9 to 1e-11."""
+    case = comparison_cases()[name]
+    t = np.linspace(0.0, case.t_end, 801)
+    times = []
+    for rtol in (1e-9, 1e-11):
+        run = simulate(case.system, t, case.omega0_B, theta0=case.theta0, rtol=rtol, atol=1e-3 * rtol)
+        assert run.ok, run.message
+        E_end = rigid_minimum_energy(case.system, run.H_N[0])
+        times.append([relaxation_time(run, f, E_end) for f in (0.5, 0.9)])
+    assert np.all(np.isfinite(times))
+    assert_allclose(times[0], times[1], rtol=1e-6)
