@@ -18,10 +18,9 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from hinged_reference import (HingedSystem, comparison_cases, Panel, angular_momentum_B, body_states, box_inertia, composite_inertia,
-                              dcm_BN, issue_case, kinetic_energy, mass_matrix, panel_rotation,
-                              hinge_frequencies, relaxation_time, rhs, rhs_compiled, rigid_minimum_energy,
-                              simulate)
+from hinged_reference import (HingedSystem, Panel, angular_momentum_B, body_states, box_inertia, comparison_cases,
+                              composite_inertia, dcm_BN, hinge_frequencies, issue_case, kinetic_energy, mass_matrix,
+                              panel_rotation, relaxation_time, rhs, rhs_compiled, rigid_minimum_energy, simulate)
 from hinged_reference import _mass_matrix_and_derivatives, _panel_kinematics
 
 TUMBLE = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])  # no principal axis: tumbling
@@ -214,9 +213,8 @@ def test_damped_run_energy_never_increases(damped_run):
 
 
 def test_dynamic_inertia_stays_within_the_principal_range(damped_run):
-    """T ≥ |H|²/2I_max of the system frozen at the current angles: I_min(θ) ≤ |H|²/2T ≤ I_max(θ)
-    (exact for a rigid body; with relative motion T only adds to the frozen body's energy, so the
-    upper bound holds at every instant)."""
+    """|H|²/2T ≤ I_max(θ) of the system frozen at the current angles, at every instant: at fixed H
+    the relative motion only adds kinetic energy, T ≥ ½ Hᵀ I(θ)⁻¹ H ≥ |H|²/2I_max(θ)."""
     s = issue_case(k=0.5, c=2.0, axes=("y", "z") if damped_run.theta.shape[1] == 2 else ("y",))
     I_max = np.array([np.linalg.eigvalsh(composite_inertia(s, th))[-1] for th in damped_run.theta])
     assert np.all(damped_run.I_dyn <= I_max * (1 + _bound(damped_run)))
@@ -224,8 +222,8 @@ def test_dynamic_inertia_stays_within_the_principal_range(damped_run):
 
 def test_damped_tumble_relaxes_to_major_axis_spin():
     """c > 0, 8000 s (~8 e-folding times of the relaxation, t90 ≈ 1000 s): the tumbling hub +
-    panel ends in spin about the major axis of the system at θ = 0 (where that spin loads neither
-    hinge): E → |H|²/2I_max and I_dyn → I_max. The residual energy above the floor decays
+    panel ends in spin about the major axis of the system at θ = 0 (where that spin does not load
+    the hinge): E → |H|²/2I_max and I_dyn → I_max. The residual energy above the floor decays
     exponentially (≈ 1e-8 of E(0) − E_min at the end, measured), bound 1e-6; E never goes below
     the floor by more than the integration bound (the failure the issue found in the linear hinge)."""
     s = issue_case(k=0.5, c=2.0)
