@@ -239,7 +239,8 @@ KEYS: tuple[Key, ...] = (
     Key("satellite.joint.bouc_wen.beta", "float", "", "Bouc-Wen shape parameter beta.",
         default=REQUIRED),
     Key("satellite.joint.bouc_wen.gamma", "float", "", "Bouc-Wen shape parameter gamma "
-        "(bounded loops need beta + gamma > 0 and beta - gamma >= 0).", default=REQUIRED),
+        "(a hinge needs beta >= |gamma|: a non-negative dissipation rate for every motion; "
+        "bounded z alone needs only beta + gamma > 0 and beta >= 0).", default=REQUIRED),
     Key("satellite.joint.bouc_wen.n", "float", "", "Bouc-Wen sharpness of yield n.",
         default=1.0, minimum=1.0),
     Key("satellite.joint.bouc_wen.a", "float", "", "Ratio a of post-yield to pre-yield "
@@ -297,9 +298,9 @@ KEYS: tuple[Key, ...] = (
         "principal axis plus n Chebyshev nodes (up to 4 n nodes; spinevo.run.assembly."
         "table_grid), each a quasi-static Bouc-Wen solve of the structure run to its steady "
         "(shaken-down) loop (spinevo.dissipation.table; about a second each); the table is "
-        "cached by structure digest under $SPINEVO_CACHE or ~/.cache/spinevo. A spin rate above "
-        "0.1 of the first appendage mode is warned about (the quasi-static table's error grows "
-        "like the square of that ratio).", minimum=2.0,
+        "cached by structure digest under $SPINEVO_CACHE or ~/.cache/spinevo. A largest body rate "
+        "of the initial tumble (over its torque-free orbit) above 0.1 of the first appendage mode "
+        "is warned about (the quasi-static table's error grows like the square of that ratio).", minimum=2.0,
         default_doc="6 for law 'bouc_wen'"),
     # --- solver
     Key("solver.method", "choice", "-", "'full' resolves every rotation; 'averaged' steps the "
