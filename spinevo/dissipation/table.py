@@ -46,15 +46,19 @@ Only functions import :mod:`spinevo.flexible` (and so Exudyn); the module itself
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import json
 import math
 import sys
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from spinevo.dissipation.equivalent import EquivalentRigidMap, equivalent_rigid_map
-from spinevo.dissipation.laws import TabulatedLaw
+from spinevo.dissipation.laws import TabulatedLaw, default_cache_dir
 from spinevo.errors import check
 from spinevo.rigid.euler import euler_rhs
 from spinevo.rigid.torquefree import TorqueFreeMotion
@@ -417,8 +421,47 @@ def _report(msg: str, stream) -> None:
         print(msg, file=stream, flush=True)
 
 
+def _node_path(node_dir, H: float, Id: float) -> Path:
+    return Path(node_dir) / (hashlib.sha256(f"{H!r} {Id!r}".encode()).hexdigest()[:20] + ".json")
+
+
+def _load_node(node_dir, H: float, Id: float) -> NodePower | None:
+    """The node kept in ``node_dir`` (None if absent or unreadable: it is computed again)."""
+    path = _node_path(node_dir, H, Id)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+        if data.pop("H") != H or data.pop("I_d") != Id:
+            return None
+        return NodePower(**data)
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+
+
+def _save_node(node_dir, H: float, Id: float, node: NodePower) -> None:
+    from spinevo.files import atomic_write_text
+
+    Path(node_dir).mkdir(parents=True, exist_ok=True)
+    data = {"H": H, "I_d": Id, **{f.name: getattr(node, f.name) for f in dataclasses.fields(node)}}
+    atomic_write_text(_node_path(node_dir, H, Id), json.dumps(data, default=float))
+
+
+def _nodes_on_dask(client, reduced, options, todo, place) -> None:
+    """Run ``node_power`` for each (i, j, H, I_d) of ``todo`` as Dask tasks; ``place`` each result
+    as it arrives (a Ctrl-C cancels the rest; what was placed is kept)."""
+    from dask.distributed import as_completed
+
+    red = client.scatter(reduced, broadcast=True)
+    futs = {client.submit(node_power, red, H, Id, options, pure=False): (i, j, H, Id) for i, j, H, Id in todo}
+    try:
+        for fut in as_completed(list(futs)):
+            place(*futs.pop(fut), fut.result())
+    finally:
+        if futs:
+            client.cancel(list(futs))
+
+
 def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = None, *,
-                progress=sys.stderr, varying_H: bool = False) -> TableBuild:
+                progress=sys.stderr, varying_H: bool = False, client=None, node_dir=None) -> TableBuild:
     """Compute the dissipation table of ``structure`` (no cache; see :func:`bouc_wen_law`).
 
     Parameters
@@ -434,6 +477,13 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
         One line per node (value, shakedown cycles, elapsed and remaining wall time).
     varying_H : bool
         True where the run's |H| can change (external torques): refuses a one-row ``H_grid``.
+    client : dask.distributed.Client, optional
+        Compute the nodes as tasks on this client's workers (nodes are independent; the reduced
+        model is sent to the workers once). Default: one after the other in this process.
+    node_dir : path, optional
+        Keep each node's result in this folder as soon as it is computed, and reuse the ones
+        found there: an interrupted build loses no finished node (:func:`bouc_wen_law` passes a
+        folder keyed by :func:`table_key`).
 
     Returns
     -------
@@ -456,21 +506,39 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
     shape = (H_grid.size, Id_grid.size)
     P, sig, rat, ntr = (np.zeros(shape) for _ in range(4))
     conv = np.ones(shape, dtype=bool)
-    nodes = []
     n_all, wall0 = H_grid.size * Id_grid.size, time.perf_counter()
-    _report(f"dissipation table '{structure.name}': {n_all} nodes ({options.method})", progress)
-    for i, H in enumerate(H_grid):
-        for j, Id in enumerate(Id_grid):
-            node = node_power(reduced, float(H), float(Id), options)
-            P[i, j], sig[i, j], rat[i, j], ntr[i, j], conv[i, j] = (node.P_d, node.sigma, node.frequency_ratio,
-                                                                    node.transient, node.converged)
-            nodes.append(node)
-            done = len(nodes)
-            el = time.perf_counter() - wall0
-            _report(f"  [{done}/{n_all}] H={H:.4g} I_d={Id:.5g}: P_d={node.P_d:.3e} W "
-                    f"(shakedown {node.transient} cycles{'' if node.converged else ', NOT converged'}, "
-                    f"f/f_mode={node.frequency_ratio:.3f})  {el:.0f} s, ~{el / done * (n_all - done):.0f} s left",
-                    progress)
+    _report(f"dissipation table '{structure.name}': {n_all} nodes ({options.method}"
+            + (f", {len(client.scheduler_info()['workers'])} Dask workers" if client is not None else "") + ")",
+            progress)
+    grid = [(i, j, float(H), float(Id)) for i, H in enumerate(H_grid) for j, Id in enumerate(Id_grid)]
+    found = {}
+    for i, j, H, Id in grid:
+        cached = _load_node(node_dir, H, Id) if node_dir is not None else None
+        if cached is not None:
+            found[(i, j)] = cached
+    if found:
+        _report(f"  {len(found)} of {n_all} nodes from {node_dir}", progress)
+    todo = [g for g in grid if (g[0], g[1]) not in found]
+
+    def place(i, j, H, Id, node):
+        found[(i, j)] = node
+        if node_dir is not None:
+            _save_node(node_dir, H, Id, node)
+        done, el = len(found), time.perf_counter() - wall0
+        left = el / max(done - (n_all - len(todo)), 1) * (n_all - done)
+        _report(f"  [{done}/{n_all}] H={H:.4g} I_d={Id:.5g}: P_d={node.P_d:.3e} W "
+                f"(shakedown {node.transient} cycles{'' if node.converged else ', NOT converged'}, "
+                f"f/f_mode={node.frequency_ratio:.3f})  {el:.0f} s, ~{left:.0f} s left", progress)
+
+    if client is None:
+        for i, j, H, Id in todo:
+            place(i, j, H, Id, node_power(reduced, H, Id, options))
+    elif todo:
+        _nodes_on_dask(client, reduced, options, todo, place)
+    nodes = [found[(i, j)] for i, j, _, _ in grid]
+    for (i, j, _, _), node in zip(grid, nodes):
+        P[i, j], sig[i, j], rat[i, j], ntr[i, j], conv[i, j] = (node.P_d, node.sigma, node.frequency_ratio,
+                                                                node.transient, node.converged)
     key = table_key(structure, H_grid, Id_grid, options)
     emap = None
     if options.label == "equivalent":
@@ -483,13 +551,15 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
 
 
 def bouc_wen_law(structure, H_grid, Id_grid=None, options: TableOptions | None = None, *,
-                 cache_dir=None, progress=sys.stderr, varying_H: bool = False) -> TabulatedLaw:
+                 cache_dir=None, progress=sys.stderr, varying_H: bool = False, client=None) -> TabulatedLaw:
     """The structure's dissipation law P_d(|H|, I_d), from the disk cache or built.
 
     The cache file is keyed by :func:`table_key` (structure digest incl. joint/Bouc–Wen
     parameters, grid, method, options) through :meth:`TabulatedLaw.cached`; ``cache_dir``
     defaults to ``$SPINEVO_CACHE`` or ``~/.cache/spinevo``. ``varying_H`` and the hinge check as
-    in :func:`build_table` (both also before a cached table is read).
+    in :func:`build_table` (both also before a cached table is read). ``client``: build the nodes
+    on Dask (:func:`build_table`). Nodes are kept as they finish under
+    ``<cache_dir>/dissipation/nodes/<key hash>/``, so an interrupted build resumes where it stopped.
     """
     check_energy_admissible(structure)
     options = TableOptions() if options is None else options
@@ -498,5 +568,8 @@ def bouc_wen_law(structure, H_grid, Id_grid=None, options: TableOptions | None =
     H = np.atleast_1d(np.asarray(H_grid, dtype=float))
     _check_H_rows(H, varying_H)
     key = table_key(structure, H, Id, options)
+    root = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    node_dir = root / "dissipation" / "nodes" / hashlib.sha256(key.encode()).hexdigest()[:24]
     return TabulatedLaw.cached(lambda: build_table(structure, H, Id, options, progress=progress,
-                                                   varying_H=varying_H).law, key, cache_dir)
+                                                   varying_H=varying_H, client=client, node_dir=node_dir).law,
+                               key, cache_dir)

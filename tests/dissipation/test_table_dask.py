@@ -1,0 +1,85 @@
+"""The dissipation table built node by node on Dask, and its per-node store.
+
+Nodes are independent: the table built on two worker processes must equal the serial one bit for
+bit (the same deterministic node computation), and a build that stopped part-way resumes from the
+nodes it kept without recomputing them.
+"""
+
+import io
+import logging
+import math
+
+import numpy as np
+import pytest
+
+import spinevo.dissipation.table as dt_mod
+from spinevo.dissipation.table import TableOptions, bouc_wen_law, build_table, id_nodes
+from spinevo.hysteresis.boucwen import BoucWen
+from spinevo.structure.satellite import JointLaw, seed_satellite
+
+OPT = TableOptions(steps_per_cycle=200)
+
+
+@pytest.fixture(scope="module")
+def case():
+    s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=BoucWen.seed(20.0, k=2.0, u_y=2e-3)), n_modes=4)
+    I_B = s.principal_inertia()[0]
+    return s, float(I_B[2] * 2 * math.pi / 10.0), id_nodes(I_B, n_lam=1, n_sam=2, inner=0.01, outer=0.8)
+
+
+@pytest.fixture(scope="module")
+def client():
+    from dask.distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as c:
+        yield c
+
+
+def test_table_on_dask_equals_the_serial_table(case, client):
+    s, H, grid = case
+    serial = build_table(s, [H], grid, OPT, progress=None)
+    log = io.StringIO()
+    par = build_table(s, [H], grid, OPT, progress=log, client=client)
+    np.testing.assert_array_equal(par.law.P_table, serial.law.P_table)
+    np.testing.assert_array_equal(par.transient, serial.transient)
+    assert par.law.digest == serial.law.digest
+    assert "2 Dask workers" in log.getvalue() and f"[{grid.size}/{grid.size}]" in log.getvalue()
+
+
+def test_an_interrupted_build_resumes_from_its_kept_nodes(case, tmp_path, monkeypatch):
+    """The third node raises (as a Ctrl-C would): the first two are kept; the rerun computes only
+    the missing nodes and gives the table of an uninterrupted build."""
+    s, H, grid = case
+    real = dt_mod.node_power
+    calls = []
+
+    def flaky(reduced, H_, Id, options=None):
+        calls.append(Id)
+        if len(calls) == 3:
+            raise KeyboardInterrupt
+        return real(reduced, H_, Id, options)
+
+    monkeypatch.setattr(dt_mod, "node_power", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        bouc_wen_law(s, [H], grid, OPT, cache_dir=tmp_path, progress=None)
+    kept = list((tmp_path / "dissipation" / "nodes").glob("*/*.json"))
+    assert len(kept) == 2
+    calls.clear()
+    monkeypatch.setattr(dt_mod, "node_power", lambda *a, **k: calls.append(a[2]) or real(*a, **k))
+    log = io.StringIO()
+    law = bouc_wen_law(s, [H], grid, OPT, cache_dir=tmp_path, progress=log)
+    assert len(calls) == grid.size - 2 and f"2 of {grid.size} nodes from" in log.getvalue()
+    np.testing.assert_array_equal(law.P_table, build_table(s, [H], grid, OPT, progress=None).law.P_table)
+
+
+def test_an_unreadable_kept_node_is_computed_again(case, tmp_path):
+    s, H, grid = case
+    first = bouc_wen_law(s, [H], grid, OPT, cache_dir=tmp_path, progress=None)
+    node_files = sorted((tmp_path / "dissipation" / "nodes").glob("*/*.json"))
+    node_files[0].write_text("{not json")
+    for f in (tmp_path / "dissipation").glob("*.npz"):
+        f.unlink()  # drop the whole-table cache so the nodes are read
+    again = bouc_wen_law(s, [H], grid, OPT, cache_dir=tmp_path, progress=None)
+    np.testing.assert_array_equal(again.P_table, first.P_table)
