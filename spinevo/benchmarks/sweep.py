@@ -1,0 +1,120 @@
+"""Benchmark: sweep parallel efficiency on a local Dask cluster, and the table build on Dask.
+
+Two measurements, each against a serial baseline run in the same process:
+
+* **Sweep.** Four cases of the demo tumbler (full integrator, rtol 1e-12, a horizon sized so that
+  one case takes ~10 s on this machine) run one after the other through
+  :func:`spinevo.sweep.engine.run_case`, then as a sweep on a fresh local cluster of 2 worker
+  processes (:func:`spinevo.sweep.run_sweep`). Efficiency = serial wall / (2 x sweep wall); the
+  sweep wall includes the cluster start-up and each worker's first import, which is what a user
+  pays. Overhead per case = (sweep wall - serial wall / 2) / cases. Target (issue 15): >= 90 %.
+* **Table.** The quasi-static Bouc–Wen table of the GOES-like satellite (the main job's table
+  grid, ``table_points = 6``) built serially and on the same 2-worker cluster
+  (:func:`spinevo.dissipation.table.build_table` with ``client``). Target: >= 1.8x.
+
+Run: ``spinevo bench sweep [--quick]`` (quick: 2-s cases, a coarser table grid).
+"""
+
+from __future__ import annotations
+
+import logging
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+#: the shipped scenarios of a source checkout (benchmarks run from one, like the validations)
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+SWEEP_TARGET = 0.90
+TABLE_TARGET = 1.8
+N_WORKERS = 2
+
+
+def _demo_base(folder: Path, horizon_h: float) -> Path:
+    demo = SCENARIOS / "demo.toml"
+    base = folder / "base.toml"
+    base.write_text(f'extends = "{demo.as_posix()}"\nname = "bench_sweep"\n[solver]\nrtol = 1e-12\n'
+                    f"horizon_h = {horizon_h}\n[output]\nplots = false\n")
+    return base
+
+
+def _time_serial(grid, folder: Path) -> float:
+    from spinevo.sweep.engine import case_folder, run_case
+
+    t0 = time.perf_counter()
+    for c in grid.cases:
+        rec = run_case(grid.scenario(c).to_dict(), c.digest, str(case_folder(folder, c)))
+        assert rec["status"] == "finished", rec["message"]
+    return time.perf_counter() - t0
+
+
+def _sweep_rows(quick: bool, tmp: Path) -> tuple[float, float, int]:
+    from spinevo.scenario import load_scenario
+    from spinevo.sweep import grid_from_dict, run_sweep
+    from spinevo.sweep.engine import run_case
+
+    # size the horizon: one warm-up case (compiles/loads the integrator), then scale to the target
+    target = 2.0 if quick else 10.0
+    probe = load_scenario(_demo_base(tmp, 2.0))
+    run_case(probe.to_dict(), probe.digest, str(tmp / "probe"))  # warm-up: compiled kernels loaded
+    other = probe.with_overrides({"initial.nutation_deg": 65.0})
+    t0 = time.perf_counter()
+    run_case(other.to_dict(), other.digest, str(tmp / "probe2"))
+    per_h = (time.perf_counter() - t0) / 2.0
+    horizon = max(0.5, round(target / per_h, 1))
+    base = load_scenario(_demo_base(tmp, horizon))
+    grid = grid_from_dict(base, {"keys": {"initial.nutation_deg": [55.0, 60.0, 67.0, 72.0]}})
+    serial = _time_serial(grid, tmp / "serial")
+    t0 = time.perf_counter()
+    res = run_sweep(base, grid, tmp / "sweep", workers=N_WORKERS, progress=False, plots=False)
+    par = time.perf_counter() - t0
+    assert not res.failed, res.failed
+    return serial, par, len(grid.cases)
+
+
+def _table_rows(quick: bool) -> tuple[float, float, int]:
+    from dask.distributed import Client, LocalCluster
+
+    from spinevo.dissipation.table import build_table
+    from spinevo.run.assembly import table_grid
+    from spinevo.scenario import load_scenario
+
+    scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
+    structure = scn.structure()
+    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+    omega0, _ = scn.initial_state()
+    H0 = float(np.linalg.norm(I_B * omega0))
+    grid = table_grid(I_B, 3 if quick else scn.dissipation.table_points)
+    with LocalCluster(n_workers=N_WORKERS, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
+            Client(cluster) as client:
+        # warm the workers (imports, compiled kernels) on one node so both builds start warm
+        build_table(structure, [H0], grid[:2], progress=None, client=client)
+        build_table(structure, [H0], grid[:1], progress=None)
+        t0 = time.perf_counter()
+        serial = build_table(structure, [H0], grid, progress=None)
+        t_serial = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        par = build_table(structure, [H0], grid, progress=None, client=client)
+        t_par = time.perf_counter() - t0
+    assert np.array_equal(serial.law.P_table, par.law.P_table), "the Dask table differs from the serial one"
+    return t_serial, t_par, grid.size
+
+
+def main(quick: bool = False) -> None:
+    print(f"spinevo bench sweep{' (quick)' if quick else ''}: {N_WORKERS} local worker processes, "
+          "baselines serial in this process")
+    with tempfile.TemporaryDirectory(prefix="spinevo-bench-sweep-") as tmp:
+        serial, par, n = _sweep_rows(quick, Path(tmp))
+    eff = serial / (N_WORKERS * par)
+    over = (par - serial / N_WORKERS) / n
+    print(f"  sweep of {n} cases: serial {serial:.1f} s ({serial / n:.1f} s per case), "
+          f"{N_WORKERS} workers {par:.1f} s -> efficiency {eff:.0%} (target >= {SWEEP_TARGET:.0%}: "
+          f"{'met' if eff >= SWEEP_TARGET else 'NOT met'}); overhead {over:.2f} s per case "
+          "(cluster start-up and first imports included)")
+    t_s, t_p, n_nodes = _table_rows(quick)
+    sp = t_s / t_p
+    print(f"  GOES-like table, {n_nodes} nodes: serial {t_s:.1f} s, {N_WORKERS} workers {t_p:.1f} s -> "
+          f"speed-up {sp:.2f}x (target >= {TABLE_TARGET}x: {'met' if sp >= TABLE_TARGET else 'NOT met'}); "
+          "tables identical")
