@@ -1,2 +1,8 @@
-"""The satellite's environment: Sun, orbit, facets and solar radiation torques (to be filled by the
-solar-torque work; nothing here yet)."""
+"""The satellite's environment: facets, solar radiation force and torque, the Sun and the orbit.
+
+numpy/numba/astropy only (never Exudyn). Modules: :mod:`~spinevo.environment.optics` (surface
+materials), :mod:`~spinevo.environment.facets` (the facet model built from a structure),
+:mod:`~spinevo.environment.srp` (solar radiation force and torque, numpy and compiled),
+:mod:`~spinevo.environment.sun` (offline Sun ephemeris, tabulated), :mod:`~spinevo.environment.orbit`
+(Keplerian orbit and Earth's shadow).
+"""
