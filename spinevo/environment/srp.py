@@ -1,0 +1,151 @@
+"""Solar radiation force and torque on a facet model: numpy (analysis) and numba (right-hand side).
+
+Per facet with outward normal n, area A, Sun direction s (unit, body -> Sun) and mu = n . s > 0
+(a ``two_sided`` facet lit from behind is treated with n -> -n, which also swaps its front and
+back emissivities), the force is
+
+    F = -P A mu [ (1 - rho_s) s + ( 2 rho_s mu + 2/3 rho_d + 2/3 alpha f ) n ]
+
+with the absorbed (alpha), specular (rho_s) and Lambertian diffuse (rho_d) parts, and the absorbed
+flux re-emitted at once as Lambertian thermal radiation, split between the facet's front and back
+in proportion to their emissivities: net fraction f = (eps_f - eps_b)/(eps_f + eps_b) leaves
+through the front. The torque about the centre of mass is sum c x F with c the facet centroid
+(uniform pressure on a flat facet acts at its centroid). No self-shadowing between facets.
+
+The solar pressure at distance r is P = (Phi / c) (1 AU / r)^2 with Phi = 1361 W/m^2 at 1 AU.
+
+References
+----------
+Montenbruck, O. & Gill, E. (2000), *Satellite Orbits*, Springer, §3.4 (facet SRP force).
+Rubincam, D. P. (2000), Icarus 148:2 (YORP: thermal re-emission torque).
+Prša, A. et al. (2016), AJ 152:41 — IAU 2015 Resolution B3: nominal total solar irradiance
+1361 W/m^2. IAU 2012 Resolution B2: 1 au = 149 597 870 700 m. c = 299 792 458 m/s (SI).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+__all__ = ["SOLAR_IRRADIANCE_1AU", "SPEED_OF_LIGHT", "AU", "P_1AU", "solar_pressure", "srp_force_torque",
+           "srp_force_torque_nb", "srp_torque_nb"]
+
+#: nominal total solar irradiance at 1 au [W/m^2] (IAU 2015 Resolution B3)
+SOLAR_IRRADIANCE_1AU = 1361.0
+#: [m/s] (exact, SI)
+SPEED_OF_LIGHT = 299_792_458.0
+#: astronomical unit [m] (exact, IAU 2012 Resolution B2)
+AU = 149_597_870_700.0
+#: solar radiation pressure at 1 au [N/m^2] (= 4.5398e-6)
+P_1AU = SOLAR_IRRADIANCE_1AU / SPEED_OF_LIGHT
+
+
+def solar_pressure(r_m):
+    """Solar radiation pressure P = (Phi/c) (1 au / r)^2 [N/m^2] at Sun distance ``r_m`` [m]."""
+    r = np.asarray(r_m, float)
+    return P_1AU * (AU / r) ** 2
+
+
+def srp_force_torque(facets, s_B, pressure=P_1AU):
+    """Solar radiation force and torque on ``facets`` for Sun directions ``s_B``.
+
+    Parameters
+    ----------
+    facets : spinevo.environment.facets.FacetModel
+    s_B : array_like, shape (3,) or (m, 3)
+        Unit vectors from the body to the Sun, body frame (normalised here).
+    pressure : float or array_like (m,)
+        Solar radiation pressure [N/m^2] (0 in umbra).
+
+    Returns
+    -------
+    F_B, tau_B : ndarray, shape (3,) or (m, 3)
+        Force [N] and torque about the centre of mass [N m], body frame.
+    """
+    s = np.asarray(s_B, float)
+    single = s.ndim == 1
+    s = np.atleast_2d(s)
+    s = s / np.linalg.norm(s, axis=1, keepdims=True)
+    P = np.broadcast_to(np.asarray(pressure, float), (s.shape[0],))
+    n = facets.normal_B                                   # (k, 3)
+    mu = s @ n.T                                          # (m, k)
+    sign = np.where((mu < 0) & facets.two_sided[None, :], -1.0, 1.0)
+    mu = mu * sign
+    lit = mu > 0
+    mu = np.where(lit, mu, 0.0)
+    f = facets.thermal_asymmetry[None, :] * sign
+    pa = P[:, None] * facets.area[None, :] * mu           # (m, k) intercepted momentum flux [N]
+    cs = pa * (1.0 - facets.rho_s)[None, :]
+    cn = pa * (2.0 * facets.rho_s[None, :] * mu + (2.0 / 3.0) * (facets.rho_d[None, :] + facets.alpha[None, :] * f)) * sign
+    # per-facet force = -(cs s + cn n)
+    F_k = -(cs[:, :, None] * s[:, None, :] + cn[:, :, None] * n[None, :, :])
+    F = F_k.sum(axis=1)
+    tau = np.cross(facets.centroid_B[None, :, :], F_k).sum(axis=1)
+    if single:
+        return F[0], tau[0]
+    return F, tau
+
+
+@numba.njit(cache=True)
+def srp_torque_nb(fac, s0, s1, s2, P):
+    """Torque about the centre of mass [N m] as a tuple, for a unit Sun direction s (body frame).
+
+    ``fac`` is :meth:`FacetModel.kernel_array` (k, 12); ``P`` the pressure [N/m^2]. Allocation-free
+    twin of :func:`srp_force_torque` (tests compare them).
+    """
+    t0 = 0.0
+    t1 = 0.0
+    t2 = 0.0
+    for k in range(fac.shape[0]):
+        n0, n1, n2 = fac[k, 1], fac[k, 2], fac[k, 3]
+        mu = n0 * s0 + n1 * s1 + n2 * s2
+        sg = 1.0
+        if mu < 0.0:
+            if fac[k, 11] == 0.0:
+                continue
+            sg = -1.0
+            mu = -mu
+        if mu == 0.0:
+            continue
+        pa = P * fac[k, 0] * mu
+        cs = pa * (1.0 - fac[k, 7])
+        cn = sg * pa * (2.0 * fac[k, 7] * mu + (2.0 / 3.0) * (fac[k, 8] + fac[k, 9] * fac[k, 10] * sg))
+        f0 = -(cs * s0 + cn * n0)
+        f1 = -(cs * s1 + cn * n1)
+        f2 = -(cs * s2 + cn * n2)
+        c0, c1, c2 = fac[k, 4], fac[k, 5], fac[k, 6]
+        t0 += c1 * f2 - c2 * f1
+        t1 += c2 * f0 - c0 * f2
+        t2 += c0 * f1 - c1 * f0
+    return t0, t1, t2
+
+
+@numba.njit(cache=True)
+def srp_force_torque_nb(fac, s, P, out):
+    """Force and torque for a unit Sun direction ``s`` (3,) into ``out`` (6,) = (F_B, tau_B)."""
+    for i in range(6):
+        out[i] = 0.0
+    for k in range(fac.shape[0]):
+        n0, n1, n2 = fac[k, 1], fac[k, 2], fac[k, 3]
+        mu = n0 * s[0] + n1 * s[1] + n2 * s[2]
+        sg = 1.0
+        if mu < 0.0:
+            if fac[k, 11] == 0.0:
+                continue
+            sg = -1.0
+            mu = -mu
+        if mu == 0.0:
+            continue
+        pa = P * fac[k, 0] * mu
+        cs = pa * (1.0 - fac[k, 7])
+        cn = sg * pa * (2.0 * fac[k, 7] * mu + (2.0 / 3.0) * (fac[k, 8] + fac[k, 9] * fac[k, 10] * sg))
+        f0 = -(cs * s[0] + cn * n0)
+        f1 = -(cs * s[1] + cn * n1)
+        f2 = -(cs * s[2] + cn * n2)
+        c0, c1, c2 = fac[k, 4], fac[k, 5], fac[k, 6]
+        out[0] += f0
+        out[1] += f1
+        out[2] += f2
+        out[3] += c1 * f2 - c2 * f1
+        out[4] += c2 * f0 - c0 * f2
+        out[5] += c0 * f1 - c1 * f0

@@ -1,0 +1,224 @@
+"""Solar radiation force and torque on facets against closed forms (see ``source.md``).
+
+Claims:
+
+1. Flat plate, every optical case (absorbing, specular, diffuse, thermal, mixed), incidences
+   0-85 deg: the facet sum (numpy and compiled) equals an independent photon-momentum budget
+   (incident minus specularly reflected momentum, Lambertian factor 2/3 by hemisphere
+   quadrature) to 1e-12 relative; the plate split into 7 x 7 facets gives the same force and
+   the torque c x F about an offset point.
+2. Sphere: the exact quadrature sphere equals F = -P pi R^2 [1 + 4/9 (rho_d + alpha f)] s to
+   1e-12 relative (torque d x F for an offset centre); the inscribed lat-lon polyhedron converges
+   to it at second order in the grid spacing (error ratio 4 when the finest grid is halved, within
+   [3.5, 4.5]), with relative error below 2 (pi / n_lat)^2.
+3. No windmill asymmetry: a body with a mirror plane containing the spin axis (box bus; the
+   GOES-like facets at array angle 0 spinning about B1 and B2) has zero rotation-averaged spin
+   torque, to 1e-12 of P A_total L_max, for Sun directions all round.
+4. Pinwheel: 4 canted vanes, rotation-averaged tau_z equals its analytic average to 1e-12
+   relative (the integrand is a trigonometric polynomial of degree 2 in phase, so 64 phases
+   average it exactly), with the sign that spins the windmill up in the -z sense for cant > 0.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from scipy.integrate import dblquad  # noqa: E402
+
+from spinevo.environment.bodies import (pinwheel, pinwheel_spin_torque, plate, polyhedral_sphere,  # noqa: E402
+                                        quadrature_sphere, sphere_force)
+from spinevo.environment.facets import box_facets, facets_from_structure, goes_layout  # noqa: E402
+from spinevo.environment.optics import DEFAULT_MATERIALS, Optical  # noqa: E402
+from spinevo.environment.srp import P_1AU, srp_force_torque, srp_force_torque_nb  # noqa: E402
+from spinevo.structure.goes import goes_like_satellite  # noqa: E402
+
+#: the optical cases of claims 1 and 2 (name -> optics, back emissivity of the plate)
+CASES = {
+    "absorbing_no_thermal": (Optical(0.0, 0.0, 0.0), 0.0),
+    "absorbing_thermal": (Optical(0.0, 0.0, 0.9), 0.0),
+    "specular": (Optical(1.0, 0.0, 0.0), 0.0),
+    "diffuse": (Optical(0.0, 1.0, 0.0), 0.0),
+    "mixed_two_emissivities": (Optical(0.3, 0.25, 0.8), 0.3),
+}
+TOL = 1e-12  # roundoff of a few dozen float64 operations on O(1) numbers, with margin
+
+
+def _lambert_factor() -> float:
+    """Momentum of Lambertian emission along the normal per unit emitted power and c: 2/3, by quadrature."""
+    # radiance ∝ cos θ; power ∝ ∫cos θ dΩ = π; normal momentum ∝ ∫cos² θ dΩ = 2π/3
+    num = dblquad(lambda th, ph: math.cos(th) ** 2 * math.sin(th), 0, 2 * math.pi, 0, math.pi / 2, epsabs=1e-14)[0]
+    den = dblquad(lambda th, ph: math.cos(th) * math.sin(th), 0, 2 * math.pi, 0, math.pi / 2, epsabs=1e-14)[0]
+    return num / den
+
+
+def _photon_budget(s, n, A, opt, eps_b, P, lam):
+    """Force = momentum delivered by incident photons minus momentum carried away (independent form)."""
+    mu = float(n @ s)
+    if mu <= 0:
+        return np.zeros(3)
+    incident = P * A * mu                          # intercepted momentum flux [N], along -s
+    d_in = -s
+    d_spec = d_in - 2 * (d_in @ n) * n             # mirror reflection of the incoming direction
+    F = incident * d_in                            # all photons arrive
+    F -= opt.rho_s * incident * d_spec             # specular photons leave along d_spec
+    F -= opt.rho_d * incident * lam * n            # diffuse: Lambertian from the front
+    eps_sum = opt.emissivity + eps_b
+    if eps_sum > 0:                                # thermal: absorbed power re-emitted from both sides
+        a = 1 - opt.rho_s - opt.rho_d
+        F -= a * incident * lam * (opt.emissivity / eps_sum) * n
+        F += a * incident * lam * (eps_b / eps_sum) * n
+    return F
+
+
+def _plate_claim(rng):
+    lam = _lambert_factor()
+    worst = 0.0
+    out = np.empty(6)
+    for name, (opt, eps_b) in CASES.items():
+        for inc in (0.0, 20.0, 45.0, 70.0, 85.0):
+            n = rng.normal(size=3)
+            n /= np.linalg.norm(n)
+            t = np.cross(n, rng.normal(size=3))
+            t /= np.linalg.norm(t)
+            s = math.cos(math.radians(inc)) * n + math.sin(math.radians(inc)) * t
+            c = rng.normal(size=3)
+            A = 2.7
+            ref = _photon_budget(s, n, A, opt, eps_b, P_1AU, lam)
+            one = plate(n, A, opt, center=c, emis_back=eps_b)
+            split = plate(n, A, opt, center=c, emis_back=eps_b, n_split=7)
+            scale = P_1AU * A
+            for model in (one, split):
+                F, tau = srp_force_torque(model, s, P_1AU)
+                srp_force_torque_nb(model.kernel_array(), s, P_1AU, out)
+                for got, want, L in ((F, ref, 1.0), (tau, np.cross(c, ref), np.linalg.norm(c) + math.sqrt(A)),
+                                     (out[:3], ref, 1.0), (out[3:], np.cross(c, ref), np.linalg.norm(c) + math.sqrt(A))):
+                    worst = max(worst, float(np.abs(got - want).max()) / (scale * L))
+    return {"lambert_factor": lam, "max_rel_err": worst, "pass": worst <= TOL and abs(lam - 2 / 3) < 1e-12}
+
+
+def _sphere_claim(rng, fast):
+    R = 1.3
+    d = np.array([0.4, -0.2, 0.7])
+    worst_q = 0.0
+    conv = {}
+    for name, (opt, _) in CASES.items():
+        s = rng.normal(size=3)
+        s /= np.linalg.norm(s)
+        ref = sphere_force(s, R, opt, P_1AU)
+        F, tau = srp_force_torque(quadrature_sphere(R, opt, s, center=d), s, P_1AU)
+        scale = P_1AU * math.pi * R * R
+        worst_q = max(worst_q, np.abs(F - ref).max() / scale, np.abs(tau - np.cross(d, ref)).max() / (scale * np.linalg.norm(d)))
+        errs = []
+        ns = (8, 16, 32) if fast else (8, 16, 32, 64)
+        for n_lat in ns:
+            Fp, _ = srp_force_torque(polyhedral_sphere(R, opt, n_lat), s, P_1AU)
+            errs.append(float(np.linalg.norm(Fp - ref) / np.linalg.norm(ref)))
+        conv[name] = {"n_lat": list(ns), "rel_err": errs}
+    # order from the finest pair (the coarsest grids are pre-asymptotic: terminator cells cut unevenly)
+    ratios = [c["rel_err"][-2] / c["rel_err"][-1] for c in conv.values()]
+    bound_ok = all(e <= 2 * (math.pi / n) ** 2 for c in conv.values() for n, e in zip(c["n_lat"], c["rel_err"]))
+    ok = worst_q <= TOL and all(3.5 <= r <= 4.5 for r in ratios) and bound_ok
+    return {"quadrature_max_rel_err": float(worst_q), "polyhedron": conv, "ratios": ratios, "bound_2h2": bound_ok,
+            "pass": bool(ok)}
+
+
+def _spin_average(model, axis, s_N, n_phase=720):
+    """<tau . axis> over a rotation of the body about ``axis`` (B), Sun direction s_N fixed; phases symmetric."""
+    axis = np.asarray(axis, float)
+    phi = 2 * np.pi * np.arange(n_phase) / n_phase
+    # body-frame Sun direction: s rotated by -phi about the axis (Rodrigues)
+    c, sn = np.cos(-phi)[:, None], np.sin(-phi)[:, None]
+    sB = s_N * c + np.cross(axis, s_N) * sn + np.outer(1 - c[:, 0], axis) * (axis @ s_N)
+    _, tau = srp_force_torque(model, sB, P_1AU)
+    return float((tau @ axis).mean()), phi, tau @ axis
+
+
+def _symmetry_claim():
+    s = goes_like_satellite()
+    goes0 = facets_from_structure(s, goes_layout())
+    goes30 = facets_from_structure(s, goes_layout(array_angle_deg=30.0))
+    box = box_facets((0.1, -0.2, 0.05), (1.0, 1.1, 1.3), DEFAULT_MATERIALS["mli"])
+    rows = []
+    worst = 0.0
+    for label, model, axes in (("box", box, np.eye(3)), ("goes_array_0deg", goes0, np.eye(3)[:2])):
+        scale = P_1AU * model.total_area() * float(np.linalg.norm(model.centroid_B, axis=1).max())
+        for ax in axes:
+            for beta in (10.0, 45.0, 80.0, 135.0):
+                perp = np.cross(ax, [0.3, 0.7, 0.2])
+                perp /= np.linalg.norm(perp)
+                sN = math.cos(math.radians(beta)) * ax + math.sin(math.radians(beta)) * perp
+                avg, _, _ = _spin_average(model, ax, sN)
+                worst = max(worst, abs(avg) / scale)
+                rows.append({"body": label, "axis": ax.tolist(), "beta_deg": beta, "rel_avg": abs(avg) / scale})
+    # contrast: the array turned by 30 deg breaks the mirror symmetry: a non-zero average appears
+    scale = P_1AU * goes30.total_area() * float(np.linalg.norm(goes30.centroid_B, axis=1).max())
+    sN = np.array([math.sin(math.radians(60.0)), 0.0, math.cos(math.radians(60.0))])
+    # about B2 (structure z): the turned array is then a vane canted about its arm, like a pinwheel's
+    contrast = abs(_spin_average(goes30, np.eye(3)[1], sN)[0]) / scale
+    return {"max_rel_avg": worst, "contrast_array_30deg": contrast, "rows": rows,
+            "pass": worst <= TOL and contrast > 1e3 * TOL}
+
+
+def _pinwheel_claim():
+    front, back = Optical(0.3, 0.25, 0.8), Optical(0.05, 0.1, 0.5)
+    worst = 0.0
+    rows = []
+    curves = {}
+    for cant in (10.0, 25.0, -25.0):
+        model = pinwheel(4, 2.0, 1.5, cant, front, back)
+        for beta in (0.0, 30.0, 60.0):
+            if beta + abs(cant) >= 90:
+                continue
+            sN = np.array([math.sin(math.radians(beta)), 0.0, math.cos(math.radians(beta))])
+            num, phi, tz = _spin_average(model, np.array([0.0, 0.0, 1.0]), sN, n_phase=64)
+            ana = pinwheel_spin_torque(4, 2.0, 1.5, cant, front, back, P_1AU, beta)
+            err = abs(num - ana) / abs(ana)
+            worst = max(worst, err)
+            rows.append({"cant_deg": cant, "beta_deg": beta, "numeric": num, "analytic": ana, "rel_err": err})
+            if cant == 25.0:
+                curves[beta] = (phi, tz, ana)
+    sign_ok = all((r["analytic"] < 0) == (r["cant_deg"] > 0) for r in rows)
+    return {"max_rel_err": worst, "sign_ok": sign_ok, "rows": rows, "pass": worst <= TOL and sign_ok}, curves
+
+
+def main(fast: bool = False, out: Path | None = None) -> dict:
+    """Run the solar-torque validation; return the summary (also written to ``out``)."""
+    out = Path(out) if out is not None else Path(__file__).parent / "output"
+    out.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(20261217)
+    summary = {"plate": _plate_claim(rng), "sphere": _sphere_claim(rng, fast), "symmetry": _symmetry_claim()}
+    summary["pinwheel"], curves = _pinwheel_claim()
+    fig, ax = plt.subplots(1, 2, figsize=(10, 4))
+    for name, c in summary["sphere"]["polyhedron"].items():
+        ax[0].loglog(c["n_lat"], c["rel_err"], "o-", label=name)
+    n = np.array([8, 64])
+    ax[0].loglog(n, 2 * (np.pi / n) ** 2, "k--", label="bound 2 (π/n)²")
+    ax[0].set(xlabel="n_lat", ylabel="relative force error", title="polyhedral sphere")
+    ax[0].legend(fontsize=7)
+    for beta, (phi, tz, ana) in curves.items():
+        line, = ax[1].plot(np.degrees(phi), tz * 1e6, label=f"β = {beta:g}°")
+        ax[1].axhline(ana * 1e6, color=line.get_color(), ls="--")
+    ax[1].set(xlabel="rotation phase [deg]", ylabel="τ_z [µN m]", title="pinwheel (cant 25°), dashed: analytic mean")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "solar_torque.png", dpi=110)
+    plt.close(fig)
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    failed = [k for k, v in summary.items() if not v["pass"]]
+    assert not failed, f"solar_torque claims failed: {failed}: " + json.dumps({k: summary[k] for k in failed}, default=float)[:2000]
+    return summary
+
+
+if __name__ == "__main__":
+    import sys
+
+    s = main(fast="--fast" in sys.argv)
+    print(json.dumps({k: {kk: vv for kk, vv in v.items() if kk not in ("rows", "polyhedron")} for k, v in s.items()},
+                     indent=1, default=float))
