@@ -18,7 +18,9 @@ def test_physics_below_the_runner_imports_no_exudyn_rerun_or_matplotlib(heavy):
     mods = _modules_after("import spinevo.dissipation, spinevo.dissipation.laws, spinevo.dissipation.table, "
                           "spinevo.dissipation.equivalent, spinevo.appendage.quasistatic, spinevo.appendage.steady, "
                           "spinevo.evolve, spinevo.rigid.euler, spinevo.rigid.torquefree, spinevo.hysteresis, "
-                          "spinevo.environment, spinevo.environment.facets, spinevo.environment.optics")
+                          "spinevo.environment, spinevo.environment.facets, spinevo.environment.optics, "
+                          "spinevo.environment.srp, spinevo.environment.sun, spinevo.environment.orbit, "
+                          "spinevo.environment.solar, spinevo.environment.bodies")
     assert heavy not in mods
 
 

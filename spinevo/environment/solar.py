@@ -1,0 +1,154 @@
+"""The solar radiation torque on a satellite in orbit: facets + Sun table + orbit + Earth's shadow.
+
+:class:`SolarTorqueModel` is the one object the integrators take. At time t [s from the table's
+epoch] and attitude q_BN:
+
+    r_sun(t)  geocentric Sun (SunTable, cubic Hermite)     r(t)  satellite (KeplerOrbit)
+    d = r_sun - r,  s_N = d/|d|,  P = P_1AU (1 au/|d|)^2 nu(r, r_sun)   (nu: lit fraction, 0 in umbra)
+    s_B = dcm_BN(q) s_N,  tau_B = sum over facets (spinevo.environment.srp)
+
+Without an orbit the satellite sits at the Earth's centre (no parallax, no shadow); with
+``fixed_sun_N`` instead of a table the Sun is fixed in N at 1 au (validation bodies). The same
+evaluation exists as numpy (:meth:`torque_B`, for analysis) and compiled
+(:func:`solar_torque_nb`, inside the full integrator's right-hand side; its parameters are one
+flat array from :meth:`kernel_params`).
+
+Example
+-------
+>>> from spinevo.structure.goes import goes_like_satellite
+>>> from spinevo.environment import facets, orbit, sun, solar
+>>> s = goes_like_satellite()
+>>> model = solar.SolarTorqueModel(facets.facets_from_structure(s, facets.goes_layout()),
+...     sun=sun.sun_table("2004-05-05T14:00:00", 86400.0 * 30), orbit=orbit.KeplerOrbit.goes8_graveyard())
+>>> tau_B = model.torque_B(3600.0, [1.0, 0.0, 0.0, 0.0])          # N m, body frame
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from spinevo.environment.facets import N_COLS, FacetModel
+from spinevo.environment.orbit import KeplerOrbit, kepler_position_nb, shadow_fraction, shadow_fraction_nb
+from spinevo.environment.srp import AU, P_1AU, srp_force_torque, srp_torque_nb
+from spinevo.environment.sun import SunTable, sun_position_nb
+from spinevo.errors import check
+from spinevo.rotations import quat_to_dcm
+
+__all__ = ["SolarTorqueModel", "solar_torque_nb", "HEADER"]
+
+#: length of the header of :meth:`SolarTorqueModel.kernel_params`
+HEADER = 10
+_N_ORB = 10
+
+
+@dataclass(frozen=True, eq=False)
+class SolarTorqueModel:
+    """Solar radiation torque of a facet model along an orbit.
+
+    Parameters
+    ----------
+    facets : FacetModel
+        Body-frame facets (:func:`spinevo.environment.facets.facets_from_structure`).
+    sun : SunTable, optional
+        Geocentric Sun; required unless ``fixed_sun_N`` is given.
+    orbit : KeplerOrbit, optional
+        Satellite orbit; None: at the Earth's centre (no shadow, no parallax).
+    eclipses : bool
+        Apply Earth's shadow (needs an orbit).
+    fixed_sun_N : array_like (3,), optional
+        A Sun direction fixed in N, at 1 au (no table; for validation bodies).
+    """
+
+    facets: FacetModel
+    sun: SunTable | None = None
+    orbit: KeplerOrbit | None = None
+    eclipses: bool = True
+    fixed_sun_N: tuple | None = None
+
+    def __post_init__(self) -> None:
+        check(isinstance(self.facets, FacetModel), "solar.facets", type(self.facets).__name__, "a FacetModel")
+        check((self.sun is None) != (self.fixed_sun_N is None), "solar.sun / solar.fixed_sun_N",
+              (self.sun, self.fixed_sun_N), "exactly one of a SunTable and a fixed Sun direction")
+        check(self.sun is None or isinstance(self.sun, SunTable), "solar.sun", type(self.sun).__name__, "a SunTable")
+        check(self.orbit is None or isinstance(self.orbit, KeplerOrbit), "solar.orbit", type(self.orbit).__name__,
+              "a KeplerOrbit or None")
+        if self.fixed_sun_N is not None:
+            s = np.asarray(self.fixed_sun_N, float)
+            check(s.shape == (3,) and np.linalg.norm(s) > 0, "solar.fixed_sun_N", self.fixed_sun_N, "a non-zero 3-vector")
+            object.__setattr__(self, "fixed_sun_N", tuple(s / np.linalg.norm(s)))
+
+    def sun_N(self, t):
+        """Unit Sun direction from the satellite, N frame (n, 3), and the pressure [N/m^2] (n,) at times t [s]."""
+        t = np.atleast_1d(np.asarray(t, float))
+        if self.sun is None:
+            return np.tile(self.fixed_sun_N, (t.size, 1)), np.full(t.size, P_1AU)
+        r_sun = self.sun.position(t)
+        r = np.zeros_like(r_sun) if self.orbit is None else self.orbit.position(t)
+        d = r_sun - r
+        dn = np.linalg.norm(d, axis=1)
+        P = P_1AU * (AU / dn) ** 2
+        if self.orbit is not None and self.eclipses:
+            P = P * shadow_fraction(r, r_sun)
+        return d / dn[:, None], P
+
+    def torque_B(self, t, q_BN) -> np.ndarray:
+        """Torque about the centre of mass [N m], body frame, shape (3,) or (n, 3), at times t and attitudes q_BN (scalar first)."""
+        t = np.asarray(t, float)
+        q = np.atleast_2d(np.asarray(q_BN, float))
+        s_N, P = self.sun_N(t)
+        C = quat_to_dcm(q / np.linalg.norm(q, axis=1, keepdims=True))
+        s_B = np.einsum("nij,nj->ni", np.broadcast_to(C, (s_N.shape[0], 3, 3)), s_N)
+        _, tau = srp_force_torque(self.facets, s_B, P)
+        return tau[0] if t.ndim == 0 and np.asarray(q_BN).ndim == 1 else tau
+
+    def kernel_params(self) -> np.ndarray:
+        """One flat float array for :func:`solar_torque_nb`.
+
+        Layout: [n_facets, sun_mode (0 fixed, 1 table), orbit_mode (0 none, 1 Kepler), eclipses,
+        offset of the orbit, offset of the Sun table, fixed s_N (3), fixed pressure], then the
+        facets (:meth:`FacetModel.kernel_array`, row-major), the orbit, the Sun table.
+        """
+        fac = self.facets.kernel_array().reshape(-1)
+        orb = self.orbit.kernel_array() if self.orbit is not None else np.zeros(_N_ORB)
+        tab = self.sun.kernel_array() if self.sun is not None else np.zeros(3)
+        s = self.fixed_sun_N if self.fixed_sun_N is not None else (0.0, 0.0, 0.0)
+        off_orb = HEADER + fac.size
+        off_sun = off_orb + orb.size
+        head = [float(self.facets.n), float(self.sun is not None), float(self.orbit is not None),
+                float(bool(self.eclipses) and self.orbit is not None), float(off_orb), float(off_sun), *s, P_1AU]
+        return np.ascontiguousarray(np.concatenate([head, fac, orb, tab]))
+
+
+@numba.njit(cache=True)
+def solar_torque_nb(t, b0, b1, b2, b3, p):
+    """Body-frame solar torque [N m] as a tuple at time t [s], attitude q_BN = (b0..b3), parameters ``p``."""
+    n = int(p[0])
+    fac = p[HEADER:HEADER + N_COLS * n].reshape((n, N_COLS))
+    if p[1] == 0.0:
+        s0, s1, s2, P = p[6], p[7], p[8], p[9]
+    else:
+        off_sun = int(p[5])
+        r0, r1, r2 = sun_position_nb(p[off_sun:], t)
+        x0 = 0.0
+        x1 = 0.0
+        x2 = 0.0
+        if p[2] != 0.0:
+            off_orb = int(p[4])
+            x0, x1, x2 = kepler_position_nb(p[off_orb:off_orb + _N_ORB], t)
+        d0, d1, d2 = r0 - x0, r1 - x1, r2 - x2
+        dn2 = d0 * d0 + d1 * d1 + d2 * d2
+        dn = np.sqrt(dn2)
+        s0, s1, s2 = d0 / dn, d1 / dn, d2 / dn
+        P = p[9] * AU * AU / dn2
+        if p[3] != 0.0:
+            P *= shadow_fraction_nb(x0, x1, x2, r0, r1, r2)
+    if P == 0.0:
+        return 0.0, 0.0, 0.0
+    # s_B = dcm_BN(q) s_N (Schaub & Junkins eq. 3.98)
+    u0 = (b0 * b0 + b1 * b1 - b2 * b2 - b3 * b3) * s0 + 2.0 * (b1 * b2 + b0 * b3) * s1 + 2.0 * (b1 * b3 - b0 * b2) * s2
+    u1 = 2.0 * (b1 * b2 - b0 * b3) * s0 + (b0 * b0 - b1 * b1 + b2 * b2 - b3 * b3) * s1 + 2.0 * (b2 * b3 + b0 * b1) * s2
+    u2 = 2.0 * (b1 * b3 + b0 * b2) * s0 + 2.0 * (b2 * b3 - b0 * b1) * s1 + (b0 * b0 - b1 * b1 - b2 * b2 + b3 * b3) * s2
+    return srp_torque_nb(fac, u0, u1, u2, P)
