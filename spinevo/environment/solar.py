@@ -147,7 +147,9 @@ def solar_torque_nb(t, b0, b1, b2, b3, p):
             P *= shadow_fraction_nb(x0, x1, x2, r0, r1, r2)
     if P == 0.0:
         return 0.0, 0.0, 0.0
-    # s_B = dcm_BN(q) s_N (Schaub & Junkins eq. 3.98)
+    # s_B = dcm_BN(q) s_N (Schaub & Junkins eq. 3.98), for the unit quaternion along q
+    qq = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
+    s0, s1, s2 = s0 / qq, s1 / qq, s2 / qq
     u0 = (b0 * b0 + b1 * b1 - b2 * b2 - b3 * b3) * s0 + 2.0 * (b1 * b2 + b0 * b3) * s1 + 2.0 * (b1 * b3 - b0 * b2) * s2
     u1 = 2.0 * (b1 * b2 - b0 * b3) * s0 + (b0 * b0 - b1 * b1 + b2 * b2 - b3 * b3) * s1 + 2.0 * (b2 * b3 + b0 * b1) * s2
     u2 = 2.0 * (b1 * b3 + b0 * b2) * s0 + 2.0 * (b2 * b3 - b0 * b1) * s1 + (b0 * b0 - b1 * b1 - b2 * b2 + b3 * b3) * s2

@@ -13,7 +13,8 @@ import numpy as np
 
 from spinevo.errors import check
 from spinevo.evolve import tableau as _tab
-from spinevo.evolve.kernels import EXT_CONSTANT_INERTIAL, N_STATE, dcm_times_nb, spin_rhs_nb
+from spinevo.evolve.kernels import (EXT_CONSTANT_INERTIAL, EXT_SOLAR, N_STATE, N_STATE_SOLAR, dcm_times_nb,
+                                    spin_rhs_nb)
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
 from spinevo.rotations import quat_to_dcm
 
@@ -237,10 +238,11 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
 
 
 def full_rhs(t, y, I_B, law, external_torque=None) -> np.ndarray:
-    """Evaluate the compiled right-hand side dy/dt (8,) once (for tests and diagnostics)."""
+    """Evaluate the compiled right-hand side dy/dt (8,) once (for tests and diagnostics; (11,) for a
+    solar torque with an 11-entry y, the last three the inertial torque)."""
     spec = law.numba_spec()
     ext_kind, ext_params = (external_torque or ExternalTorque.none()).as_arrays()
-    dy = np.empty(N_STATE)
+    dy = np.empty(N_STATE_SOLAR if ext_kind == EXT_SOLAR and len(y) == N_STATE_SOLAR else N_STATE)
     spin_rhs_nb(float(t), np.asarray(y, float), np.asarray(I_B, float), spec.kind, spec.params,
                 spec.H_grid, spec.Id_grid, spec.P_table, ext_kind, ext_params, dy)
     return dy
@@ -265,14 +267,24 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
     spec = law.numba_spec()
     ext = external_torque or ExternalTorque.none()
     ext_kind, ext_params = ext.as_arrays()
+    if ext_kind == EXT_SOLAR and getattr(ext.model, "sun", None) is not None:
+        sun = ext.model.sun
+        ts = np.asarray(t_save, float)
+        check(sun.t0 <= ts[0] and ts[-1] <= sun.t_end, "t_save", (float(ts[0]), float(ts[-1])),
+              f"times within the Sun table [{sun.t0:g}, {sun.t_end:g}] s from {sun.epoch_utc} UTC "
+              "(tabulate the Sun over the whole run: sun_table(epoch, duration >= t_end))")
     I_B = np.asarray(I_B, float)
     omega0_B = np.asarray(omega0_B, float)
     q0 = np.asarray(q0_BN, float)
     q0 = q0 / np.linalg.norm(q0)
-    y = np.concatenate([omega0_B, q0, [0.0]])
+    solar = ext_kind == EXT_SOLAR
+    # with the solar torque, three more states integrate the angular impulse int tau_N dt
+    y = np.concatenate([omega0_B, q0, [0.0], np.zeros(3 if solar else 0)])
+    n_state = y.size
     w0 = float(np.linalg.norm(omega0_B))
     T0 = 0.5 * float(omega0_B @ (I_B * omega0_B))
-    atol_vec = settings.atol * np.array([w0, w0, w0, 1.0, 1.0, 1.0, 1.0, max(T0, 1e-300)])
+    H0 = float(np.linalg.norm(I_B * omega0_B))
+    atol_vec = settings.atol * np.array([w0, w0, w0, 1.0, 1.0, 1.0, 1.0, max(T0, 1e-300)] + [H0] * (3 if solar else 0))
     t_save = np.ascontiguousarray(t_save, dtype=float)
     fixed = settings.fixed_step is not None
     if fixed:
@@ -280,10 +292,11 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
     else:
         # a thousandth of a body-rate revolution, refined by the controller within a few steps
         h0 = min(float(settings.max_step), 2 * np.pi / max(w0, 1e-300) * 1e-3)
-    # H_N(t) is known in closed form for the torque kinds implemented so far (none, constant inertial)
+    # H_N(t) is known in closed form for none and constant inertial torques; the solar torque's H_N(t)
+    # is not (projecting onto the integrated impulse would make the momentum budget hold by construction)
     project = bool(settings.project_invariants) and ext_kind in (0, EXT_CONSTANT_INERTIAL)
     H_N0 = quat_to_dcm(q0).T @ (I_B * omega0_B)
-    Y = np.empty((t_save.size, N_STATE))
+    Y = np.empty((t_save.size, n_state))
     P = np.empty(t_save.size)
     istate = np.zeros(5, dtype=np.int64)
     fstate = np.array([t_save[0], h0, 0.0, 0.0])
@@ -312,4 +325,5 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
     stats = {"n_steps": int(n_steps), "n_rejected": int(n_rej), "n_rotations": float(turns),
              "wall_s": wall, "method": "full", "projected": project, "max_projection": float(max_corr)}
     return Trajectory(t=t_save[:n].copy(), omega_BN_B=omega, q_BN=q, P_d=P.copy(), E_diss=Y[:, 7].copy(),
-                      H_N=H_N, I_B=I_B, status=status_s, message=msg, stats=stats)
+                      H_N=H_N, I_B=I_B, status=status_s, message=msg, stats=stats,
+                      impulse_N=Y[:, 8:11].copy() if solar else None)

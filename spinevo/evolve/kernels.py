@@ -1,10 +1,13 @@
 """Compiled (numba) right-hand side of the spin state with the energy sink and external torques.
 
-State vector y (8,): omega_BN_B (rad/s, 0:3), q_BN (scalar first, 3:7), E_diss (J, 7).
+State vector y (8,): omega_BN_B (rad/s, 0:3), q_BN (scalar first, 3:7), E_diss (J, 7); with the
+solar torque (``EXT_SOLAR``) y has 11 entries, the last three the angular impulse int tau_ext_N dt
+(N m s, 8:11) for the momentum budget.
 
     I_B omega_dot = (I_B omega) x omega + tau_d + tau_ext_B          (Euler, principal axes)
     q_dot = 1/2 B(q) (omega + delta),  delta = (tau_d x H_B)/|H_B|^2   (sink keeps H_N fixed)
     E_diss_dot = P_d
+    impulse_N_dot = dcm_NB tau_ext_B                                   (only when y has 11 entries)
 
 These are the scalar, allocation-free twins of :func:`spinevo.rigid.euler.euler_rhs`,
 :func:`spinevo.rotations.quat_rate` and :func:`spinevo.evolve.sink.sink_torque`; tests compare them.
@@ -21,13 +24,17 @@ import numba
 import numpy as np
 
 from spinevo.dissipation.laws import law_power_nb
+from spinevo.environment.solar import solar_torque_nb
 from spinevo.evolve.sink import PRINCIPAL_TOL
 
 #: external-torque kind codes (see :class:`spinevo.evolve.types.ExternalTorque`)
 EXT_NONE = 0
 EXT_CONSTANT_INERTIAL = 1
+EXT_SOLAR = 2
 
 N_STATE = 8
+#: state size with the solar torque: the spin state + the angular impulse (3)
+N_STATE_SOLAR = 11
 
 
 @numba.njit(cache=True)
@@ -84,6 +91,18 @@ def spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext
     te2 = 0.0
     if ext_kind == EXT_CONSTANT_INERTIAL:
         te0, te1, te2 = dcm_times_nb(y[3], y[4], y[5], y[6], ext_params)
+    elif ext_kind == EXT_SOLAR:
+        te0, te1, te2 = solar_torque_nb(t, y[3], y[4], y[5], y[6], ext_params)
+        if dy.shape[0] > N_STATE:
+            # tau_N = dcm_BN(q)^T tau_B for the unit quaternion (stage values are not normalised)
+            b0, b1, b2, b3 = y[3], y[4], y[5], y[6]
+            qq = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
+            dy[8] = ((b0 * b0 + b1 * b1 - b2 * b2 - b3 * b3) * te0 + 2.0 * (b1 * b2 - b0 * b3) * te1
+                     + 2.0 * (b1 * b3 + b0 * b2) * te2) / qq
+            dy[9] = (2.0 * (b1 * b2 + b0 * b3) * te0 + (b0 * b0 - b1 * b1 + b2 * b2 - b3 * b3) * te1
+                     + 2.0 * (b2 * b3 - b0 * b1) * te2) / qq
+            dy[10] = (2.0 * (b1 * b3 - b0 * b2) * te0 + 2.0 * (b2 * b3 + b0 * b1) * te1
+                      + (b0 * b0 - b1 * b1 - b2 * b2 + b3 * b3) * te2) / qq
     dy[0] = ((I1 - I2) * w1 * w2 + t0 + te0) / I0
     dy[1] = ((I2 - I0) * w2 * w0 + t1 + te1) / I1
     dy[2] = ((I0 - I1) * w0 * w1 + t2 + te2) / I2

@@ -70,22 +70,32 @@ class SolverSettings:
         check(2 <= int(self.n_nodes) <= 64, "n_nodes", self.n_nodes, "an integer number of Gauss nodes in [2, 64]")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ExternalTorque:
     """External torque seam: a kind code plus parameters evaluated inside the compiled RHS.
 
     Kinds: 0 none; 1 constant inertial torque tau_N (params = tau_N, N m), i.e.
-    tau_ext_B = dcm_BN(q) tau_N, for which dH_N/dt = tau_N exactly. Solar radiation / YORP
-    torques will add kinds (with their cycle averages for the averaged integrator).
+    tau_ext_B = dcm_BN(q) tau_N, for which dH_N/dt = tau_N exactly; 2 solar radiation torque of a
+    :class:`spinevo.environment.solar.SolarTorqueModel` (facets, tabulated Sun, orbit, Earth's
+    shadow), evaluated by :func:`spinevo.environment.solar.solar_torque_nb` from the flat array of
+    ``model.kernel_params()`` (full method only; time t is seconds from the Sun table's epoch).
     """
 
     kind: int = 0
     params: tuple = (0.0, 0.0, 0.0)
+    model: object | None = None
 
     def __post_init__(self):
-        check(self.kind in (0, 1), "external_torque.kind", self.kind, "0 (none) or 1 (constant inertial)")
+        check(self.kind in (0, 1, 2), "external_torque.kind", self.kind,
+              "0 (none), 1 (constant inertial) or 2 (solar radiation)")
+        if self.kind == 2:
+            check(hasattr(self.model, "kernel_params"), "external_torque.model", type(self.model).__name__,
+                  "a spinevo.environment.solar.SolarTorqueModel for kind 2")
+            object.__setattr__(self, "_arrays", np.ascontiguousarray(self.model.kernel_params(), float))
+            return
         p = np.asarray(self.params, float)
         check(p.shape == (3,) and bool(np.all(np.isfinite(p))), "external_torque.params", self.params, "three finite numbers")
+        object.__setattr__(self, "_arrays", p)
 
     @classmethod
     def none(cls) -> "ExternalTorque":
@@ -98,12 +108,18 @@ class ExternalTorque:
         check(tau_N.shape == (3,), "tau_N", tau_N, "shape (3,) in N m")
         return cls(1, tuple(float(x) for x in tau_N))
 
+    @classmethod
+    def solar(cls, model) -> "ExternalTorque":
+        """The solar radiation torque of ``model`` (a SolarTorqueModel), in the full integrator's RHS."""
+        return cls(2, (0.0, 0.0, 0.0), model)
+
     @property
     def tau_N(self) -> np.ndarray:
+        check(self.kind in (0, 1), "external_torque.kind", self.kind, "a constant torque (kind 0 or 1) for tau_N")
         return np.asarray(self.params, float)
 
     def as_arrays(self):
-        return int(self.kind), np.asarray(self.params, float)
+        return int(self.kind), self._arrays
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,6 +150,10 @@ class Trajectory:
         ``n_steps``, ``n_rejected`` (-1: not reported), ``n_rotations`` (full: ∫|omega| dt / 2 pi;
         averaged: revolutions about H, ∫(2T/|H|) dt / 2 pi), ``wall_s``, ``method``; full method
         also ``projected`` and ``max_projection``; averaged also ``n_rhs`` (cycle averages).
+    impulse_N : ndarray (N, 3) or None
+        Full method with a solar torque: the angular impulse int_0^t tau_ext_N dt [N m s],
+        integrated as three extra states alongside the spin state, so that the momentum budget
+        H_N(t) - H_N(0) - impulse_N(t) can be checked. None otherwise.
     """
 
     t: np.ndarray
@@ -146,6 +166,7 @@ class Trajectory:
     status: str = "ok"
     message: str = ""
     stats: dict = field(default_factory=dict)
+    impulse_N: np.ndarray | None = None
 
     @property
     def kinetic_energy(self) -> np.ndarray:
