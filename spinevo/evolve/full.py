@@ -167,12 +167,15 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
         if not fixed:
             e5 = 0.0
             e3 = 0.0
-            for i in range(n):
+            # error control on the spin state and E_diss only: the solar run's impulse states (8:11) are a
+            # quadrature that feeds nothing back (held to an absolute tolerance they would set the steps)
+            n_ctrl = min(n, N_STATE)
+            for i in range(n_ctrl):
                 sc = atol_vec[i] + rtol * max(abs(y[i]), abs(ynew[i]))
                 e5 += (err5[i] / sc) ** 2
                 e3 += (err3[i] / sc) ** 2
             if e5 > 0.0:
-                errn = abs(h_use) * e5 / np.sqrt(n * (e5 + 0.01 * e3))
+                errn = abs(h_use) * e5 / np.sqrt(n_ctrl * (e5 + 0.01 * e3))
             if not np.isfinite(errn) or errn > 1.0:
                 n_rej += 1
                 fac = 0.2
@@ -284,6 +287,7 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
     w0 = float(np.linalg.norm(omega0_B))
     T0 = 0.5 * float(omega0_B @ (I_B * omega0_B))
     H0 = float(np.linalg.norm(I_B * omega0_B))
+    # (the impulse entries are not used by the error control, see _dop853_spin)
     atol_vec = settings.atol * np.array([w0, w0, w0, 1.0, 1.0, 1.0, 1.0, max(T0, 1e-300)] + [H0] * (3 if solar else 0))
     t_save = np.ascontiguousarray(t_save, dtype=float)
     fixed = settings.fixed_step is not None

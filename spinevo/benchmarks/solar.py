@@ -1,0 +1,113 @@
+"""Benchmark ``spinevo bench solar``: the full integrator with the compiled ~30-facet solar torque.
+
+Prints rotations per wall-second of the full (compiled DOP853) integrator for the same tumbling
+GOES-like body over the same span, torque-free (the baseline, measured in the same process) and
+with the solar radiation torque of 32 facets (GOES-like layout with a 22-sided boom prism, so the
+facet count is the issue's ~30), the tabulated Sun, the GOES-8 graveyard orbit and Earth's shadow;
+their ratio; and the per-call cost of the compiled right-hand side with and without the torque.
+The targets (issue 13): >= 1e4 rotations per wall-second with the torque (goal >= 5e4). Nothing is
+asserted: machines here are shared and noisy, the ratio is the robust figure.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numba
+import numpy as np
+
+from spinevo.dissipation.laws import ViscousNutationLaw
+from spinevo.environment.facets import facets_from_structure, goes_layout
+from spinevo.environment.orbit import KeplerOrbit
+from spinevo.environment.solar import SolarTorqueModel
+from spinevo.environment.sun import sun_table
+from spinevo.evolve import ExternalTorque, SolverSettings, evolve
+from spinevo.evolve.kernels import EXT_SOLAR, spin_rhs_nb
+from spinevo.structure.goes import goes_like_satellite
+
+SPIN_PERIOD = 300.0
+RTOL = 1e-10
+EPOCH = "2005-03-10T00:00:00"
+
+
+@numba.njit(cache=True)
+def _rhs_loop(n, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy):
+    acc = 0.0
+    for i in range(n):
+        acc += spin_rhs_nb(float(i), y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy)
+    return acc
+
+
+def setup(days: float):
+    """The body, initial state, law and the solar torque model for a run of ``days``."""
+    s = goes_like_satellite()
+    I_B, _ = s.principal_inertia()
+    facets = facets_from_structure(s, goes_layout(array_angle_deg=35.0, boom_sides=22))
+    model = SolarTorqueModel(facets, sun=sun_table(EPOCH, days * 86400.0), orbit=KeplerOrbit.goes8_graveyard())
+    d = np.array([0.35, 0.9, 0.25])
+    w0 = 2 * math.pi / SPIN_PERIOD * d / np.linalg.norm(d)
+    return I_B, w0, np.array([1.0, 0.0, 0.0, 0.0]), ViscousNutationLaw(1e-9), model
+
+
+def main(quick: bool = False) -> dict:
+    days = 2.0 if quick else 20.0
+    I_B, w0, q0, law, model = setup(days)
+    ext = ExternalTorque.solar(model)
+    settings = SolverSettings(rtol=RTOL, save_every=3600.0)
+    # warm-up: load the numba cache / compile (not timed)
+    evolve(w0, q0, I_B, law, 600.0, settings)
+    evolve(w0, q0, I_B, law, 600.0, settings, external_torque=ext)
+    spec = law.numba_spec()
+    y8 = np.concatenate([w0, q0, [0.0]])
+    y11 = np.concatenate([y8, np.zeros(3)])
+    _, p_solar = ext.as_arrays()
+    dy8, dy11 = np.empty(8), np.empty(11)
+    args = (I_B, spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table)
+    _rhs_loop(10, y8, *args, 0, np.zeros(3), dy8)
+    _rhs_loop(10, y11, *args, EXT_SOLAR, p_solar, dy11)
+    n_calls = 20_000 if quick else 200_000
+    t0 = time.perf_counter()
+    _rhs_loop(n_calls, y8, *args, 0, np.zeros(3), dy8)
+    rhs_free = (time.perf_counter() - t0) / n_calls
+    t0 = time.perf_counter()
+    _rhs_loop(n_calls, y11, *args, EXT_SOLAR, p_solar, dy11)
+    rhs_solar = (time.perf_counter() - t0) / n_calls
+
+    span = days * 86400.0
+    free = evolve(w0, q0, I_B, law, span, settings)
+    sol = evolve(w0, q0, I_B, law, span, settings, external_torque=ext)
+    rate_free = free.stats["n_rotations"] / free.stats["wall_s"]
+    rate_sol = sol.stats["n_rotations"] / sol.stats["wall_s"]
+    H0 = np.linalg.norm(sol.H_N[0])
+    budget = float(np.linalg.norm(sol.H_N - sol.H_N[0] - sol.impulse_N, axis=1).max() / H0)
+    dH = float(np.linalg.norm(sol.H_N[-1] - sol.H_N[0]) / H0)
+    print(f"spinevo bench solar{' (quick)' if quick else ''}: GOES-like body, I_B = {np.round(I_B, 1).tolist()} kg m^2, "
+          f"spin period {SPIN_PERIOD / 60:.0f} min (tumbling), {model.facets.n} facets, GOES-8 graveyard orbit with "
+          f"eclipses from {EPOCH} UTC, span {days:g} d, rtol {RTOL:g}")
+    print(f"  RHS per call: torque-free {rhs_free * 1e9:.0f} ns, with the solar torque {rhs_solar * 1e9:.0f} ns "
+          f"({rhs_solar / rhs_free:.1f}x)")
+    print(f"  torque-free : {free.stats['wall_s']:.2f} s wall, {free.stats['n_steps']} steps, "
+          f"{free.stats['n_rotations']:.4g} rotations, {rate_free:.3g} rotations per wall-second (baseline)")
+    print(f"  solar torque: {sol.stats['wall_s']:.2f} s wall, {sol.stats['n_steps']} steps, "
+          f"{sol.stats['n_rotations']:.4g} rotations, {rate_sol:.3g} rotations per wall-second; "
+          f"|dH_N|/|H| = {dH:.2e}, momentum budget {budget:.1e}")
+    print(f"  ratio solar/torque-free (rotations per wall-second): {rate_sol / rate_free:.2f}; rejected steps: "
+          f"torque-free {free.stats['n_rejected']}, solar {sol.stats['n_rejected']} (each facet crossing the "
+          f"terminator is a kink in the torque that the order-8 error control resolves with small steps)")
+    loose = SolverSettings(rtol=1e-8, save_every=3600.0)
+    free8 = evolve(w0, q0, I_B, law, span, loose)
+    sol8 = evolve(w0, q0, I_B, law, span, loose, external_torque=ext)
+    r8f = free8.stats["n_rotations"] / free8.stats["wall_s"]
+    r8s = sol8.stats["n_rotations"] / sol8.stats["wall_s"]
+    b8 = float(np.linalg.norm(sol8.H_N - sol8.H_N[0] - sol8.impulse_N, axis=1).max() / H0)
+    print(f"  at rtol 1e-8: torque-free {r8f:.3g}, solar {r8s:.3g} rotations per wall-second (ratio {r8s / r8f:.2f}), "
+          f"momentum budget {b8:.1e}")
+    print(f"  target >= 1e4 rotations/s (goal >= 5e4): {'met' if rate_sol >= 1e4 else 'NOT met'}"
+          f"{' (goal met)' if rate_sol >= 5e4 else ''}")
+    return {"rate_free": rate_free, "rate_solar": rate_sol, "ratio": rate_sol / rate_free,
+            "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "budget": budget}
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main()
