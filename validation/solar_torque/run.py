@@ -17,6 +17,12 @@ Claims:
 4. Pinwheel: 4 canted vanes, rotation-averaged tau_z equals its analytic average to 1e-12
    relative (the integrand is a trigonometric polynomial of degree 2 in phase, so 64 phases
    average it exactly), with the sign that spins the windmill up in the -z sense for cant > 0.
+5. Eclipses at GEO over 2005: the daily Earth-shadow duration (conical model) forms two seasons
+   centred within a day of the equinoxes, peaks at 69-73 min, and each eclipse lasts the chord of
+   the shadow cylinder of the cone's radius at GEO, 2 acos(sqrt(1 - rho^2)/cos dec)/n_rel, within
+   20 s; the solar torque is exactly zero in umbra.
+6. Momentum budget in the full integrator with the solar torque (eclipse crossed, sink on):
+   max |H_N(t) - H_N(0) - int tau_N dt| / |H_N(0)| <= 1e-9 at rtol 1e-12, and it shrinks with rtol.
 """
 
 from __future__ import annotations
@@ -34,7 +40,13 @@ from scipy.integrate import dblquad  # noqa: E402
 
 from spinevo.environment.bodies import (pinwheel, pinwheel_spin_torque, plate, polyhedral_sphere,  # noqa: E402
                                         quadrature_sphere, sphere_force)
+from spinevo.dissipation.laws import ViscousNutationLaw  # noqa: E402
 from spinevo.environment.facets import box_facets, facets_from_structure, goes_layout  # noqa: E402
+from spinevo.environment.orbit import R_EARTH, R_SUN, KeplerOrbit, shadow_fraction  # noqa: E402
+from spinevo.environment.solar import SolarTorqueModel, solar_torque_nb  # noqa: E402
+from spinevo.environment.srp import AU  # noqa: E402
+from spinevo.environment.sun import sun_table, utc_seconds  # noqa: E402
+from spinevo.evolve import ExternalTorque, SolverSettings, evolve  # noqa: E402
 from spinevo.environment.optics import DEFAULT_MATERIALS, Optical  # noqa: E402
 from spinevo.environment.srp import P_1AU, srp_force_torque, srp_force_torque_nb  # noqa: E402
 from spinevo.structure.goes import goes_like_satellite  # noqa: E402
@@ -188,6 +200,77 @@ def _pinwheel_claim():
     return {"max_rel_err": worst, "sign_ok": sign_ok, "rows": rows, "pass": worst <= TOL and sign_ok}, curves
 
 
+def _eclipse_claim(fast):
+    """Claim 5: eclipse events of an equatorial GEO satellite over 2005 (coarse scan, fine sampling per event)."""
+    epoch = "2005-01-01T00:00:00"
+    tab = sun_table(epoch, 366 * 86400.0)
+    orb = KeplerOrbit.geostationary()
+    t = np.arange(0.0, 365 * 86400.0, 120.0)
+    nu = shadow_fraction(orb.position(t), tab.position(t))
+    dark = np.nonzero(nu < 1)[0]
+    groups = np.split(dark, np.nonzero(np.diff(dark) > 1)[0] + 1)
+    mids = np.array([0.5 * (t[g[0]] + t[g[-1]]) for g in groups])
+    n_all = len(groups)
+    if fast:
+        groups = groups[::4]
+    ev = []
+    for g in groups:
+        tm = 0.5 * (t[g[0]] + t[g[-1]])
+        tf = tm + np.arange(-3600.0, 3600.0, 2.0)
+        nf = shadow_fraction(orb.position(tf), tab.position(tf))
+        ev.append((tm, 2.0 * np.sum(nf < 1), 2.0 * np.sum(nf == 0)))
+    ev = np.array(ev)
+    rs = tab.position(ev[:, 0])
+    D = np.linalg.norm(rs, axis=1)
+    dec = np.arcsin(rs[:, 2] / D)
+    rs2 = tab.position(ev[:, 0] + 600.0)
+    a = np.unwrap(np.vstack([np.arctan2(rs[:, 1], rs[:, 0]), np.arctan2(rs2[:, 1], rs2[:, 0])]), axis=0)
+    n_rel = orb.mean_motion - (a[1] - a[0]) / 600.0
+    worst = 0.0
+    expect = {}
+    for name, R_sh, col in (("umbra", R_EARTH - orb.a * (R_SUN - R_EARTH) / D, 2),
+                            ("total", R_EARTH + orb.a * (R_SUN + R_EARTH) / D, 1)):
+        arg = np.sqrt(1 - (R_sh / orb.a) ** 2) / np.cos(dec)
+        e = np.where(arg < 1, 2 * np.arccos(np.minimum(arg, 1.0)) / n_rel, 0.0)
+        deep = e > 600.0
+        worst = max(worst, float(np.abs(ev[deep, col] - e[deep]).max()))
+        expect[name] = e
+    t_eq = utc_seconds(epoch, ["2005-03-20T12:33", "2005-09-22T22:23"])
+    centre_err = []
+    for sel, te in ((mids < 182 * 86400, t_eq[0]), (mids >= 182 * 86400, t_eq[1])):
+        centre_err.append(abs(0.5 * (mids[sel][0] + mids[sel][-1]) - te) / 86400.0)
+    # torque in umbra
+    f = facets_from_structure(goes_like_satellite(), goes_layout(array_angle_deg=35.0))
+    model = SolarTorqueModel(f, sun=tab, orbit=orb)
+    umbra_t = ev[np.argmax(ev[:, 2]), 0]
+    tau = solar_torque_nb(umbra_t, 0.9, 0.1, -0.3, 0.3, model.kernel_params())
+    peak = float(ev[:, 1].max() / 60.0)
+    ok = worst <= 20.0 and max(centre_err) < 1.0 and 69.0 < peak < 73.0 and tau == (0.0, 0.0, 0.0)
+    return {"n_events": n_all, "n_events_timed": int(len(ev)), "max_duration_err_s": worst, "season_centre_err_days": centre_err,
+            "peak_total_min": peak, "peak_umbra_min": float(ev[:, 2].max() / 60.0), "torque_in_umbra": list(tau),
+            "pass": bool(ok)}, (ev, expect)
+
+
+def _budget_claim(fast):
+    """Claim 6: the momentum budget of a full solar-torque run over rtol (GOES-like facets, inertia / 10)."""
+    s = goes_like_satellite()
+    I, _ = s.principal_inertia()
+    model = SolarTorqueModel(facets_from_structure(s, goes_layout(array_angle_deg=35.0)),
+                             sun=sun_table("2005-03-19T00:00:00", 2 * 86400.0), orbit=KeplerOrbit.goes8_graveyard(M0_deg=160.0))
+    w0 = 2 * math.pi / 300.0 * np.array([0.3, 0.9, 0.3]) / np.linalg.norm([0.3, 0.9, 0.3])
+    rows = []
+    for rtol in ((1e-10, 1e-12) if fast else (1e-9, 1e-10, 1e-11, 1e-12)):
+        tr = evolve(w0, [0.8, 0.2, -0.5, 0.26], 0.1 * I, ViscousNutationLaw(1e-7), 86400.0,
+                    SolverSettings(rtol=rtol, save_every=300.0), external_torque=ExternalTorque.solar(model))
+        H0 = float(np.linalg.norm(tr.H_N[0]))
+        rows.append({"rtol": rtol, "status": tr.status, "wall_s": tr.stats["wall_s"], "rotations": tr.stats["n_rotations"],
+                     "rel_dH": float(np.linalg.norm(tr.H_N[-1] - tr.H_N[0]) / H0),
+                     "budget": float(np.linalg.norm(tr.H_N - tr.H_N[0] - tr.impulse_N, axis=1).max() / H0)})
+    b = [r["budget"] for r in rows]
+    ok = all(r["status"] == "ok" for r in rows) and b[-1] <= 1e-9 and b[-1] < b[0]
+    return {"rows": rows, "pass": bool(ok)}
+
+
 def main(fast: bool = False, out: Path | None = None) -> dict:
     """Run the solar-torque validation; return the summary (also written to ``out``)."""
     out = Path(out) if out is not None else Path(__file__).parent / "output"
@@ -195,6 +278,19 @@ def main(fast: bool = False, out: Path | None = None) -> dict:
     rng = np.random.default_rng(20261217)
     summary = {"plate": _plate_claim(rng), "sphere": _sphere_claim(rng, fast), "symmetry": _symmetry_claim()}
     summary["pinwheel"], curves = _pinwheel_claim()
+    summary["eclipse"], (ev, expect) = _eclipse_claim(fast)
+    summary["budget"] = _budget_claim(fast)
+    fig2, ax2 = plt.subplots(figsize=(8, 3.5))
+    days = ev[:, 0] / 86400.0
+    ax2.plot(days, ev[:, 1] / 60, "o", ms=3, label="total (conical model)")
+    ax2.plot(days, ev[:, 2] / 60, "o", ms=3, label="umbra")
+    ax2.plot(days, expect["total"] / 60, "k-", lw=0.8, label="shadow-cylinder chord")
+    ax2.plot(days, expect["umbra"] / 60, "k--", lw=0.8)
+    ax2.set(xlabel="day of 2005", ylabel="eclipse per orbit [min]", title="GEO eclipse seasons")
+    ax2.legend(fontsize=7)
+    fig2.tight_layout()
+    fig2.savefig(out / "eclipse_seasons.png", dpi=110)
+    plt.close(fig2)
     fig, ax = plt.subplots(1, 2, figsize=(10, 4))
     for name, c in summary["sphere"]["polyhedron"].items():
         ax[0].loglog(c["n_lat"], c["rel_err"], "o-", label=name)
@@ -220,5 +316,6 @@ if __name__ == "__main__":
     import sys
 
     s = main(fast="--fast" in sys.argv)
-    print(json.dumps({k: {kk: vv for kk, vv in v.items() if kk not in ("rows", "polyhedron")} for k, v in s.items()},
+    print(json.dumps({k: {kk: vv for kk, vv in v.items() if kk not in ("rows", "polyhedron") or k == "budget"}
+                      for k, v in s.items()},
                      indent=1, default=float))
