@@ -20,7 +20,7 @@ def test_physics_below_the_runner_imports_no_exudyn_rerun_or_matplotlib(heavy):
                           "spinevo.evolve, spinevo.rigid.euler, spinevo.rigid.torquefree, spinevo.hysteresis, "
                           "spinevo.environment, spinevo.environment.facets, spinevo.environment.optics, "
                           "spinevo.environment.srp, spinevo.environment.sun, spinevo.environment.orbit, "
-                          "spinevo.environment.solar, spinevo.environment.bodies")
+                          "spinevo.environment.solar, spinevo.environment.bodies, spinevo.environment.averaging")
     assert heavy not in mods
 
 

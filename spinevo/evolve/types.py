@@ -110,7 +110,14 @@ class ExternalTorque:
 
     @classmethod
     def solar(cls, model) -> "ExternalTorque":
-        """The solar radiation torque of ``model`` (a SolarTorqueModel), in the full integrator's RHS."""
+        """The solar radiation torque of ``model`` (a SolarTorqueModel), in the full integrator's RHS.
+
+        The facet torque has kinks where facets cross the terminator; the step control, driven by
+        the torque-free part of omega, under-resolves them when the torque is a small perturbation
+        (measured: secular rate ~1e-3 off at rtol 1e-12 with ~12 steps per rotation). For secular
+        (YORP) rates better than that, set ``SolverSettings.max_step`` to ~1/60 of the rotation
+        period (then ~2e-5; see ``tests/environment/test_averaging.py``).
+        """
         return cls(2, (0.0, 0.0, 0.0), model)
 
     @property
