@@ -103,9 +103,17 @@ def main(quick: bool = False) -> dict:
     b8 = float(np.linalg.norm(sol8.H_N - sol8.H_N[0] - sol8.impulse_N, axis=1).max() / H0)
     print(f"  at rtol 1e-8: torque-free {r8f:.3g}, solar {r8s:.3g} rotations per wall-second (ratio {r8s / r8f:.2f}), "
           f"momentum budget {b8:.1e}")
+    fine = SolverSettings(rtol=RTOL, save_every=3600.0, max_step=SPIN_PERIOD / 60.0)
+    solf = evolve(w0, q0, I_B, law, span, fine, external_torque=ext)
+    rfs = solf.stats["n_rotations"] / solf.stats["wall_s"]
+    dev = float(np.linalg.norm((solf.H_N[-1] - solf.H_N[0]) - (sol.H_N[-1] - sol.H_N[0]))
+                / np.linalg.norm(solf.H_N[-1] - solf.H_N[0]))
+    print(f"  with max_step = P/60 (resolves the facet torque's kinks, see ExternalTorque.solar): {rfs:.3g} rotations "
+          f"per wall-second (ratio to torque-free {rfs / rate_free:.2f}); its H_N change differs from the "
+          f"default-step run's by {dev:.1e} (relative)")
     print(f"  target >= 1e4 rotations/s (goal >= 5e4): {'met' if rate_sol >= 1e4 else 'NOT met'}"
           f"{' (goal met)' if rate_sol >= 5e4 else ''}")
-    return {"rate_free": rate_free, "rate_solar": rate_sol, "ratio": rate_sol / rate_free,
+    return {"rate_free": rate_free, "rate_solar": rate_sol, "ratio": rate_sol / rate_free, "rate_solar_fine": rfs,
             "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "budget": budget}
 
 

@@ -27,8 +27,9 @@ __all__ = ["FacetModel", "PanelShape", "BoomShape", "facets_from_structure", "go
            "panel_from_nodes", "box_facets", "N_COLS"]
 
 #: columns of :meth:`FacetModel.kernel_array`: area, normal (3), centroid (3), rho_s, rho_d,
-#: alpha, thermal asymmetry f = (eps_front - eps_back)/(eps_front + eps_back), two_sided flag
-N_COLS = 12
+#: alpha, thermal asymmetry f = (eps_front - eps_back)/(eps_front + eps_back), two_sided flag,
+#: centroid x normal (3, precomputed for the torque sum)
+N_COLS = 15
 
 
 @dataclass(frozen=True, eq=False)
@@ -114,7 +115,7 @@ class FacetModel:
         """The facets as one C-contiguous (n, :data:`N_COLS`) float array for the compiled kernel."""
         return np.ascontiguousarray(np.column_stack([
             self.area, self.normal_B, self.centroid_B, self.rho_s, self.rho_d, self.alpha,
-            self.thermal_asymmetry, self.two_sided.astype(float)]))
+            self.thermal_asymmetry, self.two_sided.astype(float), np.cross(self.centroid_B, self.normal_B)]))
 
     def total_area(self) -> float:
         """Sum of the facet areas [m^2]."""

@@ -90,34 +90,35 @@ def srp_force_torque(facets, s_B, pressure=P_1AU):
 def srp_torque_nb(fac, s0, s1, s2, P):
     """Torque about the centre of mass [N m] as a tuple, for a unit Sun direction s (body frame).
 
-    ``fac`` is :meth:`FacetModel.kernel_array` (k, 12); ``P`` the pressure [N/m^2]. Allocation-free
-    twin of :func:`srp_force_torque` (tests compare them).
+    ``fac`` is :meth:`FacetModel.kernel_array` (k, 15); ``P`` the pressure [N/m^2]. Allocation-free
+    twin of :func:`srp_force_torque` (tests compare them). With F_k = -(a_k s + b_k n_k) the sum
+    of c_k x F_k is -(sum a_k c_k) x s - sum b_k (c_k x n_k): two 3-vector accumulations per lit
+    facet and one cross product at the end.
     """
-    t0 = 0.0
-    t1 = 0.0
-    t2 = 0.0
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    m0 = 0.0
+    m1 = 0.0
+    m2 = 0.0
     for k in range(fac.shape[0]):
-        n0, n1, n2 = fac[k, 1], fac[k, 2], fac[k, 3]
-        mu = n0 * s0 + n1 * s1 + n2 * s2
+        mu = fac[k, 1] * s0 + fac[k, 2] * s1 + fac[k, 3] * s2
         sg = 1.0
-        if mu < 0.0:
-            if fac[k, 11] == 0.0:
+        if mu <= 0.0:
+            if mu == 0.0 or fac[k, 11] == 0.0:
                 continue
             sg = -1.0
             mu = -mu
-        if mu == 0.0:
-            continue
         pa = P * fac[k, 0] * mu
         cs = pa * (1.0 - fac[k, 7])
         cn = sg * pa * (2.0 * fac[k, 7] * mu + (2.0 / 3.0) * (fac[k, 8] + fac[k, 9] * fac[k, 10] * sg))
-        f0 = -(cs * s0 + cn * n0)
-        f1 = -(cs * s1 + cn * n1)
-        f2 = -(cs * s2 + cn * n2)
-        c0, c1, c2 = fac[k, 4], fac[k, 5], fac[k, 6]
-        t0 += c1 * f2 - c2 * f1
-        t1 += c2 * f0 - c0 * f2
-        t2 += c0 * f1 - c1 * f0
-    return t0, t1, t2
+        a0 += cs * fac[k, 4]
+        a1 += cs * fac[k, 5]
+        a2 += cs * fac[k, 6]
+        m0 += cn * fac[k, 12]
+        m1 += cn * fac[k, 13]
+        m2 += cn * fac[k, 14]
+    return -(a1 * s2 - a2 * s1) - m0, -(a2 * s0 - a0 * s2) - m1, -(a0 * s1 - a1 * s0) - m2
 
 
 @numba.njit(cache=True)

@@ -126,6 +126,7 @@ def test_facet_model_validates_its_arrays():
 def test_kernel_array_columns():
     f = box_facets((0, 0, 0), (1, 2, 3), DEFAULT_MATERIALS["mli"])
     K = f.kernel_array()
-    assert K.shape == (6, 12) and K.flags.c_contiguous
+    assert K.shape == (6, 15) and K.flags.c_contiguous
+    assert_allclose(K[:, 12:], np.cross(f.centroid_B, f.normal_B))
     assert_allclose(K[:, 9], f.alpha)
     assert_allclose(K[:, 10], 1.0)      # emis_back = 0: all heat leaves through the face

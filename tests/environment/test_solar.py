@@ -56,8 +56,9 @@ def test_fixed_sun_mode_is_one_au_without_shadow():
     m = SolarTorqueModel(f, fixed_sun_N=(0.0, 0.0, 2.0))
     s, P = m.sun_N([0.0, 1e6])
     assert_allclose(s, [[0, 0, 1], [0, 0, 1]]) and np.all(P == P_1AU)
-    assert_allclose(solar_torque_nb(5.0, 1.0, 0.0, 0.0, 0.0, m.kernel_params()), m.torque_B(5.0, [1, 0, 0, 0]),
-                    rtol=1e-13, atol=1e-22)
+    ref = m.torque_B(5.0, [1, 0, 0, 0])
+    assert_allclose(solar_torque_nb(5.0, 1.0, 0.0, 0.0, 0.0, m.kernel_params()), ref, rtol=0,
+                    atol=1e-13 * np.abs(ref).max())      # roundoff of sums in a different order
 
 
 def test_model_needs_exactly_one_sun():
