@@ -40,7 +40,7 @@ from spinevo.rotations import quat_to_dcm
 __all__ = ["SolarTorqueModel", "solar_torque_nb", "HEADER"]
 
 #: length of the header of :meth:`SolarTorqueModel.kernel_params`
-HEADER = 10
+HEADER = 11
 _N_ORB = 10
 
 
@@ -108,8 +108,11 @@ class SolarTorqueModel:
         """One flat float array for :func:`solar_torque_nb`.
 
         Layout: [n_facets, sun_mode (0 fixed, 1 table), orbit_mode (0 none, 1 Kepler), eclipses,
-        offset of the orbit, offset of the Sun table, fixed s_N (3), fixed pressure], then the
-        facets (:meth:`FacetModel.kernel_array`, row-major), the orbit, the Sun table.
+        offset of the orbit, offset of the Sun table, fixed s_N (3), fixed pressure, facet columns],
+        then the facets (:meth:`FacetModel.kernel_array`, row-major), the orbit, the Sun table.
+        (The column count travels in the array rather than as a global of the facets module: numba's
+        on-disk cache of a caller is keyed on the caller's own file only, so it would not see that
+        global change.)
         """
         fac = self.facets.kernel_array().reshape(-1)
         orb = self.orbit.kernel_array() if self.orbit is not None else np.zeros(_N_ORB)
@@ -118,7 +121,8 @@ class SolarTorqueModel:
         off_orb = HEADER + fac.size
         off_sun = off_orb + orb.size
         head = [float(self.facets.n), float(self.sun is not None), float(self.orbit is not None),
-                float(bool(self.eclipses) and self.orbit is not None), float(off_orb), float(off_sun), *s, P_1AU]
+                float(bool(self.eclipses) and self.orbit is not None), float(off_orb), float(off_sun), *s, P_1AU,
+                float(N_COLS)]
         return np.ascontiguousarray(np.concatenate([head, fac, orb, tab]))
 
 
@@ -126,7 +130,8 @@ class SolarTorqueModel:
 def solar_torque_nb(t, b0, b1, b2, b3, p):
     """Body-frame solar torque [N m] as a tuple at time t [s], attitude q_BN = (b0..b3), parameters ``p``."""
     n = int(p[0])
-    fac = p[HEADER:HEADER + N_COLS * n].reshape((n, N_COLS))
+    nc = int(p[10])
+    fac = p[HEADER:HEADER + nc * n].reshape((n, nc))
     if p[1] == 0.0:
         s0, s1, s2, P = p[6], p[7], p[8], p[9]
     else:
