@@ -104,6 +104,45 @@ class SolarTorqueModel:
         _, tau = srp_force_torque(self.facets, s_B, P)
         return tau[0] if t.ndim == 0 and np.asarray(q_BN).ndim == 1 else tau
 
+    def orbit_lit_fraction(self, t, n: int = 2880) -> np.ndarray:
+        """Mean lit fraction of the Sun over one orbital period centred on each time ``t`` [s] (n samples).
+
+        1 without an orbit or with eclipses off. For a period-averaged integrator: the torque
+        averaged over the orbit is this fraction times the sunlit average (the attitude average
+        does not depend on where on the orbit the satellite is, the Sun direction hardly does).
+        """
+        t = np.atleast_1d(np.asarray(t, float))
+        if self.orbit is None or not self.eclipses or self.sun is None:
+            return np.ones(t.size)
+        P = self.orbit.period
+        tt = t[:, None] + P * ((np.arange(int(n)) + 0.5) / int(n) - 0.5)
+        nu = shadow_fraction(self.orbit.position(tt.reshape(-1)), self.sun.position(tt.reshape(-1)))
+        return nu.reshape(tt.shape).mean(axis=1)
+
+    def averaged_rates(self, t: float, omega_B, H_N, I_B, *, n_nodes: int = 8, n_phi: int = 64):
+        """Secular solar-torque rates at time ``t`` for the torque-free orbit through ``omega_B``.
+
+        The Sun direction (geocentric) and pressure at ``t``, scaled by :meth:`orbit_lit_fraction`,
+        averaged over the torque-free motion by
+        :func:`spinevo.environment.averaging.averaged_solar_rates`.
+
+        Returns
+        -------
+        tau_N : ndarray (3,)
+            dH_N/dt [N m].
+        power : float
+            dT/dt from the torque [W].
+        """
+        from spinevo.environment.averaging import averaged_solar_rates
+
+        if self.sun is None:
+            s_N, P = np.asarray(self.fixed_sun_N, float), P_1AU
+        else:
+            r = self.sun.position(float(t))
+            s_N, P = r / np.linalg.norm(r), P_1AU * (AU / np.linalg.norm(r)) ** 2
+            P *= float(self.orbit_lit_fraction(float(t))[0])
+        return averaged_solar_rates(self.facets, I_B, omega_B, H_N, s_N, P, n_nodes=n_nodes, n_phi=n_phi)
+
     def kernel_params(self) -> np.ndarray:
         """One flat float array for :func:`solar_torque_nb`.
 

@@ -65,3 +65,29 @@ def test_model_needs_exactly_one_sun():
     f = facets_from_structure(goes_like_satellite(), goes_layout())
     with pytest.raises(ParameterError, match="exactly one"):
         SolarTorqueModel(f)
+
+
+def test_orbit_lit_fraction_is_one_minus_the_eclipse_share(model):
+    """Mean lit fraction over an orbit = 1 - (umbra + lit-weighted penumbra time)/period, from 5-s sampling of
+    the same shadow function (2880-sample rule vs 5-s rule over ~70 min of shadow: agree to 1e-3); 1 in June."""
+    t_eq = 20 * 86400.0
+    tt = t_eq + np.arange(-0.5 * model.orbit.period, 0.5 * model.orbit.period, 5.0)
+    nu = shadow_fraction(model.orbit.position(tt), model.sun.position(tt))
+    assert nu.min() == 0.0
+    assert model.orbit_lit_fraction(t_eq)[0] == pytest.approx(nu.mean(), abs=1e-3)
+    assert model.orbit_lit_fraction(t_eq)[0] < 0.96       # ~70 min of 1436 in shadow at the equinox
+    june = SolarTorqueModel(model.facets, sun=sun_table("2005-06-01T00:00:00", 3 * 86400.0), orbit=model.orbit)
+    assert june.orbit_lit_fraction(86400.0)[0] == 1.0
+
+
+def test_averaged_rates_scale_with_the_lit_fraction(model):
+    """The averaged torque at an eclipse-season time is the lit fraction times the one with eclipses off."""
+    w = np.array([0.001, 0.002, 0.02])
+    H_N = np.array([0.3, -0.2, 1.0]) * np.linalg.norm(w * np.array([770.7, 3345.8, 3395.0]))
+    I_B = np.array([770.7, 3345.8, 3395.0])
+    a, pa = model.averaged_rates(20 * 86400.0, w, H_N, I_B)
+    lit = SolarTorqueModel(model.facets, sun=model.sun, orbit=model.orbit, eclipses=False)
+    b, pb = lit.averaged_rates(20 * 86400.0, w, H_N, I_B)
+    f = model.orbit_lit_fraction(20 * 86400.0)[0]
+    assert_allclose(a, f * b, rtol=1e-13)
+    assert pa == pytest.approx(f * pb, rel=1e-12)
