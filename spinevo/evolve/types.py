@@ -40,6 +40,8 @@ class SolverSettings:
         projection, Hairer, Lubich & Wanner 2006, Geometric Numerical Integration §IV.4). The
         largest correction is reported as ``stats["max_projection"]`` (it measures the
         integrator's own drift). Off: H_N is conserved only to the integration accuracy.
+        Never applied with the solar torque (its H_N(t) is not known in closed form; the run
+        reports the angular impulse instead, ``Trajectory.impulse_N``).
     panel_width : float
         Averaged method: width of a Gauss-Legendre panel in the elliptic argument u (the cycle
         spans 4K(k), which grows like ln(4/k') near the separatrix).
