@@ -17,7 +17,9 @@ where it becomes the mean over the two saddle points); the phi integral is the u
 ``n_phi`` points. Uniform (principal-axis) rotation is the limit in which phi is the rotation
 angle itself. The facet torque has kinks where a facet crosses the terminator, so both rules
 converge algebraically (~n^-2), not geometrically: the defaults (8 nodes per quarter period, 64
-angles) give ~1e-3 relative; raise them for tighter averages.
+angles) give ~1e-3 relative; raise them for tighter averages. The inner (phi) average is compiled
+(numba, the facet kernel of :mod:`spinevo.environment.srp`): ~2 ms per call for 14 facets at the
+defaults on this project's machines.
 
 Limits (not handled here): resonances (P_psi/P_phi rational with small numerator and denominator)
 make the phase-space average differ from the time average — the time average then depends on
@@ -34,10 +36,11 @@ description there.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from spinevo.environment.facets import FacetModel
-from spinevo.environment.srp import P_1AU, srp_force_torque
+from spinevo.environment.srp import P_1AU, srp_torque_nb
 from spinevo.errors import check
 from spinevo.rigid.torquefree import TorqueFreeMotion
 
@@ -66,6 +69,31 @@ def align_rotation(a, b) -> np.ndarray:
         Rpi = 2.0 * np.einsum("...i,...j->...ij", perp, perp) - np.eye(3)
         R = np.where(anti[..., None, None], Rpi, R)
     return R
+
+
+@numba.njit(cache=True)
+def _phi_average_nb(fac, C_NB, w, s_N, P, out):
+    """out[j] = mean over phi of (C_NB tau_B(C_NB^T s_N), w_j . tau_B) for each body rate w_j."""
+    m, n_phi = C_NB.shape[0], C_NB.shape[1]
+    for j in range(m):
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        pw = 0.0
+        for p in range(n_phi):
+            C = C_NB[j, p]
+            s0 = C[0, 0] * s_N[0] + C[1, 0] * s_N[1] + C[2, 0] * s_N[2]
+            s1 = C[0, 1] * s_N[0] + C[1, 1] * s_N[1] + C[2, 1] * s_N[2]
+            s2 = C[0, 2] * s_N[0] + C[1, 2] * s_N[1] + C[2, 2] * s_N[2]
+            t0, t1, t2 = srp_torque_nb(fac, s0, s1, s2, P)
+            a0 += C[0, 0] * t0 + C[0, 1] * t1 + C[0, 2] * t2
+            a1 += C[1, 0] * t0 + C[1, 1] * t1 + C[1, 2] * t2
+            a2 += C[2, 0] * t0 + C[2, 1] * t1 + C[2, 2] * t2
+            pw += w[j, 0] * t0 + w[j, 1] * t1 + w[j, 2] * t2
+        out[j, 0] = a0 / n_phi
+        out[j, 1] = a1 / n_phi
+        out[j, 2] = a2 / n_phi
+        out[j, 3] = pw / n_phi
 
 
 def averaged_solar_rates(facets: FacetModel, I_B, omega_B, H_N, s_N, pressure=P_1AU, *, n_nodes: int = 8,
@@ -117,18 +145,17 @@ def averaged_solar_rates(facets: FacetModel, I_B, omega_B, H_N, s_N, pressure=P_
     K = np.array([[0.0, -h[2], h[1]], [h[2], 0.0, -h[0]], [-h[1], h[0], 0.0]])
     R_h = np.eye(3) + np.sin(phi)[:, None, None] * K + (1.0 - np.cos(phi))[:, None, None] * (K @ K)
 
+    fac = facets.kernel_array()
+
     def f(omega_B):
-        w = np.atleast_2d(omega_B)
+        w = np.ascontiguousarray(np.atleast_2d(omega_B), float)
         hB = w * I_B
         hB = hB / np.linalg.norm(hB, axis=1, keepdims=True)
         A = align_rotation(hB, np.broadcast_to(h, hB.shape))             # (m, 3, 3), B -> N
-        C_NB = np.einsum("pij,mjk->mpik", R_h, A)                       # (m, n_phi, 3, 3)
-        s_B = np.einsum("mpji,j->mpi", C_NB, s_N)                        # C_NB^T s_N
-        _, tau_B = srp_force_torque(facets, s_B.reshape(-1, 3), pressure)
-        tau_B = tau_B.reshape(s_B.shape)
-        tau_N = np.einsum("mpij,mpj->mpi", C_NB, tau_B).mean(axis=1)
-        power = np.einsum("mi,mpi->mp", w, tau_B).mean(axis=1)
-        return np.column_stack([tau_N, power])
+        C_NB = np.ascontiguousarray(np.einsum("pij,mjk->mpik", R_h, A))  # (m, n_phi, 3, 3)
+        out = np.empty((w.shape[0], 4))
+        _phi_average_nb(fac, C_NB, w, s_N, float(pressure), out)
+        return out
 
     out = np.asarray(motion.cycle_average(f, n_nodes=int(n_nodes)), float)
     return out[:3], float(out[3])

@@ -90,3 +90,33 @@ def test_average_equals_the_full_integrators_secular_rate(body, label, direction
     assert_allclose(rate, avg, atol=tol * np.linalg.norm(avg))
     # dT/dt: the torque's power is small against |tau| |omega| (it is mostly a precession torque)
     assert abs(dT - power) <= tol * np.linalg.norm(avg) * np.linalg.norm(w0)
+
+
+def test_compiled_phi_average_equals_a_numpy_evaluation(body):
+    """The compiled inner (precession-angle) average equals the same quadrature written with numpy
+    (srp_force_torque on all attitudes at once): same nodes, sums in another order, 1e-12 relative."""
+    from spinevo.environment.srp import srp_force_torque
+
+    I_B, f, _ = body
+    w0 = 2 * math.pi / 300.0 * np.array([0.25, 0.3, 0.92])
+    H_N = np.array([0.2, 0.1, 1.0])
+    H_N *= np.linalg.norm(I_B * w0) / np.linalg.norm(H_N)
+    h = H_N / np.linalg.norm(H_N)
+    n_phi = 32
+    phi = 2 * np.pi * np.arange(n_phi) / n_phi
+    K = np.array([[0.0, -h[2], h[1]], [h[2], 0.0, -h[0]], [-h[1], h[0], 0.0]])
+    R_h = np.eye(3) + np.sin(phi)[:, None, None] * K + (1 - np.cos(phi))[:, None, None] * (K @ K)
+
+    def f_np(omega_B):
+        hB = omega_B * I_B
+        hB /= np.linalg.norm(hB, axis=1, keepdims=True)
+        C = np.einsum("pij,mjk->mpik", R_h, align_rotation(hB, np.broadcast_to(h, hB.shape)))
+        sB = np.einsum("mpji,j->mpi", C, S_N)
+        _, tB = srp_force_torque(f, sB.reshape(-1, 3))
+        tB = tB.reshape(sB.shape)
+        return np.column_stack([np.einsum("mpij,mpj->mpi", C, tB).mean(1), np.einsum("mi,mpi->mp", omega_B, tB).mean(1)])
+
+    ref = TorqueFreeMotion.from_state(w0, I_B).cycle_average(f_np, n_nodes=8)
+    tau, power = averaged_solar_rates(f, I_B, w0, H_N, S_N, n_nodes=8, n_phi=n_phi)
+    assert_allclose(tau, ref[:3], rtol=0, atol=1e-12 * np.linalg.norm(ref[:3]))
+    assert power == pytest.approx(ref[3], rel=1e-11)
