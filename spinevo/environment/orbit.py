@@ -160,6 +160,10 @@ def kepler_position_nb(orb, t):
     """Position [m] as a tuple at time t [s] from :meth:`KeplerOrbit.kernel_array`."""
     a, e, M0, n = orb[0], orb[1], orb[2], orb[3]
     M = M0 + n * t
+    if e == 0.0:
+        x = a * math.cos(M)
+        y = a * math.sin(M)
+        return x * orb[4] + y * orb[7], x * orb[5] + y * orb[8], x * orb[6] + y * orb[9]
     E = M if e < 0.8 else math.pi
     for _ in range(50):
         dE = (E - e * math.sin(E) - M) / (1.0 - e * math.cos(E))
@@ -174,6 +178,10 @@ def kepler_position_nb(orb, t):
 @numba.njit(cache=True)
 def shadow_fraction_nb(r0, r1, r2, s0, s1, s2):
     """Lit fraction of the solar disc seen from the satellite at r, Sun at s (geocentric, m)."""
+    if r0 * s0 + r1 * s1 + r2 * s2 >= 0.0:
+        # sunward of the plane through the Earth's centre normal to the Sun: the penumbra cone
+        # reaches there only within ~R_E (R_sun/AU)^2 ~ 0.1 m of the ground, so fully lit
+        return 1.0
     d0, d1, d2 = s0 - r0, s1 - r1, s2 - r2
     dn = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     rn = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2)
