@@ -23,6 +23,9 @@ Claims:
    20 s; the solar torque is exactly zero in umbra.
 6. Momentum budget in the full integrator with the solar torque (eclipse crossed, sink on):
    max |H_N(t) - H_N(0) - int tau_N dt| / |H_N(0)| <= 1e-9 at rtol 1e-12, and it shrinks with rtol.
+7. The solar torque averaged over the torque-free motion (``spinevo.environment.averaging``, Sun
+   fixed) equals the full integrator's secular dH_N/dt over ~300 body periods: uniform rotation
+   within 1e-4, SAM and LAM tumblers within 3e-3 (1/N convergence of a quasi-periodic average).
 """
 
 from __future__ import annotations
@@ -271,6 +274,39 @@ def _budget_claim(fast):
     return {"rows": rows, "pass": bool(ok)}
 
 
+def _averaged_claim(fast):
+    """Claim 7: phase-space average vs the full integrator's secular rate (GOES-like facets, inertia x100)."""
+    from spinevo.environment.averaging import averaged_solar_rates
+    from spinevo.rigid.torquefree import TorqueFreeMotion
+
+    s = goes_like_satellite()
+    I, _ = s.principal_inertia()
+    I_B = 100.0 * I
+    f = facets_from_structure(s, goes_layout(array_angle_deg=35.0))
+    sN = np.array([0.5, -0.3, 0.81]) / np.linalg.norm([0.5, -0.3, 0.81])
+    q0 = np.array([0.9, 0.1, -0.3, 0.3]) / np.linalg.norm([0.9, 0.1, -0.3, 0.3])
+    model = SolarTorqueModel(f, fixed_sun_N=tuple(sN))
+    rows = []
+    ok = True
+    for label, d, tol in (("uniform", (0.0, 0.0, 1.0), 1e-4), ("SAM", (0.25, 0.3, 0.92), 3e-3),
+                          ("LAM", (0.95, 0.25, 0.2), 3e-3)):
+        w0 = 2 * math.pi / 300.0 * np.asarray(d) / np.linalg.norm(d)
+        m = TorqueFreeMotion.from_state(w0, I_B)
+        span = 134 * 300.0 if label == "uniform" else (100 if fast else 300) * m.period_omega
+        tr = evolve(w0, q0, I_B, ViscousNutationLaw(0.0), span, SolverSettings(rtol=1e-12, max_step=5.0),
+                    external_torque=ExternalTorque.solar(model))
+        rate = (tr.H_N[-1] - tr.H_N[0]) / span
+        a0, _ = averaged_solar_rates(f, I_B, w0, tr.H_N[0], sN, n_nodes=16, n_phi=256)
+        a1, _ = averaged_solar_rates(f, I_B, tr.omega_BN_B[-1], tr.H_N[-1], sN, n_nodes=16, n_phi=256)
+        avg = 0.5 * (a0 + a1)
+        err = float(np.linalg.norm(rate - avg) / np.linalg.norm(avg))
+        tol = tol if not fast or label == "uniform" else 3 * tol      # 100 instead of 300 periods
+        ok = ok and err <= tol and tr.status == "ok"
+        rows.append({"state": label, "periods": span / (300.0 if label == "uniform" else m.period_omega),
+                     "rel_err": err, "tol": tol, "full_wall_s": tr.stats["wall_s"]})
+    return {"rows": rows, "pass": bool(ok)}
+
+
 def main(fast: bool = False, out: Path | None = None) -> dict:
     """Run the solar-torque validation; return the summary (also written to ``out``)."""
     out = Path(out) if out is not None else Path(__file__).parent / "output"
@@ -280,6 +316,7 @@ def main(fast: bool = False, out: Path | None = None) -> dict:
     summary["pinwheel"], curves = _pinwheel_claim()
     summary["eclipse"], (ev, expect) = _eclipse_claim(fast)
     summary["budget"] = _budget_claim(fast)
+    summary["averaged"] = _averaged_claim(fast)
     fig2, ax2 = plt.subplots(figsize=(8, 3.5))
     days = ev[:, 0] / 86400.0
     ax2.plot(days, ev[:, 1] / 60, "o", ms=3, label="total (conical model)")
@@ -316,6 +353,6 @@ if __name__ == "__main__":
     import sys
 
     s = main(fast="--fast" in sys.argv)
-    print(json.dumps({k: {kk: vv for kk, vv in v.items() if kk not in ("rows", "polyhedron") or k == "budget"}
+    print(json.dumps({k: {kk: vv for kk, vv in v.items() if kk not in ("rows", "polyhedron") or k in ("budget", "averaged")}
                       for k, v in s.items()},
                      indent=1, default=float))
