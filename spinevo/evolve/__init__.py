@@ -90,6 +90,8 @@ def evolve(omega0_B, q0_BN, I_B, law, t_end, settings: SolverSettings | None = N
             ts = np.concatenate([[0.0], ts])
         if ts[-1] < t_end:
             ts = np.append(ts, float(t_end))
+    if external_torque is not None and external_torque.kind != 0 and hasattr(law, "require_H_dependence"):
+        law.require_H_dependence("law")  # |H| changes under an external torque: P_d must know |H|
     if settings.method == "full":
         from spinevo.evolve.full import integrate_full
         return integrate_full(omega0_B, q0, I_B, law, ts, settings, external_torque, poll=poll)

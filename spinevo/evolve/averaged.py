@@ -27,6 +27,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from spinevo.dissipation.laws import table_power_nb
+from spinevo.errors import check
 from spinevo.evolve.cycle_nb import averaged_power_nb
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
 from spinevo.rigid.torquefree import TorqueFreeMotion
@@ -126,6 +127,9 @@ def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettin
     wall = time.perf_counter()
     I_B = np.asarray(I_B, float)
     ext = external_torque or ExternalTorque.none()
+    check(ext.kind in (0, 1), "external_torque", f"kind {ext.kind}",
+          "no torque or a constant inertial torque for method = 'averaged' (the solar torque runs with "
+          "method = 'full'; its orbit average is spinevo.environment.averaging, not yet in this integrator)")
     tau_N = ext.tau_N if ext.kind == 1 else np.zeros(3)
     omega0_B = np.asarray(omega0_B, float)
     q0 = np.asarray(q0_BN, float)
