@@ -120,31 +120,19 @@ def _log_spaced(v: np.ndarray) -> bool:
     return bool(np.allclose(r, r[0], rtol=1e-6) and abs(r[0] - 1.0) > 1e-6)
 
 
-def sweep_plots(ds: xr.Dataset, folder) -> list[Path]:
-    """``t_relax.png``: the time to 0.99 I_max over the first two swept keys (a map), over the one
-    swept key (a line) or over the case number (zip). Other swept keys are held at their first
-    value (said in the title). Returns the files written."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    t = ds["t_relax"]
-    dims = list(t.dims)
-    held = {d: 0 for d in dims[2:]}
-    sub = t.isel(held) if held else t
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
-    unit, scale = "h", 3600.0
-    title = "time to 0.99 I_max"
-    if held:
-        title += " at " + ", ".join(f"{d} = {ds[d].values[0]:.4g}" for d in held)
+def _panel(ax, fig, ds, name, dims, held, scale, label, fmt):
+    """One map (two swept keys) or line (one) of variable ``name``; NaN cells grey and labelled."""
+    sub = ds[name].isel(held) if held else ds[name]
     if len(dims) >= 2:
         x, y = ds[dims[0]].values, ds[dims[1]].values
         z = sub.transpose(dims[1], dims[0]).values / scale
-        m = ax.pcolormesh(x, y, z, shading="nearest", cmap="viridis")
-        fig.colorbar(m, ax=ax, label=f"t(0.99 I_max) [{unit}] (blank: never)")
+        ax.set_facecolor("0.85")  # NaN cells (never reached / not finished) show the background
+        m = ax.pcolormesh(x, y, np.ma.masked_invalid(z), shading="nearest", cmap="viridis")
+        fig.colorbar(m, ax=ax, label=label)
+        if z.size <= 64:
+            for (iy, ix), v in np.ndenumerate(z):
+                ax.text(x[ix], y[iy], format(v, fmt) if np.isfinite(v) else "-", ha="center", va="center",
+                        fontsize=9, color="k" if np.isfinite(v) else "0.3")
         ax.set_xlabel(dims[0])
         ax.set_ylabel(dims[1])
         if _log_spaced(x):
@@ -155,11 +143,39 @@ def sweep_plots(ds: xr.Dataset, folder) -> list[Path]:
         x = ds[dims[0]].values
         ax.plot(x, sub.values / scale, "o-")
         ax.set_xlabel(dims[0] if dims[0] != "case" else "case (" + ds.attrs.get("swept_keys", "") + ")")
-        ax.set_ylabel(f"t(0.99 I_max) [{unit}]")
+        ax.set_ylabel(label)
         if _log_spaced(x):
             ax.set_xscale("log")
         ax.grid(True, alpha=0.3)
-    ax.set_title(title)
+
+
+def sweep_plots(ds: xr.Dataset, folder) -> list[Path]:
+    """``t_relax.png``: the time to 0.99 I_max (left; "-": not reached within the horizon or the case
+    did not finish) and the final I_d/I_max (right), as maps over the first two swept keys, lines
+    over the one swept key, or over the case number (zip). Other swept keys are held at their first
+    value (said in the title). Returns the files written."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    dims = list(ds["t_relax"].dims)
+    held = {d: 0 for d in dims[2:]}
+    t = ds["t_relax"].values
+    scale, unit = (86400.0 * 365.25, "yr") if np.nanmax(np.append(t, 0.0)) > 3 * 86400 * 365.25 else \
+        (86400.0, "d") if np.nanmax(np.append(t, 0.0)) > 3 * 86400 else (3600.0, "h")
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12.0, 4.8))
+    _panel(a1, fig, ds, "t_relax", dims, held, scale, f"t(0.99 I_max) [{unit}]", ".3g")
+    _panel(a2, fig, ds, "I_d_ratio", dims, held, 1.0, "final I_d / I_max", ".4f")
+    a1.set_title("time to 0.99 I_max (-: not reached)")
+    a2.set_title("final I_d / I_max")
+    n_ok = int((ds["case_status"].values == "finished").sum())
+    title = f"sweep: {n_ok} of {ds['case_status'].size} cases finished"
+    if held:
+        title += "; held at " + ", ".join(f"{d} = {ds[d].values[0]:.4g}" for d in held)
+    fig.suptitle(title)
     fig.tight_layout()
     path = folder / "t_relax.png"
     fig.savefig(path, dpi=110)
