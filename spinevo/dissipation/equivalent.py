@@ -23,7 +23,7 @@ import numpy as np
 
 from spinevo.errors import check
 
-__all__ = ["EquivalentRigidMap", "equivalent_rigid_map"]
+__all__ = ["EquivalentRigidMap", "RigidStart", "equivalent_rigid_map", "rigid_equivalent_start"]
 
 
 def _loglog(x, xs, ys):
@@ -117,3 +117,77 @@ def equivalent_rigid_map(reduced, H_values) -> EquivalentRigidMap:
         order = np.argsort(hs)
         out[axis] = (np.asarray(hs)[order], np.asarray(es)[order])
     return EquivalentRigidMap(I_B, *out["major"], *out["intermediate"])
+
+
+@dataclass(frozen=True)
+class RigidStart:
+    """Where the long-horizon model starts for a flexible satellite given by its body rates.
+
+    Attributes
+    ----------
+    omega_B : (3,) rigid-equivalent body rates [rad/s]; q_BN : (4,) attitude keeping H_N's direction
+    H_flex, E_flex : |H_N| [kg m^2/s] and E [J] of the flexible state (appendages on the quasi-static
+        steady loop at phase 0 of the nominal body rates)
+    H_r, I_d_r : the rigid-equivalent invariants [kg m^2/s], [kg m^2]
+    I_d_nominal : I_d [kg m^2] of the nominal rigid state (for the record)
+    """
+
+    omega_B: np.ndarray
+    q_BN: np.ndarray
+    H_flex: float
+    E_flex: float
+    H_r: float
+    I_d_r: float
+    I_d_nominal: float
+
+
+def _nearest_state(omega0, I_B, H, I_d, iterations: int = 30) -> np.ndarray:
+    """Body rates with |I w| = H and w.I w = H^2/I_d nearest to ``omega0`` (Gauss-Newton on the two
+    invariants with minimum-norm steps: the correction keeps the phase and signs of ``omega0``)."""
+    w = np.asarray(omega0, dtype=float).copy()
+    target = np.array([H * H, H * H / I_d])
+    for _ in range(iterations):
+        Iw = I_B * w
+        c = np.array([Iw @ Iw, w @ Iw]) - target
+        if np.all(np.abs(c) <= 1e-15 * target):
+            break
+        J = np.vstack([2.0 * I_B * Iw, 2.0 * Iw])
+        w = w - J.T @ np.linalg.solve(J @ J.T, c)
+    return w
+
+
+def rigid_equivalent_start(reduced, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), *, transient: int = 8,
+                           steps_per_cycle: int = 600) -> RigidStart:
+    """The rigid-equivalent start of a flexible satellite spinning at the body rates ``omega_B``.
+
+    The flexible satellite at those rates, with its appendages on the quasi-static steady loop
+    (``transient`` shakedown cycles, :func:`spinevo.appendage.quasistatic.quasi_static_initial`),
+    has invariants (|H_N|, E); :class:`EquivalentRigidMap` sends them to (H_r, I_d,r), and the start
+    is the rigid state with those invariants nearest to ``omega_B`` (same phase and signs), with
+    the attitude turned by the small rotation that keeps H_N's inertial direction. This is the
+    start that goes with a table of ``label="equivalent"`` (the pairing the loop-closure
+    validation asserts and :mod:`spinevo.run` uses for Bouc–Wen scenarios).
+    """
+    from spinevo.appendage.invariants import initial_invariants
+    from spinevo.appendage.quasistatic import quasi_static_initial
+    from spinevo.rotations import dcm_to_quat, quat_to_dcm
+
+    I_B = np.asarray(reduced.structure.principal_inertia()[0], dtype=float)
+    w0 = np.asarray(omega_B, dtype=float)
+    init = quasi_static_initial(reduced, w0, transient, steps_per_cycle)
+    H_f, E_f = initial_invariants(reduced, w0, init)
+    H_r, Id_r = equivalent_rigid_map(reduced, [H_f]).rigid(H_f, E_f)
+    H_r, Id_r = float(np.ravel(H_r)[0]), float(np.ravel(Id_r)[0])
+    check(I_B[0] < Id_r <= I_B[2] * (1 + 1e-12), "rigid-equivalent I_d", Id_r,
+          f"a value in ({I_B[0]:.6g}, {I_B[2]:.6g}] kg m^2 (the flexible state is outside the rigid body's range)")
+    w_r = _nearest_state(w0, I_B, H_r, min(Id_r, float(I_B[2])))
+    h0, h1 = I_B * w0 / np.linalg.norm(I_B * w0), I_B * w_r / np.linalg.norm(I_B * w_r)
+    # Q takes h1 to h0 (Rodrigues, minimal rotation); R_NB' = R_NB Q keeps R_NB' h1 = R_NB h0
+    v, c = np.cross(h1, h0), float(h1 @ h0)
+    vx = np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+    Q = np.eye(3) + vx + vx @ vx / (1.0 + c)
+    dcm_BN = quat_to_dcm(np.asarray(q_BN, dtype=float))
+    q_r = dcm_to_quat(Q.T @ dcm_BN)
+    Iw0 = I_B * w0
+    return RigidStart(omega_B=w_r, q_BN=np.asarray(q_r, dtype=float), H_flex=float(H_f), E_flex=float(E_f),
+                      H_r=H_r, I_d_r=Id_r, I_d_nominal=float(Iw0 @ Iw0 / (w0 @ Iw0)))

@@ -20,6 +20,10 @@ import numpy as np
 #: Bouc-Wen law is warned about.
 QUASI_STATIC_LIMIT = 0.1
 
+#: shakedown cycles of the quasi-static start (loop-closure structure: the mapped I_d is the same
+#: to 1e-13 with 8 or 16 cycles; the validation's full mode uses 16)
+START_TRANSIENT = 8
+
 #: Default ``progress`` of the table build: the ``sys.stderr`` of the moment of the call.
 STDERR = "stderr"
 
@@ -148,8 +152,42 @@ def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
     H0 = float(np.linalg.norm(I_B * omega0))
     warn_outside_quasi_static_regime(scn, structure, orbit_max_rate(omega0, I_B))
     Id_grid = table_grid(I_B, scn.dissipation.table_points)
-    return _table_law(structure, table_H_grid(H0, H_range), Id_grid, varying_H=H_range is not None,
+    return _table_law(structure, table_H_grid(H0, H_range), Id_grid, table_options(), varying_H=H_range is not None,
                       progress=sys.stderr if progress == STDERR else progress)
+
+
+def table_options():
+    """Node options of scenario tables: each quasi-static node placed at the rigid-equivalent state
+    of the flexible state it measured (``label="equivalent"``). With the start of
+    :func:`initial_state` this is the pairing the loop-closure validation checks against the direct
+    Exudyn relaxation (node labels from the nominal start were +20 % off in t(0.99 I_max))."""
+    from spinevo.dissipation.table import TableOptions
+
+    return TableOptions(label="equivalent")
+
+
+def initial_state(scn):
+    """``(omega0_BN_B, q0_BN, info)``: where the long-horizon run of ``scn`` starts.
+
+    For a Bouc–Wen structural scenario the scenario's body rates describe the *flexible*
+    satellite (appendages on their quasi-static steady loop); the rigid long-horizon model starts
+    at its rigid-equivalent state (:func:`spinevo.dissipation.equivalent.rigid_equivalent_start`),
+    the pairing of the equivalent-labelled table (:func:`table_options`) that the loop-closure
+    validation asserts. ``info`` records the nominal and mapped states (the result's provenance).
+    Other scenarios start at their own state (``info`` empty).
+    """
+    omega0, q0 = (np.asarray(x, dtype=float) for x in scn.initial_state())
+    if scn.dissipation.law != "bouc_wen":
+        return omega0, q0, {}
+    from spinevo.appendage.model import reduce_satellite
+    from spinevo.dissipation.equivalent import rigid_equivalent_start
+
+    st = rigid_equivalent_start(reduce_satellite(scn.structure()), omega0, q0, transient=START_TRANSIENT)
+    info = {"initial_state": "rigid-equivalent of the flexible satellite at the scenario's body rates",
+            "nominal_omega_BN_B": omega0.tolist(), "nominal_q_BN": q0.tolist(),
+            "flexible_H": st.H_flex, "flexible_E": st.E_flex, "equivalent_H": st.H_r,
+            "equivalent_I_d": st.I_d_r, "nominal_I_d": st.I_d_nominal}
+    return st.omega_B, st.q_BN, info
 
 
 def orbit_max_rate(omega_B, I_B) -> float:

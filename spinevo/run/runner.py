@@ -153,6 +153,8 @@ class _Plan:
     max_frames: int
     plots: bool
     extra: dict
+    omega0: np.ndarray = None  # where the long-horizon run starts (assembly.initial_state)
+    q0: np.ndarray = None
     geometry: str = ""
 
     @property
@@ -240,12 +242,11 @@ def _run_scenario(scenario, out_dir, integrate, stream, rrd, resume, overwrite, 
     if hook is not None and not callable(hook):
         raise SpinevoError(f"progress = {progress!r} is invalid: expected True, False or a callable")
     if plan.settings.method == "full" and integrate is evolve:
-        cost = estimate_cost(scenario.initial_state()[0], plan.I_B, plan.law, plan.settings, plan.ts,
-                             plan.slices)
+        cost = estimate_cost(plan.omega0, plan.I_B, plan.law, plan.settings, plan.ts, plan.slices)
         judge_cost(cost, plan.settings, allow_long, progress)
     raise_if_interrupted()  # one swallowed while the table was built or the integrator compiled
     (out_dir / "chunks").mkdir(parents=True, exist_ok=True)
-    state = _resumed(plan) if resume else _fresh(scenario)
+    state = _resumed(plan) if resume else _fresh(plan)
     plan.geometry = _geometry_json(scenario)
     final = _run_chunks(plan, state, hook, progress, stream, rrd, resume, clock_total)
     _print_summary(final, summary)
@@ -268,14 +269,16 @@ def _plan(scenario, out_dir: Path, integrate, saves_per_chunk, max_frames, plots
         print("spinevo run: building Bouc–Wen dissipation table (cached) …", file=sys.stderr, flush=True)
     law = assembly.dissipation_law(scenario)
     settings = assembly.solver_settings(scenario)
+    omega0, q0, start = assembly.initial_state(scenario)
     extra = {"saves_per_chunk": spc, "n_chunks": len(slices), "scenario_file": _source(scenario)}
+    if start:
+        extra["initial_state"] = json.dumps(start)
     return _Plan(scenario, out_dir, ts, spc, slices, I_B, law, settings, integrate, windows, window_chunk,
-                 structure, int(max_frames), plots, extra)
+                 structure, int(max_frames), plots, extra, omega0=omega0, q0=q0)
 
 
-def _fresh(scenario) -> _Progress:
-    omega, q = (np.asarray(x, dtype=float) for x in scenario.initial_state())
-    return _Progress([], [], omega, q, 0.0, 0)
+def _fresh(plan: _Plan) -> _Progress:
+    return _Progress([], [], plan.omega0.copy(), plan.q0.copy(), 0.0, 0)
 
 
 def _resumed(plan: _Plan) -> _Progress:
