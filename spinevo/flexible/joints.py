@@ -46,7 +46,7 @@ from spinevo.errors import check
 from spinevo.hysteresis.boucwen import admissibility_violation
 from spinevo.hysteresis.n1 import dissipated_increment, increment_n1
 
-__all__ = ["HingeSpec", "HingeBank", "symbolic_increment"]
+__all__ = ["HingeSpec", "HingeBank", "symbolic_increment", "cardan_torque_function"]
 
 
 def _branch_sym(esym, y0, v, A, c):
@@ -195,3 +195,99 @@ def check_bouc_wen_for_solver(bw, where: str) -> None:
           "n = 1 (the in-solver hysteresis uses the exact n = 1 increment)")
     check(admissibility_violation(bw.beta, bw.gamma) is None and bw.A > 0, f"{where}.bouc_wen",
           (bw.beta, bw.gamma, bw.A), "an admissible set: A > 0, beta + gamma > 0, beta >= gamma")
+
+
+def _hinge_moment(s, u, ud, z):
+    """Moment k_el u + c u' + (1 - a) k_bw z of one hinge axis (numbers or symbolic expressions)."""
+    M = s.k_el * u + s.c * ud
+    if s.bw is not None:
+        M = M + (1.0 - s.bw.a) * s.bw.k * z
+    return M
+
+
+def cardan_torque_function(bank: HingeBank, mbs, hinges, callback: str = "symbolic"):
+    """Spring-force/torque user function of one appendage's finite-rotation hinge.
+
+    For an ``ObjectConnectorRigidBodySpringDamper`` between the bus-side joint marker (frame J:
+    x = first hinge axis, y = second) and the appendage's node, whose relative rotation is kept to
+    the Cardan form ``Rx(theta_1) Ry(theta_2)`` by an ``ObjectJointGeneric``. The connector's
+    ``rotation`` argument is Exudyn's xyz Tait–Bryan angle triple of that relative rotation, so
+    ``rotation[0] = theta_1`` and ``rotation[1] = theta_2`` exactly; its ``angularVelocity`` is the
+    relative angular velocity in J, ``w = e_x theta_1' + Rx(theta_1) e_y theta_2'``.
+
+    The returned torque (in J, restoring, as Exudyn's connector convention) is
+
+        tau = M_1 e_x + M_2 Rx(theta_1) e_y,     M_j = k_el theta_j + c theta_j' + (1-a) k_bw z_j,
+
+    whose power on the relative motion is M_1 theta_1' + M_2 theta_2' exactly: the generalised
+    forces of the hinge angles (the remaining component is a constraint torque). z_j is the exact
+    n = 1 increment from the committed state, as in the modal layout.
+
+    Parameters
+    ----------
+    bank : HingeBank
+    mbs : exudyn MainSystem
+    hinges : sequence of int
+        Indices into ``bank.specs`` of this appendage's hinge axes (1 or 2, in axis order).
+    callback : {"symbolic", "python"}
+    """
+    hinges = tuple(int(i) for i in hinges)
+    specs = [bank.specs[i] for i in hinges]
+    two = len(hinges) == 2
+    if callback == "python":
+        def torque(mbs_, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness,
+                   damping, rotJ0, rotJ1, offset):
+            th1 = rotation[0]
+            w = angularVelocity
+            zs = []
+            for i, s, th in zip(hinges, specs, (rotation[0], rotation[1])):
+                zs.append(0.0 if s.bw is None else increment_n1(bank.z[i], th - bank.u[i], s.bw.A, s.bw.beta,
+                                                                  s.bw.gamma, s.bw.u_y))
+            M1 = _hinge_moment(specs[0], th1, w[0], zs[0])
+            if not two:
+                return [0.0, 0.0, 0.0, M1, 0.0, 0.0]
+            c1, s1 = np.cos(th1), np.sin(th1)
+            M2 = _hinge_moment(specs[1], rotation[1], w[1] * c1 + w[2] * s1, zs[1])
+            return [0.0, 0.0, 0.0, M1, M2 * c1, M2 * s1]
+        return torque
+
+    esym = exu.symbolic
+    names = []
+    for i, s in zip(hinges, specs):
+        if s.bw is None:
+            names.append(None)
+            continue
+        pair = []
+        for what, val in (("z", bank.z[i]), ("u", bank.u[i])):
+            name = bank._var(i, what)
+            if esym.variables.Exists(name):
+                esym.variables.Set(name, float(val))
+            else:
+                esym.variables.Add(name, float(val))
+            pair.append(name)
+        names.append(tuple(pair))
+
+    def make():
+        def torque(mbs_, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,
+                   rotJ0, rotJ1, offset):
+            R = esym.Real
+            th = [rotation[0], rotation[1]]
+            zs = []
+            for s, nm, thj in zip(specs, names, th):
+                if nm is None:
+                    zs.append(R(0.0))
+                else:
+                    zs.append(symbolic_increment(esym, esym.variables[nm[0]], thj - esym.variables[nm[1]],
+                                                 s.bw.A, s.bw.beta, s.bw.gamma, s.bw.u_y))
+            M1 = _hinge_moment(specs[0], th[0], angularVelocity[0], zs[0])
+            if not two:
+                return [R(0.0), R(0.0), R(0.0), M1, R(0.0), R(0.0)]
+            c1, s1 = esym.cos(th[0]), esym.sin(th[0])
+            M2 = _hinge_moment(specs[1], th[1], angularVelocity[1] * c1 + angularVelocity[2] * s1, zs[1])
+            return [R(0.0), R(0.0), R(0.0), M1, M2 * c1, M2 * s1]
+        return torque
+
+    f = CreateSymbolicUserFunction(mbs, make(), "springForceTorqueUserFunction",
+                                   itemTypeName="ObjectConnectorRigidBodySpringDamper")
+    bank._sym_refs.append(f)
+    return f

@@ -27,12 +27,14 @@ import numpy as np
 from spinevo.appendage.invariants import state_invariants
 from spinevo.appendage.model import ReducedSatellite
 from spinevo.errors import check
+from spinevo.appendage.finite import cardan_rates
+from spinevo.flexible.finite import FINITE_SPIN_RATIO_LIMIT, build_finite_system
 from spinevo.flexible.model import ExudynSystem, build_system
 from spinevo.flexible.settings import FlexibleSettings
 from spinevo.rotations import from_exudyn_rotation_matrix, to_exudyn_rotation_matrix
 
-__all__ = ["FlexibleRun", "run_flexible", "mechanical_energy",
-           "ledger_status"]
+__all__ = ["FlexibleRun", "run_flexible", "mechanical_energy", "ledger_status", "energy_floor_status",
+           "validity_status", "MODAL_ANGLE_LIMIT", "MODAL_SPIN_RATIO_LIMIT", "CARDAN_ANGLE_LIMIT"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,7 +56,9 @@ class FlexibleRun:
     ledger : (n,) E(0) - E(t) - E_diss(t) - E_visc(t) [J]
     hinge_angles : (n, n_hinge) [rad]; z : (n, n_hinge) Bouc–Wen states [rad]
     modal : tuple of (n, n_r) reduced coordinates per appendage
-    status : "ok" | "ledger" | "momentum" | "solver" (bounds: :func:`ledger_status`)
+    status : "ok" | "ledger" | "momentum" | "solver" (bounds: :func:`ledger_status`) | "energy"
+        (kinetic energy below |H_N|^2/2 I_max: :func:`energy_floor_status`) | "validity" (outside
+        the hinge layout's range: :func:`validity_status`)
     message : str (names the failed bound)
     wall_time : float [s]; steps : int
     """
@@ -114,6 +118,38 @@ def mechanical_energy(system: ExudynSystem, qs, T: float):
     u = np.array([qs[a][j] for a, j in system.hinge_index])
     jt = system.bank.joint_potential(u, system.bank.z)
     return T + el + jt, el, jt
+
+
+def _max_eigen_inertia(bus, rc, J_bus_N, clouds) -> float:
+    """Largest principal moment about the CoM of bus + point clouds (inertial axes) [kg m^2]."""
+    m = bus.mass + sum(float(mk.sum()) for _, mk in clouds)
+    c = (bus.mass * rc + sum(mk @ r for r, mk in clouds)) / m
+    d = rc - c
+    J = J_bus_N + bus.mass * (d @ d * np.eye(3) - np.outer(d, d))
+    for r, mk in clouds:
+        x = r - c
+        J = J + np.einsum("p,pij->ij", mk, np.einsum("pk,pk->p", x, x)[:, None, None] * np.eye(3)
+                          - x[:, :, None] * x[:, None, :])
+    return float(np.linalg.eigvalsh(0.5 * (J + J.T))[-1])
+
+
+def modal_max_inertia(reduced: ReducedSatellite, qs) -> float:
+    """I_max of the instantaneous deformed configuration of the modal layout [kg m^2]."""
+    bus = reduced.structure.bus
+    clouds = [(am.cloud.positions + (am.Psi @ q).reshape(-1, 3), am.cloud.masses)
+              for am, q in zip(reduced.appendages, qs)]
+    return _max_eigen_inertia(bus, bus.center, bus.inertia, clouds)
+
+
+def finite_max_inertia(finite, bus_state, panels) -> float:
+    """I_max of the instantaneous configuration of the finite layout, from the nodes' states [kg m^2]."""
+    bus = finite.structure.bus
+    p, R = bus_state[0], bus_state[1]
+    clouds = []
+    for fa, (pk, Rk, _, _, q, _) in zip(finite.appendages, panels):
+        x = fa.positions if fa.n_el == 0 else fa.positions + (fa.Psi @ q).reshape(-1, 3)
+        clouds.append((pk + x @ Rk.T, fa.masses))
+    return _max_eigen_inertia(bus, p + R @ bus.center, R @ bus.inertia @ R.T, clouds)
 
 
 def _simulation_settings(settings: FlexibleSettings, t_end: float, n_steps: int):
@@ -190,37 +226,71 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
     stride = max(1, n_steps // 200) if save_every is None else max(1, int(round(save_every / dt)))
     dcm_BS, R_NS = _attitude_S(reduced.structure, q_BN)
     initial = {} if initial is None else initial
-    system = build_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
-                          q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
+    finite = settings.hinge == "finite"
+    if finite:
+        system = build_finite_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
+                                     q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
+    else:
+        system = build_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
+                              q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
     mbs, bank = system.mbs, system.bank
     OV = exu.OutputVariableType
-    rec = {k: [] for k in ("t", "w", "R", "H", "E", "T", "el", "jt", "Ed", "Ev", "Wh", "u", "z", "q")}
+    rec = {k: [] for k in ("t", "w", "R", "H", "E", "T", "el", "jt", "Ed", "Ev", "Wh", "u", "z", "q", "Imax")}
 
     def record(t):
-        p, R, v, w, qs, qds = system.read_state()
-        T, H, _, _ = state_invariants(reduced, p, R, v, w, qs, qds)
-        E, el, jt = mechanical_energy(system, qs, T)
-        u, _ = system.hinge_values(qs, qds)
+        if finite:
+            bus_state, panels, _, _ = system.read_state()
+            T, H, qs, _, u, _ = system.invariants()
+            R, w = bus_state[1], bus_state[3]
+            el = system.elastic_energy(qs)
+            jt = bank.joint_potential(u, bank.z)
+            E = T + el + jt
+            I_max = finite_max_inertia(system.finite, bus_state, panels)
+        else:
+            p, R, v, w, qs, qds = system.read_state()
+            T, H, _, _ = state_invariants(reduced, p, R, v, w, qs, qds)
+            E, el, jt = mechanical_energy(system, qs, T)
+            u, _ = system.hinge_values(qs, qds)
+            I_max = modal_max_inertia(reduced, qs)
         for key, val in (("t", t), ("w", w), ("R", R), ("H", H), ("E", E), ("T", T), ("el", el),
                          ("jt", jt), ("Ed", bank.E_diss), ("Ev", bank.E_visc), ("Wh", bank.W_h),
-                         ("u", u), ("z", bank.z.copy()), ("q", [np.array(q) for q in qs])):
+                         ("u", u), ("z", bank.z.copy()), ("q", [np.array(q) for q in qs]), ("Imax", I_max)):
             rec[key].append(val)
 
     counter = [0]
     clock = {"t_prev": 0.0, "next": stride * dt}
     n_mod = system.n_mod
     hidx = system.hinge_index
-
-    # global ODE2 indices of the hinge coordinates: one vector read per step instead of one
-    # call per node (the post-step runs every step)
-    gidx = np.array([mbs.GetNodeODE2Index(n_mod[a]) + j for a, j in hidx], dtype=int)
     sd = mbs.systemData
+
+    if finite:
+        # hinge angles and relative rates straight from the hinge connectors (exact Cardan
+        # angles of the relative rotation, relative angular velocity in the joint frame)
+        conn = system.o_conn
+        nh = [fa.n_hinge for fa in system.finite.appendages]
+
+        def hinge_now():
+            us, uds = [], []
+            for o, n in zip(conn, nh):
+                rot = np.asarray(mbs.GetObjectOutput(o, OV.Rotation))
+                wr = np.asarray(mbs.GetObjectOutput(o, OV.AngularVelocityLocal))
+                us.append(rot[:n])
+                uds.append(cardan_rates(rot, wr, n))
+            return np.concatenate(us), np.concatenate(uds)
+    else:
+        # global ODE2 indices of the hinge coordinates: one vector read per step instead of one
+        # call per node (the post-step runs every step)
+        gidx = np.array([mbs.GetNodeODE2Index(n_mod[a]) + j for a, j in hidx], dtype=int)
+
+        def hinge_now():
+            return np.asarray(sd.GetODE2Coordinates())[gidx], np.asarray(sd.GetODE2Coordinates_t())[gidx]
 
     def post_step(mbs_, t):
         # the actual step: with settings.step_reduction a failed step is retried at dt/2, dt/4, ...
         h = t - clock["t_prev"]
         clock["t_prev"] = t
-        bank.commit(np.asarray(sd.GetODE2Coordinates())[gidx], np.asarray(sd.GetODE2Coordinates_t())[gidx], h)
+        u_now, ud_now = hinge_now()
+        bank.commit(u_now, ud_now, h)
         counter[0] += 1
         if t >= clock["next"] - 1e-6 * dt or t >= t_end - 1e-6 * dt:
             record(t)
@@ -231,6 +301,9 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
     record(0.0)
     mbs.SetPostStepUserFunction(post_step)
     ss = _simulation_settings(settings, float(t_end), n_steps)
+    if finite:
+        ss.timeIntegration.generalizedAlpha.useNewmark = True
+        ss.timeIntegration.generalizedAlpha.useIndex2Constraints = True
     status, message = "ok", ""
     wall = time.perf_counter()
     try:
@@ -261,7 +334,120 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
     if status == "ok":
         status, message = ledger_status(ledger, E, Ed[-1] + Ev[-1], H, settings, dt,
                                         dissipative=bank_is_dissipative(bank))
+    if status != "solver":
+        floor = energy_floor_status(run["kinetic"], H, np.array(rec["Imax"]))
+        if floor is not None:
+            status, message = floor
+    if status in ("ok", "ledger", "momentum"):
+        # outside its validity range a model's ledger or momentum failure is a symptom: name the limit
+        first_elastic = system.finite.first_elastic_frequency if finite else None
+        guard = validity_status(settings.hinge, run["omega_B"], run["hinge_angles"],
+                                reduced.first_appendage_frequency, first_elastic,
+                                [fa.n_hinge for fa in system.finite.appendages] if finite else None)
+        if guard is not None:
+            status, message = guard[0], guard[1] + ("" if status == "ok" else f" (also: {message})")
     return FlexibleRun(status=status, message=message, **run)
+
+
+MODAL_ANGLE_LIMIT = 0.1
+"""Largest hinge angle of the modal (linearised) hinge [rad]. Its static mode moves a point at r
+from the hinge axis to |r| sqrt(1 + theta^2) instead of along the circle, so the panel's moment of
+inertia about the hinge — and its kinetic energy — is off by theta^2: 1 % at 0.1 rad (5.7 deg)."""
+
+MODAL_SPIN_RATIO_LIMIT = 0.3
+"""Largest max_t |omega| / (lowest appendage-on-hinge frequency) of the modal hinge. The linear
+floating-frame hinge lacks the centrifugal stiffening J omega^2 of a hinge stiffness ~ J w_h^2
+(Kane, Ryan & Banerjee 1987), so its effective stiffness and the relaxation it drives are off by
+~ ratio^2: 9 % at the limit (4 % in the loop-closure regime at 0.2), and the model goes unstable
+near ratio 1."""
+
+CARDAN_ANGLE_LIMIT = np.deg2rad(80.0)
+"""Largest |theta_2| of a two-axis (Cardan) finite hinge: at 90 deg the sequence is singular
+(gimbal lock) and the hinge moments of the second axis become ill-defined."""
+
+
+def energy_floor_status(kinetic, H_N, I_max, rtol: float = 1e-9):
+    """Failure ("energy") if the kinetic energy drops below |H_N|^2 / (2 I_max) anywhere.
+
+    For any system of masses, T = H^T I^-1 H / 2 + T_rel >= |H|^2 / (2 I_max) with I the
+    inertia tensor of the *instantaneous* configuration about the CoM (the rigid-rotation part
+    minimises T at fixed H), so a run below it is numerically broken. ``rtol`` covers round-off.
+
+    Returns
+    -------
+    None or (status, message)
+    """
+    T = np.asarray(kinetic, dtype=float)
+    floor = np.einsum("ij,ij->i", H_N, H_N) / (2.0 * np.asarray(I_max, dtype=float))
+    short = (floor - T) / floor
+    i = int(np.argmax(short))
+    if not np.all(np.isfinite(short)) or short[i] > rtol:
+        return "energy", (f"kinetic energy {T[i]:.6e} J at save {i} is below |H_N|^2/(2 I_max) = {floor[i]:.6e} J "
+                          f"(I_max {I_max[i]:.6e} kg m^2 of the instantaneous configuration): impossible for "
+                          f"that |H_N|; the integration is broken (reduce dt, or use hinge='finite')")
+    return None
+
+
+def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
+                    first_elastic: float | None = None, n_hinge=None):
+    """Status "validity" (with the limit and the remedy) for a run outside its model's range.
+
+    Parameters
+    ----------
+    hinge : {"modal", "finite"}
+    omega_B : (n, 3) bus angular velocity [rad/s]
+    hinge_angles : (n, n_h) [rad]
+    hinge_frequency : float
+        Lowest appendage-on-hinge frequency [rad/s] (``ReducedSatellite.first_appendage_frequency``).
+    first_elastic : float, optional
+        Lowest clamped-root elastic frequency of the finite layout [rad/s] (inf: all rigid).
+    n_hinge : sequence of int, optional
+        Hinge axes per appendage (finite layout), to find the second Cardan angles.
+
+    Returns
+    -------
+    None or ("validity", message)
+
+    Notes
+    -----
+    modal: max |theta| <= MODAL_ANGLE_LIMIT and max |omega| / hinge_frequency <= MODAL_SPIN_RATIO_LIMIT;
+    finite: max |omega| / first_elastic <= FINITE_SPIN_RATIO_LIMIT (the panel's own modes carry no
+    geometric stiffness) and |theta_2| <= CARDAN_ANGLE_LIMIT.
+    """
+    w = float(np.max(np.linalg.norm(np.asarray(omega_B, dtype=float), axis=1)))
+    u = np.asarray(hinge_angles, dtype=float)
+    umax = float(np.max(np.abs(u))) if u.size else 0.0
+    if hinge == "modal":
+        if umax > MODAL_ANGLE_LIMIT:
+            return "validity", (f"hinge angle max |theta| = {umax:.3g} rad exceeds the modal (linearised) hinge's "
+                                f"limit {MODAL_ANGLE_LIMIT} rad (its kinematics err by theta^2 > 1 % in energy): "
+                                f"use FlexibleSettings(hinge='finite')")
+        ratio = w / hinge_frequency
+        if ratio > MODAL_SPIN_RATIO_LIMIT:
+            return "validity", (f"spin / hinge frequency = {w:.4g} / {hinge_frequency:.4g} rad/s = {ratio:.3g} exceeds "
+                                f"the modal hinge's limit {MODAL_SPIN_RATIO_LIMIT} (no centrifugal stiffening: "
+                                f"the hinge stiffness is off by ~ratio^2): use FlexibleSettings(hinge='finite')")
+        return None
+    if first_elastic is not None and np.isfinite(first_elastic):
+        ratio = w / first_elastic
+        if ratio > FINITE_SPIN_RATIO_LIMIT:
+            return "validity", (f"spin / first elastic mode = {w:.4g} / {first_elastic:.4g} rad/s = {ratio:.3g} "
+                                f"exceeds the finite hinge layout's limit {FINITE_SPIN_RATIO_LIMIT} (the appendages' "
+                                f"elastic modes carry no geometric stiffening, error ~ratio^2): stiffen or keep more "
+                                f"of the structure rigid, or lower the spin")
+    if n_hinge is not None and u.size:
+        cols, c = [], 0
+        for n in n_hinge:
+            if n == 2:
+                cols.append(c + 1)
+            c += n
+        if cols:
+            t2 = float(np.max(np.abs(u[:, cols])))
+            if t2 > CARDAN_ANGLE_LIMIT:
+                return "validity", (f"second Cardan hinge angle max |theta_2| = {np.rad2deg(t2):.1f} deg exceeds "
+                                    f"{np.rad2deg(CARDAN_ANGLE_LIMIT):.0f} deg (gimbal lock at 90 deg): the two-axis "
+                                    f"hinge sequence is singular there")
+    return None
 
 
 def bank_is_dissipative(bank) -> bool:

@@ -7,11 +7,14 @@ from dataclasses import dataclass
 
 from spinevo.errors import check
 
-__all__ = ["FlexibleSettings", "SOLVERS"]
+__all__ = ["FlexibleSettings", "SOLVERS", "HINGES"]
 
 SOLVERS = ("GA", "RK44", "RK67")
 """GA: implicit generalized-alpha (production); RK44/RK67: explicit Lie-group Runge–Kutta
 (reference runs; the step must resolve the highest retained mode)."""
+
+HINGES = ("modal", "finite")
+"""Hinge layouts: linearised Craig–Bampton hinge on a shared node, or finite-rotation joints."""
 
 
 @dataclass(frozen=True)
@@ -54,6 +57,15 @@ class FlexibleSettings:
     step_reduction : bool
         Let GA halve a step (down to dt/64) where Newton fails instead of failing the run
         (needed for very sharp yielding, u_y << hinge angle, at large dt).
+    hinge : {"modal", "finite"}
+        Hinge layout. "modal" (default, faster): appendages share the bus node and the hinge
+        angles are linearised Craig–Bampton coordinates (:mod:`spinevo.flexible.model`); valid at
+        small angles and spin well below the hinge frequency (the run is guarded, status
+        "validity" outside). "finite": every appendage on its own node, joined by a revolute or
+        Cardan joint, exact at any hinge angle (:mod:`spinevo.flexible.finite`). The joints are
+        constraints: "finite" needs ``solver="GA"``, which it runs as the trapezoidal (Newmark
+        beta = 1/4, gamma = 1/2) scheme with index-2 constraints, free of numerical damping, so
+        ``spectral_radius`` must stay 1.0.
     """
 
     solver: str = "GA"
@@ -66,6 +78,7 @@ class FlexibleSettings:
     joint_callback: str = "symbolic"
     newton_tolerance: float = 1e-10
     step_reduction: bool = True
+    hinge: str = "modal"
 
     def __post_init__(self) -> None:
         check(self.solver in SOLVERS, "FlexibleSettings.solver", self.solver, f"one of {SOLVERS}")
@@ -76,5 +89,12 @@ class FlexibleSettings:
                   f"FlexibleSettings.{name}", v, "a finite number > 0")
         check(isinstance(self.spectral_radius, (int, float)) and 0.0 <= self.spectral_radius <= 1.0,
               "FlexibleSettings.spectral_radius", self.spectral_radius, "a number in [0, 1]")
+        check(self.hinge in HINGES, "FlexibleSettings.hinge", self.hinge, f"one of {HINGES}")
+        if self.hinge == "finite":
+            check(self.solver == "GA", "FlexibleSettings.solver", self.solver,
+                  "'GA' with hinge='finite' (its joints are algebraic constraints, which the explicit "
+                  "RK44/RK67 solvers cannot integrate; use hinge='modal' for an explicit reference run)")
+            check(self.spectral_radius == 1.0, "FlexibleSettings.spectral_radius", self.spectral_radius,
+                  "1.0 with hinge='finite' (it integrates with the undamped trapezoidal scheme)")
         check(self.joint_callback in ("symbolic", "python"), "FlexibleSettings.joint_callback",
               self.joint_callback, "'symbolic' or 'python'")

@@ -1,0 +1,310 @@
+"""Finite-rotation hinge layout of the free-floating Exudyn model (``hinge="finite"``).
+
+Layout: the bus is an ``ObjectRigidBody`` on its own ``NodeRigidBodyRotVecLG``; every
+appendage k has its **own** RotVecLG node, the origin of its floating frame P_k, placed at the
+hinge point and rotating with the hinge (frames and bases: :mod:`spinevo.appendage.finite`). A
+flexible appendage is an ``ObjectFFRFreducedOrder`` on that node carrying only its
+fixed-interface (clamped-root) elastic modes; a rigid one an ``ObjectRigidBody`` with the point
+cloud's mass properties. The appendage is joined to the bus at the hinge point by an
+``ObjectJointGeneric`` between a bus marker in the joint frame J (x = first hinge axis, y =
+second, fixed in the bus) and the appendage node; it locks the three relative translations and
+
+* 1 hinge axis: the relative rotations about J's y and z (a revolute joint about x);
+* 2 hinge axes: the relative rotation that would break the **Cardan sequence**
+  ``R_J = Rx(theta_1) Ry(theta_2)`` — first axis fixed in the bus, second carried by the first
+  rotation (Exudyn's universal-joint constraint e_x(bus) . e_y(appendage) = 0).
+
+The hinge angles are therefore exact at any angle (|theta_2| < 90 deg: the Cardan gimbal
+limit). The hinge moments (elastic k, viscous c, Bouc–Wen with the exact n = 1 increment from
+the committed state of :class:`spinevo.flexible.joints.HingeBank`) act through an
+``ObjectConnectorRigidBodySpringDamper`` on the same two markers whose spring-torque user
+function is an ``exudyn.symbolic`` expression (the fast path; a Python callback is the
+alternative): see :func:`spinevo.flexible.joints.cardan_torque_function`.
+
+Solver. The joints are algebraic constraints, so this layout needs Exudyn's implicit
+generalized-alpha solver; the explicit Lie-group RK44/RK67 (which integrate ODE2 systems without
+such constraints) are refused by :func:`run_flexible` with a clear error.
+
+Stiffening. With the hinge rotation exact, the centrifugal stiffening of the rigid-panel-on-hinge
+motion (effective hinge stiffness k + J (w_z^2 - w_x^2) rather than the linear model's
+k - J (w_x^2 + w_y^2), Kane, Ryan & Banerjee 1987) is in the kinematics. The appendage's *own*
+elastic modes stay linear in P_k: no geometric stiffness of the panel's bending under the
+centrifugal preload. That term changes the first elastic frequency by ~ (spin / first elastic
+mode)^2 relative, so rather than adding a preload-dependent geometric stiffness (which would need
+the preload of a state that changes along a tumble), the run is guarded: a run whose largest
+body rate exceeds ``FINITE_SPIN_RATIO_LIMIT`` times the first clamped-root elastic frequency
+gets status "validity" (:mod:`spinevo.flexible.run`). Below that limit the neglected stiffening
+is < 1 % of the elastic mode's stiffness.
+
+References
+----------
+.. [1] T. R. Kane, R. R. Ryan, A. K. Banerjee, "Dynamics of a cantilever beam attached to a moving
+   base", J. Guidance, Control, and Dynamics 10(2), 139–151, 1987.
+"""
+
+from __future__ import annotations
+
+import exudyn as exu
+import numpy as np
+from exudyn.itemInterface import (
+    MarkerBodyRigid,
+    MarkerNodeRigid,
+    NodeGenericODE2,
+    ObjectConnectorRigidBodySpringDamper,
+    ObjectFFRFreducedOrder,
+    ObjectJointGeneric,
+    ObjectRigidBody,
+    VObjectConnectorRigidBodySpringDamper,
+    VObjectFFRFreducedOrder,
+    VObjectJointGeneric,
+    VObjectRigidBody,
+)
+from exudyn.rigidBodyUtilities import GetRigidBodyNode, HomogeneousTransformation, RigidBodyInertia
+
+from spinevo.appendage.finite import (
+    FiniteSatellite,
+    cardan_angles,
+    cardan_matrix,
+    cardan_rates,
+    finite_layout,
+    finite_state_invariants,
+)
+from spinevo.appendage.model import ReducedSatellite
+from spinevo.appendage.pointcloud import ffrf_invariants
+from spinevo.errors import check
+from spinevo.flexible.joints import HingeBank, HingeSpec, cardan_torque_function, check_bouc_wen_for_solver
+
+__all__ = ["FiniteExudynSystem", "build_finite_system", "FINITE_SPIN_RATIO_LIMIT"]
+
+FINITE_SPIN_RATIO_LIMIT = 0.1
+"""Largest body rate / first clamped-root elastic frequency of the finite layout: the neglected
+geometric (centrifugal) stiffening of the panel's own modes is ~ ratio^2 of their stiffness,
+1 % at 0.1."""
+
+
+def _matrix_container(A: np.ndarray):
+    mc = exu.MatrixContainer()
+    mc.SetWithDenseMatrix(np.asarray(A, dtype=float), useDenseMatrix=True)
+    return mc
+
+
+def _rel_rate_J(theta: np.ndarray, thetad: np.ndarray) -> np.ndarray:
+    """Relative angular velocity in J from hinge angles and rates (inverse of ``cardan_rates``)."""
+    w = np.array([thetad[0], 0.0, 0.0])
+    if theta.size > 1:
+        w = w + cardan_matrix(theta[:1]) @ np.array([0.0, thetad[1], 0.0])
+    return w
+
+
+class FiniteExudynSystem:
+    """An assembled finite-hinge Exudyn system and the handles to read it.
+
+    Attributes
+    ----------
+    SC, mbs : Exudyn system container and main system.
+    finite : FiniteSatellite
+    reduced : ReducedSatellite
+    n_bus, o_bus : int
+        Bus node and object.
+    n_app, o_app : tuple of int
+        Rigid node and body (FFRF or rigid) of each appendage.
+    n_mod : tuple of int or None
+        Elastic-coordinate node of each appendage (None for a rigid one).
+    bank : HingeBank
+    hinge_index : tuple of (int, int)
+        (appendage, axis) of each hinge in ``bank.specs`` order.
+    o_conn : tuple of int
+        Hinge-moment connector of each appendage (its ``Rotation`` output: the Cardan angles).
+    """
+
+    def __init__(self, SC, mbs, finite, n_bus, o_bus, n_app, o_app, n_mod, bank, hinge_index):
+        self.SC = SC
+        self.mbs = mbs
+        self.finite = finite
+        self.reduced = finite.reduced
+        self.n_bus = n_bus
+        self.o_bus = o_bus
+        self.n_app = tuple(n_app)
+        self.o_app = tuple(o_app)
+        self.n_mod = tuple(n_mod)
+        self.bank = bank
+        self.hinge_index = tuple(hinge_index)
+
+    def _node(self, n):
+        OV = exu.OutputVariableType
+        g = self.mbs.GetNodeOutput
+        return (np.asarray(g(n, OV.Position)), np.asarray(g(n, OV.RotationMatrix)).reshape(3, 3),
+                np.asarray(g(n, OV.Velocity)), np.asarray(g(n, OV.AngularVelocityLocal)))
+
+    def read_state(self):
+        """(bus_state, panel_states, thetas, thetads) of the current configuration.
+
+        ``bus_state`` = (p, R, v, w_S); ``panel_states[k]`` = (p, R, v, w_P, q, qd) with the
+        elastic coordinates; ``thetas[k]``/``thetads[k]`` the hinge angles and rates.
+        """
+        OV = exu.OutputVariableType
+        bus = self._node(self.n_bus)
+        Rb, wb = bus[1], bus[3]
+        panels, th, thd = [], [], []
+        for fa, n, nm in zip(self.finite.appendages, self.n_app, self.n_mod):
+            p, R, v, w = self._node(n)
+            if nm is None:
+                q = qd = np.zeros(0)
+            else:
+                q = np.atleast_1d(np.asarray(self.mbs.GetNodeOutput(nm, OV.Coordinates), dtype=float))
+                qd = np.atleast_1d(np.asarray(self.mbs.GetNodeOutput(nm, OV.Coordinates_t), dtype=float))
+            panels.append((p, R, v, w, q, qd))
+            R_J = fa.C.T @ Rb.T @ R
+            t = cardan_angles(R_J, fa.n_hinge)
+            w_rel = fa.C.T @ (Rb.T @ (R @ w) - wb)
+            th.append(t)
+            thd.append(cardan_rates(t, w_rel, fa.n_hinge))
+        return bus, panels, th, thd
+
+    def invariants(self):
+        """(T, H_N, reduced coordinates per appendage [theta, q], rates, hinge u, hinge u')."""
+        bus, panels, th, thd = self.read_state()
+        T, H, _, _ = finite_state_invariants(self.finite, bus, panels)
+        qs = [np.concatenate([t, ps[4]]) for t, ps in zip(th, panels)]
+        qds = [np.concatenate([t, ps[5]]) for t, ps in zip(thd, panels)]
+        u = np.array([th[a][j] for a, j in self.hinge_index])
+        ud = np.array([thd[a][j] for a, j in self.hinge_index])
+        return T, H, qs, qds, u, ud
+
+    def elastic_energy(self, qs) -> float:
+        """Modal strain energy of the elastic coordinates [J] (``qs`` as from :meth:`invariants`)."""
+        return sum(0.5 * float(q[fa.n_hinge:] @ fa.K_el @ q[fa.n_hinge:])
+                   for fa, q in zip(self.finite.appendages, qs))
+
+
+def build_finite_system(reduced: ReducedSatellite, omega_S, R_NS, joint_callback: str = "symbolic",
+                        q0=None, qd0=None, z0=None, finite: FiniteSatellite | None = None) -> FiniteExudynSystem:
+    """Assemble the free-floating system with finite-rotation hinges.
+
+    Parameters
+    ----------
+    reduced : ReducedSatellite
+    omega_S : (3,)
+        Initial angular velocity of the bus in S [rad/s]; the appendages rotate with it plus
+        their initial hinge rates.
+    R_NS : (3, 3)
+        Initial bus attitude, ``v_N = R_NS v_S``.
+    joint_callback : {"symbolic", "python"}
+    q0, qd0 : sequence of ndarray, optional
+        Per appendage, the same layout as the modal model's reduced coordinates: the n_h
+        hinge angles (here the exact Cardan angles) [rad], then the fixed-interface modal
+        coordinates; and their rates. Default 0.
+    z0 : sequence of float, optional
+        Initial Bouc–Wen states per hinge axis.
+    finite : FiniteSatellite, optional
+        :func:`spinevo.appendage.finite.finite_layout` of ``reduced`` (computed if None).
+
+    Notes
+    -----
+    The system's centre of mass is placed at the inertial origin and its total linear
+    momentum is zero (the initial node velocities are shifted by the CoM velocity, which
+    changes no angular rate and no hinge rate).
+    """
+    finite = finite_layout(reduced) if finite is None else finite
+    structure = reduced.structure
+    omega_S = np.asarray(omega_S, dtype=float)
+    R_NS = np.asarray(R_NS, dtype=float)
+    omega_N = R_NS @ omega_S
+    n_app = len(finite.appendages)
+    thetas, thetads, qe, qde = [], [], [], []
+    for k, fa in enumerate(finite.appendages):
+        n_r = fa.n_hinge + fa.n_el
+        qk = np.zeros(n_r) if q0 is None else np.asarray(q0[k], dtype=float)
+        qdk = np.zeros(n_r) if qd0 is None else np.asarray(qd0[k], dtype=float)
+        check(qk.shape == (n_r,) and qdk.shape == (n_r,), f"q0/qd0[{k}]", (qk.shape, qdk.shape), f"shape ({n_r},)")
+        if fa.n_hinge == 2:
+            check(abs(qk[1]) < 0.5 * np.pi, f"q0[{k}][1]", float(qk[1]),
+                  "a second Cardan angle with |theta_2| < 90 deg (gimbal limit)")
+        thetas.append(qk[:fa.n_hinge])
+        thetads.append(qdk[:fa.n_hinge])
+        qe.append(qk[fa.n_hinge:])
+        qde.append(qdk[fa.n_hinge:])
+    # initial node states with the bus node at the origin, then shift to CoM = 0, P = 0
+    R_NP = [R_NS @ fa.C @ cardan_matrix(t) for fa, t in zip(finite.appendages, thetas)]
+    w_P = [Rk.T @ (omega_N + R_NS @ fa.C @ _rel_rate_J(t, td))
+           for fa, t, td, Rk in zip(finite.appendages, thetas, thetads, R_NP)]
+    p_P = [R_NS @ fa.hinge for fa in finite.appendages]
+
+    def states(pb):
+        bus = (pb, R_NS, np.cross(omega_N, pb), omega_S)
+        panels = [(pb + p, Rk, np.cross(omega_N, pb + p), w, q, qd)
+                  for p, Rk, w, q, qd in zip(p_P, R_NP, w_P, qe, qde)]
+        return bus, panels
+
+    _, _, r_cm, _ = finite_state_invariants(finite, *states(np.zeros(3)))
+    pb = -r_cm
+    _, _, _, v_cm = finite_state_invariants(finite, *states(pb))
+
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    n_bus = mbs.AddNode(GetRigidBodyNode(exu.NodeType.RotationRotationVector, position=list(pb),
+                                         velocity=list(np.cross(omega_N, pb) - v_cm), rotationMatrix=R_NS,
+                                         angularVelocity=list(omega_N)))
+    bus = structure.bus
+    rbi = RigidBodyInertia(mass=bus.mass, inertiaTensor=bus.inertia, com=bus.center, inertiaTensorAtCOM=True)
+    o_bus = mbs.AddObject(ObjectRigidBody(nodeNumber=n_bus, mass=bus.mass, inertia=list(rbi.GetInertia6D()),
+                                          centerOfMass=list(bus.center), visualization=VObjectRigidBody(show=False)))
+    specs, index, nodes, objs, mods, app_hinges = [], [], [], [], [], []
+    for k, (app, fa) in enumerate(zip(structure.appendages, finite.appendages)):
+        pk = pb + p_P[k]
+        nk = mbs.AddNode(GetRigidBodyNode(exu.NodeType.RotationRotationVector, position=list(pk),
+                                          velocity=list(np.cross(omega_N, pk) - v_cm), rotationMatrix=R_NP[k],
+                                          angularVelocity=list(R_NP[k] @ w_P[k])))
+        if fa.n_el == 0:
+            rbi = RigidBodyInertia(mass=fa.mass, inertiaTensor=fa.inertia_about_com(), com=fa.center_of_mass,
+                                   inertiaTensorAtCOM=True)
+            ok = mbs.AddObject(ObjectRigidBody(nodeNumber=nk, mass=fa.mass, inertia=list(rbi.GetInertia6D()),
+                                               centerOfMass=list(fa.center_of_mass),
+                                               visualization=VObjectRigidBody(show=False)))
+            nm = None
+        else:
+            nm = mbs.AddNode(NodeGenericODE2(numberOfODE2Coordinates=fa.n_el, referenceCoordinates=[0.0] * fa.n_el,
+                                             initialCoordinates=list(qe[k]), initialCoordinates_t=list(qde[k])))
+            inv = ffrf_invariants(fa.positions, fa.masses, fa.Psi)
+            ok = mbs.AddObject(ObjectFFRFreducedOrder(
+                nodeNumbers=[nk, nm], massMatrixReduced=_matrix_container(fa.M_el),
+                stiffnessMatrixReduced=_matrix_container(fa.K_el), dampingMatrixReduced=[],
+                modeBasis=fa.Psi, referencePositions=inv["referencePositions"], mass=inv["mass"],
+                inertia=inv["inertia"], centerOfMass=inv["centerOfMass"],
+                mPsiTildePsi=inv["mPsiTildePsi"], mPsiTildePsiTilde=inv["mPsiTildePsiTilde"],
+                mPhitTPsi=inv["mPhitTPsi"], mPhitTPsiTilde=inv["mPhitTPsiTilde"],
+                mXRefTildePsi=inv["mXRefTildePsi"], mXRefTildePsiTilde=inv["mXRefTildePsiTilde"],
+                computeFFRFterms=True, visualization=VObjectFFRFreducedOrder(show=False)))
+        nodes.append(nk)
+        objs.append(ok)
+        mods.append(nm)
+        bw = app.joint.bouc_wen
+        if bw is not None:
+            check_bouc_wen_for_solver(bw, f"appendages[{k}].joint")
+        hs = []
+        for j in range(fa.n_hinge):
+            hs.append(len(specs))
+            specs.append(HingeSpec(appendage=k, axis=j, node=nk, k_el=app.joint.elastic_stiffness,
+                                   c=app.joint.c, bw=bw))
+            index.append((k, j))
+        app_hinges.append(hs)
+    bank = HingeBank(specs, z0=z0)
+    bank.set_initial(np.array([thetas[a][j] for a, j in index]), np.array([thetads[a][j] for a, j in index]))
+    o_conn, conns = [], []
+    for k, fa in enumerate(finite.appendages):
+        m_bus = mbs.AddMarker(MarkerBodyRigid(bodyNumber=o_bus, localHT=HomogeneousTransformation(fa.C, fa.hinge)))
+        m_app = mbs.AddMarker(MarkerNodeRigid(nodeNumber=nodes[k]))
+        locked = [1, 1, 1, 0, 1, 1] if fa.n_hinge == 1 else [1, 1, 1, 0, 0, 1]
+        mbs.AddObject(ObjectJointGeneric(markerNumbers=[m_bus, m_app], constrainedAxes=locked,
+                                         visualization=VObjectJointGeneric(show=False)))
+        uf = cardan_torque_function(bank, mbs, app_hinges[k], joint_callback)
+        conns.append(uf)
+        o_conn.append(mbs.AddObject(ObjectConnectorRigidBodySpringDamper(
+            markerNumbers=[m_bus, m_app], springForceTorqueUserFunction=uf,
+            visualization=VObjectConnectorRigidBodySpringDamper(show=False))))
+    mbs.Assemble()
+    sysobj = FiniteExudynSystem(SC, mbs, finite, n_bus, o_bus, nodes, objs, mods, bank, index)
+    sysobj.o_conn = tuple(o_conn)
+    sysobj._user_functions = conns  # keep the user functions alive with the system
+    check(n_app == len(nodes), "appendages", n_app, "one node per appendage")
+    return sysobj
