@@ -161,9 +161,11 @@ class FiniteExudynSystem:
             thd.append(cardan_rates(t, w_rel, fa.n_hinge))
         return bus, panels, th, thd
 
-    def invariants(self):
-        """(T, H_N, reduced coordinates per appendage [theta, q], rates, hinge u, hinge u')."""
-        bus, panels, th, thd = self.read_state()
+    def invariants(self, state=None):
+        """(T, H_N, reduced coordinates per appendage [theta, q], rates, hinge u, hinge u').
+
+        ``state``: the output of :meth:`read_state` (read now if None)."""
+        bus, panels, th, thd = self.read_state() if state is None else state
         T, H, _, _ = finite_state_invariants(self.finite, bus, panels)
         qs = [np.concatenate([t, ps[4]]) for t, ps in zip(th, panels)]
         qds = [np.concatenate([t, ps[5]]) for t, ps in zip(thd, panels)]

@@ -31,7 +31,7 @@ def spinevo_case(k, c, axes):
     return SatelliteStructure(bus, (app,))
 
 
-def both(k, c, axes, scale, theta0, t_end, dt, n_save):
+def both(k, c, axes, scale, theta0, t_end, dt, n_save, **settings):
     s = spinevo_case(k, c, axes)
     red = reduce_satellite(s)
     fa = finite_layout(red).appendages[0]
@@ -43,7 +43,7 @@ def both(k, c, axes, scale, theta0, t_end, dt, n_save):
     w = scale * W_TUMBLE
     _, dcm_BS = s.principal_inertia()
     th0 = np.asarray(theta0, dtype=float)
-    run = run_flexible(red, dcm_BS @ w, t_end=t_end, settings=FlexibleSettings(hinge="finite", dt=dt),
+    run = run_flexible(red, dcm_BS @ w, t_end=t_end, settings=FlexibleSettings(hinge="finite", dt=dt, **settings),
                        initial={"q": [th0], "qd": [np.zeros(th0.size)]}, save_every=t_end / n_save)
     ref = href.simulate(ref_sys, run.t, w, th0, np.zeros(th0.size))
     assert run.ok, run.message
@@ -105,7 +105,12 @@ def test_cardan_hinge_matches_reference_with_momentum_conserved():
 @pytest.mark.parametrize("axes,theta0", [(("y",), [0.5]), (("y", "z"), [0.5, -0.4])], ids=["revolute", "cardan"])
 @pytest.mark.parametrize("scale", [1.0, 0.2], ids=["spin-faster-than-hinge", "spin-slower-than-hinge"])
 def test_long_relaxation_matches_reference(axes, theta0, scale):
-    """3000-s relaxations: energy history and times to 50 % / 90 % of the relaxation within 1 %."""
-    _, run, ref = both(k=0.5, c=1.0, axes=axes, scale=scale, theta0=theta0, t_end=3000.0, dt=0.05, n_save=3000)
+    """3000-s relaxations: energy history and times to 50 % / 90 % of the relaxation within 1 %.
+
+    ledger_tolerance 1e-4 E(0): over 3000 s at dt = 0.05 s the trapezoidal energy error reaches
+    1.5e-5 E(0) (Cardan, fast spin), 3e-4 of the energy dissipated; the run's bound relative to
+    the dissipation (5 %, the one that polices E_visc) stays in force."""
+    _, run, ref = both(k=0.5, c=1.0, axes=axes, scale=scale, theta0=theta0, t_end=3000.0, dt=0.05, n_save=3000,
+                       ledger_tolerance=1e-4)
     compare(run, ref, tol=1e-2)
     assert run.momentum_drift() <= 1e-4
