@@ -13,6 +13,13 @@ asymmetric model. Rows:
   dissipated energy E_diss over the period (1, 2, 3 modes RK44; 6 modes GA at
   Newton tolerance 1e-10, full run only) against the reference RK44, 3 modes, dt = 0.025 s.
 
+Hinge layouts side by side (issue 11): the GOES-like period at GA dt = 0.05 s, 6 modes, with the
+modal (linearised, shared-node) hinge and the finite-rotation hinge (``hinge="finite"``: own node
+per appendage, revolute/Cardan joint), and the issue's hub + soft-hinged plate case (500-kg hub,
+50-kg rigid 2 m x 1 m plate, k = 0.5 N m/rad, spin 0.32 rad/s, faster than the hinge) for 600 s,
+where the modal hinge leaves its validity range (status "validity") and the finite one holds.
+Each row: wall time, x real time, status, ledger / E_diss, E_diss.
+
 Verdict (issue 3 target: one 600-s period of the GOES-like satellite in <= 2 s wall with the
 energy ledger closing): a setting meets it only if its wall time is <= 2 s AND
 max_t |ledger| <= 5 % of the energy it dissipated (``FlexibleSettings.dissipation_tolerance``,
@@ -34,7 +41,9 @@ from spinevo.appendage.quasistatic import quasi_static_initial
 from spinevo.flexible import FlexibleSettings, run_flexible
 from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.goes import goes_like_satellite
-from spinevo.structure.satellite import JointLaw, seed_satellite
+from spinevo.structure.frame import Frame
+from spinevo.structure.material import Material, Section
+from spinevo.structure.satellite import Appendage, Bus, JointLaw, SatelliteStructure, seed_satellite
 
 AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
 GOES_BW = BoucWen.seed(5.0, k=2000.0, u_y=1e-5)
@@ -72,6 +81,35 @@ def _callbacks(label, structure, omega_B, t_end, dt, repeats):
         _row(f"{label} GA {cb} dt={dt}", out[cb], t_end)
     print(f"{label} python/symbolic wall ratio = {out['python'].wall_time / out['symbolic'].wall_time:.2f}",
           flush=True)
+    return out
+
+
+def hub_and_plate(k: float = 0.5, c: float = 1.0) -> SatelliteStructure:
+    """Issue 11's case: 500-kg box hub (1 x 1.2 x 0.8 m), 50-kg rigid 2 m x 1 m plate hinged about y
+    at the hub's +x face (one beam of a 1 m x 0.02 m section, density 1250 kg/m^3)."""
+    nodes = np.column_stack([0.5 + np.linspace(0.0, 2.0, 3), np.zeros(3), np.zeros(3)])
+    el = np.column_stack([np.arange(2), np.arange(1, 3)])
+    plate = Frame(nodes, el, Material(E=70e9, G=28e9, rho=50.0 / 0.04), Section(width=1.0, thickness=0.02))
+    J = 500.0 / 12.0 * np.diag([1.2**2 + 0.8**2, 1.0 + 0.8**2, 1.0 + 1.2**2])
+    return SatelliteStructure(Bus(500.0, J, half_extents=(0.5, 0.6, 0.4)),
+                              (Appendage(plate, 0, JointLaw(k=k, c=c), ("y",), rigid=True),))
+
+
+def _hinge_layouts(cases, w_goes, t_goes, repeats):
+    """Modal and finite-rotation hinge rows side by side (GOES-like period; hub + soft plate)."""
+    out = {}
+    red, init = cases[6]
+    for hinge in ("modal", "finite"):
+        out[("goes", hinge)] = r = _best(red, w_goes, t_goes, FlexibleSettings(hinge=hinge, dt=0.05,
+                                                                               newton_tolerance=1e-8), init, repeats)
+        _row(f"GOES-like GA 6 modes dt=0.05 {hinge}", r, t_goes)
+    s = hub_and_plate()
+    red = reduce_satellite(s)
+    _, dcm_BS = s.principal_inertia()
+    w = dcm_BS @ np.array([0.05, 0.1, 0.3])
+    for hinge in ("modal", "finite"):
+        out[("plate", hinge)] = r = _best(red, w, 600.0, FlexibleSettings(hinge=hinge, dt=0.05), None, repeats)
+        _row(f"hub+plate k=0.5 GA dt=0.05 {hinge}", r, 600.0)
     return out
 
 
@@ -114,6 +152,7 @@ def main(quick: bool = False) -> dict:
                                                           settings=FlexibleSettings(dt=0.05, newton_tolerance=1e-10))
         _row("GOES-like GA 6 modes dt=0.05 tol=1e-10", r, t_goes)
     results["goes"] = runs
+    results["hinge_layouts"] = _hinge_layouts(cases, w_goes, t_goes, repeats)
     E_ref = ref.E_diss[-1]
     candidates = [(6, results["callbacks_goes"]["symbolic"]), (6, runs[("GA", 6, 0.1)]),
                   (6, runs[("GA", 6, 0.05)]), (3, runs[("RK44", 3, 0.05)]), (2, runs[("RK44", 2, 0.05)]),

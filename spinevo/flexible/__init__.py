@@ -5,11 +5,13 @@ The model without a clock (reduction, quasi-static response, steady spin, invari
 
     FlexibleSettings                                        (settings.py)
     run_flexible, FlexibleRun                               (run.py)
-    build_system, ExudynSystem                              (model.py)
+    build_system, ExudynSystem                              (model.py: modal hinge layout)
+    build_finite_system, FiniteExudynSystem                 (finite.py: finite-rotation hinge layout)
     dissipated_power                                        (power.py: the direct-run estimate)
     prescribed_hinge_cycles                                 (prescribed.py)
 """
 
+from spinevo.flexible.finite import FiniteExudynSystem, build_finite_system
 from spinevo.flexible.model import ExudynSystem, build_system
 from spinevo.flexible.power import dissipated_power
 from spinevo.flexible.prescribed import prescribed_hinge_cycles
@@ -17,4 +19,4 @@ from spinevo.flexible.run import FlexibleRun, run_flexible
 from spinevo.flexible.settings import FlexibleSettings
 
 __all__ = ["FlexibleSettings", "FlexibleRun", "run_flexible", "ExudynSystem",
-           "build_system", "dissipated_power", "prescribed_hinge_cycles"]
+           "build_system", "FiniteExudynSystem", "build_finite_system", "dissipated_power", "prescribed_hinge_cycles"]

@@ -36,6 +36,12 @@ body rate exceeds ``FINITE_SPIN_RATIO_LIMIT`` times the first clamped-root elast
 gets status "validity" (:mod:`spinevo.flexible.run`). Below that limit the neglected stiffening
 is < 1 % of the elastic mode's stiffness.
 
+Sharp yielding. The hinge angle is read from two constraint-coupled node rotations; their Newton
+noise drives spurious micro-loops in a sharply yielding Bouc–Wen law (GOES-like hinge, u_y = 1e-5
+rad: E_diss 1.6–3.4x the modal RK44 reference), so runs with u_y < ``FINITE_MIN_YIELD`` get status
+"validity" (:mod:`spinevo.flexible.run`); such hinges at small angle and slow spin belong to the
+modal layout.
+
 References
 ----------
 .. [1] T. R. Kane, R. R. Ryan, A. K. Banerjee, "Dynamics of a cantilever beam attached to a moving

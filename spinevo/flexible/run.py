@@ -13,7 +13,19 @@ message names the bound that failed.
 
 H_N and the kinetic energy are computed from the state through the same point cloud that
 defines the FFRF bodies (sum of m_i r_i x v_i), so they are the model's exact invariants;
-Exudyn's own ``KineticEnergy`` output is an independent check (tests).
+Exudyn's own ``KineticEnergy`` output is an independent check (tests). Both hinge layouts
+(``FlexibleSettings.hinge``: "modal", :mod:`spinevo.flexible.model`; "finite",
+:mod:`spinevo.flexible.finite`) report the same quantities with the same meaning: in the finite
+layout they come from every appendage node's state, the hinge angles are the exact (Cardan)
+joint angles and ``modal[k]`` lists the hinge angles then the fixed-interface coordinates, as in
+the modal layout.
+
+Guards. A run whose kinetic energy drops below |H_N|^2 / (2 I_max) (I_max of the instantaneous
+configuration) fails with status "energy". A run outside its layout's validity range gets status
+"validity" with a message naming the limit and the remedy: the modal hinge beyond
+``MODAL_ANGLE_LIMIT`` or ``MODAL_SPIN_RATIO_LIMIT`` (use ``hinge="finite"``), the finite layout
+beyond ``spinevo.flexible.finite.FINITE_SPIN_RATIO_LIMIT`` (spin / first clamped-root elastic
+mode) or ``CARDAN_ANGLE_LIMIT``.
 """
 
 from __future__ import annotations
@@ -34,7 +46,7 @@ from spinevo.flexible.settings import FlexibleSettings
 from spinevo.rotations import from_exudyn_rotation_matrix, to_exudyn_rotation_matrix
 
 __all__ = ["FlexibleRun", "run_flexible", "mechanical_energy", "ledger_status", "energy_floor_status",
-           "validity_status", "MODAL_ANGLE_LIMIT", "MODAL_SPIN_RATIO_LIMIT", "CARDAN_ANGLE_LIMIT"]
+           "validity_status", "FINITE_MIN_YIELD", "MODAL_ANGLE_LIMIT", "MODAL_SPIN_RATIO_LIMIT", "CARDAN_ANGLE_LIMIT"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -355,9 +367,11 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
     if status in ("ok", "ledger", "momentum"):
         # outside its validity range a model's ledger or momentum failure is a symptom: name the limit
         first_elastic = system.finite.first_elastic_frequency if finite else None
+        yields = [s.bw.u_y for s in bank.specs if s.bw is not None]
         guard = validity_status(settings.hinge, run["omega_B"], run["hinge_angles"],
                                 reduced.first_appendage_frequency, first_elastic,
-                                [fa.n_hinge for fa in system.finite.appendages] if finite else None)
+                                [fa.n_hinge for fa in system.finite.appendages] if finite else None,
+                                min_yield=min(yields) if yields else None)
         if guard is not None:
             status, message = guard[0], guard[1] + ("" if status == "ok" else f" (also: {message})")
     return FlexibleRun(status=status, message=message, **run)
@@ -402,8 +416,17 @@ def energy_floor_status(kinetic, H_N, I_max, rtol: float = 1e-9):
     return None
 
 
+FINITE_MIN_YIELD = 1e-3
+"""Smallest Bouc–Wen yield scale u_y [rad] validated with the finite hinge layout. Its hinge angle is
+read from two constraint-coupled node rotations, whose Newton noise (~1e-10 rad) drives spurious
+micro-loops in a sharply yielding law: the GOES-like hinge (u_y = 1e-5 rad, angles ~5e-6 rad) gives
+E_diss 1.6-3.4x the step-converged modal RK44 reference, growing as dt shrinks (GA dt 0.1 -> 0.025 s).
+Checked fine at u_y = 0.2 rad (symbolic = Python force, ledger 1e-4 of E_diss); not characterised
+in between, so the limit is set well above the failing case."""
+
+
 def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
-                    first_elastic: float | None = None, n_hinge=None):
+                    first_elastic: float | None = None, n_hinge=None, min_yield: float | None = None):
     """Status "validity" (with the limit and the remedy) for a run outside its model's range.
 
     Parameters
@@ -417,6 +440,8 @@ def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
         Lowest clamped-root elastic frequency of the finite layout [rad/s] (inf: all rigid).
     n_hinge : sequence of int, optional
         Hinge axes per appendage (finite layout), to find the second Cardan angles.
+    min_yield : float, optional
+        Smallest Bouc–Wen yield scale u_y of the run's hinges [rad] (None: no hysteresis).
 
     Returns
     -------
@@ -426,7 +451,7 @@ def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
     -----
     modal: max |theta| <= MODAL_ANGLE_LIMIT and max |omega| / hinge_frequency <= MODAL_SPIN_RATIO_LIMIT;
     finite: max |omega| / first_elastic <= FINITE_SPIN_RATIO_LIMIT (the panel's own modes carry no
-    geometric stiffness) and |theta_2| <= CARDAN_ANGLE_LIMIT.
+    geometric stiffness), |theta_2| <= CARDAN_ANGLE_LIMIT and u_y >= FINITE_MIN_YIELD.
     """
     w = float(np.max(np.linalg.norm(np.asarray(omega_B, dtype=float), axis=1)))
     u = np.asarray(hinge_angles, dtype=float)
@@ -442,6 +467,11 @@ def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
                                 f"the modal hinge's limit {MODAL_SPIN_RATIO_LIMIT} (no centrifugal stiffening: "
                                 f"the hinge stiffness is off by ~ratio^2): use FlexibleSettings(hinge='finite')")
         return None
+    if min_yield is not None and min_yield < FINITE_MIN_YIELD:
+        return "validity", (f"Bouc–Wen yield scale u_y = {min_yield:.3g} rad is below the finite hinge layout's "
+                            f"validated limit {FINITE_MIN_YIELD:g} rad (Newton noise in the joint angle fakes "
+                            f"hysteretic micro-loops): use FlexibleSettings(hinge='modal') for sharply yielding hinges "
+                            f"at small angle and slow spin")
     if first_elastic is not None and np.isfinite(first_elastic):
         ratio = w / first_elastic
         if ratio > FINITE_SPIN_RATIO_LIMIT:

@@ -14,6 +14,7 @@ from spinevo.flexible import FlexibleSettings, run_flexible
 from spinevo.flexible.finite import FINITE_SPIN_RATIO_LIMIT, build_finite_system
 from spinevo.flexible.run import (
     CARDAN_ANGLE_LIMIT,
+    FINITE_MIN_YIELD,
     MODAL_ANGLE_LIMIT,
     MODAL_SPIN_RATIO_LIMIT,
     energy_floor_status,
@@ -214,6 +215,11 @@ def test_finite_guards():
     u[2, 1] = CARDAN_ANGLE_LIMIT * 1.01
     st = validity_status("finite", w * 0, u, 0.01, first_elastic=np.inf, n_hinge=[2])
     assert st is not None and "gimbal" in st[1]
+    st = validity_status("finite", w * 0, np.zeros((5, 1)), 0.01, first_elastic=np.inf, n_hinge=[1],
+                         min_yield=0.5 * FINITE_MIN_YIELD)
+    assert st is not None and st[0] == "validity" and "yield" in st[1] and "hinge='modal'" in st[1]
+    assert validity_status("finite", w * 0, np.zeros((5, 1)), 0.01, first_elastic=np.inf, n_hinge=[1],
+                           min_yield=FINITE_MIN_YIELD) is None
 
 
 def test_energy_floor_guard():
