@@ -1,5 +1,7 @@
 """Validation of the flexible satellite (issue 3): ledger, direct vs quasi-static power, mode
-convergence, dissipation-free major-axis spin, and the cross-check with the seed pipeline (item 7). See source.md.
+convergence, dissipation-free major-axis spin, the cross-check with the seed pipeline (item 7), and
+(issue 11) the finite-rotation hinge against the independent hub + hinged-panel reference and the
+centrifugal stiffening it adds in the loop-closure regime. See source.md.
 
 ``main(fast=False, out=None)`` writes report.md, results.json and figures into ``out``
 (default validation/flexible/output/) and raises AssertionError if a claim fails.
@@ -265,6 +267,92 @@ def _major_axis(out, lines, results, fast):
     assert naive.E_diss[-1] > 1e-4 * E_t, "the undeformed-axis start no longer shows its nutation dissipation"
 
 
+def _reference_module():
+    """The independent hub + hinged-panel reference of the tests (tests/flexible/hinged_reference.py)."""
+    import importlib.util
+    import sys
+
+    name = "spinevo_hinged_reference"
+    if name in sys.modules:
+        return sys.modules[name]
+    path = Path(__file__).resolve().parents[2] / "tests" / "flexible" / "hinged_reference.py"
+    spec = importlib.util.spec_from_file_location(name, path)
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules[name] = mod  # its dataclasses look their module up there
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _finite_hinge(out, lines, results, fast):
+    """Finite-rotation hinge: cross-check against the independent reference, and the stiffening."""
+    from spinevo.appendage.finite import finite_layout
+    from spinevo.benchmarks.flexible import hub_and_plate
+
+    href = _reference_module()
+    t_end = 300.0 if fast else 3000.0
+    rows = []
+    for scale in (1.0, 0.2):
+        s = hub_and_plate(k=0.5, c=1.0)
+        red = reduce_satellite(s)
+        _, dcm_BS = s.principal_inertia()
+        w = scale * np.array([0.05, 0.1, 0.3])
+        run = run_flexible(red, dcm_BS @ w, t_end=t_end, settings=FlexibleSettings(hinge="finite", dt=0.05,
+                                                                                   ledger_tolerance=1e-4),
+                           initial={"q": [np.array([0.5])], "qd": [np.zeros(1)]}, save_every=t_end / 600)
+        ref = href.simulate(href.issue_case(k=0.5, c=1.0, axes=("y",)), run.t, w, [0.5], [0.0])
+        E0, Ee = ref.E[0], ref.E[-1]
+
+        def times(E):
+            f = (E0 - E) / (E0 - Ee)
+            res = []
+            for x in (0.5, 0.9):
+                i = int(np.argmax(f >= x))
+                res.append(run.t[i - 1] + (x - f[i - 1]) * (run.t[i] - run.t[i - 1]) / (f[i] - f[i - 1]))
+            return np.array(res)
+
+        tr, tf = times(run.energy), times(ref.E)
+        dE = float(np.max(np.abs(run.energy - ref.E)) / (E0 - Ee))
+        ratio = float(np.linalg.norm(w) / red.first_appendage_frequency)
+        rows.append((ratio, run.status, dE, tr, tf, run.momentum_drift(), run.wall_time))
+        assert run.ok and ref.ok, f"finite-hinge cross-check run failed: {run.message} / {ref.message}"
+        assert dE <= 1e-2 and np.all(np.abs(tr / tf - 1) <= 1e-2), "finite hinge misses the reference by > 1 %"
+    results["finite_vs_reference"] = [{"spin_over_hinge": r[0], "status": r[1], "max_dE_over_relaxed": r[2],
+                                       "t50_t90": r[3].tolist(), "t50_t90_ref": r[4].tolist(),
+                                       "momentum_drift": r[5], "wall_s": r[6]} for r in rows]
+    lines += ["## 5. Finite-rotation hinge against the independent reference", "",
+              f"Issue 11's hub (500 kg) + rigid 50-kg plate on a k = 0.5 N m/rad, c = 1 N m s/rad hinge, plate "
+              f"started at 0.5 rad, tumbling; hinge='finite', GA (trapezoidal, index 2) dt = 0.05 s, {t_end:.0f} s, "
+              f"against tests/flexible/hinged_reference.py (scipy DOP853 Lagrangian, no spinevo code).", "",
+              "| spin / hinge freq. | status | max abs(E - E_ref) / relaxed | t50, t90 [s] | reference [s] | abs(dH_N)/H_N |",
+              "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r[0]:.2f} | {r[1]} | {r[2]:.1e} | {r[3][0]:.1f}, {r[3][1]:.1f} | "
+                     f"{r[4][0]:.1f}, {r[4][1]:.1f} | {r[5]:.1e} |")
+    lines.append("")
+    if fast:
+        lines += ["Stiffening of the loop-closure regime (P_d modal vs finite): full mode only.", ""]
+        return
+    from spinevo.flexible.power import dissipated_power
+
+    bw = BoucWen.seed(20.0, k=2.0, u_y=2e-3)   # the loop-closure case (validation/loop_closure)
+    red = reduce_satellite(seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=bw), n_modes=4))
+    w = 2 * np.pi / 10.0 * AXIS
+    P = {h: dissipated_power(red, w, settings=FlexibleSettings(hinge=h, dt=0.00625)) for h in ("modal", "finite")}
+    ratio = float(np.linalg.norm(w) / red.first_appendage_frequency)
+    el = float(np.linalg.norm(w) / finite_layout(red).first_elastic_frequency)
+    results["stiffening_loop_closure"] = {h: {"P_d": P[h].P_d, "sigma": P[h].sigma, "status": P[h].details["status"]}
+                                          for h in P}
+    lines += ["## 6. Centrifugal stiffening in the loop-closure regime", "",
+              f"seed asymmetric, BW beta = 20, k = 2, u_y = 2e-3 rad, 4 modes, |omega| = 2 pi / 10 s along "
+              f"(0.3, 0.8, 0.5): spin / hinge frequency {ratio:.3f}, spin / first clamped elastic mode {el:.3f}; "
+              f"direct P_d (GA dt = 0.00625 s):", ""]
+    for h in P:
+        lines.append(f"- {h}: P_d = {P[h].P_d:.4e} +- {P[h].sigma:.1e} W, status {P[h].details['status']}")
+    lines += ["", f"finite / modal - 1 = {P['finite'].P_d / P['modal'].P_d - 1:+.1%} (the modal hinge's missing "
+              f"centrifugal stiffening, ~ratio^2 = {ratio ** 2:.1%}); the finite run's status says whether "
+              "the panel's own (linear) modes are inside its spin / elastic-mode limit.", ""]
+
+
 def main(fast: bool = False, out=None) -> dict:
     out = Path(__file__).resolve().parent / "output" if out is None else Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -274,6 +362,7 @@ def main(fast: bool = False, out=None) -> dict:
     _power_and_modes(out, lines, results, fast)
     _seed_crosscheck(out, lines, results, fast)
     _major_axis(out, lines, results, fast)
+    _finite_hinge(out, lines, results, fast)
     (out / "report.md").write_text("\n".join(lines) + "\n")
     (out / "results.json").write_text(json.dumps(results, indent=2, default=float))
     print("\n".join(lines))
