@@ -122,6 +122,24 @@ def test_conservation_at_large_hinge_angles(axes):
     assert run.ledger_drift() <= 1e-8
 
 
+def test_flexible_appendage_on_finite_hinge_converges_second_order():
+    """FFRF strip (3 clamped modes) on a Cardan hinge swinging from (0.3, -0.2) rad on a light 2-kg hub:
+    c = 0, so the energy ledger and H_N drift are integration error only, and the trapezoidal scheme
+    is second order: halving dt divides both by ~4 (measured 3.5-4.4 from dt 4 ms down to 1 ms; the
+    drifts themselves are large, ~1e-4, because the strip whips at ~1 rad/s with elastic modes to 14 Hz)."""
+    s = hub_and_strip(k=0.5, axes=("y", "z"))
+    red = reduce_satellite(s)
+    init = {"q": [np.r_[0.3, -0.2, 1e-3, 0, 0]], "qd": [np.r_[0.02, 0.01, 0, 0.01, 0]]}
+    drift = []
+    for dt in (2e-3, 1e-3):
+        run = run_flexible(red, B_rates(s, [0.05, 0.1, 0.3]), t_end=5.0, initial=init,
+                           settings=FlexibleSettings(hinge="finite", dt=dt, ledger_tolerance=1.0, momentum_tolerance=1.0))
+        assert run.status in ("ok", "validity"), run.message  # spin / elastic mode 0.28: flagged, as it should
+        drift.append((run.ledger_drift(), run.momentum_drift()))
+    (l1, h1), (l2, h2) = drift
+    assert l1 / l2 >= 3.0 and h1 / h2 >= 3.0  # order 2 (ratio 4) with margin for the pre-asymptotic part
+
+
 def test_bouc_wen_hinge_ledger_and_callbacks_agree():
     """Bouc–Wen on the finite hinge: E(0) - E(t) = E_diss + E_visc, symbolic = Python force."""
     bw = BoucWen(0.5, 0.8, 0.2, a=0.5, u_y=0.2)
