@@ -39,7 +39,10 @@ The Lagrangian T − V does not depend on the hub attitude (free floating), so t
 (Euler–Poincaré / Hamel) equations with the body-frame quasi-velocity ω are ::
 
     d/dt (∂T/∂ω)  = (∂T/∂ω) × ω                         (3 equations; ∂T/∂ω = H_B)
-    d/dt (∂T/∂θ̇) − ∂T/∂θ = −K θ − C θ̇                 (one per hinge axis)
+    d/dt (∂T/∂θ̇) − ∂T/∂θ = −K θ − C θ̇                 (one per hinge axis; ∂T/∂θ at fixed u)
+
+The spring and damper act on the Cardan angles as generalised forces; for orthogonal axes that
+is the torque −k₁θ₁ a₁ − k₂θ₂ R(a₁, θ₁) a₂ between hub and panel (a₁ ⊥ R(a₁, θ₁) a₂).
 
 Here ∂T/∂ω = Σ m_i ρ_i × v_i + R_i J_i R_iᵀ ω_i = H_B is the angular momentum about the system
 centre of mass in B, so the first line is Ḣ_N = 0. Written out, M u̇ = f − Ṁ u with
@@ -49,6 +52,9 @@ functions only, so Im M(θ + i h e_k)/h equals ∂M/∂θ_k to rounding: no trun
 Attitude: q̇ = ½ q ⊗ (0, ω) for the scalar-first quaternion q_BN (Schaub & Junkins Euler
 parameters: dcm_BN(q) maps N components into B; H_N = dcm_BN(q)ᵀ H_B); q is renormalised in
 the outputs. The cumulated viscous dissipation E_visc = ∫ Σ c θ̇² dt is an extra ODE state.
+The right-hand side is written twice: :func:`rhs` (numpy, M summed body by body, the
+definition) and :func:`rhs_compiled` (numba, M assembled by blocks, what :func:`simulate` runs
+by default); the self-tests check they agree.
 
 Validity: exact rigid-body dynamics at any hinge angle (the two-axis Cardan hinge is singular
 only if a_2 ∥ a_1, which is refused). The initial state has the system centre of mass at rest
@@ -61,7 +67,7 @@ References
 Kane, T. R., Ryan, R. R. & Banerjee, A. K. (1987), "Dynamics of a cantilever beam attached to a
 moving base", J. Guidance, Control, and Dynamics 10(2), 139–151 (the spin-softening error this
 reference exposes). Marsden, J. E. & Ratiu, T. S. (1999), *Introduction to Mechanics and
-Symmetry*, 2nd ed., §13.5 (Euler–Poincaré equations). Schaub, H. & Junkins, J. L. (2018),
+Symmetry*, 2nd ed., ch. 13 (Euler–Poincaré reduction). Schaub, H. & Junkins, J. L. (2018),
 *Analytical Mechanics of Space Systems*, 4th ed., eq. 3.104 (Euler-parameter kinematics).
 Martins, J. R. R. A., Sturdza, P. & Alonso, J. J. (2003), "The complex-step derivative
 approximation", ACM TOMS 29(3), 245–262.
@@ -72,6 +78,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 
+import numba
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -88,10 +95,18 @@ __all__ = [
     "kinetic_energy",
     "spring_energy",
     "angular_momentum_B",
+    "BodyState",
+    "body_states",
     "rhs",
+    "rhs_compiled",
     "simulate",
+    "hinge_frequencies",
+    "rigid_minimum_energy",
+    "relaxation_time",
     "box_inertia",
     "issue_case",
+    "Case",
+    "comparison_cases",
 ]
 
 _AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0),
@@ -158,12 +173,14 @@ class Panel:
         object.__setattr__(self, "inertia", _inertia("Panel.inertia", self.inertia))
         object.__setattr__(self, "com", _vec3("Panel.com", self.com))
         object.__setattr__(self, "hinge_point", _vec3("Panel.hinge_point", self.hinge_point))
-        raw = self.axes
-        if isinstance(raw, str) or (np.ndim(raw) == 1 and not isinstance(raw[0], str)):
-            raw = [raw]
+        raw = [self.axes] if isinstance(self.axes, str) else list(self.axes)
+        if len(raw) == 3 and all(isinstance(x, (int, float, np.number)) for x in raw):
+            raw = [raw]  # a single axis given as a 3-vector
         axes = []
         for a in raw:
-            v = np.array(_AXES[a], dtype=float) if isinstance(a, str) and a in _AXES else np.asarray(a, float)
+            if isinstance(a, str) and a not in _AXES:
+                raise ValueError(f"Panel.axes entry {a!r}: expected one of {sorted(_AXES)} or a 3-vector")
+            v = np.array(_AXES[a] if isinstance(a, str) else a, dtype=float)
             if v.shape != (3,) or not np.all(np.isfinite(v)) or np.linalg.norm(v) == 0.0:
                 raise ValueError(f"Panel.axes entry {a!r}: expected 'x', '-y', ... or a non-zero 3-vector")
             axes.append(v / np.linalg.norm(v))
@@ -269,7 +286,7 @@ def rotation(axis, angle):
 def dcm_BN(q):
     """Direction cosine matrix mapping N components into B for the scalar-first q_BN, shape (3, 3).
 
-    Schaub & Junkins (2018) eq. 3.98: C = (q0² − ε·ε) I + 2 ε εᵀ − 2 q0 [ε×].
+    Euler parameters (Schaub & Junkins 2018): C = (q0² − ε·ε) I + 2 ε εᵀ − 2 q0 [ε×].
     """
     q = np.asarray(q, dtype=float)
     q = q / np.linalg.norm(q)
@@ -440,6 +457,43 @@ def angular_momentum_B(system: HingedSystem, theta, omega_B, theta_dot):
     return H
 
 
+@dataclass(frozen=True)
+class BodyState:
+    """One body's state, hub-frame components (what a compared model sets as its initial state).
+
+    Attributes
+    ----------
+    r : ndarray, shape (3,)
+        Centre of mass relative to the system centre of mass (m).
+    v : ndarray, shape (3,)
+        Inertial velocity of the centre of mass (m/s); Σ m v = 0.
+    omega : ndarray, shape (3,)
+        Inertial angular velocity of the body (rad/s).
+    R : ndarray, shape (3, 3)
+        Rotation of the body relative to the hub (identity for the hub).
+    """
+
+    r: np.ndarray
+    v: np.ndarray
+    omega: np.ndarray
+    R: np.ndarray
+
+
+def body_states(system: HingedSystem, theta, omega_B, theta_dot):
+    """Positions, velocities and angular velocities of the hub and each panel (hub first).
+
+    With the hub attitude dcm_BN these give each body's inertial state (x_N = dcm_BNᵀ r, ...),
+    the initial conditions under which a compared model starts as the reference does.
+    """
+    u = _speeds(omega_B, theta_dot)
+    out = []
+    R_all = [np.eye(3)] + [panel_rotation(p, np.asarray(theta, float).reshape(-1)[sl])
+                           for p, sl in zip(system.panels, system.slices)]
+    for (m, A, Bm, I, rho), R in zip(_bodies(system, _theta_row(system, theta)), R_all):
+        out.append(BodyState(r=rho[0].copy(), v=A[0] @ u, omega=Bm[0] @ u, R=R))
+    return out
+
+
 def _mass_matrix_and_derivatives(system: HingedSystem, theta):
     """M(θ) (3+n, 3+n) and ∂M/∂θ_k stacked (n, 3+n, 3+n), by complex step, in one batched pass.
 
@@ -468,6 +522,187 @@ def rhs(t, y, system: HingedSystem):
     return np.concatenate([_quat_rate(q, w), udot[:3], thd, udot[3:], [c @ thd**2]])
 
 
+# --- the same right-hand side compiled (numba): M assembled by blocks, not body by body; checked against `rhs`
+
+
+@numba.njit(cache=True)
+def _nb_rot(a, th):
+    """R(a, θ) (Rodrigues) for a real axis and a complex angle."""
+    c, s = np.cos(th), np.sin(th)
+    R = np.empty((3, 3), np.complex128)
+    for i in range(3):
+        for j in range(3):
+            R[i, j] = (1.0 - c) * a[i] * a[j]
+        R[i, i] += c
+    R[0, 1] -= s * a[2]
+    R[0, 2] += s * a[1]
+    R[1, 0] += s * a[2]
+    R[1, 2] -= s * a[0]
+    R[2, 0] -= s * a[1]
+    R[2, 1] += s * a[0]
+    return R
+
+
+@numba.njit(cache=True)
+def _nb_mm(A, B):
+    """A B for complex 3x3 matrices (loops: cheaper to compile than a complex matmul)."""
+    C = np.zeros((3, 3), np.complex128)
+    for i in range(3):
+        for j in range(3):
+            for k in range(3):
+                C[i, j] += A[i, k] * B[k, j]
+    return C
+
+
+@numba.njit(cache=True)
+def _nb_mv(A, v):
+    """A v for a complex 3x3 matrix and a 3-vector."""
+    out = np.zeros(3, np.complex128)
+    for i in range(3):
+        for k in range(3):
+            out[i] += A[i, k] * v[k]
+    return out
+
+
+@numba.njit(cache=True)
+def _nb_cross(a, b):
+    out = np.empty(3, np.complex128)
+    out[0] = a[1] * b[2] - a[2] * b[1]
+    out[1] = a[2] * b[0] - a[0] * b[2]
+    out[2] = a[0] * b[1] - a[1] * b[0]
+    return out
+
+
+@numba.njit(cache=True)
+def _nb_mass_matrix(th, m_h, J_h, c_h, m_p, J_p, com, hinge, naxes, axes, off):
+    """M(θ) for complex θ, assembled by blocks (the sums over bodies done by hand).
+
+    Σ m_i ρ_i = 0 removes the hub's and the CoM shift's share of the ω–θ block, and
+    Σ m_i D_iᵀ D_i = Σ_j m_j g_jᵀ g_j − M_tot G_cᵀ G_c (D_i the θ̇ columns of A_i, g_j the
+    panel's own ṗ_j = g_j θ̇_j, ṙ_c = G_c θ̇).
+    """
+    P = m_p.shape[0]
+    n = th.shape[0]
+    M_tot = m_h + m_p.sum()
+    M = np.zeros((3 + n, 3 + n), np.complex128)
+    pos = np.zeros((P, 3), np.complex128)
+    Rs = np.zeros((P, 3, 3), np.complex128)
+    S = np.zeros((P, 3, 2), np.complex128)
+    g = np.zeros((P, 3, 2), np.complex128)
+    r_c = m_h * c_h + 0j
+    G_c = np.zeros((3, n), np.complex128)
+    for j in range(P):
+        R1 = _nb_rot(axes[j, 0], th[off[j]])
+        for i in range(3):
+            S[j, i, 0] = axes[j, 0, i]
+        if naxes[j] == 2:
+            R = _nb_mm(R1, _nb_rot(axes[j, 1], th[off[j] + 1]))
+            S[j, :, 1] = _nb_mv(R1, axes[j, 1])
+        else:
+            R = R1
+        Rs[j] = R
+        d = _nb_mv(R, com[j] - hinge[j])
+        pos[j] = hinge[j] + d
+        for a in range(naxes[j]):
+            g[j, :, a] = _nb_cross(S[j, :, a].copy(), d)
+            G_c[:, off[j] + a] += m_p[j] * g[j, :, a]
+        r_c += m_p[j] * pos[j]
+    r_c /= M_tot
+    G_c /= M_tot
+    I_ww = J_h + 0j
+    rho = c_h - r_c
+    rr = rho[0] * rho[0] + rho[1] * rho[1] + rho[2] * rho[2]  # no conjugate: complex step
+    for i in range(3):
+        for k in range(3):
+            I_ww[i, k] -= m_h * rho[i] * rho[k]
+        I_ww[i, i] += m_h * rr
+    for j in range(P):
+        rho = pos[j] - r_c
+        rr = rho[0] * rho[0] + rho[1] * rho[1] + rho[2] * rho[2]
+        I_j = _nb_mm(_nb_mm(Rs[j], J_p[j] + 0j), Rs[j].T.copy())
+        for i in range(3):
+            for k in range(3):
+                I_ww[i, k] += I_j[i, k] - m_p[j] * rho[i] * rho[k]
+            I_ww[i, i] += m_p[j] * rr
+        for a in range(naxes[j]):
+            col = 3 + off[j] + a
+            M[:3, col] = m_p[j] * _nb_cross(rho, g[j, :, a].copy()) + _nb_mv(I_j, S[j, :, a].copy())
+            for b in range(naxes[j]):
+                v = m_p[j] * (g[j, 0, a] * g[j, 0, b] + g[j, 1, a] * g[j, 1, b] + g[j, 2, a] * g[j, 2, b])
+                IS = _nb_mv(I_j, S[j, :, b].copy())
+                v += S[j, 0, a] * IS[0] + S[j, 1, a] * IS[1] + S[j, 2, a] * IS[2]
+                M[col, 3 + off[j] + b] = v
+    M[:3, :3] = I_ww
+    for a in range(n):
+        for b in range(n):
+            M[3 + a, 3 + b] -= M_tot * (G_c[0, a] * G_c[0, b] + G_c[1, a] * G_c[1, b] + G_c[2, a] * G_c[2, b])
+        for i in range(3):
+            M[3 + a, i] = M[i, 3 + a]
+    return M
+
+
+@numba.njit(cache=True)
+def _nb_rhs(y, k, c, m_h, J_h, c_h, m_p, J_p, com, hinge, naxes, axes, off):
+    """Compiled twin of :func:`rhs` (same state layout, same equations)."""
+    n = k.shape[0]
+    q, w = y[0:4], y[4:7]
+    th, thd = y[7:7 + n], y[7 + n:7 + 2 * n]
+    u = np.empty(3 + n)
+    u[:3] = w
+    u[3:] = thd
+    M = np.empty((3 + n, 3 + n))
+    dM = np.empty((n, 3 + n, 3 + n))
+    if n == 0:
+        M[:, :] = _nb_mass_matrix(th.astype(np.complex128), m_h, J_h, c_h, m_p, J_p, com, hinge, naxes, axes, off).real
+    for i in range(n):
+        tc = th.astype(np.complex128)
+        tc[i] += 1j * _H_CS
+        Mc = _nb_mass_matrix(tc, m_h, J_h, c_h, m_p, J_p, com, hinge, naxes, axes, off)
+        dM[i] = Mc.imag / _H_CS
+        if i == 0:
+            M[:, :] = Mc.real
+    p = M @ u
+    f = np.zeros(3 + n)
+    f[0] = p[1] * w[2] - p[2] * w[1]
+    f[1] = p[2] * w[0] - p[0] * w[2]
+    f[2] = p[0] * w[1] - p[1] * w[0]
+    for i in range(n):
+        dMu = dM[i] @ u
+        f -= thd[i] * dMu  # − Ṁ u
+        f[3 + i] += 0.5 * (u @ dMu) - k[i] * th[i] - c[i] * thd[i]
+    udot = np.linalg.solve(M, f)
+    out = np.empty(y.shape[0])
+    out[0] = 0.5 * (-q[1] * w[0] - q[2] * w[1] - q[3] * w[2])
+    out[1] = 0.5 * (q[0] * w[0] + q[2] * w[2] - q[3] * w[1])
+    out[2] = 0.5 * (q[0] * w[1] + q[3] * w[0] - q[1] * w[2])
+    out[3] = 0.5 * (q[0] * w[2] + q[1] * w[1] - q[2] * w[0])
+    out[4:7] = udot[:3]
+    out[7:7 + n] = thd
+    out[7 + n:7 + 2 * n] = udot[3:]
+    out[-1] = (c * thd * thd).sum()
+    return out
+
+
+def _nb_args(system: HingedSystem):
+    """The system as the plain arrays the compiled right-hand side takes."""
+    P = len(system.panels)
+    axes = np.zeros((P, 2, 3))
+    for j, p in enumerate(system.panels):
+        axes[j, :p.n_axes] = p.axes
+    return (system.k, system.c, system.hub_mass, system.hub_inertia, system.hub_com,
+            np.array([p.mass for p in system.panels], float).reshape(P),
+            np.array([p.inertia for p in system.panels], float).reshape(P, 3, 3),
+            np.array([p.com for p in system.panels], float).reshape(P, 3),
+            np.array([p.hinge_point for p in system.panels], float).reshape(P, 3),
+            np.array([p.n_axes for p in system.panels], np.int64).reshape(P), axes,
+            np.array([sl.start for sl in system.slices], np.int64).reshape(P))
+
+
+def rhs_compiled(t, y, system: HingedSystem):
+    """:func:`rhs` compiled with numba (same state, same equations; ~30× faster per call)."""
+    return _nb_rhs(np.asarray(y, float), *_nb_args(system))
+
+
 @dataclass(frozen=True)
 class ReferenceRun:
     """Outputs of :func:`simulate` at the requested times (SI units).
@@ -487,7 +722,7 @@ class ReferenceRun:
     H_N : ndarray, shape (m, 3)
         Angular momentum about the system centre of mass, inertial frame (N m s).
     I_dyn : ndarray, shape (m,)
-        Dynamic inertia |H|² / 2T (kg m^2).
+        Dynamic inertia |H|² / 2T (kg m^2); nan where T = 0.
     status : str
         "ok" or "failed"; ``message`` says why.
     nfev, n_steps : int
@@ -538,7 +773,8 @@ class ReferenceRun:
 
 
 def simulate(system: HingedSystem, t_eval, omega0_B, theta0=None, theta_dot0=None,
-             q0_BN=(1.0, 0.0, 0.0, 0.0), *, rtol=1e-11, atol=1e-13, max_step=np.inf) -> ReferenceRun:
+             q0_BN=(1.0, 0.0, 0.0, 0.0), *, rtol=1e-11, atol=1e-13, max_step=np.inf,
+             compiled=True) -> ReferenceRun:
     """Integrate the free-floating hub + hinged panels with scipy DOP853.
 
     Parameters
@@ -557,6 +793,10 @@ def simulate(system: HingedSystem, t_eval, omega0_B, theta0=None, theta_dot0=Non
         DOP853 tolerances; atol applies to every state (quaternion, rad/s, rad, J).
     max_step : float
         Largest step (s).
+    compiled : bool
+        Integrate with the numba twin of the right-hand side (:func:`rhs_compiled`, checked
+        against :func:`rhs` by the self-tests; compiled once, then cached next to this file)
+        or with the numpy :func:`rhs` itself.
 
     Returns
     -------
@@ -576,7 +816,15 @@ def simulate(system: HingedSystem, t_eval, omega0_B, theta0=None, theta_dot0=Non
     if q0.shape != (4,) or not np.all(np.isfinite(q0)) or np.linalg.norm(q0) == 0.0:
         raise ValueError(f"q0_BN = {q0_BN!r}: expected a non-zero scalar-first quaternion")
     y0 = np.concatenate([q0 / np.linalg.norm(q0), w0, th0, thd0, [0.0]])
-    sol = solve_ivp(rhs, (t_eval[0], t_eval[-1]), y0, method="DOP853", t_eval=t_eval, args=(system,),
+    if compiled:
+        nb_args = _nb_args(system)
+
+        def fun(t, y):
+            return _nb_rhs(y, *nb_args)
+    else:
+        def fun(t, y):
+            return rhs(t, y, system)
+    sol = solve_ivp(fun, (t_eval[0], t_eval[-1]), y0, method="DOP853", t_eval=t_eval,
                     rtol=rtol, atol=atol, max_step=max_step, dense_output=True)
     Y = sol.y.T
     m = Y.shape[0]
@@ -588,8 +836,10 @@ def simulate(system: HingedSystem, t_eval, omega0_B, theta0=None, theta_dot0=Non
     H_N = np.einsum("tji,tj->ti", np.array([dcm_BN(qi) for qi in q]), H_B)  # H_N = dcm_BNᵀ H_B
     ok = bool(sol.success) and m == t_eval.size
     n_steps = len(sol.sol.ts) - 1 if sol.sol is not None else 0
+    with np.errstate(invalid="ignore", divide="ignore"):  # at rest T = 0: I_dyn is nan there
+        I_dyn = np.where(T > 0.0, np.einsum("ti,ti->t", H_B, H_B) / (2.0 * T), np.nan)
     return ReferenceRun(t=sol.t, q_BN=q, omega_BN_B=w, theta=th, theta_dot=thd, T=T, V=V, E=T + V,
-                        E_visc=Ev, H_N=H_N, I_dyn=np.einsum("ti,ti->t", H_B, H_B) / (2.0 * T),
+                        E_visc=Ev, H_N=H_N, I_dyn=I_dyn,
                         status="ok" if ok else "failed", message=str(sol.message), nfev=int(sol.nfev),
                         n_steps=n_steps, rtol=float(rtol), atol=float(atol), dense=sol.sol)
 
@@ -624,3 +874,103 @@ def issue_case(k=0.5, c=0.05, axes=("y",), hub_mass=500.0, hub_size=(1.0, 1.2, 0
                   axes=axes, k=k, c=c)
     return HingedSystem(hub_mass=hub_mass, hub_inertia=box_inertia(hub_mass, *hub_size),
                         hub_com=np.zeros(3), panels=(panel,))
+
+
+def hinge_frequencies(system: HingedSystem, theta=None):
+    """Linearised hinge frequencies of the non-spinning, free-floating system (rad/s), ascending.
+
+    At rest (ω = 0, H = 0) the hub's rotation follows the hinges, ω = −M_ωω⁻¹ M_ωθ θ̇, so the
+    hinge motion has the reduced mass matrix M_θθ − M_θω M_ωω⁻¹ M_ωθ (a Schur complement of M at
+    θ, zero by default) against the stiffness diag(k): ω² are the generalised eigenvalues. This is
+    the scale of "spin faster or slower than the hinge frequency" (spin changes it: see the
+    self-tests for the centrifugal stiffening).
+    """
+    from scipy.linalg import eigh
+
+    th = np.zeros(system.n_theta) if theta is None else np.asarray(theta, float)
+    M = mass_matrix(system, th)
+    M_red = M[3:, 3:] - M[3:, :3] @ np.linalg.solve(M[:3, :3], M[:3, 3:])
+    return np.sqrt(np.clip(eigh(np.diag(system.k), M_red, eigvals_only=True), 0.0, None))
+
+
+def rigid_minimum_energy(system: HingedSystem, H, theta=None):
+    """|H|² / (2 I_max) of the system frozen at θ (zero by default), J.
+
+    The energy floor of a relaxation at angular momentum |H| = ``H`` (N m s) when the relaxed
+    state is a major-axis spin with the hinges at θ (at θ = 0 when the spin exerts no hinge
+    moment there, e.g. the issue case's flap and in-plane hinges with the panel on a principal
+    plane through the system centre of mass).
+    """
+    th = np.zeros(system.n_theta) if theta is None else theta
+    H = float(np.linalg.norm(H))
+    return H * H / (2.0 * np.linalg.eigvalsh(composite_inertia(system, th))[-1])
+
+
+def relaxation_time(run: ReferenceRun, fraction, E_end):
+    """First time (s) at which the run has dissipated ``fraction`` of E(0) − ``E_end`` (J).
+
+    Found on the dense output of the cumulated dissipation E_visc (monotone, and equal to
+    E(0) − E(t) to the integration tolerance) by Brent's method to 1e-9 s. Returns nan when the
+    run ends before that.
+    """
+    from scipy.optimize import brentq
+
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"fraction = {fraction!r}: expected a number in (0, 1)")
+    target = fraction * (run.E[0] - float(E_end))
+    if not target > 0.0:
+        raise ValueError(f"E_end = {E_end!r}: expected an energy below E(0) = {run.E[0]!r} J")
+    i = int(np.searchsorted(run.E_visc, target))
+    if i >= run.t.size:
+        return float("nan")
+    if i == 0:
+        return float(run.t[0])
+    return float(brentq(lambda t: run.dense(t)[-1] - target, run.t[i - 1], run.t[i], xtol=1e-9))
+
+
+@dataclass(frozen=True)
+class Case:
+    """A named comparison case: system, initial state and horizon (SI units).
+
+    Attributes
+    ----------
+    name : str
+    system : HingedSystem
+    omega0_B : ndarray, shape (3,)
+        Initial hub angular velocity (rad/s); the hinge rates start at zero.
+    theta0 : ndarray, shape (n,)
+        Initial hinge angles (rad).
+    t_end : float
+        Horizon (s): long enough for 90 % of the relaxation to E_end = rigid_minimum_energy.
+    note : str
+        The regime, in words.
+    """
+
+    name: str
+    system: HingedSystem
+    omega0_B: np.ndarray
+    theta0: np.ndarray
+    t_end: float
+    note: str
+
+
+def comparison_cases() -> dict:
+    """The issue-11 comparison regimes on the Cardan issue case (k = 0.5 N m/rad, c = 0.05 N m s/rad).
+
+    Both start tumbling about (0.3, 0.5, 0.8)/|·| (no principal axis) from q_BN = (1, 0, 0, 0).
+    The free–free hinge frequencies at rest are 0.127 and 0.145 rad/s.
+
+    - ``"fast_spin"``: 0.3 rad/s (about 2× the hinge frequencies) from θ = 0. The hinges swing to
+      23° and 29°. Measured (rtol 1e-9): t50 ≈ 1333 s and t90 ≈ 5981 s.
+    - ``"slow_spin"``: 0.05 rad/s (about 0.4× the hinge frequencies) from θ = (0.5, 0.3) rad
+      (29°, 17°). The hinge ring-down and the nutation both relax. Measured: t50 ≈ 396 s and
+      t90 ≈ 1733 s.
+    """
+    s = issue_case(k=0.5, c=0.05, axes=("y", "z"))
+    axis = np.array([0.3, 0.5, 0.8]) / np.linalg.norm([0.3, 0.5, 0.8])
+    return {
+        "fast_spin": Case("fast_spin", s, 0.3 * axis, np.zeros(2), 8000.0,
+                          "tumble at ~2x the hinge frequencies, hinge angles of tens of degrees"),
+        "slow_spin": Case("slow_spin", s, 0.05 * axis, np.array([0.5, 0.3]), 4000.0,
+                          "tumble at ~0.4x the hinge frequencies, hinges released at 29 and 17 degrees"),
+    }

@@ -114,3 +114,31 @@ def test_long_relaxation_matches_reference(axes, theta0, scale):
                        ledger_tolerance=1e-4)
     compare(run, ref, tol=1e-2)
     assert run.momentum_drift() <= 1e-4
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["fast_spin", "slow_spin"])
+def test_agreed_comparison_cases(name):
+    """The reference's own comparison regimes (hinged_reference.comparison_cases: Cardan hinge,
+    k = 0.5, c = 0.05; tumble at ~2x and ~0.4x the hinge frequencies, angles of tens of degrees),
+    relaxed to E_end = |H|^2 / 2 I_max of the rigid system: the times to 50 % and 90 % of the
+    relaxation within 1 % (the issue's bar), the energy history within 1 % of the energy relaxed."""
+    case = href.comparison_cases()[name]
+    s = spinevo_case(0.5, 0.05, ("y", "z"))
+    red = reduce_satellite(s)
+    _, dcm_BS = s.principal_inertia()
+    n_save = int(case.t_end / 2.0)
+    run = run_flexible(red, dcm_BS @ case.omega0_B, t_end=case.t_end,
+                       settings=FlexibleSettings(hinge="finite", dt=0.05, ledger_tolerance=1e-4),
+                       initial={"q": [case.theta0], "qd": [np.zeros(2)]}, save_every=case.t_end / n_save)
+    assert run.ok, run.message
+    ref = href.simulate(case.system, run.t, case.omega0_B, case.theta0, np.zeros(2))
+    E_end = href.rigid_minimum_energy(case.system, ref.H_N[0])
+    t_ref_dense = np.array([href.relaxation_time(ref, f, E_end) for f in (0.5, 0.9)])
+    t_ref = relaxation_times(ref.t, ref.E, ref.E[0], E_end)
+    # interpolating the 2-s saves instead of the dense output: error << 1 % of t50 ~ 400-1300 s
+    np.testing.assert_allclose(t_ref, t_ref_dense, rtol=1e-3)
+    t_run = relaxation_times(run.t, run.energy, ref.E[0], E_end)
+    np.testing.assert_allclose(t_run, t_ref, rtol=1e-2)
+    assert np.max(np.abs(run.energy - ref.E)) <= 1e-2 * (ref.E[0] - E_end)
+    assert run.momentum_drift() <= 1e-4
