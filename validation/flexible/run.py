@@ -272,7 +272,7 @@ def _reference_module():
     import importlib.util
     import sys
 
-    name = "spinevo_hinged_reference"
+    name = "hinged_reference"  # the name the tests import it by: its numba cache refers to it
     if name in sys.modules:
         return sys.modules[name]
     path = Path(__file__).resolve().parents[2] / "tests" / "flexible" / "hinged_reference.py"
