@@ -13,11 +13,24 @@ message names the bound that failed.
 
 H_N and the kinetic energy are computed from the state through the same point cloud that
 defines the FFRF bodies (sum of m_i r_i x v_i), so they are the model's exact invariants;
-Exudyn's own ``KineticEnergy`` output is an independent check (tests).
+Exudyn's own ``KineticEnergy`` output is an independent check (tests). Both hinge layouts
+(``FlexibleSettings.hinge``: "modal", :mod:`spinevo.flexible.model`; "finite",
+:mod:`spinevo.flexible.finite`) report the same quantities with the same meaning: in the finite
+layout they come from every appendage node's state, the hinge angles are the exact (Cardan)
+joint angles and ``modal[k]`` lists the hinge angles then the fixed-interface coordinates, as in
+the modal layout.
+
+Guards. A run whose kinetic energy drops below |H_N|^2 / (2 I_max) (I_max of the instantaneous
+configuration) fails with status "energy". A run outside its layout's validity range gets status
+"validity" with a message naming the limit and the remedy: the modal hinge beyond
+``MODAL_ANGLE_LIMIT`` or ``MODAL_SPIN_RATIO_LIMIT`` (use ``hinge="finite"``), the finite layout
+beyond ``spinevo.flexible.finite.FINITE_SPIN_RATIO_LIMIT`` (spin / first clamped-root elastic
+mode) or ``CARDAN_ANGLE_LIMIT``.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
@@ -27,12 +40,13 @@ import numpy as np
 from spinevo.appendage.invariants import state_invariants
 from spinevo.appendage.model import ReducedSatellite
 from spinevo.errors import check
+from spinevo.flexible.finite import FINITE_SPIN_RATIO_LIMIT, build_finite_system
 from spinevo.flexible.model import ExudynSystem, build_system
 from spinevo.flexible.settings import FlexibleSettings
 from spinevo.rotations import from_exudyn_rotation_matrix, to_exudyn_rotation_matrix
 
-__all__ = ["FlexibleRun", "run_flexible", "mechanical_energy",
-           "ledger_status"]
+__all__ = ["FlexibleRun", "run_flexible", "mechanical_energy", "ledger_status", "energy_floor_status",
+           "validity_status", "FINITE_MIN_YIELD", "MODAL_ANGLE_LIMIT", "MODAL_SPIN_RATIO_LIMIT", "CARDAN_ANGLE_LIMIT"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,9 +66,13 @@ class FlexibleRun:
     E_visc : (n,) cumulated viscous joint dissipation [J]
     W_h : (n,) cumulated absorbed hysteretic work (1-a) k int z du [J] (seed eq. 15)
     ledger : (n,) E(0) - E(t) - E_diss(t) - E_visc(t) [J]
-    hinge_angles : (n, n_hinge) [rad]; z : (n, n_hinge) Bouc–Wen states [rad]
-    modal : tuple of (n, n_r) reduced coordinates per appendage
-    status : "ok" | "ledger" | "momentum" | "solver" (bounds: :func:`ledger_status`)
+    hinge_angles : (n, n_hinge) [rad] (Craig–Bampton hinge coordinates in the modal layout, the
+        exact Cardan joint angles in the finite one); z : (n, n_hinge) Bouc–Wen states [rad]
+    modal : tuple of (n, n_r) reduced coordinates per appendage (hinge angles, then the
+        fixed-interface modal coordinates, in both layouts)
+    status : "ok" | "ledger" | "momentum" | "solver" (bounds: :func:`ledger_status`) | "energy"
+        (kinetic energy below |H_N|^2/2 I_max: :func:`energy_floor_status`) | "validity" (outside
+        the hinge layout's range: :func:`validity_status`)
     message : str (names the failed bound)
     wall_time : float [s]; steps : int
     """
@@ -114,6 +132,38 @@ def mechanical_energy(system: ExudynSystem, qs, T: float):
     u = np.array([qs[a][j] for a, j in system.hinge_index])
     jt = system.bank.joint_potential(u, system.bank.z)
     return T + el + jt, el, jt
+
+
+def _max_eigen_inertia(bus, rc, J_bus_N, clouds) -> float:
+    """Largest principal moment about the CoM of bus + point clouds (inertial axes) [kg m^2]."""
+    m = bus.mass + sum(float(mk.sum()) for _, mk in clouds)
+    c = (bus.mass * rc + sum(mk @ r for r, mk in clouds)) / m
+    d = rc - c
+    J = J_bus_N + bus.mass * (d @ d * np.eye(3) - np.outer(d, d))
+    for r, mk in clouds:
+        x = r - c
+        J = J + np.einsum("p,pij->ij", mk, np.einsum("pk,pk->p", x, x)[:, None, None] * np.eye(3)
+                          - x[:, :, None] * x[:, None, :])
+    return float(np.linalg.eigvalsh(0.5 * (J + J.T))[-1])
+
+
+def modal_max_inertia(reduced: ReducedSatellite, qs) -> float:
+    """I_max of the instantaneous deformed configuration of the modal layout [kg m^2]."""
+    bus = reduced.structure.bus
+    clouds = [(am.cloud.positions + (am.Psi @ q).reshape(-1, 3), am.cloud.masses)
+              for am, q in zip(reduced.appendages, qs)]
+    return _max_eigen_inertia(bus, bus.center, bus.inertia, clouds)
+
+
+def finite_max_inertia(finite, bus_state, panels) -> float:
+    """I_max of the instantaneous configuration of the finite layout, from the nodes' states [kg m^2]."""
+    bus = finite.structure.bus
+    p, R = bus_state[0], bus_state[1]
+    clouds = []
+    for fa, (pk, Rk, _, _, q, _) in zip(finite.appendages, panels):
+        x = fa.positions if fa.n_el == 0 else fa.positions + (fa.Psi @ q).reshape(-1, 3)
+        clouds.append((pk + x @ Rk.T, fa.masses))
+    return _max_eigen_inertia(bus, p + R @ bus.center, R @ bus.inertia @ R.T, clouds)
 
 
 def _simulation_settings(settings: FlexibleSettings, t_end: float, n_steps: int):
@@ -190,37 +240,82 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
     stride = max(1, n_steps // 200) if save_every is None else max(1, int(round(save_every / dt)))
     dcm_BS, R_NS = _attitude_S(reduced.structure, q_BN)
     initial = {} if initial is None else initial
-    system = build_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
-                          q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
+    finite = settings.hinge == "finite"
+    if finite:
+        system = build_finite_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
+                                     q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
+    else:
+        system = build_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
+                              q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
     mbs, bank = system.mbs, system.bank
     OV = exu.OutputVariableType
-    rec = {k: [] for k in ("t", "w", "R", "H", "E", "T", "el", "jt", "Ed", "Ev", "Wh", "u", "z", "q")}
+    rec = {k: [] for k in ("t", "w", "R", "H", "E", "T", "el", "jt", "Ed", "Ev", "Wh", "u", "z", "q", "Imax")}
 
     def record(t):
-        p, R, v, w, qs, qds = system.read_state()
-        T, H, _, _ = state_invariants(reduced, p, R, v, w, qs, qds)
-        E, el, jt = mechanical_energy(system, qs, T)
-        u, _ = system.hinge_values(qs, qds)
+        if finite:
+            bus_state, panels, th, thd = system.read_state()
+            T, H, qs, _, u, _ = system.invariants((bus_state, panels, th, thd))
+            R, w = bus_state[1], bus_state[3]
+            el = system.elastic_energy(qs)
+            jt = bank.joint_potential(u, bank.z)
+            E = T + el + jt
+            I_max = finite_max_inertia(system.finite, bus_state, panels)
+        else:
+            p, R, v, w, qs, qds = system.read_state()
+            T, H, _, _ = state_invariants(reduced, p, R, v, w, qs, qds)
+            E, el, jt = mechanical_energy(system, qs, T)
+            u, _ = system.hinge_values(qs, qds)
+            I_max = modal_max_inertia(reduced, qs)
         for key, val in (("t", t), ("w", w), ("R", R), ("H", H), ("E", E), ("T", T), ("el", el),
                          ("jt", jt), ("Ed", bank.E_diss), ("Ev", bank.E_visc), ("Wh", bank.W_h),
-                         ("u", u), ("z", bank.z.copy()), ("q", [np.array(q) for q in qs])):
+                         ("u", u), ("z", bank.z.copy()), ("q", [np.array(q) for q in qs]), ("Imax", I_max)):
             rec[key].append(val)
 
     counter = [0]
     clock = {"t_prev": 0.0, "next": stride * dt}
     n_mod = system.n_mod
     hidx = system.hinge_index
-
-    # global ODE2 indices of the hinge coordinates: one vector read per step instead of one
-    # call per node (the post-step runs every step)
-    gidx = np.array([mbs.GetNodeODE2Index(n_mod[a]) + j for a, j in hidx], dtype=int)
     sd = mbs.systemData
+
+    if finite:
+        # hinge angles and relative rates straight from the hinge connectors (exact Cardan
+        # angles of the relative rotation, relative angular velocity in the joint frame)
+        conn = system.o_conn
+        nh = [fa.n_hinge for fa in system.finite.appendages]
+
+        n_h = len(hidx)
+        u_buf, ud_buf = np.zeros(n_h), np.zeros(n_h)
+        get = mbs.GetObjectOutput
+        rot_t, angv_t = OV.Rotation, OV.AngularVelocityLocal
+
+        def hinge_now():
+            # per step: two connector outputs per appendage, scalar maths only (cardan_rates inlined)
+            i = 0
+            for o, n in zip(conn, nh):
+                rot = get(o, rot_t)
+                wr = get(o, angv_t)
+                u_buf[i] = rot[0]
+                ud_buf[i] = wr[0]
+                if n == 2:
+                    a = float(rot[0])
+                    u_buf[i + 1] = rot[1]
+                    ud_buf[i + 1] = wr[1] * math.cos(a) + wr[2] * math.sin(a)
+                i += n
+            return u_buf, ud_buf
+    else:
+        # global ODE2 indices of the hinge coordinates: one vector read per step instead of one
+        # call per node (the post-step runs every step)
+        gidx = np.array([mbs.GetNodeODE2Index(n_mod[a]) + j for a, j in hidx], dtype=int)
+
+        def hinge_now():
+            return np.asarray(sd.GetODE2Coordinates())[gidx], np.asarray(sd.GetODE2Coordinates_t())[gidx]
 
     def post_step(mbs_, t):
         # the actual step: with settings.step_reduction a failed step is retried at dt/2, dt/4, ...
         h = t - clock["t_prev"]
         clock["t_prev"] = t
-        bank.commit(np.asarray(sd.GetODE2Coordinates())[gidx], np.asarray(sd.GetODE2Coordinates_t())[gidx], h)
+        u_now, ud_now = hinge_now()
+        bank.commit(u_now, ud_now, h)
         counter[0] += 1
         if t >= clock["next"] - 1e-6 * dt or t >= t_end - 1e-6 * dt:
             record(t)
@@ -231,6 +326,12 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
     record(0.0)
     mbs.SetPostStepUserFunction(post_step)
     ss = _simulation_settings(settings, float(t_end), n_steps)
+    if finite:
+        ss.timeIntegration.generalizedAlpha.useNewmark = True
+        ss.timeIntegration.generalizedAlpha.useIndex2Constraints = True
+        # modified Newton (Jacobian reused across steps): 4x cheaper per step on the hub + plate
+        # case (92 vs 352 us) with the same converged state (energies agree to 1e-9 relative)
+        ss.timeIntegration.newton.useModifiedNewton = True
     status, message = "ok", ""
     wall = time.perf_counter()
     try:
@@ -261,7 +362,139 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
     if status == "ok":
         status, message = ledger_status(ledger, E, Ed[-1] + Ev[-1], H, settings, dt,
                                         dissipative=bank_is_dissipative(bank))
+    if status != "solver":
+        floor = energy_floor_status(run["kinetic"], H, np.array(rec["Imax"]))
+        if floor is not None:
+            status, message = floor
+    if status in ("ok", "ledger", "momentum"):
+        # outside its validity range a model's ledger or momentum failure is a symptom: name the limit
+        first_elastic = system.finite.first_elastic_frequency if finite else None
+        yields = [s.bw.u_y for s in bank.specs if s.bw is not None]
+        guard = validity_status(settings.hinge, run["omega_B"], run["hinge_angles"],
+                                reduced.first_appendage_frequency, first_elastic,
+                                [fa.n_hinge for fa in system.finite.appendages] if finite else None,
+                                min_yield=min(yields) if yields else None)
+        if guard is not None:
+            status, message = guard[0], guard[1] + ("" if status == "ok" else f" (also: {message})")
     return FlexibleRun(status=status, message=message, **run)
+
+
+MODAL_ANGLE_LIMIT = 0.1
+"""Largest hinge angle of the modal (linearised) hinge [rad]. Its static mode moves a point at r
+from the hinge axis to |r| sqrt(1 + theta^2) instead of along the circle, so the panel's moment of
+inertia about the hinge — and its kinetic energy — is off by theta^2: 1 % at 0.1 rad (5.7 deg)."""
+
+MODAL_SPIN_RATIO_LIMIT = 0.25
+"""Largest max_t |omega| / (lowest appendage-on-hinge frequency) of the modal hinge. The linear
+floating-frame hinge lacks the centrifugal stiffening J omega^2 of a hinge stiffness ~ J w_h^2
+(Kane, Ryan & Banerjee 1987), so the response it drives is off by ~ ratio^2: measured, the direct
+P_d of the loop-closure structure is 6.5 % above the finite hinge's at ratio 0.2
+(``spinevo validate flexible``, section 6), which scales to ~10 % at this limit; near ratio 1 the
+model goes unstable."""
+
+CARDAN_ANGLE_LIMIT = np.deg2rad(80.0)
+"""Largest |theta_2| of a two-axis (Cardan) finite hinge: at 90 deg the sequence is singular
+(gimbal lock) and the hinge moments of the second axis become ill-defined."""
+
+
+def energy_floor_status(kinetic, H_N, I_max, rtol: float = 1e-9):
+    """Failure ("energy") if the kinetic energy drops below |H_N|^2 / (2 I_max) anywhere.
+
+    For any system of masses, T = H^T I^-1 H / 2 + T_rel >= |H|^2 / (2 I_max) with I the
+    inertia tensor of the *instantaneous* configuration about the CoM (the rigid-rotation part
+    minimises T at fixed H), so a run below it is numerically broken. ``rtol`` covers round-off.
+
+    Returns
+    -------
+    None or (status, message)
+    """
+    T = np.asarray(kinetic, dtype=float)
+    floor = np.einsum("ij,ij->i", H_N, H_N) / (2.0 * np.asarray(I_max, dtype=float))
+    short = (floor - T) / floor
+    i = int(np.argmax(short))
+    if not np.all(np.isfinite(short)) or short[i] > rtol:
+        return "energy", (f"kinetic energy {T[i]:.6e} J at save {i} is below |H_N|^2/(2 I_max) = {floor[i]:.6e} J "
+                          f"(I_max {I_max[i]:.6e} kg m^2 of the instantaneous configuration): impossible for "
+                          f"that |H_N|; the integration is broken (reduce dt, or use hinge='finite')")
+    return None
+
+
+FINITE_MIN_YIELD = 1e-3
+"""Smallest Bouc–Wen yield scale u_y [rad] validated with the finite hinge layout. Its hinge angle is
+read from two constraint-coupled node rotations, whose Newton noise (~1e-10 rad) drives spurious
+micro-loops in a sharply yielding law: the GOES-like hinge (u_y = 1e-5 rad, angles ~5e-6 rad) gives
+E_diss 1.6-3.4x the step-converged modal RK44 reference, growing as dt shrinks (GA dt 0.1 -> 0.025 s).
+Checked fine at u_y = 0.2 rad (symbolic = Python force, ledger 1e-4 of E_diss); not characterised
+in between, so the limit is set well above the failing case."""
+
+
+def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
+                    first_elastic: float | None = None, n_hinge=None, min_yield: float | None = None):
+    """Status "validity" (with the limit and the remedy) for a run outside its model's range.
+
+    Parameters
+    ----------
+    hinge : {"modal", "finite"}
+    omega_B : (n, 3) bus angular velocity [rad/s]
+    hinge_angles : (n, n_h) [rad]
+    hinge_frequency : float
+        Lowest appendage-on-hinge frequency [rad/s] (``ReducedSatellite.first_appendage_frequency``).
+    first_elastic : float, optional
+        Lowest clamped-root elastic frequency of the finite layout [rad/s] (inf: all rigid).
+    n_hinge : sequence of int, optional
+        Hinge axes per appendage (finite layout), to find the second Cardan angles.
+    min_yield : float, optional
+        Smallest Bouc–Wen yield scale u_y of the run's hinges [rad] (None: no hysteresis).
+
+    Returns
+    -------
+    None or ("validity", message)
+
+    Notes
+    -----
+    modal: max |theta| <= MODAL_ANGLE_LIMIT and max |omega| / hinge_frequency <= MODAL_SPIN_RATIO_LIMIT;
+    finite: max |omega| / first_elastic <= FINITE_SPIN_RATIO_LIMIT (the panel's own modes carry no
+    geometric stiffness), |theta_2| <= CARDAN_ANGLE_LIMIT and u_y >= FINITE_MIN_YIELD.
+    """
+    w = float(np.max(np.linalg.norm(np.asarray(omega_B, dtype=float), axis=1)))
+    u = np.asarray(hinge_angles, dtype=float)
+    umax = float(np.max(np.abs(u))) if u.size else 0.0
+    if hinge == "modal":
+        if umax > MODAL_ANGLE_LIMIT:
+            return "validity", (f"hinge angle max |theta| = {umax:.3g} rad exceeds the modal (linearised) hinge's "
+                                f"limit {MODAL_ANGLE_LIMIT} rad (its kinematics err by theta^2 > 1 % in energy): "
+                                f"use FlexibleSettings(hinge='finite')")
+        ratio = w / hinge_frequency
+        if ratio > MODAL_SPIN_RATIO_LIMIT:
+            return "validity", (f"spin / hinge frequency = {w:.4g} / {hinge_frequency:.4g} rad/s = {ratio:.3g} exceeds "
+                                f"the modal hinge's limit {MODAL_SPIN_RATIO_LIMIT} (no centrifugal stiffening: "
+                                f"the hinge stiffness is off by ~ratio^2): use FlexibleSettings(hinge='finite')")
+        return None
+    if min_yield is not None and min_yield < FINITE_MIN_YIELD:
+        return "validity", (f"Bouc–Wen yield scale u_y = {min_yield:.3g} rad is below the finite hinge layout's "
+                            f"validated limit {FINITE_MIN_YIELD:g} rad (Newton noise in the joint angle fakes "
+                            f"hysteretic micro-loops): use FlexibleSettings(hinge='modal') for sharply yielding hinges "
+                            f"at small angle and slow spin")
+    if first_elastic is not None and np.isfinite(first_elastic):
+        ratio = w / first_elastic
+        if ratio > FINITE_SPIN_RATIO_LIMIT:
+            return "validity", (f"spin / first elastic mode = {w:.4g} / {first_elastic:.4g} rad/s = {ratio:.3g} "
+                                f"exceeds the finite hinge layout's limit {FINITE_SPIN_RATIO_LIMIT} (the appendages' "
+                                f"elastic modes carry no geometric stiffening, error ~ratio^2): stiffen or keep more "
+                                f"of the structure rigid, or lower the spin")
+    if n_hinge is not None and u.size:
+        cols, c = [], 0
+        for n in n_hinge:
+            if n == 2:
+                cols.append(c + 1)
+            c += n
+        if cols:
+            t2 = float(np.max(np.abs(u[:, cols])))
+            if t2 > CARDAN_ANGLE_LIMIT:
+                return "validity", (f"second Cardan hinge angle max |theta_2| = {np.rad2deg(t2):.1f} deg exceeds "
+                                    f"{np.rad2deg(CARDAN_ANGLE_LIMIT):.0f} deg (gimbal lock at 90 deg): the two-axis "
+                                    f"hinge sequence is singular there")
+    return None
 
 
 def bank_is_dissipative(bank) -> bool:
