@@ -28,8 +28,24 @@ def test_damped_hinge_dissipates_exactly_what_the_energy_loses():
     s = hub_with_panel(0.02)
     w = 0.3 * np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
     run = run_flexible(reduce_satellite(s), w, t_end=100.0, settings=FlexibleSettings(solver="RK44", dt=0.01))
-    assert run.ok, run.message
+    # spin / hinge frequency ~0.85 is outside the modal (linearised) hinge's range: the guard says
+    # so, while the model's own accounting (what this test checks) still closes
+    assert run.status == "validity" and "hinge" in run.message and "finite" in run.message, run.message
     assert run.E_visc[-1] > 1e-3 * run.energy[0]  # the damper is really at work
     assert run.momentum_drift() <= 1e-9  # internal damping; RK44 error ~1e-12
     # trapezoidal quadrature of c u'^2 over 10-ms steps: relative error ~ (omega_h dt)^2 / 12
     assert_allclose(run.energy[0] - run.energy[-1], run.E_visc[-1], rtol=1e-3)
+
+
+def test_damped_hinge_on_the_finite_rotation_layout():
+    """The same tumbling hub on the exact (finite-rotation) hinge, valid at this spin: status ok,
+    E(0) - E(t) = E_visc(t) and H_N conserved to the trapezoidal rule's O(dt^2)."""
+    s = hub_with_panel(0.02)
+    w = 0.3 * np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
+    run = run_flexible(reduce_satellite(s), w, t_end=100.0,
+                       settings=FlexibleSettings(solver="GA", dt=0.01, hinge="finite"))
+    assert run.ok, run.message
+    assert run.E_visc[-1] > 1e-3 * run.energy[0]
+    assert run.momentum_drift() <= 2e-6  # measured 4.6e-7 at dt = 0.01 s, 1.1e-7 at 0.005 s (O(dt^2))
+    # measured 1.4e-5 at dt = 0.01 s and 3.5e-6 at 0.005 s (second order); 1e-4 leaves a 7x margin
+    assert_allclose(run.energy[0] - run.energy[-1], run.E_visc[-1], rtol=1e-4)
