@@ -384,13 +384,14 @@ MODAL_ANGLE_LIMIT = 0.1
 from the hinge axis to |r| sqrt(1 + theta^2) instead of along the circle, so the panel's moment of
 inertia about the hinge — and its kinetic energy — is off by theta^2: 1 % at 0.1 rad (5.7 deg)."""
 
-MODAL_SPIN_RATIO_LIMIT = 0.25
+MODAL_SPIN_RATIO_LIMIT = 0.3
 """Largest max_t |omega| / (lowest appendage-on-hinge frequency) of the modal hinge. The linear
 floating-frame hinge lacks the centrifugal stiffening J omega^2 of a hinge stiffness ~ J w_h^2
 (Kane, Ryan & Banerjee 1987), so the response it drives is off by ~ ratio^2: measured, the direct
-P_d of the loop-closure structure is 6.5 % above the finite hinge's at ratio 0.2
-(``spinevo validate flexible``, section 6), which scales to ~10 % at this limit; near ratio 1 the
-model goes unstable."""
+P_d of the loop-closure structure (max |omega| / hinge frequency = 0.251; |H|/I_max over it 0.2)
+is 6.5 % above the finite hinge's (``spinevo validate flexible``, section 6), which scales to
+~9 % at this limit; near ratio 1 the model goes unstable. Inside the limit the error is not
+zero: a run at ratio r carries ~6.5 % (r / 0.251)^2 in its dissipated power."""
 
 CARDAN_ANGLE_LIMIT = np.deg2rad(80.0)
 """Largest |theta_2| of a two-axis (Cardan) finite hinge: at 90 deg the sequence is singular

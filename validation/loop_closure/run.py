@@ -45,7 +45,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from spinevo.dissipation.equivalent import equivalent_rigid_map  # noqa: E402
+from spinevo.dissipation.equivalent import equivalent_rigid_map, rigid_equivalent_start  # noqa: E402
+from spinevo.run import assembly  # noqa: E402
 from spinevo.dissipation.table import TableOptions, bouc_wen_law, build_table, state_from_invariants  # noqa: E402
 from spinevo.evolve import SolverSettings, evolve  # noqa: E402
 from spinevo.hysteresis.boucwen import BoucWen  # noqa: E402
@@ -72,6 +73,10 @@ class Case(NamedTuple):
     table_cycles: int = 2        # direct table: Exudyn cycles averaged (short: the state relaxes during a node run)
     level: float = 0.99          # I_d / I_max threshold
     smooth_window: float = 100.0  # centred running mean of the direct I_d [s] (~4 body-rate cycles)
+
+
+#: the row of the pairing scenarios use (asserted, like the law's own closure)
+SHIPPED = "shipped pairing: quasi-static equivalent table, rigid-equivalent start"
 
 
 def satellite(case: Case):
@@ -214,7 +219,11 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     emap = equivalent_rigid_map(red, [H0])
     grid = id_grid(I_B, fast)
     t_tab = time.perf_counter()
-    qs_opts = TableOptions(steps_per_cycle=300 if fast else 600, label="equivalent")
+    # the quasi-static table exactly as scenarios build it (spinevo.run.assembly.table_options;
+    # fast mode halves its loop sampling)
+    qs_opts = assembly.table_options()
+    if fast:
+        qs_opts = dataclasses.replace(qs_opts, steps_per_cycle=300)
     law_qs = bouc_wen_law(s, [H0], grid, qs_opts, cache_dir=(out / "cache") if fast else None, progress=log)
     # node-labelled quasi-static table, for comparison (full mode only)
     law_qs_node = None if fast else bouc_wen_law(s, [H0], grid, dataclasses.replace(qs_opts, label="node"),
@@ -242,7 +251,10 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     w0_r = state_from_invariants(I_B, float(H_r[0]), float(Id_map[0]))
     full = evolve(w0_r, q0, I_B, law, case.t_end, SolverSettings(method="full", save_every=5.0))
     avg = evolve(w0_r, q0, I_B, law, case.t_end, SolverSettings(method="averaged", save_every=5.0))
-    full_qs = evolve(w0_r, q0, I_B, law_qs, case.t_end, SolverSettings(method="full", save_every=5.0))
+    # the shipped pairing: the start scenarios use (the rigid-equivalent state of the flexible
+    # satellite at the nominal body rates, spinevo.dissipation.equivalent.rigid_equivalent_start)
+    ship = rigid_equivalent_start(red, w0, q0, transient=case.qs_transient, steps_per_cycle=2000)
+    full_qs = evolve(ship.omega_B, ship.q_BN, I_B, law_qs, case.t_end, SolverSettings(method="full", save_every=5.0))
     nominal = None if fast else evolve(w0, q0, I_B, law_qs_node, case.t_end, SolverSettings(method="full",
                                                                                              save_every=5.0))
     T0 = float(H0**2 / (2 * Id0))
@@ -253,8 +265,8 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     r = {"rigid-equivalent": Id_map / Imax, "energy-equivalent (rigid H0, T0)": Id_E / Imax,
          "bus-rate": running_mean(run.t, Id_bus, case.smooth_window) / Imax,
          "|H_N|^2/2T_kin": running_mean(run.t, Id_ke, case.smooth_window) / Imax}
-    models = {"long-horizon (full)": full, "long-horizon (averaged)": avg,
-              "long-horizon (full), quasi-static table": full_qs,
+    models = {"long-horizon (full)": full, "long-horizon (averaged), exact by construction on a table law": avg,
+              "shipped pairing: quasi-static equivalent table, rigid-equivalent start": full_qs,
               "rigid from the bus rates, node-labelled quasi-static table": nominal}
     sep = {k: crossing(v.t, v.dynamic_inertia / Imax, Iint / Imax) for k, v in models.items() if v is not None}
     t99 = {k: crossing(v.t, v.dynamic_inertia / Imax, case.level) for k, v in models.items() if v is not None}
@@ -264,6 +276,8 @@ def main(fast: bool = False, out=None, case: Case | None = None):
         t99["direct, " + k] = crossing(run.t, v, case.level)
     r_full_on_direct = np.interp(run.t, full.t, r_full)
     shape_err = float(np.nanmax(np.abs(r["rigid-equivalent"] - r_full_on_direct)))
+    shape_err_ship = float(np.nanmax(np.abs(r["rigid-equivalent"]
+                                            - np.interp(run.t, full_qs.t, full_qs.dynamic_inertia / Imax))))
     span = 1.0 - float(Id_map[0]) / Imax
     Edir, Erig = float(run.E_diss[-1]), float(full.E_diss[-1])
     # local dissipated power of the direct run (E_diss slope over one smoothing window) against
@@ -294,7 +308,9 @@ def main(fast: bool = False, out=None, case: Case | None = None):
                    direct_Id_bus_end=float(np.nanmean(Id_bus[-40:]) / Imax),
                    direct_Id_bus0=float(np.mean(Id_bus[:int(case.smooth_window / 5.0)]) / Imax),
                    separatrix_s=sep, t99_s=t99, shape_max_abs_dId_over_Imax=shape_err,
-                   shape_rel_to_span=shape_err / span, E_diss_direct=Edir, E_diss_rigid=Erig,
+                   shape_rel_to_span=shape_err / span, shape_rel_to_span_shipped=shape_err_ship / span,
+                   shipped_start_Id=ship.I_d_r / Imax, shipped_start_H=ship.H_r,
+                   E_diss_direct=Edir, E_diss_rigid=Erig,
                    ledger_drift=run.ledger_drift(), momentum_drift=run.momentum_drift(),
                    wall_direct_s=run.wall_time, wall_table_s=t_tab, wall_table_qs_s=t_tab_qs,
                    wall_full_s=full.stats.get("wall_s"), table_options=direct_table_options(case).key(),
@@ -319,7 +335,7 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     ax.plot(full.t, r_full, "k--", lw=1.5, label="long-horizon (full), direct Bouc–Wen table")
     ax.plot(avg.t, avg.dynamic_inertia / Imax, "b:", lw=1.5, label="long-horizon (averaged)")
     ax.plot(full_qs.t, full_qs.dynamic_inertia / Imax, color="tab:green", ls="--", lw=1,
-            label="long-horizon (full), quasi-static table")
+            label="shipped pairing: quasi-static table, rigid-equivalent start")
     ax.axhline(Iint / Imax, color="0.5", lw=0.8, ls="-.")
     ax.text(case.t_end * 0.98, Iint / Imax, "separatrix", ha="right", va="bottom", fontsize=8, color="0.4")
     ax.axhline(case.level, color="0.5", lw=0.8, ls=":")
@@ -332,7 +348,7 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     ax2.semilogy(run.t, 1 - r["rigid-equivalent"], color="tab:red", lw=2.2, label="direct, rigid-equivalent")
     ax2.semilogy(full.t, 1 - r_full, "k--", lw=1.5, label="long-horizon, direct table")
     ax2.semilogy(full_qs.t, 1 - full_qs.dynamic_inertia / Imax, color="tab:green", ls="--", lw=1,
-                 label="long-horizon, quasi-static table")
+                 label="shipped pairing (quasi-static table)")
     ax2.semilogy(run.t, 1 - r["energy-equivalent (rigid H0, T0)"], color="tab:pink", lw=1,
                  label="direct, rigid $H_0, T_0$ reading")
     ax2.axhline(1 - case.level, color="0.5", lw=0.8, ls=":")
@@ -361,6 +377,15 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     if not fast:
         a, b = t99["direct, rigid-equivalent"], t99["long-horizon (full)"]
         assert abs(a - b) <= 0.10 * b, f"time to {case.level} I_max: direct {a:.0f} s vs long-horizon {b:.0f} s (> 10 %)"
+    # the same three claims for the pairing scenarios use
+    a, b = sep["direct, rigid-equivalent"], sep[SHIPPED]
+    assert np.isfinite(b) and abs(a - b) <= 0.10 * b, \
+        f"shipped pairing: separatrix crossing direct {a:.0f} s vs {b:.0f} s (> 10 %)"
+    assert shape_err_ship <= 0.10 * span, (f"shipped pairing: I_d history max |dI_d|/I_max = {shape_err_ship:.4f} "
+                                           f"> 10 % of the relaxation span {span:.4f}")
+    if not fast:
+        a, b = t99["direct, rigid-equivalent"], t99[SHIPPED]
+        assert abs(a - b) <= 0.10 * b, f"shipped pairing: time to {case.level} I_max direct {a:.0f} s vs {b:.0f} s (> 10 %)"
     return summary
 
 
@@ -396,7 +421,18 @@ def report(S) -> str:
               ("I_d history within 10 % of the span", S["shape_rel_to_span"] <= 0.1)]
     if not S["fast"]:
         checks.append(("time to 0.99 I_max within 10 %", bool(np.isfinite(a99) and abs(a99 - ref) <= 0.1 * ref)))
-    verdict = "**Claims:** " + "; ".join(f"{n}: {'PASS' if ok else 'FAIL'}" for n, ok in checks) + "."
+    sb, s99 = S["separatrix_s"][SHIPPED], S["t99_s"][SHIPPED]
+    ship_checks = [("separatrix crossing within 10 %", bool(np.isfinite(sb) and abs(a_sep - sb) <= 0.1 * sb)),
+                   ("I_d history within 10 % of the span", S["shape_rel_to_span_shipped"] <= 0.1)]
+    if not S["fast"]:
+        ship_checks.append(("time to 0.99 I_max within 10 %", bool(np.isfinite(s99) and abs(a99 - s99) <= 0.1 * s99)))
+    verdict = ("**Claims, the law's closure** (direct-run table, both from the same rigid-equivalent state): "
+               + "; ".join(f"{n}: {'PASS' if ok else 'FAIL'}" for n, ok in checks)
+               + ".\n\n**Claims, the pairing scenarios use** (the quasi-static table of "
+               "`spinevo.run.assembly.table_options()`, started at `rigid_equivalent_start` of the nominal body "
+               "rates, against the direct run): " + "; ".join(f"{n}: {'PASS' if ok else 'FAIL'}" for n, ok in ship_checks)
+               + f" (t99 {_pct(a99, s99)} of the shipped pairing's, separatrix {_pct(a_sep, sb)}, history "
+               f"{S['shape_rel_to_span_shipped'] * 100:.1f} % of the span).")
     sc = S.get("sam_control")
     sam_txt = ("SAM control: not run in fast mode" if sc is None else
                f"SAM control (direct run from the bus rates of I_d = {sc['I_d0_over_Imax']} I_max, rigid-equivalent "
@@ -503,7 +539,7 @@ def discussion(S) -> str:
     t, Imax = S["t99_s"], S["I_B"][2]
     ref = t["long-horizon (full)"]
     tm, tE, tB = (t["direct, " + k] for k in ("rigid-equivalent", "energy-equivalent (rigid H0, T0)", "bus-rate"))
-    tq = t["long-horizon (full), quasi-static table"]
+    tq = t[SHIPPED]
     ok = bool(np.isfinite(tm) and abs(tm - ref) <= 0.1 * ref)
     pr = S["power_along_run"]
     nodes = S["nodes"]
@@ -571,7 +607,7 @@ ends at {S['direct_Id_bus_end']:.5f} I_max where the mapped reading ends at {S['
 deformed major axis is tilted from the undeformed one, so the bus-rate reading never reaches
 I_max); the two offsets happen to cancel near 0.99 I_max in this run.
 The rigid model run from the nominal (bus-rate) state on the node-labelled quasi-static table,
-the previous pairing, is the row "rigid from the bus rates, node-labelled quasi-static table"
+scenarios' previous pairing, is the row "rigid from the bus rates, node-labelled quasi-static table"
 ({_pct(t.get('rigid from the bus rates, node-labelled quasi-static table', float('nan')), ref)}).
 
 **Uncertainty of the relaxed level.** E_min is the steady spin with the hinge on its virgin
