@@ -21,6 +21,9 @@ Decisions (also in ``validation/seed_paper/REPORT.md``):
 * **Restraint.** The structure floats free; the load's rigid-body part (net force and torque,
   non-zero because eq. 6 is not the torque-free motion of our inertia) is removed by inertia
   relief, so the rigid-body coordinates stay at rest and the elastic response is in mean axes.
+  The alternatives (no relief, node 1 or the bus clamped, the field read as a force) are
+  ``fem_setup(restraint=..., load=...)``, run against the paper's numbers by
+  :mod:`spinevo.seed.hypotheses`.
 * **Totals (eqs. 8-9).** Summed over *all* nodes the restoring force of a free structure vanishes
   identically (``1^T K = 0``: internal forces cancel), so it cannot be what the paper plots. We
   sum over the nodes of one appendage (the first, +Y panel; the symmetric model's two panels
@@ -104,7 +107,11 @@ class FemRun:
 
 @dataclass(frozen=True)
 class FemSetup:
-    """Matrices, loads and observation weights for a seed model (independent of beta and spin)."""
+    """Matrices, loads and observation weights for a seed model (independent of beta and spin).
+
+    ``n_rigid`` is the number of zero-frequency modes leading ``omega``/``Phi`` (6 free, 0
+    restrained); ``restraint`` and ``load`` record the reading (see :func:`fem_setup`).
+    """
 
     model: str
     K: np.ndarray
@@ -115,10 +122,18 @@ class FemSetup:
     load_basis: np.ndarray   # (9, N): 6 centrifugal entries + 3 Euler components
     observe: np.ndarray      # (9, N): node1 xyz, panel sum xyz, all-node sum xyz
     mass: float
+    n_rigid: int = 6
+    restraint: str = "relief"
+    load: str = "force"
 
 
-def fem_setup(model_name, damping_rate=SEED_DAMPING_RATE, load="force"):
-    """Assemble a seed model with damping, inertia-relief loads and observation weights.
+RESTRAINTS = ("relief", "free", "node1", "bus")
+"""Readings of the seed's (unstated) restraint: inertia relief (ours), free drift (no relief),
+node 1 clamped (all 6 DOFs), the bus clamped (every bus node; the panels cantilevered)."""
+
+
+def fem_setup(model_name, damping_rate=SEED_DAMPING_RATE, load="force", restraint="relief"):
+    """Assemble a seed model with damping, loads and observation weights.
 
     Parameters
     ----------
@@ -127,14 +142,21 @@ def fem_setup(model_name, damping_rate=SEED_DAMPING_RATE, load="force"):
     damping_rate : float, 1/s
         ``C = damping_rate * M``.
     load : {"force", "field"}
-        ``f = P M a`` (our reading: a force) or ``f = P a`` (the field used as if it were a force;
-        kept only to show which reading matches the paper's magnitudes).
+        ``f = M a`` (our reading: a force) or ``f = a`` (the field used as if it were a force;
+        kept to test which reading matches the paper's magnitudes).
+    restraint : {"relief", "free", "node1", "bus"}
+        "relief" (ours): free structure, the load's rigid-body part removed (``P f``,
+        ``P = I - M Phi_r Phi_r^T``), so rigid-body coordinates stay at rest. "free": the same
+        structure without relief -- the rigid-body modes drift under the load's net force and
+        torque. "node1": node 1's six DOFs fixed. "bus": every bus node fixed. Fixed DOFs are
+        removed from all matrices; sums (eqs. 8-9) run over the remaining DOFs.
 
     Returns
     -------
     FemSetup
     """
     check(load in ("force", "field"), "load", load, "'force' or 'field'")
+    check(restraint in RESTRAINTS, "restraint", restraint, "one of " + ", ".join(RESTRAINTS))
     from spinevo.structure import seed_model
 
     m = seed_model(model_name)
@@ -142,8 +164,6 @@ def fem_setup(model_name, damping_rate=SEED_DAMPING_RATE, load="force"):
     K, M = np.asarray(K, float), np.asarray(M, float)
     n = K.shape[0]
     nodes = np.asarray(m.frame.nodes, float)
-    omega, Phi = rigid_body_modes(K, M)
-    P = inertia_relief_projector(M, Phi[:, :6])
     basis = []
     for i, j in _SYM:
         E = np.zeros((3, 3))
@@ -153,16 +173,23 @@ def fem_setup(model_name, damping_rate=SEED_DAMPING_RATE, load="force"):
         e = np.zeros(3)
         e[k] = 1.0
         basis.append(_dof_vector(np.cross(nodes, e), n))  # -omega_dot x r = r x omega_dot
-    load_basis = np.array([P @ (M @ b) if load == "force" else P @ b for b in basis])
+    basis = np.array(basis) @ M if load == "force" else np.array(basis)  # rows: (M b)^T, M = M^T
     panel = list(m.panel_nodes[0])  # the first (+Y) panel; both panels together cancel by symmetry
     W = np.zeros((9, n))
     for c in range(3):
         W[c, 6 * m.node1 + c] = 1.0
         W[3 + c, [6 * i + c for i in panel]] = 1.0
         W[6 + c, c::6] = 1.0
+    fixed = {"node1": [m.node1], "bus": list(m.bus_nodes)}.get(restraint, [])
+    free = np.setdiff1d(np.arange(n), [6 * i + c for i in fixed for c in range(6)])
+    K, M, basis, W = K[np.ix_(free, free)], M[np.ix_(free, free)], basis[:, free], W[:, free]
+    n_rigid = 6 if restraint in ("relief", "free") else 0
+    omega, Phi = rigid_body_modes(K, M, n_rigid)
+    if restraint == "relief":
+        basis = basis @ inertia_relief_projector(M, Phi[:, :6]).T
     return FemSetup(model=model_name, K=K, M=M, C=mass_proportional_damping(M, damping_rate),
-                    omega=omega, Phi=Phi, load_basis=load_basis, observe=W,
-                    mass=float(m.frame.mass()))
+                    omega=omega, Phi=Phi, load_basis=basis, observe=W, mass=float(m.frame.mass()),
+                    n_rigid=n_rigid, restraint=restraint, load=load)
 
 
 def _dof_vector(field_nodes, n):
@@ -250,7 +277,7 @@ def run_fem(setup, period_s, beta=10.0, n_periods=3.0, steps_per_period=400, u_y
     r0 = np.zeros(n)
     g0 = np.zeros(n)
     f0 = coeffs[0] @ setup.load_basis
-    Phi_e, om_e = setup.Phi[:, 6:], setup.omega[6:]
+    Phi_e, om_e = setup.Phi[:, setup.n_rigid:], setup.omega[setup.n_rigid:]
     if start == "rest":
         keep = om_e * h > 1.0
         Phi_e, om_e = Phi_e[:, keep], om_e[keep]
@@ -273,7 +300,7 @@ def run_fem(setup, period_s, beta=10.0, n_periods=3.0, steps_per_period=400, u_y
                   all_force=all_f, axis=axis, total_disp=panel_d[:, axis],
                   total_force=panel_f[:, axis], elastic_force=elastic,
                   hysteretic_force=hysteretic, mass=setup.mass,
-                  omega_min=float(setup.omega[6]), trajectory=traj)
+                  omega_min=float(setup.omega[setup.n_rigid]), trajectory=traj)
 
 
 # ----------------------------------------------------------------------------- FFT (eq. 18)
