@@ -201,3 +201,80 @@ def energy_vs_spin(table, path, highlight_beta=None, title=""):
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3, which="both")
     return _save(fig, path)
+
+
+# ------------------------------------------------ the SDOF stage from the paper's printed inputs
+def printed_loops(runs, path, title=""):
+    """Figs 18/23 from the printed inputs: steady F-x loops (last common period) for each beta.
+
+    ``runs`` maps beta -> :class:`spinevo.seed.printed.PrintedSdofRun`.
+    """
+    fig = Figure(figsize=(10, 4.2))
+    ax1 = fig.add_subplot(1, 2, 1)
+    ax2 = fig.add_subplot(1, 2, 2)
+    for beta, r in runs.items():
+        w = slice(r.i_steady, None)
+        ax1.plot(r.x[w], r.force[w], lw=1, label=f"beta = {beta:g}")
+        ax2.plot(r.x[w], (1.0 - r.a) * r.k * (r.g[w] - r.x[w]), lw=1, label=f"beta = {beta:g}")
+    ax1.set_xlabel("x [m]")
+    ax1.set_ylabel("F = a k x + (1-a) k g [N]")
+    ax2.set_xlabel("x [m]")
+    ax2.set_ylabel("(1-a) k (g - x) [N]")
+    ax2.set_title("hysteretic deviation (loop opening)")
+    for ax in (ax1, ax2):
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    return _save(fig, path)
+
+
+def printed_loops_per_period(run, path, title="", n_max=12):
+    """Figs 19/24 from the printed inputs: the loops between successive maxima of x, from t = 0.
+
+    Transient loops (before the steady window) are drawn thin; at most ``n_max`` loops.
+    """
+    fig = Figure(figsize=(6.5, 4.5))
+    ax = fig.add_subplot(1, 1, 1)
+    starts = run.loop_starts
+    for i, (a0, a1) in enumerate(zip(starts[:n_max], starts[1:n_max + 1])):
+        sl = slice(a0, a1 + 1)
+        lw = 1.5 if a0 >= run.i_steady else 0.7
+        ax.plot(run.x[sl], run.force[sl], lw=lw, label=f"loop {i + 1} ({run.t[a1] - run.t[a0]:.0f} s)")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("F [N]")
+    ax.set_title(title or f"loops between maxima of x (median {run.loop_period:.4g} s)")
+    ax.legend(fontsize=6, ncol=2)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def printed_energy_per_loop(run, path, title=""):
+    """Fig 20 from the printed inputs: dissipated energy in each loop from t = 0 (and the steady value)."""
+    fig = Figure(figsize=(6, 4))
+    ax = fig.add_subplot(1, 1, 1)
+    idx = np.arange(1, len(run.loop_energies) + 1)
+    ax.plot(idx, run.loop_energies, "o-", ms=3, label="per loop (between maxima of x)")
+    ax.axhline(run.energy_per_loop, color="r", lw=1, label=f"steady {run.energy_per_loop:.3g} J")
+    ax.set_xlabel("loop number")
+    ax.set_ylabel("dissipated energy per loop [J]")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def printed_energy_vs_spin(table, path, title=""):
+    """Figs 27/28 from the printed inputs: energy against spin rate, one line per measure.
+
+    ``table`` maps a label -> (periods_s, values_J).
+    """
+    fig = Figure(figsize=(6.5, 4.5))
+    ax = fig.add_subplot(1, 1, 1)
+    for label, (periods, values) in table.items():
+        ax.semilogy(2 * np.pi / np.asarray(periods, float), values, "o-", label=label)
+    ax.set_xlabel("spin rate omega_0 [rad/s] (an exponential in omega_0 is a line)")
+    ax.set_ylabel("absorbed energy [J]")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    return _save(fig, path)

@@ -236,7 +236,9 @@ def test_sdof_cycle_energy_equals_quasi_static_loop_area(grid):
 @pytest.mark.parametrize("model", ["asymmetric", "symmetric"])
 @pytest.mark.parametrize("beta", BETAS)
 def test_absorbed_energy_increases_with_spin_rate(grid, model, beta):
-    """Per-cycle absorbed energy (SDOF route of the paper) rises monotonically with omega0."""
+    """Consistency check, not a finding: per-cycle absorbed energy (SDOF route) rises with omega0.
+    For a quasi-static linear response E ~ beta X^3 with X ~ omega0^2, so this holds by construction;
+    it catches a broken pipeline (the physical law is test_energy_power_law_in_spin_rate)."""
     e = [grid[model, P, beta].energy_sdof for P in PERIODS]  # P ascending = omega0 descending
     assert e[0] > e[1] > e[2] > 0
 
@@ -244,7 +246,7 @@ def test_absorbed_energy_increases_with_spin_rate(grid, model, beta):
 @pytest.mark.parametrize("model", ["asymmetric", "symmetric"])
 @pytest.mark.parametrize("beta", BETAS)
 def test_fem_hysteretic_energy_increases_with_spin_rate(grid, model, beta):
-    """The same for the FEM's own per-DOF hysteresis (eq. 17), per spin period."""
+    """Consistency check (as above) for the FEM's own per-DOF hysteresis (eq. 17), per spin period."""
     e = [grid[model, P, beta].energy_fem for P in PERIODS]
     assert e[0] > e[1] > e[2] > 0
 
@@ -252,6 +254,7 @@ def test_fem_hysteretic_energy_increases_with_spin_rate(grid, model, beta):
 @pytest.mark.parametrize("model", ["asymmetric", "symmetric"])
 @pytest.mark.parametrize("period", PERIODS)
 def test_absorbed_energy_increases_with_beta(grid, model, period):
+    """Consistency check: E ~ beta X^3 at small amplitude, so it rises with beta by construction."""
     e = [grid[model, period, b].energy_sdof for b in BETAS]
     assert e[1] > e[0] > 0
 
@@ -268,7 +271,7 @@ def test_energy_power_law_in_spin_rate(grid, model):
 @pytest.mark.slow
 @pytest.mark.parametrize("model", ["asymmetric", "symmetric"])
 def test_energy_monotone_full_seed_grid(setups, model):
-    """Full seed resolution, all four betas: monotone in beta at every spin rate."""
+    """Consistency check at full seed resolution, all four betas: monotone in beta at every spin rate."""
     for P in PERIODS:
         e = [analyse_case(setups[model], P, b).energy_sdof for b in (1.0, 5.0, 10.0, 20.0)]
         assert all(np.diff(e) > 0), (P, e)
