@@ -149,7 +149,11 @@ def fem_setup(model_name, damping_rate=SEED_DAMPING_RATE, load="force", restrain
         ``P = I - M Phi_r Phi_r^T``), so rigid-body coordinates stay at rest. "free": the same
         structure without relief -- the rigid-body modes drift under the load's net force and
         torque. "node1": node 1's six DOFs fixed. "bus": every bus node fixed. Fixed DOFs are
-        removed from all matrices; sums (eqs. 8-9) run over the remaining DOFs.
+        removed from all matrices; sums (eqs. 8-9) run over the remaining DOFs. A "free" setup
+        integrated directly by :func:`run_fem` carries the mm drift through every force balance
+        (round-off ``|K| |r|``): fine for short records (half a 600-s period is tested), but at
+        2pi/1800 Newton's acceptance test can fail and step halving then takes minutes; use
+        :func:`spinevo.seed.hypotheses.run_variant`, which adds the drift exactly.
 
     Returns
     -------

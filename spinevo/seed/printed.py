@@ -13,9 +13,12 @@ Reading of the printed inputs (also in ``validation/seed_paper/REPORT.md``):
 * ``u_y = 1`` (units of x, m): the seed's normalisation A/(beta+gamma) = 1 (eq. 14).
 * Start from rest (x = v = g = 0); the free transient decays as exp(-c t / 2m) (e-folding ~23 s)
   and is discarded: ``t_settle = 12 * 2m/c`` (transient below 1e-5 of the steady amplitude).
-* The steady window is one common period of the printed terms (the least common multiple of
-  their integer periods, e.g. 600 s for 60 s + 600 s, 4200 s for 35 s + 600 s): the forced
-  response is periodic with it, so the window's loop is closed.
+* Energies are taken over windows of one common period of the printed terms (the least common
+  multiple of their integer periods, e.g. 600 s for 60 s + 600 s, 4200 s for 35 s + 600 s): the
+  forced response is periodic with it, so a steady window's loop is closed. The Bouc-Wen state
+  forgets its start only over a path ~u_y/(beta+gamma), many cycles when X << u_y, so windows
+  follow one another until that memory is below e^-12 or a step cap is reached; the last window
+  is the steady value and its change from the one before is reported (``converged``).
 * Sec. 5.4.1 scales the fit by 1e2 "to express the hysteresis loop clearly" (Fig. 18): ``scale``.
 """
 
