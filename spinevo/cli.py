@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import importlib.util
+import inspect
 import os
 import pkgutil
 import signal
@@ -109,7 +110,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     if args.name not in known:
         raise SpinevoError(f"unknown benchmark {args.name!r}; expected one of: {', '.join(known)}")
     module = importlib.import_module(f"spinevo.benchmarks.{args.name}")
-    module.main(quick=args.quick)
+    if args.peer:
+        if "peer" not in inspect.signature(module.main).parameters:
+            raise SpinevoError(f"benchmark {args.name!r} has no peer baseline (--peer): "
+                               "only 'flexible' is measured against another code (Basilisk)")
+        module.main(quick=args.quick, peer=True)
+    else:
+        module.main(quick=args.quick)
     return 0
 
 
@@ -362,6 +369,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    + "\n".join(f"  {n:10s} {d}" for n, d in descriptions.items()))
     p.add_argument("name", metavar="NAME", help="benchmark name: " + ", ".join(descriptions))
     p.add_argument("--quick", action="store_true", help="shorter problem, for smoke testing")
+    p.add_argument("--peer", action="store_true",
+                   help="flexible: also run the same case in Basilisk (bsk, if installed) side by side")
     p.set_defaults(func=_cmd_bench)
 
     p = sub.add_parser("run", help="run a scenario: result netCDF, standard plots, summary, optional live view",
