@@ -74,8 +74,8 @@ import numpy as np
 
 from spinevo.errors import SpinevoError, check
 
-__all__ = ["SKIP_MESSAGE", "PeerCase", "PeerRun", "basilisk_available", "load_reference", "basilisk_panel", "local_case",
-           "run_basilisk", "run_spinevo", "run_reference", "peer_rows", "verdicts", "print_peer"]
+__all__ = ["SKIP_MESSAGE", "PeerCase", "PeerRun", "basilisk_available", "load_reference", "basilisk_panel",
+           "local_case", "run_basilisk", "run_spinevo", "run_reference", "peer_rows", "verdicts", "print_peer"]
 
 SKIP_MESSAGE = "Basilisk peer skipped: bsk is not installed (pip install bsk)"
 CONVENTION_RTOL = 1e-12  # E(0), H_N(0) of Basilisk vs the reference: same state, rounding only
@@ -443,57 +443,69 @@ def peer_rows(quick: bool = False) -> list[dict]:
     rows += [_row(srun[dt], ref, case, note="production step" if dt == 0.05 else "") for dt in s_dts]
 
     if ref is not None:  # equal accuracy needs the reference
-        # spinevo's step matching Basilisk at dt = 0.1 s
-        by = {(r["model"], r["dt"]): r for r in rows if r["kind"] == "run"}
-        target = by[("Basilisk RK4", 0.1)]
-        s_rows = [by[("spinevo finite GA", dt)] for dt in s_dts]
-        hit = [r for r in s_rows if r["E_diss_err"] <= target["E_diss_err"]]
-        if not hit and not quick:  # measure at the step the measured order predicts (a divisor of the grid)
-            a, b = s_rows[-2], s_rows[-1]
-            order = np.log(a["E_diss_err"] / b["E_diss_err"]) / np.log(a["dt"] / b["dt"])
-            dt_star = b["dt"] * (target["E_diss_err"] / b["E_diss_err"]) ** (1.0 / order)
-            dt_run = case.grid / np.ceil(case.grid / dt_star)
-            r = _row(run_spinevo(case, dt_run, reduced=model), ref, case,
-                     note=f"predicted by order {order:.2f} to match Basilisk dt=0.1")
-            rows.append(r)
-            s_rows.append(r)
-            hit = [r] if r["E_diss_err"] <= target["E_diss_err"] else []
-        if hit:
-            m = max(hit, key=lambda r: r["dt"])
-            rows.append(dict(m, kind="match", note=f"measured: largest spinevo step with E_diss err <= Basilisk dt=0.1's"))
-        else:
-            a, b = s_rows[-2], s_rows[-1]
-            order = np.log(a["E_diss_err"] / b["E_diss_err"]) / np.log(a["dt"] / b["dt"])
-            dt_star = b["dt"] * (target["E_diss_err"] / b["E_diss_err"]) ** (1.0 / order)
-            wall = b["us_per_step"] * 1e-6 * case.t_end / dt_star
-            rows.append(dict(kind="match", model="spinevo finite GA", dt=float(dt_star), save_every=case.grid, wall=wall,
-                             x_real_time=case.t_end / wall, us_per_step=b["us_per_step"], steps=case.t_end / dt_star,
-                             saves=b["saves"], E_diss_err=target["E_diss_err"], account_err=float("nan"),
-                             H_drift=float("nan"), status="extrapolated",
-                             note=f"extrapolated: order {order:.2f} from dt {a['dt']} / {b['dt']}, "
-                                  f"cost per step of dt {b['dt']}"))
-        # the converse: Basilisk's largest step as accurate as spinevo's production step
-        prod = by[("spinevo finite GA", 0.05)]
-        bhit = [by[("Basilisk RK4", dt)] for dt in b_dts if by[("Basilisk RK4", dt)]["E_diss_err"] <= prod["E_diss_err"]]
-        if bhit:
-            m = max(bhit, key=lambda r: r["dt"])
-            rows.append(dict(m, kind="match", note="largest Basilisk step with E_diss err <= spinevo dt=0.05's"))
+        rows += _match_rows(rows, case, ref, model, s_dts, b_dts, quick)
+    rows += _recording_rows(case, system, ref, model, srun[0.05], brun[0.1], repeats)
+    return rows
 
-    # recording: spinevo at its production step, saving every 0.1 s vs every grid (2 s)
+
+def _order_step(coarse: dict, fine: dict, target: float):
+    """(order, step) from two rows' E_diss err: err ~ dt^order, the step where err = target."""
+    order = np.log(coarse["E_diss_err"] / fine["E_diss_err"]) / np.log(coarse["dt"] / fine["dt"])
+    return order, fine["dt"] * (target / fine["E_diss_err"]) ** (1.0 / order)
+
+
+def _match_rows(rows, case, ref, model, s_dts, b_dts, quick):
+    """Equal-accuracy rows: spinevo's step matching Basilisk at dt = 0.1 s (measured, or
+    extrapolated by the measured order), and Basilisk's step matching spinevo's production step."""
+    out = []
+    by = {(r["model"], r["dt"]): r for r in rows if r["kind"] == "run"}
+    target = by[("Basilisk RK4", 0.1)]["E_diss_err"]
+    s_rows = [by[("spinevo finite GA", dt)] for dt in s_dts]
+    hit = [r for r in s_rows if r["E_diss_err"] <= target]
+    if not hit and not quick:  # measure at the predicted step (rounded down to a divisor of the grid)
+        order, dt_star = _order_step(s_rows[-2], s_rows[-1], target)
+        dt_run = case.grid / np.ceil(case.grid / dt_star)
+        r = _row(run_spinevo(case, dt_run, reduced=model), ref, case,
+                 note=f"predicted by order {order:.2f} to match Basilisk dt=0.1")
+        out.append(r)
+        s_rows.append(r)
+        hit = [r] if r["E_diss_err"] <= target else []
+    if hit:
+        m = max(hit, key=lambda r: r["dt"])
+        out.append(dict(m, kind="match", note="measured: largest spinevo step with E_diss err <= Basilisk dt=0.1's"))
+    else:
+        a, b = s_rows[-2], s_rows[-1]
+        order, dt_star = _order_step(a, b, target)
+        wall = b["us_per_step"] * 1e-6 * case.t_end / dt_star
+        out.append(dict(kind="match", model="spinevo finite GA", dt=float(dt_star), save_every=case.grid,
+                        wall=wall, x_real_time=case.t_end / wall, us_per_step=b["us_per_step"],
+                        steps=case.t_end / dt_star, saves=b["saves"], E_diss_err=target, account_err=float("nan"),
+                        H_drift=float("nan"), status="extrapolated",
+                        note=f"extrapolated: order {order:.2f} from dt {a['dt']:.4g} / {b['dt']:.4g}, "
+                             f"cost per step of dt {b['dt']:.4g}"))
+    prod = by[("spinevo finite GA", 0.05)]["E_diss_err"]
+    b_hit = [by[("Basilisk RK4", dt)] for dt in b_dts if by[("Basilisk RK4", dt)]["E_diss_err"] <= prod]
+    if b_hit:
+        m = max(b_hit, key=lambda r: r["dt"])
+        out.append(dict(m, kind="match", note="largest Basilisk step with E_diss err <= spinevo dt=0.05's"))
+    return out
+
+
+def _recording_rows(case, system, ref, model, coarse, b_coarse, repeats):
+    """spinevo at its production step saving every 0.1 s vs every grid interval (2 s), and
+    Basilisk's logger at 0.1 s vs 2 s, timed in this process."""
     fine = _best(lambda: run_spinevo(case, 0.05, save_every=0.1, reduced=model), repeats)
-    coarse = srun[0.05]
     per_save = (fine.wall - coarse.wall) / (len(fine.t) - len(coarse.t))
     integ = coarse.wall - len(coarse.t) * per_save
     share = len(fine.t) * per_save / integ
-    rows.append(dict(_row(fine, ref, case), kind="recording",
-                     note=f"wall ratio save 0.1 s / 2 s = {fine.wall / coarse.wall:.2f}; {per_save * 1e6:.0f} us "
-                          f"per save; recording share at 0.1 s = {share:.0%} of the integration "
-                          f"({integ:.3f} s)", per_save_us=per_save * 1e6, recording_share=share,
-                     wall_ratio=fine.wall / coarse.wall))
-    bfine = _best(lambda: run_basilisk(system, case, 0.1, record_every=0.1), repeats)
-    rows.append(dict(_row(bfine, ref, case), kind="recording",
-                     note=f"wall ratio log 0.1 s / 2 s = {bfine.wall / brun[0.1].wall:.2f}",
-                     wall_ratio=bfine.wall / brun[0.1].wall))
+    rows = [dict(_row(fine, ref, case), kind="recording",
+                 note=f"wall ratio save 0.1 s / 2 s = {fine.wall / coarse.wall:.2f}; {per_save * 1e6:.0f} us "
+                      f"per save; recording share at 0.1 s = {share:.0%} of the integration ({integ:.3f} s)",
+                 per_save_us=per_save * 1e6, recording_share=share, wall_ratio=fine.wall / coarse.wall)]
+    b_fine = _best(lambda: run_basilisk(system, case, 0.1, record_every=0.1), repeats)
+    rows.append(dict(_row(b_fine, ref, case), kind="recording",
+                     note=f"wall ratio log 0.1 s / 2 s = {b_fine.wall / b_coarse.wall:.2f}",
+                     wall_ratio=b_fine.wall / b_coarse.wall))
     return rows
 
 
@@ -510,7 +522,8 @@ def verdicts(rows: list[dict]) -> list[str]:
         ratio = b["wall"] / match["wall"]
         out.append(f"equal accuracy (E_diss err <= {b['E_diss_err']:.1e}, Basilisk RK4 dt=0.1 s): spinevo "
                    f"dt={match['dt']:.3g} s ({match['status']}) {match['wall']:.2f} s vs Basilisk {b['wall']:.3f} s "
-                   f"-> spinevo speed / Basilisk speed = {ratio:.3f} (target >= 1: {'met' if ratio >= 1.0 else 'NOT met'})")
+                   f"-> spinevo speed / Basilisk speed = {ratio:.3f} "
+                   f"(target >= 1: {'met' if ratio >= 1.0 else 'NOT met'})")
     prod = by[("spinevo finite GA", 0.05)]
     conv = [r for r in rows if r["kind"] == "match" and r["model"].startswith("Basilisk")]
     if conv:
@@ -519,14 +532,19 @@ def verdicts(rows: list[dict]) -> list[str]:
                    f"Basilisk needs dt={c['dt']} s ({c['E_diss_err']:.1e}): {c['wall']:.3f} s vs spinevo "
                    f"{prod['wall']:.2f} s -> spinevo speed / Basilisk speed = {c['wall'] / prod['wall']:.3f}")
     rec = [r for r in rows if r["kind"] == "recording" and r["model"].startswith("spinevo")][0]
+    met = rec["recording_share"] <= RECORDING_TARGET
     out.append(f"recording at a 0.1-s cadence: {rec['recording_share']:.0%} of the integration cost "
                f"({rec['per_save_us']:.0f} us per save, wall x{rec['wall_ratio']:.2f} vs saving every 2 s; "
-               f"target <= {RECORDING_TARGET:.0%}: {'met' if rec['recording_share'] <= RECORDING_TARGET else 'NOT met'})")
+               f"target <= {RECORDING_TARGET:.0%}: {'met' if met else 'NOT met'})")
     return out
 
 
+def _num(x, spec):
+    return "n/a" if x is None or (isinstance(x, float) and not np.isfinite(x)) else format(x, spec)
+
+
 def _fmt(r):
-    f = lambda x, spec: "n/a" if x is None or (isinstance(x, float) and not np.isfinite(x)) else format(x, spec)  # noqa: E731
+    f = _num
     dt = "adaptive" if not np.isfinite(r["dt"]) else f"{r['dt']:.4g}"
     return (f"{r['kind']:9s} {r['model']:18s} {dt:>8s} {r['save_every']:5.3g} {r['wall']:8.3f} {r['x_real_time']:7.0f} "
             f"{r['us_per_step']:8.1f} {f(r['E_diss_err'], '9.1e')} {f(r['account_err'], '9.1e')} "
