@@ -37,10 +37,16 @@ time, cost per step, the dissipated energy's error and the angular-momentum drif
   models share; spinevo's joint account E_visc is in the column ``acct err``);
 * ``|H| drift`` = max_t |H_N(t) - H_N(0)| / |H_N(0)|.
 
-Equal accuracy: the largest spinevo step whose E_diss err is <= Basilisk's at dt = 0.1 s (if the
-scanned steps do not reach it, the step and wall time are extrapolated with the order measured
-between the two finest steps, and printed as such); and the converse, the largest Basilisk step
-in its scan whose error is <= spinevo's at its production step.
+Equal accuracy: the largest spinevo step whose E_diss err is <= Basilisk's at dt = 0.1 s. If the
+scanned steps (0.05 ... 0.00625 s) do not reach it, the full run measures spinevo at the step the
+order measured between the two finest steps predicts (rounded down to a divisor of the 2-s grid);
+``quick`` only extrapolates the step and its wall time (cost per step of the finest step) and
+prints them as "extrapolated". And the converse: the largest Basilisk step in its scan whose
+error is <= spinevo's at its production step.
+
+Without ``tests/flexible/hinged_reference.py`` the bodies come from :func:`local_case` (the same
+numbers), the convention check compares Basilisk's E(0) and |H_N(0)| with spinevo's, and the
+accuracy columns and the equal-accuracy verdict read "n/a" / "not judged".
 
 Recording: spinevo at its production step saving every 0.1 s and every 2 s. With the two wall
 times W and save counts N, the cost per save is (W_0.1 - W_2) / (N_0.1 - N_2) and the
@@ -49,12 +55,42 @@ N_0.1 x (cost per save) / (integration cost).
 
 Peer: Basilisk
 --------------
-Measured 2026-12-17 ~17:55 UTC on this machine (2 cores shared by five engineers, load average
-~4-5 during the run: absolute times are inflated and noisy, ratios in one process less so) with
+Measured 2026-12-17 17:32-17:35 UTC on this machine (2 cores shared by five engineers, load
+average 2-4 during the run: absolute times are inflated and noisy -- spinevo's production run
+took 0.94-1.51 s within this one process -- the error columns are not) with
 ``PYTHONPATH=. /tmp/bskvenv/bin/python -c "from spinevo.benchmarks._basilisk_peer import
-print_peer; print_peer()"`` (bsk 2.12.1, Exudyn 1.13.6, 600 s simulated)::
+print_peer; print_peer()"`` (bsk 2.12.1, Exudyn 1.13.6, 600 s simulated, saves every 2 s)::
 
-    (table: see MEASURED below; filled in from the run)
+    model              dt [s]  wall [s]  x real  us/step  E_diss err  |H| drift
+    reference DOP853   adaptive   5.27     114    6795     2.3e-11    2.8e-12   (floor: rtol 1e-11 vs 1e-12)
+    Basilisk RK4        0.1       0.246   2442      41     9.1e-08    1.9e-08
+    Basilisk RK4        0.05      0.596   1007      50     5.9e-09    1.2e-09
+    Basilisk RK4        0.2       0.126   4746      42     1.5e-06    3.1e-07
+    Basilisk RK4        0.5       0.111   5425      92     5.7e-05    1.2e-05
+    Basilisk RK4        1.0       0.027  22426      45     9.0e-04    1.9e-04
+    spinevo finite GA   0.05      1.51     398     126     1.1e-04    1.2e-05   (production step)
+    spinevo finite GA   0.025     3.10     193     129     2.7e-05    3.0e-06
+    spinevo finite GA   0.0125    4.92     122     103     6.8e-06    7.6e-07
+    spinevo finite GA   0.00625   7.40      81      77     1.7e-06    1.9e-07
+    spinevo finite GA   0.001446 24.9       24      60     7.9e-08    1.0e-08   (order 2.00 predicts this step)
+
+    conventions: Basilisk E(0) vs reference 0, H_N(0) 1.2e-16 relative
+    equal accuracy (Basilisk RK4 dt = 0.1 s, E_diss err 9.1e-08): spinevo needs dt = 0.00145 s,
+      24.9 s vs 0.246 s -> spinevo speed / Basilisk speed = 0.010 (target >= 1: NOT met)
+    converse (spinevo's production accuracy, 1.1e-04): Basilisk at dt = 0.5 s (5.7e-05),
+      0.111 s vs 1.51 s -> spinevo speed / Basilisk speed = 0.073
+    recording, spinevo dt = 0.05 s, saving every 0.1 s vs 2 s: wall x3.01, 332 us per save,
+      237 % of the integration cost (target <= 10 %: NOT met); Basilisk's logger: x1.18
+
+Other runs the same day: recording share 120 % and 412 % (254 and 841 us per save), equal-accuracy
+ratio 0.004-0.008, converse 0.04-0.06: the verdicts do not depend on the load. Both models' errors
+converge at their scheme's order (RK4: 9.1e-08 -> 5.9e-09 per halving, x15; the trapezoidal
+finite hinge: x4.0), so spinevo's cost per step (60-130 us, Basilisk 40-90 us) is not what
+loses: at Basilisk's accuracy spinevo takes 69x its steps. Where spinevo's time goes
+(cProfile, 200 s at dt = 0.05 s): ~58 us per step in Exudyn's solver, ~34 us per step in the
+Python post-step (hinge outputs, the joint's energy account); a save costs ~0.6 ms, mostly
+``spinevo.appendage.finite.finite_state_invariants`` (np.cross on 3-vectors) and
+``finite_max_inertia`` (einsum + eigvalsh).
 
 Run: ``print_peer(quick)`` (the call ``spinevo bench flexible --peer`` should make);
 ``quick`` simulates 200 s instead of 600 s with fewer steps and no repeats.
@@ -402,8 +438,11 @@ def _check_conventions(href, system, case):
 def peer_rows(quick: bool = False) -> list[dict]:
     """Run the peer comparison and return its rows (dicts, SI units; see the module docstring).
 
-    Row keys: kind ("run", "match", "recording", "check"), model, dt (s), save_every (s), wall (s),
-    x_real_time, us_per_step, steps, saves, E_diss_err, account_err, H_drift, status, note.
+    Row keys: kind ("run", "match", "recording"), model, dt (s; NaN for the adaptive reference),
+    save_every (s), wall (s), x_real_time, us_per_step, steps, saves, E_diss_err, account_err,
+    H_drift, status, note; the spinevo "recording" row adds per_save_us, recording_share and
+    wall_ratio. The first row (kind "check") holds the t = 0 convention check: model, E0_rel,
+    H0_rel, note.
 
     Raises
     ------
@@ -493,8 +532,15 @@ def _match_rows(rows, case, ref, model, s_dts, b_dts, quick):
 
 def _recording_rows(case, system, ref, model, coarse, b_coarse, repeats):
     """spinevo at its production step saving every 0.1 s vs every grid interval (2 s), and
-    Basilisk's logger at 0.1 s vs 2 s, timed in this process."""
-    fine = _best(lambda: run_spinevo(case, 0.05, save_every=0.1, reduced=model), repeats)
+    Basilisk's logger at 0.1 s vs 2 s. The two cadences are timed alternately (best of
+    ``repeats`` each, together with the earlier ``coarse`` runs) so a change of machine load
+    between them does not pass for a recording cost."""
+    fine = None
+    for _ in range(repeats):
+        c = run_spinevo(case, 0.05, reduced=model)
+        coarse = c if c.wall < coarse.wall else coarse
+        f = run_spinevo(case, 0.05, save_every=0.1, reduced=model)
+        fine = f if fine is None or f.wall < fine.wall else fine
     per_save = (fine.wall - coarse.wall) / (len(fine.t) - len(coarse.t))
     integ = coarse.wall - len(coarse.t) * per_save
     share = len(fine.t) * per_save / integ

@@ -73,3 +73,21 @@ def test_basilisk_t0_invariants_equal_the_reference(href, theta0, theta_dot0):
     E0 = href.kinetic_energy(system, [theta0], case.omega0_B, [theta_dot0]) + href.spring_energy(system, [theta0])
     H0 = href.angular_momentum_B(system, [theta0], case.omega0_B, [theta_dot0])
     assert abs(mirrored.E[0] - E0) / E0 > 1e-6 or np.linalg.norm(mirrored.H_N[0] - H0) / np.linalg.norm(H0) > 1e-6
+
+
+def test_reference_absent_is_reported_as_none(monkeypatch, tmp_path):
+    """An installed package without tests/: load_reference gives None (the accuracy columns are
+    then skipped), never an import error."""
+    monkeypatch.setattr(peer, "_REFERENCE_PATH", tmp_path / "hinged_reference.py")
+    assert peer.load_reference() is None
+
+
+@pytest.mark.slow
+def test_basilisk_t0_invariants_equal_spinevos_without_the_reference():
+    """The fallback check (no reference file): Basilisk's E(0) and |H_N(0)| on local_case equal
+    spinevo's finite-hinge model of the same bodies to 1e-12 (same state; spinevo's own t = 0
+    energy equals the reference's to 1e-12 in tests/flexible/test_flexible_vs_reference.py)."""
+    pytest.importorskip("Basilisk")
+    case = peer.PeerCase()
+    dE, dH = peer._check_conventions_spinevo(peer.local_case(case.k, case.c), case, peer._spinevo_model(case))
+    assert dE <= 1e-12 and dH <= 1e-12
