@@ -113,8 +113,10 @@ def _hinge_layouts(cases, w_goes, t_goes, repeats):
     return out
 
 
-def main(quick: bool = False) -> dict:
-    """Print the benchmark table and the verdict; returns the runs per case."""
+def main(quick: bool = False, peer: bool = False) -> dict:
+    """Print the benchmark table and the verdict; returns the runs per case. ``peer``: then the
+    Basilisk peer on the hub + soft-hinged plate (:mod:`spinevo.benchmarks._basilisk_peer`; one
+    line when bsk is not installed)."""
     repeats = 1 if quick else 3
     w_goes = 2 * np.pi / 600.0 * AXIS
     t_goes = 600.0  # the target is about one whole period; --quick only skips repeats and the reference
@@ -179,6 +181,10 @@ def main(quick: bool = False) -> dict:
     print(f"(wall times are best of {repeats} on a shared machine; load average now "
           f"{os.getloadavg()[0]:.1f}: rerun when idle before quoting a margin)", flush=True)
     results["target_met"] = any(verdicts)
+    if peer:
+        from spinevo.benchmarks._basilisk_peer import print_peer
+
+        print_peer(quick)
     return results
 
 
