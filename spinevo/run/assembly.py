@@ -177,12 +177,13 @@ def initial_state(scn):
     Other scenarios start at their own state (``info`` empty).
     """
     omega0, q0 = (np.asarray(x, dtype=float) for x in scn.initial_state())
-    if scn.dissipation.law != "bouc_wen":
+    structure = scn.structure() if scn.dissipation.law == "bouc_wen" else None
+    if structure is None:  # no flexible satellite behind the state (a rigid model or a test double)
         return omega0, q0, {}
     from spinevo.appendage.model import reduce_satellite
     from spinevo.dissipation.equivalent import rigid_equivalent_start
 
-    st = rigid_equivalent_start(reduce_satellite(scn.structure()), omega0, q0, transient=START_TRANSIENT)
+    st = rigid_equivalent_start(reduce_satellite(structure), omega0, q0, transient=START_TRANSIENT)
     info = {"initial_state": "rigid-equivalent of the flexible satellite at the scenario's body rates",
             "nominal_omega_BN_B": omega0.tolist(), "nominal_q_BN": q0.tolist(),
             "flexible_H": st.H_flex, "flexible_E": st.E_flex, "equivalent_H": st.H_r,

@@ -30,7 +30,8 @@ import threading
 import time
 from contextlib import contextmanager
 
-_state = {"count": 0, "cleanup": False, "depth": 0, "redelivery": False, "watching": False, "guard": 0}
+_state = {"count": 0, "cleanup": False, "depth": 0, "redelivery": False, "watching": False, "watcher": None,
+          "guard": 0}
 
 #: how often the re-delivery watcher looks whether the main thread's import is over [s]
 IMPORT_POLL_S = 0.02
@@ -87,10 +88,13 @@ def _handler(signum, frame):
     if _state["cleanup"]:
         return  # the partial result is being written: finish that first
     if _importing(frame):  # raising here can become an ImportError: deliver it after the import
-        if not _state["watching"]:
+        watcher = _state.get("watcher")
+        if watcher is None or not watcher.is_alive() or not _state["watching"]:
             _state["watching"] = True
-            threading.Thread(target=_redeliver_after_import, args=(_state["guard"],), daemon=True,
-                             name="spinevo-interrupt-redelivery").start()
+            watcher = threading.Thread(target=_redeliver_after_import, args=(_state["guard"],), daemon=True,
+                                       name="spinevo-interrupt-redelivery")
+            _state["watcher"] = watcher
+            watcher.start()
         return
     raise KeyboardInterrupt
 
@@ -115,7 +119,8 @@ def interrupt_guard():
             _state["depth"] -= 1
         return
     saved = dict(_state)
-    _state.update(count=0, cleanup=False, depth=1, redelivery=False, guard=_state["guard"] + 1)
+    _state.update(count=0, cleanup=False, depth=1, redelivery=False, watching=False, watcher=None,
+                  guard=_state["guard"] + 1)
     previous = signal.signal(signal.SIGINT, _handler)
     previous_hook = sys.unraisablehook
 

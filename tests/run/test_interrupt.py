@@ -113,12 +113,13 @@ def test_nested_guards_keep_an_interrupt_recorded_by_the_outer_one():
                 raise_if_interrupted()
 
 
-def test_an_interrupt_inside_an_import_is_delivered_once_the_import_is_over(tmp_path, monkeypatch):
+def test_an_interrupt_inside_an_import_is_delivered_once_the_import_is_over(tmp_path):
     """A Ctrl-C while a module is being imported is not raised inside the import (a C extension
     importing its own parts turns it into an ImportError: numba's ``_dispatcher`` did, and the
-    run ended with exit 1), yet it still stops the run promptly once the import is complete."""
-    import importlib
-    import time
+    run ended with exit 1), yet it still stops the run promptly once the import is complete.
+
+    In a fresh interpreter (as the CLI is), so no other test's signal handling is in the way."""
+    import subprocess
 
     (tmp_path / "_spinevo_signalled_module.py").write_text(
         "import os, signal, time\n"
@@ -127,14 +128,22 @@ def test_an_interrupt_inside_an_import_is_delivered_once_the_import_is_over(tmp_
         "while time.perf_counter() - t < 0.3:  # bytecodes: a raising handler would raise here\n"
         "    pass\n"
         "DONE = time.perf_counter()\n")
-    monkeypatch.syspath_prepend(str(tmp_path))
-    with interrupt_guard():
-        with pytest.raises(KeyboardInterrupt):
-            mod = importlib.import_module("_spinevo_signalled_module")
-            time.sleep(5.0)  # the deferred interrupt must cut this short
-        raised = time.perf_counter()
-        assert interrupted()
-    mod = sys.modules["_spinevo_signalled_module"]  # the import completed, whole
+    script = (
+        "import importlib, sys, time\n"
+        f"sys.path.insert(0, {str(tmp_path)!r})\n"
+        "from spinevo.run.interrupt import interrupt_guard, interrupted\n"
+        "with interrupt_guard():\n"
+        "    try:\n"
+        "        importlib.import_module('_spinevo_signalled_module')\n"
+        "        time.sleep(5.0)  # the deferred interrupt must cut this short\n"
+        "        print('NOT RAISED')\n"
+        "    except KeyboardInterrupt:\n"
+        "        raised = time.perf_counter()\n"
+        "        mod = sys.modules['_spinevo_signalled_module']  # the import completed, whole\n"
+        "        print('RAISED', raised - mod.DONE, interrupted())\n")
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr[-2000:]
+    word, delay, flag = r.stdout.split()
+    assert word == "RAISED" and flag == "True", r.stdout
     # the watcher polls every IMPORT_POLL_S; 0.5 s leaves room for a loaded machine's scheduling
-    assert 0.0 <= raised - mod.DONE < 0.5
-    del sys.modules["_spinevo_signalled_module"]
+    assert 0.0 <= float(delay) < 0.5, r.stdout

@@ -688,8 +688,9 @@ def test_bouc_wen_table_at_seed_normalisation_is_negligible(tmp_path, monkeypatc
 
 @pytest.mark.filterwarnings("ignore:.*largest body rate of the initial tumble")  # goes8: tested in tests/run
 def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
-    """law = 'bouc_wen' is spinevo.dissipation.table's builder (steady loops, default options)
-    on the grid [initial |H|] x table_grid(I_B, n), cached under its table_key."""
+    """law = 'bouc_wen' is spinevo.dissipation.table's builder (steady loops, the options of
+    assembly.table_options(): nodes at their rigid-equivalent labels) on the grid
+    [initial |H|] x table_grid(I_B, n), cached under its table_key."""
     import spinevo.dissipation.table as dt
     from spinevo.dissipation.laws import TabulatedLaw
     monkeypatch.setenv("SPINEVO_CACHE", str(tmp_path))
@@ -708,10 +709,11 @@ def test_bouc_wen_law_is_the_shaken_down_table(tmp_path, monkeypatch):
     (structure, H, Id, options), = calls
     omega, _ = scn.initial_state()
     n = scn.dissipation.table_points
-    assert structure.digest() == scn.structure().digest() and options == dt.TableOptions()
+    assert structure.digest() == scn.structure().digest() and options == assembly.table_options()
+    assert options.label == "equivalent"
     assert_allclose(H, [np.linalg.norm(scn.I_B * omega)], rtol=1e-15)  # the initial |H|
     assert_allclose(Id, table_grid(scn.I_B, n), rtol=0)  # the same nodes, exactly
-    assert law.digest == dt.table_key(structure, H, Id, dt.TableOptions())
+    assert law.digest == dt.table_key(structure, H, Id, assembly.table_options())
     assembly.dissipation_law(scn)
     assert len(calls) == 1  # the second call is served from the cache
 
