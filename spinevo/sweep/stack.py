@@ -124,21 +124,28 @@ def _panel(ax, fig, ds, name, dims, held, scale, label, fmt):
     """One map (two swept keys) or line (one) of variable ``name``; NaN cells grey and labelled."""
     sub = ds[name].isel(held) if held else ds[name]
     if len(dims) >= 2:
-        x, y = ds[dims[0]].values, ds[dims[1]].values
+        # one equal cell per swept value (the values label the ticks): right for any spacing
+        xv, yv = ds[dims[0]].values, ds[dims[1]].values
+        x, y = np.arange(xv.size), np.arange(yv.size)
         z = sub.transpose(dims[1], dims[0]).values / scale
         ax.set_facecolor("0.85")  # NaN cells (never reached / not finished) show the background
-        m = ax.pcolormesh(x, y, np.ma.masked_invalid(z), shading="nearest", cmap="viridis")
+        finite = z[np.isfinite(z)]
+        norm = None
+        if finite.size and finite.min() > 0 and finite.max() / finite.min() > 30:
+            from matplotlib.colors import LogNorm
+
+            norm = LogNorm(finite.min(), finite.max())  # decades of relaxation time: a log colour scale
+        m = ax.pcolormesh(x, y, np.ma.masked_invalid(z), shading="nearest", cmap="viridis", norm=norm)
         fig.colorbar(m, ax=ax, label=label)
         if z.size <= 64:
             for (iy, ix), v in np.ndenumerate(z):
                 ax.text(x[ix], y[iy], format(v, fmt) if np.isfinite(v) else "-", ha="center", va="center",
-                        fontsize=9, color="k" if np.isfinite(v) else "0.3")
+                        fontsize=9, color="w" if np.isfinite(v) and norm is not None and v < np.sqrt(
+                            finite.min() * finite.max()) else ("k" if np.isfinite(v) else "0.3"))
+        ax.set_xticks(x, [f"{v:.4g}" for v in xv])
+        ax.set_yticks(y, [f"{v:.4g}" for v in yv])
         ax.set_xlabel(dims[0])
         ax.set_ylabel(dims[1])
-        if _log_spaced(x):
-            ax.set_xscale("log")
-        if _log_spaced(y):
-            ax.set_yscale("log")
     else:
         x = ds[dims[0]].values
         ax.plot(x, sub.values / scale, "o-")
