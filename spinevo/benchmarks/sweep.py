@@ -54,15 +54,20 @@ def _sweep_rows(quick: bool, tmp: Path) -> tuple[float, float, int]:
     from spinevo.sweep import grid_from_dict, run_sweep
     from spinevo.sweep.engine import run_case
 
-    # size the horizon: one warm-up case (compiles/loads the integrator), then scale to the target
+    # size the horizon: a warm-up case (compiled kernels loaded), then two horizons to separate a
+    # case's fixed cost (files, table of contents) from its cost per simulated hour
     target = 2.0 if quick else 10.0
     probe = load_scenario(_demo_base(tmp, 2.0))
-    run_case(probe.to_dict(), probe.digest, str(tmp / "probe"))  # warm-up: compiled kernels loaded
-    other = probe.with_overrides({"initial.nutation_deg": 65.0})
-    t0 = time.perf_counter()
-    run_case(other.to_dict(), other.digest, str(tmp / "probe2"))
-    per_h = (time.perf_counter() - t0) / 2.0
-    horizon = max(0.5, round(target / per_h, 1))
+    run_case(probe.to_dict(), probe.digest, str(tmp / "probe"))
+    walls = []
+    for h in (2.0, 8.0):
+        other = load_scenario(_demo_base(tmp, h)).with_overrides({"initial.nutation_deg": 65.0})
+        t0 = time.perf_counter()
+        run_case(other.to_dict(), other.digest, str(tmp / f"probe_{h:g}"))
+        walls.append(time.perf_counter() - t0)
+    per_h = max((walls[1] - walls[0]) / 6.0, 1e-3)
+    fixed = max(walls[0] - 2.0 * per_h, 0.0)
+    horizon = max(0.5, round((target - fixed) / per_h, 1))
     base = load_scenario(_demo_base(tmp, horizon))
     grid = grid_from_dict(base, {"keys": {"initial.nutation_deg": [55.0, 60.0, 67.0, 72.0]}})
     serial = _time_serial(grid, tmp / "serial")
