@@ -2,8 +2,8 @@
 
 Two measurements, each against a serial baseline run in the same process:
 
-* **Sweep.** Four cases of the demo tumbler (full integrator, rtol 1e-12, a horizon sized so that
-  one case takes ~10 s on this machine) run one after the other through
+* **Sweep.** Four cases of the demo tumbler (full integrator, rtol 1e-12, a horizon sized by probe runs
+  so that one case takes 10 s +- 20 % on this machine) run one after the other through
   :func:`spinevo.sweep.engine.run_case`, then as a sweep on a fresh local cluster of 2 worker
   processes (:func:`spinevo.sweep.run_sweep`). Efficiency = serial wall / (2 x sweep wall); the
   sweep wall includes the cluster start-up and each worker's first import, which is what a user
@@ -54,22 +54,21 @@ def _sweep_rows(quick: bool, tmp: Path) -> tuple[float, float, int]:
     from spinevo.sweep import grid_from_dict, run_sweep
     from spinevo.sweep.engine import run_case
 
-    # size the horizon: a warm-up case (compiled kernels loaded), then two horizons to separate a
-    # case's fixed cost (files, table of contents) from its cost per simulated hour
+    warm = load_scenario(_demo_base(tmp, 0.5))
+    run_case(warm.to_dict(), warm.digest, str(tmp / "warm"))  # compiled kernels loaded, untimed
+    # size the horizon: the grid's own cases run at two horizons (after the relaxation, which takes
+    # ~2 h, a case's wall grows linearly with the number of rotations), a line through the two mean
+    # walls gives the horizon whose mean wall is the target
     target = 2.0 if quick else 10.0
-    probe = load_scenario(_demo_base(tmp, 2.0))
-    run_case(probe.to_dict(), probe.digest, str(tmp / "probe"))
+    keys = {"keys": {"initial.nutation_deg": [55.0, 60.0, 67.0, 72.0]}}
     walls = []
-    for h in (2.0, 8.0):
-        other = load_scenario(_demo_base(tmp, h)).with_overrides({"initial.nutation_deg": 65.0})
-        t0 = time.perf_counter()
-        run_case(other.to_dict(), other.digest, str(tmp / f"probe_{h:g}"))
-        walls.append(time.perf_counter() - t0)
-    per_h = max((walls[1] - walls[0]) / 6.0, 1e-3)
-    fixed = max(walls[0] - 2.0 * per_h, 0.0)
-    horizon = max(0.5, round((target - fixed) / per_h, 1))
+    for h in (24.0, 240.0):
+        probe = grid_from_dict(load_scenario(_demo_base(tmp, h)), keys)
+        walls.append(_time_serial(probe, tmp / f"probe_{h:g}") / len(probe.cases))
+    per_h = max((walls[1] - walls[0]) / 216.0, 1e-6)
+    horizon = round(max(24.0 + (target - walls[0]) / per_h, 1.0), 1)
     base = load_scenario(_demo_base(tmp, horizon))
-    grid = grid_from_dict(base, {"keys": {"initial.nutation_deg": [55.0, 60.0, 67.0, 72.0]}})
+    grid = grid_from_dict(base, keys)
     serial = _time_serial(grid, tmp / "serial")
     t0 = time.perf_counter()
     res = run_sweep(base, grid, tmp / "sweep", workers=N_WORKERS, progress=False, plots=False)
