@@ -127,3 +127,19 @@ def synthetic_result(n: int = 41, t_end: float = 400.0, *, scenario: FakeScenari
     traj = synthetic_evolve(omega0, q0, np.asarray(sc.I_B), ViscousNutationLaw(sc.kappa), sc.t_end, None,
                             t_save=assembly.save_times(sc))
     return Result.from_trajectory(traj, np.asarray(sc.I_B), scenario=sc, settings=assembly.solver_settings(sc))
+
+
+# ---------------------------------------------------------------------------------------------
+# One local Dask cluster (2 worker processes) for the tests that need one (table, sweep)
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def dask_client():
+    from dask.distributed import Client
+
+    from spinevo.sweep.engine import local_cluster
+
+    with local_cluster(2) as cluster, Client(cluster) as client:
+        yield client

@@ -17,7 +17,6 @@ Run: ``spinevo bench sweep [--quick]`` (quick: 2-s cases, a coarser table grid).
 
 from __future__ import annotations
 
-import logging
 import tempfile
 import time
 from pathlib import Path
@@ -78,11 +77,12 @@ def _sweep_rows(quick: bool, tmp: Path) -> tuple[float, float, int]:
 
 
 def _table_rows(quick: bool) -> tuple[float, float, int]:
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
     from spinevo.dissipation.table import build_table
     from spinevo.run.assembly import table_grid
     from spinevo.scenario import load_scenario
+    from spinevo.sweep.engine import local_cluster
 
     scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
     structure = scn.structure()
@@ -90,9 +90,7 @@ def _table_rows(quick: bool) -> tuple[float, float, int]:
     omega0, _ = scn.initial_state()
     H0 = float(np.linalg.norm(I_B * omega0))
     grid = table_grid(I_B, 3 if quick else scn.dissipation.table_points)
-    with LocalCluster(n_workers=N_WORKERS, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
-            Client(cluster) as client:
+    with local_cluster(N_WORKERS) as cluster, Client(cluster) as client:
         # warm the workers (imports, compiled kernels) on one node so both builds start warm
         build_table(structure, [H0], grid[:2], progress=None, client=client)
         build_table(structure, [H0], grid[:1], progress=None)

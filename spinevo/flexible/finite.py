@@ -57,11 +57,9 @@ from exudyn.itemInterface import (
     MarkerNodeRigid,
     NodeGenericODE2,
     ObjectConnectorRigidBodySpringDamper,
-    ObjectFFRFreducedOrder,
     ObjectJointGeneric,
     ObjectRigidBody,
     VObjectConnectorRigidBodySpringDamper,
-    VObjectFFRFreducedOrder,
     VObjectJointGeneric,
     VObjectRigidBody,
 )
@@ -76,9 +74,9 @@ from spinevo.appendage.finite import (
     finite_state_invariants,
 )
 from spinevo.appendage.model import ReducedSatellite
-from spinevo.appendage.pointcloud import ffrf_invariants
 from spinevo.errors import check
 from spinevo.flexible.joints import HingeBank, HingeSpec, cardan_torque_function, check_bouc_wen_for_solver
+from spinevo.flexible.model import add_ffrf_body
 
 __all__ = ["FiniteExudynSystem", "build_finite_system", "FINITE_SPIN_RATIO_LIMIT"]
 
@@ -86,12 +84,6 @@ FINITE_SPIN_RATIO_LIMIT = 0.1
 """Largest body rate / first clamped-root elastic frequency of the finite layout: the neglected
 geometric (centrifugal) stiffening of the panel's own modes is ~ ratio^2 of their stiffness,
 1 % at 0.1."""
-
-
-def _matrix_container(A: np.ndarray):
-    mc = exu.MatrixContainer()
-    mc.SetWithDenseMatrix(np.asarray(A, dtype=float), useDenseMatrix=True)
-    return mc
 
 
 def _rel_rate_J(theta: np.ndarray, thetad: np.ndarray) -> np.ndarray:
@@ -273,16 +265,7 @@ def build_finite_system(reduced: ReducedSatellite, omega_S, R_NS, joint_callback
         else:
             nm = mbs.AddNode(NodeGenericODE2(numberOfODE2Coordinates=fa.n_el, referenceCoordinates=[0.0] * fa.n_el,
                                              initialCoordinates=list(qe[k]), initialCoordinates_t=list(qde[k])))
-            inv = ffrf_invariants(fa.positions, fa.masses, fa.Psi)
-            ok = mbs.AddObject(ObjectFFRFreducedOrder(
-                nodeNumbers=[nk, nm], massMatrixReduced=_matrix_container(fa.M_el),
-                stiffnessMatrixReduced=_matrix_container(fa.K_el), dampingMatrixReduced=[],
-                modeBasis=fa.Psi, referencePositions=inv["referencePositions"], mass=inv["mass"],
-                inertia=inv["inertia"], centerOfMass=inv["centerOfMass"],
-                mPsiTildePsi=inv["mPsiTildePsi"], mPsiTildePsiTilde=inv["mPsiTildePsiTilde"],
-                mPhitTPsi=inv["mPhitTPsi"], mPhitTPsiTilde=inv["mPhitTPsiTilde"],
-                mXRefTildePsi=inv["mXRefTildePsi"], mXRefTildePsiTilde=inv["mXRefTildePsiTilde"],
-                computeFFRFterms=True, visualization=VObjectFFRFreducedOrder(show=False)))
+            ok = add_ffrf_body(mbs, nk, nm, fa.positions, fa.masses, fa.Psi, fa.M_el, fa.K_el)
         nodes.append(nk)
         objs.append(ok)
         mods.append(nm)

@@ -148,6 +148,20 @@ class HingeBank:
     def _var(self, i: int, what: str) -> str:
         return f"spinevo_{self._tag}_{what}{i}"
 
+    def symbolic_variables(self, i: int) -> tuple[str, str]:
+        """Names of hinge ``i``'s committed (z, u) as exudyn.symbolic variables, created or set to
+        the bank's current values (the symbolic forces read them; :meth:`commit` updates them)."""
+        esym = exu.symbolic
+        names = []
+        for what, val in (("z", self.z[i]), ("u", self.u[i])):
+            name = self._var(i, what)
+            if esym.variables.Exists(name):
+                esym.variables.Set(name, float(val))
+            else:
+                esym.variables.Add(name, float(val))
+            names.append(name)
+        return names[0], names[1]
+
     def python_force(self, i: int):
         """Python spring-force callback of hinge ``i`` (reads the committed state)."""
         s = self.specs[i]
@@ -167,13 +181,7 @@ class HingeBank:
         s = self.specs[i]
         bw = s.bw
         kh = (1.0 - bw.a) * bw.k
-        for what, val in (("z", self.z[i]), ("u", self.u[i])):
-            name = self._var(i, what)
-            if esym.variables.Exists(name):
-                esym.variables.Set(name, float(val))
-            else:
-                esym.variables.Add(name, float(val))
-        zname, uname = self._var(i, "z"), self._var(i, "u")
+        zname, uname = self.symbolic_variables(i)
         A, beta, gamma, u_y = bw.A, bw.beta, bw.gamma, bw.u_y
 
         def make():
@@ -257,15 +265,7 @@ def cardan_torque_function(bank: HingeBank, mbs, hinges, callback: str = "symbol
         if s.bw is None:
             names.append(None)
             continue
-        pair = []
-        for what, val in (("z", bank.z[i]), ("u", bank.u[i])):
-            name = bank._var(i, what)
-            if esym.variables.Exists(name):
-                esym.variables.Set(name, float(val))
-            else:
-                esym.variables.Add(name, float(val))
-            pair.append(name)
-        names.append(tuple(pair))
+        names.append(bank.symbolic_variables(i))
 
     def make():
         def torque(mbs_, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,

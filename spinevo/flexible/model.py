@@ -91,6 +91,23 @@ def _matrix_container(A: np.ndarray):
     return mc
 
 
+def add_ffrf_body(mbs, frame_node: int, modal_node: int, positions, masses, Psi, M, K) -> int:
+    """Add an ``ObjectFFRFreducedOrder`` on ``frame_node`` (its floating frame) and ``modal_node``
+    (its reduced coordinates) for the point cloud (``positions``, ``masses``) with mode basis
+    ``Psi`` and reduced mass/stiffness ``M``, ``K``; returns the object number. Shared by the modal
+    layout (frame = the bus node) and the finite-rotation layout (frame = the appendage's node)."""
+    inv = ffrf_invariants(positions, masses, Psi)
+    return mbs.AddObject(ObjectFFRFreducedOrder(
+        nodeNumbers=[frame_node, modal_node], massMatrixReduced=_matrix_container(M),
+        stiffnessMatrixReduced=_matrix_container(K), dampingMatrixReduced=[],
+        modeBasis=Psi, referencePositions=inv["referencePositions"], mass=inv["mass"],
+        inertia=inv["inertia"], centerOfMass=inv["centerOfMass"],
+        mPsiTildePsi=inv["mPsiTildePsi"], mPsiTildePsiTilde=inv["mPsiTildePsiTilde"],
+        mPhitTPsi=inv["mPhitTPsi"], mPhitTPsiTilde=inv["mPhitTPsiTilde"],
+        mXRefTildePsi=inv["mXRefTildePsi"], mXRefTildePsiTilde=inv["mXRefTildePsiTilde"],
+        computeFFRFterms=True, visualization=VObjectFFRFreducedOrder(show=False)))
+
+
 def build_system(reduced: ReducedSatellite, omega_S: np.ndarray, R_NS: np.ndarray,
                  joint_callback: str = "symbolic", q0=None, qd0=None, z0=None) -> ExudynSystem:
     """Assemble the free-floating system.
@@ -142,16 +159,7 @@ def build_system(reduced: ReducedSatellite, omega_S: np.ndarray, R_NS: np.ndarra
               f"shape ({n_r},)")
         nm = mbs.AddNode(NodeGenericODE2(numberOfODE2Coordinates=n_r, referenceCoordinates=[0.0] * n_r,
                                          initialCoordinates=list(qk), initialCoordinates_t=list(qdk)))
-        inv = ffrf_invariants(am.cloud.positions, am.cloud.masses, am.Psi)
-        of = mbs.AddObject(ObjectFFRFreducedOrder(
-            nodeNumbers=[n_bus, nm], massMatrixReduced=_matrix_container(am.M_red),
-            stiffnessMatrixReduced=_matrix_container(am.K_red), dampingMatrixReduced=[],
-            modeBasis=am.Psi, referencePositions=inv["referencePositions"], mass=inv["mass"],
-            inertia=inv["inertia"], centerOfMass=inv["centerOfMass"],
-            mPsiTildePsi=inv["mPsiTildePsi"], mPsiTildePsiTilde=inv["mPsiTildePsiTilde"],
-            mPhitTPsi=inv["mPhitTPsi"], mPhitTPsiTilde=inv["mPhitTPsiTilde"],
-            mXRefTildePsi=inv["mXRefTildePsi"], mXRefTildePsiTilde=inv["mXRefTildePsiTilde"],
-            computeFFRFterms=True, visualization=VObjectFFRFreducedOrder(show=False)))
+        of = add_ffrf_body(mbs, n_bus, nm, am.cloud.positions, am.cloud.masses, am.Psi, am.M_red, am.K_red)
         n_mod.append(nm)
         o_ffrf.append(of)
         bw = app.joint.bouc_wen

@@ -30,7 +30,7 @@ from spinevo.errors import SpinevoError
 from spinevo.files import atomic_write_text
 from spinevo.sweep.grid import SweepCase, SweepGrid, grid_from_dict, load_grid
 
-__all__ = ["SweepResult", "run_sweep", "run_case", "case_folder", "CASE_FILE"]
+__all__ = ["SweepResult", "run_sweep", "run_case", "case_folder", "local_cluster", "CASE_FILE"]
 
 CASE_FILE = "case.json"
 MANIFEST = "sweep.json"
@@ -167,6 +167,17 @@ class _Bar:
             print(file=sys.stderr)
 
 
+def local_cluster(n_workers: int):
+    """A ``dask.distributed.LocalCluster`` for spinevo work: ``n_workers`` processes (Exudyn holds
+    the GIL) of one thread, bound to 127.0.0.1 (dashboard too, on a free port), quiet logs, and
+    workers that leave Ctrl-C to the client (:mod:`spinevo.sweep.worker`)."""
+    from dask.distributed import LocalCluster
+
+    return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                        preload=["spinevo.sweep.worker"])
+
+
 @contextlib.contextmanager
 def _client(client, workers: int | None, scheduler: str | None):
     """The Dask client to use: the caller's, one connected to ``scheduler``, or a local cluster
@@ -174,7 +185,7 @@ def _client(client, workers: int | None, scheduler: str | None):
     if client is not None:
         yield client
         return
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
 
     if scheduler:
         try:
@@ -187,10 +198,7 @@ def _client(client, workers: int | None, scheduler: str | None):
         finally:
             c.close()
         return
-    n = workers if workers is not None else (os.cpu_count() or 1)
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-                           preload=["spinevo.sweep.worker"])
+    cluster = local_cluster(workers if workers is not None else (os.cpu_count() or 1))
     try:
         with Client(cluster) as c:
             yield c

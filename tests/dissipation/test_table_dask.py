@@ -6,7 +6,6 @@ nodes it kept without recomputing them.
 """
 
 import io
-import logging
 import math
 
 import numpy as np
@@ -28,13 +27,8 @@ def case():
 
 
 @pytest.fixture(scope="module")
-def client():
-    from dask.distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
-            Client(cluster) as c:
-        yield c
+def client(dask_client):
+    return dask_client
 
 
 def test_table_on_dask_equals_the_serial_table(case, client):

@@ -9,7 +9,6 @@ compiled and cached), so the whole module stays well under a minute of work on 2
 from __future__ import annotations
 
 import json
-import logging
 import os
 import signal
 import subprocess
@@ -22,7 +21,6 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from spinevo.result import Result
 from spinevo.run.runner import run_scenario
 from spinevo.scenario import load_scenario
 from spinevo.sweep import load_grid, run_sweep
@@ -44,13 +42,8 @@ def files(tmp_path_factory):
 
 
 @pytest.fixture(scope="module")
-def client():
-    from dask.distributed import Client, LocalCluster
-
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR) as cluster, \
-            Client(cluster) as c:
-        yield c
+def client(dask_client):
+    return dask_client
 
 
 @pytest.fixture(scope="module")
