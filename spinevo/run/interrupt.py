@@ -18,7 +18,11 @@ An interrupt that lands while the main thread is importing a module is not raise
 a C extension importing its own parts (numba's ``_dispatcher`` importing ``_devicearray``)
 turns the KeyboardInterrupt into an ``ImportError`` and prints a traceback, so a Ctrl-C during
 a lazy import used to end the run with exit 1. It is recorded and delivered again (a SIGINT
-to the main thread, not counted twice) as soon as the import is over.
+to the main thread, not counted twice) as soon as the import is over. The same holds while
+numba compiles a kernel or loads one from its cache: a KeyboardInterrupt inside llvmlite leaves
+half-built objects whose finalisers then fail ("Exception ignored in ... PipelineTuningOptions"),
+and an interrupted cache write would leave a broken index behind. A compile lasts seconds at
+most, the kernel loads from cache in milliseconds, and a second Ctrl-C is still counted.
 """
 
 from __future__ import annotations
@@ -36,6 +40,8 @@ _state = {"count": 0, "cleanup": False, "depth": 0, "redelivery": False, "watchi
 #: how often the re-delivery watcher looks whether the main thread's import is over [s]
 IMPORT_POLL_S = 0.02
 _BOOTSTRAP = "<frozen importlib._bootstrap"
+#: path parts of the packages inside which an interrupt is deferred (the JIT compiler and its cache)
+_JIT_PARTS = tuple(f"{os.sep}{name}{os.sep}" for name in ("numba", "llvmlite"))
 
 
 def interrupted() -> bool:
@@ -54,10 +60,12 @@ def raise_if_interrupted() -> None:
         raise KeyboardInterrupt
 
 
-def _importing(frame) -> bool:
-    """True when ``frame`` or one of its callers is importlib's import machinery."""
+def _deferring(frame) -> bool:
+    """True when ``frame`` or one of its callers is importlib's import machinery or numba's JIT
+    compiler (including its cache loader): places where a raised KeyboardInterrupt does damage."""
     while frame is not None:
-        if frame.f_code.co_filename.startswith(_BOOTSTRAP):
+        name = frame.f_code.co_filename
+        if name.startswith(_BOOTSTRAP) or any(part in name for part in _JIT_PARTS):
             return True
         frame = frame.f_back
     return False
@@ -69,7 +77,7 @@ def _redeliver_after_import(guard: int) -> None:
     while _state["guard"] == guard:
         time.sleep(IMPORT_POLL_S)
         frame = sys._current_frames().get(main)
-        if frame is None or not _importing(frame):
+        if frame is None or not _deferring(frame):
             break
     _state["watching"] = False  # before the delivery: the handler may need a new watcher at once
     if _state["guard"] == guard:  # still the same run: the handler decides what to do with it
@@ -87,7 +95,7 @@ def _handler(signum, frame):
             os._exit(130)
     if _state["cleanup"]:
         return  # the partial result is being written: finish that first
-    if _importing(frame):  # raising here can become an ImportError: deliver it after the import
+    if _deferring(frame):  # raising here can become an ImportError or a broken JIT object: deliver it afterwards
         watcher = _state.get("watcher")
         if watcher is None or not watcher.is_alive() or not _state["watching"]:
             _state["watching"] = True
@@ -127,8 +135,13 @@ def interrupt_guard():
     def hook(unraisable):
         # the swallowed interrupt is on record and will be raised at the next safe point: don't
         # print Python's "Exception ignored ... Traceback" for it
-        if not issubclass(unraisable.exc_type, KeyboardInterrupt):
-            previous_hook(unraisable)
+        if issubclass(unraisable.exc_type, KeyboardInterrupt):
+            return
+        if _state["count"]:  # a finaliser failing after the interrupt cut its object's construction short
+            print(f"spinevo: after the interrupt, ignored {unraisable.exc_type.__name__} in a finaliser"
+                  f" ({unraisable.exc_value})", file=sys.stderr, flush=True)
+            return
+        previous_hook(unraisable)
 
     sys.unraisablehook = hook
     try:

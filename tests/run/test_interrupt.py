@@ -147,3 +147,55 @@ def test_an_interrupt_inside_an_import_is_delivered_once_the_import_is_over(tmp_
     assert word == "RAISED" and flag == "True", r.stdout
     # the watcher polls every IMPORT_POLL_S; 0.5 s leaves room for a loaded machine's scheduling
     assert 0.0 <= float(delay) < 0.5, r.stdout
+
+
+def test_an_interrupt_while_numba_compiles_is_delivered_once_the_compile_is_over(tmp_path):
+    """A Ctrl-C inside numba's compiler used to be raised in llvmlite, leaving half-built objects
+    whose finalisers then printed "Exception ignored ... Traceback" (a CI failure of the random
+    Ctrl-C test). It is deferred until the compile is over and then stops the run.
+
+    A watcher thread sends the SIGINT only once it sees the main thread inside numba's own code,
+    so the interrupt lands inside the compile on every run, not by luck of timing."""
+    import subprocess
+
+    script = (
+        "import os, signal, sys, threading, time\n"
+        "from spinevo.run.interrupt import interrupt_guard, interrupted\n"
+        "import numba\n"
+        "def kernel(x):\n"
+        "    s = 0.0\n"
+        "    for i in range(x.shape[0]):\n"
+        "        s += x[i] * x[i]\n"
+        "    return s\n"
+        "main = threading.main_thread().ident\n"
+        "sent = []\n"
+        "def shoot():\n"
+        "    while True:\n"
+        "        f = sys._current_frames().get(main)\n"
+        "        while f is not None:\n"
+        "            if os.sep + 'numba' + os.sep in f.f_code.co_filename:\n"
+        "                sent.append(time.perf_counter())\n"
+        "                signal.pthread_kill(main, signal.SIGINT)\n"
+        "                return\n"
+        "            f = f.f_back\n"
+        "        time.sleep(0.001)\n"
+        "import numpy as np\n"
+        "jitted = numba.njit(cache=False)(kernel)\n"
+        "with interrupt_guard():\n"
+        "    threading.Thread(target=shoot, daemon=True).start()\n"
+        "    try:\n"
+        "        jitted(np.ones(3))\n"
+        "        done = time.perf_counter()\n"
+        "        time.sleep(5.0)  # the deferred interrupt must cut this short\n"
+        "        print('NOT RAISED')\n"
+        "    except KeyboardInterrupt:\n"
+        "        raised = time.perf_counter()\n"
+        "        ok = bool(sent) and len(jitted.signatures) == 1  # the compile completed, whole\n"
+        "        print('RAISED', raised - done, interrupted() and ok)\n")
+    r = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert "Traceback" not in r.stderr and "Exception ignored" not in r.stderr, r.stderr[-2000:]
+    word, delay, flag = r.stdout.split()
+    assert word == "RAISED" and flag == "True", r.stdout
+    # the watcher polls every IMPORT_POLL_S; 0.5 s leaves room for a loaded machine's scheduling
+    assert 0.0 <= float(delay) < 0.5, r.stdout
