@@ -19,6 +19,7 @@ import numba
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from spinevo.benchmarks import Row
 from spinevo.dissipation.laws import ViscousNutationLaw
 from spinevo.evolve import SolverSettings, evolve
 from spinevo.evolve.kernels import spin_rhs_nb
@@ -120,9 +121,19 @@ def main(quick: bool = False) -> dict:
     if not quick:
         ok = full.stats["wall_s"] <= 60 and avg.stats["wall_s"] <= 1 and full_rate / base_rate >= 20
         print(f"  targets (full <= 60 s, averaged <= 1 s, full >= 20x baseline): {'met' if ok else 'NOT met'}")
+    span_txt = f"{years:g} yr viscous, rtol {RTOL:g}"
+    judged = None if quick else True  # the targets are stated for the 10-yr span
+    base_txt = "solve_ivp DOP853 + Python RHS"
+    rows = [Row("evolve", f"full integrator, {span_txt}", full.stats["wall_s"], "s", base_txt, full_rate / base_rate,
+                "<= 60 s and >= 20x baseline",
+                None if judged is None else full.stats["wall_s"] <= 60 and full_rate / base_rate >= 20),
+            Row("evolve", f"averaged integrator, {span_txt}", avg.stats["wall_s"], "s", "full integrator",
+                full.stats["wall_s"] / max(avg.stats["wall_s"], 1e-12), "<= 1 s",
+                None if judged is None else avg.stats["wall_s"] <= 1),
+            Row("evolve", "compiled right-hand side per call", rhs_nb * 1e9, "ns", "Python/numpy RHS", rhs_py / rhs_nb)]
     return {"full_wall_s": full.stats["wall_s"], "averaged_wall_s": avg.stats["wall_s"],
             "ratio_vs_baseline": full_rate / base_rate, "rhs_speedup": rhs_py / rhs_nb,
-            "max_dI_d": dI, "max_rel_dH_N": H_err}
+            "max_dI_d": dI, "max_rel_dH_N": H_err, "rows": rows}
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -38,6 +38,7 @@ import numpy as np
 
 from spinevo.appendage.model import reduce_satellite
 from spinevo.appendage.quasistatic import quasi_static_initial
+from spinevo.benchmarks import Row
 from spinevo.flexible import FlexibleSettings, run_flexible
 from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.goes import goes_like_satellite
@@ -181,6 +182,19 @@ def main(quick: bool = False, peer: bool = False) -> dict:
     print(f"(wall times are best of {repeats} on a shared machine; load average now "
           f"{os.getloadavg()[0]:.1f}: rerun when idle before quoting a margin)", flush=True)
     results["target_met"] = any(verdicts)
+    rows = []
+    for (n_modes, run), ok in zip(candidates, verdicts):
+        st = run.settings
+        wall = run.wall_time * 600.0 / t_goes
+        rows.append(Row("flexible", f"GOES-like 600-s period, {st.solver} dt={st.dt} s, {n_modes} modes, {st.hinge} hinge",
+                        wall, "s", "real time (600 s)", 600.0 / wall,
+                        f"<= {WALL_TARGET:.0f} s, ledger <= {LEDGER_BOUND:.0%}, E_diss within 5 %", ok))
+    for (case, hinge), run in results["hinge_layouts"].items():
+        label = "GOES-like 600-s period, GA dt=0.05 s, 6 modes" if case == "goes" else "hub + soft plate, GA dt=0.05 s"
+        rows.append(Row("flexible", f"{label}, {hinge} hinge", 600.0 / run.wall_time, "x real time",
+                        target=">= 300x real time (goal 1000x)" if case == "goes" else "",
+                        met=(600.0 / run.wall_time >= 300.0 and run.ok) if case == "goes" else None))
+    results["rows"] = rows
     if peer:
         from spinevo.benchmarks._basilisk_peer import print_peer
 

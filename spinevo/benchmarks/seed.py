@@ -44,6 +44,7 @@ import time
 import numpy as np
 from scipy.integrate import BDF, Radau
 
+from spinevo.benchmarks import Row
 from spinevo.seed.fem_dynamics import HystereticFEM, eq17_jacobian, eq17_rhs, integrate
 from spinevo.seed.pipeline import SEED_BETAS, analyse_case, fem_setup, load_coefficients, run_fem
 
@@ -147,8 +148,9 @@ def _fair_pair(setup, r0, g0):
               f"panel force = {dev:.2e}")
 
 
-def main(quick=False):
-    """Print the benchmark (``quick``: 10-s budget for the obvious baseline, no figure-set timing)."""
+def main(quick=False) -> dict:
+    """Print the benchmark (``quick``: 10-s budget for the obvious baseline, no figure-set timing);
+    returns its dashboard rows."""
     budget = 10.0 if quick else 60.0
     omega0 = 2 * np.pi / PERIOD_S
     t_end = N_PERIODS * PERIOD_S
@@ -171,6 +173,7 @@ def main(quick=False):
     # 1. the obvious baseline: BDF, finite-difference Jacobian
     base = BDF(fun, 0.0, y0, t_end, rtol=1e-6, atol=atol)
     wall, _ = _step_until(base, budget)
+    wall_base = wall
     print(_describe(f"baseline 1, BDF + finite-difference Jacobian, rtol 1e-6, budget {budget:g} s",
                     base, wall, t_end, t_ours))
     # same interval with ours, resolved (50 steps), from the same state: same problem?
@@ -199,8 +202,13 @@ def main(quick=False):
               " both integrators there):")
         print("\n".join("  " + line for line in child.stdout.splitlines()) if child.returncode == 0
               else f"    child failed (rc {child.returncode}): {child.stderr.strip()[-300:]}")
+    # unfinished within its budget, the baseline's wall time is a measured lower bound of its cost
+    done = base.status == "finished"
+    rows = [Row("seed", f"seed FEM + Bouc-Wen run, {N_PERIODS:g} periods at 2pi/600", t_ours, "s",
+                "BDF + finite-difference Jacobian" + ("" if done else " (unfinished: ratio is a lower bound)"),
+                wall_base / t_ours)]
     if quick:
-        return
+        return {"rows": rows}
     t0 = time.perf_counter()
     for model in ("asymmetric", "symmetric"):
         s = fem_setup(model)
@@ -209,6 +217,10 @@ def main(quick=False):
                 analyse_case(s, P, beta)
     print(f"full seed set compute (2 models x 3 spin rates x 4 betas, FEM + fit + SDOF): "
           f"{time.perf_counter() - t0:.1f} s (target < 300 s)")
+    t_set = time.perf_counter() - t0
+    rows.append(Row("seed", "full seed figure set (2 models x 3 spin rates x 4 betas)", t_set, "s", target="< 300 s",
+                    met=t_set < 300.0))
+    return {"rows": rows}
 
 
 if __name__ == "__main__":

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from spinevo.benchmarks import Row
+
 #: the shipped scenarios of a source checkout (benchmarks run from one, like the validations)
 SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 SWEEP_TARGET = 0.90
@@ -104,7 +106,7 @@ def _table_rows(quick: bool) -> tuple[float, float, int]:
     return t_serial, t_par, grid.size
 
 
-def main(quick: bool = False) -> None:
+def main(quick: bool = False) -> dict:
     print(f"spinevo bench sweep{' (quick)' if quick else ''}: {N_WORKERS} local worker processes, "
           "baselines serial in this process")
     with tempfile.TemporaryDirectory(prefix="spinevo-bench-sweep-") as tmp:
@@ -120,3 +122,9 @@ def main(quick: bool = False) -> None:
     print(f"  GOES-like table, {n_nodes} nodes: serial {t_s:.1f} s, {N_WORKERS} workers {t_p:.1f} s -> "
           f"speed-up {sp:.2f}x (target >= {TABLE_TARGET}x: {'met' if sp >= TABLE_TARGET else 'NOT met'}); "
           "tables identical")
+    rows = [Row("sweep", f"sweep of {n} cases ({serial / n:.1f} s each), {N_WORKERS} workers", eff * 100.0, "% efficiency",
+                "serial in this process", serial / par, f">= {SWEEP_TARGET:.0%} for cases >= 10 s",
+                None if serial / n < 10.0 else eff >= SWEEP_TARGET),
+            Row("sweep", f"GOES-like table build, {n_nodes} nodes, {N_WORKERS} workers", t_p, "s",
+                "serial build in this process", sp, f">= {TABLE_TARGET}x", sp >= TABLE_TARGET)]
+    return {"rows": rows, "efficiency": eff, "table_speedup": sp}
