@@ -44,6 +44,10 @@ KIND_ZERO = 0
 KIND_VISCOUS = 1
 KIND_CONSTANT_Q = 2
 KIND_TABLE = 3
+KIND_SLOSH = 4
+#: added to a base law's kind: that law plus the fuel-slosh sink, whose coupling c [N m s] is the
+#: last entry of ``params`` (:class:`spinevo.dissipation.slosh.WithSlosh`)
+KIND_PLUS_SLOSH = 16
 
 
 class LawSpec(NamedTuple):
@@ -225,8 +229,39 @@ def table_power_nb(H, Id, H_grid, Id_grid, P_table):
 
 
 @numba.njit(cache=True)
+def slosh_power_nb(c, w0, w1, w2, I0, I1, I2):
+    """Weak-coupling fuel-slug power c |omega_perp|^2 (W): the body rate's part normal to H.
+
+    |omega_perp|^2 = |omega|^2 - (omega . h)^2 with h = I omega / |I omega|; written as
+    sum_i<j (omega_i h_j - omega_j h_i)^2 / |h|^2 (the squared cross product), which is exactly 0
+    at principal-axis spin and never negative (no cancellation).
+    """
+    h0 = I0 * w0
+    h1 = I1 * w1
+    h2 = I2 * w2
+    H2 = h0 * h0 + h1 * h1 + h2 * h2
+    if H2 <= 0.0:
+        return 0.0
+    x0 = w1 * h2 - w2 * h1
+    x1 = w2 * h0 - w0 * h2
+    x2 = w0 * h1 - w1 * h0
+    return c * (x0 * x0 + x1 * x1 + x2 * x2) / H2
+
+
+@numba.njit(cache=True)
 def law_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2):
     """Compiled P_d (W) at body rate (w0, w1, w2) rad/s for a law given by its :class:`LawSpec`."""
+    if kind >= KIND_PLUS_SLOSH:  # a base law plus the fuel-slosh sink (coupling: the last parameter)
+        extra = slosh_power_nb(params[params.shape[0] - 1], w0, w1, w2, I0, I1, I2)
+        return extra + _base_power_nb(kind - KIND_PLUS_SLOSH, params, H_grid, Id_grid, P_table,
+                                      w0, w1, w2, I0, I1, I2)
+    return _base_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2)
+
+
+@numba.njit(cache=True)
+def _base_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2):
+    if kind == KIND_SLOSH:
+        return slosh_power_nb(params[0], w0, w1, w2, I0, I1, I2)
     if kind == KIND_VISCOUS:
         th = nutation_angle_nb(w0, w1, w2, I0, I1, I2)
         return params[0] * th * th
