@@ -57,6 +57,8 @@ def dissipation_law(scn, *, progress=STDERR):
     """The dissipation law object of :mod:`spinevo.dissipation.laws` for a scenario.
 
     law = 'none' gives ``ViscousNutationLaw(0.0)``: zero power, accepted by every integrator.
+    A ``[dissipation.slosh]`` table adds the fuel-slosh sink to the law
+    (:class:`spinevo.dissipation.slosh.WithSlosh`).
     law = 'bouc_wen' builds (or reads from the cache) the table of :func:`bouc_wen_law`; its node
     progress lines go to ``progress`` (None: silent).
     """
@@ -64,12 +66,39 @@ def dissipation_law(scn, *, progress=STDERR):
 
     d = scn.dissipation
     if d.law == "none":
-        return _dis.ViscousNutationLaw(0.0)
-    if d.law == "viscous":
-        return _dis.ViscousNutationLaw(scn.kappa)
-    if d.law == "constant_q":
-        return _dis.ConstantQLaw(d.Q, d.rigidity, d.density, d.radius, shape_factor=d.shape_factor)
-    return bouc_wen_law(scn, progress=progress)
+        law = _dis.ViscousNutationLaw(0.0)
+    elif d.law == "viscous":
+        law = _dis.ViscousNutationLaw(scn.kappa)
+    elif d.law == "constant_q":
+        law = _dis.ConstantQLaw(d.Q, d.rigidity, d.density, d.radius, shape_factor=d.shape_factor)
+    else:
+        law = bouc_wen_law(scn, progress=progress)
+    if getattr(d, "slosh", None) is not None:  # [dissipation.slosh]: the fuel-slosh sink on top
+        from spinevo.dissipation.slosh import SloshLaw, WithSlosh
+
+        law = WithSlosh(law, SloshLaw(*d.slosh))
+        warn_slosh_coupling(scn, law.slosh)
+    return law
+
+
+def warn_slosh_coupling(scn, slosh) -> float:
+    """Warn when the slosh sink's coupling ratio r = (c/J)/omega_min at the initial state exceeds
+    :data:`spinevo.dissipation.slosh.RATIO_LIMIT` (the weak-coupling law then overestimates P_d by
+    a factor ~1 + r^2, the axisymmetric filter's); returns r."""
+    from spinevo.dissipation.slosh import RATIO_LIMIT
+    from spinevo.result import _periods
+
+    omega0, _ = scn.initial_state()
+    periods = [float(p[0]) for p in _periods(np.asarray(omega0, float)[None], scn.I_B)]
+    if not any(np.isfinite(p) and p > 0 for p in periods):  # principal-axis spin: the sink is idle
+        return 0.0
+    r = slosh.coupling_ratio(periods)
+    if r > RATIO_LIMIT:
+        warnings.warn(f"{scn.source_file}: [dissipation.slosh] coupling ratio (c/J)/omega_min = {r:.3g} at the "
+                      f"initial state exceeds {RATIO_LIMIT:g}: the weak-coupling slosh law overestimates P_d by "
+                      f"a factor ~{1 + r * r:.3g} (a slug this strongly coupled follows the body); lower "
+                      "dissipation.slosh.coupling or raise slug_inertia", stacklevel=2)
+    return r
 
 
 def solver_settings(scn):

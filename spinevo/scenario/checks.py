@@ -101,7 +101,7 @@ def _check_dissipation(c: dict, origins, source: str) -> None:
                "constant_q": ("Q", "rigidity", "density", "radius", "shape_factor"),
                "bouc_wen": ("table_points",)}[law]
     for key in dis:
-        if key != "law" and key not in allowed:
+        if key not in ("law", "slosh") and key not in allowed:  # slosh adds to any law
             raise fail(origin_of(origins, f"dissipation.{key}", source),
                        f"no '{key}' for dissipation.law = {law!r} (it would be ignored)")
     if law == "viscous" and not any(k in dis for k in allowed):

@@ -104,6 +104,7 @@ class DissipationSpec:
     radius: float | None = None
     shape_factor: float | None = None
     table_points: int | None = None
+    slosh: tuple | None = None  # (coupling [N m s], slug_inertia [kg m^2]) of [dissipation.slosh]
 
 
 @dataclass(frozen=True)
@@ -324,6 +325,10 @@ def _build(raw: dict, prov: dict, source: str) -> Scenario:
     spin_rate = ini_c["spin_rate"] if "spin_rate" in ini_c else 2.0 * math.pi / ini_c["spin_period"]
     ini = InitialSpec(spin_rate, ini_c.get("nutation"), ini_c.get("dynamic_inertia_ratio"),
                       ini_c.get("regime"), tuple(ini_c["q_BN"]))
+    dis_c = dict(dis_c)
+    if "slosh" in dis_c:
+        sl = dis_c.pop("slosh")
+        dis_c["slosh"] = (sl["coupling"], sl["slug_inertia"])
     dis = DissipationSpec(**dis_c)
     sol = SolverSpec(sol_c["method"], sol_c["rtol"], sol_c["atol"], sol_c["horizon"],
                      sol_c["save_every"], sol_c.get("max_step"))

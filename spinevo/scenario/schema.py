@@ -293,6 +293,13 @@ KEYS: tuple[Key, ...] = (
     Key("dissipation.shape_factor", "float", "", "Geometry factor K of the constant-Q law: "
         "P_d = K rho^2 r^7 omega^5 sin^2(theta) / (mu Q).", minimum=0.0, open_min=True,
         default_doc="0.01 for law 'constant_q'"),
+    Key("dissipation.slosh.coupling", "float", "N m s", "Optional fuel-slosh sink added to the "
+        "law: viscous coupling c of a spherical propellant slug to its tank (weak coupling: "
+        "P_d += c |omega_perp|^2, omega_perp the body rate's part normal to H; "
+        "spinevo.dissipation.slosh).", default=REQUIRED, minimum=0.0, open_min=True),
+    Key("dissipation.slosh.slug_inertia", "float", "kg m^2", "Slug inertia J (e.g. 2/5 m_f R^2 "
+        "for m_f kg of propellant in a tank of radius R): sets the validity check (c/J)/omega_min "
+        "<= 0.1 of the weak-coupling law.", default=REQUIRED, minimum=0.0, open_min=True),
     Key("dissipation.table_points", "int", "", "Law 'bouc_wen': resolution n of the "
         "dissipation table over I_d; per regime (LAM, SAM) n nodes geometric toward the "
         "principal axis plus n Chebyshev nodes (up to 4 n nodes; spinevo.run.assembly."
@@ -334,7 +341,7 @@ KEY_BY_PATH: dict[str, Key] = {k.path: k for k in KEYS}
 #: Tables (dotted) that may appear, and which of them are arrays of tables.
 TABLES = ("", "satellite", "satellite.goes", "satellite.joint", "satellite.joint.bouc_wen",
           "initial",
-          "dissipation", "solver", "output", "flexible_window")
+          "dissipation", "dissipation.slosh", "solver", "output", "flexible_window")
 ARRAY_TABLES = ("flexible_window",)
 #: Keys handled by the loader, not stored in the resolved content.
 LOADER_KEYS = ("extends",)
@@ -356,6 +363,7 @@ SECTION_TITLES = {
     "satellite.joint.bouc_wen": "[satellite.joint.bouc_wen] (optional hysteresis of the joint)",
     "initial": "[initial]",
     "dissipation": "[dissipation]",
+    "dissipation.slosh": "[dissipation.slosh] (optional fuel-slosh sink, added to any law)",
     "solver": "[solver]",
     "output": "[output]",
     "flexible_window": "[[flexible_window]] (optional, repeatable; structural models only)",
