@@ -92,9 +92,11 @@ def _rigid_rates(I, omega_B, t):
 
 
 @numba.njit(cache=True)
-def _qs_hinge_n1(F, k_el, kh, c_dt, A, beta, gamma, u_y, has_bw):
-    """Static hinge history: solve k_el u + kh z(u) + c_dt (u - u_prev) = F_i step by step.
+def _qs_hinge_n1(F, k_el_t, kh, c_dt, A, beta, gamma, u_y, has_bw):
+    """Static hinge history: solve k_el_i u + kh z(u) + c_dt (u - u_prev) = F_i step by step.
 
+    ``k_el_t`` (n,): the elastic hinge stiffness at each sample (the joint's own, plus the
+    geometric stiffness of the inertial field where it is included; > 0 — the caller checks).
     Safeguarded Newton on a strictly increasing function (tangent >= k_el + c_dt > 0, and
     kh dz/du >= 0 for an admissible set); z(u) is the exact n = 1 increment from the
     previous sample. Returns u, z.
@@ -105,6 +107,7 @@ def _qs_hinge_n1(F, k_el, kh, c_dt, A, beta, gamma, u_y, has_bw):
     u0 = 0.0
     z0 = 0.0
     for i in range(n):
+        k_el = k_el_t[i]
         cd = c_dt if i > 0 else 0.0
         slope_min = k_el + cd
         x = u0 + (F[i] - (k_el * u0 + kh * z0)) / (k_el + cd + kh * A)
@@ -166,13 +169,76 @@ def _hinge_loads(reduced: ReducedSatellite, omega_S, omegad_S):
     return loads
 
 
+def hinge_geometric_stiffness(reduced: ReducedSatellite, omega_S, omegad_S):
+    """Geometric (centrifugal) stiffness of every appendage's hinge coordinates, (n, n_h, n_h) each [N m/rad].
+
+    The inertial field's hinge moment depends on the hinge angles themselves: the panel turns on
+    circles about the hinge axis. With d = x - p (p the hinge point), v_j = a_j x d the hinge mode
+    and exact rotation kinematics to second order (r(u) = c_p + d + sum u_j v_j + 1/2 sum u_j u_l
+    (A_j A_l + A_l A_j)/2 d, A_j = [a_j x]), the linearised d'Alembert load Q(u) = Q(0) - K u has
+
+        K_jl = sum m [omega_dot . (v_l x v_j) - (omega x v_l) . (omega x v_j)]
+               + sum m a_rig . (A_j A_l + A_l A_j)/2 d,     a_rig = omega_dot x r + omega x (omega x r),
+
+    the first part the spin softening a linear floating-frame model has, the second the
+    centrifugal stiffening of the second-order kinematics it lacks (Kane, Ryan & Banerjee 1987,
+    J. Guid. Control Dyn. 10:139: the linear model's missing geometric stiffness). For one hinge axis
+    normal to a panel spinning about an in-plane axis this is the classic J (omega_z^2 - omega_x^2).
+    Left out: the elastic modes' own geometric stiffness and the system CoM's shift with the hinge
+    angle (a second-order effect of the panel/bus mass ratio).
+
+    The point sums are done once per appendage as constant tensors: K(t) = omega_dot_k C1[k, j, l]
+    + omega_a omega_b C2[a, b, j, l], so the cost per sample is that of two small contractions.
+    """
+    out = []
+    for C1, C2 in _geometric_tensors(reduced):
+        out.append(np.einsum("tk,kjl->tjl", omegad_S, C1) + np.einsum("ta,tb,abjl->tjl", omega_S, omega_S, C2))
+    return out
+
+
+def _geometric_tensors(reduced: ReducedSatellite):
+    """Per appendage the constant tensors (C1 (3, n_h, n_h), C2 (3, 3, n_h, n_h)) of
+    :func:`hinge_geometric_stiffness` (point sums over its cloud)."""
+    c = reduced.center_of_mass
+    eye = np.eye(3)
+    out = []
+    for app, am in zip(reduced.structure.appendages, reduced.appendages):
+        m = am.cloud.masses
+        x = am.cloud.positions
+        d = x - np.asarray(app.frame.nodes[am.basis.root_node], dtype=float)
+        r = x - c
+        a = np.asarray(am.basis.axes, dtype=float)                      # (n_h, 3)
+        v = np.cross(a[:, None, :], d[None])                            # (n_h, n_p, 3): the hinge modes
+        # second-order kinematics, symmetrised: s_jl = 1/2 (a_j x (a_l x d) + a_l x (a_j x d))
+        s = 0.5 * (np.cross(a[:, None, None, :], np.cross(a[None, :, None, :], d[None, None]))
+                   + np.cross(a[None, :, None, :], np.cross(a[:, None, None, :], d[None, None])))
+        # omega_dot . (v_l x v_j)  +  omega_dot . (r x s_jl)      (Euler part of a_rig . s)
+        C1 = (np.einsum("p,ljpk->kjl", m, np.cross(v[:, None], v[None]))
+              + np.einsum("p,jlpk->kjl", m, np.cross(r[None, None], s)))
+        # -(omega x v_l).(omega x v_j) = -omega_a omega_b [delta_ab v_l.v_j - v_l,a v_j,b]
+        vv = np.einsum("p,lpk,jpk->jl", m, v, v)
+        G2 = eye[:, :, None, None] * vv[None, None] - np.einsum("p,lpa,jpb->abjl", m, v, v)
+        # centripetal part of a_rig . s: omega (omega . r) . s - |omega|^2 r . s
+        G4 = np.einsum("p,jlpa,pb->abjl", m, s, r)
+        G5 = np.einsum("p,pk,jlpk->jl", m, r, s)
+        C2 = -G2 + G4 - eye[:, :, None, None] * G5[None, None]
+        C2 = 0.5 * (C2 + C2.transpose(1, 0, 2, 3))                      # only omega_a omega_b's symmetric part acts
+        out.append((C1, C2))
+    return out
+
+
 def quasi_static_response(reduced: ReducedSatellite, omega_B, t_end: float, steps_per_cycle: int = 2000, *,
-                          rates_S=None, period: float | None = None) -> QuasiStaticResponse:
+                          rates_S=None, period: float | None = None, geometric: bool = False) -> QuasiStaticResponse:
     """Quasi-static appendage response of ``reduced`` along the rigid torque-free motion from omega_B.
 
     ``rates_S`` (optional) replaces the torque-free motion by a prescribed kinematic one:
     a callable ``t (n,) -> (omega_S (n, 3), omega_dot_S (n, 3))`` in the structure axes
     (e.g. the seed's coning motion); then ``period`` [s] sets the sampling cycle.
+    ``geometric``: add the hinges' geometric stiffness of the inertial field
+    (:func:`hinge_geometric_stiffness`) to the joint's elastic stiffness at every sample (the
+    coupling between two axes of one hinge by fixed-point iteration over the histories). A
+    sample where the total goes non-positive (the panel statically unstable under the spin)
+    raises ParameterError.
     """
     structure = reduced.structure
     I, dcm_BS = structure.principal_inertia()
@@ -186,37 +252,73 @@ def quasi_static_response(reduced: ReducedSatellite, omega_B, t_end: float, step
     else:
         w_S, wd_S = (np.asarray(a, dtype=float) for a in rates_S(t))
     loads = _hinge_loads(reduced, w_S, wd_S)
+    geo = hinge_geometric_stiffness(reduced, w_S, wd_S) if geometric else [None] * len(loads)
     dt = t[1] - t[0]
     us, zs, Fs, etas = [], [], [], []
     E = np.zeros(n + 1)
-    for app, am, Q in zip(structure.appendages, reduced.appendages, loads):
+    for app, am, Q, K_geo in zip(structure.appendages, reduced.appendages, loads, geo):
         nh = am.n_hinge
         K_ff = am.K_red[nh:, nh:]
         etas.append(np.linalg.solve(K_ff, Q[:, nh:].T).T if K_ff.size else np.zeros((n + 1, 0)))
         law = app.joint
+        u, z = _hinge_histories(law, Q[:, :nh], K_geo, dt, app.name)
         bw = law.bouc_wen
         for j in range(nh):
-            F = Q[:, j]
-            u = np.zeros(n + 1)
-            z = np.zeros(n + 1)
-            k_el, c = law.elastic_stiffness, law.c
-            kh = 0.0 if bw is None else (1.0 - bw.a) * bw.k
-            if bw is None and c == 0.0:
-                u[:] = F / k_el
-            else:
-                bwp = (bw.A, bw.beta, bw.gamma, bw.u_y) if bw is not None else (1.0, 1.0, 0.0, 1.0)
-                u, z = _qs_hinge_n1(np.ascontiguousarray(F), k_el, kh, c / dt, *bwp, bw is not None)
-                du = np.diff(u)
-                if bw is not None:
-                    for i in range(n):
-                        E[i + 1] += dissipated_increment(bw, z[i], du[i])[2]
-                if c > 0:
-                    E[1:] += c * du**2 / dt
-            us.append(u)
-            zs.append(z)
-            Fs.append(F)
+            du = np.diff(u[:, j])
+            if bw is not None:
+                for i in range(n):
+                    E[i + 1] += dissipated_increment(bw, z[i, j], du[i])[2]
+            if law.c > 0:
+                E[1:] += law.c * du**2 / dt
+            us.append(u[:, j])
+            zs.append(z[:, j])
+            Fs.append(Q[:, j])
     return QuasiStaticResponse(t=t, u=np.array(us).T, z=np.array(zs).T, eta=tuple(etas),
                                E_diss=np.cumsum(E), F=np.array(Fs).T, period=period)
+
+
+#: fixed-point iterations over the histories for the geometric coupling of two axes of one hinge
+_COUPLING_ITERATIONS = 50
+
+
+def _hinge_histories(law, F, K_geo, dt: float, name: str):
+    """Static hinge angles u (n, n_h) and Bouc-Wen states z (n, n_h) under the loads F (n, n_h).
+
+    Without ``K_geo`` each axis is independent (the joint law acts per axis). With it, the diagonal
+    joins each axis' stiffness and the off-diagonal part moves to the load side, iterated over the
+    whole histories until the angles change by < 1e-12 of their range (a contraction while the
+    coupling is small against the diagonal, as for any physical hinge).
+    """
+    n, nh = F.shape
+    bw = law.bouc_wen
+    k_el, c = law.elastic_stiffness, law.c
+    kh = 0.0 if bw is None else (1.0 - bw.a) * bw.k
+    bwp = (bw.A, bw.beta, bw.gamma, bw.u_y) if bw is not None else (1.0, 1.0, 0.0, 1.0)
+    k_t = np.full((n, nh), float(k_el))
+    off = None
+    if K_geo is not None:
+        k_t = k_t + np.einsum("tjj->tj", K_geo)
+        off = K_geo.copy()
+        off[:, np.arange(nh), np.arange(nh)] = 0.0
+        worst = float(k_t.min())
+        check(worst > 0.0, f"appendage {name!r} hinge", f"elastic + geometric stiffness {worst:.3g} N m/rad",
+              "a positive total stiffness at every phase of the motion (the spin makes the panel statically "
+              "unstable on this hinge: the quasi-static model does not apply)")
+    u = np.zeros((n, nh))
+    z = np.zeros((n, nh))
+    for _ in range(_COUPLING_ITERATIONS if off is not None and np.any(off) else 1):
+        u_prev = u.copy()
+        load = F if off is None else F - np.einsum("tjl,tl->tj", off, u)
+        for j in range(nh):
+            if bw is None and c == 0.0:
+                u[:, j] = load[:, j] / k_t[:, j]
+            else:
+                u[:, j], z[:, j] = _qs_hinge_n1(np.ascontiguousarray(load[:, j]), np.ascontiguousarray(k_t[:, j]),
+                                                kh, c / dt, *bwp, bw is not None)
+        scale = max(float(np.ptp(u)), 1e-300)
+        if float(np.max(np.abs(u - u_prev))) <= 1e-12 * scale:
+            break
+    return u, z
 
 
 def quasi_static_power(reduced: ReducedSatellite, omega_B, I_B=None, *, n_cycles: int = 2, transient: int = 1,

@@ -114,6 +114,13 @@ class TableOptions:
         Use it wherever the deformed assembly's inertia differs noticeably from the undeformed
         one (spin / first mode >~ 0.1): a flexible assembly with a rigid state's bus rates
         carries more |H| and energy than that rigid state.
+    geometric : bool
+        Quasi-static method: include the hinges' geometric stiffness of the inertial field
+        (exact circular hinge kinematics to second order: the spin softening and the centrifugal
+        stiffening, :func:`spinevo.appendage.quasistatic.hinge_geometric_stiffness`). Without it
+        the hinge sees its joint stiffness alone.
+    hinge : {"modal", "finite"}
+        Direct method: the flexible model's hinge layout (:class:`spinevo.flexible.FlexibleSettings`).
     """
 
     method: str = "quasi-static"
@@ -125,6 +132,8 @@ class TableOptions:
     dt: float | None = None
     direct_discard: int = 1
     label: str = "node"
+    geometric: bool = False
+    hinge: str = "modal"
 
     def __post_init__(self) -> None:
         check(self.method in ("quasi-static", "direct"), "TableOptions.method", self.method,
@@ -141,13 +150,18 @@ class TableOptions:
         check(isinstance(self.direct_discard, int) and not isinstance(self.direct_discard, bool)
               and self.direct_discard >= 0, "TableOptions.direct_discard", self.direct_discard, "an integer >= 0")
         check(self.label in ("node", "equivalent"), "TableOptions.label", self.label, "'node' or 'equivalent'")
+        check(isinstance(self.geometric, bool), "TableOptions.geometric", self.geometric, "True or False")
+        check(self.hinge in ("modal", "finite"), "TableOptions.hinge", self.hinge, "'modal' or 'finite'")
 
     def key(self) -> str:
         base = (self.method, self.steps_per_cycle, self.n_cycles, self.transient,
                 self.max_transient, self.shakedown_rtol, self.dt)
         # direct_discard and label join the key only where they act (older cache keys unchanged)
         label = () if self.label == "node" else (self.label,)
-        return repr(base + label if self.method != "direct" else base + (self.direct_discard,) + label)
+        # the geometric stiffness and the finite hinge likewise (default off: keys unchanged)
+        if self.method != "direct":
+            return repr(base + label + (("geometric",) if self.geometric else ()))
+        return repr(base + (self.direct_discard,) + label + (("finite",) if self.hinge == "finite" else ()))
 
 
 @dataclass(frozen=True)
@@ -275,13 +289,13 @@ def _torque_free_rates(motion: TorqueFreeMotion, I_B: np.ndarray, dcm_BS: np.nda
     return rates
 
 
-def _qs_cycles(reduced, motion, I_B, dcm_BS, n_total: int, steps_per_cycle: int):
+def _qs_cycles(reduced, motion, I_B, dcm_BS, n_total: int, steps_per_cycle: int, *, geometric: bool = False):
     """Per-cycle dissipated energies (n_total,) [J] of one quasi-static history from the virgin
     state, and the history itself (its end is phase 0 of the motion)."""
     from spinevo.appendage.quasistatic import quasi_static_response
     period = float(motion.period_omega)
     qs = quasi_static_response(reduced, None, n_total * period, steps_per_cycle,
-                               rates_S=_torque_free_rates(motion, I_B, dcm_BS), period=period)
+                               rates_S=_torque_free_rates(motion, I_B, dcm_BS), period=period, geometric=geometric)
     idx = np.minimum(np.arange(n_total + 1) * steps_per_cycle, qs.t.size - 1)
     return np.diff(qs.E_diss[idx]), qs
 
@@ -330,7 +344,8 @@ def node_power(reduced, H: float, I_d: float, options: TableOptions | None = Non
         return _direct_node(reduced, motion, options, ratio, period)
     n_tr, e_prev = options.transient, None
     while True:
-        e, qs = _qs_cycles(reduced, motion, I_B, dcm_BS, n_tr + options.n_cycles, options.steps_per_cycle)
+        e, qs = _qs_cycles(reduced, motion, I_B, dcm_BS, n_tr + options.n_cycles, options.steps_per_cycle,
+                           geometric=options.geometric)
         last = float(np.mean(e[-options.n_cycles:]))
         # a slowly ratcheting z changes little from one cycle to the next yet is far from its
         # limit: require agreement with the attempt of half the transient as well
@@ -360,7 +375,7 @@ def _direct_node(reduced, motion, options: TableOptions, ratio: float, period: f
     from spinevo.flexible import FlexibleSettings, dissipated_power
     omega_B = np.asarray(motion.omega_B(0.0), dtype=float)
     dt = min(0.05, period / 2000) if options.dt is None else float(options.dt)
-    est = dissipated_power(reduced, omega_B, settings=FlexibleSettings(dt=dt), n_cycles=options.n_cycles,
+    est = dissipated_power(reduced, omega_B, settings=FlexibleSettings(dt=dt, hinge=options.hinge), n_cycles=options.n_cycles,
                            transient=options.transient, steps_per_cycle_qs=options.steps_per_cycle,
                            discard=options.direct_discard, period=period, save_every=period / 50)
     run, marks = est.details["run"], est.details["marks"]
