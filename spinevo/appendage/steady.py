@@ -69,7 +69,7 @@ def _static_deflection(reduced: ReducedSatellite, omega_S, xs, c):
                 q[j] = Q[j] / law.elastic_stiffness
                 zs.append(0.0)
             else:
-                u, z = _qs_hinge_n1(np.array([Q[j]]), law.elastic_stiffness, (1.0 - bw.a) * bw.k, 0.0,
+                u, z = _qs_hinge_n1(np.array([Q[j]]), np.array([float(law.elastic_stiffness)]), (1.0 - bw.a) * bw.k, 0.0,
                                     bw.A, bw.beta, bw.gamma, bw.u_y, True)
                 q[j] = u[0]
                 zs.append(float(z[0]))
