@@ -155,18 +155,31 @@ class QuasiStaticResponse:
 
 
 def _hinge_loads(reduced: ReducedSatellite, omega_S, omegad_S):
-    """Generalised inertial loads on every appendage's reduced coordinates, (n, n_r) each."""
+    """Generalised inertial loads on every appendage's reduced coordinates, (n, n_r) each.
+
+    Q_r = -sum_p m_p Psi_rp . a_p with a = omega_dot x r + omega (omega . r) - r |omega|^2 is linear
+    in omega_dot and quadratic in omega: the point sums are constant tensors (:func:`_load_tensors`),
+    so a sample costs two small products instead of a pass over the point cloud.
+    """
+    omega_S = np.asarray(omega_S, dtype=float)
+    omegad_S = np.asarray(omegad_S, dtype=float)
+    ww = (omega_S[:, :, None] * omega_S[:, None, :]).reshape(-1, 9)
+    return [omegad_S @ B1 + ww @ B2 for B1, B2 in _load_tensors(reduced)]
+
+
+def _load_tensors(reduced: ReducedSatellite):
+    """Per appendage (B1 (3, n_r), B2 (9, n_r)): Q(t) = omega_dot @ B1 + (omega omega^T).ravel() @ B2."""
     c = reduced.center_of_mass
-    loads = []
+    out = []
     for am in reduced.appendages:
         r = am.cloud.positions - c
         m = am.cloud.masses
-        PsiT = am.Psi.T.reshape(am.n_red, -1, 3)           # (n_r, n_p, 3)
-        # a = wd x r + w x (w x r) = wd x r + w (w.r) - r |w|^2  (per time, per point)
-        a = (np.cross(omegad_S[:, None, :], r[None]) + omega_S[:, None, :] * (r @ omega_S.T).T[:, :, None]
-             - r[None] * np.einsum("tk,tk->t", omega_S, omega_S)[:, None, None])
-        loads.append(-np.einsum("rpk,p,tpk->tr", PsiT, m, a))
-    return loads
+        Psi = am.Psi.T.reshape(am.n_red, -1, 3)                        # (n_r, n_p, 3)
+        B1 = -np.einsum("p,rpk->kr", m, np.cross(r[None], Psi))          # -omega_dot . (r x Psi)
+        rPsi = np.einsum("p,pk,rpk->r", m, r, Psi)
+        B2 = -np.einsum("p,rpa,pb->abr", m, Psi, r) + np.eye(3)[:, :, None] * rPsi[None, None]
+        out.append((B1, B2.reshape(9, am.n_red)))
+    return out
 
 
 def hinge_geometric_stiffness(reduced: ReducedSatellite, omega_S, omegad_S):
@@ -190,9 +203,13 @@ def hinge_geometric_stiffness(reduced: ReducedSatellite, omega_S, omegad_S):
     The point sums are done once per appendage as constant tensors: K(t) = omega_dot_k C1[k, j, l]
     + omega_a omega_b C2[a, b, j, l], so the cost per sample is that of two small contractions.
     """
+    omega_S = np.asarray(omega_S, dtype=float)
+    omegad_S = np.asarray(omegad_S, dtype=float)
+    ww = (omega_S[:, :, None] * omega_S[:, None, :]).reshape(-1, 9)        # (n, 9): omega_a omega_b
     out = []
     for C1, C2 in _geometric_tensors(reduced):
-        out.append(np.einsum("tk,kjl->tjl", omegad_S, C1) + np.einsum("ta,tb,abjl->tjl", omega_S, omega_S, C2))
+        nh = C1.shape[1]
+        out.append((omegad_S @ C1.reshape(3, -1) + ww @ C2.reshape(9, -1)).reshape(-1, nh, nh))
     return out
 
 

@@ -110,3 +110,20 @@ def test_table_options_key_the_new_choices_without_changing_old_keys():
     assert TableOptions(method="direct", hinge="finite").key() != TableOptions(method="direct").key()
     with pytest.raises(ParameterError, match="TableOptions.hinge"):
         TableOptions(hinge="exact")
+
+
+def test_inertial_loads_from_constant_tensors_equal_the_point_sum():
+    """The quasi-static loads as two small products (constant point-sum tensors) against the direct
+    sum over the cloud of -m Psi . (omega_dot x r + omega x (omega x r))."""
+    from spinevo.appendage.quasistatic import _hinge_loads
+    from spinevo.structure.goes import goes_like_satellite
+
+    red = reduce_satellite(goes_like_satellite())
+    rng = np.random.default_rng(5)
+    w, wd = rng.normal(size=(7, 3)), rng.normal(size=(7, 3)) * 0.1
+    got = _hinge_loads(red, w, wd)
+    for am, Q in zip(red.appendages, got):
+        r = am.cloud.positions - red.center_of_mass
+        a = np.cross(wd[:, None], r[None]) + np.cross(w[:, None], np.cross(w[:, None], r[None]))
+        ref = -np.einsum("rpk,p,tpk->tr", am.Psi.T.reshape(am.n_red, -1, 3), am.cloud.masses, a)
+        np.testing.assert_allclose(Q, ref, rtol=1e-12, atol=1e-12 * np.abs(ref).max())
