@@ -187,12 +187,15 @@ def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
 
 def table_options():
     """Node options of scenario tables: each quasi-static node placed at the rigid-equivalent state
-    of the flexible state it measured (``label="equivalent"``). With the start of
+    of the flexible state it measured (``label="equivalent"``), its hinges with the geometric
+    stiffness of the inertial field (``geometric=True``: the spin softening and centrifugal
+    stiffening of exact hinge kinematics; without it the loop-closure relaxation reaches
+    0.99 I_max 2.9 % later, ``goes8_detumble`` 0.09 % — validation/flexible). With the start of
     :func:`initial_state` this is the pairing the loop-closure validation checks against the direct
     Exudyn relaxation (node labels from the nominal start were +20 % off in t(0.99 I_max))."""
     from spinevo.dissipation.table import TableOptions
 
-    return TableOptions(label="equivalent")
+    return TableOptions(label="equivalent", geometric=True)
 
 
 def initial_state(scn):

@@ -12,6 +12,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+ROOT = Path(__file__).resolve().parents[2]
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -353,6 +355,75 @@ def _finite_hinge(out, lines, results, fast):
               "the panel's own (linear) modes are inside its spin / elastic-mode limit.", ""]
 
 
+def _shipped_stiffening(out, lines, results, fast):
+    """Issue 11 item 4 on the shipped path: the quasi-static table with and without the hinges'
+    geometric stiffness (spinevo.run.assembly.table_options ships it), and the relaxation on each."""
+    import dataclasses
+    import math
+
+    from spinevo.dissipation.equivalent import rigid_equivalent_start
+    from spinevo.dissipation.table import bouc_wen_law, state_from_invariants
+    from spinevo.evolve import SolverSettings, evolve
+    from spinevo.run import assembly
+    from spinevo.scenario import load_scenario
+
+    lines += ["## 7. Geometric stiffness on the shipped quasi-static path", ""]
+    if fast:
+        lines += ["Full mode only (two tables and two relaxations per regime).", ""]
+        return
+
+    def crossing(t, y, level):
+        i = int(np.argmax(y >= level))
+        return float(t[i - 1] + (level - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1])) if y[i] >= level else math.nan
+
+    def regime(label, structure, H0, grid, w0, q0, t_end, method, level=0.99):
+        I_B = np.asarray(structure.principal_inertia()[0], float)
+        got = {}
+        for geo in (False, True):
+            law = bouc_wen_law(structure, [H0], grid, dataclasses.replace(assembly.table_options(), geometric=geo),
+                               progress=None)
+            tr = evolve(w0, q0, I_B, law, t_end, SolverSettings(method=method, save_every=t_end / 4000))
+            Id = tr.dynamic_inertia / I_B[2]
+            got[geo] = (law.P_table[0], crossing(tr.t, Id, level), crossing(tr.t, Id, I_B[1] / I_B[2]))
+        P0, P1 = got[False][0], got[True][0]
+        k = P0 > 0
+        row = {"P_d_change_min": float((P1[k] / P0[k] - 1).min()), "P_d_change_max": float((P1[k] / P0[k] - 1).max()),
+               "t99_without": got[False][1], "t99_with": got[True][1], "t_sep_without": got[False][2],
+               "t_sep_with": got[True][2]}
+        results.setdefault("shipped_stiffening", {})[label] = row
+        lines.append(f"| {label} | {100 * row['P_d_change_min']:+.1f} .. {100 * row['P_d_change_max']:+.1f} % | "
+                     f"{row['t99_without']:.6g} | {row['t99_with']:.6g} | {100 * (row['t99_with'] / row['t99_without'] - 1):+.2f} % | "
+                     f"{100 * (row['t_sep_with'] / row['t_sep_without'] - 1):+.2f} % |")
+
+    lines += ["Quasi-static table nodes (`assembly.table_options()`, rigid-equivalent labels) with and without the "
+              "geometric stiffness of exact hinge kinematics (`TableOptions(geometric=...)`), and the long-horizon "
+              "relaxation on each from the shipped rigid-equivalent start.", "",
+              "| regime | node P_d with / without - 1 | t99 without [s] | t99 with [s] | t99 change | separatrix crossing change |",
+              "|---|---|---|---|---|---|"]
+    # the loop-closure case (validation/loop_closure Case(): seed asymmetric, BW beta 20, k 2, u_y 2e-3, 10-s spin,
+    # LAM start 0.05 of the LAM width below the separatrix), its table grid (6 LAM + 16 SAM nodes)
+    s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=BoucWen.seed(20.0, k=2.0, u_y=2e-3)), n_modes=4)
+    red = reduce_satellite(s)
+    I_B = np.asarray(s.principal_inertia()[0], float)
+    Imin, Iint, Imax = I_B
+    H0 = Imax * 2 * math.pi / 10.0
+    w0 = state_from_invariants(I_B, H0, Iint - 0.05 * (Iint - Imin))
+    grid = np.sort(np.concatenate([Iint - (Iint - Imin) * np.geomspace(0.08, 0.005, 6),
+                                   Imax - (Imax - Iint) * np.geomspace(0.97, 0.003, 16)]))
+    ship = rigid_equivalent_start(red, w0, np.array([1.0, 0.0, 0.0, 0.0]), transient=16, steps_per_cycle=2000)
+    regime("loop-closure (spin / first mode 0.20)", s, H0, grid, ship.omega_B, ship.q_BN, 12000.0, "full")
+    scn = load_scenario(ROOT / "scenarios" / "goes8_detumble.toml")
+    st = scn.structure()
+    I_B = np.asarray(st.principal_inertia()[0], float)
+    w0, q0, _ = assembly.initial_state(scn)
+    regime("goes8_detumble (largest body rate / first mode 0.17)", st, float(np.linalg.norm(I_B * w0)),
+           assembly.table_grid(I_B, scn.dissipation.table_points), w0, q0, scn.solver.horizon, "averaged")
+    lines += ["", "The shipped path includes the geometric stiffness since it moves the loop-closure t99 by more than "
+              "1 % (issue 11's rule). Not included: the panels' dynamic amplification, an O(ratio^2) effect of the "
+              "same order (the direct Exudyn runs carry it; their own P_d scatter of 1-7 % between transient settings "
+              "at this structure's sharp yield keeps them from separating the two effects here).", ""]
+
+
 def main(fast: bool = False, out=None) -> dict:
     out = Path(__file__).resolve().parent / "output" if out is None else Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -363,6 +434,7 @@ def main(fast: bool = False, out=None) -> dict:
     _seed_crosscheck(out, lines, results, fast)
     _major_axis(out, lines, results, fast)
     _finite_hinge(out, lines, results, fast)
+    _shipped_stiffening(out, lines, results, fast)
     (out / "report.md").write_text("\n".join(lines) + "\n")
     (out / "results.json").write_text(json.dumps(results, indent=2, default=float))
     print("\n".join(lines))
