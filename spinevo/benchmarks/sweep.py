@@ -2,12 +2,14 @@
 
 Two measurements, each against a serial baseline run in the same process:
 
-* **Sweep.** Four cases of the demo tumbler (full integrator, rtol 1e-12, a horizon sized by probe runs
+* **Sweep.** Eight cases of the demo tumbler (full integrator, rtol 1e-12, a horizon sized by probe runs
   so that one case takes 10 s +- 20 % on this machine) run one after the other through
   :func:`spinevo.sweep.engine.run_case`, then as a sweep on a fresh local cluster of 2 worker
   processes (:func:`spinevo.sweep.run_sweep`). Efficiency = serial wall / (2 x sweep wall); the
   sweep wall includes the cluster start-up and each worker's first import, which is what a user
-  pays. Overhead per case = (sweep wall - serial wall / 2) / cases. Target (issue 15): >= 90 %.
+  pays; the same sweep is then timed on an already running cluster whose workers are warm (a
+  user's existing scheduler). Overhead per case = (sweep wall - serial wall / 2) / cases.
+  Target (issue 15): >= 90 %.
 * **Table.** The quasi-static Bouc–Wen table of the GOES-like satellite (the main job's table
   grid, ``table_points = 6``) built serially and on the same 2-worker cluster
   (:func:`spinevo.dissipation.table.build_table` with ``client``). Target: >= 1.8x.
@@ -61,7 +63,7 @@ def _sweep_rows(quick: bool, tmp: Path) -> tuple[float, float, int]:
     # ~2 h, a case's wall grows linearly with the number of rotations), a line through the two mean
     # walls gives the horizon whose mean wall is the target
     target = 2.0 if quick else 10.0
-    keys = {"keys": {"initial.nutation_deg": [55.0, 60.0, 67.0, 72.0]}}
+    keys = {"keys": {"initial.nutation_deg": [52.0, 55.0, 58.0, 61.0, 64.0, 67.0, 70.0, 73.0]}}
     walls = []
     for h in (24.0, 240.0):
         probe = grid_from_dict(load_scenario(_demo_base(tmp, h)), keys)
@@ -75,7 +77,21 @@ def _sweep_rows(quick: bool, tmp: Path) -> tuple[float, float, int]:
     res = run_sweep(base, grid, tmp / "sweep", workers=N_WORKERS, progress=False, plots=False)
     par = time.perf_counter() - t0
     assert not res.failed, res.failed
-    return serial, par, len(grid.cases)
+    # warm: an already running cluster whose workers have imported spinevo and loaded the kernels
+    # (a user's existing scheduler, or the second sweep of a session)
+    from dask.distributed import Client
+
+    from spinevo.sweep.engine import local_cluster
+
+    (tmp / "warmup_base").mkdir()
+    small = load_scenario(_demo_base(tmp / "warmup_base", 0.5))
+    with local_cluster(N_WORKERS) as cluster, Client(cluster) as client:
+        run_sweep(small, grid_from_dict(small, keys), tmp / "warmup", client, progress=False, plots=False)
+        t0 = time.perf_counter()
+        res = run_sweep(base, grid, tmp / "sweep_warm", client, progress=False, plots=False)
+        warm = time.perf_counter() - t0
+    assert not res.failed, res.failed
+    return serial, par, warm, len(grid.cases)
 
 
 def _table_rows(quick: bool) -> tuple[float, float, int]:
@@ -110,21 +126,29 @@ def main(quick: bool = False) -> dict:
     print(f"spinevo bench sweep{' (quick)' if quick else ''}: {N_WORKERS} local worker processes, "
           "baselines serial in this process")
     with tempfile.TemporaryDirectory(prefix="spinevo-bench-sweep-") as tmp:
-        serial, par, n = _sweep_rows(quick, Path(tmp))
+        serial, par, warm, n = _sweep_rows(quick, Path(tmp))
     eff = serial / (N_WORKERS * par)
+    eff_warm = serial / (N_WORKERS * warm)
     over = (par - serial / N_WORKERS) / n
+    over_warm = (warm - serial / N_WORKERS) / n
     print(f"  sweep of {n} cases: serial {serial:.1f} s ({serial / n:.1f} s per case), "
           f"{N_WORKERS} workers {par:.1f} s -> efficiency {eff:.0%} (target >= {SWEEP_TARGET:.0%}: "
           f"{'met' if eff >= SWEEP_TARGET else 'NOT met'}); overhead {over:.2f} s per case "
           "(cluster start-up and first imports included)")
+    print(f"  the same sweep on a running cluster (workers warm): {warm:.1f} s -> efficiency {eff_warm:.0%}; "
+          f"overhead {over_warm:.2f} s per case")
     t_s, t_p, n_nodes = _table_rows(quick)
     sp = t_s / t_p
     print(f"  GOES-like table, {n_nodes} nodes: serial {t_s:.1f} s, {N_WORKERS} workers {t_p:.1f} s -> "
           f"speed-up {sp:.2f}x (target >= {TABLE_TARGET}x: {'met' if sp >= TABLE_TARGET else 'NOT met'}); "
           "tables identical")
-    rows = [Row("sweep", f"sweep of {n} cases ({serial / n:.1f} s each), {N_WORKERS} workers", eff * 100.0, "% efficiency",
-                "serial in this process", serial / par, f">= {SWEEP_TARGET:.0%} for cases >= 10 s",
-                None if serial / n < 10.0 else eff >= SWEEP_TARGET),
+    judged = serial / n >= 0.8 * 10.0  # cases sized to 10 s +- 20 %: the target's condition
+    rows = [Row("sweep", f"sweep of {n} cases ({serial / n:.1f} s each), {N_WORKERS} workers, cluster start-up included",
+                eff * 100.0, "% efficiency", "serial in this process", serial / par,
+                f">= {SWEEP_TARGET:.0%} for cases >= 10 s", eff >= SWEEP_TARGET if judged else None),
+            Row("sweep", f"the same on a running cluster ({N_WORKERS} warm workers)", eff_warm * 100.0, "% efficiency",
+                "serial in this process", serial / warm, f">= {SWEEP_TARGET:.0%} for cases >= 10 s",
+                eff_warm >= SWEEP_TARGET if judged else None),
             Row("sweep", f"GOES-like table build, {n_nodes} nodes, {N_WORKERS} workers", t_p, "s",
                 "serial build in this process", sp, f">= {TABLE_TARGET}x", sp >= TABLE_TARGET)]
     return {"rows": rows, "efficiency": eff, "table_speedup": sp}
