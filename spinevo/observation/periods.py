@@ -1,0 +1,688 @@
+"""Period analysis of a light curve (public API): a function of (t, flux[, sigma]) alone.
+
+:func:`analyze_periods` works on any light curve — spinevo's synthetic ones, an observer's
+photometry, a test signal — and returns a frozen :class:`PeriodAnalysis` that always says which
+period it reports. It does what light-curve observers do:
+
+* **Uniform rotator.** A single-term Lomb–Scargle periodogram finds the strongest line f_dom; a
+  multi-harmonic Fourier model (astropy ``LombScargle`` with ``nterms >= 2``) is fitted at the
+  sub-harmonics f_dom/k, k = 1..4, all with the same highest frequency ``m f_dom`` (so the models
+  are nested), and the one with the lowest Bayesian information criterion (BIC) is the
+  fundamental period of the light curve (the harmonic-ambiguity check: a significant χ² drop at
+  2P, 3P ... means the halves of the light curve differ). Then the **double-peaked rule**: a
+  rotating elongated or flat body shows two maxima per rotation, so if the fitted light curve
+  shows one maximum per fundamental period, the rotation period is taken as twice it (and the
+  result says that the rule, not the data, chose the factor 2); two or more maxima per period
+  leave it as is. ``harmonic`` states which harmonic of the rotation the dominant line is.
+* **Tumbler.** Lines are extracted by prewhitening (the strongest single-term line is fitted
+  jointly with the previous ones and removed, until the next is not significant or is ~1e-3
+  of the first); the two fundamental frequencies f1 >= f2 are the pair, built from the lines,
+  their halves and their differences, that explains the detected lines as n1 f1 + n2 f2 with
+  |n1|, |n2| <= 4 (weighted by line power, the simplest integers winning ties), refined by a
+  weighted least-squares fit of the explained lines. This is the two-period Fourier analysis of
+  Pravec et al. (2005): a tumbler's light curve is a Fourier series in the two frequencies
+  1/P1, 1/P2, which are small-integer combinations of the precession and rotation frequencies
+  1/P_φ, 1/P_ψ; which combination cannot be read from the light curve alone (their Sect. 2):
+  :meth:`PeriodAnalysis.relation` expresses every line in a given (P_φ, P_ψ).
+* **Classification** (stated criterion): tumbling when the two-period model (2-D Fourier series
+  of order 3 in f1, f2, Pravec et al. 2005 eq. 1) beats the best single-period multi-harmonic
+  model by ΔBIC = BIC_uniform − BIC_tumbling > 10 ("very strong" evidence, Kass & Raftery 1995);
+  uniform otherwise, including when every detected line is a harmonic of the single period (no
+  two-period model exists, ΔBIC reported as NaN). The residual power fraction left by the best
+  single-period fit is reported too.
+
+Uncertainties: a period's 1-σ error comes from the curvature of the profile χ²(f) of its model
+at the best frequency (Δχ² = 1, the Cramér–Rao bound of least squares), with χ² scaled by the
+reduced χ² of the fit when it exceeds 1 (or always, when no ``sigma`` is given: then the
+residual scatter is the noise estimate). For the tumbler's f1, f2 it is the covariance of the
+weighted fit of the line frequencies. Periods are **apparent** (synodic: what the light curve
+repeats with); :meth:`PeriodAnalysis.to_sidereal` applies the phase-angle-bisector correction
+(Harris et al. 1984; Pravec et al. 2005 Sect. 2) for a uniform rotator.
+
+Validity: a reported period needs at least two cycles in the light curve's span; below that
+the status is ``"short_span"`` with a message naming the span and the period. No significant
+line at all gives status ``"no_signal"`` (Baluev false-alarm probability > 1e-3).
+
+References
+----------
+.. [1] P. Pravec et al., "Tumbling asteroids", Icarus 173, 108–131, 2005.
+.. [2] A. W. Harris et al., "Photoelectric observations of asteroids 3, 24, 60, 261, and 863",
+   Icarus 57, 251–258, 1984 (synodic–sidereal difference via the phase-angle bisector).
+.. [3] J. T. VanderPlas, "Understanding the Lomb–Scargle periodogram", ApJS 236, 16, 2018.
+.. [4] R. E. Kass, A. E. Raftery, "Bayes factors", J. Am. Stat. Assoc. 90, 773–795, 1995.
+.. [5] G. Schwarz, "Estimating the dimension of a model", Ann. Stat. 6, 461–464, 1978 (BIC).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from spinevo.errors import ParameterError, check
+
+__all__ = ["analyze_periods", "PeriodAnalysis", "Line", "BACKENDS", "TUMBLING_DELTA_BIC"]
+
+#: Periodogram back ends for the single-term searches (the multi-term fits always use astropy).
+BACKENDS = ("astropy", "nifty-ls")
+#: ΔBIC above which the two-period model wins: "very strong" on the Kass & Raftery (1995) scale.
+TUMBLING_DELTA_BIC = 10.0
+_N_MAX = 4          # largest |n1|, |n2| of a line's combination n1 f1 + n2 f2
+_TUMBLER_ORDER = 3  # order of the 2-D Fourier series (Pravec et al. 2005 eq. 1 use 2..4)
+_MAX_SUB = 4        # sub-harmonics f_dom/k, k = 1.._MAX_SUB, tried in the ambiguity check
+_FAP = 1e-3         # false-alarm probability below which a line is significant
+_MIN_CYCLES = 2.0   # cycles of a reported period the span must hold
+
+
+@dataclass(frozen=True)
+class Line:
+    """One detected periodogram line.
+
+    Attributes
+    ----------
+    frequency, frequency_err : float
+        Line frequency and its 1-σ error, Hz.
+    amplitude : float
+        Semi-amplitude of the fitted sinusoid, in flux units.
+    n1, n2 : int or None
+        The line is ``n1 f1 + n2 f2`` (tumbler) or ``n1 f_rot`` with ``n2 = 0`` (uniform
+        rotator); None when no small-integer combination explains it.
+    """
+
+    frequency: float
+    frequency_err: float
+    amplitude: float
+    n1: int | None = None
+    n2: int | None = None
+
+    def label(self) -> str:
+        """The combination as text, e.g. ``2 f1 - f2`` (``?`` when unexplained)."""
+        if self.n1 is None:
+            return "?"
+        parts = []
+        for n, name in ((self.n1, "f1"), (self.n2, "f2")):
+            if n:
+                sign = "-" if n < 0 else ("+" if parts else "")
+                parts.append(f"{sign}{'' if abs(n) == 1 else abs(n)}{name}" if not parts
+                             else f" {sign} {'' if abs(n) == 1 else abs(n)}{name}")
+        return "".join(parts) or "0"
+
+
+@dataclass(frozen=True)
+class PeriodAnalysis:
+    """What :func:`analyze_periods` found, with the statement of which period is reported.
+
+    Attributes
+    ----------
+    status, message : str
+        ``"ok"``, ``"short_span"`` (a reported period has fewer than two cycles in the span) or
+        ``"no_signal"`` (no significant line), and an explanation naming the limit and remedy.
+    classification : str
+        ``"uniform"``, ``"tumbling"`` or ``"undetermined"`` (no signal).
+    criterion : str
+        The classification criterion, in words.
+    delta_bic : float
+        BIC_uniform − BIC_tumbling (NaN when no two-period model exists); tumbling if > 10.
+    residual_fraction_uniform : float
+        Residual power (χ²) left by the best single-period multi-harmonic fit, over the χ² of a
+        constant: 0 for a perfect single-period fit, near 1 for no periodic signal.
+    period, period_err : float
+        The reported period and its 1-σ error, s: the rotation period (uniform), P1 (tumbling).
+    period_kind : str
+        ``"rotation"`` (uniform, after the double-peaked rule), ``"P1"`` (tumbling; see
+        :attr:`periods`) or ``"none"``.
+    frame : str
+        ``"synodic"`` (apparent, as the light curve repeats) or ``"sidereal"`` (after
+        :meth:`to_sidereal`).
+    dominant_period, dominant_period_err : float
+        Period of the strongest single-harmonic line (``lightcurve_dominant``) and its error, s.
+    harmonic : int
+        The dominant line is this harmonic of the rotation frequency (uniform; 2 for a
+        double-peaked light curve), 0 for a tumbler.
+    fundamental_period : float
+        Fundamental period of the single-period model chosen by the χ²/BIC comparison, s.
+    double_peaked_rule : bool
+        True when the factor 2 between the fundamental and the rotation period was set by the
+        double-peaked rule (one maximum per fundamental period), not by the data.
+    subharmonic_chi2 : tuple of (int, float, float)
+        ``(k, chi2, BIC)`` of the nested models with fundamental f_dom / k.
+    periods, periods_err : tuple of 2 float
+        (P1, P2) = (1/f1, 1/f2), P1 <= P2, and errors, s (NaN for a uniform rotator).
+    lines : tuple of Line
+        Detected lines, strongest first, with their identification.
+    n_samples : int
+        Finite samples used.
+    span : float
+        Time span of the light curve, s.
+    backend : str
+        Periodogram back end of the single-term searches.
+    """
+
+    status: str
+    message: str
+    classification: str
+    criterion: str
+    delta_bic: float
+    residual_fraction_uniform: float
+    period: float
+    period_err: float
+    period_kind: str
+    frame: str
+    dominant_period: float
+    dominant_period_err: float
+    harmonic: int
+    fundamental_period: float
+    double_peaked_rule: bool
+    subharmonic_chi2: tuple
+    periods: tuple
+    periods_err: tuple
+    lines: tuple
+    n_samples: int
+    span: float
+    backend: str = "astropy"
+    bisector_rate: float = field(default=0.0)
+
+    @property
+    def rotation_period(self) -> float:
+        """Rotation period of a uniform rotator, s (NaN for a tumbler)."""
+        return self.period if self.period_kind == "rotation" else math.nan
+
+    def relation(self, P_phi: float, P_psi: float, *, n_max: int = _N_MAX, rtol: float | None = None):
+        """Express every line and (1/P1, 1/P2) as ``n_φ/P_φ + n_ψ/P_ψ`` with |n| <= ``n_max``.
+
+        Parameters
+        ----------
+        P_phi, P_psi : float
+            Precession and rotation periods, s (e.g. the dynamics' ``period_precession``,
+            ``period_omega``).
+        rtol : float, optional
+            Match tolerance on frequency, relative to the frequency resolution 1/span (default
+            0.5, i.e. half a resolution element plus three line-frequency errors).
+
+        Returns
+        -------
+        dict
+            ``"lines"``: list of ``(frequency, (n_phi, n_psi) or None)``; ``"f1"``, ``"f2"``:
+            ``(n_phi, n_psi)`` or None; ``"all_explained"``: bool.
+        """
+        check(P_phi > 0 and math.isfinite(P_phi), "P_phi", P_phi, "a positive finite period in s")
+        check(P_psi > 0 and math.isfinite(P_psi), "P_psi", P_psi, "a positive finite period in s")
+        res = (0.5 if rtol is None else rtol) / self.span
+        basis = (1.0 / P_phi, 1.0 / P_psi)
+        out = []
+        for ln in self.lines:
+            out.append((ln.frequency, _combination(ln.frequency, basis, res + 3 * ln.frequency_err, n_max)))
+        f12 = [None, None]
+        for i, (P, e) in enumerate(zip(self.periods, self.periods_err)):
+            if math.isfinite(P):
+                f12[i] = _combination(1 / P, basis, res + 3 * e / P ** 2, n_max)
+        return {"lines": out, "f1": f12[0], "f2": f12[1],
+                "all_explained": all(c is not None for _, c in out)}
+
+    def to_sidereal(self, bisector_rate: float) -> "PeriodAnalysis":
+        """The same analysis with the rotation period converted from synodic to sidereal.
+
+        Parameters
+        ----------
+        bisector_rate : float
+            Rate of the phase-angle bisector about the spin axis, rad/s, positive in the sense
+            of the rotation (e.g. from L's geometry, ``spinevo.observation``).
+
+        Notes
+        -----
+        f_sidereal = f_synodic + ω_PAB / (2π): when the bisector turns with the body, the body
+        must turn further to show the same face, so the apparent period is longer (Harris et
+        al. 1984). Defined for a uniform rotator only; a tumbler's lines need the (P_φ, P_ψ)
+        identification first.
+        """
+        if self.period_kind != "rotation":
+            raise ParameterError(f"to_sidereal: the analysis reports {self.period_kind!r}, not a rotation "
+                                 "period; the bisector correction is defined for a uniform rotator")
+        check(self.frame == "synodic", "frame", self.frame, "a synodic analysis (convert once)")
+        check(math.isfinite(bisector_rate), "bisector_rate", bisector_rate, "a finite rate in rad/s")
+        f = 1.0 / self.period + bisector_rate / (2 * math.pi)
+        check(f > 0, "bisector_rate", bisector_rate,
+              f"a rate below the rotation rate 2π/P = {2 * math.pi / self.period:.3g} rad/s in magnitude")
+        P = 1.0 / f
+        return replace(self, period=P, period_err=self.period_err * (P / self.period) ** 2,
+                       frame="sidereal", bisector_rate=float(bisector_rate))
+
+    def summary(self) -> str:
+        """A few lines for people: classification, the reported period(s), lines, status."""
+        def fmt(P, e):
+            return f"{P:.6g} ± {e:.2g} s" if math.isfinite(P) else "n/a"
+        out = [f"period analysis ({self.n_samples} samples over {self.span:.6g} s, {self.backend}): "
+               f"{self.classification}; status {self.status}" + (f" ({self.message})" if self.message else "")]
+        out.append(f"  criterion: {self.criterion}; ΔBIC = {self.delta_bic:.4g}, residual fraction after the "
+                   f"best single-period fit = {self.residual_fraction_uniform:.3g}")
+        out.append(f"  dominant line (lightcurve_dominant, {self.frame}): "
+                   f"{fmt(self.dominant_period, self.dominant_period_err)}")
+        if self.period_kind == "rotation":
+            rule = " (factor 2 from the double-peaked rule)" if self.double_peaked_rule else ""
+            out.append(f"  reported: {self.frame} rotation period {fmt(self.period, self.period_err)}; the "
+                       f"dominant line is harmonic {self.harmonic}{rule}")
+        elif self.period_kind == "P1":
+            out.append(f"  reported: {self.frame} two-period solution P1 = {fmt(self.periods[0], self.periods_err[0])}"
+                       f", P2 = {fmt(self.periods[1], self.periods_err[1])} (combinations of 1/P_phi, 1/P_psi)")
+        if self.lines:
+            out.append("  lines: " + ", ".join(f"{1 / ln.frequency:.5g} s [{ln.label()}]" for ln in self.lines))
+        return "\n".join(out)
+
+
+# ----------------------------------------------------------------------------- the analysis
+def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: float | None = None,
+                    nterms: int = 3, oversample: int = 5, max_lines: int = 10,
+                    backend: str = "astropy") -> PeriodAnalysis:
+    """Periods of a light curve: uniform-rotator and tumbler analysis, and the classification.
+
+    Parameters
+    ----------
+    t : array_like (N,)
+        Sample times, s (any origin; unsorted allowed).
+    flux : array_like (N,)
+        Brightness (flux or any linear brightness unit; magnitudes work too for the periods).
+        Non-finite samples (e.g. the object not visible) are dropped.
+    sigma : array_like (N,) or float, optional
+        1-σ flux errors (> 0). Without it the residual scatter sets the errors.
+    f_min, f_max : float, optional
+        Frequency range searched for the dominant line, Hz. Defaults: one cycle per span, and
+        half the median sampling rate (the pseudo-Nyquist frequency of uneven sampling).
+    nterms : int
+        Harmonics of the dominant line in the multi-harmonic models (>= 2).
+    oversample : int
+        Frequency-grid points per resolution element 1/span (>= 3).
+    max_lines : int
+        Most lines extracted by prewhitening (>= 2).
+    backend : {"astropy", "nifty-ls"}
+        Single-term periodogram back end; ``"nifty-ls"`` needs the optional ``nifty-ls`` package.
+
+    Returns
+    -------
+    PeriodAnalysis
+    """
+    t, y, dy = _inputs(t, flux, sigma)
+    check(isinstance(nterms, int) and nterms >= 2, "nterms", nterms, "an integer >= 2")
+    check(isinstance(oversample, int) and oversample >= 3, "oversample", oversample, "an integer >= 3")
+    check(isinstance(max_lines, int) and max_lines >= 2, "max_lines", max_lines, "an integer >= 2")
+    check(backend in BACKENDS, "backend", backend, f"one of {', '.join(BACKENDS)}")
+    if backend == "nifty-ls":
+        try:
+            import nifty_ls  # noqa: F401
+        except ImportError:
+            raise ParameterError("backend = 'nifty-ls' is invalid: the optional package nifty-ls is not "
+                                 "installed (pip install nifty-ls); use backend = 'astropy'") from None
+    t = t - t.min()  # periods do not depend on the origin; a small origin keeps the phases accurate
+    span = float(t.max())
+    n = t.size
+    dt = np.diff(np.sort(t))
+    f_lo = 1.0 / span if f_min is None else float(f_min)
+    f_hi = 0.5 / float(np.median(dt[dt > 0])) if f_max is None else float(f_max)
+    check(math.isfinite(f_lo) and f_lo > 0, "f_min", f_min, "a positive frequency in Hz")
+    check(math.isfinite(f_hi) and f_hi > f_lo, "f_max", f_max, f"a frequency in Hz above f_min = {f_lo:.4g}")
+    df = 1.0 / (oversample * span)
+    known = sigma is not None
+    w = 1.0 / dy ** 2
+    chi2_ref = float(np.sum(w * (y - np.sum(w * y) / np.sum(w)) ** 2))
+    empty = dict(criterion=_CRITERION, delta_bic=math.nan, residual_fraction_uniform=1.0, frame="synodic",
+                 subharmonic_chi2=(), periods=(math.nan, math.nan), periods_err=(math.nan, math.nan),
+                 n_samples=n, span=span, backend=backend)
+    if chi2_ref <= 0:
+        return PeriodAnalysis(status="no_signal", message="the light curve is constant", classification="undetermined",
+                              period=math.nan, period_err=math.nan, period_kind="none", dominant_period=math.nan,
+                              dominant_period_err=math.nan, harmonic=0, fundamental_period=math.nan,
+                              double_peaked_rule=False, lines=(), **empty)
+
+    # --- the dominant line and the significance of the signal
+    f_dom, fap = _strongest(t, y, dy, f_lo, f_hi, df, backend, with_fap=True)
+    if fap > _FAP:
+        return PeriodAnalysis(status="no_signal", message=f"no significant line: the strongest line at "
+                              f"{1 / f_dom:.4g} s has false-alarm probability {fap:.2g} > {_FAP:g}; observe "
+                              "longer or with less noise", classification="undetermined", period=math.nan,
+                              period_err=math.nan, period_kind="none", dominant_period=math.nan,
+                              dominant_period_err=math.nan, harmonic=0, fundamental_period=math.nan,
+                              double_peaked_rule=False, lines=(), **empty)
+    f_dom, f_dom_err, _, _ = _harmonic_fit(t, y, dy, f_dom, 1, df, known)
+
+    # --- uniform rotator: nested sub-harmonic models, BIC choice, double-peaked rule
+    sub = []
+    for k in range(1, _MAX_SUB + 1):
+        fk, fk_err, chi2k, coef = _harmonic_fit(t, y, dy, f_dom / k, k * nterms, df / k, known)
+        p = 2 * k * nterms + 2
+        sub.append((k, fk, fk_err, chi2k, _bic(chi2k, chi2_ref, n, p, known), coef))
+    k_best, f_fund, f_fund_err, chi2_u, bic_u, coef_u = min(sub, key=lambda s: s[4])
+    rule = _maxima_per_cycle(coef_u, k_best * nterms) <= 1
+    f_rot = f_fund / 2 if rule else f_fund
+    f_rot_err = f_fund_err / 2 if rule else f_fund_err
+    harmonic = int(round(f_dom / f_rot))
+
+    # --- tumbler: prewhitened lines, two fundamental frequencies, 2-D Fourier model, ΔBIC
+    f_top = min(f_hi, (2 * _N_MAX + 1) * f_dom)  # combinations with |n| <= 4 of frequencies <= f_dom
+    j = np.arange(1, k_best * nterms + 1)
+    resid_u = (y - coef_u[0] - np.sin(2 * np.pi * np.outer(t, j * f_fund)) @ coef_u[1:k_best * nterms + 1]
+               - np.cos(2 * np.pi * np.outer(t, j * f_fund)) @ coef_u[k_best * nterms + 1:])
+    f_res, fap_res = _strongest(t, resid_u, dy, f_lo, f_top, df, backend, with_fap=True)
+    # prewhitening only when the single-period model leaves a significant line above the rounding
+    # level (the residual's rms below 1e-4 of the light curve's range is numerical, not a line)
+    if fap_res > _FAP or math.sqrt(float(np.mean(resid_u ** 2))) < 1e-4 * float(np.ptp(y)):
+        lines = _lines_of_series(f_fund, coef_u, k_best * nterms, f_fund_err)  # nothing beyond the harmonics
+    else:
+        lines = _prewhiten(t, y, dy, f_lo, f_top, df, backend, max_lines, span, known)
+    res = 0.5 / span
+    unexplained = [ln for ln in lines if _combination(ln[0], (f_rot, 0.0), res + 3 * ln[1], 4 * _N_MAX) is None]
+    delta_bic = math.nan
+    pair = _two_frequencies(lines, res) if unexplained else None
+    if pair is not None:
+        (f1, f2), (e1, e2), chi2_t, p_t = _two_period_fit(t, y, dy, *pair[0], _TUMBLER_ORDER, res, known)
+        if f2 > f1:
+            f1, f2, e1, e2 = f2, f1, e2, e1
+        delta_bic = bic_u - _bic(chi2_t, chi2_ref, n, p_t, known)
+    tumbling = pair is not None and delta_bic > TUMBLING_DELTA_BIC
+
+    if tumbling:
+        basis = (f1, f2)
+        ids = [_combination(f, basis, res + 3 * e, _N_MAX) for f, e, _ in lines]
+        P, Perr = (1 / f1, 1 / f2), (e1 / f1 ** 2, e2 / f2 ** 2)
+        period, period_err, kind, longest = P[0], Perr[0], "P1", P[1]
+    else:
+        ids = [_combination(f, (f_rot, 0.0), res + 3 * e, 4 * _N_MAX) for f, e, _ in lines]
+        P, Perr = (math.nan, math.nan), (math.nan, math.nan)
+        period, period_err, kind, longest = 1 / f_rot, f_rot_err / f_rot ** 2, "rotation", 1 / f_rot
+    line_objs = tuple(Line(float(f), float(e), float(a), None if c is None else int(c[0]),
+                           None if c is None else int(c[1])) for (f, e, a), c in zip(lines, ids))
+    status, message = "ok", ""
+    if span < _MIN_CYCLES * longest:
+        status = "short_span"
+        message = (f"the span {span:.4g} s holds {span / longest:.2g} cycles of the reported period {longest:.4g} s "
+                   f"(at least {_MIN_CYCLES:g} needed); observe at least {_MIN_CYCLES * longest:.4g} s")
+    return PeriodAnalysis(
+        status=status, message=message, classification="tumbling" if tumbling else "uniform",
+        criterion=_CRITERION, delta_bic=float(delta_bic), residual_fraction_uniform=float(chi2_u / chi2_ref),
+        period=float(period), period_err=float(period_err), period_kind=kind, frame="synodic",
+        dominant_period=float(1 / f_dom), dominant_period_err=float(f_dom_err / f_dom ** 2),
+        harmonic=0 if tumbling else harmonic, fundamental_period=float(1 / f_fund),
+        double_peaked_rule=bool(rule and not tumbling),
+        subharmonic_chi2=tuple((int(k), float(c), float(b)) for k, _, _, c, b, _ in sub),
+        periods=tuple(float(x) for x in P), periods_err=tuple(float(x) for x in Perr), lines=line_objs,
+        n_samples=n, span=span, backend=backend)
+
+
+_CRITERION = (f"tumbling if a two-period Fourier model (order {_TUMBLER_ORDER}) beats the best single-period "
+              f"multi-harmonic model by ΔBIC > {TUMBLING_DELTA_BIC:g}")
+
+
+# ----------------------------------------------------------------------------- helpers
+def _inputs(t, flux, sigma):
+    try:
+        t = np.asarray(t, dtype=float).reshape(-1)
+        y = np.asarray(flux, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ParameterError("t, flux are invalid: expected 1-D arrays of numbers (s, flux units)") from None
+    check(t.size == y.size, "flux", f"{y.size} samples", f"as many samples as t ({t.size})")
+    if sigma is None:
+        dy = np.ones_like(y)
+    else:
+        try:
+            dy = np.broadcast_to(np.asarray(sigma, dtype=float), y.shape).astype(float)
+        except (TypeError, ValueError):
+            raise ParameterError(f"sigma is invalid: expected a positive number or {y.size} positive errors") from None
+    keep = np.isfinite(t) & np.isfinite(y) & np.isfinite(dy)
+    check(bool(np.all(dy[keep] > 0)), "sigma", "values <= 0", "positive flux errors")
+    t, y, dy = t[keep], y[keep], dy[keep]
+    check(t.size >= 20, "t", f"{t.size} finite samples", "at least 20 finite samples")
+    check(float(np.ptp(t)) > 0, "t", "a zero span", "samples at different times")
+    return t, y, dy
+
+
+def _single_power(t, y, dy, f_lo, df, nf, backend):
+    """Single-term standard-normalised power on the regular grid f_lo + df * arange(nf)."""
+    if backend == "nifty-ls":
+        import nifty_ls
+
+        return nifty_ls.lombscargle(t, y, dy, fmin=f_lo, fmax=f_lo + df * (nf - 1), Nf=nf).power
+    from astropy.timeseries import LombScargle
+
+    return LombScargle(t, y, dy).power(f_lo + df * np.arange(nf), method="fast", assume_regular_frequency=True)
+
+
+def _strongest(t, y, dy, f_lo, f_hi, df, backend, with_fap=False):
+    nf = int(math.floor((f_hi - f_lo) / df)) + 1
+    p = _single_power(t, y, dy, f_lo, df, nf, backend)
+    i = int(np.argmax(p))
+    f = f_lo + df * i
+    if not with_fap:
+        return f, float(p[i])
+    from astropy.timeseries import LombScargle
+
+    fap = float(LombScargle(t, y, dy).false_alarm_probability(p[i], minimum_frequency=f_lo, maximum_frequency=f_hi))
+    return f, fap
+
+
+def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=50):
+    """Weighted nonlinear least squares of a constant and sinusoids at the frequencies ``C @ g``.
+
+    ``C`` (L, B) is an integer matrix (the identity for independent lines, a column of 1..m for a
+    harmonic series, the (j, k) pairs of a 2-D Fourier series) and ``g`` the B base frequencies,
+    fitted together with the 2L + 1 linear coefficients (Levenberg–Marquardt with the analytic
+    Jacobian, started from the linear fit at ``g0``).
+
+    Returns
+    -------
+    g : (B,) fitted base frequencies, Hz; g_err : (B,) their 1-σ errors from (JᵀJ)⁻¹ scaled by the
+    reduced χ² (when it exceeds 1, or always without known errors); chi2 : float; coef : (2L+1,)
+    [c0, a_1..a_L, b_1..b_L] of ``c0 + Σ a_l sin 2π f_l t + b_l cos 2π f_l t``.
+    """
+    import scipy.linalg
+    from scipy.optimize import least_squares
+
+    C = np.asarray(C, dtype=float)
+    L, B = C.shape
+    g0 = np.asarray(g0, dtype=float)
+    tw = 2 * np.pi * t
+    inv = 1.0 / dy
+
+    def design(g):
+        th = np.outer(tw, C @ g)
+        return np.sin(th), np.cos(th)
+
+    s, c = design(g0)
+    X = np.concatenate([np.ones((t.size, 1)), s, c], axis=1) * inv[:, None]
+    try:  # normal equations: columns of O(1) sinusoids are well conditioned, and far cheaper than a QR
+        lin = scipy.linalg.solve(X.T @ X, X.T @ (y * inv), assume_a="pos")
+    except (np.linalg.LinAlgError, ValueError):
+        lin = scipy.linalg.lstsq(X, y * inv, lapack_driver="gelsy")[0]
+
+    def resid(x):
+        s, c = design(x[2 * L + 1:])
+        return (y - x[0] - s @ x[1:L + 1] - c @ x[L + 1:2 * L + 1]) * inv
+
+    def jac(x):
+        s, c = design(x[2 * L + 1:])
+        a, b = x[1:L + 1], x[L + 1:2 * L + 1]
+        dg = -((c * a - s * b) * tw[:, None]) @ C  # d model / d g_b (with the minus of the residual)
+        return np.concatenate([-np.ones((t.size, 1)), -s, -c, dg], axis=1) * inv[:, None]
+
+    x0 = np.concatenate([lin, g0])
+    sol = least_squares(resid, x0, jac=jac, method="lm", x_scale="jac", max_nfev=max_nfev, ftol=1e-12, xtol=1e-12)
+    x = sol.x
+    r = sol.fun
+    chi2 = float(r @ r)
+    dof = max(t.size - x.size, 1)
+    J = sol.jac
+    try:
+        cov = np.linalg.pinv(J.T @ J)
+    except np.linalg.LinAlgError:
+        cov = np.full((x.size, x.size), np.inf)
+    w = inv ** 2
+    chi2_ref = float(np.sum(w * (y - np.sum(w * y) / np.sum(w)) ** 2))
+    chi2_floor = max(chi2, 1e-12 * chi2_ref)  # a noise-free fit: rounding, not zero, sets the scale
+    scale = max(chi2_floor / dof, 1.0) if known_sigma else chi2_floor / dof
+    g_err = np.sqrt(np.abs(np.diag(cov)[2 * L + 1:]) * scale)
+    return x[2 * L + 1:], g_err, chi2, x[:2 * L + 1]
+
+
+def _harmonic_fit(t, y, dy, f0, nterms, df, known_sigma):
+    """Best fundamental near f0 of an ``nterms``-harmonic series: start from astropy's multi-term
+    periodogram on a local grid (± df), refine by :func:`_fourier_fit`. Returns (f, σ_f, χ², coef)."""
+    from astropy.timeseries import LombScargle
+
+    grid = f0 + df * np.linspace(-1.0, 1.0, 9)
+    grid = grid[grid > 0]
+    p = LombScargle(t, y, dy, nterms=nterms).power(grid, method="chi2")
+    f_start = float(grid[int(np.argmax(p))])
+    C = np.arange(1, nterms + 1, dtype=float)[:, None]
+    g, g_err, chi2, coef = _fourier_fit(t, y, dy, C, [f_start], known_sigma)
+    return float(g[0]), float(g_err[0]), chi2, coef
+
+
+def _bic(chi2, chi2_ref, n, p, known_sigma):
+    """BIC = χ² + p ln N (known errors) or N ln(RSS/N) + p ln N (errors from the scatter).
+
+    The residual is floored at 1e-12 of the constant model's χ², so that the rounding error
+    of a noise-free curve does not rank models.
+    """
+    chi2 = max(chi2, 1e-12 * chi2_ref)
+    return (chi2 if known_sigma else n * math.log(chi2 / n)) + p * math.log(n)
+
+
+def _maxima_per_cycle(coef, nterms):
+    """Number of maxima per cycle of a fitted harmonic series (prominence > 5 % of its range)."""
+    from scipy.signal import find_peaks
+
+    x = np.linspace(0.0, 2 * np.pi, 721)[:-1]
+    j = np.arange(1, nterms + 1)
+    m = np.sin(np.outer(x, j)) @ coef[1:nterms + 1] + np.cos(np.outer(x, j)) @ coef[nterms + 1:]
+    rng = float(np.ptp(m))
+    if rng <= 0:
+        return 0
+    ext = np.concatenate([m, m, m])  # periodic: a peak across the wrap is seen once in the middle copy
+    peaks, _ = find_peaks(ext, prominence=0.05 * rng)
+    return int(np.sum((peaks >= m.size) & (peaks < 2 * m.size)))
+
+
+def _lines_of_series(f, coef, nterms, f_err, rel_floor=1e-3):
+    """The harmonics j f of a fitted series as lines (f, σ_f, amplitude), strongest first, those above
+    ``rel_floor`` of the strongest."""
+    amps = np.hypot(coef[1:nterms + 1], coef[nterms + 1:])
+    keep = [i for i in np.argsort(-amps) if amps[i] >= rel_floor * amps.max()]
+    return [((i + 1) * f, (i + 1) * f_err, float(amps[i])) for i in keep]
+
+
+def _prewhiten(t, y, dy, f_lo, f_hi, df, backend, max_lines, span, known_sigma):
+    """Lines (f, σ_f, amplitude), strongest first: find the strongest single-term line of the
+    residual, refit all lines jointly (frequencies included), repeat."""
+    freqs = []
+    resid = y - np.sum(y / dy ** 2) / np.sum(1 / dy ** 2)
+    rms0 = float(np.sqrt(np.mean(resid ** 2)))
+    g, g_err, amps = np.array([]), np.array([]), np.array([])
+    for _ in range(max_lines):
+        f, fap = _strongest(t, resid, dy, f_lo, f_hi, df, backend, with_fap=True)
+        if fap > _FAP or any(abs(f - h) < 0.5 / span for h in freqs):
+            break
+        trial = freqs + [f]
+        g_new, e_new, _, coef = _fourier_fit(t, y, dy, np.eye(len(trial)), trial, known_sigma, max_nfev=30)
+        L = len(trial)
+        a_new = np.hypot(coef[1:L + 1], coef[L + 1:])
+        if a_new[-1] < 1e-3 * a_new.max():
+            break
+        freqs, g, g_err, amps = list(g_new), g_new, e_new, a_new
+        s = np.sin(np.outer(2 * np.pi * t, g))
+        c = np.cos(np.outer(2 * np.pi * t, g))
+        resid = y - coef[0] - s @ coef[1:L + 1] - c @ coef[L + 1:]
+        if float(np.sqrt(np.mean(resid ** 2))) < 1e-4 * rms0:
+            break
+    order = np.argsort(-amps)
+    return [(float(g[i]), float(g_err[i]), float(amps[i])) for i in order]
+
+
+def _combination(f, basis, tol, n_max):
+    """Smallest-|n| integers (n1, n2), |n_i| <= n_max, with |f − n1 b1 − n2 b2| <= tol, or None."""
+    b1, b2 = basis
+    best = None
+    for n1 in range(-n_max, n_max + 1):
+        for n2 in (range(-n_max, n_max + 1) if b2 > 0 else (0,)):
+            if n1 == 0 and n2 == 0:
+                continue
+            d = abs(f - n1 * b1 - n2 * b2)
+            if d <= tol:
+                key = (abs(n1) + abs(n2), d)
+                if best is None or key < best[0]:
+                    best = (key, (n1, n2))
+    return None if best is None else best[1]
+
+
+def _two_frequencies(lines, res):
+    """The pair (f1 >= f2) explaining the most line power as n1 f1 + n2 f2, refined by least squares.
+
+    Returns ``((f1, f2), (σ1, σ2))`` or None when no pair explains a line the other cannot.
+    """
+    fs = [f for f, _, _ in lines]
+    cands = set()
+    for i, fi in enumerate(fs):
+        for a in (1, 2):
+            cands.add(fi / a)
+        for fj in fs[:i]:
+            cands.add(abs(fi - fj))
+    cands = sorted(c for c in cands if c > 2 * res)
+    power = np.array([a ** 2 for _, _, a in lines])
+    best = None
+    for i, g1 in enumerate(cands):
+        for g2 in cands[:i]:
+            if _nearly_rational(g1, g2, res):
+                continue
+            score, complexity, ids = 0.0, 0, []
+            for (f, e, _), pw in zip(lines, power):
+                c = _combination(f, (g1, g2), res + 3 * e, _N_MAX)
+                ids.append(c)
+                if c is not None:
+                    score += pw
+                    complexity += abs(c[0]) + abs(c[1])
+            uses_both = any(c is not None and c[1] != 0 for c in ids) and any(c is not None and c[0] != 0 for c in ids)
+            if not uses_both:
+                continue
+            key = (round(score / power.sum(), 6), -complexity)
+            if best is None or key > best[0]:
+                best = (key, ids)
+    if best is None:
+        return None
+    ids = best[1]
+    rows = [(c, f, e) for c, (f, e, _) in zip(ids, lines) if c is not None]
+    A = np.array([[c[0], c[1]] for c, _, _ in rows], dtype=float)
+    b = np.array([f for _, f, _ in rows])
+    wts = 1.0 / np.array([max(e, 1e-3 * res) for _, _, e in rows])
+    sol, *_ = np.linalg.lstsq(A * wts[:, None], b * wts, rcond=None)
+    if np.linalg.matrix_rank(A) < 2:
+        return None
+    cov = np.linalg.inv((A * wts[:, None]).T @ (A * wts[:, None]))
+    if len(rows) > 2:  # scale by the scatter of the fit when it exceeds the line errors
+        r = (A @ sol - b) * wts
+        cov = cov * max(float(r @ r) / (len(rows) - 2), 1.0)
+    f1, f2 = float(sol[0]), float(sol[1])
+    e1, e2 = math.sqrt(cov[0, 0]), math.sqrt(cov[1, 1])
+    if f1 < 0 or f2 < 0:
+        return None
+    if f2 > f1:
+        f1, f2, e1, e2 = f2, f1, e2, e1
+    return (f1, f2), (e1, e2)
+
+
+def _nearly_rational(g1, g2, res):
+    """True when q g1 − p g2 (p <= 2 _N_MAX, q <= _N_MAX) is unresolved from 0: one frequency, not two."""
+    for q in range(1, _N_MAX + 1):
+        for p in range(1, 2 * _N_MAX + 1):
+            if abs(q * g1 - p * g2) <= res:
+                return True
+    return False
+
+
+def _two_period_fit(t, y, dy, f1, f2, order, res, known_sigma):
+    """The 2-D Fourier series in (f1, f2) of Pravec et al. (2005, eq. 1), frequencies fitted.
+
+    Returns ((f1, f2), (σ1, σ2), χ², number of parameters)."""
+    rows = [(j, 0) for j in range(1, order + 1)]
+    for k in range(1, order + 1):
+        for j in range(-order, order + 1):
+            if abs(j * f1 + k * f2) > res:
+                rows.append((j, k))
+    g, g_err, chi2, _ = _fourier_fit(t, y, dy, np.array(rows, dtype=float), [f1, f2], known_sigma)
+    return (float(g[0]), float(g[1])), (float(g_err[0]), float(g_err[1])), chi2, 2 * len(rows) + 3
