@@ -70,9 +70,11 @@ BACKENDS = ("astropy", "nifty-ls")
 TUMBLING_DELTA_BIC = 10.0
 _N_MAX = 4          # largest |n1|, |n2| of a line's combination n1 f1 + n2 f2
 _TUMBLER_ORDER = 3  # order of the 2-D Fourier series (Pravec et al. 2005 eq. 1 use 2..4)
-_MAX_SUB = 4        # sub-harmonics f_dom/k, k = 1.._MAX_SUB, tried in the ambiguity check
+_SUBHARMONICS = (1, 2, 4)  # f_dom / k tried in the ambiguity check: periods P_dom, 2 P_dom, 4 P_dom (P/2, P, 2P)
 _FAP = 1e-3         # false-alarm probability below which a line is significant
 _MIN_CYCLES = 2.0   # cycles of a reported period the span must hold
+_H_MAX = 40         # highest harmonic of a single period the uniform model may need (sharp glints)
+_MATCH = 0.2        # a line matches a combination within _MATCH / span + 3 σ_f (a fifth of a resolution element)
 
 
 @dataclass(frozen=True)
@@ -188,7 +190,7 @@ class PeriodAnalysis:
         """Rotation period of a uniform rotator, s (NaN for a tumbler)."""
         return self.period if self.period_kind == "rotation" else math.nan
 
-    def relation(self, P_phi: float, P_psi: float, *, n_max: int = _N_MAX, rtol: float | None = None):
+    def relation(self, P_phi: float, P_psi: float, *, n_max: int = 2 * _N_MAX, rtol: float | None = None):
         """Express every line and (1/P1, 1/P2) as ``n_φ/P_φ + n_ψ/P_ψ`` with |n| <= ``n_max``.
 
         Parameters
@@ -198,7 +200,7 @@ class PeriodAnalysis:
             ``period_omega``).
         rtol : float, optional
             Match tolerance on frequency, relative to the frequency resolution 1/span (default
-            0.5, i.e. half a resolution element plus three line-frequency errors).
+            0.2, a fifth of a resolution element), plus three line-frequency errors.
 
         Returns
         -------
@@ -208,7 +210,7 @@ class PeriodAnalysis:
         """
         check(P_phi > 0 and math.isfinite(P_phi), "P_phi", P_phi, "a positive finite period in s")
         check(P_psi > 0 and math.isfinite(P_psi), "P_psi", P_psi, "a positive finite period in s")
-        res = (0.5 if rtol is None else rtol) / self.span
+        res = (_MATCH if rtol is None else rtol) / self.span
         basis = (1.0 / P_phi, 1.0 / P_psi)
         out = []
         for ln in self.lines:
@@ -346,7 +348,7 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
 
     # --- uniform rotator: nested sub-harmonic models, BIC choice, double-peaked rule
     sub = []
-    for k in range(1, _MAX_SUB + 1):
+    for k in _SUBHARMONICS:
         fk, fk_err, chi2k, coef = _harmonic_fit(t, y, dy, f_dom / k, k * nterms, df / k, known)
         p = 2 * k * nterms + 2
         sub.append((k, fk, fk_err, chi2k, _bic(chi2k, chi2_ref, n, p, known), coef))
@@ -354,24 +356,44 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
     rule = _maxima_per_cycle(coef_u, k_best * nterms) <= 1
     f_rot = f_fund / 2 if rule else f_fund
     f_rot_err = f_fund_err / 2 if rule else f_fund_err
-    harmonic = int(round(f_dom / f_rot))
+
+    # --- higher harmonics of the same period (sharp glints) extend the single-period series; a
+    # significant residual line that is not a harmonic sends the analysis to the tumbler search
+    res = _MATCH / span
+    n_h = k_best * nterms
+    f_top_h = min(f_hi, (_H_MAX + 0.5) * f_fund)
+    unexplained = False
+    grown = False
+    for _ in range(_H_MAX):
+        resid_u = y - _series(t, f_fund, coef_u, n_h)
+        # the residual's rms below 1e-4 of the light curve's range is rounding, not a line
+        if math.sqrt(float(np.mean(resid_u ** 2))) < 1e-4 * float(np.ptp(y)):
+            break
+        f_res, fap_res = _strongest(t, resid_u, dy, f_lo, f_top_h, df, backend, with_fap=True)
+        if fap_res > _FAP:
+            break
+        c = _combination(f_res, (f_fund, 0.0), res + 0.5 * df, _H_MAX)
+        if c is None or abs(c[0]) <= n_h:
+            unexplained = c is None
+            break
+        n_h, grown = abs(c[0]), True
+        coef_u = _linear_fit(t, y, dy, f_fund * np.arange(1, n_h + 1))[1]
+    if grown:
+        g, g_err, chi2_u, coef_u = _fourier_fit(t, y, dy, np.arange(1, n_h + 1, dtype=float)[:, None], [f_fund],
+                                                known)
+        f_fund, f_fund_err = float(g[0]), float(g_err[0])
+        bic_u = _bic(chi2_u, chi2_ref, n, 2 * n_h + 2, known)
+        f_rot = f_fund / 2 if rule else f_fund
+        f_rot_err = f_fund_err / 2 if rule else f_fund_err
 
     # --- tumbler: prewhitened lines, two fundamental frequencies, 2-D Fourier model, ΔBIC
-    f_top = min(f_hi, (2 * _N_MAX + 1) * f_dom)  # combinations with |n| <= 4 of frequencies <= f_dom
-    j = np.arange(1, k_best * nterms + 1)
-    resid_u = (y - coef_u[0] - np.sin(2 * np.pi * np.outer(t, j * f_fund)) @ coef_u[1:k_best * nterms + 1]
-               - np.cos(2 * np.pi * np.outer(t, j * f_fund)) @ coef_u[k_best * nterms + 1:])
-    f_res, fap_res = _strongest(t, resid_u, dy, f_lo, f_top, df, backend, with_fap=True)
-    # prewhitening only when the single-period model leaves a significant line above the rounding
-    # level (the residual's rms below 1e-4 of the light curve's range is numerical, not a line)
-    if fap_res > _FAP or math.sqrt(float(np.mean(resid_u ** 2))) < 1e-4 * float(np.ptp(y)):
-        lines = _lines_of_series(f_fund, coef_u, k_best * nterms, f_fund_err)  # nothing beyond the harmonics
+    if unexplained:
+        lines = _prewhiten(t, y, dy, f_lo, min(f_hi, (2 * _N_MAX + 1) * f_dom), df, backend, max_lines, span, known)
+        unexplained = any(_combination(f, (f_fund, 0.0), res + 3 * e, _H_MAX) is None for f, e, _ in lines)
     else:
-        lines = _prewhiten(t, y, dy, f_lo, f_top, df, backend, max_lines, span, known)
-    res = 0.5 / span
-    unexplained = [ln for ln in lines if _combination(ln[0], (f_rot, 0.0), res + 3 * ln[1], 4 * _N_MAX) is None]
+        lines = _lines_of_series(f_fund, coef_u, n_h, f_fund_err)
     delta_bic = math.nan
-    pair = _two_frequencies(lines, res) if unexplained else None
+    pair = _two_frequencies(lines, res) if unexplained else None  # all lines harmonics: no second frequency
     if pair is not None:
         (f1, f2), (e1, e2), chi2_t, p_t = _two_period_fit(t, y, dy, *pair[0], _TUMBLER_ORDER, res, known)
         if f2 > f1:
@@ -385,9 +407,12 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
         P, Perr = (1 / f1, 1 / f2), (e1 / f1 ** 2, e2 / f2 ** 2)
         period, period_err, kind, longest = P[0], Perr[0], "P1", P[1]
     else:
-        ids = [_combination(f, (f_rot, 0.0), res + 3 * e, 4 * _N_MAX) for f, e, _ in lines]
+        ids = [_combination(f, (f_rot, 0.0), res + 3 * e, 2 * _H_MAX) for f, e, _ in lines]
         P, Perr = (math.nan, math.nan), (math.nan, math.nan)
         period, period_err, kind, longest = 1 / f_rot, f_rot_err / f_rot ** 2, "rotation", 1 / f_rot
+    f_dom, f_dom_err = lines[0][0], lines[0][1]  # the strongest line of the joint fit (free of leakage)
+    if not tumbling:
+        harmonic = int(round(f_dom / f_rot))
     line_objs = tuple(Line(float(f), float(e), float(a), None if c is None else int(c[0]),
                            None if c is None else int(c[1])) for (f, e, a), c in zip(lines, ids))
     status, message = "ok", ""
@@ -450,6 +475,10 @@ def _strongest(t, y, dy, f_lo, f_hi, df, backend, with_fap=False):
     p = _single_power(t, y, dy, f_lo, df, nf, backend)
     i = int(np.argmax(p))
     f = f_lo + df * i
+    if 0 < i < nf - 1:  # vertex of the parabola through the peak and its neighbours
+        den = p[i - 1] - 2 * p[i] + p[i + 1]
+        if den < 0:
+            f += df * 0.5 * (p[i - 1] - p[i + 1]) / den
     if not with_fap:
         return f, float(p[i])
     from astropy.timeseries import LombScargle
@@ -458,7 +487,7 @@ def _strongest(t, y, dy, f_lo, f_hi, df, backend, with_fap=False):
     return f, fap
 
 
-def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=50):
+def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=20):
     """Weighted nonlinear least squares of a constant and sinusoids at the frequencies ``C @ g``.
 
     ``C`` (L, B) is an integer matrix (the identity for independent lines, a column of 1..m for a
@@ -472,7 +501,6 @@ def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=50):
     reduced χ² (when it exceeds 1, or always without known errors); chi2 : float; coef : (2L+1,)
     [c0, a_1..a_L, b_1..b_L] of ``c0 + Σ a_l sin 2π f_l t + b_l cos 2π f_l t``.
     """
-    import scipy.linalg
     from scipy.optimize import least_squares
 
     C = np.asarray(C, dtype=float)
@@ -481,16 +509,34 @@ def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=50):
     tw = 2 * np.pi * t
     inv = 1.0 / dy
 
+    Ci = np.rint(C).astype(int)
+    lo = Ci.min(axis=0)
+    cache = {}
+
     def design(g):
-        th = np.outer(tw, C @ g)
-        return np.sin(th), np.cos(th)
+        # exp(i 2π (C g) t) as products of integer powers of the B base exponentials: one complex
+        # exponential per base frequency instead of one sine and cosine per term
+        key = g.tobytes()
+        if key not in cache:
+            cache.clear()
+            z = np.ones((t.size, L), dtype=complex)
+            for b in range(B):
+                e = np.exp(1j * tw * g[b])
+                n_lo, n_hi = min(int(lo[b]), 0), max(int(Ci[:, b].max()), 0)
+                powers = np.empty((t.size, n_hi - n_lo + 1), dtype=complex)
+                powers[:, -n_lo] = 1.0
+                for n in range(1, n_hi + 1):
+                    powers[:, -n_lo + n] = powers[:, -n_lo + n - 1] * e
+                ec = np.conj(e)
+                for n in range(1, -n_lo + 1):
+                    powers[:, -n_lo - n] = powers[:, -n_lo - n + 1] * ec
+                z *= powers[:, Ci[:, b] - n_lo]
+            cache[key] = (z.imag, z.real)
+        return cache[key]
 
     s, c = design(g0)
     X = np.concatenate([np.ones((t.size, 1)), s, c], axis=1) * inv[:, None]
-    try:  # normal equations: columns of O(1) sinusoids are well conditioned, and far cheaper than a QR
-        lin = scipy.linalg.solve(X.T @ X, X.T @ (y * inv), assume_a="pos")
-    except (np.linalg.LinAlgError, ValueError):
-        lin = scipy.linalg.lstsq(X, y * inv, lapack_driver="gelsy")[0]
+    lin = _normal_solve(X, y * inv)
 
     def resid(x):
         s, c = design(x[2 * L + 1:])
@@ -503,7 +549,7 @@ def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=50):
         return np.concatenate([-np.ones((t.size, 1)), -s, -c, dg], axis=1) * inv[:, None]
 
     x0 = np.concatenate([lin, g0])
-    sol = least_squares(resid, x0, jac=jac, method="lm", x_scale="jac", max_nfev=max_nfev, ftol=1e-12, xtol=1e-12)
+    sol = least_squares(resid, x0, jac=jac, method="lm", x_scale="jac", max_nfev=max_nfev, ftol=1e-10, xtol=1e-10)
     x = sol.x
     r = sol.fun
     chi2 = float(r @ r)
@@ -560,6 +606,12 @@ def _maxima_per_cycle(coef, nterms):
     return int(np.sum((peaks >= m.size) & (peaks < 2 * m.size)))
 
 
+def _series(t, f, coef, nterms):
+    """The harmonic series ``c0 + Σ_j a_j sin 2π j f t + b_j cos 2π j f t`` at times t."""
+    th = 2 * np.pi * np.outer(t, f * np.arange(1, nterms + 1))
+    return coef[0] + np.sin(th) @ coef[1:nterms + 1] + np.cos(th) @ coef[nterms + 1:2 * nterms + 1]
+
+
 def _lines_of_series(f, coef, nterms, f_err, rel_floor=1e-3):
     """The harmonics j f of a fitted series as lines (f, σ_f, amplitude), strongest first, those above
     ``rel_floor`` of the strongest."""
@@ -568,47 +620,114 @@ def _lines_of_series(f, coef, nterms, f_err, rel_floor=1e-3):
     return [((i + 1) * f, (i + 1) * f_err, float(amps[i])) for i in keep]
 
 
+def _window_aliases(t, span, f_hi):
+    """Frequency offsets (Hz) of the spectral window's sidelobes higher than half its main peak.
+
+    Gaps (nightly windows) copy every line to f ± these offsets (1/day for one site); a
+    prewhitening step that picked an alias is corrected by trying them (:func:`_prewhiten`).
+    """
+    from astropy.timeseries import LombScargle
+    from scipy.signal import find_peaks
+
+    d = np.diff(np.sort(t))
+    gap = float(d.max()) if d.size else 0.0
+    if gap < 5.0 * float(np.median(d)):  # no real gap: sidelobes are the span's own (≈ 1.43/span, ≤ 0.05)
+        return []
+    top = min(f_hi, 4.0 / gap)  # aliases of interest are within a few inverse gap lengths
+    grid = np.arange(0.0, top, 0.1 / span)
+    w = np.abs(np.exp(2j * np.pi * np.outer(grid, t[:: max(1, t.size // 2000)])).mean(axis=1)) ** 2
+    peaks, _ = find_peaks(w, height=0.5)
+    return [float(grid[i]) for i in peaks if grid[i] > 1.0 / span]
+
+
+def _linear_fit(t, y, dy, freqs):
+    """Joint weighted linear least squares of a constant and sinusoids at fixed ``freqs``: χ², coef."""
+    th = 2 * np.pi * np.outer(t, freqs)
+    inv = 1.0 / dy
+    X = np.concatenate([np.ones((t.size, 1)), np.sin(th), np.cos(th)], axis=1) * inv[:, None]
+    coef = np.linalg.lstsq(X, y * inv, rcond=None)[0] if len(freqs) > 20 else _normal_solve(X, y * inv)
+    r = y * inv - X @ coef
+    return float(r @ r), coef
+
+
+def _normal_solve(X, b):
+    import scipy.linalg
+
+    try:  # normal equations: columns of O(1) sinusoids at resolved frequencies are well conditioned
+        with np.errstate(all="ignore"):
+            return scipy.linalg.solve(X.T @ X, X.T @ b, assume_a="pos", check_finite=False)
+    except (np.linalg.LinAlgError, ValueError):
+        return scipy.linalg.lstsq(X, b, lapack_driver="gelsy")[0]
+
+
 def _prewhiten(t, y, dy, f_lo, f_hi, df, backend, max_lines, span, known_sigma):
-    """Lines (f, σ_f, amplitude), strongest first: find the strongest single-term line of the
-    residual, refit all lines jointly (frequencies included), repeat."""
+    """Lines (f, σ_f, amplitude), strongest first.
+
+    Each step takes the strongest single-term line of the residual (the parabola vertex of its
+    periodogram peak), keeps the candidate among it and its window aliases f ± δ whose joint linear
+    fit with the lines found so far has the lowest χ², and removes that joint fit. At the end all
+    frequencies and coefficients are refined together (:func:`_fourier_fit`), which removes the
+    bias each line's leakage left on the others.
+    """
     freqs = []
     resid = y - np.sum(y / dy ** 2) / np.sum(1 / dy ** 2)
     rms0 = float(np.sqrt(np.mean(resid ** 2)))
-    g, g_err, amps = np.array([]), np.array([]), np.array([])
+    aliases = _window_aliases(t, span, f_hi)
+    first_amp = None
     for _ in range(max_lines):
         f, fap = _strongest(t, resid, dy, f_lo, f_hi, df, backend, with_fap=True)
         if fap > _FAP or any(abs(f - h) < 0.5 / span for h in freqs):
             break
-        trial = freqs + [f]
-        g_new, e_new, _, coef = _fourier_fit(t, y, dy, np.eye(len(trial)), trial, known_sigma, max_nfev=30)
-        L = len(trial)
-        a_new = np.hypot(coef[1:L + 1], coef[L + 1:])
-        if a_new[-1] < 1e-3 * a_new.max():
+        best = None
+        for fc in [f] + [f + s * d for d in aliases for s in (-1, 1) if f + s * d > f_lo]:
+            if any(abs(fc - h) < 0.5 / span for h in freqs):
+                continue
+            chi2, coef = _linear_fit(t, y, dy, freqs + [fc])
+            if best is None or chi2 < best[0]:
+                best = (chi2, fc, coef)
+        if best is None:
             break
-        freqs, g, g_err, amps = list(g_new), g_new, e_new, a_new
-        s = np.sin(np.outer(2 * np.pi * t, g))
-        c = np.cos(np.outer(2 * np.pi * t, g))
-        resid = y - coef[0] - s @ coef[1:L + 1] - c @ coef[L + 1:]
+        _, fc, coef = best
+        L = len(freqs) + 1
+        amp = float(np.hypot(coef[L], coef[2 * L]))
+        first_amp = amp if first_amp is None else first_amp
+        if amp < 1e-3 * first_amp:
+            break
+        freqs.append(fc)
+        th = 2 * np.pi * np.outer(t, freqs)
+        resid = y - coef[0] - np.sin(th) @ coef[1:L + 1] - np.cos(th) @ coef[L + 1:]
         if float(np.sqrt(np.mean(resid ** 2))) < 1e-4 * rms0:
             break
-    order = np.argsort(-amps)
-    return [(float(g[i]), float(g_err[i]), float(amps[i])) for i in order]
+    if not freqs:
+        return []
+    g, g_err, _, coef = _fourier_fit(t, y, dy, np.eye(len(freqs)), freqs, known_sigma, max_nfev=12)
+    L = len(freqs)
+    amps = np.hypot(coef[1:L + 1], coef[L + 1:])
+    out = []
+    for i in np.argsort(-amps):  # two fitted lines within half a resolution element are one line
+        if all(abs(g[i] - f) >= 0.5 / span for f, _, _ in out):
+            out.append((float(g[i]), float(g_err[i]), float(amps[i])))
+    return out
 
 
 def _combination(f, basis, tol, n_max):
     """Smallest-|n| integers (n1, n2), |n_i| <= n_max, with |f − n1 b1 − n2 b2| <= tol, or None."""
-    b1, b2 = basis
-    best = None
-    for n1 in range(-n_max, n_max + 1):
-        for n2 in (range(-n_max, n_max + 1) if b2 > 0 else (0,)):
-            if n1 == 0 and n2 == 0:
-                continue
-            d = abs(f - n1 * b1 - n2 * b2)
-            if d <= tol:
-                key = (abs(n1) + abs(n2), d)
-                if best is None or key < best[0]:
-                    best = (key, (n1, n2))
-    return None if best is None else best[1]
+    n1, n2 = _grid(n_max, basis[1] > 0)
+    d = np.abs(f - n1 * basis[0] - n2 * basis[1])
+    ok = np.flatnonzero(d <= tol)
+    if ok.size == 0:
+        return None
+    i = ok[np.lexsort((d[ok], np.abs(n1[ok]) + np.abs(n2[ok])))[0]]
+    return int(n1[i]), int(n2[i])
+
+
+def _grid(n_max, two):
+    """Integer pairs (n1, n2) ≠ (0, 0) with |n_i| <= n_max (n2 = 0 when not ``two``)."""
+    r = np.arange(-n_max, n_max + 1)
+    n1, n2 = np.meshgrid(r, r if two else np.array([0]), indexing="ij")
+    n1, n2 = n1.ravel(), n2.ravel()
+    keep = (n1 != 0) | (n2 != 0)
+    return n1[keep], n2[keep]
 
 
 def _two_frequencies(lines, res):
@@ -625,24 +744,24 @@ def _two_frequencies(lines, res):
             cands.add(abs(fi - fj))
     cands = sorted(c for c in cands if c > 2 * res)
     power = np.array([a ** 2 for _, _, a in lines])
+    F = np.array(fs)[:, None]
+    tol = res + 3 * np.array([e for _, e, _ in lines])[:, None]
+    n1, n2 = _grid(_N_MAX, True)
+    cplx = (np.abs(n1) + np.abs(n2))[None, :]
     best = None
     for i, g1 in enumerate(cands):
         for g2 in cands[:i]:
             if _nearly_rational(g1, g2, res):
                 continue
-            score, complexity, ids = 0.0, 0, []
-            for (f, e, _), pw in zip(lines, power):
-                c = _combination(f, (g1, g2), res + 3 * e, _N_MAX)
-                ids.append(c)
-                if c is not None:
-                    score += pw
-                    complexity += abs(c[0]) + abs(c[1])
-            uses_both = any(c is not None and c[1] != 0 for c in ids) and any(c is not None and c[0] != 0 for c in ids)
-            if not uses_both:
-                continue
-            key = (round(score / power.sum(), 6), -complexity)
+            d = np.abs(F - n1 * g1 - n2 * g2)                           # (lines, combinations)
+            cost = np.where(d <= tol, cplx + d / tol, np.inf)           # simplest matching combination
+            j = np.argmin(cost, axis=1)
+            hit = np.isfinite(cost[np.arange(len(fs)), j])
+            if not (np.any(hit & (n1[j] != 0)) and np.any(hit & (n2[j] != 0))):
+                continue  # the pair must use both frequencies
+            key = (round(float(power[hit].sum() / power.sum()), 6), -int(cplx[0, j[hit]].sum()))
             if best is None or key > best[0]:
-                best = (key, ids)
+                best = (key, [(int(n1[k]), int(n2[k])) if h else None for k, h in zip(j, hit)])
     if best is None:
         return None
     ids = best[1]
