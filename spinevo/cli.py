@@ -346,6 +346,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from spinevo.observation.compare import run_compare
+
+    csv_path, png_path, rows = run_compare(args.result, args.observations, args.out)
+    done = [r for r in rows if r.compared]
+    agree = sum(r.agreement == "yes" for r in done)
+    print(f"compared {len(done)} epochs ({agree} with regime agreement), carried {len(rows) - len(done)} rows: "
+          f"{csv_path}, {png_path}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="spinevo",
@@ -423,6 +434,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="let cases whose cost estimate exceeds 6 h of integration run")
     p.set_defaults(func=_cmd_sweep)
 
+    p = sub.add_parser("compare", help="compare a result with observed spin states and light-curve periods",
+                       description="Simulate the light curve at each epoch and site of OBSERVATIONS.csv from "
+                                   "RESULT.nc, extract its periods with spinevo.observation.periods, and write "
+                                   "compare.csv (residuals in sigma, regime agreement) and compare.png into DIR. "
+                                   "Table format: spinevo.observation.compare (README: Period analysis and "
+                                   "comparison); the GOES-8 timeline is spinevo/data/goes8/timeline.csv.")
+    p.add_argument("result", metavar="RESULT.nc", help="result file written by `spinevo run`")
+    p.add_argument("observations", metavar="OBSERVATIONS.csv", help="observation table")
+    p.add_argument("-o", "--out", metavar="DIR", type=_nonempty, action=_Once,
+                   help="output folder (default: the folder of RESULT.nc)")
+    p.set_defaults(func=_cmd_compare)
+
     p = sub.add_parser("stream", help="replay a saved result in a Rerun viewer or into an .rrd file")
     p.add_argument("result", metavar="RESULT.nc", help="result file written by `spinevo run`")
     target = p.add_mutually_exclusive_group()
@@ -441,7 +464,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if not getattr(args, "func", None):
         parser.print_help(sys.stderr)
-        print("spinevo: error: a command is required (validate, bench, run, check, sweep, stream)", file=sys.stderr)
+        print("spinevo: error: a command is required (validate, bench, run, check, sweep, compare, stream)",
+              file=sys.stderr)
         return 2
     try:
         return args.func(args)

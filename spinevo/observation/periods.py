@@ -667,7 +667,8 @@ def _prewhiten(t, y, dy, f_lo, f_hi, df, backend, max_lines, span, known_sigma):
     periodogram peak), keeps the candidate among it and its window aliases f ± δ whose joint linear
     fit with the lines found so far has the lowest χ², and removes that joint fit. At the end all
     frequencies and coefficients are refined together (:func:`_fourier_fit`), which removes the
-    bias each line's leakage left on the others.
+    bias each line's leakage left on the others; lines weaker than 1e-3 of the strongest after
+    that fit (what the search picked from the leakage of a noise-free curve) are dropped.
     """
     freqs = []
     resid = y - np.sum(y / dy ** 2) / np.sum(1 / dy ** 2)
@@ -705,7 +706,7 @@ def _prewhiten(t, y, dy, f_lo, f_hi, df, backend, max_lines, span, known_sigma):
     amps = np.hypot(coef[1:L + 1], coef[L + 1:])
     out = []
     for i in np.argsort(-amps):  # two fitted lines within half a resolution element are one line
-        if all(abs(g[i] - f) >= 0.5 / span for f, _, _ in out):
+        if amps[i] >= 1e-3 * amps.max() and all(abs(g[i] - f) >= 0.5 / span for f, _, _ in out):
             out.append((float(g[i]), float(g_err[i]), float(amps[i])))
     return out
 

@@ -1,0 +1,590 @@
+"""Compare a run with observed spin states and light-curve periods (``spinevo compare``).
+
+The comparison treats simulation and observation the same way: at each observed epoch and site
+the light curve is simulated from the result (``simulate``, by default L's
+:func:`spinevo.observation.lightcurve.light_curve_at`), its periods are extracted with
+:func:`spinevo.observation.periods.analyze_periods`, and these are set against the observed
+state and periods: residuals in σ where numbers exist, regime agreement where only states exist.
+
+Observation table (CSV, one header line; lines starting with ``#`` are comments)
+--------------------------------------------------------------------------------
+=================  ========  =================================================================
+column             required  meaning
+=================  ========  =================================================================
+``epoch``          yes       UTC: ``2014-03-05T06:30Z``, ``2014-03-05``, ``2014-03``, ``2014``
+                             (a date names its whole day, month or year) or an interval
+                             ``start/end`` of these. Alias: ``epoch_iso``.
+``state``          yes       a spin state of :data:`SPIN_STATES`, or a state that is carried but
+                             not compared (:data:`CARRIED_STATES`, or ending in ``_controlled``
+                             or ``_not_retrieved``)
+``site``           no        a name of :data:`SITES` or ``lat_deg;lon_deg;height_m``;
+                             default :data:`DEFAULT_SITE`
+``period1_s``      no        a period, s (its kind in ``period_kind``)
+``period1_err_s``  no        its 1-σ error, s (default: 1 % of the period)
+``period2_s``      no        the second period of a tumbler, s
+``period2_err_s``  no        its 1-σ error, s (default: 1 % of the period)
+``period_kind``    if a      which period ``period1_s`` is (:data:`PERIOD_KINDS`): see below
+                   period
+``duration_s``     no        light-curve length to simulate, s (default: see :func:`compare`)
+``cadence_s``      no        sampling interval, s (default: see :func:`compare`)
+``source``         no        citation, carried to the output
+``note``           no        free text, carried to the output
+=================  ========  =================================================================
+
+``period_kind``: ``synodic_rotation`` (period1 is the apparent rotation period of a uniform
+rotator, after the double-peaked rule), ``lightcurve_dominant`` (period1 is the strongest
+single-harmonic line), ``P1`` (period1, period2 are a two-period Fourier solution P1, P2; each is
+compared with the small-integer combination |n1 f1 + n2 f2|, |n| <= 2, of the simulated solution
+nearest to it, since a two-period solution is defined up to such a change of basis, Pravec et
+al. 2005), ``P_phi`` / ``P_psi`` (period1 is the precession / rotation period, period2 the other
+one; the simulated value is the combination of the simulated P1, P2 nearest to the dynamics'
+P_φ / P_ψ of the run at that epoch: the light curve gives the lattice of lines, the dynamics
+picks its member, as an observer's physical model does).
+
+Epochs: a single instant is compared there; an interval (or a date naming a day, month or year)
+is compared at its midpoint, except the interval states ``uniform_to_tumbling_transition``,
+``tumbling_to_uniform_transition`` and ``alternating_tumbling_and_uniform``, which are sampled at
+:data:`INTERVAL_SAMPLES` epochs evenly spread inside it (at (i + ½)/n of the interval). A
+compared epoch must lie inside the run; carried rows may lie anywhere.
+
+The shipped GOES-8 timeline (``spinevo/data/goes8/timeline.csv``, columns ``epoch_iso, state,
+period1_s, period2_s, source, note``) is read as it is: no site (the default), no periods.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import re
+from dataclasses import dataclass, field
+from datetime import datetime, timedelta, timezone
+from pathlib import Path
+
+import numpy as np
+
+from spinevo.errors import SpinevoError
+
+__all__ = ["ObservationRow", "read_observations", "compare", "CompareRow", "SPIN_STATES", "CARRIED_STATES",
+           "PERIOD_KINDS", "SITES", "DEFAULT_SITE", "INTERVAL_SAMPLES", "GOES8_TIMELINE", "EXAMPLE_OBSERVATIONS"]
+
+#: Spin states that are compared with the simulation.
+SPIN_STATES = ("uniform", "tumbling", "SAM", "LAM", "uniform_to_tumbling_transition",
+               "tumbling_to_uniform_transition", "alternating_tumbling_and_uniform")
+#: States carried to the output but not compared (besides any ending in ``_controlled`` or ``_not_retrieved``).
+CARRIED_STATES = ("launch_three_axis_controlled", "operational_three_axis_controlled",
+                  "standby_three_axis_controlled", "safe_hold", "decommissioned_boosted_supersynchronous",
+                  "observation_campaign_state_not_retrieved", "unknown")
+#: What ``period1_s`` (and ``period2_s``) are.
+PERIOD_KINDS = ("synodic_rotation", "lightcurve_dominant", "P1", "P_phi", "P_psi")
+#: Observing sites: name -> (latitude deg N, longitude deg E, height m). Approximate coordinates.
+SITES = {
+    "lowell_anderson_mesa": (35.097, -111.535, 2163.0),  # Lowell Observatory, Perkins 1.8 m and Hall 1.1 m
+    "maui_amos": (20.708, -156.258, 3058.0),             # AMOS, Haleakala
+    "greenwich": (51.4769, -0.0005, 46.0),
+}
+#: Site used when the table has no ``site`` column or an empty cell.
+DEFAULT_SITE = "lowell_anderson_mesa"
+#: Epochs sampled inside an interval of an interval state.
+INTERVAL_SAMPLES = 5
+_INTERVAL_STATES = ("uniform_to_tumbling_transition", "tumbling_to_uniform_transition",
+                    "alternating_tumbling_and_uniform")
+_DATA = Path(__file__).resolve().parent.parent / "data"
+#: The shipped GOES-8 timeline (engineer S's copy of the shared source, see its SOURCE.md).
+GOES8_TIMELINE = _DATA / "goes8" / "timeline.csv"
+#: An example observation table in the full format.
+EXAMPLE_OBSERVATIONS = _DATA / "observations_example.csv"
+_REQUIRED = ("epoch", "state")
+_KNOWN_COLUMNS = ("epoch", "epoch_iso", "state", "site", "period1_s", "period1_err_s", "period2_s",
+                  "period2_err_s", "period_kind", "duration_s", "cadence_s", "source", "note")
+
+
+@dataclass(frozen=True)
+class ObservationRow:
+    """One row of an observation table (times as timezone-aware UTC datetimes)."""
+
+    row: int                    # 1-based data row number (the header is row 0)
+    epoch_text: str
+    start: datetime
+    end: datetime
+    state: str
+    site: str
+    location: tuple             # (lat_deg, lon_deg, height_m)
+    period1: float = math.nan
+    period1_err: float = math.nan
+    period2: float = math.nan
+    period2_err: float = math.nan
+    period_kind: str = ""
+    duration_s: float = math.nan
+    cadence_s: float = math.nan
+    source: str = ""
+    note: str = ""
+
+    @property
+    def compared(self) -> bool:
+        """True for a spin state (compared with the simulation)."""
+        return self.state in SPIN_STATES
+
+    def epochs(self) -> list[datetime]:
+        """The compared epochs: the instant, the midpoint, or :data:`INTERVAL_SAMPLES` samples."""
+        if self.start == self.end:
+            return [self.start]
+        span = self.end - self.start
+        if self.state in _INTERVAL_STATES:
+            return [self.start + span * ((i + 0.5) / INTERVAL_SAMPLES) for i in range(INTERVAL_SAMPLES)]
+        return [self.start + span / 2]
+
+
+# ----------------------------------------------------------------------------- reading
+def _fail(path, row, column, value, expected):
+    where = f"{path}, row {row}" + (f", column {column!r}" if column else "")
+    raise SpinevoError(f"observation table {where}: {value!r} is invalid: expected {expected}")
+
+
+def _parse_instant(text: str, path, row, column):
+    """(start, end) of a UTC instant or of the day/month/year a date names."""
+    s = text.strip()
+    m = re.fullmatch(r"(\d{4})(?:-(\d{2}))?", s)
+    if m:
+        y, mo = int(m.group(1)), m.group(2)
+        if mo is None:
+            return datetime(y, 1, 1, tzinfo=timezone.utc), datetime(y + 1, 1, 1, tzinfo=timezone.utc)
+        mo = int(mo)
+        if not 1 <= mo <= 12:
+            _fail(path, row, column, text, "a month 01..12")
+        start = datetime(y, mo, 1, tzinfo=timezone.utc)
+        return start, (datetime(y + 1, 1, 1, tzinfo=timezone.utc) if mo == 12
+                       else datetime(y, mo + 1, 1, tzinfo=timezone.utc))
+    try:
+        d = datetime.fromisoformat(s.replace("Z", "+00:00").replace("z", "+00:00"))
+    except ValueError:
+        _fail(path, row, column, text, "a UTC epoch YYYY, YYYY-MM, YYYY-MM-DD or YYYY-MM-DDTHH:MM[:SS][Z], "
+              "or an interval start/end of these")
+    d = d.replace(tzinfo=timezone.utc) if d.tzinfo is None else d.astimezone(timezone.utc)
+    if len(s) == 10:  # a date: its whole day
+        return d, d + timedelta(days=1)
+    return d, d
+
+
+def _parse_epoch(text: str, path, row, column):
+    parts = text.split("/")
+    if len(parts) == 1:
+        start, end = _parse_instant(parts[0], path, row, column)
+        return start, (start if start == end else end)
+    if len(parts) != 2 or not all(p.strip() for p in parts):
+        _fail(path, row, column, text, "an interval start/end with one '/'")
+    s0, _ = _parse_instant(parts[0], path, row, column)
+    _, e1 = _parse_instant(parts[1], path, row, column)
+    if e1 <= s0:
+        _fail(path, row, column, text, "an interval whose end is after its start")
+    return s0, e1
+
+
+def _number(cells, name, path, row, positive=True):
+    text = (cells.get(name) or "").strip()
+    if text == "":
+        return math.nan
+    try:
+        v = float(text)
+    except ValueError:
+        _fail(path, row, name, text, "a number in s")
+    if not math.isfinite(v) or (positive and v <= 0):
+        _fail(path, row, name, text, "a positive finite number in s")
+    return v
+
+
+def _site(text, path, row):
+    s = (text or "").strip()
+    if s == "":
+        return DEFAULT_SITE, SITES[DEFAULT_SITE]
+    if s in SITES:
+        return s, SITES[s]
+    parts = s.split(";")
+    if len(parts) == 3:
+        try:
+            lat, lon, h = (float(p) for p in parts)
+        except ValueError:
+            lat = math.nan
+        if -90 <= lat <= 90 and -180 <= lon <= 360 and -500 <= h <= 9000:
+            return s, (lat, lon, h)
+    _fail(path, row, "site", s, f"one of {', '.join(SITES)} or 'lat_deg;lon_deg;height_m'")
+
+
+def read_observations(path) -> list[ObservationRow]:
+    """Read an observation table (format in the module docstring).
+
+    Raises
+    ------
+    SpinevoError
+        Naming the file, the row and the column of the first problem.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise SpinevoError(f"observation table {path} does not exist")
+    text = path.read_text(encoding="utf-8-sig")
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise SpinevoError(f"observation table {path} is empty: expected a header line with the columns "
+                           f"{', '.join(_REQUIRED)}")
+    reader = csv.DictReader(lines)
+    header = [h.strip() for h in (reader.fieldnames or [])]
+    reader.fieldnames = header
+    if "epoch" not in header and "epoch_iso" in header:
+        header = ["epoch" if h == "epoch_iso" else h for h in header]
+        reader.fieldnames = header
+    missing = [c for c in _REQUIRED if c not in header]
+    if missing:
+        raise SpinevoError(f"observation table {path}, header: missing required column(s) {', '.join(missing)}; "
+                           f"the columns are {', '.join(_KNOWN_COLUMNS)} (see spinevo.observation.compare)")
+    unknown = [c for c in header if c not in _KNOWN_COLUMNS]
+    if unknown:
+        raise SpinevoError(f"observation table {path}, header: unknown column(s) {', '.join(unknown)}; "
+                           f"expected columns among {', '.join(_KNOWN_COLUMNS)}")
+    rows = []
+    for i, cells in enumerate(reader, start=1):
+        if None in cells:
+            _fail(path, i, None, ",".join(cells[None]), f"at most {len(header)} cells (quote cells holding commas)")
+        epoch = (cells.get("epoch") or "").strip()
+        if not epoch:
+            _fail(path, i, "epoch", epoch, "a UTC epoch or interval")
+        start, end = _parse_epoch(epoch, path, i, "epoch")
+        state = (cells.get("state") or "").strip()
+        if not (state in SPIN_STATES or state in CARRIED_STATES or state.endswith(("_controlled", "_not_retrieved"))):
+            _fail(path, i, "state", state, f"a spin state ({', '.join(SPIN_STATES)}) or a carried state "
+                  f"({', '.join(CARRIED_STATES)}, or any ending in _controlled or _not_retrieved)")
+        site, loc = _site(cells.get("site"), path, i)
+        p1, p2 = _number(cells, "period1_s", path, i), _number(cells, "period2_s", path, i)
+        e1, e2 = _number(cells, "period1_err_s", path, i), _number(cells, "period2_err_s", path, i)
+        kind = (cells.get("period_kind") or "").strip()
+        if (math.isfinite(p1) or math.isfinite(p2)) and kind not in PERIOD_KINDS:
+            _fail(path, i, "period_kind", kind, f"which period period1_s is: one of {', '.join(PERIOD_KINDS)}")
+        if kind and kind not in PERIOD_KINDS:
+            _fail(path, i, "period_kind", kind, f"one of {', '.join(PERIOD_KINDS)}")
+        if math.isfinite(p2) and not math.isfinite(p1):
+            _fail(path, i, "period1_s", "", "period1_s when period2_s is given")
+        if math.isfinite(p2) and kind in ("synodic_rotation", "lightcurve_dominant"):
+            _fail(path, i, "period2_s", cells.get("period2_s"), f"no second period for period_kind = {kind}")
+        rows.append(ObservationRow(
+            row=i, epoch_text=epoch, start=start, end=end, state=state, site=site, location=loc,
+            period1=p1, period1_err=(0.01 * p1 if math.isfinite(p1) and not math.isfinite(e1) else e1),
+            period2=p2, period2_err=(0.01 * p2 if math.isfinite(p2) and not math.isfinite(e2) else e2),
+            period_kind=kind, duration_s=_number(cells, "duration_s", path, i),
+            cadence_s=_number(cells, "cadence_s", path, i),
+            source=(cells.get("source") or "").strip(), note=(cells.get("note") or "").strip()))
+    return rows
+
+
+# ----------------------------------------------------------------------------- comparing
+@dataclass(frozen=True)
+class CompareRow:
+    """One output row of :func:`compare` (a compared epoch, or a carried row)."""
+
+    obs: ObservationRow
+    epoch: datetime
+    compared: bool
+    reason: str = ""
+    sim_state: str = ""
+    sim_regime: str = ""
+    sim_period1: float = math.nan
+    sim_period1_err: float = math.nan
+    sim_period2: float = math.nan
+    sim_period2_err: float = math.nan
+    residual1_sigma: float = math.nan
+    residual2_sigma: float = math.nan
+    agreement: str = "n/a"
+    status: str = ""
+    analysis: object = field(default=None, repr=False)
+
+
+def _default_simulate():
+    try:
+        from spinevo.observation.lightcurve import light_curve_at
+    except ImportError:
+        raise SpinevoError("the photometry (spinevo.observation.lightcurve.light_curve_at) is not available in "
+                           "this installation: pass simulate= to spinevo.observation.compare.compare") from None
+    return light_curve_at
+
+
+def _run_epoch(result):
+    from spinevo.result import Result
+
+    ds = result.dataset if isinstance(result, Result) else result
+    prov = result.provenance if isinstance(result, Result) else {}
+    epoch = prov.get("epoch_utc") or ds.attrs.get("epoch_utc")
+    if not epoch:
+        raise SpinevoError("the result has no epoch_utc (a scenario epoch is needed to place observations in time)")
+    d = datetime.fromisoformat(str(epoch).replace("Z", "+00:00"))
+    d = d.replace(tzinfo=timezone.utc) if d.tzinfo is None else d.astimezone(timezone.utc)
+    t = np.asarray(ds["time"].values, dtype=float)
+    return ds, d, float(t.min()), float(t.max())
+
+
+def _dynamics_at(ds, t):
+    """The run's regime name and dynamical (P_φ, P_ψ) at time t [s] (nearest saved sample)."""
+    from spinevo.result import REGIME_CODES
+
+    i = int(np.argmin(np.abs(np.asarray(ds["time"].values, dtype=float) - t)))
+    names = {v: k for k, v in REGIME_CODES.items()}
+    reg = names.get(int(ds["regime"].values[i]), "?") if "regime" in ds else "?"
+    P_phi = float(ds["period_precession"].values[i]) if "period_precession" in ds else math.nan
+    P_psi = float(ds["period_omega"].values[i]) if "period_omega" in ds else math.nan
+    return reg, P_phi, P_psi
+
+
+def _nearest_combination(f_target, f1, f2, n_max=2):
+    """|n1 f1 + n2 f2| (|n| <= n_max, not both 0) nearest to f_target."""
+    best = None
+    for n1 in range(-n_max, n_max + 1):
+        for n2 in range(-n_max, n_max + 1):
+            f = abs(n1 * f1 + n2 * f2)
+            if f > 0 and (best is None or abs(f - f_target) < abs(best[0] - f_target)):
+                best = (f, n1, n2)
+    return best
+
+
+def _sim_periods(obs: ObservationRow, a, P_phi_dyn, P_psi_dyn):
+    """Simulated (period1, err1, period2, err2) of the kind the observation reports."""
+    nan = math.nan
+    kind = obs.period_kind
+    if kind == "lightcurve_dominant":
+        return a.dominant_period, a.dominant_period_err, nan, nan
+    if kind == "synodic_rotation":
+        return (a.period, a.period_err, nan, nan) if a.period_kind == "rotation" else (nan, nan, nan, nan)
+    if a.period_kind != "P1":
+        return nan, nan, nan, nan
+    (P1, P2), (E1, E2) = a.periods, a.periods_err
+    f1, f2 = 1 / P1, 1 / P2
+    if kind == "P1":
+        targets = [1 / obs.period1, 1 / obs.period2 if math.isfinite(obs.period2) else nan]
+    else:
+        fphi, fpsi = 1 / P_phi_dyn, 1 / P_psi_dyn
+        targets = [fphi, fpsi] if kind == "P_phi" else [fpsi, fphi]
+    out = []
+    for ft in targets:
+        if not math.isfinite(ft):
+            out += [nan, nan]
+            continue
+        f, n1, n2 = _nearest_combination(ft, f1, f2)
+        ef = math.hypot(n1 * E1 * f1 ** 2, n2 * E2 * f2 ** 2)  # σ_f of each basis frequency is σ_P f²
+        out += [1 / f, ef / f ** 2]
+    return tuple(out)
+
+
+def _agreement(state, sim_states, sim_regimes):
+    if state == "uniform":
+        return sim_states == ["uniform"]
+    if state == "tumbling":
+        return sim_states == ["tumbling"]
+    if state in ("SAM", "LAM"):
+        return sim_states == ["tumbling"] and sim_regimes == [state]
+    if state == "uniform_to_tumbling_transition":
+        return sim_states[0] == "uniform" and sim_states[-1] == "tumbling"
+    if state == "tumbling_to_uniform_transition":
+        return sim_states[0] == "tumbling" and sim_states[-1] == "uniform"
+    if state == "alternating_tumbling_and_uniform":
+        return "uniform" in sim_states and "tumbling" in sim_states
+    raise AssertionError(state)
+
+
+def _residual(sim, sim_err, obs, obs_err):
+    if not (math.isfinite(sim) and math.isfinite(obs)):
+        return math.nan
+    return (sim - obs) / math.sqrt(obs_err ** 2 + (sim_err if math.isfinite(sim_err) else 0.0) ** 2)
+
+
+def compare(result, observations, *, simulate=None, duration_s: float | None = None,
+            cadence_s: float | None = None, seed: int = 0) -> list[CompareRow]:
+    """Simulate the light curve at each observed epoch and site, extract its periods, compare.
+
+    Parameters
+    ----------
+    result : spinevo.result.Result
+        A run with ``epoch_utc`` in its provenance.
+    observations : path or list of ObservationRow
+        The observation table (:func:`read_observations`).
+    simulate : callable, optional
+        ``simulate(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s=0.0, noise=None,
+        seed=0) -> xarray.Dataset`` with ``flux``, ``sigma``, ``visible`` on ``time`` [s after
+        the epoch]; ``epoch_utc`` is an ISO string, ``site`` an ``astropy.coordinates.EarthLocation``.
+        Default :func:`spinevo.observation.lightcurve.light_curve_at`.
+    duration_s, cadence_s : float, optional
+        Light-curve length and sampling [s] for rows without their own. Defaults: the length
+        holds 4 cycles of the longest period in play (observed, or the run's P_φ, P_ψ at the
+        epoch), at least 4 h; the sampling is 1/40 of the shortest, at most 10 s.
+    seed : int
+        Noise seed passed to ``simulate``.
+
+    Returns
+    -------
+    list of CompareRow
+        One per compared epoch (interval states: several) and one per carried row.
+    """
+    from astropy import units as u
+    from astropy.coordinates import EarthLocation
+
+    from spinevo.observation.periods import analyze_periods
+
+    rows = observations if isinstance(observations, list) else read_observations(observations)
+    src = "" if isinstance(observations, list) else str(observations)
+    ds, t0, t_min, t_max = _run_epoch(result)
+    simulate = simulate or _default_simulate()
+    start, end = t0 + timedelta(seconds=t_min), t0 + timedelta(seconds=t_max)
+    for obs in rows:  # every compared epoch inside the run, checked before any simulation
+        if obs.compared:
+            for e in obs.epochs():
+                if not start <= e <= end:
+                    raise SpinevoError(
+                        f"observation table {src}, row {obs.row}, column 'epoch': {obs.epoch_text!r} "
+                        f"({e.isoformat()}) is outside the run ({start.isoformat()} to {end.isoformat()}): "
+                        "run a longer scenario, or mark the row with a carried state")
+    out = []
+    for obs in rows:
+        if not obs.compared:
+            out.append(CompareRow(obs=obs, epoch=obs.start + (obs.end - obs.start) / 2, compared=False,
+                                  reason="not a spin state"))
+            continue
+        loc = EarthLocation.from_geodetic(obs.location[1] * u.deg, obs.location[0] * u.deg, obs.location[2] * u.m)
+        cells = []
+        for e in obs.epochs():
+            ts = (e - t0).total_seconds()
+            reg, P_phi, P_psi = _dynamics_at(ds, ts)
+            periods = [p for p in (obs.period1, obs.period2, P_phi, P_psi) if math.isfinite(p) and p > 0]
+            longest, shortest = (max(periods), min(periods)) if periods else (3600.0, 60.0)
+            dur = obs.duration_s if math.isfinite(obs.duration_s) else (duration_s or max(4 * 3600.0, 4 * longest))
+            cad = obs.cadence_s if math.isfinite(obs.cadence_s) else (cadence_s or min(10.0, shortest / 40))
+            lc = simulate(result, e.strftime("%Y-%m-%dT%H:%M:%S"), site=loc, duration_s=float(dur),
+                          cadence_s=float(cad), exposure_s=0.0, noise=None, seed=seed)
+            flux = np.asarray(lc["flux"].values, dtype=float)
+            keep = np.isfinite(flux)
+            if "visible" in lc:
+                keep &= np.asarray(lc["visible"].values, dtype=bool)
+            sig = np.asarray(lc["sigma"].values, dtype=float)[keep] if "sigma" in lc else None
+            if sig is not None and not np.all(sig > 0):
+                sig = None  # a noise-free light curve: the analysis takes its errors from the residuals
+            a = analyze_periods(np.asarray(lc["time"].values, dtype=float)[keep], flux[keep], sig)
+            sp = _sim_periods(obs, a, P_phi, P_psi)
+            cells.append((e, a, reg, sp))
+        states = [a.classification for _, a, _, _ in cells]
+        regimes = [reg for _, _, reg, _ in cells]
+        agree = "yes" if _agreement(obs.state, states, regimes) else "no"
+        for e, a, reg, sp in cells:
+            out.append(CompareRow(
+                obs=obs, epoch=e, compared=True, sim_state=a.classification, sim_regime=reg,
+                sim_period1=sp[0], sim_period1_err=sp[1], sim_period2=sp[2], sim_period2_err=sp[3],
+                residual1_sigma=_residual(sp[0], sp[1], obs.period1, obs.period1_err),
+                residual2_sigma=_residual(sp[2], sp[3], obs.period2, obs.period2_err),
+                agreement=agree, status=a.status, analysis=a))
+    return out
+
+
+# ----------------------------------------------------------------------------- writing
+_CSV_COLUMNS = ("row", "epoch", "epoch_compared_utc", "observed_state", "compared", "sim_state", "sim_regime",
+                "period_kind", "obs_period1_s", "obs_period1_err_s", "sim_period1_s", "sim_period1_err_s",
+                "residual1_sigma", "obs_period2_s", "obs_period2_err_s", "sim_period2_s", "sim_period2_err_s",
+                "residual2_sigma", "regime_agreement", "analysis_status", "site", "source", "note")
+
+
+def _num(x):
+    return "" if not math.isfinite(x) else f"{x:.8g}"
+
+
+def write_table(rows: list[CompareRow], path) -> Path:
+    """Write ``compare.csv`` (columns :data:`_CSV_COLUMNS`; empty cells where nothing applies)."""
+    path = Path(path)
+    with open(path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.writer(fh)
+        w.writerow(_CSV_COLUMNS)
+        for r in rows:
+            o = r.obs
+            w.writerow([o.row, o.epoch_text, r.epoch.strftime("%Y-%m-%dT%H:%M:%SZ"), o.state,
+                        "yes" if r.compared else f"no ({r.reason})", r.sim_state, r.sim_regime, o.period_kind,
+                        _num(o.period1), _num(o.period1_err), _num(r.sim_period1), _num(r.sim_period1_err),
+                        _num(r.residual1_sigma), _num(o.period2), _num(o.period2_err), _num(r.sim_period2),
+                        _num(r.sim_period2_err), _num(r.residual2_sigma), r.agreement, r.status, o.site,
+                        o.source, o.note])
+    return path
+
+
+def plot(rows: list[CompareRow], path, run_span=None) -> Path:
+    """``compare.png``: periods (top) and states (bottom), observed and simulated, on one time axis."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax_p, ax_s) = plt.subplots(2, 1, sharex=True, figsize=(10, 6), height_ratios=[2, 1])
+    levels = {"uniform": 0, "tumbling": 1}
+    obs_level = {"uniform": [0], "tumbling": [1], "SAM": [1], "LAM": [1], "uniform_to_tumbling_transition": [0, 1],
+                 "tumbling_to_uniform_transition": [0, 1], "alternating_tumbling_and_uniform": [0, 1]}
+    any_period = False
+    seen = set()
+    for r in rows:
+        o = r.obs
+        x = r.epoch.replace(tzinfo=None)
+        if r.compared:
+            for k, (P, E, S, SE) in enumerate(((o.period1, o.period1_err, r.sim_period1, r.sim_period1_err),
+                                               (o.period2, o.period2_err, r.sim_period2, r.sim_period2_err))):
+                if math.isfinite(P):
+                    ax_p.errorbar([x], [P], yerr=[E], fmt="o", color="k", mfc="none",
+                                  label="observed" if "po" not in seen else None)
+                    seen.add("po")
+                    any_period = True
+                if math.isfinite(S):
+                    ax_p.errorbar([x], [S], yerr=[SE if math.isfinite(SE) else 0], fmt="x", color="C1",
+                                  label="simulated" if "ps" not in seen else None)
+                    seen.add("ps")
+                    any_period = True
+            if r.sim_state in levels:
+                ax_s.plot([x], [levels[r.sim_state] + 0.1], "x", color="C1",
+                          label="simulated (light curve)" if "ss" not in seen else None)
+                seen.add("ss")
+        if o.state in obs_level and (o.row, "obs") not in seen:
+            seen.add((o.row, "obs"))
+            for lev in obs_level[o.state]:
+                x0, x1 = o.start.replace(tzinfo=None), o.end.replace(tzinfo=None)
+                if x0 == x1:
+                    ax_s.plot([x0], [lev - 0.1], "o", color="k", mfc="none",
+                              label="observed" if "so" not in seen else None)
+                else:
+                    ax_s.plot([x0, x1], [lev - 0.1] * 2, "-", color="k", lw=3,
+                              label="observed" if "so" not in seen else None)
+                seen.add("so")
+        elif not r.compared:
+            ax_s.axvline(x, color="0.8", lw=0.8)
+    if run_span is not None:
+        for ax in (ax_p, ax_s):
+            ax.axvspan(run_span[0].replace(tzinfo=None), run_span[1].replace(tzinfo=None), color="C0", alpha=0.06)
+    ax_s.set_yticks([0, 1], ["uniform", "tumbling"])
+    ax_s.set_ylim(-0.6, 1.6)
+    ax_s.set_xlabel("epoch (UTC); grey lines: carried rows (not spin states); shaded: the run")
+    ax_p.set_ylabel("period [s]")
+    if any_period:
+        ax_p.set_yscale("log")
+        ax_p.legend(loc="best", fontsize=8)
+    else:
+        ax_p.text(0.5, 0.5, "no numerical periods in the observation table", ha="center", va="center",
+                  transform=ax_p.transAxes, color="0.4")
+    ax_s.legend(loc="best", fontsize=8)
+    ax_p.set_title("simulated vs observed light-curve periods and spin states")
+    fig.autofmt_xdate()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return Path(path)
+
+
+def run_compare(result_path, observations_path, out_dir=None, *, simulate=None) -> tuple[Path, Path, list]:
+    """What ``spinevo compare`` does: load, :func:`compare`, write ``compare.csv`` and ``compare.png``.
+
+    ``out_dir`` defaults to the folder of ``result_path``. Returns the two paths and the rows.
+    """
+    from spinevo.result import Result
+
+    read_observations(observations_path)  # a bad table fails before the result is loaded
+    result = Result.load(result_path)
+    out = Path(out_dir) if out_dir is not None else Path(result_path).resolve().parent
+    out.mkdir(parents=True, exist_ok=True)
+    res_rows = compare(result, observations_path, simulate=simulate)
+    _, t0, t_min, t_max = _run_epoch(result)
+    csv_path = write_table(res_rows, out / "compare.csv")
+    png_path = plot(res_rows, out / "compare.png", (t0 + timedelta(seconds=t_min), t0 + timedelta(seconds=t_max)))
+    return csv_path, png_path, res_rows

@@ -1,0 +1,193 @@
+"""Period analysis (spinevo.observation.periods) against light curves with known truth.
+
+Truth: Fourier series with chosen lines, and the zero-phase brightness of a triaxial ellipsoid
+(its projected area) along a uniform rotation or the analytic torque-free motion of
+spinevo.rigid.torquefree, whose (P_φ, P_ψ) are exact.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from spinevo.errors import ParameterError
+from spinevo.observation.periods import TUMBLING_DELTA_BIC, analyze_periods
+from spinevo.rigid.torquefree import TorqueFreeMotion
+from spinevo.rotations import quat_to_dcm
+
+AXES = np.array([3.0, 2.0, 1.0])
+I_B = np.array([AXES[1] ** 2 + AXES[2] ** 2, AXES[0] ** 2 + AXES[2] ** 2, AXES[0] ** 2 + AXES[1] ** 2]) / 5
+U_N = np.array([0.3, 0.5, 0.81]) / np.linalg.norm([0.3, 0.5, 0.81])
+
+
+def ellipsoid(u_B):
+    return math.pi * float(np.prod(AXES)) * np.sqrt(np.sum((u_B / AXES) ** 2, axis=1))
+
+
+def spin(P, t, aspect_deg=60.0):
+    ang = 2 * math.pi * t / P
+    a = math.radians(aspect_deg)
+    return np.stack([math.sin(a) * np.cos(ang), -math.sin(a) * np.sin(ang), np.full_like(t, math.cos(a))], axis=1)
+
+
+def harmonics(t, P, amps, phases=None):
+    phases = phases or [0.3 * j for j in range(len(amps))]
+    return 1.0 + sum(a * np.cos(2 * np.pi * (j + 1) * t / P + p) for j, (a, p) in enumerate(zip(amps, phases)))
+
+
+T4H = np.arange(0.0, 4 * 3600.0, 5.0)
+
+
+def test_double_peaked_ellipsoid_rotation_is_twice_the_dominant_line():
+    """The ellipsoid's light curve repeats every P/2: dominant line P/2, rotation P by the rule
+    (noise-free: 1e-6 relative; the fit's own error is ~1e-9)."""
+    r = analyze_periods(T4H, ellipsoid(spin(1500.0, T4H)))
+    assert (r.classification, r.period_kind, r.harmonic, r.double_peaked_rule) == ("uniform", "rotation", 2, True)
+    np.testing.assert_allclose([r.period, r.dominant_period], [1500.0, 750.0], rtol=1e-6)
+    assert r.status == "ok" and r.frame == "synodic"
+
+
+def test_halves_that_differ_give_the_period_from_the_chi2_check_not_the_rule():
+    """Lines at 1/P (weak) and 2/P (strong): the BIC picks the fundamental 1/P itself (k = 2)."""
+    y = harmonics(T4H, 1300.0, [0.05, 0.3, 0.04])
+    r = analyze_periods(T4H, y)
+    assert not r.double_peaked_rule and r.harmonic == 2
+    np.testing.assert_allclose(r.period, 1300.0, rtol=1e-6)
+    ks = {k: bic for k, _, bic in r.subharmonic_chi2}
+    assert ks[2] < ks[1] and ks[2] < ks[4]  # P/2 misses the odd lines, 2P only adds parameters
+
+
+def test_single_peaked_light_curve_states_the_rule():
+    """One maximum per cycle: the fundamental is the data's, the factor 2 is the rule's (flagged)."""
+    y = harmonics(T4H, 900.0, [0.3])
+    r = analyze_periods(T4H, y)
+    assert r.double_peaked_rule and r.harmonic == 2
+    np.testing.assert_allclose([r.fundamental_period, r.period], [900.0, 1800.0], rtol=1e-6)
+
+
+def test_sharp_glints_stay_uniform():
+    """A clipped (glint-like) curve has many harmonics of one period: still uniform, not tumbling."""
+    P = 1100.0
+    y = np.clip(np.cos(2 * np.pi * T4H / P), 0, None) ** 6 + 0.1
+    r = analyze_periods(T4H, y)
+    assert r.classification == "uniform" and math.isnan(r.delta_bic)
+    np.testing.assert_allclose(r.fundamental_period, P, rtol=1e-6)
+
+
+@pytest.mark.parametrize("noise", [0.01, 0.02])
+def test_noise_and_nightly_gaps_period_within_its_error(noise):
+    """1–2 % noise, two 6-h nights: |P − P_true| <= 4 σ_P (σ_P from the χ² curvature; 4σ: a 6e-5
+    two-sided chance of a false failure), and σ_P is small (< 1e-3 P)."""
+    t = np.concatenate([np.arange(0, 6 * 3600.0, 10.0) + 86400.0 * k for k in range(2)])
+    y = harmonics(t, 1300.0, [0.05, 0.3, 0.04])
+    rng = np.random.default_rng(7)
+    s = np.full_like(y, noise)
+    r = analyze_periods(t, y + s * rng.normal(size=y.size), s)
+    assert r.classification == "uniform" and not r.double_peaked_rule
+    assert abs(r.period - 1300.0) <= 4 * r.period_err < 1e-3 * 1300.0 * 4
+
+
+def test_period_error_matches_the_scatter_over_noise_realisations():
+    """σ_P from the χ² curvature agrees with the spread of P over 12 noise realisations (within a
+    factor 2: the sample standard deviation of 12 values has ~20 % relative error)."""
+    t = np.arange(0.0, 3 * 3600.0, 10.0)
+    y0 = harmonics(t, 700.0, [0.1, 0.3])
+    s = np.full_like(y0, 0.02)
+    res = [analyze_periods(t, y0 + s * np.random.default_rng(i).normal(size=t.size), s) for i in range(12)]
+    spread = np.std([r.period for r in res], ddof=1)
+    sigma = np.mean([r.period_err for r in res])
+    assert 0.5 < spread / sigma < 2.0, (spread, sigma)
+
+
+def tumbler(direction, P_psi=1500.0):
+    w = np.asarray(direction, float)
+    m = TorqueFreeMotion.from_state(w, I_B)
+    return TorqueFreeMotion.from_state(w * m.P_psi / P_psi, I_B)
+
+
+def tumbler_curve(m, t):
+    q = m.attitude(t, np.array([1.0, 0.0, 0.0, 0.0]))
+    return ellipsoid(np.einsum("nij,j->ni", quat_to_dcm(q), U_N))
+
+
+@pytest.mark.parametrize("direction, regime", [([0.5, 0.3, 1.0], "SAM"), ([1.0, 0.5, 0.3], "LAM")])
+def test_tumbler_lines_are_combinations_of_the_true_frequencies(direction, regime):
+    """Noise-free SAM and LAM: tumbling (ΔBIC > 10); every line is n_φ/P_φ + n_ψ/P_ψ with |n| <= 8,
+    and 1/P1, 1/P2 are such combinations to 4σ + 0.01/span (the order-3 model's truncation bias)."""
+    m = tumbler(direction)
+    assert m.regime == regime
+    r = analyze_periods(T4H, tumbler_curve(m, T4H))
+    assert r.classification == "tumbling" and r.delta_bic > TUMBLING_DELTA_BIC and r.period_kind == "P1"
+    rel = r.relation(m.P_phi, m.P_psi)
+    assert rel["all_explained"], rel
+    for P, e, key in zip(r.periods, r.periods_err, ("f1", "f2")):
+        n = rel[key]
+        f_true = abs(n[0] / m.P_phi + n[1] / m.P_psi)
+        assert abs(1 / P - f_true) <= 4 * e / P ** 2 + 0.01 / r.span
+
+
+def test_two_independent_frequencies_give_the_basis_and_the_labels():
+    """Lines 2f1, f2, 2f1 + f2, 2(f1 − f2) of two incommensurate frequencies: P1 = 1/(2f1), P2 = 1/f2."""
+    f1, f2 = 1 / 900.0, 1 / 1530.0
+    t = np.arange(0.0, 4 * 3600.0, 4.0)
+    y = (1 + 0.3 * np.cos(2 * np.pi * 2 * f1 * t) + 0.2 * np.cos(2 * np.pi * (2 * f1 + f2) * t + 0.3)
+         + 0.1 * np.cos(2 * np.pi * f2 * t) + 0.05 * np.cos(2 * np.pi * 2 * (f1 - f2) * t))
+    r = analyze_periods(t, y)
+    assert r.classification == "tumbling"
+    np.testing.assert_allclose(r.periods, [450.0, 1530.0], rtol=1e-6)
+    assert sorted(ln.label() for ln in r.lines) == sorted(["f1", "f2", "f1 + f2", "f1 - 2f2"])
+
+
+def test_uniform_with_noise_is_not_tumbling():
+    t = np.arange(0.0, 4 * 3600.0, 10.0)
+    y = harmonics(t, 1100.0, [0.05, 0.3, 0.05])
+    s = np.full_like(y, 0.02)
+    r = analyze_periods(t, y + s * np.random.default_rng(3).normal(size=t.size), s)
+    assert r.classification == "uniform"
+
+
+def test_short_span_is_flagged():
+    """A 900-s rotation seen for 1500 s (1.7 cycles) is below the two cycles a period needs."""
+    t = np.arange(0.0, 1500.0, 5.0)
+    r = analyze_periods(t, harmonics(t, 900.0, [0.05, 0.3]))
+    assert r.status == "short_span" and "observe at least" in r.message
+
+
+def test_noise_only_is_no_signal():
+    t = np.arange(0.0, 3600.0, 5.0)
+    r = analyze_periods(t, 1 + 0.01 * np.random.default_rng(0).normal(size=t.size), 0.01)
+    assert r.status == "no_signal" and r.classification == "undetermined" and math.isnan(r.period)
+
+
+def test_sidereal_conversion():
+    """f_sid = f_syn + ω_PAB/2π: a bisector turning with the body at 1e-5 rad/s shortens P."""
+    r = analyze_periods(T4H, ellipsoid(spin(1500.0, T4H)))
+    s = r.to_sidereal(1e-5)
+    np.testing.assert_allclose(1 / s.period, 1 / r.period + 1e-5 / (2 * math.pi), rtol=1e-12)
+    assert s.frame == "sidereal" and "sidereal rotation period" in s.summary()
+
+
+def test_bad_input_names_the_parameter():
+    with pytest.raises(ParameterError, match="flux"):
+        analyze_periods(np.arange(30.0), np.ones(29))
+    with pytest.raises(ParameterError, match="sigma"):
+        analyze_periods(np.arange(30.0), np.ones(30), -1.0)
+    with pytest.raises(ParameterError, match="backend"):
+        analyze_periods(np.arange(30.0), np.ones(30), backend="fft")
+    with pytest.raises(ParameterError, match="at least 20"):
+        analyze_periods(np.arange(10.0), np.ones(10))
+
+
+@settings(max_examples=8)
+@given(shift=st.floats(-1e7, 1e7), scale=st.floats(1e-3, 1e3))
+def test_period_invariant_under_time_shift_and_flux_scaling(shift, scale):
+    """The periods depend neither on the time origin nor on the flux unit (to 1e-7 relative:
+    rounding of t + shift at |shift| <= 1e7 s is ~1e-9 s per sample)."""
+    t = np.arange(0.0, 3 * 3600.0, 8.0)
+    y = harmonics(t, 700.0, [0.1, 0.3, 0.05])
+    base = analyze_periods(t, y)
+    moved = analyze_periods(t + shift, y * scale)
+    np.testing.assert_allclose(moved.period, base.period, rtol=1e-7)
+    assert moved.harmonic == base.harmonic and moved.classification == base.classification
