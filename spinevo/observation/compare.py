@@ -37,9 +37,11 @@ single-harmonic line), ``P1`` (period1, period2 are a two-period Fourier solutio
 compared with the small-integer combination |n1 f1 + n2 f2|, |n| <= 2, of the simulated solution
 nearest to it, since a two-period solution is defined up to such a change of basis, Pravec et
 al. 2005), ``P_phi`` / ``P_psi`` (period1 is the precession / rotation period, period2 the other
-one; the simulated value is the combination of the simulated P1, P2 nearest to the dynamics'
-P_φ / P_ψ of the run at that epoch: the light curve gives the lattice of lines, the dynamics
-picks its member, as an observer's physical model does).
+one; the simulated value is the combination |n1 f1 + n2 f2| / d (|n| <= 2, d = 1 or 2) of the
+simulated solution nearest to the dynamics' 1/P_φ, 1/P_ψ of the run at that epoch: the light curve
+gives the lattice of lines, the dynamics picks its member, as an observer's physical model does;
+d = 2 because a body that looks the same after a half turn shows only even multiples of a
+frequency, the tumbler's form of the double-peaked rule).
 
 Epochs: a single instant is compared there; an interval (or a date naming a day, month or year)
 is compared at its midpoint, except the interval states ``uniform_to_tumbling_transition``,
@@ -330,14 +332,16 @@ def _dynamics_at(ds, t):
     return reg, P_phi, P_psi
 
 
-def _nearest_combination(f_target, f1, f2, n_max=2):
-    """|n1 f1 + n2 f2| (|n| <= n_max, not both 0) nearest to f_target."""
+def _nearest_combination(f_target, f1, f2, n_max=2, halves=False):
+    """|n1 f1 + n2 f2| / d (|n| <= n_max, not both 0; d = 1, or 1 and 2 with ``halves``) nearest to
+    f_target, as (f, n1 / d, n2 / d)."""
     best = None
-    for n1 in range(-n_max, n_max + 1):
-        for n2 in range(-n_max, n_max + 1):
-            f = abs(n1 * f1 + n2 * f2)
-            if f > 0 and (best is None or abs(f - f_target) < abs(best[0] - f_target)):
-                best = (f, n1, n2)
+    for d in ((1, 2) if halves else (1,)):
+        for n1 in range(-n_max, n_max + 1):
+            for n2 in range(-n_max, n_max + 1):
+                f = abs(n1 * f1 + n2 * f2) / d
+                if f > 0 and (best is None or abs(f - f_target) < abs(best[0] - f_target)):
+                    best = (f, n1 / d, n2 / d)
     return best
 
 
@@ -363,7 +367,7 @@ def _sim_periods(obs: ObservationRow, a, P_phi_dyn, P_psi_dyn):
         if not math.isfinite(ft):
             out += [nan, nan]
             continue
-        f, n1, n2 = _nearest_combination(ft, f1, f2)
+        f, n1, n2 = _nearest_combination(ft, f1, f2, halves=kind != "P1")
         ef = math.hypot(n1 * E1 * f1 ** 2, n2 * E2 * f2 ** 2)  # σ_f of each basis frequency is σ_P f²
         out += [1 / f, ef / f ** 2]
     return tuple(out)
@@ -418,11 +422,6 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
     list of CompareRow
         One per compared epoch (interval states: several) and one per carried row.
     """
-    from astropy import units as u
-    from astropy.coordinates import EarthLocation
-
-    from spinevo.observation.periods import analyze_periods
-
     rows = observations if isinstance(observations, list) else read_observations(observations)
     src = "" if isinstance(observations, list) else str(observations)
     ds, t0, t_min, t_max = _run_epoch(result)
@@ -436,6 +435,11 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
                         f"observation table {src}, row {obs.row}, column 'epoch': {obs.epoch_text!r} "
                         f"({e.isoformat()}) is outside the run ({start.isoformat()} to {end.isoformat()}): "
                         "run a longer scenario, or mark the row with a carried state")
+    from astropy import units as u
+    from astropy.coordinates import EarthLocation
+
+    from spinevo.observation.periods import analyze_periods
+
     out = []
     for obs in rows:
         if not obs.compared:

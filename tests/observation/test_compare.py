@@ -1,0 +1,192 @@
+"""Observation tables and `spinevo compare` (spinevo.observation.compare).
+
+The round trips use synthetic simulate functions with a known truth in place of the photometry:
+a uniform rotator whose period drifts with the epoch, and the ellipsoid along the run's own
+torque-free motion (whose P_φ, P_ψ the result holds).
+"""
+
+import csv
+import math
+from datetime import datetime, timezone
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from spinevo.cli import main
+from spinevo.errors import SpinevoError
+from spinevo.observation import compare as cmp
+from spinevo.result import Result, derived_dataset
+from spinevo.rigid.torquefree import TorqueFreeMotion
+from spinevo.rotations import quat_to_dcm
+
+EPOCH = "2010-01-01T00:00:00"
+AXES = np.array([3.0, 2.0, 1.0])
+I_B = np.array([AXES[1] ** 2 + AXES[2] ** 2, AXES[0] ** 2 + AXES[2] ** 2, AXES[0] ** 2 + AXES[1] ** 2]) / 5
+
+
+def _result(omega_B, days=400.0):
+    t = np.linspace(0.0, days * 86400.0, 9)
+    w = np.tile(np.asarray(omega_B, float), (t.size, 1))
+    q = np.tile([1.0, 0.0, 0.0, 0.0], (t.size, 1))
+    H = np.tile(I_B * np.asarray(omega_B), (t.size, 1))
+    ds = derived_dataset(t, w, q, np.zeros(t.size), np.zeros(t.size), H, I_B)
+    return Result(ds, "ok", "", {"epoch_utc": EPOCH})
+
+
+def _seconds(epoch_utc):
+    d = datetime.fromisoformat(epoch_utc).replace(tzinfo=timezone.utc)
+    return (d - datetime.fromisoformat(EPOCH).replace(tzinfo=timezone.utc)).total_seconds()
+
+
+def uniform_period(epoch_utc):
+    """Truth of the uniform simulate: 1500 s plus 0.1 s per day since the run's epoch."""
+    return 1500.0 + 0.1 * _seconds(epoch_utc) / 86400.0
+
+
+def simulate_uniform(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s=0.0, noise=None, seed=0):
+    t = np.arange(0.0, duration_s, cadence_s)
+    ang = 2 * np.pi * t / uniform_period(epoch_utc)
+    u = np.stack([0.87 * np.cos(ang), -0.87 * np.sin(ang), np.full_like(t, 0.5)], axis=1)
+    u[:, 1] += 0.3  # an off-centre observer direction breaks the P/2 symmetry (halves differ)
+    u /= np.linalg.norm(u, axis=1)[:, None]
+    flux = np.sqrt(np.sum((u / AXES) ** 2, axis=1)) + 0.3 * np.clip(u[:, 1], 0, None) ** 2
+    sigma = np.full_like(flux, 0.005)
+    flux = flux + sigma * np.random.default_rng(seed).normal(size=t.size)
+    return xr.Dataset({"flux": ("time", flux), "sigma": ("time", sigma), "visible": ("time", np.ones(t.size, bool))},
+                      coords={"time": t})
+
+
+def simulate_tumbler(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s=0.0, noise=None, seed=0):
+    """The ellipsoid along the run's torque-free motion at the epoch (noise-free)."""
+    ds = result.dataset
+    i = int(np.argmin(np.abs(ds.time.values - _seconds(epoch_utc))))
+    m = TorqueFreeMotion.from_state(ds.omega_BN_B.values[i], I_B)
+    t = np.arange(0.0, duration_s, cadence_s)
+    u_N = np.array([0.3, 0.5, 0.81]) / np.linalg.norm([0.3, 0.5, 0.81])
+    u = np.einsum("nij,j->ni", quat_to_dcm(m.attitude(t, np.array([1.0, 0, 0, 0]))), u_N)
+    flux = np.sqrt(np.sum((u / AXES) ** 2, axis=1))
+    return xr.Dataset({"flux": ("time", flux), "sigma": ("time", np.zeros(t.size))}, coords={"time": t})
+
+
+def _table(tmp_path, text, name="obs.csv"):
+    p = tmp_path / name
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+# ----------------------------------------------------------------------------- reading
+def test_the_shipped_goes8_timeline_parses_as_it_is():
+    rows = cmp.read_observations(cmp.GOES8_TIMELINE)
+    assert len(rows) == 9
+    by_state = {r.state: r for r in rows}
+    assert [r.state for r in rows if r.compared] == ["uniform", "uniform_to_tumbling_transition",
+                                                     "alternating_tumbling_and_uniform"]
+    assert by_state["launch_three_axis_controlled"].start == datetime(1994, 4, 13, 6, 4, tzinfo=timezone.utc)
+    year = by_state["uniform"]
+    assert (year.start, year.end) == (datetime(2013, 1, 1, tzinfo=timezone.utc), datetime(2014, 1, 1, tzinfo=timezone.utc))
+    assert year.epochs() == [datetime(2013, 7, 2, 12, tzinfo=timezone.utc)]  # the midpoint of 2013
+    alt = by_state["alternating_tumbling_and_uniform"]
+    assert alt.end == datetime(2019, 1, 1, tzinfo=timezone.utc) and len(alt.epochs()) == cmp.INTERVAL_SAMPLES
+    assert all(r.site == cmp.DEFAULT_SITE and math.isnan(r.period1) for r in rows)
+
+
+def test_the_example_table_parses():
+    rows = cmp.read_observations(cmp.EXAMPLE_OBSERVATIONS)
+    assert len(rows) == 6
+    sam = next(r for r in rows if r.state == "SAM")
+    assert (sam.period1, sam.period2, sam.period_kind, sam.location) == (2400.0, 5100.0, "P_phi", (35.2, -111.6, 2200.0))
+    assert next(r for r in rows if r.state == "tumbling").period_kind == ""
+
+
+@pytest.mark.parametrize("text, row, column", [
+    ("epoch,site\n2010-01-01,lowell_anderson_mesa\n", "header", "state"),
+    ("epoch,state,site\n2010-01-01,uniform,lowell_anderson_mesa\n2010-01-02,uniform,mars_base\n", "row 2", "site"),
+    ("epoch,state\n2010-13,uniform\n", "row 1", "epoch"),
+    ("epoch,state\nyesterday,uniform\n", "row 1", "epoch"),
+    ("epoch,state\n2010-02/2010-01,uniform\n", "row 1", "epoch"),
+    ("epoch,state\n2010-01-01,spinning\n", "row 1", "state"),
+    ("epoch,state,period1_s\n2010-01-01,uniform,1500\n", "row 1", "period_kind"),
+    ("epoch,state,period1_s,period_kind\n2010-01-01,uniform,-3,synodic_rotation\n", "row 1", "period1_s"),
+    ("epoch,state,colour\n2010-01-01,uniform,red\n", "header", "colour"),
+])
+def test_bad_tables_name_the_file_row_and_column(tmp_path, text, row, column):
+    p = _table(tmp_path, text)
+    with pytest.raises(SpinevoError) as err:
+        cmp.read_observations(p)
+    msg = str(err.value)
+    assert str(p) in msg and row in msg and column in msg
+
+
+def test_an_epoch_outside_the_run_names_row_and_column(tmp_path):
+    p = _table(tmp_path, "epoch,state\n2009-12-31T12:00Z,safe_hold\n2010-02-01,uniform\n2012-01-01,uniform\n")
+    with pytest.raises(SpinevoError, match=r"row 3, column 'epoch'.*outside the run"):
+        cmp.compare(_result([0.0, 0.0, 2 * np.pi / 1500]), p, simulate=simulate_uniform)
+
+
+# ----------------------------------------------------------------------------- round trips
+def test_round_trip_uniform_residuals_are_consistent_with_zero(tmp_path):
+    """Observed = the simulate function's truth (rotation and dominant line): residuals within 4σ
+    (4σ: a false failure below 1e-4 per residual), regime agreement everywhere."""
+    epochs = ["2010-02-01T00:00Z", "2010-11-15T12:00Z"]
+    lines = ["epoch,state,period1_s,period1_err_s,period_kind,duration_s,cadence_s"]
+    for e in epochs:
+        P = uniform_period(e.replace("Z", ":00"))
+        lines.append(f"{e},uniform,{P:.6f},0.05,synodic_rotation,10800,15")
+        lines.append(f"{e},uniform,{P / 2:.6f},0.05,lightcurve_dominant,10800,15")
+    rows = cmp.compare(_result([0.0, 0.0, 2 * np.pi / 1500]), _table(tmp_path, "\n".join(lines) + "\n"),
+                       simulate=simulate_uniform)
+    assert len(rows) == 4 and all(r.compared and r.agreement == "yes" and r.status == "ok" for r in rows)
+    z = np.array([r.residual1_sigma for r in rows])
+    assert np.all(np.abs(z) < 4), z
+
+
+def test_round_trip_tumbler_P_phi_P_psi_and_P1_P2(tmp_path):
+    """The run tumbles (SAM); the observer reports the dynamics' (P_φ, P_ψ) and the simulated light
+    curve's own (P1, P2): residuals within 4σ (observed σ = 1e-3 of the period), SAM agreement."""
+    w = np.array([0.5, 0.3, 1.0])
+    w = w * TorqueFreeMotion.from_state(w, I_B).P_psi / 1500.0
+    res = _result(w)
+    P_phi, P_psi = float(res.dataset.period_precession[0]), float(res.dataset.period_omega[0])
+    lc = simulate_tumbler(res, "2010-03-01T00:00:00", site=None, duration_s=4 * 3600.0, cadence_s=5.0)
+    from spinevo.observation.periods import analyze_periods
+
+    a = analyze_periods(lc.time.values, lc.flux.values)
+    P1, P2 = a.periods
+    text = ("epoch,state,period1_s,period1_err_s,period2_s,period2_err_s,period_kind,duration_s,cadence_s\n"
+            f"2010-03-01T00:00:00Z,SAM,{P_phi:.6f},{1e-3 * P_phi:.6f},{P_psi:.6f},{1e-3 * P_psi:.6f},P_phi,14400,5\n"
+            f"2010-03-01T00:00:00Z,tumbling,{P1:.6f},{1e-3 * P1:.6f},{P2:.6f},{1e-3 * P2:.6f},P1,14400,5\n")
+    rows = cmp.compare(res, _table(tmp_path, text), simulate=simulate_tumbler)
+    for r in rows:
+        assert r.agreement == "yes" and r.sim_state == "tumbling", r
+        assert abs(r.residual1_sigma) < 4 and abs(r.residual2_sigma) < 4, (r.residual1_sigma, r.residual2_sigma)
+    assert rows[0].sim_regime == "SAM"
+
+
+def test_regime_disagreement_is_reported(tmp_path):
+    p = _table(tmp_path, "epoch,state,duration_s,cadence_s\n2010-03-01T00:00Z,tumbling,14400,10\n")
+    (row,) = cmp.compare(_result([0.0, 0.0, 2 * np.pi / 1500]), p, simulate=simulate_uniform)
+    assert row.sim_state == "uniform" and row.agreement == "no" and math.isnan(row.residual1_sigma)
+
+
+def test_cli_writes_table_and_figure(tmp_path, monkeypatch, capsys):
+    res = tmp_path / "run" / "result.nc"
+    _result([0.0, 0.0, 2 * np.pi / 1500]).save(res)
+    obs = _table(tmp_path, "epoch,state,period1_s,period1_err_s,period_kind,duration_s,cadence_s\n"
+                           "2010-02-01,uniform,1503.1,0.1,synodic_rotation,10800,20\n"
+                           "2003-10,safe_hold,,,,,\n")
+    monkeypatch.setattr(cmp, "_default_simulate", lambda: simulate_uniform)
+    assert main(["compare", str(res), str(obs), "-o", str(tmp_path / "cmp")]) == 0
+    assert "compared 1 epochs (1 with regime agreement), carried 1 rows" in capsys.readouterr().out
+    with open(tmp_path / "cmp" / "compare.csv", newline="") as fh:
+        table = list(csv.DictReader(fh))
+    assert [r["compared"] for r in table] == ["yes", "no (not a spin state)"]
+    assert table[0]["regime_agreement"] == "yes" and table[0]["residual1_sigma"] != ""
+    assert (tmp_path / "cmp" / "compare.png").stat().st_size > 10_000
+
+
+def test_cli_bad_table_is_one_line_error(tmp_path, capsys):
+    obs = _table(tmp_path, "epoch\n2010-01-01\n")
+    assert main(["compare", str(tmp_path / "missing.nc"), str(obs)]) == 2
+    err = capsys.readouterr().err
+    assert "missing required column(s) state" in err and "Traceback" not in err
