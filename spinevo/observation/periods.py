@@ -64,8 +64,9 @@ from spinevo.errors import ParameterError, check
 
 __all__ = ["analyze_periods", "PeriodAnalysis", "Line", "BACKENDS", "TUMBLING_DELTA_BIC"]
 
-#: Periodogram back ends for the single-term searches (the multi-term fits always use astropy).
-BACKENDS = ("astropy", "nifty-ls")
+#: Periodogram back ends for the single-term searches (the multi-term fits always use astropy):
+#: "auto" is nifty-ls when that optional package is installed, astropy otherwise.
+BACKENDS = ("auto", "astropy", "nifty-ls")
 #: ΔBIC above which the two-period model wins: "very strong" on the Kass & Raftery (1995) scale.
 TUMBLING_DELTA_BIC = 10.0
 _N_MAX = 4          # largest |n1|, |n2| of a line's combination n1 f1 + n2 f2
@@ -275,7 +276,7 @@ class PeriodAnalysis:
 # ----------------------------------------------------------------------------- the analysis
 def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: float | None = None,
                     nterms: int = 3, oversample: int = 5, max_lines: int = 10,
-                    backend: str = "astropy") -> PeriodAnalysis:
+                    backend: str = "auto") -> PeriodAnalysis:
     """Periods of a light curve: uniform-rotator and tumbler analysis, and the classification.
 
     Parameters
@@ -296,8 +297,10 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
         Frequency-grid points per resolution element 1/span (>= 3).
     max_lines : int
         Most lines extracted by prewhitening (>= 2).
-    backend : {"astropy", "nifty-ls"}
-        Single-term periodogram back end; ``"nifty-ls"`` needs the optional ``nifty-ls`` package.
+    backend : {"auto", "astropy", "nifty-ls"}
+        Single-term periodogram back end; ``"nifty-ls"`` needs the optional ``nifty-ls`` package
+        (a NUFFT periodogram, ~10x faster than astropy's for 1e4 samples, same power); ``"auto"``
+        takes it when installed. Results agree between back ends to the frequency grid's rounding.
 
     Returns
     -------
@@ -308,7 +311,14 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
     check(isinstance(oversample, int) and oversample >= 3, "oversample", oversample, "an integer >= 3")
     check(isinstance(max_lines, int) and max_lines >= 2, "max_lines", max_lines, "an integer >= 2")
     check(backend in BACKENDS, "backend", backend, f"one of {', '.join(BACKENDS)}")
-    if backend == "nifty-ls":
+    if backend == "auto":
+        try:
+            import nifty_ls  # noqa: F401
+
+            backend = "nifty-ls"
+        except ImportError:
+            backend = "astropy"
+    elif backend == "nifty-ls":
         try:
             import nifty_ls  # noqa: F401
         except ImportError:

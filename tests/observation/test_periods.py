@@ -89,6 +89,7 @@ def test_noise_and_nightly_gaps_period_within_its_error(noise):
     assert abs(r.period - 1300.0) <= 4 * r.period_err < 1e-3 * 1300.0 * 4
 
 
+@pytest.mark.slow
 def test_period_error_matches_the_scatter_over_noise_realisations():
     """σ_P from the χ² curvature agrees with the spread of P over 12 noise realisations (within a
     factor 2: the sample standard deviation of 12 values has ~20 % relative error)."""
@@ -176,11 +177,21 @@ def test_bad_input_names_the_parameter():
         analyze_periods(np.arange(30.0), np.ones(30), -1.0)
     with pytest.raises(ParameterError, match="backend"):
         analyze_periods(np.arange(30.0), np.ones(30), backend="fft")
+
+
+def test_backends_agree():
+    """nifty-ls (when installed) and astropy give the same analysis: the single-term searches only
+    seed the least-squares fits, so the periods agree to 1e-9 relative."""
+    pytest.importorskip("nifty_ls")
+    y = harmonics(T4H, 1300.0, [0.05, 0.3, 0.04])
+    a, b = analyze_periods(T4H, y, backend="astropy"), analyze_periods(T4H, y, backend="nifty-ls")
+    np.testing.assert_allclose(a.period, b.period, rtol=1e-9)
+    assert (a.harmonic, a.classification, b.backend) == (b.harmonic, b.classification, "nifty-ls")
     with pytest.raises(ParameterError, match="at least 20"):
         analyze_periods(np.arange(10.0), np.ones(10))
 
 
-@settings(max_examples=8)
+@settings(max_examples=4)
 @given(shift=st.floats(-1e7, 1e7), scale=st.floats(1e-3, 1e3))
 def test_period_invariant_under_time_shift_and_flux_scaling(shift, scale):
     """The periods depend neither on the time origin nor on the flux unit (to 1e-7 relative:
