@@ -1,2 +1,4 @@
-"""The observer's side: synthetic light curves, their periods, and comparison with observations
-(to be filled by the light-curve work; nothing here yet)."""
+"""The observer's side: synthetic light curves, their periods, and comparison with observations.
+
+``periods``: period analysis of any light curve (public API); ``compare``: ``spinevo compare``.
+"""
