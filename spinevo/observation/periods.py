@@ -4,40 +4,46 @@
 photometry, a test signal — and returns a frozen :class:`PeriodAnalysis` that always says which
 period it reports. It does what light-curve observers do:
 
-* **Uniform rotator.** A single-term Lomb–Scargle periodogram finds the strongest line f_dom; a
-  multi-harmonic Fourier model (astropy ``LombScargle`` with ``nterms >= 2``) is fitted at the
-  sub-harmonics f_dom/k, k = 1..4, all with the same highest frequency ``m f_dom`` (so the models
-  are nested), and the one with the lowest Bayesian information criterion (BIC) is the
-  fundamental period of the light curve (the harmonic-ambiguity check: a significant χ² drop at
-  2P, 3P ... means the halves of the light curve differ). Then the **double-peaked rule**: a
-  rotating elongated or flat body shows two maxima per rotation, so if the fitted light curve
-  shows one maximum per fundamental period, the rotation period is taken as twice it (and the
-  result says that the rule, not the data, chose the factor 2); two or more maxima per period
-  leave it as is. ``harmonic`` states which harmonic of the rotation the dominant line is.
-* **Tumbler.** Lines are extracted by prewhitening (the strongest single-term line is fitted
-  jointly with the previous ones and removed, until the next is not significant or is ~1e-3
-  of the first); the two fundamental frequencies f1 >= f2 are the pair, built from the lines,
-  their halves and their differences, that explains the detected lines as n1 f1 + n2 f2 with
-  |n1|, |n2| <= 4 (weighted by line power, the simplest integers winning ties), refined by a
-  weighted least-squares fit of the explained lines. This is the two-period Fourier analysis of
-  Pravec et al. (2005): a tumbler's light curve is a Fourier series in the two frequencies
-  1/P1, 1/P2, which are small-integer combinations of the precession and rotation frequencies
-  1/P_φ, 1/P_ψ; which combination cannot be read from the light curve alone (their Sect. 2):
-  :meth:`PeriodAnalysis.relation` expresses every line in a given (P_φ, P_ψ).
-* **Classification** (stated criterion): tumbling when the two-period model (2-D Fourier series
-  of order 3 in f1, f2, Pravec et al. 2005 eq. 1) beats the best single-period multi-harmonic
-  model by ΔBIC = BIC_uniform − BIC_tumbling > 10 ("very strong" evidence, Kass & Raftery 1995);
-  uniform otherwise, including when every detected line is a harmonic of the single period (no
-  two-period model exists, ΔBIC reported as NaN). The residual power fraction left by the best
-  single-period fit is reported too.
+* **Uniform rotator.** A single-term Lomb–Scargle periodogram finds the strongest line f_dom
+  (the dominant light-curve period). Harmonic series with fundamental f_dom/k, k = 1, 2, 4 (the
+  periods P/2, P, 2P of the double-peaked reading), each with ``k m`` harmonics so that all reach
+  the same highest frequency ``m f_dom`` (nested models), are started from astropy's multi-term
+  ``LombScargle`` (``nterms = k m >= 2``) and refined by least squares; the lowest Bayesian
+  information criterion (BIC) picks the fundamental period (the harmonic-ambiguity check: a
+  significant χ² drop at twice the period means the halves of the light curve differ). Then the
+  **double-peaked rule**: a rotating elongated or flat body shows two maxima per rotation, so if
+  the fitted light curve shows one maximum per fundamental period, the rotation period is taken
+  as twice it (``double_peaked_rule`` says that the rule, not the data, chose the factor 2); two
+  or more maxima leave it as is. ``harmonic`` states which harmonic of the rotation the dominant
+  line is. Significant residual lines at higher harmonics of the same period (sharp glints) extend
+  the series, up to 40 harmonics.
+* **Tumbler.** When a significant residual line is not a harmonic, lines are extracted by
+  prewhitening: the strongest single-term line of the residual (or one of its spectral-window
+  aliases, e.g. ±1/day for nightly windows, whichever fits better) is fitted jointly with the
+  previous ones and removed, until the next is not significant or below 1e-3 of the first; all
+  line frequencies are then refined together. The two fundamental frequencies f1 >= f2 are the
+  pair, built from the lines, their halves and their differences, that explains the most line
+  power as n1 f1 + n2 f2 with |n1|, |n2| <= 4 (the simplest integers winning ties), refined by a
+  least-squares fit of the two-period Fourier series of order 3 in (f1, f2) to the light curve.
+  This is the two-period analysis of Pravec et al. (2005): a tumbler's light curve is a Fourier
+  series in two frequencies 1/P1, 1/P2, which are small-integer combinations of the precession
+  and rotation frequencies 1/P_φ, 1/P_ψ; which combination, the light curve alone does not say
+  (observers decide it with a physical model): :meth:`PeriodAnalysis.relation` expresses every
+  line and 1/P1, 1/P2 in a given (P_φ, P_ψ).
+* **Classification** (stated criterion): tumbling when the two-period model beats the best
+  single-period harmonic series by ΔBIC = BIC_uniform − BIC_tumbling > 10 ("very strong"
+  evidence, Kass & Raftery 1995); uniform otherwise, including when every detected line is a
+  harmonic of the single period (no two-period model exists, ΔBIC reported as NaN). The residual
+  power fraction left by the best single-period fit is reported too.
 
-Uncertainties: a period's 1-σ error comes from the curvature of the profile χ²(f) of its model
-at the best frequency (Δχ² = 1, the Cramér–Rao bound of least squares), with χ² scaled by the
-reduced χ² of the fit when it exceeds 1 (or always, when no ``sigma`` is given: then the
-residual scatter is the noise estimate). For the tumbler's f1, f2 it is the covariance of the
-weighted fit of the line frequencies. Periods are **apparent** (synodic: what the light curve
-repeats with); :meth:`PeriodAnalysis.to_sidereal` applies the phase-angle-bisector correction
-(Harris et al. 1984; Pravec et al. 2005 Sect. 2) for a uniform rotator.
+Uncertainties: every period's 1-σ error comes from the covariance (JᵀJ)⁻¹ of the least-squares
+fit of its model (the harmonic series for a rotation period, the joint line fit for the dominant
+line, the two-period series for P1, P2), i.e. the curvature of χ² at its minimum (Δχ² = 1, the
+Cramér–Rao bound), scaled by the reduced χ² when it exceeds 1 (or always, when no ``sigma`` is
+given: then the residual scatter is the noise estimate). A systematic misfit (a truncated
+series) is not white noise: its bias can exceed σ for noise-free curves. Periods are **apparent**
+(synodic: what the light curve repeats with); :meth:`PeriodAnalysis.to_sidereal` applies the
+phase-angle-bisector correction (Harris et al. 1984) for a uniform rotator.
 
 Validity: a reported period needs at least two cycles in the light curve's span; below that
 the status is ``"short_span"`` with a message naming the span and the period. No significant
@@ -70,7 +76,7 @@ BACKENDS = ("auto", "astropy", "nifty-ls")
 #: ΔBIC above which the two-period model wins: "very strong" on the Kass & Raftery (1995) scale.
 TUMBLING_DELTA_BIC = 10.0
 _N_MAX = 4          # largest |n1|, |n2| of a line's combination n1 f1 + n2 f2
-_TUMBLER_ORDER = 3  # order of the 2-D Fourier series (Pravec et al. 2005 eq. 1 use 2..4)
+_TUMBLER_ORDER = 3  # order of the two-period Fourier series (terms j f1 + k f2 with |j|, k <= 3)
 _SUBHARMONICS = (1, 2, 4)  # f_dom / k tried in the ambiguity check: periods P_dom, 2 P_dom, 4 P_dom (P/2, P, 2P)
 _FAP = 1e-3         # false-alarm probability below which a line is significant
 _MIN_CYCLES = 2.0   # cycles of a reported period the span must hold
@@ -806,7 +812,7 @@ def _nearly_rational(g1, g2, res):
 
 
 def _two_period_fit(t, y, dy, f1, f2, order, res, known_sigma):
-    """The 2-D Fourier series in (f1, f2) of Pravec et al. (2005, eq. 1), frequencies fitted.
+    """The two-period Fourier series in (f1, f2) (as in Pravec et al. 2005), frequencies fitted.
 
     Returns ((f1, f2), (σ1, σ2), χ², number of parameters)."""
     rows = [(j, 0) for j in range(1, order + 1)]
