@@ -93,8 +93,10 @@ def main(quick: bool = False) -> dict:
             got = (f"rotation {r.period:.2f} ± {r.period_err:.2g} s" if r.period_kind == "rotation"
                    else f"P1, P2 = {r.periods[0]:.2f}, {r.periods[1]:.2f} s")
             print(f"  {name}: analyze_periods ({backend}) {wall:.3f} s wall ({cpu:.3f} s CPU), "
-                  f"{wall / base_w:.1f}x the astropy baseline; {r.classification}, {got}, {len(r.lines)} lines; "
-                  f"target <= 1 s: {'met' if wall <= 1.0 else 'NOT met'} (CPU {'met' if cpu <= 1.0 else 'NOT met'})")
+                  f"{wall / base_w:.1f}x the astropy baseline; {r.classification}, {got}, {len(r.lines)} lines"
+                  + ("" if quick else "; ")
+                  + ("" if quick else f"target <= 1 s: {'met' if wall <= 1.0 else 'NOT met'} "
+                                      f"(CPU {'met' if cpu <= 1.0 else 'NOT met'})"))
             out[(name, backend)] = {"wall_s": wall, "cpu_s": cpu, "ratio": wall / base_w}
         out[(name, "baseline")] = {"wall_s": base_w, "cpu_s": base_c}
     if nifty_ls is None:
