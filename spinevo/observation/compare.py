@@ -88,6 +88,7 @@ SITES = {
 DEFAULT_SITE = "lowell_anderson_mesa"
 #: Epochs sampled inside an interval of an interval state.
 INTERVAL_SAMPLES = 5
+_MIN_VISIBLE = 20  # samples a light curve needs for a period analysis
 _INTERVAL_STATES = ("uniform_to_tumbling_transition", "tumbling_to_uniform_transition",
                     "alternating_tumbling_and_uniform")
 _DATA = Path(__file__).resolve().parent.parent / "data"
@@ -420,7 +421,10 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
     Returns
     -------
     list of CompareRow
-        One per compared epoch (interval states: several) and one per carried row.
+        One per compared epoch (interval states: several) and one per carried row. An epoch whose
+        simulated light curve has fewer than 20 visible samples (object below the horizon, site in
+        daylight, object in Earth's shadow) gets status ``not_visible`` and its row the agreement
+        ``undetermined``: give that row an epoch in the site's night, or another site.
     """
     rows = observations if isinstance(observations, list) else read_observations(observations)
     src = "" if isinstance(observations, list) else str(observations)
@@ -464,19 +468,24 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
             sig = np.asarray(lc["sigma"].values, dtype=float)[keep] if "sigma" in lc else None
             if sig is not None and not np.all(sig > 0):
                 sig = None  # a noise-free light curve: the analysis takes its errors from the residuals
+            if int(keep.sum()) < _MIN_VISIBLE:  # below the horizon, in daylight or in Earth's shadow
+                cells.append((e, None, reg, (math.nan,) * 4, f"not_visible ({int(keep.sum())} samples)"))
+                continue
             a = analyze_periods(np.asarray(lc["time"].values, dtype=float)[keep], flux[keep], sig)
-            sp = _sim_periods(obs, a, P_phi, P_psi)
-            cells.append((e, a, reg, sp))
-        states = [a.classification for _, a, _, _ in cells]
-        regimes = [reg for _, _, reg, _ in cells]
-        agree = "yes" if _agreement(obs.state, states, regimes) else "no"
-        for e, a, reg, sp in cells:
+            cells.append((e, a, reg, _sim_periods(obs, a, P_phi, P_psi), a.status))
+        seen = [c for c in cells if c[1] is not None and c[1].classification != "undetermined"]
+        if len(seen) < len(cells):  # an epoch without a usable light curve: no verdict on the row
+            agree = "undetermined"
+        else:
+            agree = "yes" if _agreement(obs.state, [c[1].classification for c in seen],
+                                        [c[2] for c in seen]) else "no"
+        for e, a, reg, sp, status in cells:
             out.append(CompareRow(
-                obs=obs, epoch=e, compared=True, sim_state=a.classification, sim_regime=reg,
-                sim_period1=sp[0], sim_period1_err=sp[1], sim_period2=sp[2], sim_period2_err=sp[3],
+                obs=obs, epoch=e, compared=True, sim_state=a.classification if a is not None else "",
+                sim_regime=reg, sim_period1=sp[0], sim_period1_err=sp[1], sim_period2=sp[2], sim_period2_err=sp[3],
                 residual1_sigma=_residual(sp[0], sp[1], obs.period1, obs.period1_err),
                 residual2_sigma=_residual(sp[2], sp[3], obs.period2, obs.period2_err),
-                agreement=agree, status=a.status, analysis=a))
+                agreement=agree, status=status, analysis=a))
     return out
 
 

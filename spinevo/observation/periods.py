@@ -469,7 +469,8 @@ def _inputs(t, flux, sigma):
             raise ParameterError(f"sigma is invalid: expected a positive number or {y.size} positive errors") from None
     keep = np.isfinite(t) & np.isfinite(y) & np.isfinite(dy)
     check(bool(np.all(dy[keep] > 0)), "sigma", "values <= 0", "positive flux errors")
-    t, y, dy = t[keep], y[keep], dy[keep]
+    order = np.argsort(t[keep], kind="stable")  # sorted: nifty-ls assumes it, and it costs nothing
+    t, y, dy = t[keep][order], y[keep][order], dy[keep][order]
     check(t.size >= 20, "t", f"{t.size} finite samples", "at least 20 finite samples")
     check(float(np.ptp(t)) > 0, "t", "a zero span", "samples at different times")
     return t, y, dy

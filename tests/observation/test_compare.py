@@ -148,14 +148,14 @@ def test_round_trip_tumbler_P_phi_P_psi_and_P1_P2(tmp_path):
     w = w * TorqueFreeMotion.from_state(w, I_B).P_psi / 1500.0
     res = _result(w)
     P_phi, P_psi = float(res.dataset.period_precession[0]), float(res.dataset.period_omega[0])
-    lc = simulate_tumbler(res, "2010-03-01T00:00:00", site=None, duration_s=4 * 3600.0, cadence_s=5.0)
+    lc = simulate_tumbler(res, "2010-03-01T00:00:00", site=None, duration_s=4 * 3600.0, cadence_s=10.0)
     from spinevo.observation.periods import analyze_periods
 
     a = analyze_periods(lc.time.values, lc.flux.values)
     P1, P2 = a.periods
     text = ("epoch,state,period1_s,period1_err_s,period2_s,period2_err_s,period_kind,duration_s,cadence_s\n"
-            f"2010-03-01T00:00:00Z,SAM,{P_phi:.6f},{1e-3 * P_phi:.6f},{P_psi:.6f},{1e-3 * P_psi:.6f},P_phi,14400,5\n"
-            f"2010-03-01T00:00:00Z,tumbling,{P1:.6f},{1e-3 * P1:.6f},{P2:.6f},{1e-3 * P2:.6f},P1,14400,5\n")
+            f"2010-03-01T00:00:00Z,SAM,{P_phi:.6f},{1e-3 * P_phi:.6f},{P_psi:.6f},{1e-3 * P_psi:.6f},P_phi,14400,10\n"
+            f"2010-03-01T00:00:00Z,tumbling,{P1:.6f},{1e-3 * P1:.6f},{P2:.6f},{1e-3 * P2:.6f},P1,14400,10\n")
     rows = cmp.compare(res, _table(tmp_path, text), simulate=simulate_tumbler)
     for r in rows:
         assert r.agreement == "yes" and r.sim_state == "tumbling", r
@@ -190,3 +190,15 @@ def test_cli_bad_table_is_one_line_error(tmp_path, capsys):
     assert main(["compare", str(tmp_path / "missing.nc"), str(obs)]) == 2
     err = capsys.readouterr().err
     assert "missing required column(s) state" in err and "Traceback" not in err
+
+
+def test_an_invisible_epoch_is_undetermined_not_an_error(tmp_path):
+    """A light curve with no visible sample (below the horizon, daylight) gives status not_visible
+    and the row's agreement 'undetermined'."""
+    def dark(result, epoch_utc, **kw):
+        lc = simulate_uniform(result, epoch_utc, **kw)
+        return lc.assign(visible=("time", np.zeros(lc.time.size, bool)))
+
+    p = _table(tmp_path, "epoch,state,duration_s,cadence_s\n2010-03-01T00:00Z,uniform,3600,10\n")
+    (row,) = cmp.compare(_result([0.0, 0.0, 2 * np.pi / 1500]), p, simulate=dark)
+    assert row.status.startswith("not_visible") and row.agreement == "undetermined" and row.sim_state == ""
