@@ -441,7 +441,8 @@ def build_parser() -> argparse.ArgumentParser:
                                    "Table format: spinevo.observation.compare (README: Period analysis and "
                                    "comparison); the GOES-8 timeline is spinevo/data/goes8/timeline.csv.")
     p.add_argument("result", metavar="RESULT.nc", help="result file written by `spinevo run`")
-    p.add_argument("observations", metavar="OBSERVATIONS.csv", help="observation table")
+    p.add_argument("observations", metavar="OBSERVATIONS.csv", nargs="?", default=None,
+                   help="observation table (default for GOES-8 scenarios: the shipped GOES-8 timeline)")
     p.add_argument("-o", "--out", metavar="DIR", type=_nonempty, action=_Once,
                    help="output folder (default: the folder of RESULT.nc)")
     p.set_defaults(func=_cmd_compare)

@@ -50,7 +50,8 @@ is compared at its midpoint, except the interval states ``uniform_to_tumbling_tr
 compared epoch must lie inside the run; carried rows may lie anywhere.
 
 The shipped GOES-8 timeline (``spinevo/data/goes8/timeline.csv``, columns ``epoch_iso, state,
-period1_s, period2_s, source, note``) is read as it is: no site (the default), no periods.
+period1_s, period2_s, source, note``) is read as it is: no site (the default), no periods. It is
+the default observation set of runs whose scenario is named ``goes8*`` (:func:`default_observations`).
 """
 
 from __future__ import annotations
@@ -66,7 +67,7 @@ import numpy as np
 
 from spinevo.errors import SpinevoError
 
-__all__ = ["ObservationRow", "read_observations", "compare", "CompareRow", "SPIN_STATES", "CARRIED_STATES",
+__all__ = ["ObservationRow", "read_observations", "compare", "run_compare", "default_observations", "CompareRow", "SPIN_STATES", "CARRIED_STATES",
            "PERIOD_KINDS", "SITES", "DEFAULT_SITE", "INTERVAL_SAMPLES", "GOES8_TIMELINE", "EXAMPLE_OBSERVATIONS"]
 
 #: Spin states that are compared with the simulation.
@@ -585,15 +586,28 @@ def plot(rows: list[CompareRow], path, run_span=None) -> Path:
     return Path(path)
 
 
-def run_compare(result_path, observations_path, out_dir=None, *, simulate=None) -> tuple[Path, Path, list]:
+def default_observations(result) -> Path:
+    """The observation set of a run without one: the GOES-8 timeline for a scenario named ``goes8*``."""
+    name = str(result.provenance.get("scenario_name") or "")
+    if name.lower().startswith("goes8"):
+        return GOES8_TIMELINE
+    raise SpinevoError(f"no observation table given and the run's scenario ({name or 'unnamed'}) has no default "
+                       "(the GOES-8 timeline is the default for scenarios named goes8*): give OBSERVATIONS.csv")
+
+
+def run_compare(result_path, observations_path=None, out_dir=None, *, simulate=None) -> tuple[Path, Path, list]:
     """What ``spinevo compare`` does: load, :func:`compare`, write ``compare.csv`` and ``compare.png``.
 
-    ``out_dir`` defaults to the folder of ``result_path``. Returns the two paths and the rows.
+    ``observations_path`` defaults to :func:`default_observations` (the GOES-8 timeline for the
+    GOES-8 scenarios); ``out_dir`` to the folder of ``result_path``. Returns the two paths and the rows.
     """
     from spinevo.result import Result
 
-    read_observations(observations_path)  # a bad table fails before the result is loaded
+    if observations_path is not None:
+        read_observations(observations_path)  # a bad table fails before the result is loaded
     result = Result.load(result_path)
+    if observations_path is None:
+        observations_path = default_observations(result)
     out = Path(out_dir) if out_dir is not None else Path(result_path).resolve().parent
     out.mkdir(parents=True, exist_ok=True)
     res_rows = compare(result, observations_path, simulate=simulate)

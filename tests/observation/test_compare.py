@@ -202,3 +202,11 @@ def test_an_invisible_epoch_is_undetermined_not_an_error(tmp_path):
     p = _table(tmp_path, "epoch,state,duration_s,cadence_s\n2010-03-01T00:00Z,uniform,3600,10\n")
     (row,) = cmp.compare(_result([0.0, 0.0, 2 * np.pi / 1500]), p, simulate=dark)
     assert row.status.startswith("not_visible") and row.agreement == "undetermined" and row.sim_state == ""
+
+
+def test_goes8_runs_default_to_the_shipped_timeline(tmp_path):
+    r = _result([0.0, 0.0, 2 * np.pi / 1500])
+    goes = Result(r.dataset, "ok", "", {"epoch_utc": EPOCH, "scenario_name": "goes8_history"})
+    assert cmp.default_observations(goes) == cmp.GOES8_TIMELINE
+    with pytest.raises(SpinevoError, match="give OBSERVATIONS.csv"):
+        cmp.default_observations(r)
