@@ -405,6 +405,7 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
     # --- tumbler: prewhitened lines, two fundamental frequencies, 2-D Fourier model, ΔBIC
     if unexplained:
         lines = _prewhiten(t, y, dy, f_lo, min(f_hi, (2 * _N_MAX + 1) * f_dom), df, backend, max_lines, span, known)
+        lines = lines or _lines_of_series(f_fund, coef_u, n_h, f_fund_err)
         unexplained = any(_combination(f, (f_fund, 0.0), res + 3 * e, _H_MAX) is None for f, e, _ in lines)
     else:
         lines = _lines_of_series(f_fund, coef_u, n_h, f_fund_err)
