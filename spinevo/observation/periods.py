@@ -380,7 +380,7 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
     f_top_h = min(f_hi, (_H_MAX + 0.5) * f_fund)
     unexplained = False
     grown = False
-    for _ in range(_H_MAX):
+    for _ in range(3):
         resid_u = y - _series(t, f_fund, coef_u, n_h)
         # the residual's rms below 1e-4 of the light curve's range is rounding, not a line
         if math.sqrt(float(np.mean(resid_u ** 2))) < 1e-4 * float(np.ptp(y)):
@@ -392,7 +392,14 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
         if c is None or abs(c[0]) <= n_h:
             unexplained = c is None
             break
-        n_h, grown = abs(c[0]), True
+        # a harmonic beyond the series: take at once every harmonic whose amplitude is significant
+        # (> 4 σ_amp, σ_amp = sqrt(2 χ²_red / Σw) of a linear fit, and > 1e-3 of the largest)
+        j_max = max(min(_H_MAX, int(f_hi / f_fund)), abs(c[0]))
+        chi2_all, coef_all = _linear_fit(t, y, dy, f_fund * np.arange(1, j_max + 1))
+        amps = np.hypot(coef_all[1:j_max + 1], coef_all[j_max + 1:])
+        s_amp = math.sqrt(2 * chi2_all / max(n - 2 * j_max - 1, 1) / float(np.sum(1 / dy ** 2)))
+        sig = np.flatnonzero(amps > max(4 * s_amp, 1e-3 * float(amps.max())))
+        n_h, grown = max(n_h, abs(c[0]), int(sig.max()) + 1 if sig.size else 0), True
         coef_u = _linear_fit(t, y, dy, f_fund * np.arange(1, n_h + 1))[1]
     if grown:
         g, g_err, chi2_u, coef_u = _fourier_fit(t, y, dy, np.arange(1, n_h + 1, dtype=float)[:, None], [f_fund],
