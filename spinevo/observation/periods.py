@@ -492,7 +492,10 @@ def _single_power(t, y, dy, f_lo, df, nf, backend):
         return nifty_ls.lombscargle(t, y, dy, fmin=f_lo, fmax=f_lo + df * (nf - 1), Nf=nf).power
     from astropy.timeseries import LombScargle
 
-    return LombScargle(t, y, dy).power(f_lo + df * np.arange(nf), method="fast", assume_regular_frequency=True)
+    # NUFFT tolerance 1e-5: power to ~1e-7 of its peak, ~2x faster than the default; the power only
+    # locates a peak (refined by least squares) and enters the false-alarm probability
+    return LombScargle(t, y, dy).power(f_lo + df * np.arange(nf), method="fast", assume_regular_frequency=True,
+                                       method_kwds={"trig_sum_kwds": {"eps": 1e-5}})
 
 
 def _strongest(t, y, dy, f_lo, f_hi, df, backend, with_fap=False):
