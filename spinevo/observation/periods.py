@@ -520,8 +520,8 @@ def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=20):
 
     ``C`` (L, B) is an integer matrix (the identity for independent lines, a column of 1..m for a
     harmonic series, the (j, k) pairs of a 2-D Fourier series) and ``g`` the B base frequencies,
-    fitted together with the 2L + 1 linear coefficients (Levenberg–Marquardt with the analytic
-    Jacobian, started from the linear fit at ``g0``).
+    with the 2L + 1 linear coefficients solved exactly at each g (variable projection, Golub &
+    Pereyra 1973; Levenberg–Marquardt on g with Kaufman's Jacobian, started at ``g0``).
 
     Returns
     -------
@@ -529,6 +529,7 @@ def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=20):
     reduced χ² (when it exceeds 1, or always without known errors); chi2 : float; coef : (2L+1,)
     [c0, a_1..a_L, b_1..b_L] of ``c0 + Σ a_l sin 2π f_l t + b_l cos 2π f_l t``.
     """
+    import scipy.linalg
     from scipy.optimize import least_squares
 
     C = np.asarray(C, dtype=float)
@@ -562,37 +563,55 @@ def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=20):
             cache[key] = (z.imag, z.real)
         return cache[key]
 
-    s, c = design(g0)
-    X = np.concatenate([np.ones((t.size, 1)), s, c], axis=1) * inv[:, None]
-    lin = _normal_solve(X, y * inv)
+    yw = y * inv
+    state = {}
 
-    def resid(x):
-        s, c = design(x[2 * L + 1:])
-        return (y - x[0] - s @ x[1:L + 1] - c @ x[L + 1:2 * L + 1]) * inv
+    def project(g):
+        """Variable projection: the linear coefficients solved exactly for the frequencies g."""
+        key = g.tobytes()
+        if state.get("key") != key:
+            s, c = design(g)
+            X = np.concatenate([np.ones((t.size, 1)), s, c], axis=1) * inv[:, None]
+            A = X.T @ X
+            try:
+                cho = scipy.linalg.cho_factor(A, check_finite=False)
+                coef = scipy.linalg.cho_solve(cho, X.T @ yw, check_finite=False)
+            except np.linalg.LinAlgError:  # (nearly) coincident frequencies: a rank-revealing solve
+                cho, coef = None, scipy.linalg.lstsq(X, yw, lapack_driver="gelsy")[0]
+            state.update(key=key, s=s, c=c, X=X, cho=cho, coef=coef)
+        return state
 
-    def jac(x):
-        s, c = design(x[2 * L + 1:])
-        a, b = x[1:L + 1], x[L + 1:2 * L + 1]
-        dg = -((c * a - s * b) * tw[:, None]) @ C  # d model / d g_b (with the minus of the residual)
-        return np.concatenate([-np.ones((t.size, 1)), -s, -c, dg], axis=1) * inv[:, None]
+    def resid(g):
+        st = project(g)
+        return yw - st["X"] @ st["coef"]
 
-    x0 = np.concatenate([lin, g0])
-    sol = least_squares(resid, x0, jac=jac, method="lm", x_scale="jac", max_nfev=max_nfev, ftol=1e-10, xtol=1e-10)
-    x = sol.x
-    r = sol.fun
+    def jac(g):
+        # Kaufman's Jacobian of the projected residual: −(I − X X⁺) ∂(X β)/∂g
+        st = project(g)
+        a, b = st["coef"][1:L + 1], st["coef"][L + 1:]
+        D = ((st["c"] * a - st["s"] * b) * tw[:, None]) @ C * inv[:, None]  # ∂(model)/∂g_b, weighted
+        XtD = st["X"].T @ D
+        proj = (scipy.linalg.cho_solve(st["cho"], XtD, check_finite=False) if st["cho"] is not None
+                else scipy.linalg.lstsq(st["X"], D, lapack_driver="gelsy")[0])
+        return -(D - st["X"] @ proj)
+
+    sol = least_squares(resid, g0, jac=jac, method="lm", x_scale="jac", max_nfev=max_nfev, ftol=1e-10, xtol=1e-10)
+    g = sol.x
+    r = resid(g)
+    coef = project(g)["coef"]
     chi2 = float(r @ r)
-    dof = max(t.size - x.size, 1)
-    J = sol.jac
-    try:
+    dof = max(t.size - (2 * L + 1 + B), 1)
+    J = jac(g)
+    try:  # the reduced problem's (JᵀJ)⁻¹ is the marginal covariance of g (Golub & Pereyra 1973)
         cov = np.linalg.pinv(J.T @ J)
     except np.linalg.LinAlgError:
-        cov = np.full((x.size, x.size), np.inf)
+        cov = np.full((B, B), np.inf)
     w = inv ** 2
     chi2_ref = float(np.sum(w * (y - np.sum(w * y) / np.sum(w)) ** 2))
     chi2_floor = max(chi2, 1e-12 * chi2_ref)  # a noise-free fit: rounding, not zero, sets the scale
     scale = max(chi2_floor / dof, 1.0) if known_sigma else chi2_floor / dof
-    g_err = np.sqrt(np.abs(np.diag(cov)[2 * L + 1:]) * scale)
-    return x[2 * L + 1:], g_err, chi2, x[:2 * L + 1]
+    g_err = np.sqrt(np.abs(np.diag(cov)) * scale)
+    return g, g_err, chi2, coef
 
 
 def _harmonic_fit(t, y, dy, f0, nterms, df, known_sigma):
