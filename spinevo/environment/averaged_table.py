@@ -31,7 +31,8 @@ no polhode and is refused.
 The grid values come from the same quadrature as
 :func:`~spinevo.environment.averaging.averaged_solar_rates` (Gauss–Legendre in u, with nodes per
 quarter period growing with K; uniform in phi), evaluated for all theta nodes at once by a compiled
-kernel. Between nodes: bilinear in (xi, theta). The interpolation error against direct averages
+kernel. Between nodes: tensor-product Catmull-Rom cubics in (xi, theta) (C1: no kinks for the
+adaptive integrator at grid lines), with ghost nodes from the reflection symmetry in theta. The interpolation error against direct averages
 is measured by :func:`interpolation_error` and stated in the tests (~1e-3 of the torque scale on
 the default grid for the GOES-like facets). Tables are cached on disk (``<cache>/averaged_solar/``,
 cache root as for the dissipation tables) under a digest of the facet array, the inertias and the
@@ -277,19 +278,60 @@ def averaged_solar_table(facets: FacetModel, I_B, *, cache_dir=None, **grid) -> 
 
 
 @numba.njit(cache=True)
+def _node(vals, b, i, k, c):
+    """Grid value with ghost nodes: linear extrapolation in xi; in theta the reflections theta -> -theta and
+    theta -> 2 pi - theta, under which the e1, e2 components change sign (the frame's e1 flips) and the
+    others do not."""
+    n_xi = vals.shape[1]
+    n_th = vals.shape[2]
+    sg = 1.0
+    if k < 0:
+        k = -k
+        sg = -1.0 if c < 2 else 1.0
+    elif k > n_th - 1:
+        k = 2 * (n_th - 1) - k
+        sg = -1.0 if c < 2 else 1.0
+    if i < 0:
+        return sg * (2.0 * vals[b, 0, k, c] - vals[b, 1, k, c])
+    if i > n_xi - 1:
+        return sg * (2.0 * vals[b, n_xi - 1, k, c] - vals[b, n_xi - 2, k, c])
+    return sg * vals[b, i, k, c]
+
+
+@numba.njit(cache=True)
+def _catmull_rom(f, w):
+    w[0] = 0.5 * (-f * f * f + 2.0 * f * f - f)
+    w[1] = 0.5 * (3.0 * f * f * f - 5.0 * f * f + 2.0)
+    w[2] = 0.5 * (-3.0 * f * f * f + 4.0 * f * f + f)
+    w[3] = 0.5 * (f * f * f - f * f)
+
+
+@numba.njit(cache=True)
 def table_rates_nb(vals, b, xi, theta, out):
-    """Bilinear interpolation of ``vals[b]`` (n_xi, n_theta, 4) at (xi in [0, 1], theta in [0, pi]) into out (4,)."""
+    """Interpolate ``vals[b]`` (n_xi, n_theta, 4) at (xi in [0, 1], theta in [0, pi]) into out (4,).
+
+    Tensor-product Catmull-Rom (cubic Hermite with centred-difference slopes): continuous with a
+    continuous gradient, so an adaptive integrator sees no kinks at the grid lines; exact for
+    quadratics in each variable.
+    """
     n_xi = vals.shape[1]
     n_th = vals.shape[2]
     x = min(max(xi, 0.0), 1.0) * (n_xi - 1)
     i = min(int(math.floor(x)), n_xi - 2)
-    fx = x - i
     y = min(max(theta, 0.0), math.pi) / math.pi * (n_th - 1)
     k = min(int(math.floor(y)), n_th - 2)
-    fy = y - k
+    wx = np.empty(4)
+    wy = np.empty(4)
+    _catmull_rom(x - i, wx)
+    _catmull_rom(y - k, wy)
     for c in range(4):
-        out[c] = ((1.0 - fx) * ((1.0 - fy) * vals[b, i, k, c] + fy * vals[b, i, k + 1, c])
-                  + fx * ((1.0 - fy) * vals[b, i + 1, k, c] + fy * vals[b, i + 1, k + 1, c]))
+        acc = 0.0
+        for a in range(4):
+            row = 0.0
+            for d in range(4):
+                row += wy[d] * _node(vals, b, i - 1 + a, k - 1 + d, c)
+            acc += wx[a] * row
+        out[c] = acc
 
 
 @numba.njit(cache=True)

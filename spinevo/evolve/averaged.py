@@ -23,10 +23,14 @@ from __future__ import annotations
 
 import time
 
+import numba
 import numpy as np
 from scipy.integrate import solve_ivp
 
 from spinevo.dissipation.laws import table_power_nb
+from spinevo.environment.averaged_table import frame_rates_nb
+from spinevo.environment.srp import AU, P_1AU
+from spinevo.environment.sun import sun_position_nb
 from spinevo.errors import check
 from spinevo.evolve.cycle_nb import averaged_power_nb
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
@@ -127,9 +131,8 @@ def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettin
     wall = time.perf_counter()
     I_B = np.asarray(I_B, float)
     ext = external_torque or ExternalTorque.none()
-    check(ext.kind in (0, 1), "external_torque", f"kind {ext.kind}",
-          "no torque or a constant inertial torque for method = 'averaged' (the solar torque runs with "
-          "method = 'full'; its orbit average is spinevo.environment.averaging, not yet in this integrator)")
+    if ext.kind == 2:
+        return _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings, ext.model, wall)
     tau_N = ext.tau_N if ext.kind == 1 else np.zeros(3)
     omega0_B = np.asarray(omega0_B, float)
     q0 = np.asarray(q0_BN, float)
@@ -181,3 +184,258 @@ def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettin
     return Trajectory(t=t_save[:n].copy(), omega_BN_B=omega, q_BN=q, P_d=P, E_diss=Y[:, 4].copy(),
                       H_N=Y[:, 1:4].copy(), I_B=I_B, status=status,
                       message="reached t_end" if status == "ok" else str(sol.message), stats=stats)
+
+
+# ------------------------------------------------------------------------------------------------
+# The solar radiation torque (ExternalTorque.solar) in the averaged integrator
+
+#: averaging validity: largest allowed change of |H| (or of T) per slow period, and of the Sun direction [rad]
+VALIDITY_EPS = 0.05
+#: flag P_psi/P_phi within this relative distance of p/q (1 <= p, q <= 4)
+RESONANCE_TOL = 2e-3
+_YEAR = 365.25 * 86400.0
+
+
+def lit_fraction_table(model, t_lo: float, t_hi: float, n_window: int = 240) -> np.ndarray:
+    """Orbit-mean lit fraction tabulated one orbital period apart over [t_lo, t_hi] (s from the Sun table's epoch).
+
+    Returns the flat array [t0, step, n, nu_0 .. nu_{n-1}] read by :func:`_lit_nb` (Catmull-Rom
+    cubic in time, C1, clamped at the ends). Without an orbit, with eclipses off or with a fixed Sun:
+    [0, 1, 1, 1]. Each node is the mean of :func:`spinevo.environment.orbit.shadow_fraction` over
+    the orbital period centred on it. Earth's shadow can only be met within an arc of half-width
+    w = asin(R_E / r_perigee) + 1.5 deg (the Sun's radius, parallax and its motion over a node
+    spacing as margin) about the anti-Sun point of the orbit, and only when the Sun is within w of
+    the orbit plane; circular orbits (e < 1e-3) are sampled on that arc only (``n_window`` points,
+    0.08 deg apart at GEO: a lit fraction to ~1e-5), eccentric ones over the whole period
+    (:meth:`SolarTorqueModel.orbit_lit_fraction`, 2880 samples).
+    """
+    from spinevo.environment.orbit import R_EARTH, shadow_fraction
+
+    if model.sun is None or model.orbit is None or not model.eclipses:
+        return np.array([0.0, 1.0, 1.0, 1.0])
+    orb = model.orbit
+    step = float(orb.period)
+    n = int(np.ceil((t_hi - t_lo) / step)) + 3
+    nodes = t_lo - step + step * np.arange(n)
+    # the samples reach half a period either side: keep the nodes inside the Sun table
+    nodes = np.clip(nodes, model.sun.t0 + 0.5 * step, model.sun.t_end - 0.5 * step)
+    r_sun = model.sun.position(nodes)
+    s = r_sun / np.linalg.norm(r_sun, axis=1, keepdims=True)
+    u = orb.position(nodes)
+    v = orb.position(nodes + 0.25 * step)
+    normal = np.cross(u, v)
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    beta = np.arcsin(np.clip(np.abs(np.sum(s * normal, axis=1)), 0.0, 1.0))
+    w = np.arcsin(min(R_EARTH / (orb.a * (1.0 - orb.e)), 1.0)) + np.radians(1.5)
+    nu = np.ones(n)
+    near = np.nonzero(beta < w)[0]
+    if near.size and orb.e >= 1e-3:
+        nu[near] = model.orbit_lit_fraction(nodes[near])
+    elif near.size:
+        uu = u[near] / np.linalg.norm(u[near], axis=1, keepdims=True)
+        vv = v[near] / np.linalg.norm(v[near], axis=1, keepdims=True)
+        # phase (from the node) of the anti-Sun point, wrapped into the period centred on the node
+        a_star = np.arctan2(-np.sum(s[near] * vv, axis=1), -np.sum(s[near] * uu, axis=1))
+        off = w * (2.0 * (np.arange(int(n_window)) + 0.5) / int(n_window) - 1.0)
+        tt = nodes[near, None] + (a_star[:, None] + off[None, :]) / orb.mean_motion
+        tt = np.clip(tt, model.sun.t0, model.sun.t_end).reshape(-1)
+        mean_win = shadow_fraction(orb.position(tt), model.sun.position(tt)).reshape(near.size, -1).mean(axis=1)
+        nu[near] = 1.0 - (2.0 * w / (2.0 * np.pi)) * (1.0 - mean_win)
+    return np.concatenate([[t_lo - step, step, float(n)], nu])
+
+
+@numba.njit(cache=True)
+def _lit_nb(lit, t):
+    """Catmull-Rom interpolation of the table of :func:`lit_fraction_table` at t [s] (clamped ends)."""
+    n = int(lit[2])
+    if n == 1:
+        return lit[3]
+    x = (t - lit[0]) / lit[1]
+    if x <= 0.0:
+        return lit[3]
+    if x >= n - 1:
+        return lit[3 + n - 1]
+    k = int(np.floor(x))
+    f = x - k
+    p0 = lit[3 + max(k - 1, 0)]
+    p1 = lit[3 + k]
+    p2 = lit[3 + min(k + 1, n - 1)]
+    p3 = lit[3 + min(k + 2, n - 1)]
+    return 0.5 * ((2.0 * p1) + (-p0 + p2) * f + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * f * f
+                  + (-p0 + 3.0 * p1 - 3.0 * p2 + p3) * f * f * f)
+
+
+@numba.njit(cache=True)
+def _solar_secular_nb(t, T, H0, H1, H2, sign, I1, I2, I3, vals, mode, sun_tab, s_fix, lit, out):
+    """out = (<tau_N> (3) [N m], <omega . tau> [W]) on the orbit (T, H_N, sign) at time t [s]."""
+    HH = H0 * H0 + H1 * H1 + H2 * H2
+    I_d = HH / (2.0 * T)
+    I_d = min(max(I_d, I1), I3)
+    sam = I_d > I2 or I2 <= I1
+    span = (I3 - I2) if sam else (I2 - I1)
+    delta = abs(I_d - I2) / span if span > 0.0 else 1.0
+    xi = 0.0 if delta <= 0.0 else 1.0 / (1.0 - np.log(min(delta, 1.0)))
+    b = (2 if sam else 0) + (0 if sign > 0 else 1)
+    if mode == 0:
+        s0, s1, s2, P = s_fix[0], s_fix[1], s_fix[2], P_1AU
+    else:
+        r0, r1, r2 = sun_position_nb(sun_tab, t)
+        d2 = r0 * r0 + r1 * r1 + r2 * r2
+        d = np.sqrt(d2)
+        s0, s1, s2 = r0 / d, r1 / d, r2 / d
+        P = P_1AU * AU * AU / d2 * _lit_nb(lit, t)
+    frame_rates_nb(vals, b, xi, H0, H1, H2, s0, s1, s2, P, out)
+
+
+@numba.njit(cache=True)
+def _solar_rhs_nb(t, y, sign, I_B, I1, I2, I3, vals, mode, sun_tab, s_fix, lit, law_mode, kind, params, H_grid,
+                  Id_grid, P_table, x, w, panel_width, P_given, dy, buf):
+    """dy/dt of (T, H_N, E_diss) with the averaged solar torque and <P_d> (law_mode 0: a cycle-average
+    table, 1: a compiled law averaged over the cycle, 2: ``P_given`` computed by the caller)."""
+    T = y[0]
+    HH = y[1] * y[1] + y[2] * y[2] + y[3] * y[3]
+    I_d = HH / (2.0 * T)
+    P = 0.0
+    if law_mode == 2:
+        P = P_given
+    elif I1 < I_d < I3:
+        if law_mode == 0:
+            P = table_power_nb(np.sqrt(HH), I_d, H_grid, Id_grid, P_table)
+        else:
+            P = averaged_power_nb(kind, params, H_grid, Id_grid, P_table, np.sqrt(HH), I_d, I_B, x, w, panel_width)
+    _solar_secular_nb(t, T, y[1], y[2], y[3], sign, I1, I2, I3, vals, mode, sun_tab, s_fix, lit, buf)
+    dy[0] = buf[3] - P
+    dy[1] = buf[0]
+    dy[2] = buf[1]
+    dy[3] = buf[2]
+    dy[4] = P
+
+
+def _first_per_episode(times, labels):
+    """Collapse consecutive equal labels: [(t_first, label), ...]."""
+    out = []
+    for t, lab in zip(times, labels):
+        if not out or out[-1][1] != lab:
+            out.append((float(t), lab))
+    return out
+
+
+def _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings, model, wall) -> Trajectory:
+    """Averaged evolution under the solar radiation torque of ``model`` (see :func:`integrate_averaged`)."""
+    from spinevo.environment.averaged_table import averaged_solar_table
+
+    I_B = np.asarray(I_B, float)
+    I1, I2, I3 = (float(x) for x in np.sort(I_B))
+    check(I3 - I1 > 1e-12 * I3, "I_B", I_B, "a body that is not a sphere for the averaged solar torque (use method = 'full')")
+    omega0_B = np.asarray(omega0_B, float)
+    q0 = np.asarray(q0_BN, float)
+    q0 = q0 / np.linalg.norm(q0)
+    H_B0 = I_B * omega0_B
+    H_N0 = quat_to_dcm(q0).T @ H_B0
+    T0 = 0.5 * float(omega0_B @ H_B0)
+    sign = int(TorqueFreeMotion.from_state(omega0_B, I_B).sign)
+    t_build = time.perf_counter()
+    table = averaged_solar_table(model.facets, I_B)
+    t_build = time.perf_counter() - t_build
+    t_save = np.asarray(t_save, float)
+    if model.sun is None:
+        mode, sun_tab, s_fix = 0, np.zeros(3), np.asarray(model.fixed_sun_N, float)
+    else:
+        mode, sun_tab, s_fix = 1, np.ascontiguousarray(model.sun.kernel_array()), np.zeros(3)
+        check(model.sun.t0 <= t_save[0] and t_save[-1] <= model.sun.t_end, "t_end", t_save[-1],
+              f"a span inside the Sun table [{model.sun.t0:.6g}, {model.sun.t_end:.6g}] s (extend sun_table's duration)")
+    t_lit = time.perf_counter()
+    lit = lit_fraction_table(model, float(t_save[0]), float(t_save[-1]))
+    t_lit = time.perf_counter() - t_lit
+    power = averaged_power_function(law, I_B, settings)
+    vals = table.values
+    buf = np.empty(4)
+    n_rhs = [0]
+    if getattr(law, "is_cycle_average", False):
+        law_mode, spec = 0, law.numba_spec()
+    elif hasattr(law, "numba_spec"):
+        law_mode, spec = 1, law.numba_spec()
+    else:
+        law_mode, spec = 2, None
+    kind, params, H_grid, Id_grid, P_table = ((spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table)
+                                              if spec is not None else (0, np.zeros(1), np.zeros(1), np.zeros(1),
+                                                                        np.zeros((1, 1))))
+    gx, gw = np.polynomial.legendre.leggauss(int(settings.n_nodes))
+    width = float(settings.panel_width)
+    I_Bc = np.ascontiguousarray(I_B)
+
+    def rhs(t, y):
+        n_rhs[0] += 1
+        P_given = 0.0
+        if law_mode == 2:
+            H2 = y[1] * y[1] + y[2] * y[2] + y[3] * y[3]
+            P_given = 0.0 if y[0] <= H2 / (2.0 * I3) * (1 + 1e-15) else power(np.sqrt(H2), H2 / (2.0 * y[0]))
+        dy = np.empty(5)
+        _solar_rhs_nb(t, y, sign, I_Bc, I1, I2, I3, vals, mode, sun_tab, s_fix, lit, law_mode, kind, params, H_grid,
+                      Id_grid, P_table, gx, gw, width, P_given, dy, buf)
+        return dy
+
+    def separatrix(t, y):
+        return (y[1] * y[1] + y[2] * y[2] + y[3] * y[3]) / (2.0 * y[0]) - I2
+
+    y0 = np.concatenate([[T0], H_N0, [0.0]])
+    scale = np.array([T0, *([np.linalg.norm(H_N0)] * 3), T0])
+    triaxial = I1 < I2 < I3
+    sol = solve_ivp(rhs, (t_save[0], t_save[-1]), y0, method="DOP853", t_eval=t_save, rtol=settings.rtol,
+                    atol=settings.atol * scale, max_step=settings.max_step, events=separatrix if triaxial else None)
+    Y = sol.y.T
+    n = Y.shape[0]
+    H2 = np.sum(Y[:, 1:4] ** 2, axis=1)
+    H = np.sqrt(H2)
+    I_d = np.clip(H2 / (2.0 * Y[:, 0]), I1, I3)
+    omega = np.empty((n, 3))
+    P = np.empty(n)
+    eps = np.zeros(n)
+    res_t, res_lab = [], []
+    for i in range(n):
+        m = TorqueFreeMotion.from_invariants(float(H[i]), float(I_d[i]), I_B, sign=sign)
+        omega[i] = m.omega_B(0.0)
+        P[i] = power(H[i], I_d[i])
+        _solar_secular_nb(float(t_save[i]), float(Y[i, 0]), Y[i, 1], Y[i, 2], Y[i, 3], sign, I1, I2, I3, vals, mode,
+                          sun_tab, s_fix, lit, buf)
+        # slowest fast period: the precession and the elliptic time scale 2 pi/lambda (finite at the separatrix)
+        slow = max(m.period_precession if np.isfinite(m.period_precession) else 0.0,
+                   2 * np.pi / m.omega_p if m.omega_p > 0 else 0.0)
+        eps[i] = slow * max(np.linalg.norm(buf[:3]) / H[i], abs(buf[3] - P[i]) / Y[i, 0], 2 * np.pi / _YEAR)
+        if m.regime in ("LAM", "SAM") and np.isfinite(m.period_omega):
+            r = m.period_omega / m.period_precession
+            for p_ in range(1, 5):
+                q_ = int(round(r * p_))
+                if 1 <= q_ <= 4 and abs(r - q_ / p_) <= RESONANCE_TOL * (q_ / p_):
+                    res_t.append(t_save[i])
+                    res_lab.append(f"{q_}:{p_}")
+                    break
+    q = representative_attitude(Y[:, 1:4], I_B * omega)
+    crossings = [float(x) for x in sol.t_events[0]] if triaxial and sol.t_events is not None else []
+    resonances = _first_per_episode(res_t, res_lab)
+    notes = []
+    status = "ok" if sol.status == 0 else "error"
+    message = "reached t_end" if status == "ok" else str(sol.message)
+    bad = np.nonzero(eps > VALIDITY_EPS)[0]
+    if status == "ok" and bad.size:
+        i = int(bad[0])
+        status = "outside_validity"
+        message = (f"the averaged solar torque is outside its validity at t = {t_save[i]:.6g} s: over the slowest fast "
+                   f"period ({eps[i]:.3g} of the state changes per period, limit {VALIDITY_EPS}: the torque is no longer "
+                   f"slow against the rotation, or the Sun moves too far in one period); use method = 'full' there")
+    if crossings:
+        notes.append(f"crossed the separatrix {len(crossings)} time(s), first at t = {crossings[0]:.6g} s (branch rule: "
+                     f"the sign index s = {sign:+d} is kept across a crossing, a convention)")
+    if resonances:
+        notes.append("near resonance P_psi/P_phi = " + ", ".join(f"{lab} at t = {t:.6g} s" for t, lab in resonances[:5])
+                     + " (the phase-space average is the incommensurate limit)")
+    if notes:
+        message = message + "; " + "; ".join(notes)
+    rate = 2.0 * Y[:, 0] / H
+    turns = float(np.trapezoid(rate, t_save[:n]) / (2 * np.pi)) if n > 1 else 0.0
+    stats = {"n_steps": int(sol.nfev // 12), "n_rhs": int(n_rhs[0]), "n_rejected": -1, "n_rotations": turns,
+             "wall_s": time.perf_counter() - wall, "method": "averaged", "branch_sign": sign,
+             "separatrix_crossings": crossings, "near_resonances": resonances, "max_validity_eps": float(eps.max()),
+             "table_digest": table.digest, "table_s": t_build, "lit_table_s": t_lit}
+    return Trajectory(t=t_save[:n].copy(), omega_BN_B=omega, q_BN=q, P_d=P, E_diss=Y[:, 4].copy(),
+                      H_N=Y[:, 1:4].copy(), I_B=I_B, status=status, message=message, stats=stats)
