@@ -365,12 +365,15 @@ def frame_rates_nb(vals, b, xi, H0, H1, H2, s0, s1, s2, P, out):
 
 
 def interpolation_error(table: AveragedSolarTable, facets: FacetModel, n_samples: int = 40, seed: int = 0,
-                        n_nodes: int = 16, n_phi: int = 256):
+                        n_nodes: int = 48, n_phi: int = 256):
     """Max over random states of |table - direct| / scale, scale = max |<tau>| over the samples.
 
-    Direct: :func:`spinevo.environment.averaging.averaged_solar_rates` (finer quadrature). States:
-    random branch, I_d, h and Sun direction. Returns (torque error, power error), each relative to
-    the largest sampled |<tau>| (resp. |<omega . tau>|).
+    Direct: :func:`spinevo.environment.averaging.averaged_solar_rates` (finer quadrature: ``n_nodes``
+    Gauss nodes per quarter period at K = pi/2, growing in proportion to K near the separatrix). States:
+    random branch, I_d, h and Sun direction. Returns (torque error, power error): the torque error
+    relative to the largest sampled |<tau>|, the power error relative to the largest |omega| |<tau>|
+    — the scale the power is compared with in dI_d/dt = (|H|/T)(h . <tau> - (|H|/2T) <omega . tau>)
+    (<omega . tau> itself nearly cancels over the cycle: ~1e-2 of |omega| |<tau>|).
     """
     from spinevo.environment.averaging import averaged_solar_rates
 
@@ -387,10 +390,12 @@ def interpolation_error(table: AveragedSolarTable, facets: FacetModel, n_samples
         h /= np.linalg.norm(h)
         s = rng.normal(size=3)
         s /= np.linalg.norm(s)
-        tau_d, p_d = averaged_solar_rates(facets, I_B, w, h, s, 1.0, n_nodes=n_nodes, n_phi=n_phi)
+        K = motion.period_omega * motion.omega_p / 4.0
+        nodes = int(max(n_nodes, math.ceil(2 * n_nodes * K / math.pi))) if math.isfinite(K) else n_nodes
+        tau_d, p_d = averaged_solar_rates(facets, I_B, w, h, s, 1.0, n_nodes=nodes, n_phi=n_phi)
         tau_t, p_t = table.rates(h, I_d, motion.sign, s, 1.0)
         errs_t.append(np.linalg.norm(tau_t - tau_d))
         errs_p.append(abs(p_t - p_d))
         mags_t.append(np.linalg.norm(tau_d))
-        mags_p.append(abs(p_d))
+        mags_p.append(float(np.linalg.norm(w)) * float(np.linalg.norm(tau_d)))
     return float(max(errs_t) / max(mags_t)), float(max(errs_p) / max(mags_p))
