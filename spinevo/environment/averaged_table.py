@@ -35,8 +35,8 @@ kernel. Between nodes: tensor-product Catmull-Rom cubics in (xi, theta) (C1: no 
 adaptive integrator at grid lines), with ghost nodes from the reflection symmetry in theta. The interpolation error against direct averages
 is measured by :func:`interpolation_error` and stated in the tests (~1e-3 of the torque scale on
 the default grid for the GOES-like facets). Tables are cached on disk (``<cache>/averaged_solar/``,
-cache root as for the dissipation tables) under a digest of the facet array, the inertias and the
-grid.
+cache root as for the dissipation tables) under a digest of the facet array, the inertia ratios
+I_B/I_max and the grid.
 """
 
 from __future__ import annotations
@@ -101,7 +101,9 @@ class AveragedSolarTable:
         Principal inertias the table belongs to [kg m^2] (the facets' body frame).
     values : ndarray (4, n_xi, n_theta, 4)
         For each branch of :data:`BRANCHES`, xi = j/(n_xi - 1), theta = pi k/(n_theta - 1):
-        (<tau_e1>, <tau_e2>, <tau_h>)/P [m^3] and <omega . tau>/(P |H|) [m^3 / (kg m^2)].
+        (<tau_e1>, <tau_e2>, <tau_h>)/P [m^3] and <omega . tau> I_max/(P |H|) [m^3]. With that
+        scaling the table depends on the inertias only through I_B/I_max (the polhodes' shapes), so
+        bodies that differ by a common factor share one table (and one cache file).
         Branches a body does not have (axisymmetric bodies) hold NaN.
     digest : str
         Cache key (facets, inertias, grid, quadrature).
@@ -133,7 +135,7 @@ class AveragedSolarTable:
         s_N = np.asarray(s_N, float)
         out = np.empty(4)
         frame_rates_nb(self.values, branch_index(sam, sign), xi, H_N[0], H_N[1], H_N[2], s_N[0], s_N[1],
-                       s_N[2], float(pressure), out)
+                       s_N[2], float(pressure), 1.0 / float(np.max(self.I_B)), out)
         return out[:3].copy(), float(out[3])
 
 
@@ -189,7 +191,8 @@ def table_key(facets: FacetModel, I_B, n_xi: int, n_theta: int, n_phi: int, node
     h = hashlib.sha256()
     h.update(_VERSION.encode())
     h.update(np.ascontiguousarray(facets.kernel_array()).tobytes())
-    h.update(np.ascontiguousarray(np.asarray(I_B, float)).tobytes())
+    I_B = np.asarray(I_B, float)
+    h.update(np.ascontiguousarray(I_B / I_B.max()).tobytes())
     h.update(repr((int(n_xi), int(n_theta), int(n_phi), float(nodes_per_K))).encode())
     return h.hexdigest()
 
@@ -230,6 +233,7 @@ def build_averaged_solar_table(facets: FacetModel, I_B, *, n_xi: int = 33, n_the
     vals = np.full((4, xi.size, th.size, 4), np.nan)
     has = {False: I2 - I1 > 1e-12 * I3, True: I3 - I2 > 1e-12 * I3}
     sep = None
+    I_n = I_B / I3                 # shapes only: the power column is then <omega . tau> I_max / (P |H|)
     for b, name in enumerate(BRANCHES):
         sam, sign = name.startswith("SAM"), (1 if name.endswith("+") else -1)
         if not has[sam]:
@@ -238,10 +242,10 @@ def build_averaged_solar_table(facets: FacetModel, I_B, *, n_xi: int = 33, n_the
             if j == 0 and has[not sam]:
                 # the separatrix: the saddle mean, one value for all four branches
                 if sep is None:
-                    sep = _orbit_average(fac, I_B, I2, 1, S, R_z, nodes_per_K)
+                    sep = _orbit_average(fac, I_n, I2 / I3, 1, S, R_z, nodes_per_K)
                 vals[b, 0] = sep
                 continue
-            vals[b, j] = _orbit_average(fac, I_B, Id_of_xi(x, sam, I_B), sign, S, R_z, nodes_per_K)
+            vals[b, j] = _orbit_average(fac, I_n, Id_of_xi(x, sam, I_n), sign, S, R_z, nodes_per_K)
     key = table_key(facets, I_B, n_xi, n_theta, n_phi, nodes_per_K)
     return AveragedSolarTable(I_B.copy(), np.ascontiguousarray(vals), key, time.perf_counter() - wall)
 
@@ -266,7 +270,7 @@ def averaged_solar_table(facets: FacetModel, I_B, *, cache_dir=None, **grid) -> 
         try:
             with np.load(path, allow_pickle=False) as z:
                 if str(z["digest"]) == key:
-                    return AveragedSolarTable(np.asarray(z["I_B"], float), np.ascontiguousarray(z["values"]), key, 0.0)
+                    return AveragedSolarTable(np.asarray(I_B, float).copy(), np.ascontiguousarray(z["values"]), key, 0.0)
         except (OSError, KeyError, ValueError):
             pass  # unreadable or partial file: rebuild it
     tab = build_averaged_solar_table(facets, I_B, **opts)
@@ -335,11 +339,11 @@ def table_rates_nb(vals, b, xi, theta, out):
 
 
 @numba.njit(cache=True)
-def frame_rates_nb(vals, b, xi, H0, H1, H2, s0, s1, s2, P, out):
+def frame_rates_nb(vals, b, xi, H0, H1, H2, s0, s1, s2, P, inv_Imax, out):
     """Secular rates in N for momentum H_N = (H0, H1, H2) and unit Sun direction s: out = (<tau_N>, <omega . tau>).
 
     Builds the frame (e1, e2, h) of the module notes, interpolates the table and rotates back;
-    scales by the pressure ``P`` [N/m^2] and, for the power, by |H|.
+    scales by the pressure ``P`` [N/m^2] and, for the power, by |H| / I_max (``inv_Imax`` = 1/I_max).
     """
     H = math.sqrt(H0 * H0 + H1 * H1 + H2 * H2)
     h0, h1, h2 = H0 / H, H1 / H, H2 / H
@@ -361,7 +365,7 @@ def frame_rates_nb(vals, b, xi, H0, H1, H2, s0, s1, s2, P, out):
     out[0] = P * (v[0] * e10 + v[1] * e20 + v[2] * h0)
     out[1] = P * (v[0] * e11 + v[1] * e21 + v[2] * h1)
     out[2] = P * (v[0] * e12 + v[1] * e22 + v[2] * h2)
-    out[3] = P * H * v[3]
+    out[3] = P * H * v[3] * inv_Imax
 
 
 def interpolation_error(table: AveragedSolarTable, facets: FacetModel, n_samples: int = 40, seed: int = 0,

@@ -284,7 +284,7 @@ def _solar_secular_nb(t, T, H0, H1, H2, sign, I1, I2, I3, vals, mode, sun_tab, s
         d = np.sqrt(d2)
         s0, s1, s2 = r0 / d, r1 / d, r2 / d
         P = P_1AU * AU * AU / d2 * _lit_nb(lit, t)
-    frame_rates_nb(vals, b, xi, H0, H1, H2, s0, s1, s2, P, out)
+    frame_rates_nb(vals, b, xi, H0, H1, H2, s0, s1, s2, P, 1.0 / I3, out)
 
 
 @numba.njit(cache=True)
@@ -391,6 +391,8 @@ def _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings: Solve
     omega = np.empty((n, 3))
     P = np.empty(n)
     eps = np.zeros(n)
+    cause = np.zeros(n, dtype=int)
+    slow_at = np.zeros(n)
     res_t, res_lab = [], []
     for i in range(n):
         m = TorqueFreeMotion.from_invariants(float(H[i]), float(I_d[i]), I_B, sign=sign)
@@ -401,7 +403,10 @@ def _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings: Solve
         # slowest fast period: the precession and the elliptic time scale 2 pi/lambda (finite at the separatrix)
         slow = max(m.period_precession if np.isfinite(m.period_precession) else 0.0,
                    2 * np.pi / m.omega_p if m.omega_p > 0 else 0.0)
-        eps[i] = slow * max(np.linalg.norm(buf[:3]) / H[i], abs(buf[3] - P[i]) / Y[i, 0], 2 * np.pi / _YEAR)
+        slow_at[i] = slow
+        terms = slow * np.array([np.linalg.norm(buf[:3]) / H[i], abs(buf[3] - P[i]) / Y[i, 0], 2 * np.pi / _YEAR])
+        eps[i] = terms.max()
+        cause[i] = int(np.argmax(terms))
         if m.regime in ("LAM", "SAM") and np.isfinite(m.period_omega):
             r = m.period_omega / m.period_precession
             for p_ in range(1, 5):
@@ -420,9 +425,11 @@ def _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings: Solve
     if status == "ok" and bad.size:
         i = int(bad[0])
         status = "outside_validity"
+        why = ("the solar torque changes |H|", "the torque's power and the dissipation change T",
+               "the Sun moves")[cause[i]]
         message = (f"the averaged solar torque is outside its validity at t = {t_save[i]:.6g} s: over the slowest fast "
-                   f"period ({eps[i]:.3g} of the state changes per period, limit {VALIDITY_EPS}: the torque is no longer "
-                   f"slow against the rotation, or the Sun moves too far in one period); use method = 'full' there")
+                   f"period ({slow_at[i]:.4g} s) {why} by {eps[i]:.3g} of itself (limit {VALIDITY_EPS}: the "
+                   f"averaging needs slow changes against the rotation); use method = 'full' there")
     if crossings:
         notes.append(f"crossed the separatrix {len(crossings)} time(s), first at t = {crossings[0]:.6g} s (branch rule: "
                      f"the sign index s = {sign:+d} is kept across a crossing, a convention)")
