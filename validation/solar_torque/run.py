@@ -26,6 +26,14 @@ Claims:
 7. The solar torque averaged over the torque-free motion (``spinevo.environment.averaging``, Sun
    fixed) equals the full integrator's secular dH_N/dt over ~300 body periods: uniform rotation
    within 1e-4, SAM and LAM tumblers within 3e-3 (1/N convergence of a quasi-periodic average).
+8. The averaged integrator (``method = "averaged"`` with ``ExternalTorque.solar``: tabulated average,
+   orbit-mean lit fraction, moving Sun) against the full integrator, YORP only, GOES-like facets on
+   the GEO graveyard orbit, 600-s period: a uniform rotator and a LAM tumbler, |H| and I_d histories
+   within 1 % over 1 year (inertias x 30, ~5e4 rotations per run); fast mode 10 days on the
+   structure's inertias (same relative secular change). The full runs' wall times are reported.
+9. Claims 3 and 4 through the averaged integrator: the pinwheel's |H| changes at its analytic rate
+   (both spin senses, 1e-6), the mirror-symmetric bodies' |H| not at all (1e-12 of P A L) while they
+   spin about a stable principal axis.
 """
 
 from __future__ import annotations
@@ -307,6 +315,101 @@ def _averaged_claim(fast):
     return {"rows": rows, "pass": bool(ok)}
 
 
+def _averaged_integrator_claim(fast):
+    """Claim 8: the averaged integrator (tabulated average, orbit-mean lit fraction) against the full one.
+
+    GOES-like facets (array 35 deg), YORP only (no sink), the tabulated Sun, the GOES-8 graveyard orbit and
+    Earth's shadow, 600-s spin period. Full run: 1 year on the inertias x 30 (~5e4 rotations); fast: 10 days
+    on the structure's own inertias (~1.4e3 rotations; the same ratio of torque to |H|, so the same
+    relative secular change in 1/36 of the time and the same 1 % tolerance: the periodic part left in the
+    full run, ~torque x period / |H| ~ 2e-4 of |H|, and the table's ~1e-3 are both well inside it)."""
+    s = goes_like_satellite()
+    I, _ = s.principal_inertia()
+    scale, days = (1.0, 10.0) if fast else (30.0, 365.25)
+    I_B = scale * I
+    f = facets_from_structure(s, goes_layout(array_angle_deg=35.0))
+    model = SolarTorqueModel(f, sun=sun_table("2005-01-01T00:00:00", days * 86400.0), orbit=KeplerOrbit.goes8_graveyard())
+    ext = ExternalTorque.solar(model)
+    q0 = np.array([0.9, 0.1, -0.3, 0.3]) / np.linalg.norm([0.9, 0.1, -0.3, 0.3])
+    span = days * 86400.0
+    rows = []
+    ok = True
+    for label, d in (("uniform", (0.0, 0.0, 1.0)), ("LAM tumbler", (0.95, 0.25, 0.2))):
+        w0 = 2 * math.pi / 600.0 * np.asarray(d) / np.linalg.norm(d)
+        full = evolve(w0, q0, I_B, ViscousNutationLaw(0.0), span, SolverSettings(rtol=1e-10, save_every=span / 40),
+                      external_torque=ext)
+        avg = evolve(w0, q0, I_B, ViscousNutationLaw(0.0), span,
+                     SolverSettings(method="averaged", rtol=1e-10, save_every=span / 40), external_torque=ext)
+        Hf, Ha = np.linalg.norm(full.H_N, axis=1), np.linalg.norm(avg.H_N, axis=1)
+        eH = float(np.max(np.abs(Ha / Hf - 1)))
+        eI = float(np.max(np.abs(avg.dynamic_inertia / full.dynamic_inertia - 1)))
+        eN = float(np.max(np.linalg.norm(avg.H_N - full.H_N, axis=1)) / Hf.max())
+        change = float(np.linalg.norm(full.H_N[-1] - full.H_N[0]) / Hf[0])
+        good = (full.status == "ok" and avg.status == "ok" and eH <= 0.01 and eI <= 0.01 and change > 0.05)
+        ok = ok and good
+        rows.append({"state": label, "days": days, "inertia_scale": scale, "rotations": full.stats["n_rotations"],
+                     "H_change": change, "max_rel_H_err": eH, "max_rel_Id_err": eI, "max_H_N_err_rel": eN,
+                     "full_wall_s": full.stats["wall_s"], "averaged_wall_s": avg.stats["wall_s"],
+                     "separatrix_crossings": len(avg.stats["separatrix_crossings"]), "averaged_status": avg.status})
+    return {"rows": rows, "pass": bool(ok)}
+
+
+def _averaged_symmetry_claim():
+    """Claim 9: claims 3 and 4 through the averaged integrator (its table, its frame, its |H| scaling).
+
+    A pinwheel (4 vanes canted 25 deg, inertias (1, 1.5, 2) kg m^2, spinning about z = B3 at 60 s, Sun
+    30 deg from the spin axis: a table node, all fronts lit so 64 angles average exactly) changes |H| at
+    the analytic rate tau_z (spin +z: up; -z: -tau_z), over a span short enough that h moves by < 1e-6 rad:
+    to 1e-6 relative. The box bus (about B1 and B3) and the GOES-like facets at array angle 0 (about B1)
+    get |dH|/dt below 1e-12 of P A_total L_max over 600 s. (Not about the intermediate axis B2 of the
+    GOES-like inertias, unlike claim 3: spin there is the separatrix, the torque's power moves I_d off it
+    at once, and the average over a tumbling orbit has no reason to vanish for a mirror-symmetric body —
+    measured ~3e-3 of P A L.)"""
+    front, back = Optical(0.3, 0.25, 0.8), Optical(0.05, 0.1, 0.5)
+    rows = []
+    worst_pin = 0.0
+    beta = 30.0
+    sN = (math.sin(math.radians(beta)), 0.0, math.cos(math.radians(beta)))
+    for sign in (1.0, -1.0):
+        model = pinwheel(4, 2.0, 1.5, 25.0, front, back)
+        ana = pinwheel_spin_torque(4, 2.0, 1.5, 25.0, front, back, P_1AU, beta)
+        I_B = np.array([1.0, 1.5, 2.0])
+        w0 = np.array([0.0, 0.0, sign * 2 * math.pi / 60.0])
+        span = 1e-6 * float(np.linalg.norm(I_B * w0)) / abs(ana)
+        tr = evolve(w0, [1.0, 0.0, 0.0, 0.0], I_B, ViscousNutationLaw(0.0), span,
+                    SolverSettings(method="averaged", rtol=1e-12), external_torque=ExternalTorque.solar(
+                        SolarTorqueModel(model, fixed_sun_N=sN)))
+        H = np.linalg.norm(tr.H_N, axis=1)
+        rate = (H[-1] - H[0]) / span
+        err = abs(rate - sign * ana) / abs(ana)
+        worst_pin = max(worst_pin, err)
+        rows.append({"body": "pinwheel", "spin": sign, "rate": rate, "analytic": sign * ana, "rel_err": err})
+    s = goes_like_satellite()
+    I_goes, _ = s.principal_inertia()
+    worst_sym = 0.0
+    box = box_facets((0.1, -0.2, 0.05), (1.0, 1.1, 1.3), DEFAULT_MATERIALS["mli"])
+    for label, model, I_B, axes in (("box", box, np.array([1.0, 1.5, 2.0]), (0, 2)),
+                                    ("goes_array_0deg", facets_from_structure(s, goes_layout()), I_goes, (0,))):
+        ref = P_1AU * model.total_area() * float(np.linalg.norm(model.centroid_B, axis=1).max())
+        for ax in axes:
+            w0 = np.zeros(3)
+            w0[ax] = 2 * math.pi / 60.0
+            for b in (10.0, 80.0, 135.0):
+                perp = np.cross(np.eye(3)[ax], [0.3, 0.7, 0.2])
+                perp /= np.linalg.norm(perp)
+                sv = math.cos(math.radians(b)) * np.eye(3)[ax] + math.sin(math.radians(b)) * perp
+                span = 600.0
+                tr = evolve(w0, [1.0, 0.0, 0.0, 0.0], I_B, ViscousNutationLaw(0.0), span,
+                            SolverSettings(method="averaged", rtol=1e-12),
+                            external_torque=ExternalTorque.solar(SolarTorqueModel(model, fixed_sun_N=tuple(sv))))
+                H = np.linalg.norm(tr.H_N, axis=1)
+                rel = abs(H[-1] - H[0]) / span / ref
+                worst_sym = max(worst_sym, rel)
+                rows.append({"body": label, "axis": ax, "beta_deg": b, "rel_rate": rel})
+    ok = worst_pin <= 1e-6 and worst_sym <= TOL
+    return {"pinwheel_max_rel_err": worst_pin, "symmetric_max_rel_rate": worst_sym, "rows": rows, "pass": bool(ok)}
+
+
 def main(fast: bool = False, out: Path | None = None) -> dict:
     """Run the solar-torque validation; return the summary (also written to ``out``)."""
     out = Path(out) if out is not None else Path(__file__).parent / "output"
@@ -317,6 +420,8 @@ def main(fast: bool = False, out: Path | None = None) -> dict:
     summary["eclipse"], (ev, expect) = _eclipse_claim(fast)
     summary["budget"] = _budget_claim(fast)
     summary["averaged"] = _averaged_claim(fast)
+    summary["averaged_integrator"] = _averaged_integrator_claim(fast)
+    summary["averaged_symmetry"] = _averaged_symmetry_claim()
     fig2, ax2 = plt.subplots(figsize=(8, 3.5))
     days = ev[:, 0] / 86400.0
     ax2.plot(days, ev[:, 1] / 60, "o", ms=3, label="total (conical model)")
@@ -353,6 +458,6 @@ if __name__ == "__main__":
     import sys
 
     s = main(fast="--fast" in sys.argv)
-    print(json.dumps({k: {kk: vv for kk, vv in v.items() if kk not in ("rows", "polyhedron") or k in ("budget", "averaged")}
+    print(json.dumps({k: {kk: vv for kk, vv in v.items() if kk not in ("rows", "polyhedron") or k in ("budget", "averaged", "averaged_integrator")}
                       for k, v in s.items()},
                      indent=1, default=float))
