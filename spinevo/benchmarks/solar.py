@@ -7,6 +7,13 @@ facet count is the issue's ~30), the tabulated Sun, the GOES-8 graveyard orbit a
 their ratio; and the per-call cost of the compiled right-hand side with and without the torque.
 The targets (issue 13): >= 1e4 rotations per wall-second with the torque (goal >= 5e4). Nothing is
 asserted: machines here are shared and noisy, the ratio is the robust figure.
+
+Averaged rows (``method = "averaged"`` with the same torque): its wall time over the same span and
+the full/averaged ratio, its cost per simulated year, and the 16-yr GOES-like history (the structure's
+facets in the default layout, Sun table, graveyard orbit with eclipses, and a synthetic Bouc–Wen-shaped
+dissipation table, :func:`goes_history_law`) against the issue's <= 5 s target (goal <= 1 s). The
+first averaged call loads the compiled kernels and the averaged-torque table (built once per facets
+and inertia shape, ~10-30 s, then read from the disk cache); it is timed and printed separately.
 """
 
 from __future__ import annotations
@@ -17,7 +24,7 @@ import time
 import numba
 import numpy as np
 
-from spinevo.dissipation.laws import ViscousNutationLaw
+from spinevo.dissipation.laws import TabulatedLaw, ViscousNutationLaw
 from spinevo.environment.facets import facets_from_structure, goes_layout
 from spinevo.environment.orbit import KeplerOrbit
 from spinevo.environment.solar import SolarTorqueModel
@@ -113,8 +120,74 @@ def main(quick: bool = False) -> dict:
           f"default-step run's by {dev:.1e} (relative)")
     print(f"  target >= 1e4 rotations/s (goal >= 5e4): {'met' if rate_sol >= 1e4 else 'NOT met'}"
           f"{' (goal met)' if rate_sol >= 5e4 else ''}")
+    avg_rows = _averaged_rows(I_B, w0, q0, law, ext, span, sol, quick)
     return {"rate_free": rate_free, "rate_solar": rate_sol, "ratio": rate_sol / rate_free, "rate_solar_fine": rfs,
-            "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "budget": budget}
+            "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "budget": budget, **avg_rows}
+
+
+def goes_history_law(I_B, H0: float) -> TabulatedLaw:
+    """A synthetic Bouc–Wen-shaped dissipation table for the history row (not computed from the structure).
+
+    P_d on the I_d nodes of :func:`spinevo.dissipation.table.id_nodes` (8 LAM + 10 SAM) falls from 1e-9 W
+    deep in LAM to ~1e-15 W next to the major axis, like the project's quasi-static Bouc–Wen table for the
+    GOES-like structure (issue 13), as the sixth power of the distance from the stable axis; three |H| rows
+    over [H0/30, 30 H0] scale it as |H|^4. A table lookup costs the same whatever its values, so this stands
+    in for the real table without its ~30-s build.
+    """
+    from spinevo.dissipation.table import id_nodes
+
+    I = np.sort(np.asarray(I_B, float))
+    Id = id_nodes(I_B)
+    dist = np.where(Id < I[1], (Id - I[0]) / (I[1] - I[0]), (I[2] - Id) / (I[2] - I[1]))
+    P_shape = np.where(Id < I[1], 1e-9 * dist ** 6 / 0.97 ** 6, 1e-10 * (dist / 0.97) ** 3)
+    P_shape = np.maximum(P_shape, 1e-15)
+    H_grid = H0 * np.array([1 / 30, 1.0, 30.0])
+    return TabulatedLaw(H_grid, Id, np.outer((H_grid / H0) ** 4, P_shape), I_B, digest="bench-solar-synthetic")
+
+
+def _averaged_rows(I_B, w0, q0, law, ext, span, sol, quick):
+    """The averaged integrator's rows: cost per simulated year, full/averaged ratio, the 16-yr GOES-like history."""
+    avg_set = SolverSettings(method="averaged", rtol=RTOL, save_every=3600.0)
+    t0 = time.perf_counter()
+    warm = evolve(w0, q0, I_B, law, 3600.0, avg_set, external_torque=ext)   # compile/load, table from cache or built
+    first = time.perf_counter() - t0
+    avg = evolve(w0, q0, I_B, law, span, avg_set, external_torque=ext)
+    yr = 365.25 * 86400.0
+    H_full, H_avg = np.linalg.norm(sol.H_N[-1]), np.linalg.norm(avg.H_N[-1])
+    print(f"  averaged integrator (same body, torque, span): {avg.stats['wall_s']:.3f} s wall, {avg.stats['n_rhs']} "
+          f"right-hand sides; full/averaged wall-time ratio {sol.stats['wall_s'] / avg.stats['wall_s']:.3g}; final |H| "
+          f"differs from the full run's by {abs(H_avg / H_full - 1):.1e} (relative); first call {first:.2f} s "
+          f"(numba cache load + averaged-torque table: {warm.stats['table_s']:.2f} s, read from the disk cache when "
+          f"its file exists)")
+    one = evolve(w0, q0, I_B, law, yr, SolverSettings(method="averaged", rtol=RTOL, save_every=86400.0),
+                 external_torque=ext)
+    per_yr = one.stats["wall_s"]
+    print(f"  averaged cost per simulated year: {per_yr:.3f} s wall (1 yr, daily saves, status {one.status}); the full "
+          f"integrator's: {sol.stats['wall_s'] / span * yr:.3g} s (extrapolated from its {span / 86400:g}-d run)")
+    # the GOES-like 16-yr history: YORP (array angle 0, default layout) + Bouc-Wen-shaped table, averaged
+    years = 2.0 if quick else 16.0
+    s = goes_like_satellite()
+    I_g, _ = s.principal_inertia()
+    model = SolarTorqueModel(facets_from_structure(s, goes_layout()), sun=sun_table("2004-05-05T14:00:00",
+                             years * yr), orbit=KeplerOrbit.goes8_graveyard())
+    d = np.array([0.05, 0.1, 1.0])
+    wg = 2 * math.pi / 1800.0 * d / np.linalg.norm(d)
+    law_g = goes_history_law(I_g, float(np.linalg.norm(I_g * wg)))
+    ext_g = ExternalTorque.solar(model)
+    hist_set = SolverSettings(method="averaged", rtol=1e-8, save_every=10 * 86400.0)
+    evolve(wg, q0, I_g, law_g, 30 * 86400.0, hist_set, external_torque=ext_g)   # table for these facets (cached)
+    t0 = time.perf_counter()
+    hist = evolve(wg, q0, I_g, law_g, years * yr, hist_set, external_torque=ext_g)
+    wall = time.perf_counter() - t0
+    Hh = np.linalg.norm(hist.H_N, axis=1)
+    print(f"  GOES-like history, {years:g} yr (default layout, {model.facets.n} facets, Sun table + graveyard orbit + "
+          f"eclipses, synthetic Bouc-Wen-shaped table law, rtol 1e-8, 10-d saves): {wall:.2f} s wall "
+          f"(lit-fraction table {hist.stats['lit_table_s']:.2f} s, {hist.stats['n_rhs']} right-hand sides), status "
+          f"{hist.status}; spin period {2 * math.pi * I_g.max() / Hh[0] / 60:.1f} -> "
+          f"{2 * math.pi * I_g.max() / Hh[-1] / 60:.2f} min (|H| I_max), E_diss {hist.E_diss[-1]:.3g} J; "
+          f"target <= 5 s (goal <= 1 s): {'met' if wall <= 5 else 'NOT met'}{' (goal met)' if wall <= 1 else ''}")
+    return {"averaged_wall_s": avg.stats["wall_s"], "full_over_averaged": sol.stats["wall_s"] / avg.stats["wall_s"],
+            "averaged_s_per_year": per_yr, "history_wall_s": wall, "history_years": years}
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -66,7 +66,8 @@ def evolve(omega0_B, q0_BN, I_B, law, t_end, settings: SolverSettings | None = N
     Returns
     -------
     Trajectory
-        Saved states with status ``"ok"``, ``"max_steps"`` or ``"error"`` and a message.
+        Saved states with status ``"ok"``, ``"max_steps"``, ``"error"`` or ``"outside_validity"``
+        (averaged solar torque beyond the averaging's validity) and a message.
     """
     settings = settings or SolverSettings()
     I_B = np.asarray(I_B, float)

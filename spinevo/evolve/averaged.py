@@ -17,6 +17,48 @@ Separatrix: at I_d = I_int the period diverges like ln(4/k'), but <P_d> stays bo
 continuous (it tends to its value at intermediate-axis spin), so dT/dt is finite there and the
 adaptive step shrinks only as far as the log-singular derivative requires: the crossing is
 neither stalled on nor stepped over. The cycle quadrature grows with K(k) (fixed-width panels).
+
+The solar radiation torque (``ExternalTorque.solar(model)``). The secular rates are
+
+    dH_N/dt = <tau_N>,   dT/dt = <omega . tau> - <P_d>(|H|, I_d),   dE_diss/dt = <P_d>,
+
+with <.> the phase-space average over the torque-free motion, the Sun held fixed over it
+(:mod:`spinevo.environment.averaging`). It depends on the state only through the branch, I_d and
+the angle between h = H_N/|H| and the Sun, and <omega . tau> is proportional to |H|, so it is read
+from a table built once per (facets, inertia shape) and cached
+(:mod:`spinevo.environment.averaged_table`, interpolation error ~1e-3 of the torque, measured in its
+tests) inside a compiled right-hand side. What goes in and what is left out:
+
+* Sun: direction and distance from the model's Sun table at the current time (geocentric: the
+  ~3e-4 rad parallax of GEO is ignored). Earth's shadow: always the lit fraction averaged over one
+  orbit (a table one orbital period apart, :func:`lit_fraction_table`), never resolved within an
+  orbit, whatever the step — so eclipses scale the torque smoothly through a season.
+* Branch: for a given (|H|, T) there are two polhodes (LAM about +/- the minor axis, SAM about
+  +/- the major axis) with different torques for a non-symmetric facet model. Their sign s (of
+  omega on the circulation axis, :attr:`TorqueFreeMotion.sign`) is part of the state: taken from
+  the initial rates, kept constant. The regime (LAM/SAM) follows I_d.
+* Separatrix: all four branch averages tend to the same saddle-point mean (spin about +/- the
+  intermediate axis), so the rates are continuous across I_d = I_int and the crossing needs no
+  special step. Rule: the sign index s is kept across a crossing (LAM+ -> SAM+). This is a
+  convention: which SAM (or LAM) orbit a real body is captured into depends on the fast phase at the
+  crossing (a probabilistic outcome in the sense of separatrix-crossing theory), which the averaged
+  state does not carry; every crossing time is reported (``stats["separatrix_crossings"]``, message).
+* Uniform rotation is the limit of the same average (I_d = I_min or I_max: the polhode shrinks to a
+  point and only the precession angle is averaged); there <omega . tau> = (|H|/I) h . <tau> exactly,
+  so uniform rotation is an invariant of the averaged flow (it may be unstable).
+* Resonances: the phase-space average is the limit of incommensurate P_psi and P_phi. Near a
+  commensurability the true time average depends on the phases (resonance lock) and may differ; at
+  every save the run checks P_psi/P_phi against p/q (1 <= p, q <= 4, relative distance
+  :data:`RESONANCE_TOL`) and reports the episodes (``stats["near_resonances"]``, message); it does
+  not change the rates.
+* Validity: the average needs the state to change little over the slowest fast period (the
+  precession period, or 2 pi/lambda of the elliptic motion, finite at the separatrix). At every save
+  the relative change of |H| from the torque, of T from the torque's power and the sink, and the
+  Sun's motion over that period are compared with :data:`VALIDITY_EPS`; beyond it the run gets status
+  ``"outside_validity"`` and a message naming the cause and the remedy (``method = "full"``).
+
+The representative state at a save time is the branch's state at phase u = 0 (on the run's branch:
+a restart from it continues the same orbit) and the attitude mapping H_N onto it.
 """
 
 from __future__ import annotations
@@ -127,7 +169,16 @@ def representative_attitude(H_N, H_B) -> np.ndarray:
 
 def integrate_averaged(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
                        external_torque: ExternalTorque | None = None) -> Trajectory:
-    """Averaged evolution through the save times ``t_save`` (s); see :func:`spinevo.evolve.evolve`."""
+    """Averaged evolution through the save times ``t_save`` (s); see :func:`spinevo.evolve.evolve`.
+
+    ``external_torque``: none, a constant inertial torque, or the solar radiation torque (times are
+    then seconds from the Sun table's epoch and must lie inside it; see the module notes for what the
+    averaged solar torque includes, its branch and separatrix rules, resonance flags and the
+    ``"outside_validity"`` status). With the solar torque ``stats`` also holds ``branch_sign``,
+    ``separatrix_crossings`` (times, s), ``near_resonances`` ([(t, "q:p")]), ``max_validity_eps``,
+    ``table_digest``, ``table_s`` and ``lit_table_s`` (wall time to get the averaged-torque table and
+    to tabulate the lit fraction).
+    """
     wall = time.perf_counter()
     I_B = np.asarray(I_B, float)
     ext = external_torque or ExternalTorque.none()

@@ -80,7 +80,9 @@ class ExternalTorque:
     tau_ext_B = dcm_BN(q) tau_N, for which dH_N/dt = tau_N exactly; 2 solar radiation torque of a
     :class:`spinevo.environment.solar.SolarTorqueModel` (facets, tabulated Sun, orbit, Earth's
     shadow), evaluated by :func:`spinevo.environment.solar.solar_torque_nb` from the flat array of
-    ``model.kernel_params()`` (full method only; time t is seconds from the Sun table's epoch).
+    ``model.kernel_params()`` in the full method, and averaged over the torque-free motion (a table,
+    :mod:`spinevo.environment.averaged_table`) in the averaged one; time t is seconds from the Sun
+    table's epoch.
     """
 
     kind: int = 0
@@ -154,7 +156,8 @@ class Trajectory:
     I_B : ndarray (3,)
         Principal inertias in kg m^2.
     status : str
-        ``"ok"``, ``"max_steps"`` or ``"error"``; ``message`` says more.
+        ``"ok"``, ``"max_steps"``, ``"error"`` or (averaged method with the solar torque)
+        ``"outside_validity"``; ``message`` says more.
     stats : dict
         ``n_steps``, ``n_rejected`` (-1: not reported), ``n_rotations`` (full: ∫|omega| dt / 2 pi;
         averaged: revolutions about H, ∫(2T/|H|) dt / 2 pi), ``wall_s``, ``method``; full method
