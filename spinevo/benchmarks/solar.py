@@ -130,8 +130,8 @@ def goes_history_law(I_B, H0: float) -> TabulatedLaw:
 
     P_d on the I_d nodes of :func:`spinevo.dissipation.table.id_nodes` (8 LAM + 10 SAM) falls from 1e-9 W
     deep in LAM to ~1e-15 W next to the major axis, like the project's quasi-static Bouc–Wen table for the
-    GOES-like structure (issue 13), as the sixth power of the distance from the stable axis; three |H| rows
-    over [H0/30, 30 H0] scale it as |H|^4. A table lookup costs the same whatever its values, so this stands
+    GOES-like structure (issue 13), as a power of the distance from the stable axis (6th in LAM, 3rd in
+    SAM); three |H| rows over [H0/100, 100 H0] scale it as |H|^2. A table lookup costs the same whatever its values, so this stands
     in for the real table without its ~30-s build.
     """
     from spinevo.dissipation.table import id_nodes
@@ -141,8 +141,8 @@ def goes_history_law(I_B, H0: float) -> TabulatedLaw:
     dist = np.where(Id < I[1], (Id - I[0]) / (I[1] - I[0]), (I[2] - Id) / (I[2] - I[1]))
     P_shape = np.where(Id < I[1], 1e-9 * dist ** 6 / 0.97 ** 6, 1e-10 * (dist / 0.97) ** 3)
     P_shape = np.maximum(P_shape, 1e-15)
-    H_grid = H0 * np.array([1 / 30, 1.0, 30.0])
-    return TabulatedLaw(H_grid, Id, np.outer((H_grid / H0) ** 4, P_shape), I_B, digest="bench-solar-synthetic")
+    H_grid = H0 * np.array([0.01, 1.0, 100.0])
+    return TabulatedLaw(H_grid, Id, np.outer((H_grid / H0) ** 2, P_shape), I_B, digest="bench-solar-synthetic")
 
 
 def _averaged_rows(I_B, w0, q0, law, ext, span, sol, quick):
@@ -159,8 +159,10 @@ def _averaged_rows(I_B, w0, q0, law, ext, span, sol, quick):
           f"differs from the full run's by {abs(H_avg / H_full - 1):.1e} (relative); first call {first:.2f} s "
           f"(numba cache load + averaged-torque table: {warm.stats['table_s']:.2f} s, read from the disk cache when "
           f"its file exists)")
+    m = ext.model
+    ext_yr = ExternalTorque.solar(SolarTorqueModel(m.facets, sun=sun_table(EPOCH, yr), orbit=m.orbit))
     one = evolve(w0, q0, I_B, law, yr, SolverSettings(method="averaged", rtol=RTOL, save_every=86400.0),
-                 external_torque=ext)
+                 external_torque=ext_yr)
     per_yr = one.stats["wall_s"]
     print(f"  averaged cost per simulated year: {per_yr:.3f} s wall (1 yr, daily saves, status {one.status}); the full "
           f"integrator's: {sol.stats['wall_s'] / span * yr:.3g} s (extrapolated from its {span / 86400:g}-d run)")

@@ -257,8 +257,8 @@ def lit_fraction_table(model, t_lo: float, t_hi: float, n_window: int = 240) -> 
     w = asin(R_E / r_perigee) + 1.5 deg (the Sun's radius, parallax and its motion over a node
     spacing as margin) about the anti-Sun point of the orbit, and only when the Sun is within w of
     the orbit plane; circular orbits (e < 1e-3) are sampled on that arc only (``n_window`` points,
-    0.08 deg apart at GEO: a lit fraction to ~1e-5), eccentric ones over the whole period
-    (:meth:`SolarTorqueModel.orbit_lit_fraction`, 2880 samples).
+    0.08 deg apart at GEO: a lit fraction to ~1e-5, the Sun linear in time over the arc),
+    eccentric ones over the whole period (:meth:`SolarTorqueModel.orbit_lit_fraction`, 2880 samples).
     """
     from spinevo.environment.orbit import R_EARTH, shadow_fraction
 
@@ -288,9 +288,15 @@ def lit_fraction_table(model, t_lo: float, t_hi: float, n_window: int = 240) -> 
         # phase (from the node) of the anti-Sun point, wrapped into the period centred on the node
         a_star = np.arctan2(-np.sum(s[near] * vv, axis=1), -np.sum(s[near] * uu, axis=1))
         off = w * (2.0 * (np.arange(int(n_window)) + 0.5) / int(n_window) - 1.0)
-        tt = nodes[near, None] + (a_star[:, None] + off[None, :]) / orb.mean_motion
-        tt = np.clip(tt, model.sun.t0, model.sun.t_end).reshape(-1)
-        mean_win = shadow_fraction(orb.position(tt), model.sun.position(tt)).reshape(near.size, -1).mean(axis=1)
+        alpha = a_star[:, None] + off[None, :]
+        r_sat = orb.a * (np.cos(alpha)[..., None] * uu[:, None, :] + np.sin(alpha)[..., None] * vv[:, None, :])
+        # the Sun linear in time over the ~80-min arc about its centre (its motion, ~1/360 of the satellite's,
+        # sets the eclipse duration at first order; the curvature of its path over 80 min does not matter)
+        t_mid = np.clip(nodes[near] + a_star / orb.mean_motion, model.sun.t0 + 600.0, model.sun.t_end - 600.0)
+        v_s = (model.sun.position(t_mid + 600.0) - model.sun.position(t_mid - 600.0)) / 1200.0
+        dt = (alpha - a_star[:, None]) / orb.mean_motion
+        r_s = model.sun.position(t_mid)[:, None, :] + dt[..., None] * v_s[:, None, :]
+        mean_win = shadow_fraction(r_sat.reshape(-1, 3), r_s.reshape(-1, 3)).reshape(near.size, -1).mean(axis=1)
         nu[near] = 1.0 - (2.0 * w / (2.0 * np.pi)) * (1.0 - mean_win)
     return np.concatenate([[t_lo - step, step, float(n)], nu])
 
