@@ -48,13 +48,14 @@ tests) inside a compiled right-hand side. What goes in and what is left out:
   so uniform rotation is an invariant of the averaged flow (it may be unstable).
 * Resonances: the phase-space average is the limit of incommensurate P_psi and P_phi. Near a
   commensurability the true time average depends on the phases (resonance lock) and may differ; at
-  every save the run checks P_psi/P_phi against p/q (1 <= p, q <= 4, relative distance
+  the checked saves (below) the run compares P_psi/P_phi against p/q (1 <= p, q <= 4, relative distance
   :data:`RESONANCE_TOL`) and reports the episodes (``stats["near_resonances"]``, message); it does
   not change the rates.
 * Validity: the average needs the state to change little over the slowest fast period (the
-  precession period, or 2 pi/lambda of the elliptic motion, finite at the separatrix). At every save
+  precession period, or 2 pi/lambda of the elliptic motion, finite at the separatrix). At the checked saves
   the relative change of |H| from the torque, of T from the torque's power and the sink, and the
-  Sun's motion over that period are compared with :data:`VALIDITY_EPS`; beyond it the run gets status
+  Sun's motion over that period are compared with :data:`VALIDITY_EPS` (at up to :data:`MAX_CHECKS`
+  saves spread evenly over the run, as are the resonance checks); beyond it the run gets status
   ``"outside_validity"`` and a message naming the cause and the remedy (``method = "full"``).
 
 The representative state at a save time is the branch's state at phase u = 0 (on the run's branch:
@@ -245,6 +246,8 @@ VALIDITY_EPS = 0.05
 #: flag P_psi/P_phi within this relative distance of p/q (1 <= p, q <= 4)
 RESONANCE_TOL = 2e-3
 _YEAR = 365.25 * 86400.0
+#: the validity and resonance checks run at up to this many save times, evenly spread
+MAX_CHECKS = 200
 
 
 def lit_fraction_table(model, t_lo: float, t_hi: float, n_window: int = 240) -> np.ndarray:
@@ -451,10 +454,19 @@ def _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings: Solve
     cause = np.zeros(n, dtype=int)
     slow_at = np.zeros(n)
     res_t, res_lab = [], []
+    # representative rates at u = 0 on the run's branch: (a1, 0, a3) in sorted axes with the sign s on the
+    # circulation axis (minor in LAM, major in SAM); the sorted frame's flip only ever touches the middle axis
+    order = np.argsort(I_B, kind="stable")
+    omega[:] = phase0_rates(H, I_d, I_B)
+    lam = I_d < I2
+    omega[lam, order[0]] *= sign
+    omega[~lam, order[2]] *= sign
     for i in range(n):
-        m = TorqueFreeMotion.from_invariants(float(H[i]), float(I_d[i]), I_B, sign=sign)
-        omega[i] = m.omega_B(0.0)
         P[i] = power(H[i], I_d[i])
+    # validity and resonance checks at up to MAX_CHECKS saves (each builds the torque-free motion, ~1 ms)
+    checks = np.unique(np.linspace(0, n - 1, min(n, MAX_CHECKS)).round().astype(int)) if n else np.zeros(0, int)
+    for i in checks:
+        m = TorqueFreeMotion.from_invariants(float(H[i]), float(I_d[i]), I_B, sign=sign)
         _solar_secular_nb(float(t_save[i]), float(Y[i, 0]), Y[i, 1], Y[i, 2], Y[i, 3], sign, I1, I2, I3, vals, mode,
                           sun_tab, s_fix, lit, buf)
         # slowest fast period: the precession and the elliptic time scale 2 pi/lambda (finite at the separatrix)
