@@ -250,7 +250,7 @@ _YEAR = 365.25 * 86400.0
 MAX_CHECKS = 200
 
 
-def lit_fraction_table(model, t_lo: float, t_hi: float, n_window: int = 240) -> np.ndarray:
+def lit_fraction_table(model, t_lo: float, t_hi: float, n_window: int = 120) -> np.ndarray:
     """Orbit-mean lit fraction tabulated one orbital period apart over [t_lo, t_hi] (s from the Sun table's epoch).
 
     Returns the flat array [t0, step, n, nu_0 .. nu_{n-1}] read by :func:`_lit_nb` (Catmull-Rom
@@ -260,7 +260,7 @@ def lit_fraction_table(model, t_lo: float, t_hi: float, n_window: int = 240) -> 
     w = asin(R_E / r_perigee) + 1.5 deg (the Sun's radius, parallax and its motion over a node
     spacing as margin) about the anti-Sun point of the orbit, and only when the Sun is within w of
     the orbit plane; circular orbits (e < 1e-3) are sampled on that arc only (``n_window`` points,
-    0.08 deg apart at GEO: a lit fraction to ~1e-5, the Sun linear in time over the arc),
+    0.16 deg apart at GEO: a lit fraction to ~5e-5, the Sun linear in time over the arc),
     eccentric ones over the whole period (:meth:`SolarTorqueModel.orbit_lit_fraction`, 2880 samples).
     """
     from spinevo.environment.orbit import R_EARTH, shadow_fraction

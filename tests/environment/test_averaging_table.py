@@ -175,7 +175,7 @@ def test_axisymmetric_body_has_one_regime(body):
 
 
 def test_orbit_mean_lit_fraction_table():
-    """The tabulated orbit-mean lit fraction (anti-Sun arc only, 240 samples) equals the mean over one whole
+    """The tabulated orbit-mean lit fraction (anti-Sun arc only, 120 samples) equals the mean over one whole
     orbit sampled every 15 s (SolarTorqueModel.orbit_lit_fraction, n = 5760) centred on the eclipse that the
     node's period holds (its centre within half a period of the node), within 5e-5 (the coarser rule's resolution of the ~70-min shadow), through a spring
     eclipse season at GEO; 1 outside the seasons. (Centred on the node itself, a period can hold the end of
