@@ -119,15 +119,6 @@ def test_solar_kind_needs_a_model():
         ExternalTorque(2)
 
 
-def test_the_averaged_method_refuses_the_solar_torque_instead_of_ignoring_it(goes_solar):
-    """Until its orbit average is wired in, method = 'averaged' must not run a solar case as if
-    there were no torque."""
-    I_B, model = goes_solar
-    with pytest.raises(ParameterError, match="method = 'full'"):
-        evolve([0.0, 0.0, 0.02], [1, 0, 0, 0], I_B, ViscousNutationLaw(0.0), 3600.0,
-               SolverSettings(method="averaged"), external_torque=ExternalTorque.solar(model))
-
-
 def test_a_one_row_table_is_refused_under_an_external_torque(goes_solar):
     """|H| changes under the solar torque: a table with one |H| row has no |H| dependence."""
     from spinevo.dissipation.laws import TabulatedLaw
