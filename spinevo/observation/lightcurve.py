@@ -338,7 +338,8 @@ def light_curve_at(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s
     check(isinstance(exposure_s, (int, float)) and 0 <= exposure_s <= cadence_s, "exposure_s", exposure_s,
           f"an exposure in [0, cadence_s = {cadence_s:g}] s")
     try:
-        t_w = float(utc_seconds(run_epoch, epoch_utc))
+        # rounded to the microsecond an ISO time resolves (astropy's difference carries ~1e-13 s of noise)
+        t_w = round(float(utc_seconds(run_epoch, epoch_utc)), 6)
     except (ValueError, TypeError) as exc:
         raise ParameterError(f"epoch_utc = {epoch_utc!r} is invalid: expected an ISO 8601 UTC time ({exc})") from None
     ds = result.dataset
