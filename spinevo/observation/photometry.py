@@ -10,7 +10,8 @@ seen from behind is treated with ``n -> -n``), the flux at an observer at range 
 
 with ``cos(beta) = max(0, r . o)``, ``r = 2 mu0 n - s`` the mirror direction of the Sun, ``m`` the
 lobe exponent and ``nu_k`` an optional per-facet illumination fraction (self-shadowing hook, 1 by
-default). The sum is over facets, vectorised over samples (arrays of shape (samples, facets)).
+default). The sum over facets is compiled (numba, one pass over samples x facets without
+temporaries); :func:`reflected_flux_reference` is the same sum in numpy arrays, for tests.
 
 Choice of the specular lobe: the energy-normalised (modified) Phong lobe of Lafortune & Willems
 (1994). The facets carry a single specular reflectance ``rho_s`` and no roughness or refractive
@@ -42,13 +43,14 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from spinevo.environment.srp import AU, SOLAR_IRRADIANCE_1AU
 from spinevo.errors import check
 
 __all__ = ["M_SUN_V", "DEFAULT_LOBE_EXPONENT", "facet_brdf", "reflected_flux", "apparent_magnitude",
-           "directional_albedo", "solar_irradiance"]
+           "directional_albedo", "solar_irradiance", "reflected_flux_reference"]
 
 #: apparent V magnitude of the Sun (Willmer 2018, ApJS 236:47, Table 3)
 M_SUN_V = -26.76
@@ -131,23 +133,69 @@ def reflected_flux(facets, s_B, o_B, irradiance, range_m, *, exponent: float = D
     check(bool(np.all(np.isfinite(d)) and np.all(d > 0)), "range_m", d, "distances > 0 m")
     E = np.asarray(irradiance, float)
     check(bool(np.all(np.isfinite(E)) and np.all(E >= 0)), "irradiance", E, "irradiances >= 0 W/m^2")
-    nrm = facets.normal_B                                    # (n, 3)
-    mu0 = s @ nrm.T                                          # (N, n)
-    mu = o @ nrm.T
-    flip = facets.two_sided[None, :] & (mu0 < 0) & (mu < 0)  # a thin sheet lit and seen from behind
-    sign = np.where(flip, -1.0, 1.0)
-    mu0, mu = mu0 * sign, mu * sign
-    so = np.einsum("ij,ij->i", s, o) if s.shape == o.shape else (s @ o.T).reshape(-1)
-    cos_beta = 2.0 * mu0 * mu - so[:, None]                  # r . o with r = 2 mu0 n - s
-    f = facet_brdf(mu0, mu, cos_beta, facets.rho_s[None, :], facets.rho_d[None, :], exponent)
-    w = facets.area[None, :] * mu0 * mu * f
-    if illumination is not None:
+    N = max(s.shape[0], o.shape[0])
+    s = np.ascontiguousarray(np.broadcast_to(s, (N, 3)))
+    o = np.ascontiguousarray(np.broadcast_to(o, (N, 3)))
+    if illumination is None:
+        nu = np.ones((1, facets.n))
+    else:
         nu = illumination(s) if callable(illumination) else illumination
-        nu = np.broadcast_to(np.asarray(nu, float), w.shape)
+        nu = np.atleast_2d(np.asarray(nu, float))
+        check(nu.shape in ((1, facets.n), (N, facets.n)), "illumination", nu.shape,
+              f"lit fractions of shape ({facets.n},) or ({N}, {facets.n})")
         check(bool(np.all((nu >= 0) & (nu <= 1))), "illumination", "values outside [0, 1]",
               "lit fractions in [0, 1] per facet")
-        w = w * nu
-    return E * w.sum(axis=1) / d ** 2
+    E = np.ascontiguousarray(np.broadcast_to(E, (N,)))
+    d = np.ascontiguousarray(np.broadcast_to(d, (N,)))
+    out = np.empty(N)
+    _flux_nb(facets.area, np.ascontiguousarray(facets.normal_B), facets.rho_s, facets.rho_d,
+             facets.two_sided.astype(np.bool_), s, o, E, d, float(exponent), np.ascontiguousarray(nu), out)
+    return out
+
+
+def reflected_flux_reference(facets, s_B, o_B, irradiance, range_m, *, exponent: float = DEFAULT_LOBE_EXPONENT):
+    """:func:`reflected_flux` written with numpy arrays (samples, facets) and :func:`facet_brdf`
+    (an independent implementation for tests; ~10x slower)."""
+    s = _unit_rows(s_B, "s_B")
+    o = _unit_rows(o_B, "o_B")
+    nrm = facets.normal_B
+    mu0 = s @ nrm.T
+    mu = o @ nrm.T
+    flip = facets.two_sided[None, :] & (mu0 < 0) & (mu < 0)
+    sign = np.where(flip, -1.0, 1.0)
+    mu0, mu = mu0 * sign, mu * sign
+    so = np.einsum("ij,ij->i", *np.broadcast_arrays(s, o))
+    f = facet_brdf(mu0, mu, 2.0 * mu0 * mu - so[:, None], facets.rho_s[None, :], facets.rho_d[None, :], exponent)
+    return np.asarray(irradiance, float) * (facets.area[None, :] * mu0 * mu * f).sum(axis=1) / np.asarray(range_m) ** 2
+
+
+@numba.njit(cache=True)
+def _flux_nb(area, normal, rho_s, rho_d, two_sided, s, o, E, d, m, nu, out):
+    """Facet sum of :func:`reflected_flux` (one pass, no temporaries)."""
+    n = area.size
+    rows = nu.shape[0]
+    inv_pi = 1.0 / math.pi
+    lobe_norm = (m + 2.0) / (2.0 * math.pi)
+    for i in range(s.shape[0]):
+        sx, sy, sz = s[i, 0], s[i, 1], s[i, 2]
+        ox, oy, oz = o[i, 0], o[i, 1], o[i, 2]
+        so = sx * ox + sy * oy + sz * oz
+        r = i if rows > 1 else 0
+        acc = 0.0
+        for k in range(n):
+            mu0 = normal[k, 0] * sx + normal[k, 1] * sy + normal[k, 2] * sz
+            mu = normal[k, 0] * ox + normal[k, 1] * oy + normal[k, 2] * oz
+            if two_sided[k] and mu0 < 0.0 and mu < 0.0:
+                mu0, mu = -mu0, -mu
+            if mu0 <= 0.0 or mu <= 0.0:
+                continue
+            f = rho_d[k] * inv_pi
+            if rho_s[k] > 0.0:
+                cb = 2.0 * mu0 * mu - so
+                if cb > 0.0:
+                    f += rho_s[k] * lobe_norm * cb ** m
+            acc += area[k] * mu0 * mu * f * nu[r, k]
+        out[i] = E[i] * acc / (d[i] * d[i])
 
 
 def apparent_magnitude(flux) -> np.ndarray:

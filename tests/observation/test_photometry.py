@@ -147,3 +147,19 @@ def test_bad_input_names_the_key(kwargs, key):
     extra = {k: v for k, v in kwargs.items() if k not in args}
     with pytest.raises(ParameterError, match=key):
         reflected_flux(f, **args, **extra)
+
+
+def test_compiled_facet_sum_equals_the_numpy_reference():
+    """The compiled one-pass sum and the numpy (samples x facets) formulation agree to roundoff on
+    random geometries over a body with one- and two-sided facets and specular parts."""
+    from spinevo.environment.facets import facets_from_structure, goes_layout
+    from spinevo.observation.photometry import reflected_flux_reference
+    from spinevo.structure.goes import goes_like_satellite
+
+    f = facets_from_structure(goes_like_satellite(), goes_layout(array_angle_deg=35.0))
+    rng = np.random.default_rng(4)
+    s, o = rng.normal(size=(500, 3)), rng.normal(size=(500, 3))
+    E, d = rng.uniform(0, 1400, 500), rng.uniform(3e7, 4e7, 500)
+    for m in (5.0, 100.0):
+        assert_allclose(reflected_flux(f, s, o, E, d, exponent=m), reflected_flux_reference(f, s, o, E, d, exponent=m),
+                        rtol=1e-12, atol=1e-30)
