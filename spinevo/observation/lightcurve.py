@@ -153,7 +153,8 @@ def light_curve(t, q_BN, *, facets, epoch_utc: str, orbit, site, t_obs=None, exp
         On coordinate ``time`` (M,) [s after the epoch]: ``flux`` [W/m^2] and ``mag`` as observed
         (noise added, NaN in gaps), ``flux_model`` (noise-free, no gaps), ``sigma`` [W/m^2] (0 if
         noise-free, NaN in gaps), ``visible`` (bool), ``phase_angle`` [rad], ``elevation`` [rad],
-        ``sun_altitude`` [rad], ``range`` [m], ``lit_fraction`` (Earth's shadow). Attributes: epoch,
+        ``sun_altitude`` [rad], ``range`` [m], ``lit_fraction`` (Earth's shadow), ``bisector_N``
+        (time, axis: the phase-angle bisector for :func:`synodic_period`). Attributes: epoch,
         site, orbit, exposure, n_sub, noise, seed, lobe exponent, visibility limits, magnitude zero point.
     """
     from spinevo.environment.orbit import shadow_fraction
@@ -229,8 +230,11 @@ def light_curve(t, q_BN, *, facets, epoch_utc: str, orbit, site, t_obs=None, exp
          "elevation": var(el, "rad", "satellite elevation above the site's horizon"),
          "sun_altitude": var(sun_alt, "rad", "Sun altitude at the site"),
          "range": var(centre(topo.range_m), "m", "satellite-observer distance"),
-         "lit_fraction": var(centre(lit), "1", "lit fraction of the solar disc (Earth's shadow)")},
-        coords={"time": ("time", tob, {"units": "s", "long_name": "mid-exposure time since the epoch"})})
+         "lit_fraction": var(centre(lit), "1", "lit fraction of the solar disc (Earth's shadow)"),
+         "bisector_N": (("time", "axis"), phase_angle_bisector(s_c, o_c),
+                        {"units": "1", "long_name": "phase-angle bisector (Sun + observer directions), frame N"})},
+        coords={"time": ("time", tob, {"units": "s", "long_name": "mid-exposure time since the epoch"}),
+                "axis": ("axis", np.array(["x", "y", "z"]))})
     ds.attrs = {
         "title": "spinevo synthetic light curve", "epoch_utc": str(epoch_utc), "site": json.dumps(site.describe()),
         "orbit": json.dumps({k: float(getattr(orbit, k)) for k in ("a", "e", "i", "raan", "argp", "M0")}),

@@ -1,0 +1,209 @@
+"""Synthetic light curves against closed forms and the synodic shift (see ``source.md``).
+
+Claims (each a function in :data:`CLAIMS`, returning a dict with ``pass`` and its figures):
+
+1. Lambert sphere: the inscribed lat-lon polyhedron's phase curve (diffuse only) converges to
+   Russell's (1916) (2 rho R^2 / 3 pi)(sin a + (pi - a) cos a) at second order in the grid spacing
+   (error ratio of the finest pair in [3, 5]; finest error below 2 (pi / n_lat)^2).
+2. Flat plate, diffuse and specular: (a) at the mirror geometry (normal on the phase-angle
+   bisector) F = E A cos^2(a/2) [rho_d/pi + rho_s (m+2)/(2 pi)] / d^2 to 1e-12 relative; (b) the
+   plate turning about the normal of the scattering plane: the signal integrated over a turn equals
+   the closed forms (rho_d / 2 pi)[(pi - a) cos a + sin a] (diffuse) and rho_s (m+2)/(2 pi) x
+   (1/2)[cos a I_m + I_{m+1}], I_m = (sqrt(pi)/2) Gamma((m+1)/2)/Gamma(m/2+1) (the Phong lobe),
+   per unit E A / d^2 and rotation rate, within 1e-6 (the trapezoid rule on 2e5 phases).
+3. Synodic shift: a plate spinning slowly (sidereal period 1200 s) about the normal of an
+   equatorial GEO orbit, seen from the geocenter near the March equinox (Sun in the plane of the
+   spin) between phase angles 30 and 150 deg: the glints' mean spacing equals the apparent period
+   of :func:`spinevo.observation.lightcurve.synodic_period` (the spin rate minus the bisector's
+   rate) within 1e-5 relative (the Sun is 0.1 deg out of the spin plane; glint times from 0.5-s
+   samples refined by a parabola through log F), while it differs from the sidereal period by more than 5e-3
+   (the shift is resolved, ~0.7 %).
+
+Period-recovery claims of the period analysis (``validation/light_curves/periods_claims.py``) are
+added to :data:`CLAIMS` at the marked place below, so ``main`` runs them with these.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from scipy.special import gammaln  # noqa: E402
+
+from spinevo.environment.bodies import plate, polyhedral_sphere  # noqa: E402
+from spinevo.environment.optics import Optical  # noqa: E402
+from spinevo.environment.orbit import KeplerOrbit  # noqa: E402
+from spinevo.environment.sun import sun_table  # noqa: E402
+from spinevo.observation.lightcurve import light_curve, phase_angle_bisector, synodic_period  # noqa: E402
+from spinevo.observation.photometry import reflected_flux  # noqa: E402
+
+
+def lambert_sphere(alpha, R=1.0, rho=1.0):
+    """Russell (1916): flux of a Lambert sphere per unit E / d^2 at phase angle ``alpha`` [rad]."""
+    return 2 * rho * R * R / (3 * math.pi) * (np.sin(alpha) + (math.pi - alpha) * np.cos(alpha))
+
+
+def _in_plane(alpha):
+    """Sun and observer directions at +/- alpha/2 from x in the x-y plane."""
+    a = np.atleast_1d(alpha)
+    s = np.stack([np.cos(a / 2), np.sin(a / 2), 0 * a], 1)
+    o = np.stack([np.cos(a / 2), -np.sin(a / 2), 0 * a], 1)
+    return s, o
+
+
+# ------------------------------------------------------------------------------------------ claims
+def claim_lambert_sphere(fast: bool, out: Path) -> dict:
+    rho = 0.6
+    alpha = np.linspace(0.0, 3.0, 61)
+    s = np.tile([1.0, 0.0, 0.0], (alpha.size, 1))
+    o = np.stack([np.cos(alpha), np.sin(alpha), 0 * alpha], 1)
+    exact = lambert_sphere(alpha, 1.0, rho)
+    grids = (8, 16, 32) if fast else (8, 16, 32, 64)
+    err, curves = [], {}
+    for n in grids:
+        F = reflected_flux(polyhedral_sphere(1.0, Optical(0.0, rho, 0.8), n), s, o, 1.0, 1.0)
+        curves[n] = F
+        err.append(float(np.max(np.abs(F - exact)) / exact[0]))
+    ratio = err[-2] / err[-1]
+    ok = err[-1] < 2 * (math.pi / grids[-1]) ** 2 and 3.0 < ratio < 5.0
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
+    ax[0].plot(np.degrees(alpha), exact / exact[0], "k-", lw=2, label="Lambert sphere (Russell 1916)")
+    ax[0].plot(np.degrees(alpha), curves[grids[0]] / exact[0], "--", label=f"polyhedron n_lat = {grids[0]}")
+    ax[0].plot(np.degrees(alpha), curves[grids[-1]] / exact[0], ":", label=f"polyhedron n_lat = {grids[-1]}")
+    ax[0].set(xlabel="phase angle [deg]", ylabel="flux / flux(0)", title="Lambert sphere phase curve")
+    ax[0].legend(fontsize=7)
+    ax[1].loglog(grids, err, "o-", label="max relative error")
+    g = np.array([grids[0], grids[-1]], float)
+    ax[1].loglog(g, 2 * (math.pi / g) ** 2, "k--", label="bound 2 (π/n)²")
+    ax[1].set(xlabel="n_lat", ylabel="error / flux(0)", title="second-order convergence")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "lambert_sphere.png", dpi=110)
+    plt.close(fig)
+    return {"pass": bool(ok), "n_lat": list(grids), "rel_err": err, "ratio_finest": ratio}
+
+
+def _lobe_integral(m):
+    """I_m = integral over |theta| < pi/4 of cos^m(2 theta) = (sqrt(pi)/2) Gamma((m+1)/2) / Gamma(m/2 + 1)."""
+    return 0.5 * math.sqrt(math.pi) * math.exp(gammaln((m + 1) / 2) - gammaln(m / 2 + 1))
+
+
+def claim_flat_plate(fast: bool, out: Path) -> dict:
+    A, E, d, m = 2.0, 1361.0, 3.8e7, 100.0
+    rs, rd = 0.3, 0.4
+    alpha = np.linspace(0.05, 3.0, 40)
+    s, o = _in_plane(alpha)
+    F = reflected_flux(plate([1.0, 0, 0], A, Optical(rs, rd, 0.8)), s, o, E, d, exponent=m)
+    ref = E * A * np.cos(alpha / 2) ** 2 * (rd / math.pi + rs * (m + 2) / (2 * math.pi)) / d ** 2
+    mirror = float(np.max(np.abs(F / ref - 1)))
+    # the plate turning by theta about z (normal (cos th, sin th, 0)); integrate over one turn
+    n_phase = 200_000 if not fast else 100_000
+    th = np.linspace(-math.pi, math.pi, n_phase + 1)
+    turns = {}
+    for a in (0.3, 1.0, 1.4):
+        sa, oa = _in_plane(a)
+        nrm = np.stack([np.cos(th), np.sin(th), 0 * th], 1)
+        # rotate the geometry instead of the plate: directions in the plate's frame
+        c, sn = np.cos(-th), np.sin(-th)
+        rot = lambda v: np.stack([c * v[0, 0] - sn * v[0, 1], sn * v[0, 0] + c * v[0, 1], 0 * th], 1)  # noqa: E731
+        out_d = {}
+        for name, opt in (("diffuse", Optical(0.0, rd, 0.8)), ("specular", Optical(rs, 0.0, 0.8))):
+            f = reflected_flux(plate([1.0, 0, 0], 1.0, opt), rot(sa), rot(oa), 1.0, 1.0, exponent=m)
+            out_d[name] = float(np.trapezoid(f, th))
+        closed = {"diffuse": rd / (2 * math.pi) * ((math.pi - a) * math.cos(a) + math.sin(a)),
+                  "specular": rs * (m + 2) / (2 * math.pi) * 0.5 * (math.cos(a) * _lobe_integral(m)
+                                                                   + _lobe_integral(m + 1))}
+        turns[f"{a:g}"] = {k: {"integral": out_d[k], "closed_form": closed[k],
+                               "rel_err": abs(out_d[k] / closed[k] - 1)} for k in closed}
+        del nrm
+    worst = max(v["rel_err"] for t in turns.values() for v in t.values())
+    ok = mirror < 1e-12 and worst < 1e-6
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    ax.semilogy(np.degrees(alpha), F / (E * A / d ** 2), "o", ms=3, label="facet sum")
+    ax.semilogy(np.degrees(alpha), ref / (E * A / d ** 2), "k-", label="closed form, mirror geometry")
+    ax.set(xlabel="phase angle [deg]", ylabel="F d² / (E A)", title="flat plate on the phase-angle bisector")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "flat_plate.png", dpi=110)
+    plt.close(fig)
+    return {"pass": bool(ok), "mirror_max_rel_err": mirror, "turn_integrals": turns, "worst_turn_rel_err": worst}
+
+
+def _peak_times(t, f):
+    """Times of the local maxima of ``f`` above 2 % of its maximum, refined by a parabola through log f."""
+    lf = np.log(np.maximum(f, 1e-300))
+    i = np.where((f[1:-1] > f[:-2]) & (f[1:-1] >= f[2:]) & (f[1:-1] > 0.02 * f.max()))[0] + 1
+    y0, y1, y2 = lf[i - 1], lf[i], lf[i + 1]
+    dt = t[1] - t[0]
+    return t[i] + 0.5 * dt * (y0 - y2) / (y0 - 2 * y1 + y2)
+
+
+def claim_synodic(fast: bool, out: Path) -> dict:
+    epoch = "2026-03-20T12:00:00"
+    P_sid = 1200.0
+    hours = 8.0
+    t = np.arange(0.0, hours * 3600.0 + 0.5, 0.5 if not fast else 1.0)
+    r_sun0 = sun_table(epoch, 0.0).position(0.0)
+    ra_sun = math.degrees(math.atan2(r_sun0[1], r_sun0[0]))
+    orb = KeplerOrbit.geostationary(ra_sun - 150.0)          # phase angle 30 deg at t = 0, growing
+    phi = 2 * math.pi * t / P_sid
+    q = np.column_stack([np.cos(phi / 2), 0 * t, 0 * t, np.sin(phi / 2)])   # body turning +phi about N z
+    f = plate([1.0, 0.0, 0.0], 4.0, Optical(0.5, 0.05, 0.8))
+    ds = light_curve(t, q, facets=f, epoch_utc=epoch, orbit=orb, site="geocenter", exponent=400.0)
+    flux = ds["flux"].values
+    peaks = _peak_times(t, flux)
+    P_meas = float((peaks[-1] - peaks[0]) / (peaks.size - 1))
+    sel = (t >= peaks[0]) & (t <= peaks[-1])
+    P_syn = synodic_period(P_sid, [0, 0, 1.0], t, ds["bisector_N"].values)
+    w_mean = float(np.trapezoid(2 * math.pi / P_syn[sel], t[sel]) / (t[sel][-1] - t[sel][0]))
+    P_pred = 2 * math.pi / w_mean
+    rel = abs(P_meas / P_pred - 1)
+    shift = P_meas / P_sid - 1
+    ok = rel < 1e-5 and abs(shift) > 5e-3
+    spacing = np.diff(peaks)
+    fig, ax = plt.subplots(1, 2, figsize=(10, 3.8))
+    ax[0].plot(t / 3600, flux / np.nanmax(flux), lw=0.6)
+    ax[0].set(xlabel="time [h]", ylabel="flux / max", title="plate glints (P_sid = 1200 s), geocenter, GEO")
+    ax[1].plot(0.5 * (peaks[1:] + peaks[:-1]) / 3600, spacing, "o", ms=3, label="glint spacing")
+    ax[1].plot(t / 3600, P_syn, "k-", label="synodic_period")
+    ax[1].axhline(P_sid, color="gray", ls="--", label="sidereal")
+    ax[1].set(xlabel="time [h]", ylabel="period [s]", title="synodic shift")
+    ax[1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "synodic_shift.png", dpi=110)
+    plt.close(fig)
+    return {"pass": bool(ok), "P_sidereal": P_sid, "P_measured": P_meas, "P_predicted": P_pred,
+            "rel_err": rel, "shift": shift, "n_glints": int(peaks.size)}
+
+
+#: the claims run by :func:`main`, in order: name -> function(fast, out) -> dict with "pass"
+CLAIMS = {
+    "lambert_sphere": claim_lambert_sphere,
+    "flat_plate": claim_flat_plate,
+    "synodic": claim_synodic,
+}
+# ---- period-recovery claims (validation/light_curves/periods_claims.py) are added here -------------
+
+
+def main(fast: bool = False, out: Path | None = None) -> dict:
+    """Run every claim of :data:`CLAIMS`; write ``summary.json`` and the figures; raise on a failure."""
+    out = Path(out) if out is not None else Path(__file__).parent / "output"
+    out.mkdir(parents=True, exist_ok=True)
+    summary = {name: fn(fast, out) for name, fn in CLAIMS.items()}
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    failed = [k for k, v in summary.items() if not v["pass"]]
+    assert not failed, f"light_curves claims failed: {failed}: " + json.dumps(
+        {k: summary[k] for k in failed}, default=float)[:2000]
+    return summary
+
+
+if __name__ == "__main__":  # pragma: no cover
+    import sys
+
+    print(json.dumps(main(fast="--fast" in sys.argv), indent=1, default=float))
