@@ -39,7 +39,11 @@ from spinevo.observation import geometry as geo
 from spinevo.observation import photometry as ph
 
 __all__ = ["light_curve", "light_curve_at", "synodic_period", "phase_angle_bisector", "observation_orbit",
-           "observation_facets", "SAVES_PER_TURN"]
+           "observation_facets", "light_curve_from_state", "fold_period",
+           "embed_light_curves", "extract_light_curves", "LC_PREFIX", "SAVES_PER_TURN"]
+
+#: prefix of the light-curve variables in a run's dataset (see :func:`embed_light_curves`)
+LC_PREFIX = "light_curve_"
 
 #: attitude samples per body-rate turn in the dense window integration (slerp error ~ (2 pi / n)^2 / 8
 #: of the angle between samples: 2.5e-5 rad for 200)
@@ -310,7 +314,7 @@ def light_curve_at(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s
     noise : float or PhotometricNoise, optional
     seed : int
     scenario : Scenario, optional
-        Overrides the result's stored scenario (facets, orbit, dissipation law).
+        Overrides the result's stored scenario (facets and orbit).
     facets : FacetModel, optional
         Overrides the scenario's facets.
     orbit : KeplerOrbit, optional
@@ -330,7 +334,6 @@ def light_curve_at(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s
         ``start`` [s], the state handed over and the integration's status.
     """
     from spinevo.environment.sun import utc_seconds
-    from spinevo.evolve import SolverSettings, evolve
 
     prov = result.provenance
     run_epoch = prov.get("epoch_utc")
@@ -360,33 +363,157 @@ def light_curve_at(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s
                                  "scenario= or facets= to light_curve_at")
         facets = observation_facets(scn)
     orbit = observation_orbit(scn) if orbit is None else orbit
-    I_B = np.asarray(ds["I_B"].values, float)
     i = int(np.searchsorted(t_run, t_w, side="right")) - 1
-    omega = np.asarray(ds["omega_BN_B"].values[i], float)
-    q0 = np.asarray(ds["q_BN"].values[i], float)
+    out = light_curve_from_state(ds["omega_BN_B"].values[i], ds["q_BN"].values[i], float(t_run[i]),
+                                 ds["I_B"].values, t_start=t_w, duration_s=duration_s, cadence_s=cadence_s,
+                                 exposure_s=exposure_s, epoch_utc=run_epoch, site=site, facets=facets, orbit=orbit,
+                                 law=law, noise=noise, seed=seed, **options)
+    out.attrs["window_epoch_utc"] = str(epoch_utc)
+    return out
+
+
+def light_curve_from_state(omega_BN_B, q_BN, t_state: float, I_B, *, t_start: float, duration_s: float,
+                           cadence_s: float, exposure_s: float = 0.0, epoch_utc: str, site, facets, orbit, law=None,
+                           noise=None, seed: int = 0, **options) -> xr.Dataset:
+    """The light curve of a window from the spin state at ``t_state`` <= ``t_start``.
+
+    Parameters
+    ----------
+    omega_BN_B : array_like (3,)
+        Body rate [rad/s] at ``t_state``.
+    q_BN : array_like (4,)
+        Attitude (scalar-first) at ``t_state``.
+    t_state, t_start : float
+        Time of the state and of the window's first sample [s after ``epoch_utc``].
+    I_B : array_like (3,)
+        Principal inertias [kg m^2].
+    duration_s, cadence_s, exposure_s : float
+        Window length, sample spacing and exposure [s].
+    epoch_utc : str
+        The run's epoch (t = 0).
+    site, facets, orbit, law, noise, seed, **options
+        As :func:`light_curve_at`.
+
+    Returns
+    -------
+    xarray.Dataset
+        As :func:`light_curve`; attrs add ``start``, ``duration``, ``cadence_s``, the state handed
+        over and the integration's status.
+
+    Notes
+    -----
+    The attitude is integrated with the full method (rtol 1e-10) from ``t_state`` and saved
+    every ``min(cadence, 2 pi / (|omega| SAVES_PER_TURN))``; exposures are averaged on that grid.
+    """
+    from spinevo.evolve import SolverSettings, evolve
+
+    check(math.isfinite(t_start) and t_state <= t_start + 1e-9, "t_start", t_start,
+          f"a window start at or after the state's time {t_state:.6g} s")
     if law is None:
         from spinevo.dissipation.laws import ViscousNutationLaw
 
         law = ViscousNutationLaw(0.0)
+    omega = np.asarray(omega_BN_B, float).reshape(3)
+    q0 = np.asarray(q_BN, float).reshape(4)
     w = float(np.linalg.norm(omega))
     step = min(float(cadence_s), 2.0 * math.pi / (w * SAVES_PER_TURN) if w > 0 else math.inf)
-    t_obs = t_w + np.arange(0.0, duration_s * (1 + 1e-12), cadence_s)
+    t_obs = t_start + np.arange(0.0, duration_s * (1 + 1e-12), cadence_s)
     t_lo, t_hi = t_obs[0] - 0.5 * exposure_s, t_obs[-1] + 0.5 * exposure_s
-    lead = t_w - t_run[i]
     n = int(math.ceil((t_hi - t_lo) / step)) + 1
-    t_rel = lead - 0.5 * exposure_s + np.linspace(0.0, t_hi - t_lo, n)
-    t_rel = t_rel[t_rel >= 0.0]
-    t_save = np.unique(np.concatenate([[0.0], t_rel]))
-    settings = SolverSettings(method="full", rtol=1e-10, atol=1e-12)
-    traj = evolve(omega, q0, I_B, law, float(t_save[-1]), settings, t_save=t_save)
+    t_rel = (t_lo - t_state) + np.linspace(0.0, t_hi - t_lo, n)
+    t_save = np.unique(np.concatenate([[0.0], t_rel[t_rel > 0.0]]))
+    traj = evolve(omega, q0, np.asarray(I_B, float), law, float(t_save[-1]),
+                  SolverSettings(method="full", rtol=1e-10, atol=1e-12), t_save=t_save)
     if traj.status != "ok":
-        raise ParameterError(f"the light-curve window at {epoch_utc} could not be integrated: {traj.message}")
-    t_hist = t_run[i] + np.asarray(traj.t, float)
-    out = light_curve(t_hist, np.asarray(traj.q_BN), facets=facets, epoch_utc=run_epoch, orbit=orbit, site=site,
-                      t_obs=t_obs, exposure_s=exposure_s, noise=noise, seed=seed, **options)
-    out.attrs.update({"window_epoch_utc": str(epoch_utc), "start": t_w, "duration": float(duration_s),
-                      "cadence_s": float(cadence_s), "omega_BN_B_start": omega.tolist(),
-                      "q_BN_start": q0.tolist(), "handover_time": float(t_run[i]),
-                      "integration": f"{traj.status}: full method from the saved state at t = {t_run[i]:.6g} s"})
+        raise ParameterError(f"the light-curve window at t = {t_start:.6g} s could not be integrated: {traj.message}")
+    out = light_curve(t_state + np.asarray(traj.t, float), np.asarray(traj.q_BN), facets=facets,
+                      epoch_utc=epoch_utc, orbit=orbit, site=site, t_obs=t_obs, exposure_s=exposure_s,
+                      noise=noise, seed=seed, **options)
+    P_fold, fold_on = fold_period(omega, I_B)
+    out.attrs.update({"fold_period": P_fold, "fold_on": fold_on})
+    out.attrs.update({"start": float(t_start), "duration": float(duration_s), "cadence_s": float(cadence_s),
+                      "omega_BN_B_start": omega.tolist(), "q_BN_start": q0.tolist(), "handover_time": float(t_state),
+                      "integration": f"{traj.status}: full method from the state at t = {t_state:.6g} s"})
     return out
 
+
+
+def fold_period(omega_BN_B, I_B) -> tuple[float, str]:
+    """The dynamical period a light curve is folded on, and its name, from the spin state.
+
+    P_psi (the body-frame period of the torque-free motion) for a tumbler, P_phi (the spin period
+    2 pi I_d / H) for rotation about a principal axis (where P_psi is infinite). A display choice:
+    a tumbler's light curve is quasi-periodic in both; the period analysis states what it finds.
+    """
+    from spinevo.rigid.torquefree import periods
+
+    P_psi, P_phi = (float(x) for x in periods(np.asarray(omega_BN_B, float).reshape(3), I_B))
+    return (P_psi, "P_psi") if math.isfinite(P_psi) else (P_phi, "P_phi")
+
+
+_LC_VARS = ("flux", "mag", "flux_model", "sigma", "visible", "phase_angle", "elevation", "sun_altitude", "range",
+            "lit_fraction", "bisector_N")
+
+
+def embed_light_curves(ds: xr.Dataset, curves) -> xr.Dataset:
+    """``ds`` with the light curves ``curves`` (datasets of :func:`light_curve`) as padded arrays.
+
+    Variables ``light_curve_<name>`` on dims (``observation``, ``lc_sample``[, ``axis``]) — the
+    sample times as ``light_curve_time`` — padded with NaN to the longest window (``visible`` as
+    1/0); the attribute ``light_curves`` holds each window's attributes (JSON list, in order).
+    """
+    curves = list(curves)
+    if not curves:
+        return ds
+    n = max(c.sizes["time"] for c in curves)
+    k = len(curves)
+
+    def pad(name, c):
+        v = np.asarray(c[name].values if name != "time" else c["time"].values, float)
+        out = np.full((n,) + v.shape[1:], np.nan)
+        out[:v.shape[0]] = v
+        return out
+
+    data = {}
+    for name in ("time",) + _LC_VARS:
+        arr = np.stack([pad(name, c) for c in curves])
+        dims = ("observation", "lc_sample") + (("axis",) if arr.ndim == 3 else ())
+        src = curves[0][name] if name != "time" else curves[0]["time"]
+        attrs = dict(src.attrs)
+        if name == "visible":
+            attrs["flag_values"], attrs["units"] = "1 = visible, 0 = gap, NaN = padding", "1"
+        data[LC_PREFIX + name] = (dims, arr, attrs)
+    out = ds.assign(data).assign_coords(observation=("observation", np.arange(k)))
+    out.attrs["light_curves"] = json.dumps([{key: _plain(v) for key, v in c.attrs.items()} for c in curves])
+    return out
+
+
+def extract_light_curves(ds: xr.Dataset) -> list[xr.Dataset]:
+    """The light curves embedded by :func:`embed_light_curves` (empty list when there are none)."""
+    if "light_curves" not in ds.attrs or LC_PREFIX + "time" not in ds:
+        return []
+    attrs = json.loads(ds.attrs["light_curves"])
+    out = []
+    for k, a in enumerate(attrs):
+        t = ds[LC_PREFIX + "time"].values[k]
+        keep = np.isfinite(t)
+        data = {}
+        for name in _LC_VARS:
+            v = ds[LC_PREFIX + name].values[k][keep]
+            if name == "visible":
+                v = v > 0.5
+            dims = ("time", "axis") if v.ndim == 2 else ("time",)
+            data[name] = (dims, v, dict(ds[LC_PREFIX + name].attrs))
+        c = xr.Dataset(data, coords={"time": ("time", t[keep], dict(ds[LC_PREFIX + "time"].attrs)),
+                                     "axis": ("axis", np.array(["x", "y", "z"]))})
+        c.attrs = a
+        out.append(c)
+    return out
+
+
+def _plain(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value

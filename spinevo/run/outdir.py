@@ -18,7 +18,7 @@ CHECKPOINT_FORMAT = 1
 RUN_FILES = ("result.nc", "result.run.json", "checkpoint.json", "checkpoint.json.tmp")
 
 
-RUN_DIRS = ("chunks", "windows", "plots")
+RUN_DIRS = ("chunks", "windows", "observations", "plots")
 
 
 def prepare_out_dir(out_dir, *, resume: bool = False, overwrite: bool = False) -> Path:
@@ -46,7 +46,8 @@ def prepare_out_dir(out_dir, *, resume: bool = False, overwrite: bool = False) -
         for name in RUN_DIRS:
             folder = out_dir / name
             if folder.is_dir():
-                for f in [*folder.glob("chunk_*"), *folder.glob("window_*.nc"), *folder.glob("*.png")]:
+                for f in [*folder.glob("chunk_*"), *folder.glob("window_*.nc"), *folder.glob("light_curve_*.nc"),
+                          *folder.glob("*.png")]:
                     f.unlink()
     try:
         out_dir.mkdir(parents=True, exist_ok=True)

@@ -18,6 +18,7 @@ Output folder layout::
     checkpoint.json              last completed chunk and state
     chunks/chunk_00000.nc ...    per-chunk results (a crash leaves these readable)
     windows/window_0.nc ...      flexible windows (spinevo.run.windows), also embedded in result.nc
+    observations/light_curve_0.nc ...  light-curve windows (spinevo.run.observe), also embedded
     plots/*.png                  standard figures (spinevo.view.plots)
 
 Flexible windows: a ``[[flexible_window]]`` starting at t_w is run (:func:`spinevo.run.windows.run_window`)
@@ -48,7 +49,7 @@ from spinevo.errors import SpinevoError, check
 from spinevo.evolve import evolve
 from spinevo.evolve.cost import estimate_cost, judge_cost
 from spinevo.result import Result, display_geometry, load_chunks, stack
-from spinevo.run import assembly
+from spinevo.run import assembly, observe
 from spinevo.run.interrupt import cleanup_phase, interrupt_guard, raise_if_interrupted
 from spinevo.run.outdir import (
     Checkpoint,
@@ -156,6 +157,7 @@ class _Plan:
     omega0: np.ndarray = None  # where the long-horizon run starts (assembly.initial_state)
     q0: np.ndarray = None
     geometry: str = ""
+    observations: object = None  # spinevo.run.observe.ObservationPlan (None: no light curves)
 
     @property
     def ckpt_path(self) -> Path:
@@ -271,10 +273,13 @@ def _plan(scenario, out_dir: Path, integrate, saves_per_chunk, max_frames, plots
     settings = assembly.solver_settings(scenario)
     omega0, q0, start = assembly.initial_state(scenario)
     extra = {"saves_per_chunk": spc, "n_chunks": len(slices), "scenario_file": _source(scenario)}
+    if hasattr(scenario, "to_dict"):  # what light_curve_at needs to rebuild facets and orbit
+        extra["scenario_content"] = json.dumps(scenario.to_dict(), sort_keys=True)
     if start:
         extra["initial_state"] = json.dumps(start)
     return _Plan(scenario, out_dir, ts, spc, slices, I_B, law, settings, integrate, windows, window_chunk,
-                 structure, int(max_frames), plots, extra, omega0=omega0, q0=q0)
+                 structure, int(max_frames), plots, extra, omega0=omega0, q0=q0,
+                 observations=observe.plan_observations(scenario, ts, slices))
 
 
 def _fresh(plan: _Plan) -> _Progress:
@@ -386,6 +391,10 @@ def _one_chunk(session: _Session, k: int) -> None:
     complete = len(traj.t) == b - a + 1
     if complete and traj.status == "ok":
         _chunk_windows(session, k, traj, t_rel, t_a)
+        observe.chunk_light_curves(
+            plan.observations, k, lambda t: _state_at(traj, t_rel, t - t_a, plan.I_B, plan.law, plan.settings,
+                                                      plan.integrate),
+            plan.I_B, plan.law, plan.out_dir, streamer=session.streamer, progress=session.progress)
     rows = slice(0, None) if k == 0 else slice(1, None)  # the boundary row is the previous chunk's last
     piece = Result.from_trajectory(
         _rows(traj, rows), plan.I_B, scenario=plan.scenario, settings=plan.settings,
@@ -568,6 +577,9 @@ def _finish(results, out_dir, scenario, status, message, plots, resume, start, g
         from spinevo.run.windows import embed_windows
 
         final = Result(embed_windows(final.dataset, windows), final.status, final.message, final.provenance)
+    t_reached = float(final.dataset["time"].values[-1])
+    final = Result(observe.embed_done(final.dataset, out_dir, t_reached), final.status, final.message,
+                   final.provenance)
     prov = dict(final.provenance)
     prov["created_utc"] = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
     prov["host"] = socket.gethostname()

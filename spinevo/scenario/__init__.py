@@ -23,6 +23,7 @@ from spinevo.scenario.model import (
     FlexibleWindow,
     InitialSpec,
     JointSpec,
+    ObservationWindow,
     OutputSpec,
     SatelliteSpec,
     Scenario,
@@ -33,5 +34,5 @@ from spinevo.scenario.model import (
 from spinevo.scenario.schema import KEYS, ScenarioError, reference_markdown
 
 __all__ = ["BoucWenSpec", "DissipationSpec", "FlexibleWindow", "InitialSpec", "JointSpec",
-           "KEYS", "OutputSpec", "SatelliteSpec", "Scenario", "ScenarioError", "SolverSpec",
+           "KEYS", "ObservationWindow", "OutputSpec", "SatelliteSpec", "Scenario", "ScenarioError", "SolverSpec",
            "load_scenario", "reference_markdown", "scenario_from_dict"]

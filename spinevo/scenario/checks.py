@@ -28,11 +28,8 @@ def check_consistency(c: dict, origins, source: str) -> None:
     _check_satellite(c, origins, source)
     _check_initial_keys(c["initial"], source)
     _check_dissipation(c, origins, source)
-    if c["output"].get("light_curve"):
-        raise fail(origin_of(origins, "output.light_curve", source, True),
-                   "false: synthetic light curves are not implemented yet in this version",
-                   "Remove the key or set it to false.")
     _check_solver_and_windows(c, origins, source)
+    _check_observations(c, origins, source)
 
 
 def _check_satellite(c: dict, origins, source: str) -> None:
@@ -202,3 +199,45 @@ def check_bouc_wen_object(joint, origins, source: str) -> None:
     except ParameterError as exc:
         raise fail(origin_of(origins, "satellite.joint.bouc_wen.beta", source),
                    "parameters spinevo.hysteresis.boucwen.BoucWen accepts", f"({exc})") from None
+
+
+def _check_observations(c: dict, origins, source: str) -> None:
+    """[[observation]] windows: one of epoch_utc/start, exposure <= cadence, inside the run; and
+    output.light_curve = true only with windows, an epoch and a structural model (the facets)."""
+    import datetime as _dt
+
+    obs = c.get("observation", [])
+    horizon = c["solver"]["horizon"]
+    epoch = c.get("epoch_utc")
+    for i, w in enumerate(obs):
+        key = f"observation[{i}]"
+        if "epoch_utc" not in w and "start" not in w:
+            raise missing(source, f"{key}.start", f"one of '{key}.epoch_utc' (ISO UTC) or '{key}.start' "
+                          "(s, or _min/_h/_d/_yr after the scenario's epoch)")
+        if w["exposure"] > w["cadence"]:
+            raise fail(origin_of(origins, f"{key}.exposure", source, w["exposure"]),
+                       f"an exposure <= the cadence ({w['cadence']:.6g} s)")
+        if "epoch_utc" in w:
+            o = origin_of(origins, f"{key}.epoch_utc", source, w["epoch_utc"])
+            if epoch is None:
+                raise fail(o, "a top-level epoch_utc too (the window's epoch is placed in the run by it)")
+            # calendar arithmetic without leap seconds (<= 1 min off): the runner re-checks exactly
+            start = (_dt.datetime.fromisoformat(w["epoch_utc"].rstrip("Z"))
+                     - _dt.datetime.fromisoformat(epoch.rstrip("Z"))).total_seconds()
+        else:
+            o = origin_of(origins, f"{key}.start", source, w["start"])
+            start = w["start"]
+        if not 0.0 <= start <= horizon:
+            raise fail(o, f"a window starting within the run [0, {horizon:.6g}] s after the epoch; it starts "
+                       f"at {start:.6g} s")
+    if c["output"].get("light_curve"):
+        o = origin_of(origins, "output.light_curve", source, True)
+        if not obs:
+            raise fail(o, "false, or at least one [[observation]] window (light curves are computed "
+                       "for the windows it lists)", "Add an [[observation]] table or remove the key.")
+        if epoch is None:
+            raise fail(o, "false without a top-level epoch_utc (a light curve needs the epoch to place "
+                       "the Sun, the orbit and the site)")
+        if c["satellite"]["model"] == "rigid":
+            raise fail(o, "false for satellite.model = 'rigid' (a rigid body has no facets to reflect "
+                       "sunlight; choose a structural model: " + ", ".join(FLEXIBLE_MODELS) + ")")

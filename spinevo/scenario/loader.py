@@ -313,8 +313,9 @@ def validate_raw(raw: dict, prov: dict, leaf: str) -> tuple[dict, dict]:
     _walk(raw, "", "", prov, leaf, content, origins)
     for table in REQUIRED_TABLES + ("output",):
         content.setdefault(table, {})
-    if not content.get("flexible_window", True):
-        del content["flexible_window"]  # an empty array says the same as no array
+    for table in ("flexible_window", "observation"):
+        if not content.get(table, True):
+            del content[table]  # an empty array says the same as no array
     _fill_defaults(content, "", "", leaf, origins)
     fill_conditional_defaults(content)
     return content, origins

@@ -131,6 +131,19 @@ class FlexibleWindow:
     duration: float
 
 
+@dataclass(frozen=True)
+class ObservationWindow:
+    """A light-curve window: first sample at ``epoch_utc`` or ``start`` [s after the epoch]."""
+
+    epoch_utc: str | None
+    start: float | None
+    duration: float
+    cadence: float
+    exposure: float
+    site: str
+    noise: float
+
+
 def _freeze(obj):
     if isinstance(obj, dict):
         return MappingProxyType({k: _freeze(v) for k, v in obj.items()})
@@ -169,6 +182,7 @@ class Scenario:
     _origins: MappingProxyType = field(repr=False)
     _raw: MappingProxyType = field(repr=False)
     _provenance: MappingProxyType = field(repr=False)
+    observations: tuple = ()
 
     def __eq__(self, other) -> bool:
         return isinstance(other, Scenario) and other.digest == self.digest
@@ -332,7 +346,10 @@ def _build(raw: dict, prov: dict, source: str) -> Scenario:
                     for w in content.get("flexible_window", []))
     scn = Scenario(content["name"], content["description"], source, content.get("epoch_utc"),
                    sat, ini, dis, sol, out, windows, _freeze(content), _freeze(origins),
-                   _freeze(raw), MappingProxyType(dict(prov)))
+                   _freeze(raw), MappingProxyType(dict(prov)),
+                   observations=tuple(ObservationWindow(w.get("epoch_utc"), w.get("start"), w["duration"],
+                                                        w["cadence"], w["exposure"], w["site"], w["noise"])
+                                      for w in content.get("observation", [])))
     if sat.inertia is not None or sat.model != "rigid":
         try:
             I_B = scn.I_B

@@ -39,6 +39,9 @@ SUFFIXES: dict[str, tuple[str, float]] = {
 SATELLITE_MODELS = ("rigid", "asymmetric", "symmetric", "goes-like")
 FLEXIBLE_MODELS = ("asymmetric", "symmetric", "goes-like")
 DISSIPATION_LAWS = ("none", "viscous", "constant_q", "bouc_wen")
+#: Observing sites an [[observation]] can name (the registry of spinevo.observation.geometry;
+#: a test checks the two agree — the scenario layer does not import the observation layer).
+SITE_NAMES = ("geocenter", "lowell_anderson_mesa", "lowell_mars_hill", "amos_haleakala")
 
 
 class _Required:
@@ -318,8 +321,9 @@ KEYS: tuple[Key, ...] = (
         minimum=0.0, open_min=True, default_doc="integrator's choice"),
     # --- output
     Key("output.plots", "bool", "-", "Write the standard PNG plots.", default=True),
-    Key("output.light_curve", "bool", "-", "Reserved for synthetic light curves, which are not "
-        "implemented yet in this version: only false is accepted.", default=False),
+    Key("output.light_curve", "bool", "-", "Compute the synthetic light curves of the "
+        "[[observation]] windows (at least one is then required; needs epoch_utc and a "
+        "structural satellite.model for the facets).", default=False),
     Key("output.max_frames", "int", "", "Largest number of frames streamed to Rerun "
         "(decimation).", default=2000, minimum=2.0),
     # --- flexible windows (array of tables)
@@ -327,6 +331,23 @@ KEYS: tuple[Key, ...] = (
         "epoch.", default=REQUIRED, suffixes=_TIME, minimum=0.0),
     Key("flexible_window.duration", "float", "s", "Length of the flexible window.",
         default=REQUIRED, suffixes=("_min", "_h"), minimum=0.0, open_min=True),
+    # --- observation windows (array of tables)
+    Key("observation.epoch_utc", "utc", "-", "UTC of the window's first sample (give this or "
+        "start).", group="observation_when"),
+    Key("observation.start", "float", "s", "Time of the window's first sample after the "
+        "scenario's epoch (give this or epoch_utc).", suffixes=_TIME, minimum=0.0,
+        group="observation_when"),
+    Key("observation.duration", "float", "s", "Length of the observation window.",
+        default=REQUIRED, suffixes=("_min", "_h", "_d"), minimum=0.0, open_min=True),
+    Key("observation.cadence", "float", "s", "Interval between samples.", default=10.0,
+        suffixes=("_min",), minimum=0.0, open_min=True),
+    Key("observation.exposure", "float", "s", "Exposure time of each sample (the flux is "
+        "averaged over it; at most the cadence).", default=0.0, minimum=0.0),
+    Key("observation.site", "choice", "-", "Observing site (spinevo.observation.geometry.SITES; "
+        "'geocenter' has no horizon and no daylight).", default=REQUIRED, choices=SITE_NAMES),
+    Key("observation.noise", "float", "", "Relative photometric noise at the window's median "
+        "flux (photon + read noise, seeded by the window index); 0 is noise-free.", default=0.0,
+        minimum=0.0, maximum=1.0, open_max=True),
 )
 
 KEY_BY_PATH: dict[str, Key] = {k.path: k for k in KEYS}
@@ -334,8 +355,8 @@ KEY_BY_PATH: dict[str, Key] = {k.path: k for k in KEYS}
 #: Tables (dotted) that may appear, and which of them are arrays of tables.
 TABLES = ("", "satellite", "satellite.goes", "satellite.joint", "satellite.joint.bouc_wen",
           "initial",
-          "dissipation", "solver", "output", "flexible_window")
-ARRAY_TABLES = ("flexible_window",)
+          "dissipation", "solver", "output", "flexible_window", "observation")
+ARRAY_TABLES = ("flexible_window", "observation")
 #: Keys handled by the loader, not stored in the resolved content.
 LOADER_KEYS = ("extends",)
 #: Keys that are not in a table because another key says the same: dotted name -> (where it
@@ -359,6 +380,8 @@ SECTION_TITLES = {
     "solver": "[solver]",
     "output": "[output]",
     "flexible_window": "[[flexible_window]] (optional, repeatable; structural models only)",
+    "observation": "[[observation]] (optional, repeatable: light-curve windows, computed when "
+                   "output.light_curve = true)",
 }
 
 

@@ -196,12 +196,61 @@ STANDARD_PLOTS = {
 }
 
 
+def plot_light_curves(ds: xr.Dataset) -> plt.Figure:
+    """Per light-curve window: apparent magnitude against time, and folded on its dynamical period.
+
+    Observed samples (noise, gaps) as points, the noise-free model as a line; the fold period is
+    the window's ``fold_period`` attribute (P_ψ for a tumbler, P_φ for principal-axis spin, see
+    :func:`spinevo.observation.lightcurve.fold_period`).
+    """
+    from spinevo.observation.lightcurve import extract_light_curves
+    from spinevo.observation.photometry import apparent_magnitude
+
+    curves = extract_light_curves(ds)
+    n = max(1, len(curves))
+    fig, axes = plt.subplots(n, 2, figsize=(11, 3.2 * n), constrained_layout=True, squeeze=False)
+    for row, c in zip(axes, curves):
+        t = c["time"].values
+        t0 = float(c.attrs.get("start", t[0]))
+        tt, unit = time_axis(t - t0)
+        model = apparent_magnitude(c["flux_model"].values)
+        row[0].plot(tt, model, color="0.6", lw=0.8, label="model (noise-free, no gaps)")
+        row[0].plot(tt, c["mag"].values, ".", ms=2, color="tab:blue", label="observed")
+        row[0].invert_yaxis()
+        epoch = c.attrs.get("window_epoch_utc") or f"t = {t0:.6g} s"
+        row[0].set(xlabel=f"time since window start [{unit}]", ylabel="magnitude",
+                   title=f"window {c.attrs.get('window', '?')}: {c.attrs.get('site_name', '')}, {epoch}")
+        if not c["visible"].values.any():
+            row[0].text(0.5, 0.5, "no visible sample: the site is in daylight or the satellite below\n"
+                        "the elevation limit (gaps); the line is the model", transform=row[0].transAxes,
+                        ha="center", va="center", fontsize=8, color="tab:red")
+        row[0].legend(fontsize=7, loc="best")
+        P = float(c.attrs.get("fold_period", np.nan))
+        if np.isfinite(P) and P > 0:
+            phase = np.mod((t - t0) / P, 1.0)
+            row[1].plot(phase, c["mag"].values, ".", ms=2, color="tab:blue")
+            row[1].plot(phase, model, ".", ms=1, color="0.6")
+            row[1].invert_yaxis()
+            row[1].set(xlabel=f"phase (folded on {c.attrs.get('fold_on', 'P')} = {P:.6g} s)", ylabel="magnitude",
+                       title="phase-folded")
+        for ax in row:
+            ax.grid(alpha=0.3)
+    if not curves:
+        axes[0, 0].set_title("no light curves in this result")
+    fig.suptitle(_title(ds, "Synthetic light curves"))
+    return fig
+
+
 def write_standard_plots(ds: xr.Dataset, out_dir, *, dpi: int = 110) -> list[Path]:
-    """Write every figure of :data:`STANDARD_PLOTS` as ``out_dir/<name>.png``; return the paths."""
+    """Write every figure of :data:`STANDARD_PLOTS` as ``out_dir/<name>.png`` (and
+    ``light_curves.png`` when the dataset holds light curves); return the paths."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
-    for name, fn in STANDARD_PLOTS.items():
+    plots = dict(STANDARD_PLOTS)
+    if "light_curves" in ds.attrs:
+        plots["light_curves"] = plot_light_curves
+    for name, fn in plots.items():
         fig = fn(ds)
         path = out_dir / f"{name}.png"
         fig.savefig(path, dpi=dpi)

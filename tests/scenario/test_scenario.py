@@ -217,7 +217,7 @@ ERROR_TABLE = {
         "satellite.inertia = [100.0, 150.0, 200.0]", "no inertia override with "
         "[[flexible_window]] entries", "structure's own principal moments"]),
     "light_curve.toml": ("light_curve.toml", ["output.light_curve = true", "expected false",
-                                              "not implemented yet in this version"]),
+                                              "at least one [[observation]] window"]),
     "goes_bad_key.toml": ("goes_bad_key.toml", ["unknown key 'satellite.goes.boom_lenght'",
                                                 "Did you mean 'satellite.goes.boom_length'?"]),
     "goes_bad_value.toml": ("goes_bad_value.toml", ["satellite.goes.boom_length = -8.0",
@@ -431,7 +431,7 @@ def test_goes_defaults_written_out_build_the_default_structure(tmp_path):
 
 
 def test_light_curve_false_is_accepted_and_the_default():
-    """light_curve = false (the only accepted value) says the same as omitting the key."""
+    """light_curve = false (the default) says the same as omitting the key."""
     base = load_scenario(CASES / "base_ok.toml")
     assert base.with_overrides({"output.light_curve": False}).digest == base.digest
     assert base.output.light_curve is False
