@@ -24,7 +24,7 @@ import numpy as np
 
 from spinevo.errors import SpinevoError
 
-__all__ = ["PlannedObservation", "plan_observations", "chunk_light_curves", "embed_done", "OBS_DIR"]
+__all__ = ["PlannedObservation", "plan_observations", "chunk_light_curves", "embed_done", "done_curves", "OBS_DIR"]
 
 #: folder of the per-window light-curve files inside a run's output folder
 OBS_DIR = "observations"
@@ -105,19 +105,30 @@ def chunk_light_curves(plan: ObservationPlan | None, k: int, state_at, I_B, law,
     return done
 
 
-def embed_done(ds, out_dir: Path, t_reached: float):
-    """``ds`` with the light-curve files of ``out_dir`` whose window starts by ``t_reached`` embedded."""
+def _load_all(out_dir: Path, t_reached: float = float("inf")) -> list:
     import xarray as xr
-
-    from spinevo.observation.lightcurve import embed_light_curves
 
     folder = Path(out_dir) / OBS_DIR
     if not folder.is_dir():
-        return ds
+        return []
     curves = []
     for path in sorted(folder.glob("light_curve_*.nc"), key=lambda p: int(p.stem.rsplit("_", 1)[1])):
         with xr.open_dataset(path, engine="h5netcdf") as handle:
             c = handle.load()
         if float(c.attrs["start"]) <= t_reached:
             curves.append(c)
-    return embed_light_curves(ds, curves)
+    return curves
+
+
+def embed_done(ds, out_dir: Path, t_reached: float):
+    """``ds`` with the light-curve files of ``out_dir`` whose window starts by ``t_reached`` embedded."""
+    from spinevo.observation.lightcurve import embed_light_curves
+
+    return embed_light_curves(ds, _load_all(out_dir, t_reached))
+
+
+def done_curves(plan: ObservationPlan | None, out_dir: Path):
+    """``(number of windows, finished window datasets)`` for the stream (None without windows)."""
+    if plan is None:
+        return None
+    return len(plan.windows), _load_all(out_dir)

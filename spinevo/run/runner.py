@@ -327,7 +327,7 @@ class _Session:
         """Open the stream once, replaying every chunk and window done so far."""
         p, s = self.plan, self.state
         self.streamer = _open_live(s.results, self.stream, self.rrd, p.max_frames, p.n, p.geometry,
-                                   s.done_windows, len(p.windows))
+                                   s.done_windows, len(p.windows), observe.done_curves(p.observations, p.out_dir))
         self.want_stream = False
 
     def close_stream(self) -> None:
@@ -534,7 +534,7 @@ def _progress_info(piece: Result, k: int, n: int, t_end: float, wall: float, f0:
                          _REGIME_NAMES.get(code, "?"), float(ds["I_d"].values[-1]) / I_max, wall, f0)
 
 
-def _open_live(results, stream, rrd, max_frames, n_chunks, geometry="", windows=(), n_windows=0):
+def _open_live(results, stream, rrd, max_frames, n_chunks, geometry="", windows=(), n_windows=0, curves=None):
     """Open the Rerun stream (None if no sink is available) and send every chunk done so far.
 
     Streaming happens at chunk ends only, in columns, with a frame budget of
@@ -547,12 +547,16 @@ def _open_live(results, stream, rrd, max_frames, n_chunks, geometry="", windows=
     if geometry:
         first.attrs["geometry"] = geometry
     first.attrs["n_flexible_windows"] = int(n_windows)
+    if curves is not None:
+        first.attrs["n_light_curves"] = int(curves[0])
     streamer = open_stream(first, rrd=rrd, address=address)
     if streamer is not None:
         for r in results:
             streamer.send(r.dataset, max(1, max_frames // n_chunks))
         for w in windows:
             streamer.send_window(w, max_frames)
+        for lc in (curves[1] if curves is not None else ()):
+            streamer.send_light_curve_window(lc)
     return streamer
 
 

@@ -130,6 +130,13 @@ class Geometry:
                    tuple((tuple(a), tuple(b)) for a, b in d.get("segments_B", [])))
 
 
+def has_light_curves(ds: xr.Dataset | None) -> bool:
+    """True if ``ds`` holds (or announces, ``n_light_curves``) light-curve windows."""
+    if ds is None:
+        return False
+    return "light_curves" in ds.attrs or int(ds.attrs.get("n_light_curves", 0) or 0) > 0
+
+
 def has_windows(ds: xr.Dataset | None) -> bool:
     """True if ``ds`` holds (or announces) flexible windows."""
     if ds is None:
@@ -308,6 +315,12 @@ def blueprint(ds: xr.Dataset | None = None, *, display: Display | None = None,
              _plot("/plots/periods", "Periods [min]", legend=True)]
     if ds is not None and "light_curve" in ds:
         plots.append(_plot("/plots/light_curve", "Light curve [relative brightness]"))
+    folded = None
+    if has_light_curves(ds):
+        plots.append(_plot("/plots/light_curve", "Light curves: flux / window median (points: visible samples)",
+                           legend=True))
+        folded = rrb.Spatial2DView(origin="/lightcurve", name="Phase-folded light curves: x = phase [% of the "
+                                   "fold period], y = flux / window max [%], up")
     eye = None
     if display is not None:
         eye = rrb.EyeControls3D(kind=rrb.Eye3DKind.Orbital, position=display.eye_position,
@@ -324,6 +337,8 @@ def blueprint(ds: xr.Dataset | None = None, *, display: Display | None = None,
         scene = rrb.Vertical(scene, rrb.Spatial3DView(
             origin="/window", name=display.window_title() if display else "Flexible window (deformation exaggerated)",
             eye_controls=w_eye), row_shares=[3, 2])
+    if folded is not None:
+        scene = rrb.Vertical(scene, folded, row_shares=[3, 2])
     panel = (rrb.TimePanel(state="collapsed", timeline=timeline, playback_speed=display.playback_speed,
                            fps=display.fps) if display is not None else rrb.TimePanel(state="expanded"))
     return rrb.Blueprint(

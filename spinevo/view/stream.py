@@ -5,6 +5,9 @@ inertial axes) and its children ``/world/sat/bus`` and ``/world/sat/panel_k`` ar
 geometry; ``/world/omega`` and ``/world/H`` are inertial arrows labelled with their magnitudes,
 ``/world/caption`` a text label saying what the 3D view shows; ``/plots/...`` hold the time series
 (T, I_d, nutation angle, P_d, periods, and the light curve when the dataset has one).
+Light-curve windows (:mod:`spinevo.run.observe`) add ``/plots/light_curve/window_<j>``
+(brightness on ``sim_time`` at the window's times) and a 2D view ``/lightcurve`` of each window
+folded on its dynamical period (:meth:`Stream.send_light_curve_window`).
 
 Timelines, and what a user sees on each (the blueprint starts on ``sim_time``, playing the whole run
 in about :data:`PLAYBACK_WALL_S` seconds; sequence timelines then advance :data:`SEQUENCE_RATE`
@@ -444,6 +447,37 @@ class Stream:
         rec.log("/window/caption", rr.Points3D([where], labels=[
             f"outside the flexible windows: window {j} was at t = {span} (timeline window_frame plays it)"]))
 
+    def send_light_curve_window(self, lc: xr.Dataset) -> int:
+        """Log one light-curve window (a dataset of :func:`spinevo.observation.lightcurve.light_curve`).
+
+        Brightness against time: ``/plots/light_curve/window_<j>`` on ``sim_time`` at the window's
+        own times, flux over the window's median visible flux, visible samples only (gaps are not
+        logged). Phase-folded: static 2D points ``/lightcurve/window_<j>`` at x = phase on the
+        window's ``fold_period`` [% of it], y = -flux / max flux [%] (2D views point y down, so
+        brighter is up). Returns the number of samples logged.
+        """
+        j = int(lc.attrs.get("window", 0))
+        t = np.asarray(lc["time"].values, dtype=float)
+        F = np.asarray(lc["flux"].values, dtype=float)
+        keep = np.asarray(lc["visible"].values, dtype=bool) & np.isfinite(F) & (F > 0)
+        color = [[31, 119, 180], [255, 127, 14], [44, 160, 44], [214, 39, 40], [148, 103, 189]][j % 5]
+        rec = self.rec
+        rec.log(f"/plots/light_curve/window_{j}",
+                rr.SeriesPoints(names=f"window {j} ({lc.attrs.get('site_name', '')})", colors=[color],
+                                marker_sizes=[2.0]), static=True)
+        if not keep.any():
+            return 0
+        med = float(np.median(F[keep]))
+        rr.send_columns(f"/plots/light_curve/window_{j}",
+                        indexes=[rr.TimeColumn("sim_time", duration=t[keep])],
+                        columns=rr.Scalars.columns(scalars=F[keep] / med), recording=rec)
+        P = float(lc.attrs.get("fold_period", np.nan))
+        if np.isfinite(P) and P > 0:
+            phase = np.mod((t[keep] - t[0]) / P, 1.0)
+            pts = np.column_stack([100.0 * phase, -100.0 * F[keep] / F[keep].max()])
+            rec.log(f"/lightcurve/window_{j}", rr.Points2D(pts, radii=[0.4], colors=[color]), static=True)
+        return int(keep.sum())
+
     def _send_light_curve(self, lc: xr.DataArray, max_frames: int) -> None:
         tdim = lc.dims[0]
         t_lc = np.asarray(lc[tdim].values, dtype=float)
@@ -578,6 +612,10 @@ def stream_result(dataset: xr.Dataset, *, rrd=None, address=None, max_frames: in
 
         for wds in extract_windows(dataset):
             stream.send_window(wds, int(max_frames))
+        from spinevo.observation.lightcurve import extract_light_curves
+
+        for lc in extract_light_curves(dataset):
+            stream.send_light_curve_window(lc)
         return n
     finally:
         stream.close()

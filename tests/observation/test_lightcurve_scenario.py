@@ -140,7 +140,39 @@ def test_resume_keeps_finished_windows(run, tmp_path):
     part = Result.load(out / "result.nc")
     assert len(extract_light_curves(part.dataset)) == 1   # the partial result holds the finished window
     stamp = f0.stat().st_mtime_ns
-    resumed = run_scenario(path, out, resume=True, progress=False, summary=False, saves_per_chunk=4, plots=False)
+    resumed = run_scenario(path, out, resume=True, progress=False, summary=False, saves_per_chunk=4, plots=False,
+                           rrd=out / "resumed.rrd")
     assert f0.stat().st_mtime_ns == stamp
     xr.testing.assert_identical(resumed.to_dataset(), Result.load(full_out / "result.nc").to_dataset())
+    from rerun.chunk import RrdReader
+
+    def logged(entity):
+        return any(True for _ in RrdReader(out / "resumed.rrd").stream().filter(content=entity))
+
+    assert logged("/lightcurve/window_0")             # replayed from the window finished before the interrupt
+    assert logged("/plots/light_curve/window_1")      # computed in the resumed session (all gaps: style only)
     shutil.rmtree(out)
+
+
+def test_stream_replays_brightness_and_the_folded_curve(run, tmp_path):
+    """`spinevo stream RESULT.nc`: window 0's visible samples on sim_time (flux / median, so their
+    median is 1) and its phase-folded points (x in [0, 100) % of the fold period) are in the .rrd."""
+    import pyarrow as pa
+    import rerun as rr
+    from rerun.chunk import RrdReader
+
+    from spinevo.view.stream import stream_result
+
+    rr.set_strict_mode(True)
+    _, out, _ = run
+    path = tmp_path / "lc.rrd"
+    stream_result(Result.load(out / "result.nc").to_dataset(), rrd=path, max_frames=50)
+    chunks = RrdReader(path).stream().filter(content="/plots/light_curve/window_0", is_static=False,
+                                             components="Scalars:scalars")
+    tbl = pa.Table.from_batches([c.to_record_batch().select(["Scalars:scalars"]) for c in chunks])
+    vals = np.array([r[0] for r in tbl.column("Scalars:scalars").to_pylist()])
+    assert vals.size == 241 and abs(np.median(vals) - 1.0) < 1e-12
+    pts = [c.to_record_batch() for c in RrdReader(path).stream().filter(content="/lightcurve/window_0",
+                                                                          components="Points2D:positions")]
+    xy = np.array([p for b in pts for row in b.column("Points2D:positions").to_pylist() for p in row])
+    assert xy.shape == (241, 2) and 0.0 <= xy[:, 0].min() and xy[:, 0].max() < 100.0
