@@ -305,7 +305,7 @@ def light_curve_at(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s
         A run's result; its provenance must hold ``epoch_utc`` (the scenario's) and, unless
         ``scenario`` (or ``facets``) is given, the scenario content (``spinevo run`` stores it).
     epoch_utc : str
-        ISO UTC of the window's first sample, within the run.
+        ISO UTC of the window start (its first exposure opens then), within the run.
     site : Site or str
     duration_s, cadence_s : float
         Window length and sample spacing [s], > 0.
@@ -404,6 +404,8 @@ def light_curve_from_state(omega_BN_B, q_BN, t_state: float, I_B, *, t_start: fl
     -----
     The attitude is integrated with the full method (rtol 1e-10) from ``t_state`` and saved
     every ``min(cadence, 2 pi / (|omega| SAVES_PER_TURN))``; exposures are averaged on that grid.
+    The first exposure opens at ``t_start``: samples (mid-exposure times) are
+    ``t_start + exposure/2 + k cadence`` while the exposure ends within ``duration_s``.
     """
     from spinevo.evolve import SolverSettings, evolve
 
@@ -417,8 +419,9 @@ def light_curve_from_state(omega_BN_B, q_BN, t_state: float, I_B, *, t_start: fl
     q0 = np.asarray(q_BN, float).reshape(4)
     w = float(np.linalg.norm(omega))
     step = min(float(cadence_s), 2.0 * math.pi / (w * SAVES_PER_TURN) if w > 0 else math.inf)
-    t_obs = t_start + np.arange(0.0, duration_s * (1 + 1e-12), cadence_s)
-    t_lo, t_hi = t_obs[0] - 0.5 * exposure_s, t_obs[-1] + 0.5 * exposure_s
+    # the first exposure opens at the window start; samples are at mid-exposure
+    t_obs = t_start + 0.5 * exposure_s + np.arange(0.0, (duration_s - exposure_s) * (1 + 1e-12) + 1e-9, cadence_s)
+    t_lo, t_hi = t_start, t_obs[-1] + 0.5 * exposure_s
     n = int(math.ceil((t_hi - t_lo) / step)) + 1
     t_rel = (t_lo - t_state) + np.linspace(0.0, t_hi - t_lo, n)
     t_save = np.unique(np.concatenate([[0.0], t_rel[t_rel > 0.0]]))

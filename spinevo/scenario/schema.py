@@ -332,10 +332,10 @@ KEYS: tuple[Key, ...] = (
     Key("flexible_window.duration", "float", "s", "Length of the flexible window.",
         default=REQUIRED, suffixes=("_min", "_h"), minimum=0.0, open_min=True),
     # --- observation windows (array of tables)
-    Key("observation.epoch_utc", "utc", "-", "UTC of the window's first sample (give this or "
-        "start).", group="observation_when"),
-    Key("observation.start", "float", "s", "Time of the window's first sample after the "
-        "scenario's epoch (give this or epoch_utc).", suffixes=_TIME, minimum=0.0,
+    Key("observation.epoch_utc", "utc", "-", "UTC of the window start (the first exposure opens "
+        "then; give this or start).", group="observation_when"),
+    Key("observation.start", "float", "s", "Time of the window start after the scenario's "
+        "epoch (give this or epoch_utc).", suffixes=_TIME, minimum=0.0,
         group="observation_when"),
     Key("observation.duration", "float", "s", "Length of the observation window.",
         default=REQUIRED, suffixes=("_min", "_h", "_d"), minimum=0.0, open_min=True),

@@ -205,3 +205,24 @@ def test_light_curve_at_refuses_an_epoch_outside_the_run():
     with pytest.raises(ParameterError, match=r"outside the run.*2015-03-01T00:00:00"):
         light_curve_at(res, "2016-01-01T00:00:00", site="geocenter", duration_s=100.0, cadence_s=1.0,
                        facets=plate([1.0, 0, 0], 1.0, Optical(0.0, 0.5, 0.8)))
+
+
+def test_the_observation_layer_imports_no_exudyn_rerun_or_matplotlib():
+    """Computing a light curve touches none of the heavy packages of the layers above."""
+    import json
+    import subprocess
+    import sys
+
+    code = ("import numpy as np\n"
+            "from spinevo.observation.lightcurve import light_curve\n"
+            "from spinevo.environment.bodies import plate\n"
+            "from spinevo.environment.optics import Optical\n"
+            "from spinevo.environment.orbit import KeplerOrbit\n"
+            "t = np.arange(0.0, 10.0)\n"
+            "q = np.tile([1.0, 0, 0, 0], (10, 1))\n"
+            "light_curve(t, q, facets=plate([1.0, 0, 0], 1.0, Optical(0, 0.5, 0.8)), epoch_utc='2015-03-01T00:00:00',"
+            " orbit=KeplerOrbit.geostationary(), site='geocenter')\n"
+            "import sys, json; print(json.dumps(sorted(sys.modules)))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    mods = set(json.loads(out.stdout.strip().splitlines()[-1]))
+    assert not mods & {"exudyn", "rerun", "matplotlib"}

@@ -95,13 +95,13 @@ def run(tmp_path_factory):
 
 def test_run_writes_light_curves_into_result_nc(run):
     """result.nc holds both windows on an observation coordinate; the geocenter window has no gaps and
-    its noise is the stated 1 %; the Haleakala window at 01:00 UTC (15:00 local) is all daylight gaps."""
+    its noise is the stated 1 % (240 exposures of 2 s every 5 s fit in 20 min); the Haleakala window at 01:00 UTC (15:00 local) is all daylight gaps."""
     _, out, res = run
     assert res.status == "ok"
     back = Result.load(out / "result.nc")
     a, b = extract_light_curves(back.dataset)
     assert back.dataset.sizes["observation"] == 2
-    assert a.sizes["time"] == 241 and np.all(a["visible"].values)
+    assert a.sizes["time"] == 240 and np.all(a["visible"].values)
     rel = ((a["flux"] - a["flux_model"]) / a["flux_model"]).values
     assert 0.005 < np.std(rel) < 0.02                 # 1 % at the median flux, photon noise varying as sqrt(F)
     assert not b["visible"].values.any() and np.all(np.isnan(b["flux"].values))
@@ -171,8 +171,8 @@ def test_stream_replays_brightness_and_the_folded_curve(run, tmp_path):
                                              components="Scalars:scalars")
     tbl = pa.Table.from_batches([c.to_record_batch().select(["Scalars:scalars"]) for c in chunks])
     vals = np.array([r[0] for r in tbl.column("Scalars:scalars").to_pylist()])
-    assert vals.size == 241 and abs(np.median(vals) - 1.0) < 1e-12
+    assert vals.size == 240 and abs(np.median(vals) - 1.0) < 1e-12
     pts = [c.to_record_batch() for c in RrdReader(path).stream().filter(content="/lightcurve/window_0",
                                                                           components="Points2D:positions")]
     xy = np.array([p for b in pts for row in b.column("Points2D:positions").to_pylist() for p in row])
-    assert xy.shape == (241, 2) and 0.0 <= xy[:, 0].min() and xy[:, 0].max() < 100.0
+    assert xy.shape == (240, 2) and 0.0 <= xy[:, 0].min() and xy[:, 0].max() < 100.0
