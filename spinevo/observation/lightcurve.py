@@ -40,7 +40,7 @@ from spinevo.observation import photometry as ph
 
 __all__ = ["light_curve", "light_curve_at", "synodic_period", "phase_angle_bisector", "observation_orbit",
            "observation_facets", "light_curve_from_state", "fold_period",
-           "embed_light_curves", "extract_light_curves", "LC_PREFIX", "SAVES_PER_TURN"]
+           "embed_light_curves", "extract_light_curves", "LC_PREFIX", "SAVES_PER_TURN", "MAX_SLERP_ANGLE"]
 
 #: prefix of the light-curve variables in a run's dataset (see :func:`embed_light_curves`)
 LC_PREFIX = "light_curve_"
@@ -48,6 +48,10 @@ LC_PREFIX = "light_curve_"
 #: attitude samples per body-rate turn in the dense window integration (slerp error ~ (2 pi / n)^2 / 8
 #: of the angle between samples: 2.5e-5 rad for 200)
 SAVES_PER_TURN = 200
+
+#: largest rotation [rad] between attitude-history samples that slerp may bridge (1/20 turn): a
+#: tumbler's rotation axis moves between samples, and slerp's error grows with the square of the step
+MAX_SLERP_ANGLE = 2.0 * math.pi / 20.0
 
 
 def _unit(v):
@@ -159,7 +163,10 @@ def light_curve(t, q_BN, *, facets, epoch_utc: str, orbit, site, t_obs=None, exp
         noise-free, NaN in gaps), ``visible`` (bool), ``phase_angle`` [rad], ``elevation`` [rad],
         ``sun_altitude`` [rad], ``range`` [m], ``lit_fraction`` (Earth's shadow), ``bisector_N``
         (time, axis: the phase-angle bisector for :func:`synodic_period`). Attributes: epoch,
-        site, orbit, exposure, n_sub, noise, seed, lobe exponent, visibility limits, magnitude zero point.
+        site, orbit, exposure, n_sub, noise, seed, lobe exponent, visibility limits, magnitude zero
+        point, and ``status`` / ``message``: ``"validity"`` when the history is too coarse for the
+        interpolation to the sample and exposure times (more than :data:`MAX_SLERP_ANGLE` between
+        samples), else ``"ok"``.
     """
     from spinevo.environment.orbit import shadow_fraction
     from spinevo.environment.sun import sun_table
@@ -169,6 +176,10 @@ def light_curve(t, q_BN, *, facets, epoch_utc: str, orbit, site, t_obs=None, exp
     check(t.size >= 1 and bool(np.all(np.isfinite(t))), "t", t.shape, "finite times [s]")
     check(t.size == 1 or bool(np.all(np.diff(t) > 0)), "t", "not increasing", "increasing times [s]")
     check(q.shape == (t.size, 4), "q_BN", q.shape, f"shape ({t.size}, 4) (scalar-first quaternions)")
+    check(all(hasattr(facets, k) for k in ("normal_B", "area", "rho_s", "rho_d", "two_sided")), "facets",
+          type(facets).__name__, "a spinevo.environment.facets.FacetModel")
+    check(callable(getattr(orbit, "position", None)), "orbit", type(orbit).__name__,
+          "a spinevo.environment.orbit.KeplerOrbit (an object with position(t) [m] in N)")
     site = geo.get_site(site)
     tob = t.copy() if t_obs is None else np.asarray(t_obs, float).reshape(-1)
     check(tob.size >= 1 and bool(np.all(np.isfinite(tob))), "t_obs", tob.shape, "finite sample times [s]")
@@ -187,6 +198,16 @@ def light_curve(t, q_BN, *, facets, epoch_utc: str, orbit, site, t_obs=None, exp
           "None, a relative noise level or a PhotometricNoise")
 
     dcm = _attitude_at(t, q, ts)
+    status, message = "ok", ""
+    if not (ts.shape == t.shape and np.array_equal(ts, t)) and t.size > 1:
+        qn = q / np.linalg.norm(q, axis=1, keepdims=True)
+        step = 2.0 * np.arccos(np.clip(np.abs(np.einsum("ij,ij->i", qn[1:], qn[:-1])), 0.0, 1.0))
+        if step.max() > MAX_SLERP_ANGLE:
+            status = "validity"
+            message = (f"the attitude history turns by up to {step.max():.3g} rad between samples, more than "
+                       f"{MAX_SLERP_ANGLE:.3g} rad (1/20 turn): the attitude at the sample and exposure times is "
+                       "interpolated (slerp) and misses the motion in between; give a history sampled at least "
+                       "20 times per rotation (light_curve_at does: SAVES_PER_TURN)")
     t_a, t_b = float(ts.min()), float(ts.max())
     start = geo.iso_after(epoch_utc, t_a)
     sun = sun_table(start, t_b - t_a)
@@ -247,6 +268,7 @@ def light_curve(t, q_BN, *, facets, epoch_utc: str, orbit, site, t_obs=None, exp
         "seed": int(seed), "lobe_exponent": float(exponent), "brdf": "Lambert + normalised Phong",
         "min_elevation_deg": float(min_elevation_deg), "sun_altitude_max_deg": float(sun_altitude_max_deg),
         "mag_zero_point": f"M_sun,V = {ph.M_SUN_V} at 1361 W/m2 (Willmer 2018)", "n_facets": int(facets.n),
+        "status": status, "message": message,
     }
     return ds
 

@@ -226,3 +226,25 @@ def test_the_observation_layer_imports_no_exudyn_rerun_or_matplotlib():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     mods = set(json.loads(out.stdout.strip().splitlines()[-1]))
     assert not mods & {"exudyn", "rerun", "matplotlib"}
+
+
+def test_a_coarse_history_interpolated_is_flagged_not_ok():
+    """Sample times between history samples 1/4 turn apart: the light curve says it is outside its
+    validity range (slerp cannot follow the motion) and names the remedy; a fine history is "ok"."""
+    kw = dict(facets=plate([1.0, 0, 0], 1.0, Optical(0.0, 0.5, 0.8)), epoch_utc=EPOCH,
+              orbit=KeplerOrbit.geostationary(), site="geocenter")
+    t = np.arange(0.0, 400.0, 25.0)                    # spin period 100 s: a quarter turn per sample
+    lc = light_curve(t, _spin(t, 100.0), t_obs=t[:-1] + 10.0, **kw)
+    assert lc.attrs["status"] == "validity" and "20 times per rotation" in lc.attrs["message"]
+    t = np.arange(0.0, 400.0, 1.0)
+    assert light_curve(t, _spin(t, 100.0), t_obs=t[:-1] + 0.5, **kw).attrs["status"] == "ok"
+
+
+def test_facets_and_orbit_of_the_wrong_type_are_named():
+    t = np.arange(0.0, 10.0)
+    with pytest.raises(ParameterError, match="facets"):
+        light_curve(t, _spin(t, 50.0), facets=[1, 2], epoch_utc=EPOCH, orbit=KeplerOrbit.geostationary(),
+                    site="geocenter")
+    with pytest.raises(ParameterError, match="orbit"):
+        light_curve(t, _spin(t, 50.0), facets=plate([1.0, 0, 0], 1.0, Optical(0, 0.5, 0.8)), epoch_utc=EPOCH,
+                    orbit="GEO", site="geocenter")
