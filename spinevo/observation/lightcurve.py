@@ -17,7 +17,10 @@ The window's integration uses the dissipation law it is given (the runner passes
 leaves out the solar torque (it changes the spin over days to years, not within an hours-long window).
 
 :func:`synodic_period` is the apparent rotation period of a uniform rotator seen along the
-moving phase-angle bisector (:func:`phase_angle_bisector`).
+moving phase-angle bisector (:func:`phase_angle_bisector`). :func:`embed_light_curves` and
+:func:`extract_light_curves` store windows in a run's dataset (padded ``light_curve_*`` arrays on an
+``observation`` coordinate) and read them back; :func:`fold_period` is the dynamical period the
+plots and the stream fold a window on.
 
 References
 ----------

@@ -105,7 +105,7 @@ def claim_flat_plate(fast: bool, out: Path) -> dict:
     # the plate turning by theta about z (normal (cos th, sin th, 0)); integrate over one turn
     n_phase = 200_000 if not fast else 100_000
     th = np.linspace(-math.pi, math.pi, n_phase + 1)
-    turns = {}
+    turns, shown = {}, {}
     for a in (0.3, 1.0, 1.4):
         sa, oa = _in_plane(a)
         nrm = np.stack([np.cos(th), np.sin(th), 0 * th], 1)
@@ -116,6 +116,8 @@ def claim_flat_plate(fast: bool, out: Path) -> dict:
         for name, opt in (("diffuse", Optical(0.0, rd, 0.8)), ("specular", Optical(rs, 0.0, 0.8))):
             f = reflected_flux(plate([1.0, 0, 0], 1.0, opt), rot(sa), rot(oa), 1.0, 1.0, exponent=m)
             out_d[name] = float(np.trapezoid(f, th))
+            if a == 1.0:
+                shown[name] = f
         closed = {"diffuse": rd / (2 * math.pi) * ((math.pi - a) * math.cos(a) + math.sin(a)),
                   "specular": rs * (m + 2) / (2 * math.pi) * 0.5 * (math.cos(a) * _lobe_integral(m)
                                                                    + _lobe_integral(m + 1))}
@@ -124,11 +126,19 @@ def claim_flat_plate(fast: bool, out: Path) -> dict:
         del nrm
     worst = max(v["rel_err"] for t in turns.values() for v in t.values())
     ok = mirror < 1e-12 and worst < 1e-6
-    fig, ax = plt.subplots(figsize=(6, 3.8))
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.8))
+    ax = axes[0]
     ax.semilogy(np.degrees(alpha), F / (E * A / d ** 2), "o", ms=3, label="facet sum")
     ax.semilogy(np.degrees(alpha), ref / (E * A / d ** 2), "k-", label="closed form, mirror geometry")
     ax.set(xlabel="phase angle [deg]", ylabel="F d² / (E A)", title="flat plate on the phase-angle bisector")
     ax.legend(fontsize=7)
+    t1 = turns["1"]
+    for name, f in shown.items():
+        axes[1].plot(np.degrees(th), f, label=f"{name}: ∫ = {t1[name]['integral']:.10f} "
+                                             f"(closed form {t1[name]['closed_form']:.10f})")
+    axes[1].set(xlabel="plate rotation from the bisector θ [deg]", ylabel="F d² / (E A)", xlim=(-100, 100),
+                title="plate turning, phase angle 1 rad")
+    axes[1].legend(fontsize=7, loc="upper right")
     fig.tight_layout()
     fig.savefig(out / "flat_plate.png", dpi=110)
     plt.close(fig)
