@@ -104,6 +104,7 @@ def test_run_writes_light_curves_into_result_nc(run):
     assert a.sizes["time"] == 240 and np.all(a["visible"].values)
     rel = ((a["flux"] - a["flux_model"]) / a["flux_model"]).values
     assert 0.005 < np.std(rel) < 0.02                 # 1 % at the median flux, photon noise varying as sqrt(F)
+    assert b.sizes["time"] == 61                      # the shorter window comes back without its padding
     assert not b["visible"].values.any() and np.all(np.isnan(b["flux"].values))
     assert (out / "plots" / "light_curves.png").is_file()
     assert (out / "observations" / "light_curve_1.nc").is_file()
