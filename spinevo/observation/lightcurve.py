@@ -436,6 +436,10 @@ def light_curve_from_state(omega_BN_B, q_BN, t_state: float, I_B, *, t_start: fl
 
     check(math.isfinite(t_start) and t_state <= t_start + 1e-9, "t_start", t_start,
           f"a window start at or after the state's time {t_state:.6g} s")
+    for k, v in (("duration_s", duration_s), ("cadence_s", cadence_s)):
+        check(isinstance(v, (int, float)) and math.isfinite(v) and v > 0, k, v, "a time > 0 s")
+    check(isinstance(exposure_s, (int, float)) and 0 <= exposure_s <= min(cadence_s, duration_s), "exposure_s",
+          exposure_s, f"an exposure in [0, min(cadence_s, duration_s) = {min(cadence_s, duration_s):g}] s")
     if law is None:
         from spinevo.dissipation.laws import ViscousNutationLaw
 

@@ -214,9 +214,10 @@ def _check_observations(c: dict, origins, source: str) -> None:
         if "epoch_utc" not in w and "start" not in w:
             raise missing(source, f"{key}.start", f"one of '{key}.epoch_utc' (ISO UTC) or '{key}.start' "
                           "(s, or _min/_h/_d/_yr after the scenario's epoch)")
-        if w["exposure"] > w["cadence"]:
+        if w["exposure"] > min(w["cadence"], w["duration"]):
             raise fail(origin_of(origins, f"{key}.exposure", source, w["exposure"]),
-                       f"an exposure <= the cadence ({w['cadence']:.6g} s)")
+                       f"an exposure <= the cadence ({w['cadence']:.6g} s) and the duration "
+                       f"({w['duration']:.6g} s)")
         if "epoch_utc" in w:
             o = origin_of(origins, f"{key}.epoch_utc", source, w["epoch_utc"])
             if epoch is None:

@@ -62,7 +62,7 @@ def test_observation_windows_are_read_in_si(tmp_path):
 
 
 @pytest.mark.parametrize("change, words", [
-    (("exposure = 2.0", "exposure = 9.0"), ["observation[0].exposure = 9.0", "<= the cadence (5 s)"]),
+    (("exposure = 2.0", "exposure = 9.0"), ["observation[0].exposure = 9.0", "<= the cadence (5 s) and the duration"]),
     (("start_min = 30.0\n", ""), ["observation[0].start", "one of 'observation[0].epoch_utc'"]),
     (('site = "geocenter"', 'site = "mauna_kea"'), ["observation[0].site", "'lowell_anderson_mesa'"]),
     (("start_min = 30.0", "start_h = 3.0"), ["observation[0].start_h = 3.0", "within the run"]),
