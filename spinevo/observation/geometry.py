@@ -156,6 +156,10 @@ def _hermite(tn, p, v, t):
     return h00 * p[k] + h10 * v[k] + h01 * p[k + 1] + h11 * v[k + 1]
 
 
+def _norm(v):
+    return np.sqrt(np.einsum("ij,ij->i", v, v))
+
+
 def site_positions(site, epoch_utc: str, t) -> tuple[np.ndarray, np.ndarray]:
     """Geocentric position [m] and local vertical (unit) of ``site`` in N at ``t`` [s after ``epoch_utc``].
 
@@ -186,10 +190,10 @@ def site_positions(site, epoch_utc: str, t) -> tuple[np.ndarray, np.ndarray]:
         for loc in (site.location, above):
             p, v = loc.get_gcrs_posvel(times)
             out.append((p.xyz.to_value(u.m).T, v.xyz.to_value(u.m / u.s).T))
-    r = _hermite(tn, *out[0], t)
-    r_up = _hermite(tn, *out[1], t)
-    up = r_up - r
-    return r, up / np.linalg.norm(up, axis=1)[:, None]
+    both = _hermite(tn, np.hstack([out[0][0], out[1][0]]), np.hstack([out[0][1], out[1][1]]), t)
+    r = both[:, :3]
+    up = both[:, 3:] - r
+    return r, up / _norm(up)[:, None]
 
 
 @dataclass(frozen=True, eq=False)
@@ -239,14 +243,14 @@ def topocentric(site, epoch_utc: str, t, r_sat_N, r_sun_N) -> Topocentric:
     r_sun = np.atleast_2d(np.asarray(r_sun_N, float))
     r_site, up = site_positions(site, epoch_utc, t)
     rho = r_site - r_sat
-    rng = np.linalg.norm(rho, axis=1)
+    rng = _norm(rho)
     check(bool(np.all(rng > 0)), "observer range", rng.min(), "a satellite away from the site")
     o = rho / rng[:, None]
     if site.geocentric:
         return Topocentric(o, rng, np.full(rng.shape, math.pi / 2), np.full(rng.shape, -math.pi / 2))
     el = np.arcsin(np.clip(-np.einsum("ij,ij->i", o, up), -1.0, 1.0))
     d_sun = r_sun - r_site
-    sun_alt = np.arcsin(np.clip(np.einsum("ij,ij->i", d_sun, up) / np.linalg.norm(d_sun, axis=1), -1.0, 1.0))
+    sun_alt = np.arcsin(np.clip(np.einsum("ij,ij->i", d_sun, up) / _norm(d_sun), -1.0, 1.0))
     return Topocentric(o, rng, el, sun_alt)
 
 

@@ -58,7 +58,8 @@ MAX_SLERP_ANGLE = 2.0 * math.pi / 20.0
 
 
 def _unit(v):
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+    v = np.asarray(v, float)
+    return v / np.sqrt(np.einsum("...i,...i->...", v, v))[..., None]
 
 
 def phase_angle_bisector(s_N, o_N) -> np.ndarray:
@@ -220,7 +221,7 @@ def light_curve(t, q_BN, *, facets, epoch_utc: str, orbit, site, t_obs=None, exp
     d_sun = r_sun - r_sat
     s_N = _unit(d_sun)
     lit = shadow_fraction(r_sat, r_sun)
-    E = ph.solar_irradiance(np.linalg.norm(d_sun, axis=1)) * lit
+    E = ph.solar_irradiance(np.sqrt(np.einsum("ij,ij->i", d_sun, d_sun))) * lit
     s_B = np.einsum("nij,nj->ni", dcm, s_N)
     o_B = np.einsum("nij,nj->ni", dcm, topo.o_N)
     F_sub = ph.reflected_flux(facets, s_B, o_B, E, topo.range_m, exponent=exponent, illumination=illumination)
