@@ -330,6 +330,9 @@ def light_curve_at(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s
     result : spinevo.result.Result
         A run's result; its provenance must hold ``epoch_utc`` (the scenario's) and, unless
         ``scenario`` (or ``facets``) is given, the scenario content (``spinevo run`` stores it).
+        A result of the averaged method saves a representative attitude of each torque-free orbit
+        (H_N and T exact, the rotation phase a convention): the light curve then has the right
+        periods and geometry, not a predicted phase.
     epoch_utc : str
         ISO UTC of the window start (its first exposure opens then), within the run.
     site : Site or str

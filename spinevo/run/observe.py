@@ -8,6 +8,12 @@ into a light curve (:func:`spinevo.observation.lightcurve.light_curve_from_state
 scenario's facets and orbit, the run's dissipation law and the window's site, cadence, exposure and
 noise (seeded by the window index, so a re-run or a resume gives the same samples).
 
+With the averaged method the state handed over is the representative point of the torque-free
+orbit at the window start (:func:`spinevo.evolve.averaged.representative_attitude`: H_N and T are
+the run's, the rotation phase is a convention), so a window's light curve has the run's periods and
+momentum geometry but not a predicted rotation phase; with the full method it continues the run's
+own attitude.
+
 Each window is written to ``observations/light_curve_<j>.nc`` at once; the final (or partial)
 ``result.nc`` embeds every window whose start the stacked chunks reach
 (:func:`spinevo.observation.lightcurve.embed_light_curves`). A resumed run keeps the files of the
