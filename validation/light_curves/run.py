@@ -198,14 +198,40 @@ CLAIMS = {
     "flat_plate": claim_flat_plate,
     "synodic": claim_synodic,
 }
-# ---- period-recovery claims (validation/light_curves/periods_claims.py) are added here -------------
+# ---- period-recovery claims (validation/light_curves/periods_claims.py) ----------------------------
+
+
+def _periods_claims(fast: bool) -> dict:
+    """The period-recovery claims of ``periods_claims.py`` (``(name, check)`` pairs, ``check()``
+    raising on failure) in this file's form: name -> function(fast, out) -> dict with "pass"."""
+    import importlib.util
+    import time
+
+    spec = importlib.util.spec_from_file_location("spinevo_validation_periods_claims",
+                                                  Path(__file__).resolve().parent / "periods_claims.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+
+    def wrap(check):
+        def run(_fast, _out):
+            t0 = time.perf_counter()
+            try:
+                check()
+            except AssertionError as exc:
+                return {"pass": False, "error": str(exc)[:1000], "wall_s": time.perf_counter() - t0}
+            return {"pass": True, "wall_s": time.perf_counter() - t0}
+        return run
+
+    return {f"periods: {name}": wrap(check) for name, check in mod.claims(fast)}
 
 
 def main(fast: bool = False, out: Path | None = None) -> dict:
-    """Run every claim of :data:`CLAIMS`; write ``summary.json`` and the figures; raise on a failure."""
+    """Run every claim of :data:`CLAIMS` and the period-recovery claims; write ``summary.json`` and
+    the figures; raise on a failure."""
     out = Path(out) if out is not None else Path(__file__).parent / "output"
     out.mkdir(parents=True, exist_ok=True)
-    summary = {name: fn(fast, out) for name, fn in CLAIMS.items()}
+    claims = {**CLAIMS, **_periods_claims(fast)}
+    summary = {name: fn(fast, out) for name, fn in claims.items()}
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     failed = [k for k, v in summary.items() if not v["pass"]]
     assert not failed, f"light_curves claims failed: {failed}: " + json.dumps(
