@@ -33,6 +33,8 @@ def check_consistency(c: dict, origins, source: str) -> None:
                    "false: synthetic light curves are not implemented yet in this version",
                    "Remove the key or set it to false.")
     _check_solver_and_windows(c, origins, source)
+    _check_optics(c, origins, source)
+    _check_environment(c, origins, source)
 
 
 def _check_satellite(c: dict, origins, source: str) -> None:
@@ -202,3 +204,63 @@ def check_bouc_wen_object(joint, origins, source: str) -> None:
     except ParameterError as exc:
         raise fail(origin_of(origins, "satellite.joint.bouc_wen.beta", source),
                    "parameters spinevo.hysteresis.boucwen.BoucWen accepts", f"({exc})") from None
+
+
+#: [environment.solar] and [satellite.optics] keys that describe the GOES-like layout only.
+GOES_LAYOUT_KEYS = ("environment.solar.sail_area", "environment.solar.boom_radius",
+                    "environment.solar.boom_sides", "satellite.optics.sail_front",
+                    "satellite.optics.sail_back", "satellite.optics.boom")
+
+
+def _check_optics(c: dict, origins, source: str) -> None:
+    """Per-material overrides: rho_s + rho_d <= 1 with the material's defaults for unset keys."""
+    from spinevo.environment.optics import DEFAULT_MATERIALS
+
+    opt = c["satellite"].get("optics", {})
+    for mat, table in opt.items():
+        if not isinstance(table, dict):
+            continue
+        base = DEFAULT_MATERIALS[mat]
+        rs, rd = table.get("rho_s", base.rho_s), table.get("rho_d", base.rho_d)
+        if rs + rd > 1.0 + 1e-15:
+            key = f"satellite.optics.{mat}.{'rho_d' if 'rho_d' in table else 'rho_s'}"
+            raise fail(origin_of(origins, key, source),
+                       f"rho_s + rho_d <= 1 for material {mat!r} (here {rs:.6g} + {rd:.6g} = "
+                       f"{rs + rd:.6g}: the absorbed part alpha = 1 - rho_s - rho_d would be "
+                       "negative)", "Lower rho_s or rho_d (unset keys keep the material's default).")
+
+
+def _check_environment(c: dict, origins, source: str) -> None:
+    """The solar torque's needs: an epoch, a structural model, dates the ephemeris covers."""
+    sat = c["satellite"]
+    model = sat["model"]
+    solar = c.get("environment", {}).get("solar", {})
+    if solar.get("shadowing"):
+        raise fail(origin_of(origins, "environment.solar.shadowing", source, True),
+                   "false: facet self-shadowing is not implemented yet in this version",
+                   "Remove the key or set it to false (the torque then has no shadowing "
+                   "between facets).")
+    if model != "goes-like":
+        for key in GOES_LAYOUT_KEYS:
+            if key in origins:
+                raise fail(origins[key], f"no {key.rpartition('.')[2]!r} for satellite.model = "
+                           f"{model!r} (it sets the GOES-like facet layout, model = 'goes-like' "
+                           "only)")
+    if not solar.get("enabled"):
+        return
+    on = origin_of(origins, "environment.solar.enabled", source, True)
+    if model == "rigid":
+        raise fail(on, "false for satellite.model = 'rigid': the solar torque acts on the "
+                   "facets of a structure (bus faces, panels, boom, sail) and a rigid model has "
+                   "only inertias", "Choose a structural model (" + ", ".join(FLEXIBLE_MODELS)
+                   + ") or set environment.solar.enabled = false.")
+    epoch = c.get("epoch_utc")
+    if epoch is None:
+        raise fail(on, "an epoch_utc with the solar torque on (the Sun's direction is "
+                   "tabulated from the epoch)", "Add epoch_utc = 'YYYY-MM-DDTHH:MM:SSZ'.")
+    year = int(epoch[:4])
+    end_year = year + c["solver"]["horizon"] / (365.25 * 86400.0)
+    if year < 1900 or end_year > 2100:
+        raise fail(origin_of(origins, "epoch_utc", source, epoch),
+                   f"a run within 1900-2100 with the solar torque on (astropy's built-in Sun "
+                   f"ephemeris); this one spans {year} to {end_year:.1f}")

@@ -124,6 +124,72 @@ class OutputSpec:
 
 
 @dataclass(frozen=True)
+class SolarSpec:
+    """``[environment.solar]`` (SI): torque on/off, Earth's shadow, self-shadowing, Sun-table step
+    [s], the GOES-like layout's sail area [m^2], boom radius [m] and sides, and the |H| span
+    factor of a Bouc-Wen table under the torque."""
+
+    enabled: bool = False
+    eclipses: bool = True
+    shadowing: bool = False
+    sun_step: float = 86400.0
+    sail_area: float = 5.0
+    boom_radius: float = 0.05
+    boom_sides: int = 4
+    H_factor: float = 3.0
+
+
+@dataclass(frozen=True)
+class OrbitSpec:
+    """``[environment.orbit]`` (SI, angles in rad): Keplerian elements at the epoch; exactly one
+    of ``period`` [s] and ``semi_major_axis`` [m] is set."""
+
+    period: float | None = 1456.0 * 60.0
+    semi_major_axis: float | None = None
+    eccentricity: float = 0.0
+    inclination: float = math.radians(10.9)
+    raan: float = 0.0
+    arg_perigee: float = 0.0
+    mean_anomaly: float = 0.0
+
+    def build(self):
+        """The ``spinevo.environment.orbit.KeplerOrbit`` of these elements."""
+        from spinevo.environment.orbit import GM_EARTH, KeplerOrbit
+        a = self.semi_major_axis
+        if a is None:
+            a = (GM_EARTH * (self.period / (2.0 * math.pi)) ** 2) ** (1.0 / 3.0)
+        return KeplerOrbit(a, self.eccentricity, self.inclination, self.raan, self.arg_perigee,
+                           self.mean_anomaly)
+
+
+@dataclass(frozen=True)
+class OpticsSpec:
+    """``[satellite.optics]``: the material of each part and the per-material overrides as
+    sorted ``(material, ((key, value), ...))`` pairs (``spinevo.environment.optics.materials``)."""
+
+    bus: str = "mli"
+    array_front: str = "solar_cell"
+    array_back: str = "panel_back"
+    sail_front: str = "white_sail"
+    sail_back: str = "black_sail"
+    boom: str = "cfrp"
+    overrides: tuple = ()
+
+    def materials(self) -> dict:
+        """Material name -> ``spinevo.environment.optics.Optical``, with the overrides applied."""
+        from spinevo.environment.optics import materials
+        return materials({m: dict(kv) for m, kv in self.overrides} or None)
+
+
+@dataclass(frozen=True)
+class EnvironmentSpec:
+    """``[environment]``: the solar torque and the orbit (defaults: torque off)."""
+
+    solar: SolarSpec = SolarSpec()
+    orbit: OrbitSpec = OrbitSpec()
+
+
+@dataclass(frozen=True)
 class FlexibleWindow:
     """A window [start, start + duration] [s] simulated with the flexible (Exudyn) model."""
 
@@ -169,6 +235,8 @@ class Scenario:
     _origins: MappingProxyType = field(repr=False)
     _raw: MappingProxyType = field(repr=False)
     _provenance: MappingProxyType = field(repr=False)
+    environment: EnvironmentSpec = EnvironmentSpec()
+    optics: OpticsSpec = OpticsSpec()
 
     def __eq__(self, other) -> bool:
         return isinstance(other, Scenario) and other.digest == self.digest
@@ -287,6 +355,26 @@ def _structure(sat: SatelliteSpec, origins, source: str):
 
 # ---------------------------------------------------------------------- building and checking
 
+def _environment_spec(env: dict) -> EnvironmentSpec:
+    """The [environment] content (defaults filled by the loader where the tables exist)."""
+    solar = SolarSpec(**env["solar"]) if "solar" in env else SolarSpec()
+    orbit = OrbitSpec()
+    if "orbit" in env:
+        o = dict(env["orbit"])
+        if "semi_major_axis" in o:
+            o["period"] = None
+        orbit = OrbitSpec(**o)
+    return EnvironmentSpec(solar, orbit)
+
+
+def _optics_spec(opt: dict) -> OpticsSpec:
+    """The [satellite.optics] content: part materials and the per-material override tables."""
+    parts = {k: v for k, v in opt.items() if not isinstance(v, dict)}
+    overrides = tuple(sorted((m, tuple(sorted(t.items()))) for m, t in opt.items()
+                             if isinstance(t, dict) and t))
+    return OpticsSpec(**parts, overrides=overrides)
+
+
 def load_scenario(path) -> Scenario:
     """Load, resolve (``extends``) and validate a scenario file.
 
@@ -332,7 +420,9 @@ def _build(raw: dict, prov: dict, source: str) -> Scenario:
                     for w in content.get("flexible_window", []))
     scn = Scenario(content["name"], content["description"], source, content.get("epoch_utc"),
                    sat, ini, dis, sol, out, windows, _freeze(content), _freeze(origins),
-                   _freeze(raw), MappingProxyType(dict(prov)))
+                   _freeze(raw), MappingProxyType(dict(prov)),
+                   environment=_environment_spec(content.get("environment", {})),
+                   optics=_optics_spec(sat_c.get("optics", {})))
     if sat.inertia is not None or sat.model != "rigid":
         try:
             I_B = scn.I_B

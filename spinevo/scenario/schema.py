@@ -32,6 +32,7 @@ SUFFIXES: dict[str, tuple[str, float]] = {
     "_deg": ("deg", math.pi / 180.0),
     "_rpm": ("rev/min", 2.0 * math.pi / 60.0),
     "_deg_s": ("deg/s", math.pi / 180.0),
+    "_km": ("km", 1000.0),
 }
 
 #: Satellite models a scenario can name.  "rigid" needs explicit principal inertias; the others
@@ -39,6 +40,9 @@ SUFFIXES: dict[str, tuple[str, float]] = {
 SATELLITE_MODELS = ("rigid", "asymmetric", "symmetric", "goes-like")
 FLEXIBLE_MODELS = ("asymmetric", "symmetric", "goes-like")
 DISSIPATION_LAWS = ("none", "viscous", "constant_q", "bouc_wen")
+#: Surface materials of ``spinevo.environment.optics.DEFAULT_MATERIALS`` (a test keeps them in step):
+#: each may be overridden by a ``[satellite.optics.<material>]`` table.
+MATERIALS = ("solar_cell", "panel_back", "mli", "white_sail", "black_sail", "cfrp", "absorber")
 
 
 class _Required:
@@ -211,6 +215,89 @@ _GOES_KEYS = (
     _goes_key("n_modes", "int", "", 6, "Fixed-interface modes kept per appendage."),
 )
 
+def _optics_part(name: str, default: str, doc: str) -> Key:
+    """[satellite.optics] key naming the material of one part of the facet model."""
+    return Key(f"satellite.optics.{name}", "choice", "-", doc, default=default, choices=MATERIALS)
+
+
+def _material_keys(material: str) -> tuple[Key, ...]:
+    """The optional optical overrides of one material (unset: the material's default value)."""
+    dflt = "the material's default (spinevo.environment.optics)"
+    return (
+        Key(f"satellite.optics.{material}.rho_s", "float", "", "Specular reflectance rho_s "
+            "(rho_s + rho_d <= 1: the absorbed part alpha = 1 - rho_s - rho_d is >= 0).",
+            minimum=0.0, maximum=1.0, default_doc=dflt),
+        Key(f"satellite.optics.{material}.rho_d", "float", "", "Diffuse (Lambertian) "
+            "reflectance rho_d.", minimum=0.0, maximum=1.0, default_doc=dflt),
+        Key(f"satellite.optics.{material}.emissivity", "float", "", "Infrared emissivity of the "
+            "side made of this material (the absorbed flux is re-emitted at once, split between "
+            "a facet's two sides in proportion to their emissivities).", minimum=0.0,
+            maximum=1.0, default_doc=dflt),
+    )
+
+
+#: Sections of the per-material override tables (all alike: the reference shows the first).
+MATERIAL_TABLES = tuple(f"satellite.optics.{m}" for m in MATERIALS)
+
+_SOLAR_KEYS = (
+    Key("environment.solar.enabled", "bool", "-", "Apply the solar radiation torque (absorbed, "
+        "specular, diffuse reflection and instantaneous thermal re-emission on the facet model "
+        "built from the structure; spinevo.environment). Needs epoch_utc and a structural "
+        "satellite.model.", default=False),
+    Key("environment.solar.eclipses", "bool", "-", "Earth's shadow along [environment.orbit] "
+        "(conical umbra and penumbra): no torque in umbra.", default=True),
+    Key("environment.solar.shadowing", "bool", "-", "Facet self-shadowing (array, bus, boom "
+        "shading one another): reserved, not implemented in this version: only false is "
+        "accepted.", default=False),
+    Key("environment.solar.sun_step", "float", "s", "Node spacing of the Sun table (astropy's "
+        "built-in ephemeris tabulated once over the run, cubic Hermite in between).",
+        default=86400.0, suffixes=("_h", "_d"), minimum=0.0, maximum=864000.0, open_min=True),
+    Key("environment.solar.sail_area", "float", "m^2", "Solar-sail area of the GOES-like facet "
+        "layout (spinevo.environment.facets.goes_layout; flat sail at the boom tip).",
+        default=5.0, minimum=0.0, open_min=True),
+    Key("environment.solar.boom_radius", "float", "m", "Circumradius of the GOES-like sail "
+        "boom's prism.", default=0.05, minimum=0.0, open_min=True),
+    Key("environment.solar.boom_sides", "int", "", "Lateral faces of the GOES-like sail boom's "
+        "prism.", default=4, minimum=3.0),
+    Key("environment.solar.H_factor", "float", "", "Law 'bouc_wen' with the torque on: the "
+        "dissipation table gets |H| rows over [H0 / H_factor, H0 H_factor] around the initial "
+        "|H| (H0; 4 geometric rows plus H0; spinevo.run.assembly.solar_H_range); beyond them "
+        "the law extrapolates as a power law in |H| and the run's status says so.", default=3.0,
+        minimum=1.0, open_min=True),
+)
+
+_ORBIT_KEYS = (
+    Key("environment.orbit.period", "float", "s", "Orbital period (Keplerian two-body orbit "
+        "about the Earth, elements fixed at the epoch).", default=1456.0 * 60.0,
+        suffixes=("_min", "_h", "_d"), minimum=0.0, open_min=True, group="orbit_size",
+        default_doc="1456 min (GOES-8 graveyard, KeplerOrbit.goes8_graveyard)"),
+    Key("environment.orbit.semi_major_axis", "float", "m", "Semi-major axis, instead of the "
+        "period.", suffixes=("_km",), minimum=6_378_136.6, open_min=True, group="orbit_size",
+        default_doc="from the period"),
+    Key("environment.orbit.eccentricity", "float", "", "Eccentricity.", default=0.0,
+        minimum=0.0, maximum=0.9),
+    Key("environment.orbit.inclination", "float", "rad", "Inclination to the J2000 equator.",
+        default=math.radians(10.9), suffixes=("_deg",), minimum=0.0, maximum=math.pi,
+        default_doc="10.9 deg (GOES-8 graveyard)"),
+    Key("environment.orbit.raan", "float", "rad", "Right ascension of the ascending node.",
+        default=0.0, suffixes=("_deg",)),
+    Key("environment.orbit.arg_perigee", "float", "rad", "Argument of perigee.", default=0.0,
+        suffixes=("_deg",)),
+    Key("environment.orbit.mean_anomaly", "float", "rad", "Mean anomaly at the epoch.",
+        default=0.0, suffixes=("_deg",)),
+)
+
+_OPTICS_KEYS = (
+    _optics_part("bus", "mli", "Material of the bus box's six faces."),
+    _optics_part("array_front", "solar_cell", "Material of the solar-array panels' front "
+                 "(cell) side (seed models: of every panel's front)."),
+    _optics_part("array_back", "panel_back", "Material of the array panels' back side."),
+    _optics_part("sail_front", "white_sail", "Material of the GOES-like sail's +z side."),
+    _optics_part("sail_back", "black_sail", "Material of the sail's -z side."),
+    _optics_part("boom", "cfrp", "Material of the GOES-like sail boom."),
+    *(k for m in MATERIALS for k in _material_keys(m)),
+)
+
 #: Every key of the format, in document order.
 KEYS: tuple[Key, ...] = (
     Key("name", "str", "-", "Short scenario name (recorded in results).",
@@ -229,6 +316,7 @@ KEYS: tuple[Key, ...] = (
         "and digest; the evolution uses the inertias, the structure its own masses).",
         minimum=0.0, open_min=True),
     *_GOES_KEYS,
+    *_OPTICS_KEYS,
     Key("satellite.joint.stiffness", "float", "N m/rad", "Linear rotational stiffness k of "
         "each appendage hinge axis (in parallel with the Bouc-Wen element, if any).",
         default=0.0, minimum=0.0),
@@ -302,6 +390,9 @@ KEYS: tuple[Key, ...] = (
         "of the initial tumble (over its torque-free orbit) above 0.1 of the first appendage mode "
         "is warned about (the quasi-static table's error grows like the square of that ratio).", minimum=2.0,
         default_doc="6 for law 'bouc_wen'"),
+    # --- environment
+    *_SOLAR_KEYS,
+    *_ORBIT_KEYS,
     # --- solver
     Key("solver.method", "choice", "-", "'full' resolves every rotation; 'averaged' steps the "
         "slow variables over torque-free cycles.", default="full", choices=("full", "averaged")),
@@ -332,9 +423,10 @@ KEYS: tuple[Key, ...] = (
 KEY_BY_PATH: dict[str, Key] = {k.path: k for k in KEYS}
 
 #: Tables (dotted) that may appear, and which of them are arrays of tables.
-TABLES = ("", "satellite", "satellite.goes", "satellite.joint", "satellite.joint.bouc_wen",
-          "initial",
-          "dissipation", "solver", "output", "flexible_window")
+TABLES = ("", "satellite", "satellite.goes", "satellite.optics", *MATERIAL_TABLES,
+          "satellite.joint", "satellite.joint.bouc_wen", "initial",
+          "dissipation", "environment", "environment.solar", "environment.orbit", "solver",
+          "output", "flexible_window")
 ARRAY_TABLES = ("flexible_window",)
 #: Keys handled by the loader, not stored in the resolved content.
 LOADER_KEYS = ("extends",)
@@ -352,6 +444,16 @@ SECTION_TITLES = {
     "satellite": "[satellite]",
     "satellite.goes": "[satellite.goes] (optional, model = 'goes-like' only: the GOES-like "
                       "structure's assumptions, spinevo.structure.goes)",
+    "satellite.optics": "[satellite.optics] (optional: the material of each part of the facet "
+                        "model, spinevo.environment.facets)",
+    MATERIAL_TABLES[0]: "[satellite.optics.<material>] (optional, one table per material to "
+                        "override: <material> is one of " + ", ".join(f"'{m}'" for m in MATERIALS)
+                        + "; the keys below, shown for 'solar_cell', are alike for each)",
+    **{t: f"[{t}]" for t in MATERIAL_TABLES[1:]},
+    "environment": "[environment]",
+    "environment.solar": "[environment.solar] (optional: the solar radiation torque, YORP)",
+    "environment.orbit": "[environment.orbit] (optional: the satellite's orbit for the Sun's "
+                         "parallax and Earth's shadow; defaults: GOES-8's graveyard orbit)",
     "satellite.joint": "[satellite.joint] (structural models only)",
     "satellite.joint.bouc_wen": "[satellite.joint.bouc_wen] (optional hysteresis of the joint)",
     "initial": "[initial]",
@@ -445,7 +547,7 @@ def reference_markdown() -> str:
     lines = []
     for section in TABLES:
         keys = keys_in(section)
-        if not keys:
+        if not keys or section in MATERIAL_TABLES[1:]:
             continue
         lines.append(f"### {SECTION_TITLES[section]}")
         lines.append("")
