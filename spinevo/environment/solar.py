@@ -25,6 +25,8 @@ Example
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass
 
 import numba
@@ -79,6 +81,27 @@ class SolarTorqueModel:
             s = np.asarray(self.fixed_sun_N, float)
             check(s.shape == (3,) and np.linalg.norm(s) > 0, "solar.fixed_sun_N", self.fixed_sun_N, "a non-zero 3-vector")
             object.__setattr__(self, "fixed_sun_N", tuple(s / np.linalg.norm(s)))
+
+    def shifted(self, t0: float) -> "SolarTorqueModel":
+        """The same model with its clock starting at ``t0`` [s]: ``shifted(t0)`` at time t equals this
+        model at t0 + t (the Sun table's nodes and the orbit's mean anomaly at t = 0 move by t0).
+
+        A run integrated in chunks, each from t = 0 (``spinevo.run.runner``), takes the model
+        shifted to the chunk's start.
+        """
+        t0 = float(t0)
+        check(np.isfinite(t0), "t0", t0, "a finite time [s]")
+        if t0 == 0.0:
+            return self
+        sun = self.sun
+        if sun is not None:
+            sun = SunTable(sun.epoch_utc, sun.t0 - t0, sun.step, sun.r_N, sun.v_N)
+        orbit = self.orbit
+        if orbit is not None:
+            M0 = math.fmod(orbit.M0 + orbit.mean_motion * t0, 2.0 * math.pi)
+            orbit = dataclasses.replace(orbit, M0=M0)
+        return SolarTorqueModel(self.facets, sun=sun, orbit=orbit, eclipses=self.eclipses,
+                                fixed_sun_N=self.fixed_sun_N)
 
     def sun_N(self, t):
         """Unit Sun direction from the satellite, N frame (n, 3), and the pressure [N/m^2] (n,) at times t [s]."""

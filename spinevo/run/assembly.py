@@ -3,8 +3,10 @@
 :class:`spinevo.scenario.Scenario` is data (validated values with their defaults); this module
 does the work a run needs from it: it builds the Bouc–Wen dissipation table (quasi-static solves
 of the structure, cached on disk, progress on stderr), reads the first appendage mode to warn when
-that table is outside its regime, and turns the solver table into
-:class:`spinevo.evolve.SolverSettings`. Heavy modules are imported only by the function that needs
+that table is outside its regime, turns the solver table into
+:class:`spinevo.evolve.SolverSettings` and, with ``[environment.solar] enabled``, builds the
+:class:`spinevo.environment.solar.SolarTorqueModel` (facets of the structure with the scenario's
+optics, the Sun tabulated over the run from ``epoch_utc``, the Keplerian orbit). Heavy modules are imported only by the function that needs
 them, so importing this module stays cheap.
 """
 
@@ -69,7 +71,124 @@ def dissipation_law(scn, *, progress=STDERR):
         return _dis.ViscousNutationLaw(scn.kappa)
     if d.law == "constant_q":
         return _dis.ConstantQLaw(d.Q, d.rigidity, d.density, d.radius, shape_factor=d.shape_factor)
-    return bouc_wen_law(scn, progress=progress)
+    return bouc_wen_law(scn, progress=progress, H_range=solar_H_range(scn))
+
+
+#: |H| rows of a Bouc-Wen table over the range of :func:`solar_H_range` (H0 is added to them).
+SOLAR_H_ROWS = 4
+
+
+def solar_enabled(scn) -> bool:
+    """True when the scenario applies the solar torque (``[environment.solar] enabled``).
+
+    A scenario-like object without an ``environment`` attribute (a test double) has none.
+    """
+    env = getattr(scn, "environment", None)
+    return bool(env is not None and env.solar.enabled)
+
+
+def solar_H_range(scn):
+    """The |H| range (H_lo, H_hi) [kg m^2/s] a Bouc-Wen table covers under the solar torque.
+
+    None without the torque (|H| is conserved: one row at the initial |H| is exact). With it,
+    [H0 / f, H0 f] with H0 the initial |H| and f = ``environment.solar.H_factor`` (default 3), in
+    :data:`SOLAR_H_ROWS` geometric rows plus H0 (:func:`table_H_grid`). Beyond the outer rows
+    :class:`spinevo.dissipation.laws.TabulatedLaw` extrapolates P_d as a power law in |H| fitted to
+    the two outermost rows; a run whose |H| leaves the rows ends with status ``"extrapolated"``
+    (:func:`table_range_status`).
+    """
+    if not solar_enabled(scn) or scn.dissipation.law != "bouc_wen":
+        return None
+    structure = scn.structure()
+    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+    omega0, _ = scn.initial_state()
+    H0 = float(np.linalg.norm(I_B * omega0))
+    f = float(scn.environment.solar.H_factor)
+    return (H0 / f, H0 * f)
+
+
+def table_range_status(law, H_abs) -> tuple[str, str] | None:
+    """``("extrapolated", message)`` when |H| values ``H_abs`` [kg m^2/s] leave a multi-row table's
+    |H| rows; None when they stay within them or the law has no |H| rows (or only one: a run
+    with a one-row table conserves |H|, and an external torque is refused with it)."""
+    grid = np.asarray(getattr(law, "H_grid", ()), dtype=float)
+    if grid.size < 2:
+        return None
+    H_abs = np.asarray(H_abs, dtype=float)
+    lo, hi = float(np.min(H_abs)), float(np.max(H_abs))
+    if lo >= grid[0] * (1 - 1e-12) and hi <= grid[-1] * (1 + 1e-12):
+        return None
+    return ("extrapolated", f"|H| reached [{lo:.6g}, {hi:.6g}] kg m^2/s, outside the Bouc-Wen table's |H| rows "
+            f"[{grid[0]:.6g}, {grid[-1]:.6g}] kg m^2/s: P_d there is the table's power-law extrapolation in |H| "
+            "(spinevo.dissipation.laws.TabulatedLaw); widen the rows with a larger environment.solar.H_factor")
+
+
+def facet_model(scn, structure=None):
+    """The :class:`spinevo.environment.facets.FacetModel` of a structural scenario, body frame B.
+
+    Bus faces of ``satellite.optics.bus``; for model = 'goes-like' the layout of
+    :func:`spinevo.environment.facets.goes_layout` (the ``[environment.solar]`` sail area and
+    boom prism) with the ``[satellite.optics]`` part materials; for the seed models every panel is
+    the rectangle spanned by its beam nodes (:func:`spinevo.environment.facets.panel_from_nodes`),
+    front ``array_front``, back ``array_back``. The materials carry the
+    ``[satellite.optics.<material>]`` overrides. A rigid model has no facets (SpinevoError).
+    """
+    from dataclasses import replace
+
+    from spinevo.environment import facets as _fac
+    from spinevo.errors import SpinevoError
+
+    structure = scn.structure() if structure is None else structure
+    if structure is None:
+        raise SpinevoError("satellite.model = 'rigid' has no structure to build facets from: the solar "
+                           "torque needs a structural satellite.model")
+    opt, sol = scn.optics, scn.environment.solar
+    if scn.satellite.model == "goes-like":
+        from spinevo.structure.goes import GoesParameters
+
+        layout = _fac.goes_layout(GoesParameters(**dict(scn.satellite.goes)), sail_area=sol.sail_area,
+                                  boom_radius=sol.boom_radius, boom_sides=int(sol.boom_sides),
+                                  sail_front=opt.sail_front, sail_back=opt.sail_back)
+        layout = {name: _with_materials(name, shapes, opt, replace) for name, shapes in layout.items()}
+    else:
+        layout = {a.name: _fac.panel_from_nodes(a.frame.nodes, front=opt.array_front, back=opt.array_back)
+                  for a in structure.appendages}
+    return _fac.facets_from_structure(structure, layout, optics={m: dict(kv) for m, kv in opt.overrides} or None,
+                                      bus_material=opt.bus)
+
+
+def _with_materials(name: str, shapes, opt, replace):
+    """The scenario's array and boom materials on goes_layout's shapes (the sail's are passed to it):
+    the ``solar_array`` panel takes ``array_front``/``array_back``, a boom ``boom``."""
+    from spinevo.environment.facets import BoomShape, PanelShape
+
+    many = isinstance(shapes, (list, tuple))
+    out = []
+    for sh in (shapes if many else [shapes]):
+        if isinstance(sh, BoomShape):
+            sh = replace(sh, material=opt.boom)
+        elif isinstance(sh, PanelShape) and name == "solar_array":
+            sh = replace(sh, front=opt.array_front, back=opt.array_back)
+        out.append(sh)
+    return out if many else out[0]
+
+
+def solar_torque_model(scn):
+    """The scenario's :class:`spinevo.environment.solar.SolarTorqueModel`, or None with the torque off.
+
+    Facets of :func:`facet_model`; the Sun tabulated offline from ``epoch_utc`` over the horizon
+    every ``environment.solar.sun_step`` (:func:`spinevo.environment.sun.sun_table`); the
+    ``[environment.orbit]`` Keplerian orbit; Earth's shadow per ``environment.solar.eclipses``.
+    Time 0 of the model is the scenario epoch (a chunk takes ``model.shifted(t_chunk)``).
+    """
+    if not solar_enabled(scn):
+        return None
+    from spinevo.environment.solar import SolarTorqueModel
+    from spinevo.environment.sun import sun_table
+
+    env = scn.environment
+    sun = sun_table(scn.epoch_utc, float(scn.solver.horizon), step_s=float(env.solar.sun_step))
+    return SolarTorqueModel(facet_model(scn), sun=sun, orbit=env.orbit.build(), eclipses=bool(env.solar.eclipses))
 
 
 def solver_settings(scn):

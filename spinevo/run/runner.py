@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from spinevo.errors import SpinevoError, check
+from spinevo.errors import ParameterError, SpinevoError, check
 from spinevo.evolve import evolve
 from spinevo.evolve.cost import estimate_cost, judge_cost
 from spinevo.result import Result, display_geometry, load_chunks, stack
@@ -156,6 +156,7 @@ class _Plan:
     omega0: np.ndarray = None  # where the long-horizon run starts (assembly.initial_state)
     q0: np.ndarray = None
     geometry: str = ""
+    solar: object = None  # SolarTorqueModel (time 0 at the epoch) or None: assembly.solar_torque_model
 
     @property
     def ckpt_path(self) -> Path:
@@ -176,6 +177,7 @@ class _Progress:
     q: np.ndarray
     E0: float
     start: int
+    impulse0: np.ndarray = None  # angular impulse of the solar torque before this chunk [N m s]
 
 
 def run_scenario(scenario, out_dir, *, integrate: Callable = evolve, stream=None, rrd=None,
@@ -270,15 +272,16 @@ def _plan(scenario, out_dir: Path, integrate, saves_per_chunk, max_frames, plots
     law = assembly.dissipation_law(scenario)
     settings = assembly.solver_settings(scenario)
     omega0, q0, start = assembly.initial_state(scenario)
+    solar = assembly.solar_torque_model(scenario)
     extra = {"saves_per_chunk": spc, "n_chunks": len(slices), "scenario_file": _source(scenario)}
     if start:
         extra["initial_state"] = json.dumps(start)
     return _Plan(scenario, out_dir, ts, spc, slices, I_B, law, settings, integrate, windows, window_chunk,
-                 structure, int(max_frames), plots, extra, omega0=omega0, q0=q0)
+                 structure, int(max_frames), plots, extra, omega0=omega0, q0=q0, solar=solar)
 
 
 def _fresh(plan: _Plan) -> _Progress:
-    return _Progress([], [], plan.omega0.copy(), plan.q0.copy(), 0.0, 0)
+    return _Progress([], [], plan.omega0.copy(), plan.q0.copy(), 0.0, 0, np.zeros(3))
 
 
 def _resumed(plan: _Plan) -> _Progress:
@@ -299,8 +302,11 @@ def _resumed(plan: _Plan) -> _Progress:
     chunk_dir, win_dir = plan.out_dir / "chunks", plan.out_dir / "windows"
     results = [Result.load(chunk_dir / f"chunk_{k:05d}.nc") for k in range(ck.chunks_done)]
     done_windows = [_load_window(win_dir, j) for j, k in enumerate(plan.window_chunk) if k < ck.chunks_done]
+    impulse0 = np.zeros(3)
+    if results and "impulse_N" in results[-1].dataset:
+        impulse0 = np.asarray(results[-1].dataset["impulse_N"].values[-1], dtype=float)
     return _Progress(results, done_windows, np.array(ck.omega_BN_B), np.array(ck.q_BN), float(ck.E_diss),
-                     ck.chunks_done)
+                     ck.chunks_done, impulse0)
 
 
 class _Session:
@@ -347,8 +353,13 @@ def _run_chunks(plan: _Plan, state: _Progress, hook, progress, stream, rrd, resu
             for k in range(state.start, plan.n):
                 _one_chunk(session, k)
             raise_if_interrupted()
+            status, message = "ok", "completed"
+            outside = assembly.table_range_status(
+                plan.law, np.concatenate([np.linalg.norm(r.dataset["H_N"].values, axis=1) for r in state.results]))
+            if outside is not None:
+                status, message = outside
             with cleanup_phase():
-                final = finish("ok", "completed")
+                final = finish(status, message)
         except _ChunkFailed as exc:
             with cleanup_phase():
                 final = finish(exc.status, str(exc))
@@ -380,8 +391,7 @@ def _one_chunk(session: _Session, k: int) -> None:
     t_rel = ts[a:b + 1] - t_a
     poll = {"poll": _ChunkPoll(session.hook, k, plan.n, t_a, ts[-1], session.clock, session.f0,
                                session.last_info)} if session.accepts_poll else {}
-    traj = plan.integrate(state.omega, state.q, plan.I_B, plan.law, float(t_rel[-1]), plan.settings,
-                          t_save=t_rel, **poll)
+    traj = _integrate_chunk(plan, state, t_a, t_rel, poll)
     raise_if_interrupted()
     complete = len(traj.t) == b - a + 1
     if complete and traj.status == "ok":
@@ -390,6 +400,7 @@ def _one_chunk(session: _Session, k: int) -> None:
     piece = Result.from_trajectory(
         _rows(traj, rows), plan.I_B, scenario=plan.scenario, settings=plan.settings,
         t=ts[a:b + 1][rows] if complete else None, E_diss_offset=state.E0, extra_provenance=plan.extra)
+    piece = _with_impulse(piece, traj, rows, state.impulse0)
     with cleanup_phase():  # files are written whole: an interrupt waits for the next safe point
         piece.save(plan.out_dir / "chunks" / f"chunk_{k:05d}.nc")
     state.results.append(piece)
@@ -398,6 +409,8 @@ def _one_chunk(session: _Session, k: int) -> None:
     state.omega = np.asarray(traj.omega_BN_B[-1], dtype=float)
     state.q = np.asarray(traj.q_BN[-1], dtype=float)
     state.E0 = float(piece.dataset["E_diss"].values[-1])
+    if "impulse_N" in piece.dataset:
+        state.impulse0 = np.asarray(piece.dataset["impulse_N"].values[-1], dtype=float)
     with cleanup_phase():
         Checkpoint(str(plan.scenario.digest), plan.spc, plan.n, k + 1, float(ts[b]),
                    tuple(map(float, state.omega)), tuple(map(float, state.q)), state.E0).save(plan.ckpt_path)
@@ -411,6 +424,38 @@ def _one_chunk(session: _Session, k: int) -> None:
     session.last_info = _progress_info(piece, k, plan.n, ts[-1], session.clock(), session.f0)
     if session.hook is not None:
         session.hook(session.last_info)
+
+
+def _integrate_chunk(plan: _Plan, state: _Progress, t_a: float, t_rel, poll):
+    """One chunk from t = 0: with the solar torque, its model shifted to the chunk's start ``t_a``."""
+    ext = {}
+    if plan.solar is not None:
+        from spinevo.evolve import ExternalTorque
+
+        ext = {"external_torque": ExternalTorque.solar(plan.solar.shifted(t_a))}
+    try:
+        return plan.integrate(state.omega, state.q, plan.I_B, plan.law, float(t_rel[-1]), plan.settings,
+                              t_save=t_rel, **poll, **ext)
+    except ParameterError as exc:
+        if plan.solar is None or not str(exc).startswith("external_torque"):
+            raise
+        raise SpinevoError(
+            f"{_source(plan.scenario)}: solver.method = {plan.settings.method!r} cannot take the solar torque "
+            f"([environment.solar] enabled = true) in this version ({exc}); set solver.method = 'full' or "
+            "environment.solar.enabled = false") from None
+
+
+def _with_impulse(piece: Result, traj, rows: slice, impulse0) -> Result:
+    """``piece`` with the solar torque's angular impulse int_0^t tau_N dt since the epoch, when the
+    integrator reports it (the full method: ``Trajectory.impulse_N``, from the chunk's start)."""
+    J = getattr(traj, "impulse_N", None)
+    if J is None:
+        return piece
+    J = np.asarray(J, dtype=float)[rows] + np.asarray(impulse0, dtype=float)
+    ds = piece.dataset.assign(impulse_N=(("time", "axis"), J, {
+        "units": "N m s", "long_name": "angular impulse of the external (solar) torque since the epoch, "
+        "inertial axes: H_N(t) - H_N(0) equals it (the momentum budget)"}))
+    return Result(ds, piece.status, piece.message, piece.provenance)
 
 
 def _chunk_windows(session: _Session, k: int, traj, t_rel, t_a: float) -> None:
