@@ -197,11 +197,20 @@ STANDARD_PLOTS = {
 
 
 def write_standard_plots(ds: xr.Dataset, out_dir, *, dpi: int = 110) -> list[Path]:
-    """Write every figure of :data:`STANDARD_PLOTS` as ``out_dir/<name>.png``; return the paths."""
+    """Write every figure of :data:`STANDARD_PLOTS` as ``out_dir/<name>.png``; return the paths.
+
+    A run whose epoch and span overlap GOES-8's documented spin history also gets
+    ``goes8_history.png`` (:func:`spinevo.view.history.plot_goes8_history`).
+    """
+    from spinevo.view.history import overlaps_timeline, plot_goes8_history
+
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
-    for name, fn in STANDARD_PLOTS.items():
+    plots = dict(STANDARD_PLOTS)
+    if overlaps_timeline(ds):
+        plots["goes8_history"] = plot_goes8_history
+    for name, fn in plots.items():
         fig = fn(ds)
         path = out_dir / f"{name}.png"
         fig.savefig(path, dpi=dpi)
