@@ -74,8 +74,9 @@ def dissipation_law(scn, *, progress=STDERR):
     return bouc_wen_law(scn, progress=progress, H_range=solar_H_range(scn))
 
 
-#: |H| rows of a Bouc-Wen table over the range of :func:`solar_H_range` (H0 is added to them).
-SOLAR_H_ROWS = 4
+#: |H| rows of a Bouc-Wen table over the range of :func:`solar_H_range`: H0 / f, H0, H0 f (H0 is the
+#: geometric middle of the range, so it is a row).
+SOLAR_H_ROWS = 3
 
 
 def solar_enabled(scn) -> bool:
@@ -92,7 +93,9 @@ def solar_H_range(scn):
 
     None without the torque (|H| is conserved: one row at the initial |H| is exact). With it,
     [H0 / f, H0 f] with H0 the initial |H| and f = ``environment.solar.H_factor`` (default 3), in
-    :data:`SOLAR_H_ROWS` geometric rows plus H0 (:func:`table_H_grid`). Beyond the outer rows
+    :data:`SOLAR_H_ROWS` geometric rows H0 / f, H0, H0 f (:func:`table_H_grid`). The top row spins f
+    times faster than the initial state: it must stay within the quasi-static range of the hinges
+    (:data:`QUASI_STATIC_LIMIT`), or its nodes lose accuracy (and a steady spin may not converge). Beyond the outer rows
     :class:`spinevo.dissipation.laws.TabulatedLaw` extrapolates P_d as a power law in |H| fitted to
     the two outermost rows; a run whose |H| leaves the rows ends with status ``"extrapolated"``
     (:func:`table_range_status`).
@@ -247,7 +250,9 @@ def table_H_grid(H0: float, H_range=None, n_rows: int = 3) -> np.ndarray:
     lo, hi = (float(x) for x in H_range)
     check(0.0 < lo < float(H0) < hi, "H_range", H_range, f"(H_lo, H_hi) kg m^2/s with 0 < H_lo < H0 = {H0:.6g} < H_hi")
     check(isinstance(n_rows, int) and n_rows >= 2, "n_rows", n_rows, "an integer >= 2 (|H| rows)")
-    return np.unique(np.concatenate([np.geomspace(lo, hi, n_rows), [float(H0)]]))
+    rows = np.geomspace(lo, hi, n_rows)
+    rows = rows[np.abs(rows / float(H0) - 1.0) > 1e-9]  # a row at H0 up to rounding is H0 itself
+    return np.unique(np.concatenate([rows, [float(H0)]]))
 
 
 def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
@@ -271,7 +276,7 @@ def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
     H0 = float(np.linalg.norm(I_B * omega0))
     warn_outside_quasi_static_regime(scn, structure, orbit_max_rate(omega0, I_B))
     Id_grid = table_grid(I_B, scn.dissipation.table_points)
-    return _table_law(structure, table_H_grid(H0, H_range), Id_grid, table_options(), varying_H=H_range is not None,
+    return _table_law(structure, table_H_grid(H0, H_range, SOLAR_H_ROWS), Id_grid, table_options(), varying_H=H_range is not None,
                       progress=sys.stderr if progress == STDERR else progress)
 
 

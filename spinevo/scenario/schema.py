@@ -261,8 +261,9 @@ _SOLAR_KEYS = (
         "prism.", default=4, minimum=3.0),
     Key("environment.solar.H_factor", "float", "", "Law 'bouc_wen' with the torque on: the "
         "dissipation table gets |H| rows over [H0 / H_factor, H0 H_factor] around the initial "
-        "|H| (H0; 4 geometric rows plus H0; spinevo.run.assembly.solar_H_range); beyond them "
-        "the law extrapolates as a power law in |H| and the run's status says so.", default=3.0,
+        "|H| (H0; the rows H0 / H_factor, H0, H0 H_factor; spinevo.run.assembly.solar_H_range; the "
+        "top row must stay within the hinges' quasi-static range); beyond them the law "
+        "extrapolates as a power law in |H| and the run ends with status 'extrapolated'.", default=3.0,
         minimum=1.0, open_min=True),
 )
 

@@ -162,7 +162,8 @@ def test_solar_table_rows_and_extrapolation_status():
     lo, hi = assembly.solar_H_range(bw)
     assert_allclose(hi / lo, 25.0, rtol=1e-14)
     rows = assembly.table_H_grid(np.sqrt(lo * hi), (lo, hi), assembly.SOLAR_H_ROWS)
-    assert rows.size == assembly.SOLAR_H_ROWS + 1 and rows[0] == lo and rows[-1] == hi
+    assert rows.size == assembly.SOLAR_H_ROWS == 3 and rows[0] == lo and rows[-1] == hi
+    assert_allclose(rows[1], np.sqrt(lo * hi), rtol=1e-14)  # the initial |H|, the middle row
     assert assembly.solar_H_range(bw.with_overrides({"environment.solar.enabled": False})) is None
     I_B = np.array([1.0, 2.0, 3.0])
     law = TabulatedLaw([1.0, 2.0], [1.5, 2.5], np.ones((2, 2)), I_B)
