@@ -55,6 +55,10 @@ class FacetModel:
         True: the facet is also lit from behind (a thin sheet given as one facet).
     labels : tuple of str
         Which part each facet belongs to (e.g. ``"bus+x"``, ``"solar_array.front"``).
+    vertices_B : ndarray (n, 4, 3) or None
+        Corners of each (quadrilateral) facet [m], counter-clockwise about ``normal_B``; the
+        geometry self-shadowing needs (:mod:`spinevo.environment.shadowing`). The builders of this
+        module fill them; None for facets given by area, normal and centroid only.
     """
 
     area: np.ndarray
@@ -66,6 +70,7 @@ class FacetModel:
     emis_back: np.ndarray
     two_sided: np.ndarray
     labels: tuple = field(default=())
+    vertices_B: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         a = np.asarray(self.area, float).reshape(-1)
@@ -94,6 +99,11 @@ class FacetModel:
             object.__setattr__(self, k, v)
         object.__setattr__(self, "two_sided", two)
         object.__setattr__(self, "labels", labels)
+        if self.vertices_B is not None:
+            v = np.asarray(self.vertices_B, float)
+            check(v.shape == (n, 4, 3) and bool(np.all(np.isfinite(v))), "facets.vertices_B", v.shape,
+                  f"finite corners of shape ({n}, 4, 3) [m]")
+            object.__setattr__(self, "vertices_B", np.ascontiguousarray(v))
 
     @property
     def n(self) -> int:
@@ -127,19 +137,33 @@ class FacetModel:
         parts = list(parts)
         cat = {k: np.concatenate([np.atleast_1d(getattr(p, k)) for p in parts], axis=0)
                for k in ("area", "normal_B", "centroid_B", "rho_s", "rho_d", "emis_front", "emis_back", "two_sided")}
-        return cls(**cat, labels=tuple(lab for p in parts for lab in p.labels))
+        verts = None
+        if all(p.vertices_B is not None for p in parts):
+            verts = np.concatenate([p.vertices_B for p in parts], axis=0)
+        return cls(**cat, labels=tuple(lab for p in parts for lab in p.labels), vertices_B=verts)
 
     def transformed(self, dcm, origin) -> "FacetModel":
         """The facets in another frame: ``x' = dcm @ (x - origin)`` for centroids, ``dcm @ n`` for normals."""
         dcm = np.asarray(dcm, float)
         origin = np.asarray(origin, float)
+        verts = None if self.vertices_B is None else (self.vertices_B - origin) @ dcm.T
         return FacetModel(self.area, self.normal_B @ dcm.T, (self.centroid_B - origin) @ dcm.T, self.rho_s,
-                          self.rho_d, self.emis_front, self.emis_back, self.two_sided, self.labels)
+                          self.rho_d, self.emis_front, self.emis_back, self.two_sided, self.labels, verts)
 
 
-def _one(area, normal, centroid, opt: Optical, emis_back: float, label: str, two_sided=False) -> FacetModel:
+def _one(area, normal, centroid, opt: Optical, emis_back: float, label: str, two_sided=False,
+         corners=None) -> FacetModel:
     return FacetModel(np.array([area]), np.array([normal], float), np.array([centroid], float), opt.rho_s,
-                      opt.rho_d, opt.emissivity, emis_back, two_sided, (label,))
+                      opt.rho_d, opt.emissivity, emis_back, two_sided, (label,),
+                      None if corners is None else np.asarray(corners, float)[None])
+
+
+def _rectangle(center, normal, u, half_u: float, half_w: float) -> np.ndarray:
+    """Corners (4, 3) of a rectangle, counter-clockwise about ``normal`` (u, w = normal x u in-plane)."""
+    c, n, u = (np.asarray(x, float) for x in (center, normal, u))
+    w = np.cross(n, u)
+    return np.array([c - half_u * u - half_w * w, c + half_u * u - half_w * w, c + half_u * u + half_w * w,
+                     c - half_u * u + half_w * w])
 
 
 def box_facets(center, half_extents, opt: Optical, label: str = "bus") -> FacetModel:
@@ -153,7 +177,10 @@ def box_facets(center, half_extents, opt: Optical, label: str = "bus") -> FacetM
         for sgn, tag in ((1.0, "+"), (-1.0, "-")):
             nrm = np.zeros(3)
             nrm[ax] = sgn
-            parts.append(_one(area, nrm, c + h[ax] * nrm, opt, 0.0, f"{label}{tag}{'xyz'[ax]}"))
+            e1 = np.zeros(3)
+            e1[o1] = 1.0
+            corners = _rectangle(c + h[ax] * nrm, nrm, e1, h[o1], h[o2])
+            parts.append(_one(area, nrm, c + h[ax] * nrm, opt, 0.0, f"{label}{tag}{'xyz'[ax]}", corners=corners))
     return FacetModel.concatenate(parts)
 
 
@@ -191,8 +218,14 @@ class PanelShape:
         f, b = _material(mats, self.front, f"{label}.front"), _material(mats, self.back, f"{label}.back")
         area = float(self.length * self.width)
         c = np.asarray(self.center, float)
-        return FacetModel.concatenate([_one(area, n, c, f, b.emissivity, f"{label}.front"),
-                                       _one(area, -n, c, b, f.emissivity, f"{label}.back")])
+        u = np.asarray(self.length_axis, float)
+        u = u - (u @ n) * n
+        check(np.linalg.norm(u) > 1e-12, f"{label}.length_axis", self.length_axis, "a direction not along the normal")
+        u = u / np.linalg.norm(u)
+        hl, hw = 0.5 * self.length, 0.5 * self.width
+        return FacetModel.concatenate([
+            _one(area, n, c, f, b.emissivity, f"{label}.front", corners=_rectangle(c, n, u, hl, hw)),
+            _one(area, -n, c, b, f.emissivity, f"{label}.back", corners=_rectangle(c, -n, u, hl, hw))])
 
 
 @dataclass(frozen=True)
@@ -236,7 +269,9 @@ class BoomShape:
         for k in range(m):
             phi = 2.0 * math.pi * (k + 0.5) / m
             nrm = math.cos(phi) * u + math.sin(phi) * v
-            parts.append(_one(side * L, nrm, 0.5 * (a + b) + apothem * nrm, opt, 0.0, f"{label}.side{k}"))
+            ck = 0.5 * (a + b) + apothem * nrm
+            parts.append(_one(side * L, nrm, ck, opt, 0.0, f"{label}.side{k}",
+                              corners=_rectangle(ck, nrm, e, 0.5 * L, 0.5 * side)))
         return FacetModel.concatenate(parts)
 
 

@@ -6,6 +6,7 @@ epoch] and attitude q_BN:
     r_sun(t)  geocentric Sun (SunTable, cubic Hermite)     r(t)  satellite (KeplerOrbit)
     d = r_sun - r,  s_N = d/|d|,  P = P_1AU (1 au/|d|)^2 nu(r, r_sun)   (nu: lit fraction, 0 in umbra)
     s_B = dcm_BN(q) s_N,  tau_B = sum over facets (spinevo.environment.srp)
+    with ``shadow``: each facet's flux times its illumination fraction at s_B (spinevo.environment.shadowing)
 
 Without an orbit the satellite sits at the Earth's centre (no parallax, no shadow); with
 ``fixed_sun_N`` instead of a table the Sun is fixed in N at 1 au (validation bodies). The same
@@ -34,7 +35,8 @@ import numpy as np
 
 from spinevo.environment.facets import N_COLS, FacetModel
 from spinevo.environment.orbit import KeplerOrbit, kepler_position_nb, shadow_fraction, shadow_fraction_nb
-from spinevo.environment.srp import AU, P_1AU, srp_force_torque, srp_torque_nb
+from spinevo.environment.shadowing import ShadowTable
+from spinevo.environment.srp import AU, P_1AU, srp_force_torque, srp_torque_nb, srp_torque_shadowed_nb
 from spinevo.environment.sun import SunTable, sun_position_nb
 from spinevo.errors import check
 from spinevo.rotations import quat_to_dcm
@@ -42,7 +44,7 @@ from spinevo.rotations import quat_to_dcm
 __all__ = ["SolarTorqueModel", "solar_torque_nb", "HEADER"]
 
 #: length of the header of :meth:`SolarTorqueModel.kernel_params`
-HEADER = 11
+HEADER = 13
 _N_ORB = 10
 
 
@@ -62,6 +64,9 @@ class SolarTorqueModel:
         Apply Earth's shadow (needs an orbit).
     fixed_sun_N : array_like (3,), optional
         A Sun direction fixed in N, at 1 au (no table; for validation bodies).
+    shadow : ShadowTable, optional
+        Self-shadowing: illumination fractions of these facets over body-frame Sun directions
+        (:func:`spinevo.environment.shadowing.shadow_table`); None: no facet shades another.
     """
 
     facets: FacetModel
@@ -69,6 +74,7 @@ class SolarTorqueModel:
     orbit: KeplerOrbit | None = None
     eclipses: bool = True
     fixed_sun_N: tuple | None = None
+    shadow: ShadowTable | None = None
 
     def __post_init__(self) -> None:
         check(isinstance(self.facets, FacetModel), "solar.facets", type(self.facets).__name__, "a FacetModel")
@@ -77,6 +83,9 @@ class SolarTorqueModel:
         check(self.sun is None or isinstance(self.sun, SunTable), "solar.sun", type(self.sun).__name__, "a SunTable")
         check(self.orbit is None or isinstance(self.orbit, KeplerOrbit), "solar.orbit", type(self.orbit).__name__,
               "a KeplerOrbit or None")
+        check(self.shadow is None or (isinstance(self.shadow, ShadowTable)
+                                       and self.shadow.frac.shape[2] == self.facets.n), "solar.shadow",
+              type(self.shadow).__name__, f"None or a ShadowTable of these {self.facets.n} facets")
         if self.fixed_sun_N is not None:
             s = np.asarray(self.fixed_sun_N, float)
             check(s.shape == (3,) and np.linalg.norm(s) > 0, "solar.fixed_sun_N", self.fixed_sun_N, "a non-zero 3-vector")
@@ -101,7 +110,7 @@ class SolarTorqueModel:
             M0 = math.fmod(orbit.M0 + orbit.mean_motion * t0, 2.0 * math.pi)
             orbit = dataclasses.replace(orbit, M0=M0)
         return SolarTorqueModel(self.facets, sun=sun, orbit=orbit, eclipses=self.eclipses,
-                                fixed_sun_N=self.fixed_sun_N)
+                                fixed_sun_N=self.fixed_sun_N, shadow=self.shadow)
 
     def sun_N(self, t):
         """Unit Sun direction from the satellite, N frame (n, 3), and the pressure [N/m^2] (n,) at times t [s]."""
@@ -124,7 +133,8 @@ class SolarTorqueModel:
         s_N, P = self.sun_N(t)
         C = quat_to_dcm(q / np.linalg.norm(q, axis=1, keepdims=True))
         s_B = np.einsum("nij,nj->ni", np.broadcast_to(C, (s_N.shape[0], 3, 3)), s_N)
-        _, tau = srp_force_torque(self.facets, s_B, P)
+        frac = None if self.shadow is None else self.shadow.fraction(s_B)
+        _, tau = srp_force_torque(self.facets, s_B, P, frac)
         return tau[0] if t.ndim == 0 and np.asarray(q_BN).ndim == 1 else tau
 
     def orbit_lit_fraction(self, t, n: int = 2880) -> np.ndarray:
@@ -158,6 +168,9 @@ class SolarTorqueModel:
         """
         from spinevo.environment.averaging import averaged_solar_rates
 
+        check(self.shadow is None, "solar.shadow", "a ShadowTable",
+              "None for the averaged rates: the average over the torque-free motion has no self-shadowing in "
+              "this version (use the full integrator, or shadowing off)")
         if self.sun is None:
             s_N, P = np.asarray(self.fixed_sun_N, float), P_1AU
         else:
@@ -170,8 +183,9 @@ class SolarTorqueModel:
         """One flat float array for :func:`solar_torque_nb`.
 
         Layout: [n_facets, sun_mode (0 fixed, 1 table), orbit_mode (0 none, 1 Kepler), eclipses,
-        offset of the orbit, offset of the Sun table, fixed s_N (3), fixed pressure, facet columns],
-        then the facets (:meth:`FacetModel.kernel_array`, row-major), the orbit, the Sun table.
+        offset of the orbit, offset of the Sun table, fixed s_N (3), fixed pressure, facet columns,
+        shadow flag, offset of the shadow table], then the facets (:meth:`FacetModel.kernel_array`,
+        row-major), the orbit, the Sun table and the shadow table (:meth:`ShadowTable.kernel_array`).
         (The column count travels in the array rather than as a global of the facets module: numba's
         on-disk cache of a caller is keyed on the caller's own file only, so it would not see that
         global change.)
@@ -180,12 +194,14 @@ class SolarTorqueModel:
         orb = self.orbit.kernel_array() if self.orbit is not None else np.zeros(_N_ORB)
         tab = self.sun.kernel_array() if self.sun is not None else np.zeros(3)
         s = self.fixed_sun_N if self.fixed_sun_N is not None else (0.0, 0.0, 0.0)
+        shd = self.shadow.kernel_array() if self.shadow is not None else np.zeros(0)
         off_orb = HEADER + fac.size
         off_sun = off_orb + orb.size
+        off_shd = off_sun + tab.size
         head = [float(self.facets.n), float(self.sun is not None), float(self.orbit is not None),
                 float(bool(self.eclipses) and self.orbit is not None), float(off_orb), float(off_sun), *s, P_1AU,
-                float(N_COLS)]
-        return np.ascontiguousarray(np.concatenate([head, fac, orb, tab]))
+                float(N_COLS), float(self.shadow is not None), float(off_shd)]
+        return np.ascontiguousarray(np.concatenate([head, fac, orb, tab, shd]))
 
 
 @numba.njit(cache=True)
@@ -220,4 +236,6 @@ def solar_torque_nb(t, b0, b1, b2, b3, p):
     u0 = (b0 * b0 + b1 * b1 - b2 * b2 - b3 * b3) * s0 + 2.0 * (b1 * b2 + b0 * b3) * s1 + 2.0 * (b1 * b3 - b0 * b2) * s2
     u1 = 2.0 * (b1 * b2 - b0 * b3) * s0 + (b0 * b0 - b1 * b1 + b2 * b2 - b3 * b3) * s1 + 2.0 * (b2 * b3 + b0 * b1) * s2
     u2 = 2.0 * (b1 * b3 + b0 * b2) * s0 + 2.0 * (b2 * b3 - b0 * b1) * s1 + (b0 * b0 - b1 * b1 - b2 * b2 + b3 * b3) * s2
+    if p[11] != 0.0:
+        return srp_torque_shadowed_nb(fac, u0, u1, u2, P, p[int(p[12]):])
     return srp_torque_nb(fac, u0, u1, u2, P)

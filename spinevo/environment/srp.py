@@ -10,7 +10,10 @@ with the absorbed (alpha), specular (rho_s) and Lambertian diffuse (rho_d) parts
 flux re-emitted at once as Lambertian thermal radiation, split between the facet's front and back
 in proportion to their emissivities: net fraction f = (eps_f - eps_b)/(eps_f + eps_b) leaves
 through the front. The torque about the centre of mass is sum c x F with c the facet centroid
-(uniform pressure on a flat facet acts at its centroid). No self-shadowing between facets.
+(uniform pressure on a flat facet acts at its centroid). Self-shadowing between facets enters as
+an illumination fraction per facet (:mod:`spinevo.environment.shadowing`) scaling its intercepted
+flux, applied at the centroid (the lit part's own centre is not tracked: a partly shaded facet's
+torque arm is approximate).
 
 The solar pressure at distance r is P = (Phi / c) (1 AU / r)^2 with Phi = 1361 W/m^2 at 1 AU.
 
@@ -24,11 +27,13 @@ Prša, A. et al. (2016), AJ 152:41 — IAU 2015 Resolution B3: nominal total sol
 
 from __future__ import annotations
 
+import math
+
 import numba
 import numpy as np
 
 __all__ = ["SOLAR_IRRADIANCE_1AU", "SPEED_OF_LIGHT", "AU", "P_1AU", "solar_pressure", "srp_force_torque",
-           "srp_force_torque_nb", "srp_torque_nb"]
+           "srp_force_torque_nb", "srp_torque_nb", "srp_torque_shadowed_nb"]
 
 #: nominal total solar irradiance at 1 au [W/m^2] (IAU 2015 Resolution B3)
 SOLAR_IRRADIANCE_1AU = 1361.0
@@ -46,7 +51,7 @@ def solar_pressure(r_m):
     return P_1AU * (AU / r) ** 2
 
 
-def srp_force_torque(facets, s_B, pressure=P_1AU):
+def srp_force_torque(facets, s_B, pressure=P_1AU, fraction=None):
     """Solar radiation force and torque on ``facets`` for Sun directions ``s_B``.
 
     Parameters
@@ -56,6 +61,9 @@ def srp_force_torque(facets, s_B, pressure=P_1AU):
         Unit vectors from the body to the Sun, body frame (normalised here).
     pressure : float or array_like (m,)
         Solar radiation pressure [N/m^2] (0 in umbra).
+    fraction : array_like (k,) or (m, k), optional
+        Illumination fraction of each facet (self-shadowing, :mod:`spinevo.environment.shadowing`);
+        None: every facet fully lit.
 
     Returns
     -------
@@ -75,6 +83,8 @@ def srp_force_torque(facets, s_B, pressure=P_1AU):
     mu = np.where(lit, mu, 0.0)
     f = facets.thermal_asymmetry[None, :] * sign
     pa = P[:, None] * facets.area[None, :] * mu           # (m, k) intercepted momentum flux [N]
+    if fraction is not None:
+        pa = pa * np.broadcast_to(np.asarray(fraction, float), pa.shape)
     cs = pa * (1.0 - facets.rho_s)[None, :]
     cn = pa * (2.0 * facets.rho_s[None, :] * mu + (2.0 / 3.0) * (facets.rho_d[None, :] + facets.alpha[None, :] * f)) * sign
     # per-facet force = -(cs s + cn n)
@@ -150,3 +160,64 @@ def srp_force_torque_nb(fac, s, P, out):
         out[3] += c1 * f2 - c2 * f1
         out[4] += c2 * f0 - c0 * f2
         out[5] += c0 * f1 - c1 * f0
+
+
+@numba.njit(cache=True)
+def srp_torque_shadowed_nb(fac, s0, s1, s2, P, sh):
+    """:func:`srp_torque_nb` with each facet's flux scaled by its illumination fraction.
+
+    ``sh`` is :meth:`spinevo.environment.shadowing.ShadowTable.kernel_array`: [n_theta, n_phi, n,
+    fractions (n_theta, n_phi, n) row-major], interpolated bilinearly in (theta, phi) of s as
+    :meth:`ShadowTable.fraction` does (tests compare them).
+    """
+    nt = int(sh[0])
+    npp = int(sh[1])
+    nf = int(sh[2])
+    x = math.acos(min(1.0, max(-1.0, s2))) / math.pi * (nt - 1)
+    ph = math.atan2(s1, s0)
+    if ph < 0.0:
+        ph += 2.0 * math.pi
+    y = ph / (2.0 * math.pi) * npp
+    i = int(math.floor(x))
+    if i > nt - 2:
+        i = nt - 2
+    if i < 0:
+        i = 0
+    jf = math.floor(y)
+    j = int(jf) % npp
+    a = x - i
+    b = y - jf
+    j1 = (j + 1) % npp
+    w00 = (1.0 - a) * (1.0 - b)
+    w01 = (1.0 - a) * b
+    w10 = a * (1.0 - b)
+    w11 = a * b
+    r00 = 3 + (i * npp + j) * nf
+    r01 = 3 + (i * npp + j1) * nf
+    r10 = 3 + ((i + 1) * npp + j) * nf
+    r11 = 3 + ((i + 1) * npp + j1) * nf
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    m0 = 0.0
+    m1 = 0.0
+    m2 = 0.0
+    for k in range(fac.shape[0]):
+        mu = fac[k, 1] * s0 + fac[k, 2] * s1 + fac[k, 3] * s2
+        sg = 1.0
+        if mu <= 0.0:
+            if mu == 0.0 or fac[k, 11] == 0.0:
+                continue
+            sg = -1.0
+            mu = -mu
+        lit = w00 * sh[r00 + k] + w01 * sh[r01 + k] + w10 * sh[r10 + k] + w11 * sh[r11 + k]
+        pa = P * fac[k, 0] * mu * lit
+        cs = pa * (1.0 - fac[k, 7])
+        cn = sg * pa * (2.0 * fac[k, 7] * mu + (2.0 / 3.0) * (fac[k, 8] + fac[k, 9] * fac[k, 10] * sg))
+        a0 += cs * fac[k, 4]
+        a1 += cs * fac[k, 5]
+        a2 += cs * fac[k, 6]
+        m0 += cn * fac[k, 12]
+        m1 += cn * fac[k, 13]
+        m2 += cn * fac[k, 14]
+    return -(a1 * s2 - a2 * s1) - m0, -(a2 * s0 - a0 * s2) - m1, -(a0 * s1 - a1 * s0) - m2

@@ -181,7 +181,8 @@ def solar_torque_model(scn):
 
     Facets of :func:`facet_model`; the Sun tabulated offline from ``epoch_utc`` over the horizon
     every ``environment.solar.sun_step`` (:func:`spinevo.environment.sun.sun_table`); the
-    ``[environment.orbit]`` Keplerian orbit; Earth's shadow per ``environment.solar.eclipses``.
+    ``[environment.orbit]`` Keplerian orbit; Earth's shadow per ``environment.solar.eclipses``; with
+    ``shadowing``, the facets' illumination table (:func:`spinevo.environment.shadowing.shadow_table`).
     Time 0 of the model is the scenario epoch (a chunk takes ``model.shifted(t_chunk)``).
     """
     if not solar_enabled(scn):
@@ -191,7 +192,14 @@ def solar_torque_model(scn):
 
     env = scn.environment
     sun = sun_table(scn.epoch_utc, float(scn.solver.horizon), step_s=float(env.solar.sun_step))
-    return SolarTorqueModel(facet_model(scn), sun=sun, orbit=env.orbit.build(), eclipses=bool(env.solar.eclipses))
+    facets = facet_model(scn)
+    shadow = None
+    if env.solar.shadowing:
+        from spinevo.environment.shadowing import shadow_table
+
+        shadow = shadow_table(facets, float(env.solar.shadow_step))
+    return SolarTorqueModel(facets, sun=sun, orbit=env.orbit.build(), eclipses=bool(env.solar.eclipses),
+                            shadow=shadow)
 
 
 def solver_settings(scn):

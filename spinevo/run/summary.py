@@ -19,7 +19,10 @@ def run_summary(ds, relax_fraction: float = 0.99) -> dict:
     Returns a dict with the final time [s], |ω| [rad/s], spin period 2π/|ω| [s], I_d/I_max,
     nutation angle [deg], regime; ``t_relax`` the first time I_d ≥ ``relax_fraction``·I_max [s]
     (NaN if never); ``H_N_rel_error`` = max_t |H_N(t) − H_N(0)|/|H_N(0)|; ``ledger_rel_error`` =
-    max_t |T(0) − T(t) − E_diss(t)| / T(0).
+    max_t |T(0) − T(t) − E_diss(t)| / T(0); with an external torque (variable ``impulse_N``) also
+    ``momentum_budget`` = max_t |H_N(t) − H_N(0) − impulse_N(t)|/|H_N(0)| and the |H| range
+    ``H_min``, ``H_max`` [kg m^2/s] (H_N and T then change by the torque: the two errors above are
+    not invariants).
     """
     I_max = float(np.max(ds["I_B"].values))
     ratio = ds["I_d"].values / I_max
@@ -28,7 +31,12 @@ def run_summary(ds, relax_fraction: float = 0.99) -> dict:
     H = ds["H_N"].values
     T = ds["T"].values
     w = float(np.linalg.norm(ds["omega_BN_B"].values[-1]))
-    return {
+    extra = {}
+    if "impulse_N" in ds:
+        Hn = np.linalg.norm(H, axis=1)
+        extra = {"momentum_budget": float(np.max(np.linalg.norm(H - H[0] - ds["impulse_N"].values, axis=1)) / Hn[0]),
+                 "H_min": float(Hn.min()), "H_max": float(Hn.max())}
+    return extra | {
         "t_final": float(t[-1]),
         "omega_norm": w,
         "spin_period": 2.0 * np.pi / w if w > 0 else float("inf"),
@@ -80,7 +88,9 @@ def _summary_lines(result, s, unit, f) -> list[str]:
         f"nutation {s['nutation_deg']:.3f} deg",
         f"  time to relax to I_d = 0.99 I_max: {relax}",
         f"  invariants: max |ΔH_N|/|H| = {s['H_N_rel_error']:.2e}, "
-        f"max |T(0) − T − E_diss|/T(0) = {s['ledger_rel_error']:.2e}",
+        f"max |T(0) − T − E_diss|/T(0) = {s['ledger_rel_error']:.2e}" if "momentum_budget" not in s else
+        f"  external torque on: |H| from {s['H_min']:.4g} to {s['H_max']:.4g} kg m^2/s; momentum budget "
+        f"max |H_N − H_N(0) − ∫τ_N dt|/|H(0)| = {s['momentum_budget']:.2e} (H_N and T are not invariants here)",
     ]
 
 

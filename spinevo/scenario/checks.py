@@ -235,11 +235,6 @@ def _check_environment(c: dict, origins, source: str) -> None:
     sat = c["satellite"]
     model = sat["model"]
     solar = c.get("environment", {}).get("solar", {})
-    if solar.get("shadowing"):
-        raise fail(origin_of(origins, "environment.solar.shadowing", source, True),
-                   "false: facet self-shadowing is not implemented yet in this version",
-                   "Remove the key or set it to false (the torque then has no shadowing "
-                   "between facets).")
     if model != "goes-like":
         for key in GOES_LAYOUT_KEYS:
             if key in origins:

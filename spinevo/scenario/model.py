@@ -125,13 +125,14 @@ class OutputSpec:
 
 @dataclass(frozen=True)
 class SolarSpec:
-    """``[environment.solar]`` (SI): torque on/off, Earth's shadow, self-shadowing, Sun-table step
-    [s], the GOES-like layout's sail area [m^2], boom radius [m] and sides, and the |H| span
+    """``[environment.solar]`` (SI): torque on/off, Earth's shadow, self-shadowing and its grid step
+    [rad], Sun-table step [s], the GOES-like layout's sail area [m^2], boom radius [m] and sides, and the |H| span
     factor of a Bouc-Wen table under the torque."""
 
     enabled: bool = False
     eclipses: bool = True
     shadowing: bool = False
+    shadow_step: float = math.radians(3.0)
     sun_step: float = 86400.0
     sail_area: float = 5.0
     boom_radius: float = 0.05

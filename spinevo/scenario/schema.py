@@ -246,9 +246,14 @@ _SOLAR_KEYS = (
         "satellite.model.", default=False),
     Key("environment.solar.eclipses", "bool", "-", "Earth's shadow along [environment.orbit] "
         "(conical umbra and penumbra): no torque in umbra.", default=True),
-    Key("environment.solar.shadowing", "bool", "-", "Facet self-shadowing (array, bus, boom "
-        "shading one another): reserved, not implemented in this version: only false is "
-        "accepted.", default=False),
+    Key("environment.solar.shadowing", "bool", "-", "Facet self-shadowing (array, bus, boom and "
+        "sail shading one another): each facet's lit fraction, sampled at 8 x 8 points per facet "
+        "on a grid of body-frame Sun directions once per run and interpolated in the torque "
+        "(spinevo.environment.shadowing); full method only.", default=False),
+    Key("environment.solar.shadow_step", "float", "rad", "Grid step of the self-shadowing table "
+        "over body-frame Sun directions (polar angle and azimuth).", default=math.radians(3.0),
+        suffixes=("_deg",), minimum=0.0, maximum=math.radians(15.0), open_min=True,
+        default_doc="3 deg"),
     Key("environment.solar.sun_step", "float", "s", "Node spacing of the Sun table (astropy's "
         "built-in ephemeris tabulated once over the run, cubic Hermite in between).",
         default=86400.0, suffixes=("_h", "_d"), minimum=0.0, maximum=864000.0, open_min=True),

@@ -114,6 +114,7 @@ _OBSERVED = {  # state label -> (colour, short text)
     "uniform": ("tab:green", "uniform spin, period drifting (YORP)"),
     "uniform_to_tumbling_transition": ("tab:purple", "rapid spin-down, tumbling begins"),
     "alternating_tumbling_and_uniform": ("tab:olive", "switching: slow tumbling / fast uniform"),
+    "observation_campaign_state_not_retrieved": ("lightgray", "light-curve campaign (state not retrieved)"),
 }
 
 
@@ -128,46 +129,58 @@ def _spans(dates: np.ndarray, labels: np.ndarray):
 def plot_goes8_history(ds, timeline=None):
     """Simulated spin periods and regime band beside GOES-8's observed states, on one calendar axis.
 
-    Top: the torque-free periods P_psi (body-frame omega) and P_phi (precession about H) [min], log
-    scale. Bands below: the simulated regime (:func:`simulated_regimes`) and the timeline's spin
-    states from the retirement on, each an interval [start, end) (a year-precision row spans its
-    year). Needs ``ds.attrs["epoch_utc"]``.
+    Top: the spin period 2 pi/|omega| (the period of a uniform rotation's light curve, up to the
+    half-period ambiguity) and the torque-free periods P_phi (precession about H) and P_psi
+    (body-frame omega) [min], log scale. Middle: the simulated regime (:func:`simulated_regimes`).
+    Bottom: one lane per timeline entry from the retirement on, each its interval [start, end)
+    (a year-precision row spans its year), labelled with its state. Needs ``ds.attrs["epoch_utc"]``.
     """
     import matplotlib.pyplot as plt
     from matplotlib.patches import Patch
 
     timeline = [e for e in (timeline or goes8_timeline()) if e.start >= np.datetime64("2004-01-01")]
     d = _dates(ds)
-    fig, (ax, axb) = plt.subplots(2, 1, figsize=(10, 6), sharex=True, constrained_layout=True,
-                                  gridspec_kw={"height_ratios": [3, 1.4]})
+    fig, (ax, axs, axo) = plt.subplots(3, 1, figsize=(10, 7), sharex=True, constrained_layout=True,
+                                       gridspec_kw={"height_ratios": [3, 0.5, 0.3 * max(len(timeline), 1)]})
+    rate = np.linalg.norm(ds["omega_BN_B"].values, axis=1)
+    p_spin = 2.0 * np.pi / np.where(rate > 0, rate, np.nan) / 60.0
     p_psi = ds["period_omega"].values / 60.0
     p_phi = ds["period_precession"].values / 60.0
-    ax.plot(d, p_psi, color="tab:blue", label="simulated P_ψ (body-frame ω period)")
+    ax.plot(d, p_spin, color="tab:blue", lw=1.8, label="simulated spin period 2π/|ω|")
     ax.plot(d, p_phi, color="tab:cyan", ls="--", label="simulated P_φ (precession about H)")
-    finite = np.concatenate([p_psi[np.isfinite(p_psi)], p_phi[np.isfinite(p_phi)]])
+    ax.plot(d, p_psi, color="tab:gray", ls=":", label="simulated P_ψ (body-frame ω; nutation for a near-uniform spin)")
+    finite = np.concatenate([v[np.isfinite(v)] for v in (p_spin, p_psi, p_phi)])
     if finite.size and np.all(finite > 0):
         ax.set_yscale("log")
     ax.set_ylabel("period [min]")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(loc="upper left", fontsize=8)
+    ax.legend(loc="upper right", fontsize=8)
     name = ds.attrs.get("scenario_name", "")
-    ax.set_title(f"Spin history{' — ' + name if name else ''}: simulated beside GOES-8's documented states")
+    ax.set_title(f"Spin history{' — ' + name if name else ''}: simulated beside GOES-8's documented states "
+                 "(no observed periods available)", fontsize=10)
     for lab, a, b in _spans(d, simulated_regimes(ds)):
-        axb.axvspan(a, b, ymin=0.55, ymax=0.95, color=_REGIME_COLOURS.get(lab, "white"), lw=0)
-    for e in timeline:
+        axs.axvspan(a, b, color=_REGIME_COLOURS.get(lab, "white"), lw=0)
+    axs.set_yticks([0.5], ["simulated\nregime"])
+    axs.set_ylim(0, 1)
+    axs.legend(handles=[Patch(color=c, label=k) for k, c in _REGIME_COLOURS.items() if k != "separatrix"],
+               loc="center right", ncol=3, fontsize=7)
+    n = len(timeline)
+    labels = []
+    for row, e in enumerate(timeline):
+        y0 = n - 1 - row
         colour, text = _OBSERVED.get(e.state, ("lightgray", e.state.replace("_", " ")))
-        if e.end - e.start < np.timedelta64(30, "D"):
-            axb.axvline(e.start, ymin=0.05, ymax=0.45, color=colour, lw=2)
-        else:
-            axb.axvspan(e.start, e.end, ymin=0.05, ymax=0.45, color=colour, alpha=0.6, lw=0)
-    axb.set_yticks([0.25, 0.75], ["observed\n(timeline)", "simulated"])
-    axb.set_ylim(0, 1)
-    sim = [Patch(color=c, label=f"sim: {k}") for k, c in _REGIME_COLOURS.items() if k != "separatrix"]
-    obs = [Patch(color=_OBSERVED[s][0], alpha=0.6, label=f"obs: {_OBSERVED[s][1]}") for s in _OBSERVED
-           if any(e.state == s for e in timeline)]
-    axb.legend(handles=sim + obs, loc="upper center", bbox_to_anchor=(0.5, -0.25), ncol=3, fontsize=7)
+        end = max(e.end, e.start + np.timedelta64(20, "D"))  # one-day rows stay visible on a 16-yr axis
+        axo.fill_between([e.start, end], y0 + 0.15, y0 + 0.85, color=colour, alpha=0.7, lw=0)
+        label = text + (f" ({e.start.astype('datetime64[D]')})" if e.end - e.start <= np.timedelta64(1, "D") else "")
+        labels.append((e.start, end, y0 + 0.5, label))
     lo = min(d[0], min(e.start for e in timeline)) if timeline else d[0]
     hi = max(d[-1], max(e.end for e in timeline)) if timeline else d[-1]
-    axb.set_xlim(lo, hi)
-    axb.set_xlabel("date (UTC)")
+    for a, b, y, label in labels:  # text right of the bar, or left of it in the last third of the axis
+        late = (a - lo) > 0.65 * (hi - lo)
+        axo.text(a if late else b, y, label + " " if late else " " + label, va="center",
+                 ha="right" if late else "left", fontsize=7)
+    axo.set_ylim(0, max(n, 1))
+    axo.set_yticks([max(n, 1) / 2], ["observed\n(timeline.csv)"])
+    axo.set_xlim(lo, hi)
+    axo.set_xlabel("date (UTC)")
     return fig

@@ -107,7 +107,7 @@ ERRORS = {
     "orbit_two_sizes.toml": ["environment.orbit.semi_major_axis_km = 42164.0",
                              "'environment.orbit.period_min' is also set"],
     "orbit_inside_earth.toml": ["environment.orbit.semi_major_axis_km = 6000.0", "> 6378.14 [km]"],
-    "shadowing_on.toml": ["environment.solar.shadowing = true", "not implemented"],
+    "shadow_step_zero.toml": ["environment.solar.shadow_step_deg = 0.0", "> 0 and <= 15 [deg]"],
     "solar_out_of_ephemeris.toml": ["epoch_utc = '2099-06-01T00:00:00Z'", "1900-2100", "2101.0"],
 }
 
