@@ -71,7 +71,8 @@ def dissipation_law(scn, *, progress=STDERR):
         return _dis.ViscousNutationLaw(scn.kappa)
     if d.law == "constant_q":
         return _dis.ConstantQLaw(d.Q, d.rigidity, d.density, d.radius, shape_factor=d.shape_factor)
-    return bouc_wen_law(scn, progress=progress, H_range=solar_H_range(scn))
+    H_range = solar_H_range(scn)  # None (one |H| row) unless an external torque changes |H|
+    return bouc_wen_law(scn, progress=progress, **({} if H_range is None else {"H_range": H_range}))
 
 
 #: |H| rows of a Bouc-Wen table over the range of :func:`solar_H_range`: H0 / f, H0, H0 f (H0 is the

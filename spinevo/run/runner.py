@@ -606,6 +606,10 @@ def _geometry_json(scenario) -> str:
 def _finish(results, out_dir, scenario, status, message, plots, resume, start, geometry="",
             windows=(), wall_s: float | None = None) -> Result:
     final = stack(results, status=status, message=message)
+    model = getattr(getattr(scenario, "satellite", None), "model", None)
+    if model:  # lets a figure tell which satellite this is (the GOES-8 history plot: goes-like only)
+        final = Result(final.dataset.assign_attrs(satellite_model=str(model)), final.status, final.message,
+                       final.provenance)
     if geometry:
         final = Result(final.dataset.assign_attrs(geometry=geometry), final.status, final.message,
                        final.provenance)

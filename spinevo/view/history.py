@@ -5,8 +5,8 @@
 (reduced-precision epochs such as ``2013`` span their whole year or month; ``a/b`` is an interval).
 :func:`plot_goes8_history` draws, on one calendar axis, the simulated torque-free periods, the
 simulated regime band (uniform / SAM tumbling / LAM tumbling) and the observed states; it is
-written by :func:`spinevo.view.plots.write_standard_plots` for a run whose epoch and span overlap
-the timeline (:func:`overlaps_timeline`).
+written by :func:`spinevo.view.plots.write_standard_plots` for a GOES-like run whose epoch and
+span overlap the timeline (:func:`overlaps_timeline`).
 
 The timeline carries states, not numbers (its period columns are empty: see SOURCE.md), so the
 figure compares regimes and epochs; no agreement is computed here.
@@ -77,9 +77,10 @@ def _dates(ds) -> np.ndarray:
 
 
 def overlaps_timeline(ds, timeline=None) -> bool:
-    """True when the run has an ``epoch_utc`` and its span [epoch, epoch + t_end] meets a spin-state
-    entry of the timeline (from the 2004 retirement on: the rows before are controlled attitude)."""
-    if not ds.attrs.get("epoch_utc"):
+    """True for a GOES-like run (``ds.attrs["satellite_model"]``, set by the runner) with an
+    ``epoch_utc`` whose span [epoch, epoch + t_end] meets a spin-state entry of the timeline (from
+    the 2004 retirement on: the rows before are controlled attitude)."""
+    if not ds.attrs.get("epoch_utc") or ds.attrs.get("satellite_model") != "goes-like":
         return False
     d = _dates(ds)
     rows = [e for e in (timeline or goes8_timeline()) if not e.state.endswith("three_axis_controlled")

@@ -199,7 +199,7 @@ STANDARD_PLOTS = {
 def write_standard_plots(ds: xr.Dataset, out_dir, *, dpi: int = 110) -> list[Path]:
     """Write every figure of :data:`STANDARD_PLOTS` as ``out_dir/<name>.png``; return the paths.
 
-    A run whose epoch and span overlap GOES-8's documented spin history also gets
+    A GOES-like run whose epoch and span overlap GOES-8's documented spin history also gets
     ``goes8_history.png`` (:func:`spinevo.view.history.plot_goes8_history`).
     """
     from spinevo.view.history import overlaps_timeline, plot_goes8_history

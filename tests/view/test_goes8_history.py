@@ -54,6 +54,7 @@ def _ds(epoch, days, omega):
     if epoch:
         ds.attrs["epoch_utc"] = epoch
     ds.attrs["scenario_name"] = "test"
+    ds.attrs["satellite_model"] = "goes-like"
     return ds
 
 
@@ -73,9 +74,11 @@ def test_simulated_regimes_use_the_cycle_amplitude():
 
 
 def test_history_plot_only_for_runs_overlapping_the_timeline(tmp_path):
-    """A 2004 run gets goes8_history.png besides the standard figures; a 2030 or epoch-less run does not."""
+    """A GOES-like 2004 run gets goes8_history.png besides the standard figures; a 2030, epoch-less or
+    non-GOES run does not."""
     om = _omega(50, np.linspace(0.2, 30.0, 50))
     assert history.overlaps_timeline(_ds("2004-05-05T14:00:00Z", 30.0, om))
+    assert not history.overlaps_timeline(_ds("2004-05-05T14:00:00Z", 30.0, om).assign_attrs(satellite_model="rigid"))
     assert not history.overlaps_timeline(_ds("2030-01-01T00:00:00Z", 30.0, om))
     assert not history.overlaps_timeline(_ds(None, 30.0, om))
     assert not history.overlaps_timeline(_ds("1998-01-01T00:00:00Z", 30.0, om))  # controlled phase only
