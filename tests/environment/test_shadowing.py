@@ -151,3 +151,28 @@ def test_facets_without_corners_are_refused():
     bare = FacetModel(np.array([1.0]), np.array([[0.0, 0.0, 1.0]]), np.zeros((1, 3)), 0.1, 0.1, 0.8, 0.0, False)
     with pytest.raises(ParameterError, match="vertices_B"):
         illumination_fraction(bare, [0.0, 0.0, 1.0])
+
+
+def test_scenario_with_shadowing_builds_the_table_and_the_compiled_torque_uses_it():
+    """[environment.solar] shadowing = true: the run's model carries the GOES-like facets' table; the
+    compiled torque equals the numpy one along the orbit (Sun table, parallax, shadow), and the bus,
+    array, sail and boom do shade each other for some directions."""
+    from pathlib import Path
+
+    from spinevo.run import assembly
+    from spinevo.scenario import load_scenario
+
+    root = Path(__file__).resolve().parents[2]
+    scn = load_scenario(root / "scenarios" / "goes8_history.toml").with_overrides(
+        {"environment.solar.shadowing": True, "environment.solar.shadow_step_deg": 6.0, "solver.horizon": 86400.0,
+         "solver.save_every": 3600.0, "solver.method": "full"})
+    model = assembly.solar_torque_model(scn)
+    assert model.shadow is not None and model.shadow.frac.shape == (31, 60, model.facets.n)
+    assert model.shadow.frac.min() == 0.0  # e.g. the sail behind the bus seen along the boom
+    p = model.kernel_params()
+    rng = np.random.default_rng(11)
+    for t, q in zip(rng.uniform(0, 86400.0, 10), rng.normal(size=(10, 4))):
+        q = q / np.linalg.norm(q)
+        ref = model.torque_B(t, q)
+        got = np.array(solar_torque_nb(t, *q, p))
+        assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max() + 1e-25  # same arithmetic, other order
