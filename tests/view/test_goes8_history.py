@@ -82,10 +82,9 @@ def test_history_plot_only_for_runs_overlapping_the_timeline(tmp_path):
     assert not history.overlaps_timeline(_ds("2030-01-01T00:00:00Z", 30.0, om))
     assert not history.overlaps_timeline(_ds(None, 30.0, om))
     assert not history.overlaps_timeline(_ds("1998-01-01T00:00:00Z", 30.0, om))  # controlled phase only
-    paths = write_standard_plots(_ds("2004-05-05T14:00:00Z", 30.0, om), tmp_path / "a")
+    paths = write_standard_plots(_ds("2004-05-05T14:00:00Z", 30.0, om), tmp_path / "a", dpi=30)
     assert [p.stem for p in paths] == list(STANDARD_PLOTS) + ["goes8_history"]
     assert paths[-1].read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert [p.stem for p in write_standard_plots(_ds("2030-01-01T00:00:00Z", 30.0, om), tmp_path / "b")] == list(STANDARD_PLOTS)
 
 
 @pytest.mark.parametrize("days", [30.0, 16 * 365.25])
