@@ -3,8 +3,10 @@
 :class:`spinevo.scenario.Scenario` is data (validated values with their defaults); this module
 does the work a run needs from it: it builds the Bouc–Wen dissipation table (quasi-static solves
 of the structure, cached on disk, progress on stderr), reads the first appendage mode to warn when
-that table is outside its regime, and turns the solver table into
-:class:`spinevo.evolve.SolverSettings`. Heavy modules are imported only by the function that needs
+that table is outside its regime, turns the solver table into
+:class:`spinevo.evolve.SolverSettings` and, with ``[environment.solar] enabled``, builds the
+:class:`spinevo.environment.solar.SolarTorqueModel` (facets of the structure with the scenario's
+optics, the Sun tabulated over the run from ``epoch_utc``, the Keplerian orbit). Heavy modules are imported only by the function that needs
 them, so importing this module stays cheap.
 """
 
@@ -72,7 +74,8 @@ def dissipation_law(scn, *, progress=STDERR):
     elif d.law == "constant_q":
         law = _dis.ConstantQLaw(d.Q, d.rigidity, d.density, d.radius, shape_factor=d.shape_factor)
     else:
-        law = bouc_wen_law(scn, progress=progress)
+        H_range = solar_H_range(scn)  # None (one |H| row) unless an external torque changes |H|
+        law = bouc_wen_law(scn, progress=progress, **({} if H_range is None else {"H_range": H_range}))
     if getattr(d, "slosh", None) is not None:  # [dissipation.slosh]: the fuel-slosh sink on top
         from spinevo.dissipation.slosh import SloshLaw, WithSlosh
 
@@ -99,6 +102,134 @@ def warn_slosh_coupling(scn, slosh) -> float:
                       f"a factor ~{1 + r * r:.3g} (a slug this strongly coupled follows the body); lower "
                       "dissipation.slosh.coupling or raise slug_inertia", stacklevel=2)
     return r
+
+
+#: |H| rows of a Bouc-Wen table over the range of :func:`solar_H_range`: H0 / f, H0, H0 f (H0 is the
+#: geometric middle of the range, so it is a row).
+SOLAR_H_ROWS = 3
+
+
+def solar_enabled(scn) -> bool:
+    """True when the scenario applies the solar torque (``[environment.solar] enabled``).
+
+    A scenario-like object without an ``environment`` attribute (a test double) has none.
+    """
+    env = getattr(scn, "environment", None)
+    return bool(env is not None and env.solar.enabled)
+
+
+def solar_H_range(scn):
+    """The |H| range (H_lo, H_hi) [kg m^2/s] a Bouc-Wen table covers under the solar torque.
+
+    None without the torque (|H| is conserved: one row at the initial |H| is exact). With it,
+    [H0 / f, H0 f] with H0 the initial |H| and f = ``environment.solar.H_factor`` (default 3), in
+    :data:`SOLAR_H_ROWS` geometric rows H0 / f, H0, H0 f (:func:`table_H_grid`). The top row spins f
+    times faster than the initial state: it must stay within the quasi-static range of the hinges
+    (:data:`QUASI_STATIC_LIMIT`), or its nodes lose accuracy (and a steady spin may not converge). Beyond the outer rows
+    :class:`spinevo.dissipation.laws.TabulatedLaw` extrapolates P_d as a power law in |H| fitted to
+    the two outermost rows; a run whose |H| leaves the rows ends with status ``"extrapolated"``
+    (:func:`table_range_status`).
+    """
+    if not solar_enabled(scn) or scn.dissipation.law != "bouc_wen":
+        return None
+    structure = scn.structure()
+    I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
+    omega0, _ = scn.initial_state()
+    H0 = float(np.linalg.norm(I_B * omega0))
+    f = float(scn.environment.solar.H_factor)
+    return (H0 / f, H0 * f)
+
+
+def table_range_status(law, H_abs) -> tuple[str, str] | None:
+    """``("extrapolated", message)`` when |H| values ``H_abs`` [kg m^2/s] leave a multi-row table's
+    |H| rows; None when they stay within them or the law has no |H| rows (or only one: a run
+    with a one-row table conserves |H|, and an external torque is refused with it)."""
+    grid = np.asarray(getattr(law, "H_grid", ()), dtype=float)
+    if grid.size < 2:
+        return None
+    H_abs = np.asarray(H_abs, dtype=float)
+    lo, hi = float(np.min(H_abs)), float(np.max(H_abs))
+    if lo >= grid[0] * (1 - 1e-12) and hi <= grid[-1] * (1 + 1e-12):
+        return None
+    return ("extrapolated", f"|H| reached [{lo:.6g}, {hi:.6g}] kg m^2/s, outside the Bouc-Wen table's |H| rows "
+            f"[{grid[0]:.6g}, {grid[-1]:.6g}] kg m^2/s: P_d there is the table's power-law extrapolation in |H| "
+            "(spinevo.dissipation.laws.TabulatedLaw); widen the rows with a larger environment.solar.H_factor")
+
+
+def facet_model(scn, structure=None):
+    """The :class:`spinevo.environment.facets.FacetModel` of a structural scenario, body frame B.
+
+    Bus faces of ``satellite.optics.bus``; for model = 'goes-like' the layout of
+    :func:`spinevo.environment.facets.goes_layout` (the ``[environment.solar]`` sail area and
+    boom prism) with the ``[satellite.optics]`` part materials; for the seed models every panel is
+    the rectangle spanned by its beam nodes (:func:`spinevo.environment.facets.panel_from_nodes`),
+    front ``array_front``, back ``array_back``. The materials carry the
+    ``[satellite.optics.<material>]`` overrides. A rigid model has no facets (SpinevoError).
+    """
+    from dataclasses import replace
+
+    from spinevo.environment import facets as _fac
+    from spinevo.errors import SpinevoError
+
+    structure = scn.structure() if structure is None else structure
+    if structure is None:
+        raise SpinevoError("satellite.model = 'rigid' has no structure to build facets from: the solar "
+                           "torque needs a structural satellite.model")
+    opt, sol = scn.optics, scn.environment.solar
+    if scn.satellite.model == "goes-like":
+        from spinevo.structure.goes import GoesParameters
+
+        layout = _fac.goes_layout(GoesParameters(**dict(scn.satellite.goes)), sail_area=sol.sail_area,
+                                  boom_radius=sol.boom_radius, boom_sides=int(sol.boom_sides),
+                                  sail_front=opt.sail_front, sail_back=opt.sail_back)
+        layout = {name: _with_materials(name, shapes, opt, replace) for name, shapes in layout.items()}
+    else:
+        layout = {a.name: _fac.panel_from_nodes(a.frame.nodes, front=opt.array_front, back=opt.array_back)
+                  for a in structure.appendages}
+    return _fac.facets_from_structure(structure, layout, optics={m: dict(kv) for m, kv in opt.overrides} or None,
+                                      bus_material=opt.bus)
+
+
+def _with_materials(name: str, shapes, opt, replace):
+    """The scenario's array and boom materials on goes_layout's shapes (the sail's are passed to it):
+    the ``solar_array`` panel takes ``array_front``/``array_back``, a boom ``boom``."""
+    from spinevo.environment.facets import BoomShape, PanelShape
+
+    many = isinstance(shapes, (list, tuple))
+    out = []
+    for sh in (shapes if many else [shapes]):
+        if isinstance(sh, BoomShape):
+            sh = replace(sh, material=opt.boom)
+        elif isinstance(sh, PanelShape) and name == "solar_array":
+            sh = replace(sh, front=opt.array_front, back=opt.array_back)
+        out.append(sh)
+    return out if many else out[0]
+
+
+def solar_torque_model(scn):
+    """The scenario's :class:`spinevo.environment.solar.SolarTorqueModel`, or None with the torque off.
+
+    Facets of :func:`facet_model`; the Sun tabulated offline from ``epoch_utc`` over the horizon
+    every ``environment.solar.sun_step`` (:func:`spinevo.environment.sun.sun_table`); the
+    ``[environment.orbit]`` Keplerian orbit; Earth's shadow per ``environment.solar.eclipses``; with
+    ``shadowing``, the facets' illumination table (:func:`spinevo.environment.shadowing.shadow_table`).
+    Time 0 of the model is the scenario epoch (a chunk takes ``model.shifted(t_chunk)``).
+    """
+    if not solar_enabled(scn):
+        return None
+    from spinevo.environment.solar import SolarTorqueModel
+    from spinevo.environment.sun import sun_table
+
+    env = scn.environment
+    sun = sun_table(scn.epoch_utc, float(scn.solver.horizon), step_s=float(env.solar.sun_step))
+    facets = facet_model(scn)
+    shadow = None
+    if env.solar.shadowing:
+        from spinevo.environment.shadowing import shadow_table
+
+        shadow = shadow_table(facets, float(env.solar.shadow_step))
+    return SolarTorqueModel(facets, sun=sun, orbit=env.orbit.build(), eclipses=bool(env.solar.eclipses),
+                            shadow=shadow)
 
 
 def solver_settings(scn):
@@ -157,7 +288,9 @@ def table_H_grid(H0: float, H_range=None, n_rows: int = 3) -> np.ndarray:
     lo, hi = (float(x) for x in H_range)
     check(0.0 < lo < float(H0) < hi, "H_range", H_range, f"(H_lo, H_hi) kg m^2/s with 0 < H_lo < H0 = {H0:.6g} < H_hi")
     check(isinstance(n_rows, int) and n_rows >= 2, "n_rows", n_rows, "an integer >= 2 (|H| rows)")
-    return np.unique(np.concatenate([np.geomspace(lo, hi, n_rows), [float(H0)]]))
+    rows = np.geomspace(lo, hi, n_rows)
+    rows = rows[np.abs(rows / float(H0) - 1.0) > 1e-9]  # a row at H0 up to rounding is H0 itself
+    return np.unique(np.concatenate([rows, [float(H0)]]))
 
 
 def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
@@ -181,7 +314,7 @@ def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
     H0 = float(np.linalg.norm(I_B * omega0))
     warn_outside_quasi_static_regime(scn, structure, orbit_max_rate(omega0, I_B))
     Id_grid = table_grid(I_B, scn.dissipation.table_points)
-    return _table_law(structure, table_H_grid(H0, H_range), Id_grid, table_options(), varying_H=H_range is not None,
+    return _table_law(structure, table_H_grid(H0, H_range, SOLAR_H_ROWS), Id_grid, table_options(), varying_H=H_range is not None,
                       progress=sys.stderr if progress == STDERR else progress)
 
 

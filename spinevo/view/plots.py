@@ -243,13 +243,21 @@ def plot_light_curves(ds: xr.Dataset) -> plt.Figure:
 
 def write_standard_plots(ds: xr.Dataset, out_dir, *, dpi: int = 110) -> list[Path]:
     """Write every figure of :data:`STANDARD_PLOTS` as ``out_dir/<name>.png`` (and
-    ``light_curves.png`` when the dataset holds light curves); return the paths."""
+    ``light_curves.png`` when the dataset holds light curves); return the paths.
+
+    A GOES-like run whose epoch and span overlap GOES-8's documented spin history also gets
+    ``goes8_history.png`` (:func:`spinevo.view.history.plot_goes8_history`).
+    """
+    from spinevo.view.history import overlaps_timeline, plot_goes8_history
+
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     plots = dict(STANDARD_PLOTS)
     if "light_curves" in ds.attrs:
         plots["light_curves"] = plot_light_curves
+    if overlaps_timeline(ds):
+        plots["goes8_history"] = plot_goes8_history
     for name, fn in plots.items():
         fig = fn(ds)
         path = out_dir / f"{name}.png"
