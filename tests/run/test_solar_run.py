@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from spinevo.errors import ParameterError, SpinevoError
 from spinevo.rotations import quat_to_dcm
 from spinevo.run import assembly
 from spinevo.run.runner import run_scenario
@@ -109,23 +108,18 @@ def test_shifted_model_is_the_model_later():
     assert_allclose(late.orbit.position(t), model.orbit.position(t0 + t), rtol=1e-9)
 
 
-def test_averaged_method_refusal_names_solver_method(tmp_path):
-    """Until the averaged integrator takes the solar torque, the scenario run says which key to change."""
-    from spinevo.evolve import ExternalTorque, SolverSettings, evolve
-    from spinevo.dissipation.laws import ViscousNutationLaw
-
-    scn = _scn(**{"solver.method": "averaged"})
-    try:  # does this version's averaged integrator refuse the solar torque?
-        evolve([0.0, 0.0, 0.01], [1, 0, 0, 0], [1.0, 2.0, 2.5], ViscousNutationLaw(0.0), 10.0,
-               SolverSettings(method="averaged"), external_torque=ExternalTorque.solar(assembly.solar_torque_model(scn)))
-    except ParameterError:
-        pass
-    else:
-        pytest.skip("the averaged integrator accepts the solar torque: no refusal path in this version")
-    with pytest.raises(SpinevoError) as info:
-        _run(scn, tmp_path)
-    msg = str(info.value)
-    assert "solver.method = 'averaged'" in msg and "environment.solar.enabled" in msg, msg
+def test_averaged_scenario_run_turns_H_like_the_full_run(solar_run, tmp_path):
+    """method = 'averaged' with the torque on: the day's change of H_N (the torque turns it by
+    ~0.6 |H|) matches the full run's. Tolerance 2 % of the change: the averaged torque table's
+    ~1e-3 interpolation error and the average's O(rotation / torque time scale) error (96 rotations
+    in the day; measured 0.6 %)."""
+    scn, full = solar_run
+    avg = _run(scn.with_overrides({"solver.method": "averaged"}), tmp_path / "avg")
+    assert avg.status == "ok", avg.message
+    Hf, Ha = full.dataset["H_N"].values, avg.dataset["H_N"].values
+    change = np.linalg.norm(Hf[-1] - Hf[0])
+    assert change > 0.1 * np.linalg.norm(Hf[0])
+    assert np.linalg.norm(Ha[-1] - Hf[-1]) < 0.02 * change
 
 
 def test_facet_model_takes_the_scenario_optics_and_layout():
