@@ -253,14 +253,16 @@ def convert(key: Key, spelling: str, origin: Origin):
         return value
     if kind == "utc":
         return parse_utc(origin, expected)
-    if kind in ("vector3", "quaternion"):
-        n = 3 if kind == "vector3" else 4
+    if kind in ("vector2", "vector3", "quaternion"):
+        n = {"vector2": 2, "vector3": 3, "quaternion": 4}[kind]
         if not isinstance(value, list) or len(value) != n or any(
                 isinstance(v, bool) or not isinstance(v, (int, float)) for v in value):
             raise fail(origin, expected)
         vec = tuple(float(v) for v in value)
         if not all(math.isfinite(v) for v in vec):
             raise fail(origin, expected)
+        if kind == "vector2":
+            return vec
         if kind == "vector3":
             if not all(v > 0.0 for v in vec):
                 raise fail(origin, expected)

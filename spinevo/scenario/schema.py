@@ -76,6 +76,7 @@ class Key:
     kind : str
         ``"float"``, ``"int"``, ``"bool"``, ``"str"``, ``"choice"``, ``"vector3"`` (three
         numbers > 0 in ``unit``; for ``satellite.inertia`` also the triangle inequality),
+        ``"vector2"`` (two finite numbers of any sign in ``unit``),
         ``"quaternion"`` or ``"utc"``.
     unit : str
         SI unit of the stored value ("" for dimensionless, "-" for non-numeric).
@@ -147,6 +148,8 @@ class Key:
             return "an ISO 8601 UTC time such as '2014-06-01T00:00:00Z'"
         if self.kind == "vector3":
             return "an array of 3 finite numbers > 0" + _unit_note(self.unit)
+        if self.kind == "vector2":
+            return "an array of 2 finite numbers" + _unit_note(self.unit)
         if self.kind == "quaternion":
             return ("an array of 4 finite numbers [w, x, y, z] (scalar first) with norm 1 "
                     "within 1e-6")
@@ -174,13 +177,19 @@ _HALF_PI = math.pi / 2.0
 _TIME = ("_min", "_h", "_d", "_yr")
 
 
-def _goes_key(name: str, kind: str, unit: str, default, doc: str) -> Key:
-    """Optional [satellite.goes] key: a field of spinevo.structure.goes.GoesParameters."""
-    shown = ("[" + ", ".join(_fmt(v) for v in default) + "]" if isinstance(default, tuple)
-             else _fmt(default))
-    bounds = dict(minimum=1.0) if kind == "int" else dict(minimum=0.0, open_min=True)
-    if kind == "vector3":
-        bounds = {}
+def _goes_key(name: str, kind: str, unit: str, default, doc: str, **bounds) -> Key:
+    """Optional [satellite.goes] key: a field of spinevo.structure.goes.GoesParameters.
+
+    ``bounds`` (Key fields: minimum, maximum, suffixes, ...) replace the default range: > 0 for
+    a float, >= 1 for an int, none for a vector."""
+    if default is None:
+        shown = "none"
+    elif isinstance(default, tuple):
+        shown = "[" + ", ".join(_fmt(v) for v in default) + "]"
+    else:
+        shown = _fmt(default)
+    if not bounds and kind in ("float", "int"):
+        bounds = dict(minimum=1.0) if kind == "int" else dict(minimum=0.0, open_min=True)
     return Key(f"satellite.goes.{name}", kind, unit, doc, default_doc=f"{shown} (model default)",
                **bounds)
 
@@ -209,6 +218,16 @@ _GOES_KEYS = (
     _goes_key("boom_E_I", "float", "N m^2", 3.9e4, "Bending stiffness EI of the boom."),
     _goes_key("boom_elements", "int", "", 6, "Beam elements along the boom."),
     _goes_key("n_modes", "int", "", 6, "Fixed-interface modes kept per appendage."),
+    _goes_key("array_angle", "float", "rad", 0.0, "Array angle (cant): the whole wing (yoke, "
+              "panels, hinge axes) turned about the array/boom line +y, right-handed, from the "
+              "reference (cells facing +z); it changes the structure's inertia and principal axes.",
+              suffixes=("_deg",), minimum=-math.pi, maximum=math.pi),
+    _goes_key("boom_offset", "vector2", "m", (0.0, 0.0), "(x, z) of the boom root on the bus's "
+              "-y face, from the y line through the bus centre (a sail offset); inside the face."),
+    _goes_key("bus_aspect", "float", "", None, "z/x edge ratio of the bus faces carrying wing "
+              "and boom: the x and z edges become sqrt(A / bus_aspect) and sqrt(A bus_aspect), "
+              "A = x edge * z edge of bus_size (same face area, y edge and mass); none: bus_size "
+              "as given (2.3 / 2.0 = 1.15).", minimum=0.0, open_min=True),
 )
 
 #: Every key of the format, in document order.
@@ -437,6 +456,7 @@ def _range_doc(k: Key) -> str:
     return {"bool": "true / false", "str": "string", "utc": "ISO 8601 UTC",
             "vector3": "3 numbers > 0" + (", triangle inequality"
                                           if k.path == "satellite.inertia" else ""),
+            "vector2": "2 finite numbers",
             "quaternion": "4 numbers, norm 1 +- 1e-6"}[k.kind]
 
 

@@ -376,6 +376,7 @@ GOES_CHANGES = {
     "yoke_length": 0.8, "wing_mass": 65.0, "wing_elements": 5, "wing_rail_width": 0.05,
     "wing_rail_thickness": 0.01, "boom_length": 9.0, "boom_mass": 6.0, "sail_mass": 11.0,
     "sail_width": 2.5, "boom_E_I": 4.0e4, "boom_elements": 5, "n_modes": 4,
+    "array_angle": 0.5, "boom_offset": [0.3, -0.2], "bus_aspect": 1.0,
 }
 
 
@@ -391,7 +392,7 @@ def test_goes_keys_are_the_goes_parameters():
     assert set(keys) == set(fields) - {"joint", "joint_k"} == set(GOES_CHANGES)
     for name, key in keys.items():
         default = fields[name]
-        shown = ("[" + ", ".join(f"{v:.6g}" for v in default) + "]"
+        shown = ("none" if default is None else "[" + ", ".join(f"{v:.6g}" for v in default) + "]"
                  if isinstance(default, tuple) else f"{default:.6g}")
         assert key.default_doc == f"{shown} (model default)", name
 
@@ -419,14 +420,16 @@ def test_goes_override_builds_that_structure():
 
 
 def test_goes_defaults_written_out_build_the_default_structure(tmp_path):
-    """Every GoesParameters default written into [satellite.goes] gives the default model."""
+    """Every GoesParameters default written into [satellite.goes] gives the default model
+    (bus_aspect has none: unset means bus_size as given)."""
     from spinevo.scenario.schema import keys_in
     from spinevo.structure.goes import GoesParameters
     base = load_scenario(SCENARIOS / "goes8_detumble.toml")
     defaults = GoesParameters()
     scn = base.with_overrides({f"satellite.goes.{k.name}": (list(getattr(defaults, k.name))
-                               if k.kind == "vector3" else getattr(defaults, k.name))
-                               for k in keys_in("satellite.goes")})
+                               if k.kind in ("vector2", "vector3") else getattr(defaults, k.name))
+                               for k in keys_in("satellite.goes")
+                               if getattr(defaults, k.name) is not None})
     assert scn.structure().digest() == base.structure().digest()
 
 
