@@ -267,7 +267,7 @@ def panel_from_nodes(nodes, *, front="solar_cell", back="panel_back", planar_tol
                       float(pw.max() - pw.min()), front, back)
 
 
-def goes_layout(params=None, *, array_angle_deg: float = 0.0, sail_area: float = 5.0,
+def goes_layout(params=None, *, array_angle_deg: float | None = None, sail_area: float = 5.0,
                 boom_radius: float = 0.05, boom_sides: int = 4, sail_front: str = "white_sail",
                 sail_back: str = "black_sail") -> dict:
     """Shapes of the GOES-like structure's appendages, structure axes (see :mod:`spinevo.structure.goes`).
@@ -275,14 +275,17 @@ def goes_layout(params=None, *, array_angle_deg: float = 0.0, sail_area: float =
     Parameters
     ----------
     params : spinevo.structure.goes.GoesParameters, optional
-        The structure's parameters (default: the defaults).
-    array_angle_deg : float
-        Rotation of the array panels about the wing's axis (+y) from the reference (cells facing
-        +z) [deg] — the end-of-life array angle. Only the optical geometry turns: the structure's
-        inertia is that of the reference wing.
+        The structure's parameters (default: the defaults). The array panel turns with
+        ``params.array_angle`` and the boom and sail sit at ``params.boom_offset``, as the beam
+        model does, so optics and structure agree.
+    array_angle_deg : float, optional
+        Override of the array panel's angle about the wing's axis (+y) from the reference (cells
+        facing +z) [deg]. Only the optical geometry turns then: the structure (and its inertia)
+        keeps ``params.array_angle``. Default: ``params.array_angle``.
     sail_area : float
         Sail area [m^2] (GOES-like module: "~5 m^2 of film"); the sail is flat (GOES's is conical:
-        an assumption), ``sail_width`` wide along x, lying in the x-y plane, ending at the boom tip.
+        an assumption), ``sail_width`` wide along x, lying in the plane of the boom and x, ending
+        at the boom tip.
     boom_radius : float
         [m] (module: 50 mm radius tube).
 
@@ -291,22 +294,28 @@ def goes_layout(params=None, *, array_angle_deg: float = 0.0, sail_area: float =
     dict
         ``{"solar_array": PanelShape, "solar_sail": [PanelShape, BoomShape]}``.
     """
-    from spinevo.structure.goes import GoesParameters
+    from spinevo.structure.goes import GoesParameters, wing_rotation
 
     p = GoesParameters() if params is None else params
-    check(math.isfinite(array_angle_deg), "array_angle_deg", array_angle_deg, "a finite angle [deg]")
+    check(isinstance(p, GoesParameters), "params", p, "a spinevo.structure.goes.GoesParameters or None")
+    if array_angle_deg is None:
+        a = p.array_angle
+    else:
+        check(isinstance(array_angle_deg, (int, float)) and math.isfinite(array_angle_deg),
+              "array_angle_deg", array_angle_deg, "a finite angle [deg]")
+        a = math.radians(array_angle_deg)
     check(sail_area > 0, "sail_area", sail_area, "an area > 0 m^2")
-    sy = p.bus_size[1]
-    a = math.radians(array_angle_deg)
-    n_arr = (math.sin(a), 0.0, math.cos(a))     # +z rotated about +y
+    sy = p.bus_edges[1]
+    n_arr = tuple(float(v) for v in wing_rotation(a)[:, 2])     # +z turned about +y: (sin a, 0, cos a)
     y0 = 0.5 * sy + p.yoke_length
     array = PanelShape((0.0, y0 + 0.5 * p.wing_length, 0.0), n_arr, (0.0, 1.0, 0.0), p.wing_length,
                        p.wing_width, "solar_cell", "panel_back")
-    tip = -0.5 * sy - p.boom_length
+    bx, bz = p.boom_offset
+    root, tip = -0.5 * sy, -0.5 * sy - p.boom_length
     sail_len = sail_area / p.sail_width
-    sail = PanelShape((0.0, tip + 0.5 * sail_len, 0.0), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), sail_len,
+    sail = PanelShape((bx, tip + 0.5 * sail_len, bz), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0), sail_len,
                       p.sail_width, sail_front, sail_back)
-    boom = BoomShape((0.0, -0.5 * sy, 0.0), (0.0, tip, 0.0), boom_radius, boom_sides, "cfrp")
+    boom = BoomShape((bx, root, bz), (bx, tip, bz), boom_radius, boom_sides, "cfrp")
     return {"solar_array": array, "solar_sail": [sail, boom]}
 
 
