@@ -130,9 +130,12 @@ def steady_spin_state(reduced: ReducedSatellite, spin_rate: float, *,
         _, _, J_new = _deformed_mass_properties(reduced, qs_new)
         _, V = np.linalg.eigh(J_new)
         e_new = V[:, k] * np.sign(V[:, k] @ e)
-        # relative change, floored at 1e-9 (rad / modal units): a spin that leaves the panels
-        # unloaded (deflection ~1e-18, e.g. about a symmetric panel axis) has only round-off to compare
-        scale = max(max(float(np.max(np.abs(q))) for q in qs_new), 1e-9)
+        # relative change, floored at 1e-4 (rad / modal units): a spin that leaves the panels
+        # unloaded (deflection ~1e-18, e.g. about a symmetric panel axis, or every appendage in line
+        # with the spin's centrifugal field) has only round-off to compare, whose noise (~1e-18)
+        # must stay below tol; with the floor tol = 1e-14 still asks 1e-18 absolute of a small
+        # deflection (a 1e-9 floor let that noise fail the check at random, by BLAS threading)
+        scale = max(max(float(np.max(np.abs(q))) for q in qs_new), 1e-4)
         res = max(max(float(np.max(np.abs(a - b))) for a, b in zip(qs_new, qs)) / scale,
                   float(np.linalg.norm(e_new - e)))
         qs, e = qs_new, e_new

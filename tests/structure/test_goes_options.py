@@ -211,3 +211,21 @@ def test_scenario_keys_build_that_structure():
     direct = goes_like_satellite(array_angle=math.pi / 2, boom_offset=(0.3, -0.2), bus_aspect=1.0,
                                  joint=scn.satellite.joint.build())
     assert scn.structure().digest() == direct.digest() != base.structure().digest()
+
+
+def test_unloaded_steady_spin_of_the_turned_wing_converges_at_every_rate():
+    """Wing turned 90 deg (in the y-z plane): a spin about the intermediate axis (z) loads no
+    hinge (every appendage lies in its centrifugal field's radial direction), so the deflections
+    are round-off (~1e-18) and the fixed-point iteration must accept that (it failed at random
+    with a 1e-9 rad floor on the convergence scale, 2 in 20 rates with single-threaded BLAS),
+    returning zero deflection to round-off."""
+    from spinevo.appendage.model import reduce_satellite
+    from spinevo.appendage.steady import steady_spin_state
+    from spinevo.hysteresis.boucwen import BoucWen
+    from spinevo.structure.satellite import JointLaw
+    bw = BoucWen(k=2.0, beta=10.0, gamma=-9.0, u_y=math.radians(0.01))
+    red = reduce_satellite(goes_like_satellite(array_angle=math.pi / 2, joint=JointLaw(k=0.0, bouc_wen=bw)))
+    for rate in np.linspace(1.0e-3, 2.0e-3, 12):
+        _, initial, info = steady_spin_state(red, float(rate), axis="intermediate")
+        assert info["residual"] <= 1e-10
+        assert max(float(np.max(np.abs(q))) for q in initial["q"]) < 1e-15
