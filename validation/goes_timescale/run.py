@@ -30,8 +30,9 @@ largest moments differ by 1.5 % only (I_int/I_max = 0.985, separatrix at 3.8 deg
 scenario (soft hinge) runs along three one-at-a-time lines around the default structure:
 array cant angle (``[satellite.goes] array_angle_deg`` 0-90 deg: the inertia repeats with
 period 180 deg and is even in the angle, so this is every end-of-life angle), boom length
-(7-13 m, +-30 %) and the bus's z/x aspect (``bus_aspect`` 0.85-1.3, through 1.07, where the two
-largest moments nearly coincide), one sweep per line sharing the cluster and the table cache. Per
+(7-13 m, +-30 %) and the bus's z/x aspect (``bus_aspect`` 0.85 and 1.07, where the two largest
+moments nearly coincide, around the default 1.15), one sweep per line sharing the cluster and the
+table cache (the default case runs once, in the first line). Per
 case: t(0.99 I_max), I_int/I_max, the separatrix angle and when I_d crosses I_int.
 
 The argument, stated before the runs. Write delta = 1 - I_d/I_max and eps = 1 - I_int/I_max (the
@@ -64,8 +65,8 @@ yield, the energy to lose like I_max): reported, not asserted.
 
 Fast mode (under pytest): k = 2 N m/rad only, two yield angles, a coarse table; claim 2 only; and
 the spread at 0 and 90 deg cant on the same coarse table, claims 4 and 5 for those two cases.
-Run: ``spinevo validate goes-timescale [--fast]`` (full: 16 + 11 cases, ~20 min on 2 cores; fast
-~100 s).
+Run: ``spinevo validate goes-timescale [--fast]`` (full: 16 + 8 cases, ~20 min on 2 idle cores;
+fast ~100 s).
 """
 
 from __future__ import annotations
@@ -252,14 +253,16 @@ def _spread_lines(fast: bool) -> dict:
     """One-at-a-time lines around DEFAULT: {line name: (swept key, values other than the default)}."""
     if fast:
         return {"cant": (ANGLE_KEY, [90.0])}
-    return {"cant": (ANGLE_KEY, [22.5, 45.0, 67.5, 90.0]),
+    # 8 tables of 32 nodes: ~8 min per pair of cases on 2 idle cores (~11 min on a shared one)
+    return {"cant": (ANGLE_KEY, [22.5, 45.0, 90.0]),
             "boom": (BOOM_KEY, [7.0, 13.0]),
-            "aspect": (ASPECT_KEY, [0.85, 1.0, 1.07, 1.3])}
+            "aspect": (ASPECT_KEY, [0.85, 1.07])}
 
 
-def _spread_grid(key: str, values: list) -> dict:
-    """One line: the default value of ``key`` and ``values`` (a one-key product grid)."""
-    return {"combine": "product", "keys": {key: sorted([DEFAULT[key]] + list(values))}}
+def _spread_grid(key: str, values: list, with_default: bool) -> dict:
+    """One line: ``values`` of ``key`` (a one-key product grid), with its default value when
+    ``with_default`` (the first line; the others share that reference case)."""
+    return {"combine": "product", "keys": {key: sorted(([DEFAULT[key]] if with_default else []) + list(values))}}
 
 
 def gap_model(eps: float, delta0: float, delta99: float = DELTA_99) -> float:
@@ -286,7 +289,7 @@ def _spread_part(client, out: Path, fast: bool):
     base = load_scenario(_base(out, fast))
     tt, rows, series = None, [], []
     for line, (key, values) in _spread_lines(fast).items():
-        grid = grid_from_dict(base, _spread_grid(key, values), source=f"goes_timescale {line} grid")
+        grid = grid_from_dict(base, _spread_grid(key, values, not rows), source=f"goes_timescale {line} grid")
         res = run_sweep(base, grid, out / "spread" / line, client=client, progress=True)
         assert not res.failed, f"cases failed: {res.failed} (see {out / 'spread' / line / 'cases'}/*/case.json)"
         ds = res.dataset
@@ -294,8 +297,6 @@ def _spread_part(client, out: Path, fast: bool):
         for c in grid.cases:
             value = c.overrides[key]
             is_default = value == DEFAULT[key]
-            if is_default and rows:
-                continue  # the default structure: one row (every line repeats it as its reference)
             I = np.sort(np.asarray(grid.scenario(c).I_B, dtype=float))
             ratio = float(I[1] / I[2])
             hist = ds["I_d_ratio_t"].values[c.index]
