@@ -126,6 +126,20 @@ def _first(t, y, level) -> float:
     return float(t[hit[0]]) if hit.size else float("nan")
 
 
+def _crossing(t, y, level) -> float:
+    """First time y reaches ``level``, linearly interpolated between saves (NaN if never).
+
+    Part 2's cases differ by a few per cent, less than the 30-day save interval (~4 % of 2 yr)
+    that quantises the sweep's own ``t_relax`` (first save at or above 0.99)."""
+    hit = np.nonzero(y >= level)[0]
+    if not hit.size:
+        return float("nan")
+    i = int(hit[0])
+    if i == 0:
+        return float(t[0])
+    return float(np.interp(level, [y[i - 1], y[i]], [t[i - 1], t[i]]))
+
+
 def _exponent(u, t) -> float:
     ok = np.isfinite(t)
     if ok.sum() < 2:
@@ -300,12 +314,14 @@ def _spread_part(client, out: Path, fast: bool):
             I = np.sort(np.asarray(grid.scenario(c).I_B, dtype=float))
             ratio = float(I[1] / I[2])
             hist = ds["I_d_ratio_t"].values[c.index]
-            t99 = float(ds["t_relax"].values[c.index]) / YEAR
+            t99 = _crossing(tt, hist, 1.0 - DELTA_99)
+            t99_saved = float(ds["t_relax"].values[c.index]) / YEAR
             rows.append({"line": "default" if is_default else line, "value": value,
                          "overrides": {**DEFAULT, key: value}, "I_int_over_I_max": ratio, "eps": 1.0 - ratio,
                          "separatrix_deg": math.degrees(math.asin(math.sqrt(separatrix_sin2(I)))),
                          "I_max": float(I[2]), "delta0": float(1.0 - hist[0]),
-                         "t_sep_yr": _first(tt, hist, ratio), "t99_yr": t99 if np.isfinite(t99) else None})
+                         "t_sep_yr": _crossing(tt, hist, ratio), "t99_yr": t99 if np.isfinite(t99) else None,
+                         "t99_first_save_yr": t99_saved if np.isfinite(t99_saved) else None})
             series.append(hist.tolist())
     assert rows[0]["line"] == "default"  # the cant line (first, default 0 deg smallest) brings it
     d0 = rows[0]
@@ -408,8 +424,8 @@ def _spread_figure(S, path: Path) -> None:
     plt.close(fig)
 
 
-def _fmt_yr(x) -> str:
-    return "never" if x is None else f"{x:.3g}"
+def _fmt_yr(x, digits: int = 3) -> str:
+    return "never" if x is None else f"{x:.{digits}g}"
 
 
 def _spread_report(S, claims) -> str:
@@ -422,8 +438,8 @@ def _spread_report(S, claims) -> str:
         what = ("default (0 deg, 10 m, 1.15)" if r["line"] == "default" else
                 f"{r['line']} = {r['value']:g}")
         body.append(f"| {what} | {r['I_int_over_I_max']:.4f} | {r['separatrix_deg']:.2f} | {r['I_max']:.0f} | "
-                    f"{_fmt_yr(r['t_sep_yr'] if np.isfinite(r['t_sep_yr']) else None)} | {_fmt_yr(r['t99_yr'])} | "
-                    f"{rel} | {mod} |")
+                    f"{_fmt_yr(r['t_sep_yr'] if np.isfinite(r['t_sep_yr']) else None)} | {_fmt_yr(r['t99_yr'], 4)} "
+                    f"({_fmt_yr(r['t99_first_save_yr'])}) | {rel} | {mod} |")
     t_all = [r["t99_yr"] for r in rows if r["t99_yr"] is not None]
     spread_txt = (f"{min(t_all):.3g}-{max(t_all):.3g} yr (max/min {max(t_all) / min(t_all):.2f})"
                   if t_all else "no case reached 0.99 I_max")
@@ -440,11 +456,13 @@ argument C g(eps), with I_int/I_max on the right axis). Same scenario and table 
 part 1 at k = 2 N m/rad, u_y = 0.01 deg; one sweep per line (`spread/<line>/sweep.nc`), each case
 changing one structure key of `[satellite.goes]` from the default (array_angle_deg = 0,
 boom_length = 10 m, bus_aspect = 1.15 = bus_size z/x); t(I_d = I_int) is when the run crosses the
-separatrix into SAM.
+separatrix into SAM. Both are read from the saved I_d history (every 30 d), linearly
+interpolated between saves: the sweep's own `t_relax` (first save at or above 0.99) is quantised
+by that interval, ~4 % of the time, more than some differences here.
 The argument and its claims are in `run.py`'s docstring; C = {_fmt_yr(S['C_yr'])} yr is fitted
 to the default case only.
 
-| case | I_int/I_max | separatrix [deg] | I_max [kg m^2] | t(I_d = I_int) [yr] | t(0.99 I_max) [yr] | / default | argument / default |
+| case | I_int/I_max | separatrix [deg] | I_max [kg m^2] | t(I_d = I_int) [yr] | t(0.99 I_max) [yr] (first save) | / default | argument / default |
 |---|---|---|---|---|---|---|---|
 {chr(10).join(body)}
 
