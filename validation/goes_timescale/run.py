@@ -443,6 +443,12 @@ def _spread_report(S, claims) -> str:
     t_all = [r["t99_yr"] for r in rows if r["t99_yr"] is not None]
     spread_txt = (f"{min(t_all):.3g}-{max(t_all):.3g} yr (max/min {max(t_all) / min(t_all):.2f})"
                   if t_all else "no case reached 0.99 I_max")
+    name_of = lambda r: "default" if r["line"] == "default" else f"{r['line']} = {r['value']:g}"  # noqa: E731
+    done = [r for r in rows if r["t99_yr"] is not None]
+    fast_txt = "-" if not done else (lambda r: f"{name_of(r)} ({r['t99_yr']:.3g} yr)")(min(done, key=lambda r: r["t99_yr"]))
+    slow_txt = "-" if not done else (lambda r: f"{name_of(r)} ({r['t99_yr']:.3g} yr)")(max(done, key=lambda r: r["t99_yr"]))
+    in_lam = ", ".join(f"{name_of(r)} (separatrix at {r['t_sep_yr']:.3g} yr)" for r in done
+                       if not (r["t_sep_yr"] <= r["t99_yr"]))
     per_line = []
     for name in ("cant", "boom", "aspect"):
         line = [r["t99_yr"] for _, r in _line(rows, name)] if any(r["line"] == name for r in rows) else []
@@ -467,6 +473,8 @@ to the default case only.
 {chr(10).join(body)}
 
 Spread of t(0.99 I_max) over all cases: {spread_txt}; per line (with the default): {'; '.join(per_line) or '-'}.
+Fastest: {fast_txt}; slowest: {slow_txt}. Reaching 0.99 I_max while still in LAM (before the
+separatrix, which the argument above does not foresee being faster): {in_lam or 'none'}.
 """
 
 
