@@ -66,7 +66,7 @@ yield, the energy to lose like I_max): reported, not asserted.
 Fast mode (under pytest): k = 2 N m/rad only, two yield angles, a coarse table; claim 2 only; and
 the spread at 0 and 90 deg cant on the same coarse table, claims 4 and 5 for those two cases.
 Run: ``spinevo validate goes-timescale [--fast]`` (full: 16 + 8 cases, ~20 min on 2 idle cores;
-fast ~100 s).
+fast ~2 min: 141 s measured on a shared, loaded machine).
 """
 
 from __future__ import annotations
