@@ -279,35 +279,30 @@ def light_curve(t, q_BN, *, facets, epoch_utc: str, orbit, site, t_obs=None, exp
 
 # ---------------------------------------------------------------------------- from a run's result
 def observation_orbit(scenario):
-    """The orbit a scenario's light curves use (the one place to change it).
-
-    The scenario's ``[environment.orbit]`` once scenarios have one (``scenario.orbit()``), else
-    GOES-8's graveyard orbit :meth:`KeplerOrbit.goes8_graveyard` (the project's GOES-8 default).
-    """
+    """The orbit a scenario's light curves use: its ``[environment.orbit]`` (defaults: GOES-8's
+    graveyard orbit, :meth:`KeplerOrbit.goes8_graveyard`), the orbit of its solar torque too."""
     from spinevo.environment.orbit import KeplerOrbit
 
-    getter = getattr(scenario, "orbit", None)
-    if callable(getter):
-        orb = getter()
-        if orb is not None:
-            return orb
+    env = getattr(scenario, "environment", None)
+    if env is not None:
+        return env.orbit.build()
     return KeplerOrbit.goes8_graveyard()
 
 
 def observation_facets(scenario):
-    """Body-frame facets of a scenario's structure (GOES-like layout for the GOES models).
+    """Body-frame facets of a scenario's structure: the solar torque's facet model
+    (:func:`spinevo.run.assembly.facet_model`: the scenario's optics, the GOES-like layout with its
+    array angle and boom offset, the seed models' panels), so torque and photometry see one shape.
 
     ParameterError for a rigid model (no shape: pass ``facets=`` to :func:`light_curve_at`).
     """
-    from spinevo.environment.facets import facets_from_structure, goes_layout
-
     structure = scenario.structure() if scenario is not None else None
     if structure is None:
         raise ParameterError("a light curve needs the satellite's facets, but satellite.model = 'rigid' has no "
                              "shape: choose a structural satellite.model or pass facets=")
-    names = {a.name for a in structure.appendages}
-    layout = goes_layout() if {"solar_array", "solar_sail"} <= names else None
-    return facets_from_structure(structure, layout)
+    from spinevo.run.assembly import facet_model  # the scenario -> physics assembly lives there
+
+    return facet_model(scenario, structure)
 
 
 def _result_scenario(result):
