@@ -20,7 +20,10 @@ def test_physics_below_the_runner_imports_no_exudyn_rerun_or_matplotlib(heavy):
                           "spinevo.evolve, spinevo.rigid.euler, spinevo.rigid.torquefree, spinevo.hysteresis, "
                           "spinevo.environment, spinevo.environment.facets, spinevo.environment.optics, "
                           "spinevo.environment.srp, spinevo.environment.sun, spinevo.environment.orbit, "
-                          "spinevo.environment.solar, spinevo.environment.bodies, spinevo.environment.averaging")
+                          "spinevo.environment.solar, spinevo.environment.bodies, spinevo.environment.averaging, "
+                          "spinevo.environment.averaged_table, spinevo.environment.shadowing, spinevo.dissipation.slosh, "
+                          "spinevo.observation, spinevo.observation.photometry, spinevo.observation.geometry, "
+                          "spinevo.observation.lightcurve, spinevo.observation.periods, spinevo.observation.compare")
     assert heavy not in mods
 
 

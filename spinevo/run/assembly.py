@@ -18,6 +18,8 @@ from typing import Protocol
 
 import numpy as np
 
+from spinevo.errors import ParameterError
+
 #: Largest body rate of the initial tumble / first appendage mode above which a scenario's
 #: Bouc-Wen law is warned about.
 QUASI_STATIC_LIMIT = 0.1
@@ -314,8 +316,19 @@ def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
     H0 = float(np.linalg.norm(I_B * omega0))
     warn_outside_quasi_static_regime(scn, structure, orbit_max_rate(omega0, I_B))
     Id_grid = table_grid(I_B, scn.dissipation.table_points)
-    return _table_law(structure, table_H_grid(H0, H_range, SOLAR_H_ROWS), Id_grid, table_options(), varying_H=H_range is not None,
-                      progress=sys.stderr if progress == STDERR else progress)
+    H_grid = table_H_grid(H0, H_range, SOLAR_H_ROWS)
+    try:
+        return _table_law(structure, H_grid, Id_grid, table_options(), varying_H=H_range is not None,
+                          progress=sys.stderr if progress == STDERR else progress)
+    except ParameterError as exc:
+        if "statically unstable" not in str(exc):
+            raise
+        rows = ("" if H_range is None else
+                f"; the table's |H| rows reach {H_grid[-1]:.4g} kg m^2/s = {H_grid[-1] / H0:.3g} H0 "
+                "(environment.solar.H_factor)")
+        raise ParameterError(f"{scn.source_file}: a node of the Bouc-Wen table spins an appendage off its "
+                             f"hinge: {exc}{rows}. Stiffen satellite.joint (stiffness or bouc_wen.stiffness), "
+                             "spin slower, or lower environment.solar.H_factor") from None
 
 
 def table_options():
