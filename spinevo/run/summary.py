@@ -87,11 +87,33 @@ def _summary_lines(result, s, unit, f) -> list[str]:
         f"(2π/|ω| = {_duration(s['spin_period'])}), I_d/I_max = {s['I_d_ratio']:.6f}, "
         f"nutation {s['nutation_deg']:.3f} deg",
         f"  time to relax to I_d = 0.99 I_max: {relax}",
-        f"  invariants: max |ΔH_N|/|H| = {s['H_N_rel_error']:.2e}, "
-        f"max |T(0) − T − E_diss|/T(0) = {s['ledger_rel_error']:.2e}" if "momentum_budget" not in s else
-        f"  external torque on: |H| from {s['H_min']:.4g} to {s['H_max']:.4g} kg m^2/s; momentum budget "
-        f"max |H_N − H_N(0) − ∫τ_N dt|/|H(0)| = {s['momentum_budget']:.2e} (H_N and T are not invariants here)",
+        _invariant_line(result, s),
     ]
+
+
+def _torque_on(result: Result) -> bool:
+    """Whether the run's scenario applied the solar torque (its stored scenario content)."""
+    import json
+
+    content = result.provenance.get("scenario_content")
+    try:
+        data = json.loads(content) if isinstance(content, str) else (content or {})
+    except ValueError:
+        return False
+    return bool(data.get("environment", {}).get("solar", {}).get("enabled", False))
+
+
+def _invariant_line(result: Result, s: dict) -> str:
+    if "momentum_budget" in s:
+        return (f"  external torque on: |H| from {s['H_min']:.4g} to {s['H_max']:.4g} kg m^2/s; momentum budget "
+                f"max |H_N − H_N(0) − ∫τ_N dt|/|H(0)| = {s['momentum_budget']:.2e} (H_N and T are not invariants "
+                "here)")
+    if _torque_on(result):  # the averaged method steps H_N with the averaged torque itself: nothing to budget
+        Hn = np.linalg.norm(result.dataset["H_N"].values, axis=1)
+        return (f"  external torque on: |H| from {Hn.min():.4g} to {Hn.max():.4g} kg m^2/s (averaged method: H_N "
+                "follows the orbit-averaged torque by construction; H_N and T are not invariants here)")
+    return (f"  invariants: max |ΔH_N|/|H| = {s['H_N_rel_error']:.2e}, "
+            f"max |T(0) − T − E_diss|/T(0) = {s['ledger_rel_error']:.2e}")
 
 
 
