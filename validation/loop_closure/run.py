@@ -73,6 +73,21 @@ class Case(NamedTuple):
     table_cycles: int = 2        # direct table: Exudyn cycles averaged (short: the state relaxes during a node run)
     level: float = 0.99          # I_d / I_max threshold
     smooth_window: float = 100.0  # centred running mean of the direct I_d [s] (~4 body-rate cycles)
+    id0: float | None = None     # I_d0 / I_max of the rigid start (overrides lam_depth; the deep-LAM case)
+
+
+#: The deep long-axis tumble (issue 12, item 2), chosen for cost and validity before its result was seen:
+#: I_d0 = 0.4 I_max (I_min/I_max = 0.323 bounds the LAM). At the 10-s period the deep tumble's largest
+#: body rate is 0.53 of the 2-N m/rad hinge's first mode, beyond the modal hinge's 0.3 (and the direct
+#: table runs the modal hinge only), so the hinge is 4x stiffer (first mode 4.88 rad/s, the panel's own
+#: elasticity keeps it from doubling) with u_y / 4 (the same yield ratio of the hinge deflection) and the
+#: spin period 12 s: largest body rate 0.287 of the mode, hinge angles ~6e-3 rad (limit 0.1). Of the
+#: candidates tried on the quasi-static table (k = 8, 16, 24 N m/rad; u_y 2.5e-4-1e-3 rad; 10-12 s) this
+#: relaxes fastest inside the limit: t(0.99 I_max) ~ 71 000 s there; measured direct cost ~23 ms
+#: wall per simulated second at dt = 6.25 ms, so t_end = 80 000 s is ~30 min of wall.
+DEEP = Case(bw_k=8.0, u_y=5e-4, spin_period=12.0, id0=0.4, t_end=80000.0)
+#: fast-mode prefix of the deep case: the first 1000 s of the LAM phase (I_d0 -> ~0.44 I_max)
+DEEP_PREFIX = DEEP._replace(t_end=1000.0, qs_transient=8)
 
 
 #: the row of the pairing scenarios use (asserted, like the law's own closure)
@@ -92,6 +107,26 @@ def id_grid(I_B, fast: bool) -> np.ndarray:
     lam = Iint - (Iint - Imin) * np.geomspace(0.08, 0.005, 6)
     sam = Imax - (Imax - Iint) * np.geomspace(0.97, 0.003, 6 if fast else 16)
     return np.sort(np.concatenate([lam, sam]))
+
+
+def initial_Id(case: Case, I_B) -> float:
+    """I_d0 [kg m^2] of the rigid start: ``id0`` I_max if set, else lam_depth below the separatrix."""
+    Imin, Iint, Imax = I_B
+    return float(case.id0 * Imax) if case.id0 is not None else float(Iint - case.lam_depth * (Iint - Imin))
+
+
+def deep_grid(I_B, fast: bool) -> np.ndarray:
+    """Deep-LAM table nodes [kg m^2]: LAM nodes from below the start (depth 0.92 of the LAM width,
+    the start sits at 0.87) to the separatrix — geometric toward it plus four through the deep
+    LAM — and SAM nodes as :func:`id_grid`. Fast mode: only the nodes the prefix spans (the
+    four deepest, I_d/I_max 0.38-0.51)."""
+    Imin, Iint, Imax = I_B
+    depth = np.concatenate([np.geomspace(0.92, 0.005, 10), [0.8, 0.7, 0.6, 0.45, 0.3]])
+    if fast:
+        depth = np.array([0.92, 0.8, 0.7, 0.6])
+    lam = Iint - (Iint - Imin) * depth
+    sam = np.empty(0) if fast else Imax - (Imax - Iint) * np.geomspace(0.97, 0.003, 16)
+    return np.unique(np.concatenate([lam, sam]))
 
 
 def crossing(t, y, level) -> float:
@@ -211,7 +246,7 @@ def main(fast: bool = False, out=None, case: Case | None = None):
     I_B = np.asarray(s.principal_inertia()[0], dtype=float)
     Imin, Iint, Imax = I_B
     H0 = Imax * 2 * math.pi / case.spin_period
-    Id0 = Iint - case.lam_depth * (Iint - Imin)
+    Id0 = initial_Id(case, I_B)
     w0 = state_from_invariants(I_B, H0, Id0)
     w_mode = red.first_appendage_frequency
 
@@ -387,6 +422,165 @@ def main(fast: bool = False, out=None, case: Case | None = None):
         a, b = t99["direct, rigid-equivalent"], t99[SHIPPED]
         assert abs(a - b) <= 0.10 * b, f"shipped pairing: time to {case.level} I_max direct {a:.0f} s vs {b:.0f} s (> 10 %)"
     return summary
+
+
+DEEP_SHIPPED = "shipped pairing (quasi-static equivalent table, rigid-equivalent start)"
+
+
+def _direct_cached(red, w0, case: Case, init, cache: Path | None):
+    """The direct Exudyn run as arrays (t, H_N, energy, E_diss, omega_B, hinge_angles) plus its
+    status and diagnostics; with ``cache`` the arrays are stored under a key of the case and the
+    structure digest (a repeat of the same case — e.g. the full validation after the standalone deep
+    run — reads them instead of re-running ~30 min; delete the file to recompute)."""
+    from spinevo.flexible import FlexibleSettings, run_flexible
+    import hashlib
+    key = hashlib.sha256(repr((case, red.structure.digest(), "run_flexible GA v1")).encode()).hexdigest()[:16]
+    path = None if cache is None else cache / f"deep_direct_{key}.npz"
+    if path is not None and path.exists():
+        with np.load(path) as z:
+            d = {k: z[k] for k in z.files}
+        d["status"], d["message"] = str(d["status"]), str(d["message"])
+        d["cached"] = True
+        return d
+    settings = FlexibleSettings(dt=case.dt, ledger_tolerance=1e-3, momentum_tolerance=1e-3)
+    run = run_flexible(red, w0, t_end=case.t_end, settings=settings, save_every=5.0, initial=init)
+    d = dict(t=run.t, H_N=run.H_N, energy=run.energy, E_diss=run.E_diss, omega_B=run.omega_B,
+             hinge_angles=run.hinge_angles, status=np.array(run.status), message=np.array(run.message),
+             wall=np.array(run.wall_time), ledger_drift=np.array(run.ledger_drift()),
+             momentum_drift=np.array(run.momentum_drift()))
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        np.savez(path, **d)
+    d["status"], d["message"], d["cached"] = run.status, run.message, False
+    return d
+
+
+def deep_lam(fast: bool = False, out=None, case: Case | None = None):
+    """The deep long-axis tumble: direct Exudyn relaxation from I_d0 = 0.4 I_max against the
+    long-horizon model (direct-run table, and the shipped pairing), the same three claims as the
+    near-separatrix case (fast: the first ``DEEP_PREFIX.t_end`` s, the I_d history only).
+
+    Returns ``(summary, curves)``: the summary dict (also written to ``out/deep_lam.json``) and the
+    I_d/I_max histories for the figure. The claims are checked by :func:`deep_checks`. The direct
+    run is cached in ``out/cache`` in full mode (:func:`_direct_cached`).
+    """
+    from spinevo.appendage.model import reduce_satellite
+    from spinevo.appendage.quasistatic import quasi_static_initial
+
+    out = Path(out) if out is not None else HERE / "output"
+    out.mkdir(parents=True, exist_ok=True)
+    case = case if case is not None else (DEEP_PREFIX if fast else DEEP)
+    log = sys.stderr
+    wall0 = time.perf_counter()
+    s = satellite(case)
+    red = reduce_satellite(s)
+    I_B = np.asarray(s.principal_inertia()[0], dtype=float)
+    Imin, Iint, Imax = I_B
+    H0 = Imax * 2 * math.pi / case.spin_period
+    Id0 = initial_Id(case, I_B)
+    w0 = state_from_invariants(I_B, H0, Id0)
+    q0 = np.array([1.0, 0.0, 0.0, 0.0])
+    emap = equivalent_rigid_map(red, [H0])
+    grid = deep_grid(I_B, fast)
+    cache = (out / "cache") if fast else None
+    t_tab = time.perf_counter()
+    qs_opts = assembly.table_options()
+    if fast:
+        qs_opts = dataclasses.replace(qs_opts, steps_per_cycle=300)
+    law_qs = bouc_wen_law(s, [H0], grid, qs_opts, cache_dir=cache, progress=log)
+    law = bouc_wen_law(s, [H0], grid, direct_table_options(case), cache_dir=cache, progress=log)
+    t_tab = time.perf_counter() - t_tab
+
+    print(f"loop-closure deep LAM: direct Exudyn run of {case.t_end:.0f} s (dt = {case.dt} s) ...", file=log, flush=True)
+    init = quasi_static_initial(red, w0, case.qs_transient, 2000)
+    run = _direct_cached(red, w0, case, init, None if fast else out / "cache")
+    assert run["status"] == "ok", f"deep-LAM direct flexible run failed: {run['status']}: {run['message']}"
+    t = run["t"]
+    H_flex = np.linalg.norm(run["H_N"], axis=1)
+    H_r, Id_map = emap.rigid(H_flex, run["energy"])
+    sep_flex = float(emap.separatrix(H_flex[0]))
+    w0_r = state_from_invariants(I_B, float(H_r[0]), float(Id_map[0]))
+    full = evolve(w0_r, q0, I_B, law, case.t_end, SolverSettings(method="full", save_every=5.0))
+    ship = rigid_equivalent_start(red, w0, q0, transient=case.qs_transient, steps_per_cycle=2000)
+    full_qs = evolve(ship.omega_B, ship.q_BN, I_B, law_qs, case.t_end, SolverSettings(method="full", save_every=5.0))
+
+    r_dir = Id_map / Imax
+    models = {"long-horizon (full), direct-run table": full, DEEP_SHIPPED: full_qs}
+    sep = {k: crossing(v.t, v.dynamic_inertia / Imax, Iint / Imax) for k, v in models.items()}
+    t99 = {k: crossing(v.t, v.dynamic_inertia / Imax, case.level) for k, v in models.items()}
+    sep["direct, rigid-equivalent"] = crossing(t, r_dir, sep_flex / Imax)
+    t99["direct, rigid-equivalent"] = crossing(t, r_dir, case.level)
+    # the span the run covers: to I_max (full), the long-horizon model's own change over the prefix (fast)
+    r_full = np.interp(t, full.t, full.dynamic_inertia / Imax)
+    r_ship = np.interp(t, full_qs.t, full_qs.dynamic_inertia / Imax)
+    span = (1.0 - r_dir[0]) if not fast else float(r_full[-1] - r_full[0])
+    shape = {"long-horizon (full), direct-run table": float(np.max(np.abs(r_dir - r_full))),
+             DEEP_SHIPPED: float(np.max(np.abs(r_dir - r_ship)))}
+    p_rows = []
+    half = case.smooth_window
+    for tc in np.unique(np.r_[np.linspace(half, t[-1] - half, 12).round(-2), 500.0]):
+        if tc - half < t[0] or tc + half > t[-1]:
+            continue
+        i0, i1, ic = (int(np.searchsorted(t, x)) for x in (tc - half, tc + half, tc))
+        P_dir = float((run["E_diss"][i1] - run["E_diss"][i0]) / (t[i1] - t[i0]))
+        p_rows.append(dict(t=float(tc), P_direct=P_dir, Id_map=float(r_dir[ic]),
+                           P_table=float(law.power_at(H_r[ic], Id_map[ic])),
+                           P_qs=float(law_qs.power_at(H_r[ic], Id_map[ic]))))
+    nodes = [dict(Id_node=float(grid[j] / Imax), Id_label=float(law.Id_grid[j + 1] / Imax),
+                  P_law=float(law.P_table[0, j + 1]), Id_label_qs=float(law_qs.Id_grid[j + 1] / Imax),
+                  P_qs=float(law_qs.P_table[0, j + 1]),
+                  P_qs_at_label=float(law_qs.power_at(H0, law.Id_grid[j + 1])),
+                  period=float(TorqueFreeMotion.from_invariants(H0, float(grid[j]), I_B).period_omega))
+             for j in range(grid.size)]
+    w_max = float(np.max(np.linalg.norm(run["omega_B"], axis=1)))
+    S = dict(case=case._asdict(), fast=fast, I_B=I_B.tolist(), H0=H0, I_d0=Id0,
+             first_mode_rad_s=red.first_appendage_frequency, spin_over_first_mode=(H0 / Imax) / red.first_appendage_frequency,
+             max_rate_over_first_mode=w_max / red.first_appendage_frequency,
+             max_hinge_angle=float(np.max(np.abs(run["hinge_angles"]))),
+             direct_H0=float(H_flex[0]), direct_E0=float(run["energy"][0]), E_min0=float(emap.E_min(H_flex[0])),
+             map_H0=float(H_r[0]), map_Id0=float(r_dir[0]), separatrix_flex=sep_flex / Imax,
+             shipped_start_Id=ship.I_d_r / Imax, map_Id_end=float(r_dir[-1]),
+             separatrix_s=sep, t99_s=t99, shape_max_abs_dId_over_Imax=shape, span=span,
+             shape_rel_to_span={k: v / span for k, v in shape.items()},
+             E_diss_direct=float(run["E_diss"][-1]), E_diss_rigid=float(full.E_diss[-1]),
+             E_diss_rigid_qs=float(full_qs.E_diss[-1]),
+             ledger_drift=float(run["ledger_drift"]), momentum_drift=float(run["momentum_drift"]),
+             wall_direct_s=float(run["wall"]), direct_cached=bool(run["cached"]), wall_table_s=t_tab,
+             table_nodes=int(grid.size), nodes=nodes, power_along_run=p_rows,
+             status=str(run["status"]))
+    S["wall_total_s"] = time.perf_counter() - wall0
+    (out / "deep_lam.json").write_text(json.dumps(S, indent=1, default=float))
+    curves = dict(t=t, direct=r_dir, full_t=full.t, full=full.dynamic_inertia / Imax, ship_t=full_qs.t,
+                  ship=full_qs.dynamic_inertia / Imax)
+    return S, curves
+
+
+def deep_checks(S) -> None:
+    """The deep-LAM claims (AssertionError naming the one that fails); see :func:`deep_verdict`."""
+    bad = [f"{name}: {msg}" for name, ok, msg in deep_verdict(S) if not ok]
+    assert not bad, "deep-LAM loop closure: " + "; ".join(bad)
+
+
+def deep_verdict(S):
+    """[(claim, passed, detail)]: for the direct-run table and for the shipped pairing, the separatrix
+    crossing and (full run) t(0.99 I_max) within 10 % of the model's, and the I_d history within 10 %
+    of the span (fast mode: the prefix's own span, I_d grows by a few % of I_max: a power agreeing
+    within 10 % moves the history by at most 10 % of that span; no crossing in the prefix)."""
+    out = []
+    a_sep, a99 = S["separatrix_s"]["direct, rigid-equivalent"], S["t99_s"]["direct, rigid-equivalent"]
+    for k in ("long-horizon (full), direct-run table", DEEP_SHIPPED):
+        rel = S["shape_rel_to_span"][k]
+        out.append((f"{k}: I_d history", rel <= 0.10, f"max |dI_d|/I_max = {S['shape_max_abs_dId_over_Imax'][k]:.4f} = "
+                    f"{rel * 100:.1f} % of the span {S['span']:.4f} (limit 10 %)"))
+        if S["fast"]:
+            continue
+        b = S["separatrix_s"][k]
+        out.append((f"{k}: separatrix crossing", bool(np.isfinite(a_sep) and np.isfinite(b) and abs(a_sep - b) <= 0.1 * b),
+                    f"direct {_f(a_sep)} s vs {_f(b)} s ({_pct(a_sep, b)}; limit 10 %)"))
+        b = S["t99_s"][k]
+        out.append((f"{k}: t(0.99 I_max)", bool(np.isfinite(a99) and np.isfinite(b) and abs(a99 - b) <= 0.1 * b),
+                    f"direct {_f(a99)} s vs {_f(b)} s ({_pct(a99, b)}; limit 10 %)"))
+    return out
 
 
 def _f(x, fmt=".0f"):
@@ -646,4 +840,9 @@ loop.
 
 
 if __name__ == "__main__":
-    main(fast="--fast" in sys.argv)
+    if "--deep" in sys.argv:
+        S_, _ = deep_lam(fast="--fast" in sys.argv)
+        for claim in deep_verdict(S_):
+            print(claim)
+    else:
+        main(fast="--fast" in sys.argv)
