@@ -116,14 +116,15 @@ def initial_Id(case: Case, I_B) -> float:
 
 
 def deep_grid(I_B, fast: bool) -> np.ndarray:
-    """Deep-LAM table nodes [kg m^2]: LAM nodes from below the start (depth 0.92 of the LAM width,
-    the start sits at 0.87) to the separatrix — geometric toward it plus four through the deep
-    LAM — and SAM nodes as :func:`id_grid`. Fast mode: only the nodes the prefix spans (the
-    four deepest, I_d/I_max 0.38-0.51)."""
+    """Deep-LAM table nodes [kg m^2]: LAM nodes from below the start (depth 0.9 of the LAM width
+    from the separatrix; the start sits at 0.87; at 0.92 the node run's body rate is 0.303 of the
+    first mode, outside the modal hinge's 0.3) to the separatrix — geometric toward it plus five
+    through the deep LAM — and SAM nodes as :func:`id_grid`. Fast mode: only the four deepest
+    nodes, I_d/I_max 0.381-0.555, around the prefix's 0.398-0.44."""
     Imin, Iint, Imax = I_B
-    depth = np.concatenate([np.geomspace(0.92, 0.005, 10), [0.8, 0.7, 0.6, 0.45, 0.3]])
+    depth = np.concatenate([np.geomspace(0.9, 0.005, 10), [0.8, 0.7, 0.6, 0.45, 0.3]])
     if fast:
-        depth = np.array([0.92, 0.8, 0.7, 0.6])
+        depth = np.array([0.9, 0.8, 0.7, 0.6])
     lam = Iint - (Iint - Imin) * depth
     sam = np.empty(0) if fast else Imax - (Imax - Iint) * np.geomspace(0.97, 0.003, 16)
     return np.unique(np.concatenate([lam, sam]))
@@ -548,11 +549,149 @@ def deep_lam(fast: bool = False, out=None, case: Case | None = None):
              wall_direct_s=float(run["wall"]), direct_cached=bool(run["cached"]), wall_table_s=t_tab,
              table_nodes=int(grid.size), nodes=nodes, power_along_run=p_rows,
              status=str(run["status"]))
+    if not fast:
+        print("loop-closure deep LAM: node step checks ...", file=log, flush=True)
+        S["node_checks"] = deep_node_checks(case, red, I_B, H0)
     S["wall_total_s"] = time.perf_counter() - wall0
     (out / "deep_lam.json").write_text(json.dumps(S, indent=1, default=float))
     curves = dict(t=t, direct=r_dir, full_t=full.t, full=full.dynamic_inertia / Imax, ship_t=full_qs.t,
                   ship=full_qs.dynamic_inertia / Imax)
     return S, curves
+
+
+def deep_node_checks(case: Case, red, I_B, H0, fracs=(0.40, 0.60, 0.85, 0.95, 0.99)):
+    """Direct table nodes at I_d = frac I_max re-run at dt / 2 (the GA step's effect on P_d, which
+    both models share: the direct run and its table use the same step)."""
+    from spinevo.dissipation.table import node_power
+    base = direct_table_options(case)
+    fine = dataclasses.replace(base, dt=case.dt / 2)
+    rows = []
+    for f in fracs:
+        a, b = (node_power(red, H0, f * I_B[2], o) for o in (base, fine))
+        rows.append(dict(Id=f, P=a.P_d, P_fine=b.P_d, ok=bool(a.converged and b.converged)))
+    return rows
+
+
+def plot_deep(ax, curves, S, log_ax=None) -> None:
+    """The deep-LAM panel: I_d/I_max of the direct run (rigid-equivalent reading), the long-horizon
+    model on the direct-run table and the shipped pairing; ``log_ax``: the approach to I_max."""
+    Imax = S["I_B"][2]
+    ax.plot(curves["t"], curves["direct"], color="tab:red", lw=2.2, label="direct: rigid-equivalent $I_{max}E_{min}/E$")
+    ax.plot(curves["full_t"], curves["full"], "k--", lw=1.5, label="long-horizon (full), direct-run table")
+    ax.plot(curves["ship_t"], curves["ship"], color="tab:green", ls="--", lw=1,
+            label="shipped pairing: quasi-static table, rigid-equivalent start")
+    ax.axhline(S["I_B"][1] / Imax, color="0.5", lw=0.8, ls="-.")
+    ax.text(curves["t"][-1] * 0.98, S["I_B"][1] / Imax, "separatrix", ha="right", va="bottom", fontsize=8, color="0.4")
+    if not S["fast"]:
+        ax.axhline(S["case"]["level"], color="0.5", lw=0.8, ls=":")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(r"$I_d / I_{max}$")
+    ax.set_title(f"Deep LAM: I_d0 = {S['case']['id0']} I_max{' (fast-mode prefix)' if S['fast'] else ''}")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.grid(alpha=0.3)
+    if log_ax is not None:
+        log_ax.semilogy(curves["t"], 1 - curves["direct"], color="tab:red", lw=2.2, label="direct, rigid-equivalent")
+        log_ax.semilogy(curves["full_t"], 1 - curves["full"], "k--", lw=1.5, label="long-horizon, direct-run table")
+        log_ax.semilogy(curves["ship_t"], 1 - curves["ship"], color="tab:green", ls="--", lw=1, label="shipped pairing")
+        log_ax.axhline(1 - S["case"]["level"], color="0.5", lw=0.8, ls=":")
+        log_ax.set_xlabel("t [s]")
+        log_ax.set_ylabel(r"$1 - I_d / I_{max}$")
+        log_ax.set_title("Deep LAM: approach to the major axis")
+        log_ax.legend(fontsize=7)
+        log_ax.grid(alpha=0.3, which="both")
+
+
+def deep_main(fast: bool = False, out=None, case: Case | None = None):
+    """The deep-LAM case on its own (``python validation/loop_closure/run.py --deep [--fast]``):
+    writes ``deep_lam.png``, ``REPORT_deep_lam.md`` and ``deep_lam.json`` into ``out`` and asserts its
+    claims. The full validation (:func:`main`) runs it too and puts it into REPORT.md."""
+    out = Path(out) if out is not None else HERE / "output"
+    S, curves = deep_lam(fast, out, case)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4), dpi=100)
+    plot_deep(axes[0], curves, S, log_ax=axes[1])
+    fig.tight_layout()
+    fig.savefig(out / "deep_lam.png")
+    plt.close(fig)
+    (out / "REPORT_deep_lam.md").write_text("# Loop closure from a deep long-axis tumble\n\n" + deep_report(S))
+    deep_checks(S)
+    return S
+
+
+def deep_report(S) -> str:
+    """The deep-LAM section of REPORT.md, from the summary (every number computed by the run)."""
+    c = S["case"]
+    Imax = S["I_B"][2]
+    ver = deep_verdict(S)
+    verdict = "; ".join(f"{n}: {'PASS' if ok else '**FAIL**'} ({d})" for n, ok, d in ver)
+    ref = "long-horizon (full), direct-run table"
+    rows = "\n".join(f"| {k} | {_f(S['separatrix_s'][k])} | {_f(v)} | {'' if k == ref else _pct(v, S['t99_s'][ref])} |"
+                     for k, v in S["t99_s"].items())
+    prow = "\n".join(f"| {r['t']:.0f} | {r['P_direct']:.3e} | {r['Id_map']:.5f} | {r['P_direct'] / r['P_table']:.3f} | "
+                      f"{r['P_direct'] / r['P_qs']:.3f} |" for r in S["power_along_run"])
+    nrow = "\n".join(f"| {n['Id_node']:.5f} | {n['Id_label']:.5f} | {n['P_law']:.3e} | {n['Id_label_qs']:.5f} | "
+                      f"{n['P_qs']:.3e} | {n['P_law'] / n['P_qs_at_label']:.3f} | {n['period']:.1f} |" for n in S["nodes"])
+    nc = S.get("node_checks") or []
+    nc_txt = ("" if not nc else "- Direct table nodes re-run at dt/2 (P_d(dt/2) / P_d(dt)): " + ", ".join(
+        f"{r['P_fine'] / r['P']:.4f} at I_d = {r['Id']} I_max{'' if r['ok'] else ' (not converged)'}" for r in nc)
+        + ". Both models share the step (the direct run and its table use the same dt), so this is the "
+        "error of the flexible model's dissipation, not of the closure.\n")
+    sep_t = S["separatrix_s"]["direct, rigid-equivalent"]
+    pr = S["power_along_run"]
+    lam = [r["P_direct"] / r["P_table"] for r in pr if not np.isfinite(sep_t) or r["t"] < sep_t]
+    sam = [r["P_direct"] / r["P_table"] for r in pr if np.isfinite(sep_t) and r["t"] > sep_t]
+    span_txt = ("the relaxation span 1 - I_d0/I_max" if not S["fast"] else
+                "the long-horizon model's own change of I_d/I_max over the prefix")
+    return f"""## Deep long-axis tumble ({'FAST-mode prefix' if S['fast'] else 'full run'})
+
+Generated by `validation/loop_closure/run.py` (`spinevo validate loop-closure`; on its own:
+`python validation/loop_closure/run.py --deep`, about 40 min wall of which the direct run
+{S['wall_direct_s']:.0f} s{' (read from its cache in this run)' if S['direct_cached'] else ''}).
+
+**Claims** (direct run read through the rigid-equivalent map, against each long-horizon model from the
+rigid-equivalent start): {verdict}.
+
+### Case (chosen for cost and the modal hinge's validity range before its result was seen)
+- Structure: the seed asymmetric model of the case above, hinge k = {c['bw_k']} N m/rad, beta = {c['bw_beta']},
+  u_y = {c['u_y']} rad ({c['n_modes']} clamped modes); I_B = {', '.join(f'{x:.5f}' for x in S['I_B'])} kg m^2
+  (I_min/I_max = {S['I_B'][0] / Imax:.3f} bounds the LAM; separatrix at {S['I_B'][1] / Imax:.4f} I_max).
+- Start: |H| = {S['H0']:.5f} kg m^2/s (spin period {c['spin_period']} s at I_max), I_d = {c['id0']} I_max; flexible start
+  on the quasi-static steady loop ({c['qs_transient']} shakedown cycles): |H_N| = {S['direct_H0']:.5f} kg m^2/s,
+  E = {S['direct_E0']:.5f} J, E_min = {S['E_min0']:.5f} J, so the rigid-equivalent start is I_d = {S['map_Id0']:.4f} I_max
+  (shipped start: {S['shipped_start_Id']:.4f} I_max); the deformed separatrix maps to {S['separatrix_flex']:.5f} I_max.
+- Validity: first appendage mode {S['first_mode_rad_s']:.3f} rad/s; largest bus rate of the direct run
+  {S['max_rate_over_first_mode']:.3f} of it (modal hinge limit 0.3); largest hinge angle {S['max_hinge_angle']:.2e} rad
+  (limit 0.1); run status {S['status']}. Spin / first mode at I_max: {S['spin_over_first_mode']:.3f}.
+- Direct run: GA dt = {c['dt']} s, {c['t_end']:.0f} s simulated, wall {S['wall_direct_s']:.0f} s; energy ledger drift
+  {S['ledger_drift']:.2e} E(0), |H_N| drift {S['momentum_drift']:.2e}.
+- Tables: {S['table_nodes']} I_d nodes, one |H| row; direct-run nodes as the case above (same dt); the shipped
+  quasi-static table with `spinevo.run.assembly.table_options()`.
+
+### Results
+| model / reading | separatrix crossing [s] | t(I_d = {c['level']} I_max) [s] | vs long-horizon (direct-run table) |
+|---|---|---|---|
+{rows}
+
+- Max |Delta I_d|/I_max, direct vs long-horizon: {S['shape_max_abs_dId_over_Imax'][ref]:.4f}
+  ({S['shape_rel_to_span'][ref] * 100:.1f} % of {span_txt}, {S['span']:.4f}); vs the shipped pairing:
+  {S['shape_max_abs_dId_over_Imax'][DEEP_SHIPPED]:.4f} ({S['shape_rel_to_span'][DEEP_SHIPPED] * 100:.1f} %).
+- Direct dissipated power (E_diss slope over +-{c['smooth_window']:.0f} s) over the tables at the run's
+  rigid-equivalent state: {_rng(lam, '.3f')} before the separatrix crossing, {_rng(sam, '.3f')} after it.
+
+| t [s] | P_d direct [W] | I_d/I_max rigid-equivalent | / direct-run table | / quasi-static table |
+|---|---|---|---|---|
+{prow}
+
+- Table nodes (labels: rigid-equivalent states):
+
+| node I_d/I_max | direct label | P_d direct [W] | quasi-static label | P_d quasi-static [W] | direct / quasi-static at the direct label | body-rate period [s] |
+|---|---|---|---|---|---|---|
+{nrow}
+
+{nc_txt}- Dissipated energy by t_end: direct {S['E_diss_direct']:.4e} J, long-horizon {S['E_diss_rigid']:.4e} J (direct-run
+  table), {S['E_diss_rigid_qs']:.4e} J (shipped pairing); rigid-equivalent I_d of the direct run at t_end:
+  {S['map_Id_end']:.5f} I_max.
+- Wall: tables {S['wall_table_s']:.0f} s (0 if cached), total {S['wall_total_s']:.0f} s.
+"""
 
 
 def deep_checks(S) -> None:
@@ -841,8 +980,6 @@ loop.
 
 if __name__ == "__main__":
     if "--deep" in sys.argv:
-        S_, _ = deep_lam(fast="--fast" in sys.argv)
-        for claim in deep_verdict(S_):
-            print(claim)
+        deep_main(fast="--fast" in sys.argv)
     else:
         main(fast="--fast" in sys.argv)
