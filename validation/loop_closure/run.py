@@ -22,10 +22,17 @@ starts at the direct run's mapped initial state. Compared: I_d(t)/I_max, the sep
 direct run (rigid H0, T0; bus rates; |H_N|^2/2T_kin), the quasi-static table and the rigid
 model started from the bus rates are reported beside it (REPORT.md).
 
+A second case, the deep long-axis tumble (:data:`DEEP`, :func:`deep_lam`), starts at
+I_d = 0.4 I_max (I_min/I_max = 0.323) on a stiffer hinge at a 12-s spin, the regime where the
+modal hinge holds at the deep tumble's body rates; the same three claims, for the direct-run
+table and for the shipped pairing. Its direct run (80 000 s simulated, ~30 min wall) is cached
+in ``out/cache``; ``python validation/loop_closure/run.py --deep [--fast]`` runs it alone.
+
 ``main(fast=False, out=None)`` writes ``loop_closure.png``, ``REPORT.md`` and ``summary.json``
 into ``out`` (default ``validation/loop_closure/output/``); the full run also writes REPORT.md and
-the figure next to this file (committed). Raises AssertionError if the claim fails. Fast mode
-(< 60 s) runs the first 900 s (through the separatrix crossing) with fewer SAM nodes.
+the figure next to this file (committed). Raises AssertionError if a claim fails. Fast mode
+runs the first 900 s of the near-separatrix case (through the separatrix crossing) with fewer SAM
+nodes, and the first 1000 s of the deep case on its four deepest nodes (I_d history only).
 """
 
 from __future__ import annotations
