@@ -625,9 +625,11 @@ def plot_deep(ax, curves, S, log_ax=None) -> None:
 
 def deep_main(fast: bool = False, out=None, case: Case | None = None):
     """The deep-LAM case on its own (``python validation/loop_closure/run.py --deep [--fast]``):
-    writes ``deep_lam.png``, ``REPORT_deep_lam.md`` and ``deep_lam.json`` into ``out`` and asserts its
-    claims. The full validation (:func:`main`) runs it too and puts it into REPORT.md."""
+    writes ``deep_lam.png``, ``REPORT_deep_lam.md`` and ``deep_lam.json`` into ``out`` (the full run of
+    the committed case also next to this file, committed) and asserts its claims. The full
+    validation (:func:`main`) runs it too and puts it into REPORT.md."""
     out = Path(out) if out is not None else HERE / "output"
+    committed = case is None
     S, curves = deep_lam(fast, out, case)
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.4), dpi=100)
     plot_deep(axes[0], curves, S, log_ax=axes[1])
@@ -636,6 +638,9 @@ def deep_main(fast: bool = False, out=None, case: Case | None = None):
     plt.close(fig)
     (out / "REPORT_deep_lam.md").write_text("# Loop closure from a deep long-axis tumble\n\n" + deep_report(S)
                                             + deep_discussion(S))
+    if not fast and committed:
+        shutil.copy(out / "deep_lam.png", HERE / "deep_lam.png")
+        shutil.copy(out / "REPORT_deep_lam.md", HERE / "REPORT_deep_lam.md")
     deep_checks(S)
     return S
 
