@@ -602,14 +602,15 @@ def plot_deep(ax, curves, S, log_ax=None) -> None:
     ax.plot(curves["full_t"], curves["full"], "k--", lw=1.5, label="long-horizon (full), direct-run table")
     ax.plot(curves["ship_t"], curves["ship"], color="tab:green", ls="--", lw=1,
             label="shipped pairing: quasi-static table, rigid-equivalent start")
-    ax.axhline(S["I_B"][1] / Imax, color="0.5", lw=0.8, ls="-.")
-    ax.text(curves["t"][-1] * 0.98, S["I_B"][1] / Imax, "separatrix", ha="right", va="bottom", fontsize=8, color="0.4")
-    if not S["fast"]:
+    if not S["fast"]:  # (the prefix stays deep in the LAM: the lines would only squash it)
+        ax.axhline(S["I_B"][1] / Imax, color="0.5", lw=0.8, ls="-.")
+        ax.text(curves["t"][-1] * 0.98, S["I_B"][1] / Imax, "separatrix", ha="right", va="bottom", fontsize=8,
+                color="0.4")
         ax.axhline(S["case"]["level"], color="0.5", lw=0.8, ls=":")
     ax.set_xlabel("t [s]")
     ax.set_ylabel(r"$I_d / I_{max}$")
     ax.set_title(f"Deep LAM: I_d0 = {S['case']['id0']} I_max{' (fast-mode prefix)' if S['fast'] else ''}")
-    ax.legend(fontsize=7, loc="lower right")
+    ax.legend(fontsize=7, loc="lower right" if not S["fast"] else "upper left")
     ax.grid(alpha=0.3)
     if log_ax is not None:
         log_ax.semilogy(curves["t"], 1 - curves["direct"], color="tab:red", lw=2.2, label="direct, rigid-equivalent")
@@ -742,7 +743,8 @@ def deep_discussion(S, t99_near=None) -> str:
               f", which makes the relaxation {S['t99_s'][ref] / t99_near:.1f} times longer than there ({t99_near:.0f} s)")
     if S["fast"]:
         head = (f"Fast mode: the first {S['case']['t_end']:.0f} s of the deep LAM phase, on the four deepest nodes; "
-                f"the crossing and t(0.99 I_max) are checked by the full run (committed REPORT.md).")
+                f"the crossing and t(0.99 I_max) are checked by the full run (committed REPORT_deep_lam.md, "
+                f"and REPORT.md once the full validation has run with the deep case).")
     else:
         head = (f"Read through the rigid-equivalent map, the direct run from the deep tumble crosses its separatrix at "
                 f"{_f(t_sep)} s against {_f(S['separatrix_s'][ref])} s ({_pct(t_sep, S['separatrix_s'][ref])}) and reaches "
