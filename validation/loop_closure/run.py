@@ -514,7 +514,8 @@ def deep_lam(fast: bool = False, out=None, case: Case | None = None):
     law = bouc_wen_law(s, [H0], grid, direct_table_options(case), cache_dir=cache, progress=log)
     t_tab = time.perf_counter() - t_tab
 
-    print(f"loop-closure deep LAM: direct Exudyn run of {case.t_end:.0f} s (dt = {case.dt} s) ...", file=log, flush=True)
+    print(f"loop-closure deep LAM: direct Exudyn run of {case.t_end:.0f} s (dt = {case.dt} s) ...", file=log,
+          flush=True)
     init = quasi_static_initial(red, w0, case.qs_transient, 2000)
     run = _direct_cached(red, w0, case, init, None if fast else out / "cache")
     assert run["status"] == "ok", f"deep-LAM direct flexible run failed: {run['status']}: {run['message']}"
@@ -557,7 +558,8 @@ def deep_lam(fast: bool = False, out=None, case: Case | None = None):
              for j in range(grid.size)]
     w_max = float(np.max(np.linalg.norm(run["omega_B"], axis=1)))
     S = dict(case=case._asdict(), fast=fast, I_B=I_B.tolist(), H0=H0, I_d0=Id0,
-             first_mode_rad_s=red.first_appendage_frequency, spin_over_first_mode=(H0 / Imax) / red.first_appendage_frequency,
+             first_mode_rad_s=red.first_appendage_frequency,
+             spin_over_first_mode=(H0 / Imax) / red.first_appendage_frequency,
              max_rate_over_first_mode=w_max / red.first_appendage_frequency,
              max_hinge_angle=float(np.max(np.abs(run["hinge_angles"]))),
              direct_H0=float(H_flex[0]), direct_E0=float(run["energy"][0]), E_min0=float(emap.E_min(H_flex[0])),
