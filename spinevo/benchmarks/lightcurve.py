@@ -16,6 +16,7 @@ import time
 
 import numpy as np
 
+from spinevo.benchmarks import Row
 from spinevo.environment.facets import facets_from_structure, goes_layout
 from spinevo.environment.orbit import KeplerOrbit
 from spinevo.observation.lightcurve import light_curve
@@ -73,7 +74,10 @@ def main(quick: bool = False) -> dict:
     print(f"  baseline, per-sample Python loop ({n_loop} samples, extrapolated): {loop_total * 1e3:.0f} ms")
     print(f"  ratio baseline / compiled facet sum: {loop_total / kernel:.0f}x; "
           f"baseline / whole light curve: {loop_total / whole:.0f}x")
-    return {"light_curve_s": whole, "kernel_s": kernel, "loop_s": loop_total, "n": int(t.size), "facets": facets.n}
+    rows = [Row("lightcurve", f"light curve, {t.size} samples x {facets.n} facets", whole, "s",
+                "per-sample Python loop (extrapolated)", loop_total / whole, "<= 0.1 s", whole <= 0.1)]
+    return {"light_curve_s": whole, "kernel_s": kernel, "loop_s": loop_total, "n": int(t.size), "facets": facets.n,
+            "rows": rows}
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -18,6 +18,7 @@ import time
 
 import numpy as np
 
+from spinevo.benchmarks import Row
 from spinevo.observation.periods import analyze_periods
 from spinevo.rigid.torquefree import TorqueFreeMotion
 from spinevo.rotations import quat_to_dcm
@@ -80,6 +81,7 @@ def main(quick: bool = False) -> dict:
     print(f"  truth: uniform P_rot = {truth['P_rot']:.1f} s; SAM tumbler P_phi = {truth['P_phi']:.2f} s, "
           f"P_psi = {truth['P_psi']:.2f} s")
     out = {}
+    rows = []
     for name, y, s in (("uniform", y_u, s_u), ("tumbler", y_t, s_t)):
         base_w, base_c, _ = _timed(lambda: LombScargle(t, y, s).power(freq, method="fast",
                                                                       assume_regular_frequency=True), repeat)
@@ -98,9 +100,13 @@ def main(quick: bool = False) -> dict:
                   + ("" if quick else f"target <= 1 s: {'met' if wall <= 1.0 else 'NOT met'} "
                                       f"(CPU {'met' if cpu <= 1.0 else 'NOT met'})"))
             out[(name, backend)] = {"wall_s": wall, "cpu_s": cpu, "ratio": wall / base_w}
+            rows.append(Row("periods", f"analyze_periods, {n} samples, {name} ({backend})", wall, "s",
+                            "one single-term astropy periodogram", base_w / wall, "<= 1 s",
+                            None if quick else wall <= 1.0))
         out[(name, "baseline")] = {"wall_s": base_w, "cpu_s": base_c}
     if nifty_ls is None:
         print("  nifty-ls is not installed (optional: pip install nifty-ls): only the astropy back end timed")
+    out["rows"] = rows
     return out
 
 

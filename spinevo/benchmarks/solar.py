@@ -25,6 +25,7 @@ import numba
 import numpy as np
 
 from spinevo.dissipation.laws import TabulatedLaw, ViscousNutationLaw
+from spinevo.benchmarks import Row
 from spinevo.environment.facets import facets_from_structure, goes_layout
 from spinevo.environment.orbit import KeplerOrbit
 from spinevo.environment.solar import SolarTorqueModel
@@ -121,8 +122,14 @@ def main(quick: bool = False) -> dict:
     print(f"  target >= 1e4 rotations/s (goal >= 5e4): {'met' if rate_sol >= 1e4 else 'NOT met'}"
           f"{' (goal met)' if rate_sol >= 5e4 else ''}")
     avg_rows = _averaged_rows(I_B, w0, q0, law, ext, span, sol, quick)
+    rows = [Row("solar", f"full integrator with the {model.facets.n}-facet torque, rtol {RTOL:g}", rate_sol, "rot/s",
+                "torque-free full integrator", rate_sol / rate_free, ">= 1e4 rot/s (goal 5e4)", rate_sol >= 1e4),
+            Row("solar", "averaged integrator with the torque, cost per simulated year",
+                avg_rows["averaged_s_per_year"], "s", "full integrator (same span)", avg_rows["full_over_averaged"]),
+            Row("solar", f"GOES-like history, {avg_rows['history_years']:g} yr, averaged", avg_rows["history_wall_s"], "s",
+                target="<= 5 s (goal 1 s)", met=None if quick else avg_rows["history_wall_s"] <= 5.0)]
     return {"rate_free": rate_free, "rate_solar": rate_sol, "ratio": rate_sol / rate_free, "rate_solar_fine": rfs,
-            "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "budget": budget, **avg_rows}
+            "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "budget": budget, **avg_rows, "rows": rows}
 
 
 def goes_history_law(I_B, H0: float) -> TabulatedLaw:
