@@ -87,17 +87,20 @@ def utc_seconds(epoch_utc: str, iso_utc) -> np.ndarray:
     """Seconds from ``epoch_utc`` to the UTC time(s) ``iso_utc`` (SI seconds, leap seconds counted)."""
     from astropy.time import Time
 
-    with _offline():
+    with astropy_offline():
         return np.asarray((Time(iso_utc, scale="utc") - Time(epoch_utc, scale="utc")).sec, float)
 
 
-class _offline:
-    """Context: astropy may not download anything (IERS tables, leap seconds, any URL)."""
+class astropy_offline:
+    """Context: astropy may not download anything (IERS tables, leap seconds, any URL) and uses its
+    bundled IERS tables whatever their age (the Earth-rotation corrections of a site's position
+    stay within their bundled accuracy: no run-time download, ever)."""
 
     def __enter__(self):
         from astropy.utils import data, iers
 
-        self._stack = [iers.conf.set_temp("auto_download", False), data.conf.set_temp("allow_internet", False)]
+        self._stack = [iers.conf.set_temp("auto_download", False), iers.conf.set_temp("auto_max_age", None),
+                       data.conf.set_temp("allow_internet", False)]
         for cm in self._stack:
             cm.__enter__()
         return self
@@ -130,7 +133,7 @@ def sun_table(epoch_utc: str, duration_s: float, *, step_s: float = 86400.0, mar
     check(isinstance(duration_s, (int, float)) and math.isfinite(duration_s) and duration_s >= 0, "duration_s",
           duration_s, "a finite span >= 0 s")
     check(isinstance(step_s, (int, float)) and 0 < step_s <= 864000.0, "step_s", step_s, "a node spacing in (0, 10 d] s")
-    with _offline():
+    with astropy_offline():
         try:
             t_ep = Time(epoch_utc, scale="utc")
         except (ValueError, TypeError) as exc:

@@ -40,6 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from spinevo.environment.sun import astropy_offline
 from spinevo.errors import ParameterError, check
 
 __all__ = ["Site", "SITES", "get_site", "site_positions", "Topocentric", "topocentric",
@@ -118,29 +119,11 @@ def get_site(site) -> Site:
     return _registry()[site]
 
 
-class _offline:
-    """astropy may not download anything, and uses its bundled IERS tables whatever their age."""
-
-    def __enter__(self):
-        from astropy.utils import data, iers
-
-        self._stack = [iers.conf.set_temp("auto_download", False), iers.conf.set_temp("auto_max_age", None),
-                       data.conf.set_temp("allow_internet", False)]
-        for cm in self._stack:
-            cm.__enter__()
-        return self
-
-    def __exit__(self, *exc):
-        for cm in reversed(self._stack):
-            cm.__exit__(*exc)
-        return False
-
-
 def iso_after(epoch_utc: str, seconds: float) -> str:
     """ISO UTC of ``epoch_utc`` plus ``seconds`` (SI seconds, leap seconds counted)."""
     from astropy.time import Time, TimeDelta
 
-    with _offline():
+    with astropy_offline():
         return (Time(epoch_utc, scale="utc") + TimeDelta(float(seconds), format="sec")).utc.isot
 
 
@@ -179,7 +162,7 @@ def site_positions(site, epoch_utc: str, t) -> tuple[np.ndarray, np.ndarray]:
     t0, t1 = float(t.min()), float(t.max())
     n = max(2, int(math.ceil((t1 - t0) / SITE_NODE_STEP_S)) + 1)
     tn = t0 + SITE_NODE_STEP_S * np.arange(n)
-    with _offline():
+    with astropy_offline():
         try:
             times = Time(epoch_utc, scale="utc") + TimeDelta(tn, format="sec")
         except (ValueError, TypeError) as exc:

@@ -12,7 +12,8 @@ from spinevo.environment.optics import Optical
 from spinevo.environment.orbit import KeplerOrbit
 from spinevo.environment.sun import sun_table
 from spinevo.errors import ParameterError
-from spinevo.observation.geometry import (SITES, PhotometricNoise, _offline, exposure_offsets, get_site,
+from spinevo.environment.sun import astropy_offline
+from spinevo.observation.geometry import (SITES, PhotometricNoise, exposure_offsets, get_site,
                                           site_positions, topocentric)
 from spinevo.observation.lightcurve import light_curve, light_curve_at, phase_angle_bisector, synodic_period
 from spinevo.observation.photometry import solar_irradiance
@@ -48,7 +49,7 @@ def test_elevation_and_sun_altitude_match_astropy_altaz():
     orb = KeplerOrbit.goes8_graveyard(M0_deg=math.degrees(_overhead_geo(site).M0))
     r_sat, r_sun = orb.position(t), sun_table(EPOCH, 86400.0).position(t)
     topo = topocentric(site, EPOCH, t, r_sat, r_sun)
-    with _offline():
+    with astropy_offline():
         times = Time(EPOCH, scale="utc") + TimeDelta(t, format="sec")
         aa = AltAz(obstime=times, location=site.location)
         alt = [SkyCoord(CartesianRepresentation(r.T * u.m), frame=GCRS(obstime=times)).transform_to(aa).alt.rad
