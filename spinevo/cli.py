@@ -349,7 +349,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from spinevo.observation.compare import run_compare
 
-    csv_path, png_path, rows = run_compare(args.result, args.observations, args.out)
+    csv_path, png_path, rows = run_compare(args.result, args.observations, args.out,
+                                           outside="carry" if args.carry_outside else "error")
     done = [r for r in rows if r.compared]
     agree = sum(r.agreement == "yes" for r in done)
     print(f"compared {len(done)} epochs ({agree} with regime agreement), carried {len(rows) - len(done)} rows: "
@@ -445,6 +446,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="observation table (default for GOES-8 scenarios: the shipped GOES-8 timeline)")
     p.add_argument("-o", "--out", metavar="DIR", type=_nonempty, action=_Once,
                    help="output folder (default: the folder of RESULT.nc)")
+    p.add_argument("--carry-outside", action="store_true",
+                   help="carry (do not compare) rows whose epochs lie outside the run, instead of stopping "
+                        "with an error (a run that ended early is compared on what it covers)")
     p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("stream", help="replay a saved result in a Rerun viewer or into an .rrd file")

@@ -398,7 +398,7 @@ def _residual(sim, sim_err, obs, obs_err):
 
 
 def compare(result, observations, *, simulate=None, duration_s: float | None = None,
-            cadence_s: float | None = None, seed: int = 0) -> list[CompareRow]:
+            cadence_s: float | None = None, seed: int = 0, outside: str = "error") -> list[CompareRow]:
     """Simulate the light curve at each observed epoch and site, extract its periods, compare.
 
     Parameters
@@ -418,6 +418,10 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
         epoch), at least 4 h; the sampling is 1/40 of the shortest, at most 10 s.
     seed : int
         Noise seed passed to ``simulate``.
+    outside : {"error", "carry"}
+        A compared epoch outside the run: a SpinevoError naming row and column (default), or the
+        row carried with the reason "outside the run" (a run that ended early, e.g. with a
+        validity status, compared on what it covers).
 
     Returns
     -------
@@ -432,10 +436,16 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
     ds, t0, t_min, t_max = _run_epoch(result)
     simulate = simulate or _default_simulate()
     start, end = t0 + timedelta(seconds=t_min), t0 + timedelta(seconds=t_max)
+    if outside not in ("error", "carry"):
+        raise SpinevoError(f"outside = {outside!r}: expected 'error' or 'carry'")
+    beyond = set()
     for obs in rows:  # every compared epoch inside the run, checked before any simulation
         if obs.compared:
             for e in obs.epochs():
                 if not start <= e <= end:
+                    if outside == "carry":
+                        beyond.add(obs.row)
+                        continue
                     raise SpinevoError(
                         f"observation table {src}, row {obs.row}, column 'epoch': {obs.epoch_text!r} "
                         f"({e.isoformat()}) is outside the run ({start.isoformat()} to {end.isoformat()}): "
@@ -447,9 +457,11 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
 
     out = []
     for obs in rows:
-        if not obs.compared:
+        if not obs.compared or obs.row in beyond:
+            reason = ("not a spin state" if not obs.compared else
+                      f"outside the run ({start:%Y-%m-%d} to {end:%Y-%m-%d})")
             out.append(CompareRow(obs=obs, epoch=obs.start + (obs.end - obs.start) / 2, compared=False,
-                                  reason="not a spin state"))
+                                  reason=reason))
             continue
         loc = EarthLocation.from_geodetic(obs.location[1] * u.deg, obs.location[0] * u.deg, obs.location[2] * u.m)
         cells = []
@@ -595,11 +607,13 @@ def default_observations(result) -> Path:
                        "(the GOES-8 timeline is the default for scenarios named goes8*): give OBSERVATIONS.csv")
 
 
-def run_compare(result_path, observations_path=None, out_dir=None, *, simulate=None) -> tuple[Path, Path, list]:
+def run_compare(result_path, observations_path=None, out_dir=None, *, simulate=None,
+                outside: str = "error") -> tuple[Path, Path, list]:
     """What ``spinevo compare`` does: load, :func:`compare`, write ``compare.csv`` and ``compare.png``.
 
     ``observations_path`` defaults to :func:`default_observations` (the GOES-8 timeline for the
-    GOES-8 scenarios); ``out_dir`` to the folder of ``result_path``. Returns the two paths and the rows.
+    GOES-8 scenarios); ``out_dir`` to the folder of ``result_path``; ``outside`` as in
+    :func:`compare`. Returns the two paths and the rows.
     """
     from spinevo.result import Result
 
@@ -610,7 +624,7 @@ def run_compare(result_path, observations_path=None, out_dir=None, *, simulate=N
         observations_path = default_observations(result)
     out = Path(out_dir) if out_dir is not None else Path(result_path).resolve().parent
     out.mkdir(parents=True, exist_ok=True)
-    res_rows = compare(result, observations_path, simulate=simulate)
+    res_rows = compare(result, observations_path, simulate=simulate, outside=outside)
     _, t0, t_min, t_max = _run_epoch(result)
     csv_path = write_table(res_rows, out / "compare.csv")
     png_path = plot(res_rows, out / "compare.png", (t0 + timedelta(seconds=t_min), t0 + timedelta(seconds=t_max)))

@@ -124,6 +124,14 @@ def test_an_epoch_outside_the_run_names_row_and_column(tmp_path):
         cmp.compare(_result([0.0, 0.0, 2 * np.pi / 1500]), p, simulate=simulate_uniform)
 
 
+def test_an_epoch_outside_the_run_can_be_carried_instead(tmp_path):
+    p = _table(tmp_path, "epoch,state\n2009-12-31T12:00Z,safe_hold\n2010-02-01,uniform\n2012-01-01,uniform\n")
+    rows = cmp.compare(_result([0.0, 0.0, 2 * np.pi / 1500]), p, simulate=simulate_uniform, outside="carry")
+    by_row = {r.obs.row: r for r in rows}
+    assert by_row[2].compared and by_row[2].agreement == "yes"
+    assert not by_row[3].compared and by_row[3].reason.startswith("outside the run")
+
+
 # ----------------------------------------------------------------------------- round trips
 def test_round_trip_uniform_residuals_are_consistent_with_zero(tmp_path):
     """Observed = the simulate function's truth (rotation and dominant line): residuals within 4σ
