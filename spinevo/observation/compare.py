@@ -65,6 +65,7 @@ from pathlib import Path
 
 import numpy as np
 
+from spinevo.observation import geometry as _geometry
 from spinevo.errors import SpinevoError
 
 __all__ = ["ObservationRow", "read_observations", "compare", "run_compare", "default_observations", "CompareRow", "SPIN_STATES", "CARRIED_STATES",
@@ -79,12 +80,8 @@ CARRIED_STATES = ("launch_three_axis_controlled", "operational_three_axis_contro
                   "observation_campaign_state_not_retrieved", "unknown")
 #: What ``period1_s`` (and ``period2_s``) are.
 PERIOD_KINDS = ("synodic_rotation", "lightcurve_dominant", "P1", "P_phi", "P_psi")
-#: Observing sites: name -> (latitude deg N, longitude deg E, height m). Approximate coordinates.
-SITES = {
-    "lowell_anderson_mesa": (35.097, -111.535, 2163.0),  # Lowell Observatory, Perkins 1.8 m and Hall 1.1 m
-    "maui_amos": (20.708, -156.258, 3058.0),             # AMOS, Haleakala
-    "greenwich": (51.4769, -0.0005, 46.0),
-}
+#: Observing sites a table can name: the photometry's registry (:data:`spinevo.observation.geometry.SITES`).
+SITES = _geometry.SITES
 #: Site used when the table has no ``site`` column or an empty cell.
 DEFAULT_SITE = "lowell_anderson_mesa"
 #: Epochs sampled inside an interval of an interval state.
@@ -112,7 +109,7 @@ class ObservationRow:
     end: datetime
     state: str
     site: str
-    location: tuple             # (lat_deg, lon_deg, height_m)
+    location: tuple | None      # (lat_deg, lon_deg, height_m) of a custom site; None for a named one
     period1: float = math.nan
     period1_err: float = math.nan
     period2: float = math.nan
@@ -199,9 +196,9 @@ def _number(cells, name, path, row, positive=True):
 def _site(text, path, row):
     s = (text or "").strip()
     if s == "":
-        return DEFAULT_SITE, SITES[DEFAULT_SITE]
+        return DEFAULT_SITE, None
     if s in SITES:
-        return s, SITES[s]
+        return s, None
     parts = s.split(";")
     if len(parts) == 3:
         try:
@@ -410,7 +407,7 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
     simulate : callable, optional
         ``simulate(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s=0.0, noise=None,
         seed=0) -> xarray.Dataset`` with ``flux``, ``sigma``, ``visible`` on ``time`` [s after
-        the epoch]; ``epoch_utc`` is an ISO string, ``site`` an ``astropy.coordinates.EarthLocation``.
+        the epoch]; ``epoch_utc`` is an ISO string, ``site`` a :class:`spinevo.observation.geometry.Site`.
         Default :func:`spinevo.observation.lightcurve.light_curve_at`.
     duration_s, cadence_s : float, optional
         Light-curve length and sampling [s] for rows without their own. Defaults: the length
@@ -450,9 +447,6 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
                         f"observation table {src}, row {obs.row}, column 'epoch': {obs.epoch_text!r} "
                         f"({e.isoformat()}) is outside the run ({start.isoformat()} to {end.isoformat()}): "
                         "run a longer scenario, or mark the row with a carried state")
-    from astropy import units as u
-    from astropy.coordinates import EarthLocation
-
     from spinevo.observation.periods import analyze_periods
 
     out = []
@@ -463,7 +457,9 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
             out.append(CompareRow(obs=obs, epoch=obs.start + (obs.end - obs.start) / 2, compared=False,
                                   reason=reason))
             continue
-        loc = EarthLocation.from_geodetic(obs.location[1] * u.deg, obs.location[0] * u.deg, obs.location[2] * u.m)
+        loc = (_geometry.get_site(obs.site) if obs.location is None else
+               _geometry.Site.from_geodetic(obs.site, obs.location[1], obs.location[0], obs.location[2],
+                                            "observation table"))
         cells = []
         for e in obs.epochs():
             ts = (e - t0).total_seconds()
