@@ -19,8 +19,17 @@ Claims (each a function in :data:`CLAIMS`, returning a dict with ``pass`` and it
    samples refined by a parabola through log F), while it differs from the sidereal period by more than 5e-3
    (the shift is resolved, ~0.7 %).
 
-Period-recovery claims of the period analysis (``validation/light_curves/periods_claims.py``) are
-added to :data:`CLAIMS` at the marked place below, so ``main`` runs them with these.
+4. Round trip, uniform rotator (:func:`claim_round_trip_uniform`): a spinevo run -> an observation
+   table holding the synodic period the photometry should show -> :func:`spinevo.observation.compare.compare`
+   (the real photometry and period analysis) -> residual within 3 sigma of a 0.1 % error bar, regime
+   agreed, the synodic shift large enough (> 0.3 %) that the sidereal period would fail.
+5. Round trip, long-axis tumbler (:func:`claim_round_trip_tumbler`, full mode only): the run's
+   dynamical (P_phi, P_psi) in the table, 1 % error bars, a 12-h light curve; both residuals within
+   3 sigma and the regime agreed. It FAILS today: the analysis classifies the GOES-like tumbler's
+   light curve seen from the geocentre as uniform (``spinevo validate light-curves`` reports it).
+
+The period-recovery claims of the period analysis (``validation/light_curves/periods_claims.py``,
+synthetic light curves with known truth) run with these (:func:`_periods_claims`).
 """
 
 from __future__ import annotations
@@ -192,12 +201,83 @@ def claim_synodic(fast: bool, out: Path) -> dict:
             "rel_err": rel, "shift": shift, "n_glints": int(peaks.size)}
 
 
+def _round_trip_run(out: Path, nutation_deg: float):
+    """A 4-h full-method run of the GOES-like viscous scenario at a June-solstice epoch (no eclipse
+    at GEO), saved every minute: the result the round trips observe."""
+    from spinevo.run.runner import run_scenario
+    from spinevo.scenario import load_scenario
+
+    root = Path(__file__).resolve().parents[2]
+    scn = load_scenario(root / "scenarios" / "goes8_detumble_viscous.toml").with_overrides(
+        {"epoch_utc": "2010-06-21T00:00:00Z", "solver.method": "full", "solver.horizon": 4 * 3600.0,
+         "solver.save_every": 60.0, "initial.nutation_deg": nutation_deg,
+         "initial.regime": "SAM" if nutation_deg < 3.0 else "LAM"})
+    return run_scenario(scn, out, progress=False, summary=False, plots=False, overwrite=True)
+
+
+def claim_round_trip_uniform(fast: bool, out: Path) -> dict:
+    """simulate -> observation table -> ``spinevo compare`` -> residual consistent with 0 (uniform).
+
+    The run spins about its major axis; the "observed" period is the synodic period the photometry
+    should show from the geocentre (:func:`synodic_period` along the light curve's own phase-angle
+    bisector, averaged over the window), with a 0.1 % error bar: small enough that the sidereal
+    period (0.6 % shorter here) would fail by ~5 sigma. ``compare`` then simulates the light
+    curve from the result with the real photometry and extracts the period with
+    :func:`spinevo.observation.periods.analyze_periods`. Claim: |residual| <= 3 sigma and the
+    regime agrees. Threshold: 3 sigma of the stated error bar."""
+    from spinevo.observation import compare as cmp
+    from spinevo.observation.lightcurve import light_curve_at
+
+    res = _round_trip_run(out / "round_trip_uniform", 0.0)
+    ds = res.dataset
+    P_sid = float(2 * np.pi / np.linalg.norm(ds.omega_BN_B.values[0]))
+    axis = ds.H_N.values[0] / np.linalg.norm(ds.H_N.values[0])
+    duration, cadence = 6.0 * P_sid, P_sid / 60.0
+    lc = light_curve_at(res, "2010-06-21T01:00:00", site="geocenter", duration_s=duration, cadence_s=cadence)
+    P_syn = float(np.mean(synodic_period(P_sid, axis, lc.time.values, lc.bisector_N.values)))
+    tab = out / "round_trip_uniform.csv"
+    tab.write_text("epoch,site,state,period1_s,period1_err_s,period_kind,duration_s,cadence_s,source\n"
+                   f"2010-06-21T01:00:00Z,geocenter,uniform,{P_syn:.6f},{0.001 * P_syn:.6f},synodic_rotation,"
+                   f"{duration:.3f},{cadence:.6f},round trip\n")
+    row = next(r for r in cmp.compare(res, tab) if r.compared)
+    ok = res.status == "ok" and row.agreement == "yes" and abs(row.residual1_sigma) <= 3.0
+    return {"pass": bool(ok and abs(P_syn / P_sid - 1) > 3e-3), "P_sidereal": P_sid, "P_synodic_truth": P_syn,
+            "P_recovered": row.sim_period1,
+            "P_recovered_err": row.sim_period1_err, "residual_sigma": row.residual1_sigma,
+            "sim_state": row.sim_state, "agreement": row.agreement}
+
+
+def claim_round_trip_tumbler(fast: bool, out: Path) -> dict:
+    """The same round trip for a long-axis tumbler (the scenario's own LAM start): the table holds the
+    run's dynamical (P_phi, P_psi) at the epoch with 1 % error bars; a 12-h light curve. Claim:
+    both residuals <= 3 sigma and the regime agrees (full mode only)."""
+    from spinevo.observation import compare as cmp
+
+    res = _round_trip_run(out / "round_trip_tumbler", 60.0)
+    ds = res.dataset
+    i = int(np.argmin(np.abs(ds.time.values - 3600.0)))
+    P_phi, P_psi = float(ds.period_precession.values[i]), float(ds.period_omega.values[i])
+    tab = out / "round_trip_tumbler.csv"
+    tab.write_text("epoch,site,state,period1_s,period1_err_s,period2_s,period2_err_s,period_kind,duration_s,source\n"
+                   f"2010-06-21T01:00:00Z,geocenter,tumbling,{P_phi:.6f},{0.01 * P_phi:.6f},{P_psi:.6f},"
+                   f"{0.01 * P_psi:.6f},P_phi,43200,round trip\n")
+    row = next(r for r in cmp.compare(res, tab) if r.compared)
+    ok = (res.status == "ok" and row.agreement == "yes" and abs(row.residual1_sigma) <= 3.0
+          and abs(row.residual2_sigma) <= 3.0)
+    return {"pass": bool(ok), "P_phi": P_phi, "P_psi": P_psi, "recovered": [row.sim_period1, row.sim_period2],
+            "residual_sigma": [row.residual1_sigma, row.residual2_sigma], "sim_state": row.sim_state,
+            "agreement": row.agreement}
+
+
 #: the claims run by :func:`main`, in order: name -> function(fast, out) -> dict with "pass"
 CLAIMS = {
     "lambert_sphere": claim_lambert_sphere,
     "flat_plate": claim_flat_plate,
     "synodic": claim_synodic,
+    "round_trip_uniform": claim_round_trip_uniform,
 }
+#: claims of the full run only (a 12-h tumbler light curve)
+FULL_ONLY = {"round_trip_tumbler": claim_round_trip_tumbler}
 # ---- period-recovery claims (validation/light_curves/periods_claims.py) ----------------------------
 
 
@@ -230,7 +310,7 @@ def main(fast: bool = False, out: Path | None = None) -> dict:
     the figures; raise on a failure."""
     out = Path(out) if out is not None else Path(__file__).parent / "output"
     out.mkdir(parents=True, exist_ok=True)
-    claims = {**CLAIMS, **_periods_claims(fast)}
+    claims = {**CLAIMS, **({} if fast else FULL_ONLY), **_periods_claims(fast)}
     summary = {name: fn(fast, out) for name, fn in claims.items()}
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     failed = [k for k, v in summary.items() if not v["pass"]]
