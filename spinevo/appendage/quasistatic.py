@@ -17,12 +17,12 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from spinevo.appendage.model import ReducedSatellite, reduce_satellite
-from spinevo.errors import check
+from spinevo.errors import ParameterError, check
 from spinevo.hysteresis.n1 import dissipated_increment, increment_n1
 from spinevo.rigid.euler import euler_rhs
 from spinevo.rigid.torquefree import TorqueFreeMotion
 
-__all__ = ["PowerEstimate", "QuasiStaticResponse", "quasi_static_power",
+__all__ = ["HingeUnstableError", "PowerEstimate", "QuasiStaticResponse", "quasi_static_power",
            "quasi_static_response", "quasi_static_initial", "first_appendage_frequency",
            "body_rate_period"]
 
@@ -294,6 +294,11 @@ def quasi_static_response(reduced: ReducedSatellite, omega_B, t_end: float, step
                                E_diss=np.cumsum(E), F=np.array(Fs).T, period=period)
 
 
+class HingeUnstableError(ParameterError):
+    """The spin makes a panel statically unstable on its hinge (elastic + geometric stiffness <= 0):
+    the quasi-static model does not apply there."""
+
+
 #: fixed-point iterations over the histories for the geometric coupling of two axes of one hinge
 _COUPLING_ITERATIONS = 50
 
@@ -318,9 +323,11 @@ def _hinge_histories(law, F, K_geo, dt: float, name: str):
         off = K_geo.copy()
         off[:, np.arange(nh), np.arange(nh)] = 0.0
         worst = float(k_t.min())
-        check(worst > 0.0, f"appendage {name!r} hinge", f"elastic + geometric stiffness {worst:.3g} N m/rad",
-              "a positive total stiffness at every phase of the motion (the spin makes the panel statically "
-              "unstable on this hinge: the quasi-static model does not apply)")
+        if not worst > 0.0:
+            raise HingeUnstableError(
+                f"appendage {name!r} hinge = 'elastic + geometric stiffness {worst:.3g} N m/rad' is invalid: expected "
+                "a positive total stiffness at every phase of the motion (the spin makes the panel statically "
+                "unstable on this hinge: the quasi-static model does not apply)")
     u = np.zeros((n, nh))
     z = np.zeros((n, nh))
     for _ in range(_COUPLING_ITERATIONS if off is not None and np.any(off) else 1):

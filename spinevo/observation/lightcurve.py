@@ -40,6 +40,7 @@ import xarray as xr
 from spinevo.errors import ParameterError, check
 from spinevo.observation import geometry as geo
 from spinevo.observation import photometry as ph
+from spinevo.result import _jsonable
 
 __all__ = ["light_curve", "light_curve_at", "synodic_period", "phase_angle_bisector", "observation_orbit",
            "observation_facets", "light_curve_from_state", "fold_period",
@@ -515,7 +516,7 @@ def embed_light_curves(ds: xr.Dataset, curves) -> xr.Dataset:
             attrs["flag_values"], attrs["units"] = "1 = visible, 0 = gap, NaN = padding", "1"
         data[LC_PREFIX + name] = (dims, arr, attrs)
     out = ds.assign(data).assign_coords(observation=("observation", np.arange(k)))
-    out.attrs["light_curves"] = json.dumps([{key: _plain(v) for key, v in c.attrs.items()} for c in curves])
+    out.attrs["light_curves"] = json.dumps([{key: _jsonable(v) for key, v in c.attrs.items()} for c in curves])
     return out
 
 
@@ -540,11 +541,3 @@ def extract_light_curves(ds: xr.Dataset) -> list[xr.Dataset]:
         c.attrs = a
         out.append(c)
     return out
-
-
-def _plain(value):
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    return value

@@ -317,12 +317,12 @@ def bouc_wen_law(scn, *, progress=STDERR, H_range=None):
     warn_outside_quasi_static_regime(scn, structure, orbit_max_rate(omega0, I_B))
     Id_grid = table_grid(I_B, scn.dissipation.table_points)
     H_grid = table_H_grid(H0, H_range, SOLAR_H_ROWS)
+    from spinevo.appendage.quasistatic import HingeUnstableError
+
     try:
         return _table_law(structure, H_grid, Id_grid, table_options(), varying_H=H_range is not None,
                           progress=sys.stderr if progress == STDERR else progress)
-    except ParameterError as exc:
-        if "statically unstable" not in str(exc):
-            raise
+    except HingeUnstableError as exc:
         rows = ("" if H_range is None else
                 f"; the table's |H| rows reach {H_grid[-1]:.4g} kg m^2/s = {H_grid[-1] / H0:.3g} H0 "
                 "(environment.solar.H_factor)")

@@ -5,7 +5,7 @@ import pytest
 from scipy.linalg import expm
 
 from spinevo.appendage.model import reduce_satellite
-from spinevo.appendage.quasistatic import hinge_geometric_stiffness, quasi_static_response
+from spinevo.appendage.quasistatic import HingeUnstableError, hinge_geometric_stiffness, quasi_static_response
 from spinevo.benchmarks.flexible import hub_and_plate
 from spinevo.errors import ParameterError
 from spinevo.hysteresis.boucwen import BoucWen
@@ -96,7 +96,7 @@ def test_a_spin_that_makes_the_hinge_unstable_is_refused():
     red = reduce_satellite(hub_and_plate(k=0.5, c=0.0))
     _, dcm_BS = red.structure.principal_inertia()
     w_B = dcm_BS @ np.array([1.0, 0.02, 0.01])
-    with pytest.raises(ParameterError, match="statically unstable"):
+    with pytest.raises(HingeUnstableError, match="statically unstable"):
         quasi_static_response(red, w_B, 20.0, 200, geometric=True)
     quasi_static_response(red, w_B, 20.0, 200, geometric=False)  # the model without it is silent
 
