@@ -21,6 +21,7 @@ completed chunk readable (:func:`load_chunks`).
 
 from __future__ import annotations
 
+import functools
 import json
 from dataclasses import dataclass, field
 from importlib.metadata import PackageNotFoundError, version
@@ -39,10 +40,26 @@ REGIME_CODES = {"principal": 0, "LAM": 1, "SAM": 2, "separatrix": 3}
 VOLATILE_KEYS = ("created_utc", "wall_s", "integrator_wall_s", "host", "resumed_at_chunk")
 
 _ENGINE = "h5netcdf"
+#: the engine of the run's chunk files: netCDF-3 (64-bit offset) through scipy. A chunk of ~300 rows
+#: is written ~10x faster than through HDF5 (h5netcdf: ~5 ms of dimension-scale bookkeeping per
+#: variable), which was 80 % of a 10-s run's wall time and, run two at a time, its contention.
+_CHUNK_ENGINE = "scipy"
+
+
+def _engine_of(path: Path) -> str:
+    """The xarray engine of a netCDF file from its magic number (netCDF-3 ``CDF``, else HDF5)."""
+    with open(path, "rb") as fh:
+        return _CHUNK_ENGINE if fh.read(3) == b"CDF" else _ENGINE
 
 
 def package_versions() -> dict:
     """Versions of spinevo and the numerical packages a result depends on (no heavy imports)."""
+    return dict(_package_versions())
+
+
+@functools.cache
+def _package_versions() -> dict:
+    """Looked up once per process (each lookup scans the installed distributions)."""
     out = {}
     for name in ("spinevo", "numpy", "scipy", "exudyn", "numba", "xarray"):
         try:
@@ -232,15 +249,16 @@ class Result:
         ds.attrs = {**ds.attrs, **attrs}
         return ds
 
-    def save(self, path) -> Path:
+    def save(self, path, *, chunk: bool = False) -> Path:
         """Write the netCDF file (atomically) and the volatile provenance side file.
 
-        Returns the path of the ``.nc`` file. ``<stem>.run.json`` next to it holds the keys of
+        ``chunk``: write netCDF-3 (the runner's chunk files, cheap to write); else netCDF-4/HDF5
+        (h5netcdf). :meth:`load` reads either. Returns the path of the ``.nc`` file. ``<stem>.run.json`` next to it holds the keys of
         :data:`VOLATILE_KEYS`.
         """
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        write_netcdf(self.to_dataset(), path)
+        write_netcdf(self.to_dataset(), path, engine=_CHUNK_ENGINE if chunk else _ENGINE)
         volatile = {k: self.provenance[k] for k in VOLATILE_KEYS if k in self.provenance}
         atomic_write_text(path.with_suffix(".run.json"), json.dumps(_jsonable(volatile), indent=2))
         return path
@@ -252,8 +270,12 @@ class Result:
         if not path.is_file():
             raise SpinevoError(f"result file {path} does not exist")
         try:
-            with xr.open_dataset(path, engine=_ENGINE) as handle:
+            engine = _engine_of(path)
+            with xr.open_dataset(path, engine=engine) as handle:
                 ds = handle.load()
+            if engine == _CHUNK_ENGINE:  # netCDF-3's on-disk types (char arrays for strings) must not
+                for var in ds.variables.values():  # carry into the netCDF-4 file a resumed run writes
+                    var.encoding = {}
         except (OSError, ValueError) as exc:
             raise SpinevoError(f"cannot read result file {path}: {exc}") from exc
         attrs = dict(ds.attrs)
@@ -301,12 +323,15 @@ def display_geometry(structure) -> dict:
     }
 
 
-def write_netcdf(ds: xr.Dataset, path) -> None:
+def write_netcdf(ds: xr.Dataset, path, engine: str = _ENGINE) -> None:
     """Write ``ds`` to ``path`` through a temporary file and an atomic rename.
 
-    A crash during the write leaves either the previous file or none, never a truncated one.
+    A crash during the write leaves either the previous file or none, never a truncated one. The
+    coordinates are written in name order: a run resumed from its chunk files (netCDF-3 gives them
+    back in another order) then writes the same bytes as one that ran through.
     """
-    atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine=_ENGINE))
+    ds = ds.drop_vars(list(ds.coords)).assign_coords({k: ds.coords[k] for k in sorted(ds.coords)})
+    atomic_write(path, lambda tmp: ds.to_netcdf(tmp, engine=engine))
 
 
 def stack(results: list[Result], *, status: str | None = None, message: str | None = None) -> Result:

@@ -85,6 +85,26 @@ def test_stacked_chunks_equal_the_whole(result, tmp_path):
     xr.testing.assert_identical(load_chunks(tmp_path).dataset, ds)
 
 
+def test_chunk_files_are_netcdf3_and_a_resumed_stack_writes_the_same_bytes(result, tmp_path):
+    """Chunk files (``save(chunk=True)``) are netCDF-3, read back identical (non-ASCII message
+    included); a stack of such chunks, saved as the run's result, is byte-identical to the whole
+    saved directly, although netCDF-3 returns the coordinates in another order."""
+    ds = result.dataset
+    message = "reached t_end → nutation 5°, ψ ok"
+    parts = [Result(ds.isel(time=slice(0, 15)), "ok", message, result.provenance),
+             Result(ds.isel(time=slice(14, None)).isel(time=slice(1, None)), "ok", message, result.provenance)]
+    for k, p in enumerate(parts):
+        path = p.save(tmp_path / "chunks" / f"chunk_{k:05d}.nc", chunk=True)
+        assert path.read_bytes()[:3] == b"CDF"
+        back = Result.load(path)
+        xr.testing.assert_identical(back.dataset, p.dataset)
+        assert back.message == message
+    resumed, whole = load_chunks(tmp_path / "chunks"), stack(parts)  # from the files; in memory
+    assert list(resumed.dataset.coords) != list(whole.dataset.coords)  # the order the test is about
+    assert resumed.save(tmp_path / "resumed.nc").read_bytes() == whole.save(tmp_path / "whole.nc").read_bytes()
+    xr.testing.assert_identical(Result.load(tmp_path / "resumed.nc").dataset, ds)
+
+
 def test_derived_dataset_rejects_nothing_silently():
     """A zero spin is not a state: the rigid-body functions refuse it with a ParameterError."""
     from spinevo.errors import ParameterError

@@ -427,7 +427,7 @@ def _one_chunk(session: _Session, k: int) -> None:
         piece = Result(piece.dataset.assign_attrs(full_method_spans_s=np.asarray(spans, float).ravel()),
                        piece.status, piece.message, piece.provenance)
     with cleanup_phase():  # files are written whole: an interrupt waits for the next safe point
-        piece.save(plan.out_dir / "chunks" / f"chunk_{k:05d}.nc")
+        piece.save(plan.out_dir / "chunks" / f"chunk_{k:05d}.nc", chunk=True)
     state.results.append(piece)
     if piece.status != "ok" or not complete:
         raise _ChunkFailed(piece.status, f"chunk {k} ({t_a:.6g} s to {ts[b]:.6g} s): {piece.message}")
