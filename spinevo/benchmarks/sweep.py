@@ -11,7 +11,10 @@ Two measurements, each against a serial baseline run in the same process:
   user's existing scheduler). Overhead per case = (sweep wall - serial wall / 2) / cases, printed
   with its parts (:func:`overhead_account`: start-up, each fresh worker's first case, the other
   cases' slow-down, gaps between cases, imbalance at the end, what follows the last case), from the
-  timings each case records in its ``case.json``. Target (issue 15): >= 90 %.
+  timings each case records in its ``case.json``. Target (issue 15): >= 90 %. The same cases on two
+  plain processes forked from the benchmark's (no Dask) give the machine's own ceiling: on this shared
+  2-vCPU host two compute-bound processes slow each other by 0-35 % from one run to the next, with or
+  without Dask, and the sweep's efficiency is printed also as a fraction of that ceiling.
 * **Table.** The quasi-static Bouc–Wen table of the GOES-like satellite (the main job's table
   grid, ``table_points = 6``) built serially and on the same 2-worker cluster
   (:func:`spinevo.dissipation.table.build_table` with ``client``), then on 2 local processes
@@ -52,6 +55,31 @@ def _time_serial(grid, folder: Path) -> float:
     for c in grid.cases:
         rec = run_case(grid.scenario(c).to_dict(), c.digest, str(case_folder(folder, c)))
         assert rec["status"] == "finished", rec["message"]
+    return time.perf_counter() - t0
+
+
+def _run_cases(jobs) -> float:
+    """Run ``(scenario dict, digest, folder)`` jobs one after the other; the wall time."""
+    from spinevo.sweep.engine import run_case
+
+    t0 = time.perf_counter()
+    for d, digest, folder in jobs:
+        rec = run_case(d, digest, folder)
+        assert rec["status"] == "finished", rec["message"]
+    return time.perf_counter() - t0
+
+
+def _time_plain_processes(grid, folder: Path) -> float:
+    """The machine's own ceiling: the cases split over ``N_WORKERS`` processes forked from this warm
+    one (no Dask, no scheduling: case k to process k mod N), wall time until both are done."""
+    import multiprocessing
+
+    from spinevo.sweep.engine import case_folder
+
+    jobs = [(grid.scenario(c).to_dict(), c.digest, str(case_folder(folder, c))) for c in grid.cases]
+    t0 = time.perf_counter()
+    with multiprocessing.get_context("fork").Pool(N_WORKERS) as pool:
+        pool.map(_run_cases, [jobs[k::N_WORKERS] for k in range(N_WORKERS)], chunksize=1)
     return time.perf_counter() - t0
 
 
@@ -142,6 +170,7 @@ def _sweep_rows(quick: bool, tmp: Path) -> dict:
     load = [os.getloadavg()[0]]
     serial = _time_serial(grid, tmp / "serial")
     serial_rec = _records(grid, tmp / "serial")
+    plain = _time_plain_processes(grid, tmp / "plain")
     t_start, t0 = time.time(), time.perf_counter()
     res = run_sweep(base, grid, tmp / "sweep", workers=N_WORKERS, progress=False, plots=False)
     par, t_end = time.perf_counter() - t0, time.time()
@@ -164,7 +193,7 @@ def _sweep_rows(quick: bool, tmp: Path) -> dict:
     assert not res.failed, res.failed
     hot = overhead_account(_records(grid, tmp / "sweep_warm"), serial_rec, t_start, t_end, N_WORKERS)
     load.append(os.getloadavg()[0])
-    return {"serial": serial, "par": par, "warm": warm, "n": len(grid.cases), "cold": cold, "hot": hot,
+    return {"serial": serial, "plain": plain, "par": par, "warm": warm, "n": len(grid.cases), "cold": cold, "hot": hot,
             "load": load, "cold_cpu": cold_cpu, "hot_cpu": cpu_account(_records(grid, tmp / "sweep_warm"), serial_rec)}
 
 
@@ -228,6 +257,11 @@ def main(quick: bool = False) -> dict:
     print(f"    overhead per case: {_account_text(m['hot'], n, N_WORKERS)}")
     print(f"    CPU beyond the serial case: {m['hot_cpu'][0]:+.2f} s for a worker's first case of this sweep, "
           f"{m['hot_cpu'][1]:+.2f} s for each other case")
+    eff_plain = serial / (N_WORKERS * m["plain"])
+    print(f"  the machine's ceiling: the same cases on {N_WORKERS} plain processes forked from this one (no Dask, "
+          f"case k to process k mod {N_WORKERS}): {m['plain']:.1f} s -> efficiency {eff_plain:.0%}; the sweep reaches "
+          f"{eff / eff_plain:.0%} of it cold, {eff_warm / eff_plain:.0%} warm (two cases at once cost each other what "
+          "the machine's shared core resources take, with or without Dask)")
     print(f"  1-min load average {m['load'][0]:.2f} before the serial run, {m['load'][1]:.2f} after the sweeps")
     t_s, t_p, t_s2, t_l, n_nodes = _table_rows(quick)
     load_table = os.getloadavg()[0]
@@ -243,8 +277,10 @@ def main(quick: bool = False) -> dict:
             Row("sweep", f"the same on a running cluster ({N_WORKERS} warm workers)", eff_warm * 100.0, "% efficiency",
                 "serial in this process", serial / warm, f">= {SWEEP_TARGET:.0%} for cases >= 10 s",
                 eff_warm >= SWEEP_TARGET if judged else None),
+            Row("sweep", f"the same cases on {N_WORKERS} plain forked processes (no Dask): the machine's ceiling",
+                eff_plain * 100.0, "% efficiency", "serial in this process", serial / m["plain"], "", None),
             Row("sweep", f"GOES-like table build, {n_nodes} nodes, {N_WORKERS} workers", t_p, "s",
                 "serial build in this process", sp, f">= {TABLE_TARGET}x", sp >= TABLE_TARGET),
             Row("sweep", f"the same on {N_WORKERS} local processes (forked, no Dask)", t_l, "s",
                 "serial build in this process, cluster closed", sp_l, f">= {TABLE_TARGET}x", sp_l >= TABLE_TARGET)]
-    return {"rows": rows, "efficiency": eff, "table_speedup": sp, "table_speedup_processes": sp_l}
+    return {"rows": rows, "efficiency": eff, "efficiency_plain": eff_plain, "table_speedup": sp, "table_speedup_processes": sp_l}
