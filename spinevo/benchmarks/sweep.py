@@ -83,6 +83,40 @@ def _time_plain_processes(grid, folder: Path) -> float:
     return time.perf_counter() - t0
 
 
+def _thread_cpu() -> dict:
+    """CPU seconds (user + system) of each thread of this process, by thread id, from ``/proc``
+    (empty where there is none). Run on the workers through ``client.run``."""
+    import os
+
+    out = {}
+    try:
+        tids = os.listdir("/proc/self/task")
+    except OSError:
+        return out
+    tick = os.sysconf("SC_CLK_TCK")
+    for tid in tids:
+        try:
+            with open(f"/proc/self/task/{tid}/stat") as fh:
+                fields = fh.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        out[int(tid)] = (int(fields[11]) + int(fields[12])) / tick
+    return out
+
+
+def _split_thread_cpu(before: dict, after: dict) -> tuple[float, float]:
+    """(CPU s of the busiest thread, CPU s of all the others) between two :func:`_thread_cpu`
+    samples per worker, summed over the workers: the task thread against Dask's own threads."""
+    task = rest = 0.0
+    for w, a in after.items():
+        b = before.get(w, {})
+        d = sorted((v - b.get(t, 0.0) for t, v in a.items()), reverse=True)
+        if d:
+            task += d[0]
+            rest += sum(d[1:])
+    return task, rest
+
+
 def _records(grid, folder: Path) -> dict:
     from spinevo.sweep.engine import read_case
 
@@ -187,14 +221,16 @@ def _sweep_rows(quick: bool, tmp: Path) -> dict:
     small = load_scenario(_demo_base(tmp / "warmup_base", 0.5))
     with local_cluster(N_WORKERS) as cluster, Client(cluster) as client:
         run_sweep(small, grid_from_dict(small, keys), tmp / "warmup", client, progress=False, plots=False)
+        threads0 = client.run(_thread_cpu)
         t_start, t0 = time.time(), time.perf_counter()
         res = run_sweep(base, grid, tmp / "sweep_warm", client, progress=False, plots=False)
         warm, t_end = time.perf_counter() - t0, time.time()
+        threads = _split_thread_cpu(threads0, client.run(_thread_cpu))
     assert not res.failed, res.failed
     hot = overhead_account(_records(grid, tmp / "sweep_warm"), serial_rec, t_start, t_end, N_WORKERS)
     load.append(os.getloadavg()[0])
     return {"serial": serial, "plain": plain, "par": par, "warm": warm, "n": len(grid.cases), "cold": cold, "hot": hot,
-            "load": load, "cold_cpu": cold_cpu, "hot_cpu": cpu_account(_records(grid, tmp / "sweep_warm"), serial_rec)}
+            "load": load, "cold_cpu": cold_cpu, "threads": threads, "hot_cpu": cpu_account(_records(grid, tmp / "sweep_warm"), serial_rec)}
 
 
 def _table_rows(quick: bool) -> tuple[float, float, float, float, int]:
@@ -257,6 +293,9 @@ def main(quick: bool = False) -> dict:
     print(f"    overhead per case: {_account_text(m['hot'], n, N_WORKERS)}")
     print(f"    CPU beyond the serial case: {m['hot_cpu'][0]:+.2f} s for a worker's first case of this sweep, "
           f"{m['hot_cpu'][1]:+.2f} s for each other case")
+    if m["threads"][0] > 0.0:
+        print(f"    worker threads (/proc): the task threads {m['threads'][0]:.1f} CPU s, Dask's own threads "
+              f"(event loop, heartbeats, monitors) {m['threads'][1]:.2f} CPU s, for {n} cases")
     eff_plain = serial / (N_WORKERS * m["plain"])
     print(f"  the machine's ceiling: the same cases on {N_WORKERS} plain processes forked from this one (no Dask, "
           f"case k to process k mod {N_WORKERS}): {m['plain']:.1f} s -> efficiency {eff_plain:.0%}; the sweep reaches "
