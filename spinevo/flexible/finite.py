@@ -50,7 +50,10 @@ References
 
 from __future__ import annotations
 
+import math
+
 import exudyn as exu
+import numba
 import numpy as np
 from exudyn.itemInterface import (
     MarkerBodyRigid,
@@ -78,7 +81,7 @@ from spinevo.errors import check
 from spinevo.flexible.joints import HingeBank, HingeSpec, cardan_torque_function, check_bouc_wen_for_solver
 from spinevo.flexible.model import add_ffrf_body
 
-__all__ = ["FiniteExudynSystem", "build_finite_system", "FINITE_SPIN_RATIO_LIMIT"]
+__all__ = ["FiniteExudynSystem", "build_finite_system", "FINITE_SPIN_RATIO_LIMIT", "hinge_state"]
 
 FINITE_SPIN_RATIO_LIMIT = 0.1
 """Largest body rate / first clamped-root elastic frequency of the finite layout: the neglected
@@ -92,6 +95,87 @@ def _rel_rate_J(theta: np.ndarray, thetad: np.ndarray) -> np.ndarray:
     if theta.size > 1:
         w = w + cardan_matrix(theta[:1]) @ np.array([0.0, thetad[1], 0.0])
     return w
+
+
+@numba.njit(cache=True)
+def _rotvec_matrix(v0, v1, v2, R):
+    """R = exp([v x]) (Rodrigues), written into R (3, 3)."""
+    t2 = v0 * v0 + v1 * v1 + v2 * v2
+    if t2 < 1e-12:
+        a = 1.0 - t2 / 6.0
+        b = 0.5 - t2 / 24.0
+    else:
+        t = math.sqrt(t2)
+        a = math.sin(t) / t
+        b = (1.0 - math.cos(t)) / t2
+    R[0, 0] = 1.0 - b * (v1 * v1 + v2 * v2)
+    R[1, 1] = 1.0 - b * (v0 * v0 + v2 * v2)
+    R[2, 2] = 1.0 - b * (v0 * v0 + v1 * v1)
+    R[0, 1] = -a * v2 + b * v0 * v1
+    R[1, 0] = a * v2 + b * v0 * v1
+    R[0, 2] = a * v1 + b * v0 * v2
+    R[2, 0] = -a * v1 + b * v0 * v2
+    R[1, 2] = -a * v0 + b * v1 * v2
+    R[2, 1] = a * v0 + b * v1 * v2
+
+
+@numba.njit(cache=True)
+def _hinge_kernel(q, qd, i_bus, ref_bus, i_app, ref_app, C, nh, u, ud):
+    Rb = np.empty((3, 3))
+    Ra = np.empty((3, 3))
+    BJ = np.empty((3, 3))
+    Rr = np.empty((3, 3))
+    va = np.empty(3)
+    w = np.empty(3)
+    _rotvec_matrix(ref_bus[3] + q[i_bus + 3], ref_bus[4] + q[i_bus + 4], ref_bus[5] + q[i_bus + 5], Rb)
+    j = 0
+    for k in range(i_app.shape[0]):
+        i = i_app[k]
+        _rotvec_matrix(ref_app[k, 3] + q[i + 3], ref_app[k, 4] + q[i + 4], ref_app[k, 5] + q[i + 5], Ra)
+        for r in range(3):
+            va[r] = Ra[r, 0] * qd[i + 3] + Ra[r, 1] * qd[i + 4] + Ra[r, 2] * qd[i + 5]  # appendage rate in N
+            for c in range(3):
+                BJ[r, c] = Rb[r, 0] * C[k, 0, c] + Rb[r, 1] * C[k, 1, c] + Rb[r, 2] * C[k, 2, c]  # J in N
+        for r in range(3):
+            # relative angular velocity in J: J^T w_app(N) - C^T w_bus(local)
+            w[r] = (BJ[0, r] * va[0] + BJ[1, r] * va[1] + BJ[2, r] * va[2]
+                    - (C[k, 0, r] * qd[i_bus + 3] + C[k, 1, r] * qd[i_bus + 4] + C[k, 2, r] * qd[i_bus + 5]))
+            for c in range(3):
+                Rr[r, c] = BJ[0, r] * Ra[0, c] + BJ[1, r] * Ra[1, c] + BJ[2, r] * Ra[2, c]  # J^T R_app
+        # Exudyn's xyz Tait-Bryan angles of Rr (RotationMatrix2RotXYZ), as the hinge connector's rotation
+        a = math.atan2(-Rr[1, 2], Rr[2, 2])
+        u[j] = a
+        ud[j] = w[0]
+        if nh[k] == 2:
+            u[j + 1] = math.atan2(Rr[0, 2], math.sqrt(Rr[1, 2] * Rr[1, 2] + Rr[2, 2] * Rr[2, 2]))
+            ud[j + 1] = w[1] * math.cos(a) + w[2] * math.sin(a)
+        j += nh[k]
+
+
+def hinge_state(system: "FiniteExudynSystem"):
+    """A function ``(q, qd, u, ud) -> None`` that writes the hinge angles and rates of ``system`` (in
+    ``bank.specs`` order) into ``u``, ``ud`` from the system's ODE2 coordinate and rate vectors ``q``,
+    ``qd`` (one compiled call: the node rotations exp(reference + coordinates) of the bus and each
+    appendage node, their relative rotation in the joint frame and its xyz Tait–Bryan angles, as the
+    hinge connector's ``Rotation`` output; the hinge rates as in
+    :func:`spinevo.appendage.finite.cardan_rates`). The per-step read of the finite layout: ~1 us
+    against ~6 us per connector output call."""
+    mbs = system.mbs
+
+    def node(n):
+        return int(mbs.GetNodeODE2Index(n)), np.asarray(mbs.GetNodeParameter(n, "referenceCoordinates"), dtype=float)
+
+    i_bus, ref_bus = node(system.n_bus)
+    apps = [node(n) for n in system.n_app]
+    i_app = np.array([i for i, _ in apps], dtype=np.int64)
+    ref_app = np.array([r for _, r in apps], dtype=float).reshape(-1, 6)
+    C = np.array([fa.C for fa in system.finite.appendages], dtype=float).reshape(-1, 3, 3)
+    nh = np.array([fa.n_hinge for fa in system.finite.appendages], dtype=np.int64)
+
+    def read(q, qd, u, ud):
+        _hinge_kernel(q, qd, i_bus, ref_bus, i_app, ref_app, C, nh, u, ud)
+
+    return read
 
 
 class FiniteExudynSystem:

@@ -39,12 +39,13 @@ import uuid
 from dataclasses import dataclass
 
 import exudyn as exu
+import numba
 import numpy as np
 from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from spinevo.errors import check
 from spinevo.hysteresis.boucwen import admissibility_violation
-from spinevo.hysteresis.n1 import dissipated_increment, increment_n1
+from spinevo.hysteresis.n1 import increment_n1, work_n1
 
 __all__ = ["HingeSpec", "HingeBank", "symbolic_increment", "cardan_torque_function"]
 
@@ -92,6 +93,31 @@ class HingeSpec:
     bw: object | None  # BoucWen or None
 
 
+@numba.njit(cache=True)
+def _commit_kernel(z, u_p, ud_p, u, ud, dt, has_bw, A, beta, gamma, u_y, kh, c):
+    """One accepted step of all hinges: advances z, u_p, ud_p in place; returns (dW_h, dE_diss, dE_visc).
+
+    Per hinge the same sums as :func:`spinevo.hysteresis.n1.dissipated_increment` (the exact n = 1
+    increment) and the trapezoidal viscous account 1/2 c (u'_p^2 + u'^2) dt."""
+    dW = 0.0
+    dE = 0.0
+    dV = 0.0
+    for i in range(z.shape[0]):
+        if has_bw[i]:
+            z0 = z[i]
+            du = u[i] - u_p[i]
+            z1 = increment_n1(z0, du, A[i], beta[i], gamma[i], u_y[i])
+            w = kh[i] * work_n1(z0, du, A[i], beta[i], gamma[i], u_y[i])
+            z[i] = z1
+            dW += w
+            dE += w - kh[i] * (z1 * z1 - z0 * z0) / (2.0 * A[i])
+        if c[i] > 0.0:
+            dV += 0.5 * c[i] * (ud_p[i] * ud_p[i] + ud[i] * ud[i]) * dt
+        u_p[i] = u[i]
+        ud_p[i] = ud[i]
+    return dW, dE, dV
+
+
 class HingeBank:
     """Committed Bouc–Wen states and energy accounts of all hinges of one run.
 
@@ -110,6 +136,14 @@ class HingeBank:
         self.E_visc = 0.0
         self._tag = uuid.uuid4().hex[:10]
         self._sym_refs = []
+        # per-hinge law parameters as arrays for the compiled commit (one call per step for all hinges)
+        bws = [s.bw for s in self.specs]
+        self._has_bw = np.array([b is not None for b in bws], dtype=np.bool_)
+        self._law = tuple(np.array([getattr(b, name) if b is not None else 1.0 for b in bws], dtype=float)
+                          for name in ("A", "beta", "gamma", "u_y"))
+        self._kh = np.array([(1.0 - b.a) * b.k if b is not None else 0.0 for b in bws], dtype=float)
+        self._c = np.array([s.c for s in self.specs], dtype=float)
+        self._sym_names = ()  # (hinge, z name, u name) of the symbolic variables, once created
 
     # ------------------------------------------------------------------ energy
     def joint_potential(self, u: np.ndarray, z: np.ndarray) -> float:
@@ -126,23 +160,21 @@ class HingeBank:
         self.udot = np.array(udot, dtype=float)
 
     def commit(self, u: np.ndarray, udot: np.ndarray, dt: float) -> None:
-        """Advance committed states and energy accounts over one accepted step."""
-        for i, s in enumerate(self.specs):
-            if s.bw is not None:
-                z1, w, d = dissipated_increment(s.bw, self.z[i], u[i] - self.u[i])
-                self.z[i] = z1
-                self.W_h += w
-                self.E_diss += d
-            if s.c > 0.0:
-                self.E_visc += 0.5 * s.c * (self.udot[i] ** 2 + udot[i] ** 2) * dt
-        self.u[:] = u
-        self.udot[:] = udot
-        if self._sym_refs:
-            V = exu.symbolic.variables
-            for i, s in enumerate(self.specs):
-                if s.bw is not None:
-                    V.Set(self._var(i, "z"), float(self.z[i]))
-                    V.Set(self._var(i, "u"), float(self.u[i]))
+        """Advance committed states and energy accounts over one accepted step (one compiled call for all
+        hinges, then the symbolic forces' committed (z, u) variables)."""
+        A, beta, gamma, u_y = self._law
+        dW, dE, dV = _commit_kernel(self.z, self.u, self.udot, np.asarray(u, dtype=float),
+                                    np.asarray(udot, dtype=float), float(dt), self._has_bw, A, beta, gamma, u_y,
+                                    self._kh, self._c)
+        self.W_h += dW
+        self.E_diss += dE
+        self.E_visc += dV
+        if self._sym_names:
+            Set = exu.symbolic.variables.Set
+            z, up = self.z, self.u
+            for i, zn, un in self._sym_names:
+                Set(zn, float(z[i]))
+                Set(un, float(up[i]))
 
     # ------------------------------------------------------------------ force laws
     def _var(self, i: int, what: str) -> str:
@@ -160,6 +192,8 @@ class HingeBank:
             else:
                 esym.variables.Add(name, float(val))
             names.append(name)
+        if all(j != i for j, _, _ in self._sym_names):
+            self._sym_names = self._sym_names + ((i, names[0], names[1]),)
         return names[0], names[1]
 
     def python_force(self, i: int):

@@ -37,7 +37,6 @@ mode) or ``CARDAN_ANGLE_LIMIT``, the tree layout beyond ``CARDAN_ANGLE_LIMIT`` o
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 
@@ -47,7 +46,7 @@ import scipy.interpolate
 
 from spinevo.appendage.model import ReducedSatellite
 from spinevo.errors import check
-from spinevo.flexible.finite import FINITE_SPIN_RATIO_LIMIT, build_finite_system
+from spinevo.flexible.finite import FINITE_SPIN_RATIO_LIMIT, build_finite_system, hinge_state
 from spinevo.flexible.model import ExudynSystem, build_system
 from spinevo.flexible.settings import FlexibleSettings
 from spinevo.flexible.tree import TREE_ANGLE_LIMIT, build_tree_system, solve_tree, tree_invariants, tree_kinematics
@@ -262,7 +261,6 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
         system = build_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
                               q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
     mbs, bank = system.mbs, system.bank
-    OV = exu.OutputVariableType
     # per save: the system's ODE2 vectors and the hinge bank's accounts copied into preallocated rows;
     # the invariants are computed over all saves after the solve
     slices = _node_slices(system, finite)
@@ -276,29 +274,17 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
     sd = mbs.systemData
 
     if finite:
-        # hinge angles and relative rates straight from the hinge connectors (exact Cardan
-        # angles of the relative rotation, relative angular velocity in the joint frame)
-        conn = system.o_conn
-        nh = [fa.n_hinge for fa in system.finite.appendages]
-
+        # hinge angles and relative rates from the system's ODE2 vectors (one compiled call: the
+        # connectors' Rotation / AngularVelocityLocal outputs computed from the node coordinates, ~1 us
+        # against ~6 us per output call); the vectors are reused by a save at this step
+        read = hinge_state(system)
         n_h = len(hidx)
         u_buf, ud_buf = np.zeros(n_h), np.zeros(n_h)
-        get = mbs.GetObjectOutput
-        rot_t, angv_t = OV.Rotation, OV.AngularVelocityLocal
 
         def hinge_now():
-            # per step: two connector outputs per appendage, scalar maths only (cardan_rates inlined)
-            i = 0
-            for o, n in zip(conn, nh):
-                rot = get(o, rot_t)
-                wr = get(o, angv_t)
-                u_buf[i] = rot[0]
-                ud_buf[i] = wr[0]
-                if n == 2:
-                    a = float(rot[0])
-                    u_buf[i + 1] = rot[1]
-                    ud_buf[i + 1] = wr[1] * math.cos(a) + wr[2] * math.sin(a)
-                i += n
+            q_all, qd_all = sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t()
+            last["q"], last["qd"] = q_all, qd_all
+            read(q_all, qd_all, u_buf, ud_buf)
             return u_buf, ud_buf
     else:
         # global ODE2 indices of the hinge coordinates: one vector read per step instead of one
@@ -319,10 +305,7 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
         counter[0] += 1
         if t >= clock["next"] - 1e-6 * dt or t >= t_end - 1e-6 * dt:
             if buf.n < buf.t.size:
-                if finite:
-                    buf.add(t, bank, u_now, sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t())
-                else:
-                    buf.add(t, bank, u_now, last["q"], last["qd"])
+                buf.add(t, bank, u_now, last["q"], last["qd"])
             while clock["next"] <= t + 1e-6 * dt:
                 clock["next"] += stride * dt
         return True
@@ -336,6 +319,11 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
         # modified Newton (Jacobian reused across steps): 4x cheaper per step on the hub + plate
         # case (92 vs 352 us) with the same converged state (energies agree to 1e-9 relative)
         ss.timeIntegration.newton.useModifiedNewton = True
+        # a step may take up to FINITE_MODIFIED_NEWTON_ITERATIONS iterations on the old Jacobian before it
+        # is rebuilt (Exudyn's default 8): the GOES-like period needs ~8.5 per step at the sharp Bouc-Wen
+        # kink (a fresh Jacobian does not lower that), so the default rebuilt it on every other step
+        # (6350 numerical Jacobians in 12 000 steps, 35 % of the run) for nothing; with 20: 36 Jacobians
+        ss.timeIntegration.newton.maxModifiedNewtonIterations = FINITE_MODIFIED_NEWTON_ITERATIONS
     status, message = "ok", ""
     wall = time.perf_counter()
     try:
@@ -529,6 +517,10 @@ def tree_outputs(system, dcm_BS, t_end, n_steps, stride, settings, status="ok", 
             status, message = guard[0], guard[1] + ("" if status == "ok" else f" (also: {message})")
     return FlexibleRun(status=status, message=message, **run)
 
+
+FINITE_MODIFIED_NEWTON_ITERATIONS = 20
+"""Modified-Newton iterations of one step of the finite layout before its Jacobian is rebuilt (must stay
+below ``newton.maxIterations`` = 25, so that a step that does not converge still gets a fresh Jacobian)."""
 
 MODAL_ANGLE_LIMIT = 0.1
 """Largest hinge angle of the modal (linearised) hinge [rad]. Its static mode moves a point at r

@@ -247,3 +247,46 @@ def test_energy_floor_guard():
     assert energy_floor_status(T_ok, H, I_max) is None
     st = energy_floor_status(np.array([0.5, 0.49, 0.6]), H, I_max)
     assert st is not None and st[0] == "energy" and "I_max" in st[1]
+
+
+@pytest.mark.parametrize("axes", [("y",), ("y", "z")])
+def test_hinge_state_equals_the_connector_outputs(axes):
+    """The compiled per-step hinge read (:func:`spinevo.flexible.finite.hinge_state`, from the ODE2
+    vectors) against the hinge connector's own Rotation / AngularVelocityLocal outputs (Exudyn's
+    marker kinematics), at a tumbling attitude far from identity and hinge angles of tens of degrees,
+    before and after a solve has moved every coordinate. Round-off of two rotation-matrix products
+    (|q| ~ 1 rad): 1e-13 rad, 1e-13 rad/s."""
+    from scipy.spatial.transform import Rotation
+
+    from spinevo.flexible.finite import hinge_state
+
+    s = hub_and_strip(k=0.5, axes=axes)
+    red = reduce_satellite(s)
+    nh = len(axes)
+    q0 = [np.r_[[0.6, -0.4][:nh], 2e-3, -1e-3, 5e-4]]
+    qd0 = [np.r_[[0.05, -0.03][:nh], 0.01, 0.0, -0.02]]
+    R_NS = Rotation.from_rotvec([1.1, -0.7, 2.0]).as_matrix()
+    sysobj = build_finite_system(red, np.array([0.2, -0.1, 0.3]), R_NS, q0=q0, qd0=qd0)
+    mbs, sd, OV = sysobj.mbs, sysobj.mbs.systemData, exu.OutputVariableType
+    read = hinge_state(sysobj)
+
+    def compare():
+        u, ud = np.zeros(nh), np.zeros(nh)
+        read(sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t(), u, ud)
+        rot = np.asarray(mbs.GetObjectOutput(sysobj.o_conn[0], OV.Rotation))
+        w = np.asarray(mbs.GetObjectOutput(sysobj.o_conn[0], OV.AngularVelocityLocal))
+        rates = [w[0], w[1] * np.cos(rot[0]) + w[2] * np.sin(rot[0])][:nh]
+        assert_allclose(u, rot[:nh], rtol=0, atol=1e-13)
+        assert_allclose(ud, rates, rtol=0, atol=1e-13)
+        return u
+
+    assert_allclose(compare(), q0[0][:nh], atol=1e-12)
+    ss = exu.SimulationSettings()
+    ss.timeIntegration.endTime = 0.5
+    ss.timeIntegration.numberOfSteps = 250
+    ss.timeIntegration.generalizedAlpha.useNewmark = True
+    ss.timeIntegration.generalizedAlpha.useIndex2Constraints = True
+    ss.timeIntegration.verboseMode = 0
+    ss.solution.file.write = False
+    mbs.SolveDynamic(ss)
+    assert np.all(np.abs(compare() - q0[0][:nh]) > 1e-3)  # the hinge really moved

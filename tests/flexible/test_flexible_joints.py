@@ -61,3 +61,35 @@ def test_general_n_is_rejected_in_solver():
     j = JointLaw(k=0.0, bouc_wen=BoucWen(1.0, 0.5, 0.5, n=2.0))
     with pytest.raises(ParameterError):
         prescribed_hinge_cycles(j, X, 10.0)
+
+
+def test_compiled_commit_equals_the_per_hinge_increments():
+    """HingeBank.commit (one compiled call for all hinges) against the per-hinge exact n = 1 increment
+    (hysteresis.n1.dissipated_increment) and the trapezoidal viscous account, along a random path with
+    reversals, z crossing 0, Bouc-Wen, viscous and linear hinges mixed; equal to round-off (same
+    closed forms summed in the same order)."""
+    from spinevo.flexible.joints import HingeBank, HingeSpec
+    from spinevo.hysteresis.n1 import dissipated_increment
+
+    laws = [BoucWen.seed(5.0, k=2000.0, u_y=1e-5), None, BoucWen(k=3.0, beta=1.5, gamma=0.5, a=0.2, A=1.0, n=1.0, u_y=2e-3)]
+    cs = [0.0, 0.7, 0.3]
+    specs = [HingeSpec(appendage=i, axis=0, node=0, k_el=1.0, c=c, bw=b) for i, (b, c) in enumerate(zip(laws, cs))]
+    bank = HingeBank(specs, z0=[2e-6, 0.0, -1e-3])
+    rng = np.random.default_rng(11)
+    scale = np.array([3e-5, 1e-2, 5e-3])
+    z, u, ud = np.array([2e-6, 0.0, -1e-3]), np.zeros(3), np.zeros(3)
+    W = D = V = 0.0
+    for _ in range(400):
+        u1, ud1, dt = u + rng.normal(size=3) * scale, rng.normal(size=3), rng.uniform(0.01, 0.1)
+        for i, (b, c) in enumerate(zip(laws, cs)):
+            if b is not None:
+                z[i], w, d = dissipated_increment(b, z[i], u1[i] - u[i])
+                W, D = W + w, D + d
+            if c > 0:
+                V += 0.5 * c * (ud[i] ** 2 + ud1[i] ** 2) * dt
+        u, ud = u1, ud1
+        bank.commit(u1, ud1, dt)
+    assert_allclose(bank.z, z, rtol=1e-13, atol=1e-300)
+    assert_allclose(bank.u, u, rtol=0, atol=0)
+    assert_allclose([bank.W_h, bank.E_diss, bank.E_visc], [W, D, V], rtol=1e-12)
+    assert D > 0 and V > 0
