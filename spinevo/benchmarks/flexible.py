@@ -21,7 +21,12 @@ where the modal hinge leaves its validity range (status "validity") and the fini
 that case also the kinematic-tree hinge (``hinge="tree"``: minimal coordinates, explicit RK67 at
 dt = 0.25 s, rigid panels and linear hinges only), and its recording cost: saving every 0.1 s
 against the bare integration (sensors off), the issue's <= 10 % bar.
-Each row: wall time, x real time, status, ledger / E_diss, E_diss.
+Each row: wall time, x real time, status, ledger / E_diss, E_diss. The finite/modal wall ratio of the
+GOES-like rows is printed (same process), and a last line checks issue 11's bar for the finite hinge on
+the GOES-like period: >= 300x real time with the ledger <= 5 % of E_diss, E_diss within 5 % of the
+reference and status "ok". That hinge (Bouc–Wen u_y = 1e-5 rad) is below the finite layout's
+validated yield scale (``spinevo.flexible.run.FINITE_MIN_YIELD``), so the run's status is "validity"
+and the bar is not met whatever its speed (why: :mod:`spinevo.flexible.finite`, "Sharp yielding").
 
 Verdict (issue 3 target: one 600-s period of the GOES-like satellite in <= 2 s wall with the
 energy ledger closing): a setting meets it only if its wall time is <= 2 s AND
@@ -110,6 +115,8 @@ def _hinge_layouts(cases, w_goes, t_goes, repeats):
         out[("goes", hinge)] = r = _best(red, w_goes, t_goes, FlexibleSettings(hinge=hinge, dt=0.05,
                                                                                newton_tolerance=1e-8), init, repeats)
         _row(f"GOES-like GA 6 modes dt=0.05 {hinge}", r, t_goes)
+    print(f"GOES-like finite/modal hinge wall ratio (same process) = "
+          f"{out[('goes', 'finite')].wall_time / out[('goes', 'modal')].wall_time:.2f}", flush=True)
     s = hub_and_plate()
     red = reduce_satellite(s)
     _, dcm_BS = s.principal_inertia()
@@ -248,6 +255,13 @@ def main(quick: bool = False, peer: bool = False) -> dict:
     print(f"(wall times are best of {repeats} on a shared machine; load average now "
           f"{os.getloadavg()[0]:.1f}: rerun when idle before quoting a margin)", flush=True)
     results["target_met"] = any(verdicts)
+    fin = results["hinge_layouts"][("goes", "finite")]
+    w_f, dE_f = 600.0 / fin.wall_time, fin.E_diss[-1] / E_ref - 1.0
+    print(f"finite-hinge GOES-like period (issue 11: >= 300x real time, ledger <= {LEDGER_BOUND:.0%}, E_diss within "
+          f"5 %): {w_f:.0f}x real time, ledger {fin.ledger_over_dissipation():.2e} E_diss, E_diss vs reference "
+          f"{dE_f:+.1%}, status {fin.status} -> {'met' if w_f >= 300.0 and fin.ok else 'NOT met'} (the sharply yielding "
+          f"GOES hinge is outside the finite layout's validated range, FINITE_MIN_YIELD: its E_diss follows a "
+          f"start-up free vibration of ~1e-10 rad and changes by tens of % under round-off)", flush=True)
     rows = []
     for (n_modes, run), ok in zip(candidates, verdicts):
         st = run.settings

@@ -36,11 +36,23 @@ body rate exceeds ``FINITE_SPIN_RATIO_LIMIT`` times the first clamped-root elast
 gets status "validity" (:mod:`spinevo.flexible.run`). Below that limit the neglected stiffening
 is < 1 % of the elastic mode's stiffness.
 
-Sharp yielding. The hinge angle is read from two constraint-coupled node rotations; their Newton
-noise drives spurious micro-loops in a sharply yielding Bouc–Wen law (GOES-like hinge, u_y = 1e-5
-rad: E_diss 1.6–3.4x the modal RK44 reference), so runs with u_y < ``FINITE_MIN_YIELD`` get status
-"validity" (:mod:`spinevo.flexible.run`); such hinges at small angle and slow spin belong to the
-modal layout.
+Sharp yielding. On the GOES-like hinge (Bouc–Wen beta = 5, gamma = -4, u_y = 1e-5 rad; hinge angles
+~3e-6 rad) the finite layout's E_diss over a 600-s period is 1.5–2x the modal RK44 reference and moves
+by ~30 % under round-off-level changes of the committed hinge angle (2.25e-8 J with the angle taken
+from the connector output, 1.63e-8 J with the same angle computed from the node coordinates, the two
+equal to 5e-16 rad). It is not Newton noise (the same E_diss at Newton tolerances 1e-8 and 1e-10 and
+with full Newton): the wing's first hinge axis carries a free vibration of ~1e-10 rad rms in the
+model's highest hinge mode (17 Hz with 6 modes, seen at 7.7 Hz through the trapezoidal rule's
+frequency warping at dt = 0.05 s), set by the start — the quasi-static initial state lacks the finite
+model's centrifugal stiffening (that angle's equilibrium sits ~3.6e-10 rad off it; a start with the
+hinges' geometric stiffness, ``quasi_static_response(..., geometric=True)``, removes a third of the
+offset) — and the n = 1 law dissipates at *first* order in the amplitude of such a vibration: each
+reversal of size a moves z toward 0 by ~2 beta (|z|/u_y) a, releasing stored hysteretic energy, so
+the undamped vibration persists while it drains the tumble. The same vibration puts the Newton
+iterate on the law's kink at u = u_p on most steps (~2.4 extra modified-Newton iterations per step,
+contraction ~0.46 on the hinge direction). Hence runs with u_y < ``FINITE_MIN_YIELD`` get status
+"validity" (:mod:`spinevo.flexible.run`); such hinges at small angle and slow spin belong to the modal
+layout, whose start matches its own linear equilibrium (free vibration ~3e-11 rad).
 
 References
 ----------

@@ -319,11 +319,15 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
         # modified Newton (Jacobian reused across steps): 4x cheaper per step on the hub + plate
         # case (92 vs 352 us) with the same converged state (energies agree to 1e-9 relative)
         ss.timeIntegration.newton.useModifiedNewton = True
-        # a step may take up to FINITE_MODIFIED_NEWTON_ITERATIONS iterations on the old Jacobian before it
-        # is rebuilt (Exudyn's default 8): the GOES-like period needs ~8.5 per step at the sharp Bouc-Wen
-        # kink (a fresh Jacobian does not lower that), so the default rebuilt it on every other step
-        # (6350 numerical Jacobians in 12 000 steps, 35 % of the run) for nothing; with 20: 36 Jacobians
-        ss.timeIntegration.newton.maxModifiedNewtonIterations = FINITE_MODIFIED_NEWTON_ITERATIONS
+        if any(sp.bw is not None for sp in bank.specs):
+            # with a Bouc-Wen hinge a step may take up to FINITE_MODIFIED_NEWTON_ITERATIONS iterations on the
+            # old Jacobian before it is rebuilt (Exudyn's default 8): the GOES-like period needs ~9 per step
+            # at the law's kink, which a fresh Jacobian does not lower, so the default rebuilt it on every
+            # other step (6350 numerical Jacobians in 12 000 steps, 35 % of the run) for nothing; with 20:
+            # 36. Smooth hinges keep the default: there a rebuilt Jacobian does help (hub + plate, linear
+            # hinge swinging 30 deg: 7.7 iterations and 1200 Jacobians per 600 s with 8, 13.1 and 290 with
+            # 20, 1.5x slower)
+            ss.timeIntegration.newton.maxModifiedNewtonIterations = FINITE_MODIFIED_NEWTON_ITERATIONS
     status, message = "ok", ""
     wall = time.perf_counter()
     try:
@@ -519,8 +523,9 @@ def tree_outputs(system, dcm_BS, t_end, n_steps, stride, settings, status="ok", 
 
 
 FINITE_MODIFIED_NEWTON_ITERATIONS = 20
-"""Modified-Newton iterations of one step of the finite layout before its Jacobian is rebuilt (must stay
-below ``newton.maxIterations`` = 25, so that a step that does not converge still gets a fresh Jacobian)."""
+"""Modified-Newton iterations of one step of the finite layout with a Bouc–Wen hinge before its Jacobian is
+rebuilt (Exudyn's default 8 otherwise; must stay below ``newton.maxIterations`` = 25, so that a step that
+does not converge still gets a fresh Jacobian)."""
 
 MODAL_ANGLE_LIMIT = 0.1
 """Largest hinge angle of the modal (linearised) hinge [rad]. Its static mode moves a point at r
@@ -564,11 +569,12 @@ def energy_floor_status(kinetic, H_N, I_max, rtol: float = 1e-9):
 
 
 FINITE_MIN_YIELD = 1e-3
-"""Smallest Bouc–Wen yield scale u_y [rad] validated with the finite hinge layout. Its hinge angle is
-read from two constraint-coupled node rotations, whose Newton noise (~1e-10 rad) drives spurious
-micro-loops in a sharply yielding law: the GOES-like hinge (u_y = 1e-5 rad, angles ~5e-6 rad) gives
-E_diss 1.6-3.4x the step-converged modal RK44 reference, growing as dt shrinks (GA dt 0.1 -> 0.025 s).
-Checked fine at u_y = 0.2 rad (symbolic = Python force, ledger 1e-4 of E_diss); not characterised
+"""Smallest Bouc–Wen yield scale u_y [rad] validated with the finite hinge layout. On the GOES-like hinge
+(u_y = 1e-5 rad, angles ~5e-6 rad) its E_diss is 1.5-3.4x the step-converged modal RK44 reference and
+sensitive to round-off (30 % between two equivalent formulas for the committed angle): a ~1e-10 rad
+free vibration of the wing's hinge, excited by the quasi-static start (which lacks the finite model's
+centrifugal stiffening), drives first-order Bouc–Wen shakedown (:mod:`spinevo.flexible.finite`, "Sharp
+yielding"). Checked fine at u_y = 0.2 rad (symbolic = Python force, ledger 1e-4 of E_diss); not characterised
 in between, so the limit is set well above the failing case."""
 
 
@@ -616,9 +622,9 @@ def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
         return None
     if min_yield is not None and min_yield < FINITE_MIN_YIELD:
         return "validity", (f"Bouc–Wen yield scale u_y = {min_yield:.3g} rad is below the finite hinge layout's "
-                            f"validated limit {FINITE_MIN_YIELD:g} rad (Newton noise in the joint angle fakes "
-                            f"hysteretic micro-loops): use FlexibleSettings(hinge='modal') for sharply yielding hinges "
-                            f"at small angle and slow spin")
+                            f"validated limit {FINITE_MIN_YIELD:g} rad (a start-up free vibration of the hinge "
+                            f"drives Bouc-Wen shakedown, E_diss off by up to 3x): use FlexibleSettings(hinge='modal') "
+                            f"for sharply yielding hinges at small angle and slow spin")
     if first_elastic is not None and np.isfinite(first_elastic):
         ratio = w / first_elastic
         if ratio > FINITE_SPIN_RATIO_LIMIT:
