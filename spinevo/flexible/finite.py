@@ -46,11 +46,14 @@ model's highest hinge mode (17 Hz with 6 modes, seen at 7.7 Hz through the trape
 frequency warping at dt = 0.05 s), set by the start — the quasi-static initial state lacks the finite
 model's centrifugal stiffening (that angle's equilibrium sits ~3.6e-10 rad off it; a start with the
 hinges' geometric stiffness, ``quasi_static_response(..., geometric=True)``, removes a third of the
-offset) — and the n = 1 law dissipates at *first* order in the amplitude of such a vibration: each
-reversal of size a moves z toward 0 by ~2 beta (|z|/u_y) a, releasing stored hysteretic energy, so
-the undamped vibration persists while it drains the tumble. The same vibration puts the Newton
-iterate on the law's kink at u = u_p on most steps (~2.4 extra modified-Newton iterations per step,
-contraction ~0.46 on the hinge direction). Hence runs with u_y < ``FINITE_MIN_YIELD`` get status
+offset; measured over four starts differing by <= 3e-15 rad: E_diss 1.61–2.26e-8 J, mean +74 % over the
+reference, from the geometric start 1.71e-8 J +- 0.5 % (+53 %), and with the remaining 2.5e-10 rad
+added to that angle (found by probing the linear-hinge model) +12 % +- 6 %) — and the n = 1 law
+dissipates at *first* order in the amplitude of such a vibration: each reversal of size a moves z
+toward 0 by ~2 beta (|z|/u_y) a, releasing stored hysteretic energy, so the undamped vibration persists
+while it drains the tumble. (Cost: the law's kink at the committed angle takes ~2.4 modified-Newton
+iterations per step over a linear hinge, 9.1 against 6.7, contraction ~0.46 on the hinge direction
+whenever the kept Jacobian holds the other branch's slope; whatever the start.) Hence runs with u_y < ``FINITE_MIN_YIELD`` get status
 "validity" (:mod:`spinevo.flexible.run`); such hinges at small angle and slow spin belong to the modal
 layout, whose start matches its own linear equilibrium (free vibration ~3e-11 rad).
 
