@@ -36,11 +36,26 @@ body rate exceeds ``FINITE_SPIN_RATIO_LIMIT`` times the first clamped-root elast
 gets status "validity" (:mod:`spinevo.flexible.run`). Below that limit the neglected stiffening
 is < 1 % of the elastic mode's stiffness.
 
-Sharp yielding. The hinge angle is read from two constraint-coupled node rotations; their Newton
-noise drives spurious micro-loops in a sharply yielding Bouc–Wen law (GOES-like hinge, u_y = 1e-5
-rad: E_diss 1.6–3.4x the modal RK44 reference), so runs with u_y < ``FINITE_MIN_YIELD`` get status
-"validity" (:mod:`spinevo.flexible.run`); such hinges at small angle and slow spin belong to the
-modal layout.
+Sharp yielding. On the GOES-like hinge (Bouc–Wen beta = 5, gamma = -4, u_y = 1e-5 rad; hinge angles
+~3e-6 rad) the finite layout's E_diss over a 600-s period is 1.5–2x the modal RK44 reference and moves
+by ~30 % under round-off-level changes of the committed hinge angle (2.25e-8 J with the angle taken
+from the connector output, 1.63e-8 J with the same angle computed from the node coordinates, the two
+equal to 5e-16 rad). It is not Newton noise (the same E_diss at Newton tolerances 1e-8 and 1e-10 and
+with full Newton): the wing's first hinge axis carries a free vibration of ~1e-10 rad rms in the
+model's highest hinge mode (17 Hz with 6 modes, seen at 7.7 Hz through the trapezoidal rule's
+frequency warping at dt = 0.05 s), set by the start — the quasi-static initial state lacks the finite
+model's centrifugal stiffening (that angle's equilibrium sits ~3.6e-10 rad off it; a start with the
+hinges' geometric stiffness, ``quasi_static_response(..., geometric=True)``, removes a third of the
+offset; measured over four starts differing by <= 3e-15 rad: E_diss 1.61–2.26e-8 J, mean +74 % over the
+reference, from the geometric start 1.71e-8 J +- 0.5 % (+53 %), and with the remaining 2.5e-10 rad
+added to that angle (found by probing the linear-hinge model) +12 % +- 6 %) — and the n = 1 law
+dissipates at *first* order in the amplitude of such a vibration: each reversal of size a moves z
+toward 0 by ~2 beta (|z|/u_y) a, releasing stored hysteretic energy, so the undamped vibration persists
+while it drains the tumble. (Cost: the law's kink at the committed angle takes ~2.4 modified-Newton
+iterations per step over a linear hinge, 9.1 against 6.7, contraction ~0.46 on the hinge direction
+whenever the kept Jacobian holds the other branch's slope; whatever the start.) Hence runs with u_y < ``FINITE_MIN_YIELD`` get status
+"validity" (:mod:`spinevo.flexible.run`); such hinges at small angle and slow spin belong to the modal
+layout, whose start matches its own linear equilibrium (free vibration ~3e-11 rad).
 
 References
 ----------
@@ -50,7 +65,10 @@ References
 
 from __future__ import annotations
 
+import math
+
 import exudyn as exu
+import numba
 import numpy as np
 from exudyn.itemInterface import (
     MarkerBodyRigid,
@@ -78,7 +96,7 @@ from spinevo.errors import check
 from spinevo.flexible.joints import HingeBank, HingeSpec, cardan_torque_function, check_bouc_wen_for_solver
 from spinevo.flexible.model import add_ffrf_body
 
-__all__ = ["FiniteExudynSystem", "build_finite_system", "FINITE_SPIN_RATIO_LIMIT"]
+__all__ = ["FiniteExudynSystem", "build_finite_system", "FINITE_SPIN_RATIO_LIMIT", "hinge_state"]
 
 FINITE_SPIN_RATIO_LIMIT = 0.1
 """Largest body rate / first clamped-root elastic frequency of the finite layout: the neglected
@@ -92,6 +110,87 @@ def _rel_rate_J(theta: np.ndarray, thetad: np.ndarray) -> np.ndarray:
     if theta.size > 1:
         w = w + cardan_matrix(theta[:1]) @ np.array([0.0, thetad[1], 0.0])
     return w
+
+
+@numba.njit(cache=True)
+def _rotvec_matrix(v0, v1, v2, R):
+    """R = exp([v x]) (Rodrigues), written into R (3, 3)."""
+    t2 = v0 * v0 + v1 * v1 + v2 * v2
+    if t2 < 1e-12:
+        a = 1.0 - t2 / 6.0
+        b = 0.5 - t2 / 24.0
+    else:
+        t = math.sqrt(t2)
+        a = math.sin(t) / t
+        b = (1.0 - math.cos(t)) / t2
+    R[0, 0] = 1.0 - b * (v1 * v1 + v2 * v2)
+    R[1, 1] = 1.0 - b * (v0 * v0 + v2 * v2)
+    R[2, 2] = 1.0 - b * (v0 * v0 + v1 * v1)
+    R[0, 1] = -a * v2 + b * v0 * v1
+    R[1, 0] = a * v2 + b * v0 * v1
+    R[0, 2] = a * v1 + b * v0 * v2
+    R[2, 0] = -a * v1 + b * v0 * v2
+    R[1, 2] = -a * v0 + b * v1 * v2
+    R[2, 1] = a * v0 + b * v1 * v2
+
+
+@numba.njit(cache=True)
+def _hinge_kernel(q, qd, i_bus, ref_bus, i_app, ref_app, C, nh, u, ud):
+    Rb = np.empty((3, 3))
+    Ra = np.empty((3, 3))
+    BJ = np.empty((3, 3))
+    Rr = np.empty((3, 3))
+    va = np.empty(3)
+    w = np.empty(3)
+    _rotvec_matrix(ref_bus[3] + q[i_bus + 3], ref_bus[4] + q[i_bus + 4], ref_bus[5] + q[i_bus + 5], Rb)
+    j = 0
+    for k in range(i_app.shape[0]):
+        i = i_app[k]
+        _rotvec_matrix(ref_app[k, 3] + q[i + 3], ref_app[k, 4] + q[i + 4], ref_app[k, 5] + q[i + 5], Ra)
+        for r in range(3):
+            va[r] = Ra[r, 0] * qd[i + 3] + Ra[r, 1] * qd[i + 4] + Ra[r, 2] * qd[i + 5]  # appendage rate in N
+            for c in range(3):
+                BJ[r, c] = Rb[r, 0] * C[k, 0, c] + Rb[r, 1] * C[k, 1, c] + Rb[r, 2] * C[k, 2, c]  # J in N
+        for r in range(3):
+            # relative angular velocity in J: J^T w_app(N) - C^T w_bus(local)
+            w[r] = (BJ[0, r] * va[0] + BJ[1, r] * va[1] + BJ[2, r] * va[2]
+                    - (C[k, 0, r] * qd[i_bus + 3] + C[k, 1, r] * qd[i_bus + 4] + C[k, 2, r] * qd[i_bus + 5]))
+            for c in range(3):
+                Rr[r, c] = BJ[0, r] * Ra[0, c] + BJ[1, r] * Ra[1, c] + BJ[2, r] * Ra[2, c]  # J^T R_app
+        # Exudyn's xyz Tait-Bryan angles of Rr (RotationMatrix2RotXYZ), as the hinge connector's rotation
+        a = math.atan2(-Rr[1, 2], Rr[2, 2])
+        u[j] = a
+        ud[j] = w[0]
+        if nh[k] == 2:
+            u[j + 1] = math.atan2(Rr[0, 2], math.sqrt(Rr[1, 2] * Rr[1, 2] + Rr[2, 2] * Rr[2, 2]))
+            ud[j + 1] = w[1] * math.cos(a) + w[2] * math.sin(a)
+        j += nh[k]
+
+
+def hinge_state(system: "FiniteExudynSystem"):
+    """A function ``(q, qd, u, ud) -> None`` that writes the hinge angles and rates of ``system`` (in
+    ``bank.specs`` order) into ``u``, ``ud`` from the system's ODE2 coordinate and rate vectors ``q``,
+    ``qd`` (one compiled call: the node rotations exp(reference + coordinates) of the bus and each
+    appendage node, their relative rotation in the joint frame and its xyz Tait–Bryan angles, as the
+    hinge connector's ``Rotation`` output; the hinge rates as in
+    :func:`spinevo.appendage.finite.cardan_rates`). The per-step read of the finite layout: ~1 us
+    against ~6 us per connector output call."""
+    mbs = system.mbs
+
+    def node(n):
+        return int(mbs.GetNodeODE2Index(n)), np.asarray(mbs.GetNodeParameter(n, "referenceCoordinates"), dtype=float)
+
+    i_bus, ref_bus = node(system.n_bus)
+    apps = [node(n) for n in system.n_app]
+    i_app = np.array([i for i, _ in apps], dtype=np.int64)
+    ref_app = np.array([r for _, r in apps], dtype=float).reshape(-1, 6)
+    C = np.array([fa.C for fa in system.finite.appendages], dtype=float).reshape(-1, 3, 3)
+    nh = np.array([fa.n_hinge for fa in system.finite.appendages], dtype=np.int64)
+
+    def read(q, qd, u, ud):
+        _hinge_kernel(q, qd, i_bus, ref_bus, i_app, ref_app, C, nh, u, ud)
+
+    return read
 
 
 class FiniteExudynSystem:
