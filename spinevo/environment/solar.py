@@ -36,12 +36,13 @@ import numpy as np
 from spinevo.environment.facets import FacetModel
 from spinevo.environment.orbit import KeplerOrbit, TleOrbit, kepler_position_nb, shadow_fraction, shadow_fraction_nb
 from spinevo.environment.shadowing import ShadowTable
-from spinevo.environment.srp import AU, P_1AU, SRP_COLS, srp_force_torque, srp_kernel_array, srp_torque_nb
+from spinevo.environment.srp import (AU, P_1AU, SRP_COLS, srp_force_torque, srp_kernel_array, srp_torque_nb,
+                                    srp_torque_split_nb)
 from spinevo.environment.sun import SunTable, sun_position_nb
 from spinevo.errors import check
 from spinevo.rotations import quat_to_dcm
 
-__all__ = ["SolarTorqueModel", "solar_torque_nb", "HEADER"]
+__all__ = ["SolarTorqueModel", "solar_torque_nb", "solar_torque_split_nb", "solar_geometry_nb", "HEADER"]
 
 #: length of the header of :meth:`SolarTorqueModel.kernel_params`
 HEADER = 13
@@ -209,39 +210,67 @@ class SolarTorqueModel:
 
 
 @numba.njit(cache=True)
-def solar_torque_nb(t, b0, b1, b2, b3, p):
-    """Body-frame solar torque [N m] as a tuple at time t [s], attitude q_BN = (b0..b3), parameters ``p``."""
-    n = int(p[0])
-    nc = int(p[10])
-    fac = p[HEADER:HEADER + nc * n].reshape((n, nc))
+def solar_geometry_nb(t, p):
+    """Unit Sun direction from the satellite in N, the pressure without Earth's shadow [N/m^2] and the
+    lit fraction nu (1 outside Earth's shadow, 0 in umbra) at time t [s], as a tuple (s0, s1, s2, P, nu)."""
     if p[1] == 0.0:
-        s0, s1, s2, P = p[6], p[7], p[8], p[9]
-    else:
-        off_sun = int(p[5])
-        r0, r1, r2 = sun_position_nb(p[off_sun:], t)
-        x0 = 0.0
-        x1 = 0.0
-        x2 = 0.0
-        if p[2] == 1.0:
-            off_orb = int(p[4])
-            x0, x1, x2 = kepler_position_nb(p[off_orb:off_orb + _N_ORB], t)
-        elif p[2] == 2.0:
-            # a TLE's SGP4 positions: the same Hermite table layout and reader as the Sun's
-            x0, x1, x2 = sun_position_nb(p[int(p[4]):int(p[5])], t)
-        d0, d1, d2 = r0 - x0, r1 - x1, r2 - x2
-        dn2 = d0 * d0 + d1 * d1 + d2 * d2
-        dn = np.sqrt(dn2)
-        s0, s1, s2 = d0 / dn, d1 / dn, d2 / dn
-        P = p[9] * AU * AU / dn2
-        if p[3] != 0.0:
-            P *= shadow_fraction_nb(x0, x1, x2, r0, r1, r2)
-    if P == 0.0:
-        return 0.0, 0.0, 0.0
-    # s_B = dcm_BN(q) s_N (Schaub & Junkins eq. 3.98), for the unit quaternion along q
+        return p[6], p[7], p[8], p[9], 1.0
+    off_sun = int(p[5])
+    r0, r1, r2 = sun_position_nb(p[off_sun:], t)
+    x0 = 0.0
+    x1 = 0.0
+    x2 = 0.0
+    if p[2] == 1.0:
+        off_orb = int(p[4])
+        x0, x1, x2 = kepler_position_nb(p[off_orb:off_orb + _N_ORB], t)
+    elif p[2] == 2.0:
+        # a TLE's SGP4 positions: the same Hermite table layout and reader as the Sun's
+        x0, x1, x2 = sun_position_nb(p[int(p[4]):int(p[5])], t)
+    d0, d1, d2 = r0 - x0, r1 - x1, r2 - x2
+    dn2 = d0 * d0 + d1 * d1 + d2 * d2
+    dn = np.sqrt(dn2)
+    nu = 1.0
+    if p[3] != 0.0:
+        nu = shadow_fraction_nb(x0, x1, x2, r0, r1, r2)
+    return d0 / dn, d1 / dn, d2 / dn, p[9] * AU * AU / dn2, nu
+
+
+@numba.njit(cache=True, inline="always")
+def _sun_body_nb(b0, b1, b2, b3, s0, s1, s2):
+    """s_B = dcm_BN(q) s_N (Schaub & Junkins eq. 3.98), for the unit quaternion along q."""
     qq = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
     s0, s1, s2 = s0 / qq, s1 / qq, s2 / qq
     u0 = (b0 * b0 + b1 * b1 - b2 * b2 - b3 * b3) * s0 + 2.0 * (b1 * b2 + b0 * b3) * s1 + 2.0 * (b1 * b3 - b0 * b2) * s2
     u1 = 2.0 * (b1 * b2 - b0 * b3) * s0 + (b0 * b0 - b1 * b1 + b2 * b2 - b3 * b3) * s1 + 2.0 * (b2 * b3 + b0 * b1) * s2
     u2 = 2.0 * (b1 * b3 + b0 * b2) * s0 + 2.0 * (b2 * b3 - b0 * b1) * s1 + (b0 * b0 - b1 * b1 - b2 * b2 + b3 * b3) * s2
+    return u0, u1, u2
+
+
+@numba.njit(cache=True)
+def solar_torque_nb(t, b0, b1, b2, b3, p):
+    """Body-frame solar torque [N m] as a tuple at time t [s], attitude q_BN = (b0..b3), parameters ``p``."""
+    n = int(p[0])
+    nc = int(p[10])
+    fac = p[HEADER:HEADER + nc * n].reshape((n, nc))
+    s0, s1, s2, P, nu = solar_geometry_nb(t, p)
+    P *= nu
+    if P == 0.0:
+        return 0.0, 0.0, 0.0
+    u0, u1, u2 = _sun_body_nb(b0, b1, b2, b3, s0, s1, s2)
     # the shadow table is the array's tail: of length 0 (every facet lit) without self-shadowing
     return srp_torque_nb(fac, u0, u1, u2, P, p[int(p[12]):])
+
+
+@numba.njit(cache=True)
+def solar_torque_split_nb(t, b0, b1, b2, b3, p, mask):
+    """:func:`solar_torque_nb` with the facets where ``mask[k] != 0`` on their smooth dark-side branch
+    (:func:`spinevo.environment.srp.srp_torque_split_nb`; a model without self-shadowing)."""
+    n = int(p[0])
+    nc = int(p[10])
+    fac = p[HEADER:HEADER + nc * n].reshape((n, nc))
+    s0, s1, s2, P, nu = solar_geometry_nb(t, p)
+    P *= nu
+    if P == 0.0:
+        return 0.0, 0.0, 0.0
+    u0, u1, u2 = _sun_body_nb(b0, b1, b2, b3, s0, s1, s2)
+    return srp_torque_split_nb(fac, u0, u1, u2, P, mask)

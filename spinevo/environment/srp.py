@@ -33,7 +33,8 @@ import numba
 import numpy as np
 
 __all__ = ["SOLAR_IRRADIANCE_1AU", "SPEED_OF_LIGHT", "AU", "P_1AU", "SRP_COLS", "NO_SHADOW", "solar_pressure",
-           "srp_force_torque", "srp_kernel_array", "srp_force_torque_nb", "srp_torque_nb"]
+           "srp_force_torque", "srp_kernel_array", "srp_force_torque_nb", "srp_torque_nb",
+           "srp_torque_split_nb", "srp_kink_delta_nb"]
 
 #: nominal total solar irradiance at 1 au [W/m^2] (IAU 2015 Resolution B3)
 SOLAR_IRRADIANCE_1AU = 1361.0
@@ -222,3 +223,63 @@ def srp_force_torque_nb(fac, s, P, out):
         out[3] += c1 * f2 - c2 * f1
         out[4] += c2 * f0 - c0 * f2
         out[5] += c0 * f1 - c1 * f0
+
+
+@numba.njit(cache=True)
+def srp_torque_split_nb(fac, s0, s1, s2, P, mask):
+    """Torque [N m] as :func:`srp_torque_nb` (no self-shadowing), with the facets where ``mask[k] != 0``
+    reduced to the smooth branch that holds on their dark side.
+
+    Each facet's torque is tau_k(s) = Phi_k^-(s) + [mu_k > 0] Delta_k(s) with two polynomials in s:
+    Phi^- the branch of the dark side (0 for a one-sided facet, the back-lit formula continued to
+    mu > 0 for a two-sided one) and Delta = Phi^+ - Phi^- (:func:`srp_kink_delta_nb`), which vanishes
+    at mu = 0. A masked facet contributes Phi^- only, a function without the kink at mu = 0, so that
+    the full integrator can step a smooth right-hand side across the facet's terminator and add the
+    [mu > 0] Delta part as an exact quadrature (spinevo.evolve.full).
+    """
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    m0 = 0.0
+    m1 = 0.0
+    m2 = 0.0
+    for k in range(fac.shape[0]):
+        mu = fac[k, 0] * s0 + fac[k, 1] * s1 + fac[k, 2] * s2
+        if mask[k] != 0.0:
+            if fac[k, 3] == 0.0:
+                continue
+            # the back-lit branch as a polynomial in mu (valid for either sign): sg = -1, |mu| = -mu
+            cs = -mu * fac[k, 7]
+            cn = mu * (-fac[k, 8] * mu + fac[k, 9] - fac[k, 10])
+        else:
+            sg = 1.0
+            if mu <= 0.0:
+                if mu == 0.0 or fac[k, 3] == 0.0:
+                    continue
+                sg = -1.0
+                mu = -mu
+            cs = mu * fac[k, 7]
+            cn = sg * mu * (fac[k, 8] * mu + fac[k, 9] + sg * fac[k, 10])
+        a0 += cs * fac[k, 4]
+        a1 += cs * fac[k, 5]
+        a2 += cs * fac[k, 6]
+        m0 += cn * fac[k, 11]
+        m1 += cn * fac[k, 12]
+        m2 += cn * fac[k, 13]
+    return -P * ((a1 * s2 - a2 * s1) + m0), -P * ((a2 * s0 - a0 * s2) + m1), -P * ((a0 * s1 - a1 * s0) + m2)
+
+
+@numba.njit(cache=True, inline="always")
+def srp_kink_delta_nb(fac, k, s0, s1, s2):
+    """Delta_k(s) = Phi_k^+(s) - Phi_k^-(s) per unit pressure [m^3] as a tuple (see :func:`srp_torque_split_nb`):
+    the torque facet k adds while its front is lit, minus the smooth branch the masked right-hand side keeps."""
+    mu = fac[k, 0] * s0 + fac[k, 1] * s1 + fac[k, 2] * s2
+    if fac[k, 3] == 0.0:
+        cs = mu * fac[k, 7]
+        cn = mu * (fac[k, 8] * mu + fac[k, 9] + fac[k, 10])
+    else:
+        cs = 2.0 * mu * fac[k, 7]
+        cn = 2.0 * mu * (fac[k, 8] * mu + fac[k, 10])
+    c0, c1, c2 = cs * fac[k, 4], cs * fac[k, 5], cs * fac[k, 6]
+    return (-((c1 * s2 - c2 * s1) + cn * fac[k, 11]), -((c2 * s0 - c0 * s2) + cn * fac[k, 12]),
+            -((c0 * s1 - c1 * s0) + cn * fac[k, 13]))

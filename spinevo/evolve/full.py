@@ -16,8 +16,12 @@ import numpy as np
 
 from spinevo.errors import check
 from spinevo.evolve import tableau as _tab
+from spinevo.dissipation.laws import law_power_nb
+from spinevo.environment.solar import HEADER as _SOLAR_HEADER
+from spinevo.environment.solar import solar_geometry_nb
+from spinevo.environment.srp import srp_kink_delta_nb
 from spinevo.evolve.kernels import (EXT_CONSTANT_INERTIAL, EXT_SOLAR, N_STATE, N_STATE_SOLAR, dcm_times_nb,
-                                    spin_rhs_nb)
+                                    spin_rhs_nb, spin_rhs_split_nb)
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
 from spinevo.rotations import quat_to_dcm
 
@@ -93,10 +97,377 @@ def _project_invariants(y, H_N_exact, I_B):
     return max(rel, np.sqrt(a0 * a0 + a1 * a1 + a2 * a2))
 
 
+# --- the facet torque's terminator kinks (solar torque without self-shadowing) -----------------------
+#
+# A facet's torque is tau_k = Phi_k^-(s_B) + [mu_k > 0] Delta_k(s_B) (spinevo.environment.srp.srp_torque_split_nb):
+# both branches are polynomials in the Sun direction s_B, the kink is the step function of mu_k = n_k . s_B.
+# A step across which a facet may cross its terminator integrates that facet's smooth branch Phi^- in the
+# DOP853 stages and adds the integral of [mu > 0] Delta along the step as an impulse, located at the
+# crossing and integrated by Gauss-Legendre on the lit part (see _dop853_spin).
+
+#: Gauss-Legendre nodes and weights on [0, 1] (4 points: exact to degree 7)
+_GL_X = np.array([0.5 - 0.5 * 0.8611363115940526, 0.5 - 0.5 * 0.3399810435848563,
+                  0.5 + 0.5 * 0.3399810435848563, 0.5 + 0.5 * 0.8611363115940526])
+_GL_W = np.array([0.5 * 0.3478548451374538, 0.5 * 0.6521451548625461, 0.5 * 0.6521451548625461,
+                  0.5 * 0.3478548451374538])
+
+
+@numba.njit(cache=True, inline="always")
+def _sun_B(q0, q1, q2, q3, s0, s1, s2):
+    """dcm_BN(q) s for a unit quaternion q (Schaub & Junkins eq. 3.98)."""
+    return dcm_times_nb(q0, q1, q2, q3, (s0, s1, s2))
+
+
+@numba.njit(cache=True, inline="always")
+def _kink_margin(wh):
+    """Bound on |mu - its 2nd-order Taylor polynomial| over a step of body-rate angle wh = |omega| h [rad]:
+    the third derivative of mu is ~|omega|^3 (torque-free, |omega'| <~ |omega|^2), doubled."""
+    return wh * wh * wh / 30.0 + 1e-12
+
+
+@numba.njit(cache=True)
+def _kink_predict(fac, y, I_B, s0, s1, s2, h, mask):
+    """Mask the facets whose mu = n . s_B may reach 0 within the next step of length h; returns their count.
+
+    mu(t) is predicted to second order from s_B' = s_B x omega and s_B'' = s_B' x omega + s_B x omega'
+    (torque-free omega'), widened by :func:`_kink_margin`.
+    """
+    w0, w1, w2 = y[0], y[1], y[2]
+    I0, I1, I2 = I_B[0], I_B[1], I_B[2]
+    v0 = (I1 - I2) * w1 * w2 / I0
+    v1 = (I2 - I0) * w2 * w0 / I1
+    v2 = (I0 - I1) * w0 * w1 / I2
+    u0, u1, u2 = _sun_B(y[3], y[4], y[5], y[6], s0, s1, s2)
+    d0, d1, d2 = u1 * w2 - u2 * w1, u2 * w0 - u0 * w2, u0 * w1 - u1 * w0
+    e0 = d1 * w2 - d2 * w1 + u1 * v2 - u2 * v1
+    e1 = d2 * w0 - d0 * w2 + u2 * v0 - u0 * v2
+    e2 = d0 * w1 - d1 * w0 + u0 * v1 - u1 * v0
+    marg = _kink_margin(np.sqrt(w0 * w0 + w1 * w1 + w2 * w2) * h)
+    count = 0
+    for k in range(fac.shape[0]):
+        n0, n1, n2 = fac[k, 0], fac[k, 1], fac[k, 2]
+        m0 = n0 * u0 + n1 * u1 + n2 * u2
+        m1 = n0 * d0 + n1 * d1 + n2 * d2
+        m2 = n0 * e0 + n1 * e1 + n2 * e2
+        pe = m0 + h * (m1 + 0.5 * h * m2)
+        lo = min(m0, pe)
+        hi = max(m0, pe)
+        if m2 != 0.0:
+            tv = -m1 / m2
+            if 0.0 < tv < h:
+                pv = m0 + tv * (m1 + 0.5 * tv * m2)
+                lo = min(lo, pv)
+                hi = max(hi, pv)
+        if lo <= marg and hi >= -marg:
+            mask[k] = 1.0
+            count += 1
+        else:
+            mask[k] = 0.0
+    return count
+
+
+@numba.njit(cache=True, inline="always")
+def _herm_q(x, h, qa, qb, Q):
+    """Quintic Hermite interpolant of the attitude on the step at x in [0, 1], normalised.
+
+    ``Q`` (4, 4): the rates and second derivatives of q at the start (rows 0, 1) and end (rows 2, 3);
+    interpolation error ~(|omega| h)^6 / 46080 rad.
+    """
+    x2 = x * x
+    x3 = x2 * x
+    x4 = x3 * x
+    x5 = x4 * x
+    a = 1.0 - 10.0 * x3 + 15.0 * x4 - 6.0 * x5
+    b = (x - 6.0 * x3 + 8.0 * x4 - 3.0 * x5) * h
+    e = 0.5 * (x2 - 3.0 * x3 + 3.0 * x4 - x5) * h * h
+    c = 10.0 * x3 - 15.0 * x4 + 6.0 * x5
+    d = (-4.0 * x3 + 7.0 * x4 - 3.0 * x5) * h
+    f = 0.5 * (x3 - 2.0 * x4 + x5) * h * h
+    r0 = a * qa[0] + b * Q[0, 0] + e * Q[1, 0] + c * qb[0] + d * Q[2, 0] + f * Q[3, 0]
+    r1 = a * qa[1] + b * Q[0, 1] + e * Q[1, 1] + c * qb[1] + d * Q[2, 1] + f * Q[3, 1]
+    r2 = a * qa[2] + b * Q[0, 2] + e * Q[1, 2] + c * qb[2] + d * Q[2, 2] + f * Q[3, 2]
+    r3 = a * qa[3] + b * Q[0, 3] + e * Q[1, 3] + c * qb[3] + d * Q[2, 3] + f * Q[3, 3]
+    qn = np.sqrt(r0 * r0 + r1 * r1 + r2 * r2 + r3 * r3)
+    return r0 / qn, r1 / qn, r2 / qn, r3 / qn
+
+
+@numba.njit(cache=True)
+def _kink_sun(x, t, h, qa, qb, Q, g, p):
+    """Attitude, body-frame Sun direction and pressure (with Earth's shadow) at t + x h on the step.
+
+    ``g`` = (s_N, P, nu) at both ends (10,). Outside Earth's shadow at both ends the Sun direction
+    and the pressure are interpolated linearly (their second derivatives over a step are ~1e-11 of
+    them: the orbit's parallax); a step that touches the shadow evaluates the geometry at x.
+    """
+    b0, b1, b2, b3 = _herm_q(x, h, qa, qb, Q)
+    if g[4] == 1.0 and g[9] == 1.0:
+        s0 = (1.0 - x) * g[0] + x * g[5]
+        s1 = (1.0 - x) * g[1] + x * g[6]
+        s2 = (1.0 - x) * g[2] + x * g[7]
+        sn = np.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+        s0, s1, s2 = s0 / sn, s1 / sn, s2 / sn
+        P = (1.0 - x) * g[3] + x * g[8]
+    else:
+        s0, s1, s2, P, nu = solar_geometry_nb(t + x * h, p)
+        P *= nu
+    u0, u1, u2 = _sun_B(b0, b1, b2, b3, s0, s1, s2)
+    return b0, b1, b2, b3, u0, u1, u2, P
+
+
+@numba.njit(cache=True)
+def _kink_mu(fac, k, x, t, h, qa, qb, Q, g, p):
+    _, _, _, _, u0, u1, u2, _ = _kink_sun(x, t, h, qa, qb, Q, g, p)
+    return fac[k, 0] * u0 + fac[k, 1] * u1 + fac[k, 2] * u2
+
+
+@numba.njit(cache=True)
+def _kink_root(fac, k, xa, xb, ma, mb, t, h, qa, qb, Q, g, p):
+    """The x in [xa, xb] where facet k's mu changes sign (Illinois regula falsi to |dx| < 1e-9; the impulse's
+    error from a root error dx is O(dx^2) of it, the integrand vanishing there)."""
+    side = 0
+    xr = xa
+    x_prev = -1.0
+    for _ in range(20):
+        xr = (xa * mb - xb * ma) / (mb - ma)
+        if abs(xr - x_prev) < 1e-7:
+            break
+        x_prev = xr
+        mr = _kink_mu(fac, k, xr, t, h, qa, qb, Q, g, p)
+        if mr == 0.0:
+            break
+        if (mr > 0.0) == (mb > 0.0):
+            xb, mb = xr, mr
+            if side == -1:
+                ma *= 0.5
+            side = -1
+        else:
+            xa, ma = xr, mr
+            if side == 1:
+                mb *= 0.5
+            side = 1
+    return xr
+
+
+@numba.njit(cache=True, inline="always")
+def _herm_w(x, h, ya, yb, W):
+    """Quintic Hermite interpolant of omega on the step (W: omega', omega'' at the start, then the end)."""
+    x2 = x * x
+    x3 = x2 * x
+    x4 = x3 * x
+    x5 = x4 * x
+    a = 1.0 - 10.0 * x3 + 15.0 * x4 - 6.0 * x5
+    b = (x - 6.0 * x3 + 8.0 * x4 - 3.0 * x5) * h
+    e = 0.5 * (x2 - 3.0 * x3 + 3.0 * x4 - x5) * h * h
+    c = 10.0 * x3 - 15.0 * x4 + 6.0 * x5
+    d = (-4.0 * x3 + 7.0 * x4 - 3.0 * x5) * h
+    f = 0.5 * (x3 - 2.0 * x4 + x5) * h * h
+    return (a * ya[0] + b * W[0, 0] + e * W[1, 0] + c * yb[0] + d * W[2, 0] + f * W[3, 0],
+            a * ya[1] + b * W[0, 1] + e * W[1, 1] + c * yb[1] + d * W[2, 1] + f * W[3, 1],
+            a * ya[2] + b * W[0, 2] + e * W[1, 2] + c * yb[2] + d * W[2, 2] + f * W[3, 2])
+
+
+@numba.njit(cache=True, inline="always")
+def _qmul_w(b, w0, w1, w2, Q, row, f, add=False):
+    """Q[row] (+)= f B(b) w = f b (x) (0, w) (Schaub & Junkins eq. 3.104)."""
+    r0 = f * (-b[1] * w0 - b[2] * w1 - b[3] * w2)
+    r1 = f * (b[0] * w0 - b[3] * w1 + b[2] * w2)
+    r2 = f * (b[3] * w0 + b[0] * w1 - b[1] * w2)
+    r3 = f * (-b[2] * w0 + b[1] * w1 + b[0] * w2)
+    if add:
+        Q[row, 0] += r0
+        Q[row, 1] += r1
+        Q[row, 2] += r2
+        Q[row, 3] += r3
+    else:
+        Q[row, 0] = r0
+        Q[row, 1] = r1
+        Q[row, 2] = r2
+        Q[row, 3] = r3
+
+
+@numba.njit(cache=True)
+def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out):
+    """int [mu_k > 0] Delta_k dt over the step, summed over the masked facets, into ``out`` (9,): in N
+    [N m s] (0:3), in body components at each instant (3:6), its first moment about the step's end,
+    int (t_end - t) [mu_k > 0] Delta_k,B dt [N m s^2] (6:9), and its work int omega . [mu_k > 0] Delta_k,B dt
+    [J] (9; omega the quintic Hermite interpolant, :func:`_herm_w`, from the start's omega' ``wda`` and the
+    torque-free omega' at the end), and its second moment int (t_end - t)^2 [mu_k > 0] Delta_k,B dt [N m s^3] (10:13).
+
+    The attitude on the step is the quintic Hermite interpolant of its end states, rates and second
+    derivatives (:func:`_herm_q`); the lit parts are bracketed on five
+    points and their ends located by :func:`_kink_root`, each lit part integrated by 4-point
+    Gauss-Legendre (Delta_k is a polynomial in s_B).
+    """
+    qa = ya[3:7]
+    qb = yb[3:7]
+    w0, w1, w2 = yb[0], yb[1], yb[2]
+    I0, I1, I2 = I_B[0], I_B[1], I_B[2]
+    wdb0 = (I1 - I2) * w1 * w2 / I0
+    wdb1 = (I2 - I0) * w2 * w0 / I1
+    wdb2 = (I0 - I1) * w0 * w1 / I2
+    # omega'' = J_ww omega' (torque-free), for the quintic interpolant of omega
+    W = np.empty((4, 3))
+    W[0, 0], W[0, 1], W[0, 2] = wda[0], wda[1], wda[2]
+    W[1, 0], W[1, 1], W[1, 2] = _jww(ya[0], ya[1], ya[2], I0, I1, I2, wda[0], wda[1], wda[2])
+    W[2, 0], W[2, 1], W[2, 2] = wdb0, wdb1, wdb2
+    W[3, 0], W[3, 1], W[3, 2] = _jww(w0, w1, w2, I0, I1, I2, wdb0, wdb1, wdb2)
+    # q' = 1/2 q (x) (0, omega), q'' = 1/2 (q' (x) (0, omega) + q (x) (0, omega')); the start's q' from the stages
+    Q = np.empty((4, 4))
+    for i in range(4):
+        Q[0, i] = qda[i]
+    _qmul_w(qa, wda[0], wda[1], wda[2], Q, 1, 0.5)
+    _qmul_w(Q[0], ya[0], ya[1], ya[2], Q, 1, 0.5, True)
+    _qmul_w(qb, w0, w1, w2, Q, 2, 0.5)
+    _qmul_w(qb, wdb0, wdb1, wdb2, Q, 3, 0.5)
+    _qmul_w(Q[2], w0, w1, w2, Q, 3, 0.5, True)
+    ns = 5
+    us = np.empty((ns, 3))
+    for j in range(ns):
+        _, _, _, _, u0, u1, u2, _ = _kink_sun(j / (ns - 1.0), t, h, qa, qb, Q, g, p)
+        us[j, 0] = u0
+        us[j, 1] = u1
+        us[j, 2] = u2
+    for i in range(13):
+        out[i] = 0.0
+    for k in range(fac.shape[0]):
+        if mask[k] == 0.0:
+            continue
+        xa = 0.0
+        ma = fac[k, 0] * us[0, 0] + fac[k, 1] * us[0, 1] + fac[k, 2] * us[0, 2]
+        lit_from = 0.0 if ma > 0.0 else -1.0
+        for j in range(1, ns):
+            xb = j / (ns - 1.0)
+            mb = fac[k, 0] * us[j, 0] + fac[k, 1] * us[j, 1] + fac[k, 2] * us[j, 2]
+            x_end = -1.0
+            if (ma > 0.0) != (mb > 0.0):
+                xr = _kink_root(fac, k, xa, xb, ma, mb, t, h, qa, qb, Q, g, p)
+                if mb > 0.0:
+                    lit_from = xr
+                else:
+                    x_end = xr
+            if j == ns - 1 and lit_from >= 0.0 and x_end < 0.0:
+                x_end = 1.0
+            if x_end >= 0.0 and lit_from >= 0.0:
+                L = x_end - lit_from
+                for i in range(4):
+                    x = lit_from + L * _GL_X[i]
+                    b0, b1, b2, b3, u0, u1, u2, P = _kink_sun(x, t, h, qa, qb, Q, g, p)
+                    d0, d1, d2 = srp_kink_delta_nb(fac, k, u0, u1, u2)
+                    c = P * _GL_W[i] * L * h
+                    # dcm_NB = dcm_BN(q)^T = dcm_BN(q*): the conjugate quaternion
+                    e0, e1, e2 = dcm_times_nb(b0, -b1, -b2, -b3, (d0, d1, d2))
+                    out[0] += c * e0
+                    out[1] += c * e1
+                    out[2] += c * e2
+                    out[3] += c * d0
+                    out[4] += c * d1
+                    out[5] += c * d2
+                    om0, om1, om2 = _herm_w(x, h, ya, yb, W)
+                    out[9] += c * (om0 * d0 + om1 * d1 + om2 * d2)
+                    c *= (1.0 - x) * h
+                    out[6] += c * d0
+                    out[7] += c * d1
+                    out[8] += c * d2
+                    c *= (1.0 - x) * h
+                    out[10] += c * d0
+                    out[11] += c * d1
+                    out[12] += c * d2
+                lit_from = -1.0
+            xa, ma = xb, mb
+
+
+@numba.njit(cache=True, inline="always")
+def _jww(w0, w1, w2, I0, I1, I2, v0, v1, v2):
+    """J_ww v = I^-1 ((I v) x omega + (I omega) x v): the torque-free Euler equations' Jacobian times v."""
+    a0, a1, a2 = I0 * v0, I1 * v1, I2 * v2
+    h0, h1, h2 = I0 * w0, I1 * w1, I2 * w2
+    return (((a1 * w2 - a2 * w1) + (h1 * v2 - h2 * v1)) / I0, ((a2 * w0 - a0 * w2) + (h2 * v0 - h0 * v2)) / I1,
+            ((a0 * w1 - a1 * w0) + (h0 * v1 - h1 * v0)) / I2)
+
+
+@numba.njit(cache=True)
+def _kink_apply(y, I_B, m):
+    """Add the step's masked-facet impulse ``m`` (:func:`_kink_impulse`) to the state at the step's end.
+
+    The torque g(s) acting within the step moves the end state by int Phi(t_end, s) g(s) ds, Phi the
+    free flow's transition matrix, expanded to second order in (t_end - s) with the Jacobian J at the
+    end (M0, M1, M2 the body-frame impulse and its first and second moments). Then omega is corrected so that H_N takes exactly the
+    impulse's increment in N (the second-order remainder of Phi goes into omega, not into the budget),
+    and the impulse state gets the same increment.
+    """
+    I0, I1, I2 = I_B[0], I_B[1], I_B[2]
+    w0, w1, w2 = y[0], y[1], y[2]
+    T_target = 0.5 * (I0 * w0 * w0 + I1 * w1 * w1 + I2 * w2 * w2) + m[9]
+    # H_N before, and its target
+    hb0, hb1, hb2 = I0 * w0, I1 * w1, I2 * w2
+    hn0, hn1, hn2 = dcm_times_nb(y[3], -y[4], -y[5], -y[6], (hb0, hb1, hb2))
+    hn0 += m[0]
+    hn1 += m[1]
+    hn2 += m[2]
+    for i in range(3):
+        y[8 + i] += m[i]
+    # the linearised free flow: delta omega' = J delta omega + I^-1 g, dtheta' = delta omega - omega x dtheta
+    # (attitude error in the body frame), to second order in (t_end - s):
+    # delta omega = I^-1 M0 + J I^-1 M1 + 1/2 J^2 I^-1 M2, dtheta = I^-1 M1 + 1/2 (J - [omega x]) I^-1 M2
+    v0, v1, v2 = m[6] / I0, m[7] / I1, m[8] / I2
+    u0, u1, u2 = m[10] / I0, m[11] / I1, m[12] / I2
+    j0, j1, j2 = _jww(w0, w1, w2, I0, I1, I2, v0, v1, v2)
+    k0, k1, k2 = _jww(w0, w1, w2, I0, I1, I2, u0, u1, u2)
+    l0, l1, l2 = _jww(w0, w1, w2, I0, I1, I2, k0, k1, k2)
+    y[0] += m[3] / I0 + j0 + 0.5 * l0
+    y[1] += m[4] / I1 + j1 + 0.5 * l1
+    y[2] += m[5] / I2 + j2 + 0.5 * l2
+    v0 += 0.5 * (k0 - (w1 * u2 - w2 * u1))
+    v1 += 0.5 * (k1 - (w2 * u0 - w0 * u2))
+    v2 += 0.5 * (k2 - (w0 * u1 - w1 * u0))
+    b0, b1, b2, b3 = y[3], y[4], y[5], y[6]
+    y[3] = b0 + 0.5 * (-b1 * v0 - b2 * v1 - b3 * v2)
+    y[4] = b1 + 0.5 * (b0 * v0 - b3 * v1 + b2 * v2)
+    y[5] = b2 + 0.5 * (b3 * v0 + b0 * v1 - b1 * v2)
+    y[6] = b3 + 0.5 * (-b2 * v0 + b1 * v1 + b0 * v2)
+    qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
+    for i in range(3, 7):
+        y[i] /= qn
+    # H_N exactly to its target: omega += I^-1 dcm_BN (H_N target - H_N)
+    c0, c1, c2 = dcm_times_nb(y[3], -y[4], -y[5], -y[6], (I0 * y[0], I1 * y[1], I2 * y[2]))
+    e0, e1, e2 = dcm_times_nb(y[3], y[4], y[5], y[6], (hn0 - c0, hn1 - c1, hn2 - c2))
+    y[0] += e0 / I0
+    y[1] += e1 / I1
+    y[2] += e2 / I2
+    # T exactly to T + int omega . tau dt (first order in the impulse) at fixed H_N: tilt H_B in the body by
+    # dphi = c (H_B x omega), dT = dphi . (H_B x omega), and the attitude with it (dcm_BN -> (1 + [dphi x]) dcm_BN)
+    for _ in range(2):
+        w0, w1, w2 = y[0], y[1], y[2]
+        hb0, hb1, hb2 = I0 * w0, I1 * w1, I2 * w2
+        x0, x1, x2 = hb1 * w2 - hb2 * w1, hb2 * w0 - hb0 * w2, hb0 * w1 - hb1 * w0
+        xx = x0 * x0 + x1 * x1 + x2 * x2
+        dT = T_target - 0.5 * (hb0 * w0 + hb1 * w1 + hb2 * w2)
+        if xx <= 1e-16 * (hb0 * hb0 + hb1 * hb1 + hb2 * hb2) * (w0 * w0 + w1 * w1 + w2 * w2):
+            break
+        c = dT / xx
+        p0, p1, p2 = c * x0, c * x1, c * x2
+        if p0 * p0 + p1 * p1 + p2 * p2 > 1e-6:
+            break
+        # H_B -> rotation of H_B by dphi (Rodrigues to second order keeps |H_B| to O(dphi^3))
+        r0, r1, r2 = p1 * hb2 - p2 * hb1, p2 * hb0 - p0 * hb2, p0 * hb1 - p1 * hb0
+        s0, s1, s2 = p1 * r2 - p2 * r1, p2 * r0 - p0 * r2, p0 * r1 - p1 * r0
+        y[0] = (hb0 + r0 + 0.5 * s0) / I0
+        y[1] = (hb1 + r1 + 0.5 * s1) / I1
+        y[2] = (hb2 + r2 + 0.5 * s2) / I2
+        b0, b1, b2, b3 = y[3], y[4], y[5], y[6]
+        y[3] = b0 - 0.5 * (-b1 * p0 - b2 * p1 - b3 * p2)
+        y[4] = b1 - 0.5 * (b0 * p0 - b3 * p1 + b2 * p2)
+        y[5] = b2 - 0.5 * (b3 * p0 + b0 * p1 - b1 * p2)
+        y[6] = b3 - 0.5 * (-b2 * p0 + b1 * p1 + b0 * p2)
+        qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
+        for i in range(3, 7):
+            y[i] /= qn
+
+
 @numba.njit(cache=True)
 def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params,
                  rtol, atol_vec, max_step, max_steps, fixed, project, H_N0, A, B, C, E3, E5,
-                 Y, P_out, istate, fstate, slice_steps):
+                 Y, P_out, istate, fstate, slice_steps, kink):
     """Advance the integration by at most ``slice_steps`` accepted steps (resumable).
 
     The whole integrator state lives in the caller's arrays, so calling again continues exactly
@@ -105,6 +476,16 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     n_steps, n_rej, status, rejected_last], ``fstate`` = [t, h, turns, max_corr]. The stage
     derivative K[0] at (t, y) is recomputed on entry (a pure function of the state). A fresh
     integration starts with isave = 0, t = t_save[0] and h the initial step.
+
+    ``kink`` (the solar torque without self-shadowing): before each step the facets that may cross
+    their terminator within it are masked (:func:`_kink_predict`); the stages see their smooth
+    branch only (:func:`spinevo.evolve.kernels.spin_rhs_split_nb`), so the step's error estimate and
+    order are those of a smooth right-hand side; a step after which an unmasked facet's mu has
+    changed sign is redone with it masked (counted as rejected). An accepted step then adds the
+    masked facets' lit part (:func:`_kink_impulse`) as an impulse dH_N: to the integrated impulse
+    (8:11) and to omega at the step's end (omega += I^-1 dcm_BN dH_N), so H_N and int tau_N dt take
+    the same increment. This is first order in the impulse over one step: its effect on the
+    attitude within the step (~|dH|/|H| |omega| h / 2 rad) is not carried.
     """
     n = y.shape[0]
     ns = t_save.shape[0]
@@ -124,6 +505,16 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     turns = fstate[2]
     max_corr = fstate[3]
     P = spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0])
+    n_fac = int(ext_params[0]) if kink else 0
+    kfac = ext_params[_SOLAR_HEADER:_SOLAR_HEADER + n_fac * int(ext_params[10]) if kink else 0].reshape(
+        (n_fac, int(ext_params[10]) if kink else 1))
+    mask = np.zeros(n_fac)
+    g = np.empty(10)
+    y0 = np.empty(n)
+    dHk = np.zeros(13)
+    fresh = True
+    if kink:
+        g[0], g[1], g[2], g[3], g[4] = solar_geometry_nb(t, ext_params)
     if isave == 0:
         for i in range(n):
             Y[0, i] = y[i]
@@ -143,6 +534,11 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
         if h_use >= remaining * (1.0 - 1e-12):
             h_use = remaining
             landing = True
+        if kink and fresh:
+            # a new step: mask the facets that may cross their terminator in it (a shorter retry keeps the mask)
+            _kink_predict(kfac, y, I_B, g[0], g[1], g[2], h_use, mask)
+            spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0], mask)
+            fresh = False
         for s in range(1, 12):
             for i in range(n):
                 ytmp[i] = y[i]
@@ -151,8 +547,8 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
                 if ha != 0.0:
                     for i in range(n):
                         ytmp[i] += ha * K[j, i]
-            spin_rhs_nb(t + C[s] * h_use, ytmp, I_B, kind, params, H_grid, Id_grid, P_table,
-                        ext_kind, ext_params, K[s])
+            spin_rhs_split_nb(t + C[s] * h_use, ytmp, I_B, kind, params, H_grid, Id_grid, P_table,
+                              ext_kind, ext_params, K[s], mask)
         for i in range(n):
             ynew[i] = y[i]
             err5[i] = 0.0
@@ -190,12 +586,41 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
                     status = 2
                     break
                 continue
+        if kink:
+            t_end = t_target if landing else t + h_use
+            g[5], g[6], g[7], g[8], g[9] = solar_geometry_nb(t_end, ext_params)
+            qn = np.sqrt(ynew[3] * ynew[3] + ynew[4] * ynew[4] + ynew[5] * ynew[5] + ynew[6] * ynew[6])
+            ua0, ua1, ua2 = _sun_B(y[3], y[4], y[5], y[6], g[0], g[1], g[2])
+            ub0, ub1, ub2 = _sun_B(ynew[3] / qn, ynew[4] / qn, ynew[5] / qn, ynew[6] / qn, g[5], g[6], g[7])
+            missed = False
+            for k in range(n_fac):
+                if mask[k] == 0.0:
+                    ma = kfac[k, 0] * ua0 + kfac[k, 1] * ua1 + kfac[k, 2] * ua2
+                    mb = kfac[k, 0] * ub0 + kfac[k, 1] * ub1 + kfac[k, 2] * ub2
+                    if (ma > 0.0) != (mb > 0.0):
+                        mask[k] = 1.0
+                        missed = True
+            if missed:
+                # an unmasked facet crossed its terminator: redo the step with it masked
+                n_rej += 1
+                spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0],
+                                  mask)
+                continue
         # accept
+        if kink:
+            for i in range(n):
+                y0[i] = y[i]
         for i in range(n):
             y[i] = ynew[i]
         qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
         for i in range(3, 7):
             y[i] /= qn
+        if kink:
+            _kink_impulse(kfac, mask, y0, y, K[0, 3:7], K[0, 0:3], I_B, t, h_use, g, ext_params, dHk)
+            _kink_apply(y, I_B, dHk)
+            for i in range(5):
+                g[i] = g[5 + i]
+            fresh = True
         wn = np.sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2])
         turns += wn * h_use / (2.0 * np.pi)
         if landing:
@@ -211,7 +636,11 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             corr = _project_invariants(y, H_N_exact, I_B)
             if corr > max_corr:
                 max_corr = corr
-        P = spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0])
+        if kink:
+            # K[0] of the next step follows its mask; P_d depends on omega only
+            P = law_power_nb(kind, params, H_grid, Id_grid, P_table, y[0], y[1], y[2], I_B[0], I_B[1], I_B[2])
+        else:
+            P = spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0])
         if not np.isfinite(P) or not np.isfinite(y[0] + y[1] + y[2]):
             status = 2
             break
@@ -253,6 +682,10 @@ def full_rhs(t, y, I_B, law, external_torque=None) -> np.ndarray:
                 spec.H_grid, spec.Id_grid, spec.P_table, ext_kind, ext_params, dy)
     return dy
 
+
+#: Step the solar torque's terminator kinks exactly (see :func:`_dop853_spin`); False: the plain DOP853
+#: stages across them (for comparisons: the kinks then set the error, see ExternalTorque.solar).
+KINK_SPLIT = True
 
 #: Accepted steps per call of the compiled loop; between calls the poll callback runs (progress,
 #: Ctrl-C). ~0.05-0.3 s of work on this machine's cores, negligible overhead per call.
@@ -302,6 +735,9 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
     # H_N(t) is known in closed form for none and constant inertial torques; the solar torque's H_N(t)
     # is not (projecting onto the integrated impulse would make the momentum budget hold by construction)
     project = bool(settings.project_invariants) and ext_kind in (0, EXT_CONSTANT_INERTIAL)
+    # the terminator kinks stepped exactly (see _dop853_spin): adaptive steps, the solar torque without
+    # self-shadowing (whose interpolated table has kinks of its own on every cell edge)
+    kink = bool(KINK_SPLIT and solar and not fixed and ext_params[11] == 0.0)
     H_N0 = quat_to_dcm(q0).T @ (I_B * omega0_B)
     Y = np.empty((t_save.size, n_state))
     P = np.empty(t_save.size)
@@ -312,7 +748,7 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
         _dop853_spin(y, t_save, I_B, spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table,
                      ext_kind, ext_params, float(settings.rtol), atol_vec, float(settings.max_step),
                      int(settings.max_steps), fixed, project, H_N0, _A, _B, _C, _E3, _E5, Y, P, istate,
-                     fstate, SLICE_STEPS)
+                     fstate, SLICE_STEPS, kink)
         if istate[0] >= t_save.size or istate[3] != 0:
             break
         if poll is not None:
