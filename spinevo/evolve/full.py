@@ -105,13 +105,6 @@ def _project_invariants(y, H_N_exact, I_B):
 # DOP853 stages and adds the integral of [mu > 0] Delta along the step as an impulse, located at the
 # crossing and integrated by Gauss-Legendre on the lit part (see _dop853_spin).
 
-#: Gauss-Legendre nodes and weights on [0, 1] (4 points: exact to degree 7)
-_GL_X = np.array([0.5 - 0.5 * 0.8611363115940526, 0.5 - 0.5 * 0.3399810435848563,
-                  0.5 + 0.5 * 0.3399810435848563, 0.5 + 0.5 * 0.8611363115940526])
-_GL_W = np.array([0.5 * 0.3478548451374538, 0.5 * 0.6521451548625461, 0.5 * 0.6521451548625461,
-                  0.5 * 0.3478548451374538])
-
-
 @numba.njit(cache=True, inline="always")
 def _sun_B(q0, q1, q2, q3, s0, s1, s2):
     """dcm_BN(q) s for a unit quaternion q (Schaub & Junkins eq. 3.98)."""
@@ -214,40 +207,6 @@ def _kink_sun(x, t, h, qa, qb, Q, g, p):
     return b0, b1, b2, b3, u0, u1, u2, P
 
 
-@numba.njit(cache=True)
-def _kink_mu(fac, k, x, t, h, qa, qb, Q, g, p):
-    _, _, _, _, u0, u1, u2, _ = _kink_sun(x, t, h, qa, qb, Q, g, p)
-    return fac[k, 0] * u0 + fac[k, 1] * u1 + fac[k, 2] * u2
-
-
-@numba.njit(cache=True)
-def _kink_root(fac, k, xa, xb, ma, mb, t, h, qa, qb, Q, g, p):
-    """The x in [xa, xb] where facet k's mu changes sign (Illinois regula falsi to |dx| < 1e-9; the impulse's
-    error from a root error dx is O(dx^2) of it, the integrand vanishing there)."""
-    side = 0
-    xr = xa
-    x_prev = -1.0
-    for _ in range(20):
-        xr = (xa * mb - xb * ma) / (mb - ma)
-        if abs(xr - x_prev) < 1e-7:
-            break
-        x_prev = xr
-        mr = _kink_mu(fac, k, xr, t, h, qa, qb, Q, g, p)
-        if mr == 0.0:
-            break
-        if (mr > 0.0) == (mb > 0.0):
-            xb, mb = xr, mr
-            if side == -1:
-                ma *= 0.5
-            side = -1
-        else:
-            xa, ma = xr, mr
-            if side == 1:
-                mb *= 0.5
-            side = 1
-    return xr
-
-
 @numba.njit(cache=True, inline="always")
 def _herm_w(x, h, ya, yb, W):
     """Quintic Hermite interpolant of omega on the step (W: omega', omega'' at the start, then the end)."""
@@ -285,19 +244,69 @@ def _qmul_w(b, w0, w1, w2, Q, row, f, add=False):
         Q[row, 3] = r3
 
 
+#: Legendre moments of the masked facets' lit-part torque carried into the step (:func:`_kink_response`)
+N_LEG = 5
+
+#: shared nodes of the masked facets' quadrature: 8 Gauss-Legendre nodes u_j on [-1, 1] (x = (u + 1)/2 on the
+#: step) and the monomial coefficients of their Lagrange basis, L_j(u) = sum_m _LAG[m, j] u^m. A smooth
+#: function of x sampled there is interpolated by a degree-7 polynomial: for the facet terms, functions of the
+#: attitude varying on the scale |omega| h, the interpolation error is ~2 (|omega| h / 4)^8 / 8! (4e-10 at
+#: |omega| h = 0.5 rad).
+_NU = np.polynomial.legendre.leggauss(8)[0]
+_LAG = np.ascontiguousarray(np.linalg.inv(np.vander(_NU, 8, increasing=True)))
+
+
+@numba.njit(cache=True, inline="always")
+def _poly_u(a, u):
+    r = 0.0
+    for m in range(a.shape[0] - 1, -1, -1):
+        r = r * u + a[m]
+    return r
+
+
+@numba.njit(cache=True)
+def _poly_root(a, ua, ub, pa, pb):
+    """The u in [ua, ub] where the polynomial ``a`` (monomial coefficients) changes sign (Illinois regula
+    falsi to |du| < 1e-9: the impulse's error from a root error du is O(du^2) of it, the integrand
+    vanishing there)."""
+    side = 0
+    ur = ua
+    u_prev = 2.0 * ub - ua
+    for _ in range(30):
+        ur = (ua * pb - ub * pa) / (pb - pa)
+        if abs(ur - u_prev) < 1e-9:
+            break
+        u_prev = ur
+        pr = _poly_u(a, ur)
+        if pr == 0.0:
+            break
+        if (pr > 0.0) == (pb > 0.0):
+            ub, pb = ur, pr
+            if side == -1:
+                pa *= 0.5
+            side = -1
+        else:
+            ua, pa = ur, pr
+            if side == 1:
+                pb *= 0.5
+            side = 1
+    return ur
+
+
 @numba.njit(cache=True)
 def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out):
-    """int [mu_k > 0] Delta_k dt over the step, summed over the masked facets, into ``out`` (9,): in N
-    [N m s] (0:3), in body components at each instant (3:6), its first moment about the step's end,
-    int (t_end - t) [mu_k > 0] Delta_k,B dt [N m s^2] (6:9), and its work int omega . [mu_k > 0] Delta_k,B dt
-    [J] (9; omega the quintic Hermite interpolant, :func:`_herm_w`, from the start's omega' ``wda`` and the
-    torque-free omega' at the end), and its second moment int (t_end - t)^2 [mu_k > 0] Delta_k,B dt [N m s^3] (10:13).
+    """The masked facets' lit-part torque g(t) = sum_k [mu_k > 0] Delta_k(s_B(t)) P(t) [N m, body frame] on
+    the step, as the coefficients (``out``, (:data:`N_LEG`, 3)) of the Legendre series in u = 2 (t - t0)/h - 1
+    with its first N_LEG moments: G(u) = sum_m out[m] P_m(u), out[m] = (2m + 1)/2 int g P_m du.
 
-    The attitude on the step is the quintic Hermite interpolant of its end states, rates and second
-    derivatives (:func:`_herm_q`); the lit parts are bracketed on five
-    points and their ends located by :func:`_kink_root`, each lit part integrated by 4-point
-    Gauss-Legendre (Delta_k is a polynomial in s_B).
+    The attitude and omega on the step are quintic Hermite interpolants of the end states and their first
+    two derivatives (:func:`_herm_q`, :func:`_herm_w`; omega' from the stages at the start, torque-free at
+    the end), evaluated on the 8 shared nodes :data:`_NU`. Per masked facet, mu_k and the smooth branch
+    Delta_k are interpolated through the nodes (degree 7); the lit parts are where the interpolant of mu_k
+    is positive (sign changes bracketed on the nodes and the step's ends, located by :func:`_poly_root`), and
+    Delta_k's interpolant is integrated over them exactly (times P_m, interpolated with it).
     """
+    nn = _NU.shape[0]
     qa = ya[3:7]
     qb = yb[3:7]
     w0, w1, w2 = yb[0], yb[1], yb[2]
@@ -305,7 +314,6 @@ def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out):
     wdb0 = (I1 - I2) * w1 * w2 / I0
     wdb1 = (I2 - I0) * w2 * w0 / I1
     wdb2 = (I0 - I1) * w0 * w1 / I2
-    # omega'' = J_ww omega' (torque-free), for the quintic interpolant of omega
     W = np.empty((4, 3))
     W[0, 0], W[0, 1], W[0, 2] = wda[0], wda[1], wda[2]
     W[1, 0], W[1, 1], W[1, 2] = _jww(ya[0], ya[1], ya[2], I0, I1, I2, wda[0], wda[1], wda[2])
@@ -320,60 +328,101 @@ def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out):
     _qmul_w(qb, w0, w1, w2, Q, 2, 0.5)
     _qmul_w(qb, wdb0, wdb1, wdb2, Q, 3, 0.5)
     _qmul_w(Q[2], w0, w1, w2, Q, 3, 0.5, True)
-    ns = 5
-    us = np.empty((ns, 3))
-    for j in range(ns):
-        _, _, _, _, u0, u1, u2, _ = _kink_sun(j / (ns - 1.0), t, h, qa, qb, Q, g, p)
-        us[j, 0] = u0
-        us[j, 1] = u1
-        us[j, 2] = u2
-    for i in range(13):
-        out[i] = 0.0
+    # the nodes: attitude, body-frame Sun, pressure, omega; and the Sun at the step's ends
+    nd = np.empty((nn, 11))
+    for j in range(nn):
+        x = 0.5 * (_NU[j] + 1.0)
+        b0, b1, b2, b3, u0, u1, u2, P = _kink_sun(x, t, h, qa, qb, Q, g, p)
+        om0, om1, om2 = _herm_w(x, h, ya, yb, W)
+        nd[j, 0], nd[j, 1], nd[j, 2], nd[j, 3] = b0, b1, b2, b3
+        nd[j, 4], nd[j, 5], nd[j, 6], nd[j, 7] = u0, u1, u2, P
+        nd[j, 8], nd[j, 9], nd[j, 10] = om0, om1, om2
+    sa0, sa1, sa2 = _sun_B(qa[0], qa[1], qa[2], qa[3], g[0], g[1], g[2])
+    sb0, sb1, sb2 = _sun_B(qb[0], qb[1], qb[2], qb[3], g[5], g[6], g[7])
+    acc = np.zeros((nn, 3))      # sum over facets of w_kj Delta_k,B(x_j)
+    mu = np.empty(nn)
+    a = np.empty(nn)
+    pw = np.empty(nn)
+    ub_ = np.empty(nn + 2)
+    pb_ = np.empty(nn + 2)
     for k in range(fac.shape[0]):
         if mask[k] == 0.0:
             continue
-        xa = 0.0
-        ma = fac[k, 0] * us[0, 0] + fac[k, 1] * us[0, 1] + fac[k, 2] * us[0, 2]
-        lit_from = 0.0 if ma > 0.0 else -1.0
-        for j in range(1, ns):
-            xb = j / (ns - 1.0)
-            mb = fac[k, 0] * us[j, 0] + fac[k, 1] * us[j, 1] + fac[k, 2] * us[j, 2]
-            x_end = -1.0
-            if (ma > 0.0) != (mb > 0.0):
-                xr = _kink_root(fac, k, xa, xb, ma, mb, t, h, qa, qb, Q, g, p)
-                if mb > 0.0:
-                    lit_from = xr
+        n0, n1, n2 = fac[k, 0], fac[k, 1], fac[k, 2]
+        for j in range(nn):
+            mu[j] = n0 * nd[j, 4] + n1 * nd[j, 5] + n2 * nd[j, 6]
+        for m in range(nn):
+            r = 0.0
+            for j in range(nn):
+                r += _LAG[m, j] * mu[j]
+            a[m] = r
+        # brackets on u = -1, the nodes, u = 1 (the polynomial's values, for consistent signs)
+        ub_[0] = -1.0
+        pb_[0] = _poly_u(a, -1.0)
+        for j in range(nn):
+            ub_[j + 1] = _NU[j]
+            pb_[j + 1] = mu[j]
+        ub_[nn + 1] = 1.0
+        pb_[nn + 1] = _poly_u(a, 1.0)
+        for m in range(nn):
+            pw[m] = 0.0
+        any_lit = False
+        u_from = -1.0 if pb_[0] > 0.0 else 2.0
+        for j in range(1, nn + 2):
+            u_to = 2.0
+            if (pb_[j - 1] > 0.0) != (pb_[j] > 0.0):
+                ur = _poly_root(a, ub_[j - 1], ub_[j], pb_[j - 1], pb_[j])
+                if pb_[j] > 0.0:
+                    u_from = ur
                 else:
-                    x_end = xr
-            if j == ns - 1 and lit_from >= 0.0 and x_end < 0.0:
-                x_end = 1.0
-            if x_end >= 0.0 and lit_from >= 0.0:
-                L = x_end - lit_from
-                for i in range(4):
-                    x = lit_from + L * _GL_X[i]
-                    b0, b1, b2, b3, u0, u1, u2, P = _kink_sun(x, t, h, qa, qb, Q, g, p)
-                    d0, d1, d2 = srp_kink_delta_nb(fac, k, u0, u1, u2)
-                    c = P * _GL_W[i] * L * h
-                    # dcm_NB = dcm_BN(q)^T = dcm_BN(q*): the conjugate quaternion
-                    e0, e1, e2 = dcm_times_nb(b0, -b1, -b2, -b3, (d0, d1, d2))
-                    out[0] += c * e0
-                    out[1] += c * e1
-                    out[2] += c * e2
-                    out[3] += c * d0
-                    out[4] += c * d1
-                    out[5] += c * d2
-                    om0, om1, om2 = _herm_w(x, h, ya, yb, W)
-                    out[9] += c * (om0 * d0 + om1 * d1 + om2 * d2)
-                    c *= (1.0 - x) * h
-                    out[6] += c * d0
-                    out[7] += c * d1
-                    out[8] += c * d2
-                    c *= (1.0 - x) * h
-                    out[10] += c * d0
-                    out[11] += c * d1
-                    out[12] += c * d2
-                lit_from = -1.0
-            xa, ma = xb, mb
+                    u_to = ur
+            if j == nn + 1 and u_from <= 1.0 and u_to > 1.0:
+                u_to = 1.0
+            if u_to <= 1.0 and u_from <= 1.0:
+                # int_{u_from}^{u_to} u^m du / 2 (dx = du / 2)
+                pf = u_from
+                pt = u_to
+                for m in range(nn):
+                    pw[m] += 0.5 * (pt - pf) / (m + 1)
+                    pf *= u_from
+                    pt *= u_to
+                any_lit = True
+                u_from = 2.0
+        if not any_lit:
+            continue
+        c0, c1, c2 = fac[k, 4], fac[k, 5], fac[k, 6]
+        for j in range(nn):
+            wj = 0.0
+            for m in range(nn):
+                wj += _LAG[m, j] * pw[m]
+            s0, s1, s2 = nd[j, 4], nd[j, 5], nd[j, 6]
+            d0, d1, d2 = srp_kink_delta_nb(fac, k, s0, s1, s2)
+            wj *= nd[j, 7]
+            acc[j, 0] += wj * d0
+            acc[j, 1] += wj * d1
+            acc[j, 2] += wj * d2
+    for m in range(N_LEG):
+        out[m, 0] = 0.0
+        out[m, 1] = 0.0
+        out[m, 2] = 0.0
+    for j in range(nn):
+        u = _NU[j]
+        pm1 = 1.0
+        pm = u
+        for m in range(N_LEG):
+            if m == 0:
+                pl = 1.0
+            elif m == 1:
+                pl = u
+            else:
+                # Bonnet: m P_m = (2m - 1) u P_{m-1} - (m - 1) P_{m-2}
+                pl = ((2 * m - 1) * u * pm - (m - 1) * pm1) / m
+                pm1 = pm
+                pm = pl
+            f = (2 * m + 1) * pl
+            out[m, 0] += f * acc[j, 0]
+            out[m, 1] += f * acc[j, 1]
+            out[m, 2] += f * acc[j, 2]
 
 
 @numba.njit(cache=True, inline="always")
@@ -386,82 +435,77 @@ def _jww(w0, w1, w2, I0, I1, I2, v0, v1, v2):
 
 
 @numba.njit(cache=True)
-def _kink_apply(y, I_B, m):
-    """Add the step's masked-facet impulse ``m`` (:func:`_kink_impulse`) to the state at the step's end.
+def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
+    """Add the step's response to the masked facets' torque, as its Legendre polynomial G (``gam``,
+    :func:`_kink_impulse`), to the accepted state ``y``: the same DOP853 step applied to the variational
+    equations of the free rigid body along the stages ``Ys`` (12, n),
 
-    The torque g(s) acting within the step moves the end state by int Phi(t_end, s) g(s) ds, Phi the
-    free flow's transition matrix, expanded to second order in (t_end - s) with the Jacobian J at the
-    end (M0, M1, M2 the body-frame impulse and its first and second moments). Then omega is corrected so that H_N takes exactly the
-    impulse's increment in N (the second-order remainder of Phi goes into omega, not into the budget),
-    and the impulse state gets the same increment.
+        d(delta omega)/dt = J_ww(omega) delta omega + I^-1 G(t),
+        d(delta q)/dt = 1/2 B(delta q) omega + 1/2 B(q) delta omega,   d(impulse)/dt = dcm_NB(q) G(t)
+
+    (the sink's and the smooth torque's own Jacobians are left out: O(torque^2) terms). G has the first
+    N_LEG moments of the lit-part torque g over the step, so the free flow's response to g - G is
+    O((|omega| h)^N_LEG) of the impulse, and a polynomial G is stepped at the method's order: the state,
+    its energy and the impulse move together as if G were in the stages.
     """
     I0, I1, I2 = I_B[0], I_B[1], I_B[2]
-    w0, w1, w2 = y[0], y[1], y[2]
-    T_target = 0.5 * (I0 * w0 * w0 + I1 * w1 * w1 + I2 * w2 * w2) + m[9]
-    # H_N before, and its target
-    hb0, hb1, hb2 = I0 * w0, I1 * w1, I2 * w2
-    hn0, hn1, hn2 = dcm_times_nb(y[3], -y[4], -y[5], -y[6], (hb0, hb1, hb2))
-    hn0 += m[0]
-    hn1 += m[1]
-    hn2 += m[2]
-    for i in range(3):
-        y[8 + i] += m[i]
-    # the linearised free flow: delta omega' = J delta omega + I^-1 g, dtheta' = delta omega - omega x dtheta
-    # (attitude error in the body frame), to second order in (t_end - s):
-    # delta omega = I^-1 M0 + J I^-1 M1 + 1/2 J^2 I^-1 M2, dtheta = I^-1 M1 + 1/2 (J - [omega x]) I^-1 M2
-    v0, v1, v2 = m[6] / I0, m[7] / I1, m[8] / I2
-    u0, u1, u2 = m[10] / I0, m[11] / I1, m[12] / I2
-    j0, j1, j2 = _jww(w0, w1, w2, I0, I1, I2, v0, v1, v2)
-    k0, k1, k2 = _jww(w0, w1, w2, I0, I1, I2, u0, u1, u2)
-    l0, l1, l2 = _jww(w0, w1, w2, I0, I1, I2, k0, k1, k2)
-    y[0] += m[3] / I0 + j0 + 0.5 * l0
-    y[1] += m[4] / I1 + j1 + 0.5 * l1
-    y[2] += m[5] / I2 + j2 + 0.5 * l2
-    v0 += 0.5 * (k0 - (w1 * u2 - w2 * u1))
-    v1 += 0.5 * (k1 - (w2 * u0 - w0 * u2))
-    v2 += 0.5 * (k2 - (w0 * u1 - w1 * u0))
-    b0, b1, b2, b3 = y[3], y[4], y[5], y[6]
-    y[3] = b0 + 0.5 * (-b1 * v0 - b2 * v1 - b3 * v2)
-    y[4] = b1 + 0.5 * (b0 * v0 - b3 * v1 + b2 * v2)
-    y[5] = b2 + 0.5 * (b3 * v0 + b0 * v1 - b1 * v2)
-    y[6] = b3 + 0.5 * (-b2 * v0 + b1 * v1 + b0 * v2)
-    qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
-    for i in range(3, 7):
-        y[i] /= qn
-    # H_N exactly to its target: omega += I^-1 dcm_BN (H_N target - H_N)
-    c0, c1, c2 = dcm_times_nb(y[3], -y[4], -y[5], -y[6], (I0 * y[0], I1 * y[1], I2 * y[2]))
-    e0, e1, e2 = dcm_times_nb(y[3], y[4], y[5], y[6], (hn0 - c0, hn1 - c1, hn2 - c2))
-    y[0] += e0 / I0
-    y[1] += e1 / I1
-    y[2] += e2 / I2
-    # T exactly to T + int omega . tau dt (first order in the impulse) at fixed H_N: tilt H_B in the body by
-    # dphi = c (H_B x omega), dT = dphi . (H_B x omega), and the attitude with it (dcm_BN -> (1 + [dphi x]) dcm_BN)
-    for _ in range(2):
-        w0, w1, w2 = y[0], y[1], y[2]
-        hb0, hb1, hb2 = I0 * w0, I1 * w1, I2 * w2
-        x0, x1, x2 = hb1 * w2 - hb2 * w1, hb2 * w0 - hb0 * w2, hb0 * w1 - hb1 * w0
-        xx = x0 * x0 + x1 * x1 + x2 * x2
-        dT = T_target - 0.5 * (hb0 * w0 + hb1 * w1 + hb2 * w2)
-        if xx <= 1e-16 * (hb0 * hb0 + hb1 * hb1 + hb2 * hb2) * (w0 * w0 + w1 * w1 + w2 * w2):
-            break
-        c = dT / xx
-        p0, p1, p2 = c * x0, c * x1, c * x2
-        if p0 * p0 + p1 * p1 + p2 * p2 > 1e-6:
-            break
-        # H_B -> rotation of H_B by dphi (Rodrigues to second order keeps |H_B| to O(dphi^3))
-        r0, r1, r2 = p1 * hb2 - p2 * hb1, p2 * hb0 - p0 * hb2, p0 * hb1 - p1 * hb0
-        s0, s1, s2 = p1 * r2 - p2 * r1, p2 * r0 - p0 * r2, p0 * r1 - p1 * r0
-        y[0] = (hb0 + r0 + 0.5 * s0) / I0
-        y[1] = (hb1 + r1 + 0.5 * s1) / I1
-        y[2] = (hb2 + r2 + 0.5 * s2) / I2
-        b0, b1, b2, b3 = y[3], y[4], y[5], y[6]
-        y[3] = b0 - 0.5 * (-b1 * p0 - b2 * p1 - b3 * p2)
-        y[4] = b1 - 0.5 * (b0 * p0 - b3 * p1 + b2 * p2)
-        y[5] = b2 - 0.5 * (b3 * p0 + b0 * p1 - b1 * p2)
-        y[6] = b3 - 0.5 * (-b2 * p0 + b1 * p1 + b0 * p2)
-        qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
-        for i in range(3, 7):
-            y[i] /= qn
+    n = y.shape[0]
+    for i in range(n):
+        dY[i] = 0.0
+    d = np.empty(7)
+    for st in range(12):
+        # delta Y at this stage
+        for i in range(7):
+            d[i] = 0.0
+        for j in range(st):
+            ha = h * A[st, j]
+            if ha != 0.0:
+                for i in range(7):
+                    d[i] += ha * dK[j, i]
+        u = 2.0 * C[st] - 1.0
+        g0 = 0.0
+        g1 = 0.0
+        g2 = 0.0
+        pm1 = 1.0
+        pm = u
+        for m in range(gam.shape[0]):
+            if m == 0:
+                pl = 1.0
+            elif m == 1:
+                pl = u
+            else:
+                pl = ((2 * m - 1) * u * pm - (m - 1) * pm1) / m
+                pm1 = pm
+                pm = pl
+            g0 += gam[m, 0] * pl
+            g1 += gam[m, 1] * pl
+            g2 += gam[m, 2] * pl
+        w0, w1, w2 = Ys[st, 0], Ys[st, 1], Ys[st, 2]
+        b0, b1, b2, b3 = Ys[st, 3], Ys[st, 4], Ys[st, 5], Ys[st, 6]
+        j0, j1, j2 = _jww(w0, w1, w2, I0, I1, I2, d[0], d[1], d[2])
+        dK[st, 0] = j0 + g0 / I0
+        dK[st, 1] = j1 + g1 / I1
+        dK[st, 2] = j2 + g2 / I2
+        v0, v1, v2 = d[0], d[1], d[2]
+        e0, e1, e2, e3 = d[3], d[4], d[5], d[6]
+        dK[st, 3] = 0.5 * (-e1 * w0 - e2 * w1 - e3 * w2) + 0.5 * (-b1 * v0 - b2 * v1 - b3 * v2)
+        dK[st, 4] = 0.5 * (e0 * w0 - e3 * w1 + e2 * w2) + 0.5 * (b0 * v0 - b3 * v1 + b2 * v2)
+        dK[st, 5] = 0.5 * (e3 * w0 + e0 * w1 - e1 * w2) + 0.5 * (b3 * v0 + b0 * v1 - b1 * v2)
+        dK[st, 6] = 0.5 * (-e2 * w0 + e1 * w1 + e0 * w2) + 0.5 * (-b2 * v0 + b1 * v1 + b0 * v2)
+        hb = h * B[st]
+        if hb != 0.0:
+            for i in range(7):
+                dY[i] += hb * dK[st, i]
+            # impulse: dcm_NB(q) G for the unit quaternion along q
+            qq = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
+            c0, c1, c2 = dcm_times_nb(b0, -b1, -b2, -b3, (g0, g1, g2))
+            dY[8] += hb * c0 / qq
+            dY[9] += hb * c1 / qq
+            dY[10] += hb * c2 / qq
+    for i in range(7):
+        y[i] += dY[i]
+    for i in range(8, 11):
+        y[i] += dY[i]
 
 
 @numba.njit(cache=True)
@@ -482,10 +526,9 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     branch only (:func:`spinevo.evolve.kernels.spin_rhs_split_nb`), so the step's error estimate and
     order are those of a smooth right-hand side; a step after which an unmasked facet's mu has
     changed sign is redone with it masked (counted as rejected). An accepted step then adds the
-    masked facets' lit part (:func:`_kink_impulse`) as an impulse dH_N: to the integrated impulse
-    (8:11) and to omega at the step's end (omega += I^-1 dcm_BN dH_N), so H_N and int tau_N dt take
-    the same increment. This is first order in the impulse over one step: its effect on the
-    attitude within the step (~|dH|/|H| |omega| h / 2 rad) is not carried.
+    masked facets' lit part: located and integrated along the step (:func:`_kink_impulse`) into a
+    polynomial in time with its first moments, whose effect the same step carries through the
+    variational equations (:func:`_kink_response`) into omega, q and the impulse (8:11).
     """
     n = y.shape[0]
     ns = t_save.shape[0]
@@ -511,7 +554,10 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     mask = np.zeros(n_fac)
     g = np.empty(10)
     y0 = np.empty(n)
-    dHk = np.zeros(13)
+    gam = np.zeros((N_LEG, 3))
+    Ys = np.empty((12, n))
+    dK = np.empty((12, 7))
+    dYk = np.empty(n)
     fresh = True
     if kink:
         g[0], g[1], g[2], g[3], g[4] = solar_geometry_nb(t, ext_params)
@@ -539,6 +585,9 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             _kink_predict(kfac, y, I_B, g[0], g[1], g[2], h_use, mask)
             spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0], mask)
             fresh = False
+        if kink:
+            for i in range(n):
+                Ys[0, i] = y[i]
         for s in range(1, 12):
             for i in range(n):
                 ytmp[i] = y[i]
@@ -547,6 +596,9 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
                 if ha != 0.0:
                     for i in range(n):
                         ytmp[i] += ha * K[j, i]
+            if kink:
+                for i in range(n):
+                    Ys[s, i] = ytmp[i]
             spin_rhs_split_nb(t + C[s] * h_use, ytmp, I_B, kind, params, H_grid, Id_grid, P_table,
                               ext_kind, ext_params, K[s], mask)
         for i in range(n):
@@ -616,8 +668,11 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
         for i in range(3, 7):
             y[i] /= qn
         if kink:
-            _kink_impulse(kfac, mask, y0, y, K[0, 3:7], K[0, 0:3], I_B, t, h_use, g, ext_params, dHk)
-            _kink_apply(y, I_B, dHk)
+            _kink_impulse(kfac, mask, y0, y, K[0, 3:7], K[0, 0:3], I_B, t, h_use, g, ext_params, gam)
+            _kink_response(y, Ys, K, h_use, A, B, C, I_B, gam, dK, dYk)
+            qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
+            for i in range(3, 7):
+                y[i] /= qn
             for i in range(5):
                 g[i] = g[5 + i]
             fresh = True
