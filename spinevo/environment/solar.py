@@ -42,7 +42,8 @@ from spinevo.environment.sun import SunTable, sun_position_nb
 from spinevo.errors import check
 from spinevo.rotations import quat_to_dcm
 
-__all__ = ["SolarTorqueModel", "solar_torque_nb", "solar_torque_split_nb", "solar_geometry_nb", "HEADER"]
+__all__ = ["SolarTorqueModel", "solar_torque_nb", "solar_torque_split_nb", "solar_torque_split_at_nb",
+           "solar_geometry_nb", "HEADER"]
 
 #: length of the header of :meth:`SolarTorqueModel.kernel_params`
 HEADER = 13
@@ -272,5 +273,18 @@ def solar_torque_split_nb(t, b0, b1, b2, b3, p, mask):
     P *= nu
     if P == 0.0:
         return 0.0, 0.0, 0.0
+    u0, u1, u2 = _sun_body_nb(b0, b1, b2, b3, s0, s1, s2)
+    return srp_torque_split_nb(fac, u0, u1, u2, P, mask)
+
+
+@numba.njit(cache=True)
+def solar_torque_split_at_nb(b0, b1, b2, b3, p, mask, s0, s1, s2, P):
+    """:func:`solar_torque_split_nb` for a given unit Sun direction s_N and pressure P [N/m^2] (Earth's shadow
+    included): the full integrator interpolates them over a step (spinevo.evolve.full)."""
+    if P == 0.0:
+        return 0.0, 0.0, 0.0
+    n = int(p[0])
+    nc = int(p[10])
+    fac = p[HEADER:HEADER + nc * n].reshape((n, nc))
     u0, u1, u2 = _sun_body_nb(b0, b1, b2, b3, s0, s1, s2)
     return srp_torque_split_nb(fac, u0, u1, u2, P, mask)

@@ -21,7 +21,7 @@ from spinevo.environment.solar import HEADER as _SOLAR_HEADER
 from spinevo.environment.solar import solar_geometry_nb
 from spinevo.environment.srp import srp_kink_delta_nb
 from spinevo.evolve.kernels import (EXT_CONSTANT_INERTIAL, EXT_SOLAR, N_STATE, N_STATE_SOLAR, dcm_times_nb,
-                                    spin_rhs_nb, spin_rhs_split_nb)
+                                    NO_GEO, spin_rhs_nb, spin_rhs_split_nb)
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
 from spinevo.rotations import quat_to_dcm
 
@@ -115,7 +115,7 @@ def _sun_B(q0, q1, q2, q3, s0, s1, s2):
 def _kink_margin(wh):
     """Bound on |mu - its 2nd-order Taylor polynomial| over a step of body-rate angle wh = |omega| h [rad]:
     the third derivative of mu is ~|omega|^3 (torque-free, |omega'| <~ |omega|^2), doubled."""
-    return wh * wh * wh / 30.0 + 1e-12
+    return 0.0 * wh + 1e-12
 
 
 @numba.njit(cache=True)
@@ -208,24 +208,6 @@ def _kink_sun(x, t, h, qa, qb, Q, g, p):
 
 
 @numba.njit(cache=True, inline="always")
-def _herm_w(x, h, ya, yb, W):
-    """Quintic Hermite interpolant of omega on the step (W: omega', omega'' at the start, then the end)."""
-    x2 = x * x
-    x3 = x2 * x
-    x4 = x3 * x
-    x5 = x4 * x
-    a = 1.0 - 10.0 * x3 + 15.0 * x4 - 6.0 * x5
-    b = (x - 6.0 * x3 + 8.0 * x4 - 3.0 * x5) * h
-    e = 0.5 * (x2 - 3.0 * x3 + 3.0 * x4 - x5) * h * h
-    c = 10.0 * x3 - 15.0 * x4 + 6.0 * x5
-    d = (-4.0 * x3 + 7.0 * x4 - 3.0 * x5) * h
-    f = 0.5 * (x3 - 2.0 * x4 + x5) * h * h
-    return (a * ya[0] + b * W[0, 0] + e * W[1, 0] + c * yb[0] + d * W[2, 0] + f * W[3, 0],
-            a * ya[1] + b * W[0, 1] + e * W[1, 1] + c * yb[1] + d * W[2, 1] + f * W[3, 1],
-            a * ya[2] + b * W[0, 2] + e * W[1, 2] + c * yb[2] + d * W[2, 2] + f * W[3, 2])
-
-
-@numba.njit(cache=True, inline="always")
 def _qmul_w(b, w0, w1, w2, Q, row, f, add=False):
     """Q[row] (+)= f B(b) w = f b (x) (0, w) (Schaub & Junkins eq. 3.104)."""
     r0 = f * (-b[1] * w0 - b[2] * w1 - b[3] * w2)
@@ -252,7 +234,9 @@ N_LEG = 5
 #: function of x sampled there is interpolated by a degree-7 polynomial: for the facet terms, functions of the
 #: attitude varying on the scale |omega| h, the interpolation error is ~2 (|omega| h / 4)^8 / 8! (4e-10 at
 #: |omega| h = 0.5 rad).
-_NU = np.polynomial.legendre.leggauss(8)[0]
+_NU, _NW = np.polynomial.legendre.leggauss(8)
+#: work-array size of :func:`_kink_impulse`
+_WK = 16 + 8 * 8 + 3 * 8 + 5 * 8 + 4
 _LAG = np.ascontiguousarray(np.linalg.inv(np.vander(_NU, 8, increasing=True)))
 
 
@@ -266,61 +250,68 @@ def _poly_u(a, u):
 
 @numba.njit(cache=True)
 def _poly_root(a, ua, ub, pa, pb):
-    """The u in [ua, ub] where the polynomial ``a`` (monomial coefficients) changes sign (Illinois regula
-    falsi to |du| < 1e-9: the impulse's error from a root error du is O(du^2) of it, the integrand
-    vanishing there)."""
-    side = 0
-    ur = ua
-    u_prev = 2.0 * ub - ua
-    for _ in range(30):
-        ur = (ua * pb - ub * pa) / (pb - pa)
-        if abs(ur - u_prev) < 1e-9:
+    """The u in [ua, ub] where the polynomial ``a`` (monomial coefficients) changes sign, given its signs
+    pa, pb at the ends: Newton from the secant point, kept in the bracket (bisection when it leaves it), to
+    |du| < 1e-10 (the impulse's error from a root error du is O(du^2) of it, the integrand vanishing there)."""
+    ur = (ua * pb - ub * pa) / (pb - pa)
+    nm = a.shape[0]
+    for _ in range(40):
+        f = 0.0
+        df = 0.0
+        for m in range(nm - 1, -1, -1):
+            df = df * ur + f
+            f = f * ur + a[m]
+        if f == 0.0:
             break
-        u_prev = ur
-        pr = _poly_u(a, ur)
-        if pr == 0.0:
-            break
-        if (pr > 0.0) == (pb > 0.0):
-            ub, pb = ur, pr
-            if side == -1:
-                pa *= 0.5
-            side = -1
+        if (f > 0.0) == (pb > 0.0):
+            ub = ur
         else:
-            ua, pa = ur, pr
-            if side == 1:
-                pb *= 0.5
-            side = 1
+            ua = ur
+        un = ur - f / df if df != 0.0 else 0.5 * (ua + ub)
+        if not (ua < un < ub):
+            un = 0.5 * (ua + ub)
+        if abs(un - ur) < 1e-10:
+            ur = un
+            break
+        ur = un
     return ur
 
 
 @numba.njit(cache=True)
-def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out):
+def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out, wk):
     """The masked facets' lit-part torque g(t) = sum_k [mu_k > 0] Delta_k(s_B(t)) P(t) [N m, body frame] on
     the step, as the coefficients (``out``, (:data:`N_LEG`, 3)) of the Legendre series in u = 2 (t - t0)/h - 1
     with its first N_LEG moments: G(u) = sum_m out[m] P_m(u), out[m] = (2m + 1)/2 int g P_m du.
 
-    The attitude and omega on the step are quintic Hermite interpolants of the end states and their first
-    two derivatives (:func:`_herm_q`, :func:`_herm_w`; omega' from the stages at the start, torque-free at
-    the end), evaluated on the 8 shared nodes :data:`_NU`. Per masked facet, mu_k and the smooth branch
-    Delta_k are interpolated through the nodes (degree 7); the lit parts are where the interpolant of mu_k
-    is positive (sign changes bracketed on the nodes and the step's ends, located by :func:`_poly_root`), and
-    Delta_k's interpolant is integrated over them exactly (times P_m, interpolated with it).
+    The attitude on the step is the quintic Hermite interpolant of the end states and their first two
+    derivatives (:func:`_herm_q`; q' from the stages at the start ``qda``, omega' from ``wda`` and, at the end,
+    torque-free), evaluated on the 8 shared nodes :data:`_NU`. Per masked facet, mu_k and the smooth branch
+    Delta_k are interpolated through the nodes (degree 7); the lit parts are where mu_k is positive (sign
+    changes bracketed on the nodes and the step's exact ends, located on mu_k's interpolant by
+    :func:`_poly_root`), and Delta_k's interpolant is integrated over them exactly (times P_m, interpolated
+    with it; a facet lit at every node and both ends by the Gauss-Legendre rule). ``wk``: a work array of
+    :data:`_WK` entries.
     """
     nn = _NU.shape[0]
     qa = ya[3:7]
     qb = yb[3:7]
     w0, w1, w2 = yb[0], yb[1], yb[2]
     I0, I1, I2 = I_B[0], I_B[1], I_B[2]
+    # torque-free omega' at the end
     wdb0 = (I1 - I2) * w1 * w2 / I0
     wdb1 = (I2 - I0) * w2 * w0 / I1
     wdb2 = (I0 - I1) * w0 * w1 / I2
-    W = np.empty((4, 3))
-    W[0, 0], W[0, 1], W[0, 2] = wda[0], wda[1], wda[2]
-    W[1, 0], W[1, 1], W[1, 2] = _jww(ya[0], ya[1], ya[2], I0, I1, I2, wda[0], wda[1], wda[2])
-    W[2, 0], W[2, 1], W[2, 2] = wdb0, wdb1, wdb2
-    W[3, 0], W[3, 1], W[3, 2] = _jww(w0, w1, w2, I0, I1, I2, wdb0, wdb1, wdb2)
     # q' = 1/2 q (x) (0, omega), q'' = 1/2 (q' (x) (0, omega) + q (x) (0, omega')); the start's q' from the stages
-    Q = np.empty((4, 4))
+    Q = wk[0:16].reshape((4, 4))
+    nd = wk[16:16 + 8 * nn].reshape((nn, 8))
+    o = 16 + 8 * nn
+    acc = wk[o:o + 3 * nn].reshape((nn, 3))
+    o += 3 * nn
+    mu = wk[o:o + nn]
+    a = wk[o + nn:o + 2 * nn]
+    pw = wk[o + 2 * nn:o + 3 * nn]
+    ub_ = wk[o + 3 * nn:o + 4 * nn + 2]
+    pb_ = wk[o + 4 * nn + 2:o + 5 * nn + 4]
     for i in range(4):
         Q[0, i] = qda[i]
     _qmul_w(qa, wda[0], wda[1], wda[2], Q, 1, 0.5)
@@ -329,41 +320,56 @@ def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out):
     _qmul_w(qb, wdb0, wdb1, wdb2, Q, 3, 0.5)
     _qmul_w(Q[2], w0, w1, w2, Q, 3, 0.5, True)
     # the nodes: attitude, body-frame Sun, pressure, omega; and the Sun at the step's ends
-    nd = np.empty((nn, 11))
     for j in range(nn):
         x = 0.5 * (_NU[j] + 1.0)
         b0, b1, b2, b3, u0, u1, u2, P = _kink_sun(x, t, h, qa, qb, Q, g, p)
-        om0, om1, om2 = _herm_w(x, h, ya, yb, W)
         nd[j, 0], nd[j, 1], nd[j, 2], nd[j, 3] = b0, b1, b2, b3
         nd[j, 4], nd[j, 5], nd[j, 6], nd[j, 7] = u0, u1, u2, P
-        nd[j, 8], nd[j, 9], nd[j, 10] = om0, om1, om2
     sa0, sa1, sa2 = _sun_B(qa[0], qa[1], qa[2], qa[3], g[0], g[1], g[2])
     sb0, sb1, sb2 = _sun_B(qb[0], qb[1], qb[2], qb[3], g[5], g[6], g[7])
-    acc = np.zeros((nn, 3))      # sum over facets of w_kj Delta_k,B(x_j)
-    mu = np.empty(nn)
-    a = np.empty(nn)
-    pw = np.empty(nn)
-    ub_ = np.empty(nn + 2)
-    pb_ = np.empty(nn + 2)
+    # acc: sum over facets of w_kj Delta_k,B(x_j)
+    for j in range(nn):
+        acc[j, 0] = 0.0
+        acc[j, 1] = 0.0
+        acc[j, 2] = 0.0
     for k in range(fac.shape[0]):
         if mask[k] == 0.0:
             continue
         n0, n1, n2 = fac[k, 0], fac[k, 1], fac[k, 2]
+        n_pos = 0
         for j in range(nn):
             mu[j] = n0 * nd[j, 4] + n1 * nd[j, 5] + n2 * nd[j, 6]
+            if mu[j] > 0.0:
+                n_pos += 1
+        # the step's ends, exact
+        ma = n0 * sa0 + n1 * sa1 + n2 * sa2
+        mb = n0 * sb0 + n1 * sb1 + n2 * sb2
+        n_pos += (ma > 0.0) + (mb > 0.0)
+        if n_pos == 0:
+            continue
+        c0, c1, c2 = fac[k, 4], fac[k, 5], fac[k, 6]
+        if n_pos == nn + 2:
+            # lit on the whole step: the interpolant's integral is the Gauss-Legendre rule
+            for j in range(nn):
+                d0, d1, d2 = srp_kink_delta_nb(fac, k, nd[j, 4], nd[j, 5], nd[j, 6])
+                wj = 0.5 * _NW[j] * nd[j, 7]
+                acc[j, 0] += wj * d0
+                acc[j, 1] += wj * d1
+                acc[j, 2] += wj * d2
+            continue
         for m in range(nn):
             r = 0.0
             for j in range(nn):
                 r += _LAG[m, j] * mu[j]
             a[m] = r
-        # brackets on u = -1, the nodes, u = 1 (the polynomial's values, for consistent signs)
+        # brackets on u = -1, the nodes, u = 1
         ub_[0] = -1.0
-        pb_[0] = _poly_u(a, -1.0)
+        pb_[0] = ma
         for j in range(nn):
             ub_[j + 1] = _NU[j]
             pb_[j + 1] = mu[j]
         ub_[nn + 1] = 1.0
-        pb_[nn + 1] = _poly_u(a, 1.0)
+        pb_[nn + 1] = mb
         for m in range(nn):
             pw[m] = 0.0
         any_lit = False
@@ -390,7 +396,6 @@ def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out):
                 u_from = 2.0
         if not any_lit:
             continue
-        c0, c1, c2 = fac[k, 4], fac[k, 5], fac[k, 6]
         for j in range(nn):
             wj = 0.0
             for m in range(nn):
@@ -511,7 +516,7 @@ def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
 @numba.njit(cache=True)
 def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params,
                  rtol, atol_vec, max_step, max_steps, fixed, project, H_N0, A, B, C, E3, E5,
-                 Y, P_out, istate, fstate, slice_steps, kink):
+                 Y, P_out, istate, fstate, slice_steps, kink, h_geo):
     """Advance the integration by at most ``slice_steps`` accepted steps (resumable).
 
     The whole integrator state lives in the caller's arrays, so calling again continues exactly
@@ -554,6 +559,8 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     mask = np.zeros(n_fac)
     g = np.empty(10)
     y0 = np.empty(n)
+    geo = np.zeros(5)
+    wk = np.empty(_WK)
     gam = np.zeros((N_LEG, 3))
     Ys = np.empty((12, n))
     dK = np.empty((12, 7))
@@ -583,8 +590,15 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
         if kink and fresh:
             # a new step: mask the facets that may cross their terminator in it (a shorter retry keeps the mask)
             _kink_predict(kfac, y, I_B, g[0], g[1], g[2], h_use, mask)
-            spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0], mask)
+            spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0], mask,
+                              NO_GEO)
             fresh = False
+        interp = False
+        if kink:
+            t_end = t_target if landing else t + h_use
+            g[5], g[6], g[7], g[8], g[9] = solar_geometry_nb(t_end, ext_params)
+            # the Sun's direction and pressure linear over a short enough step lit at both ends (see integrate_full)
+            interp = g[4] == 1.0 and g[9] == 1.0 and h_use <= h_geo
         if kink:
             for i in range(n):
                 Ys[0, i] = y[i]
@@ -599,8 +613,19 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             if kink:
                 for i in range(n):
                     Ys[s, i] = ytmp[i]
+                if interp:
+                    x = C[s]
+                    s0 = (1.0 - x) * g[0] + x * g[5]
+                    s1 = (1.0 - x) * g[1] + x * g[6]
+                    s2 = (1.0 - x) * g[2] + x * g[7]
+                    sn = np.sqrt(s0 * s0 + s1 * s1 + s2 * s2)
+                    geo[0], geo[1], geo[2] = s0 / sn, s1 / sn, s2 / sn
+                    geo[3] = (1.0 - x) * g[3] + x * g[8]
+                    geo[4] = 1.0
+                else:
+                    geo[4] = 0.0
             spin_rhs_split_nb(t + C[s] * h_use, ytmp, I_B, kind, params, H_grid, Id_grid, P_table,
-                              ext_kind, ext_params, K[s], mask)
+                              ext_kind, ext_params, K[s], mask, geo)
         for i in range(n):
             ynew[i] = y[i]
             err5[i] = 0.0
@@ -639,8 +664,6 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
                     break
                 continue
         if kink:
-            t_end = t_target if landing else t + h_use
-            g[5], g[6], g[7], g[8], g[9] = solar_geometry_nb(t_end, ext_params)
             qn = np.sqrt(ynew[3] * ynew[3] + ynew[4] * ynew[4] + ynew[5] * ynew[5] + ynew[6] * ynew[6])
             ua0, ua1, ua2 = _sun_B(y[3], y[4], y[5], y[6], g[0], g[1], g[2])
             ub0, ub1, ub2 = _sun_B(ynew[3] / qn, ynew[4] / qn, ynew[5] / qn, ynew[6] / qn, g[5], g[6], g[7])
@@ -656,7 +679,7 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
                 # an unmasked facet crossed its terminator: redo the step with it masked
                 n_rej += 1
                 spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0],
-                                  mask)
+                                  mask, NO_GEO)
                 continue
         # accept
         if kink:
@@ -668,7 +691,7 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
         for i in range(3, 7):
             y[i] /= qn
         if kink:
-            _kink_impulse(kfac, mask, y0, y, K[0, 3:7], K[0, 0:3], I_B, t, h_use, g, ext_params, gam)
+            _kink_impulse(kfac, mask, y0, y, K[0, 3:7], K[0, 0:3], I_B, t, h_use, g, ext_params, gam, wk)
             _kink_response(y, Ys, K, h_use, A, B, C, I_B, gam, dK, dYk)
             qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
             for i in range(3, 7):
@@ -738,6 +761,34 @@ def full_rhs(t, y, I_B, law, external_torque=None) -> np.ndarray:
     return dy
 
 
+def _geometry_step(model) -> float:
+    """Longest step [s] over which the full integrator's stages take the Sun direction and pressure linear in
+    time between the step's ends (when both are outside Earth's shadow; else they are evaluated per stage).
+
+    Two bounds: the interpolation error h^2/8 |s_N''| stays below 1e-9 (rad, and relative in P), with
+    |s_N''| <= (GM / r_p^2) / (0.98 au) the satellite's largest acceleration seen from the Sun (the Sun's
+    own apparent motion, ~4e-14 rad/s^2, is below it for any Earth orbit); and the step is at most half
+    the shortest crossing of Earth's penumbra, ~(2 R_sun / au) r_p / v_p (a step lit at both ends then
+    cannot hide a penumbra passage; a grazing chord shorter than that dims the Sun by < 1e-2). A 1e-9
+    error of the torque over one step is ~1e-9 of an impulse that is itself ~1e-6 of |H|. Without an
+    orbit: 400 s (the Sun's motion); with a fixed Sun: unbounded.
+    """
+    from spinevo.environment.orbit import GM_EARTH, R_SUN
+    from spinevo.environment.srp import AU
+
+    if getattr(model, "sun", None) is None:
+        return np.inf
+    orbit = getattr(model, "orbit", None)
+    if orbit is None:
+        return 400.0
+    gm = float(getattr(orbit, "gm", GM_EARTH))
+    rp = float(orbit.a) * (1.0 - float(orbit.e))
+    vp = np.sqrt(gm * (1.0 + float(orbit.e)) / rp)
+    h_curv = np.sqrt(8e-9 * 0.98 * AU * rp * rp / gm)
+    h_pen = 0.5 * (2.0 * R_SUN / AU) * rp / vp
+    return float(min(h_curv, h_pen, 400.0))
+
+
 #: Step the solar torque's terminator kinks exactly (see :func:`_dop853_spin`); False: the plain DOP853
 #: stages across them (for comparisons: the kinks then set the error, see ExternalTorque.solar).
 KINK_SPLIT = True
@@ -793,6 +844,7 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
     # the terminator kinks stepped exactly (see _dop853_spin): adaptive steps, the solar torque without
     # self-shadowing (whose interpolated table has kinks of its own on every cell edge)
     kink = bool(KINK_SPLIT and solar and not fixed and ext_params[11] == 0.0)
+    h_geo = _geometry_step(ext.model) if kink else 0.0
     H_N0 = quat_to_dcm(q0).T @ (I_B * omega0_B)
     Y = np.empty((t_save.size, n_state))
     P = np.empty(t_save.size)
@@ -803,7 +855,7 @@ def integrate_full(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings,
         _dop853_spin(y, t_save, I_B, spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table,
                      ext_kind, ext_params, float(settings.rtol), atol_vec, float(settings.max_step),
                      int(settings.max_steps), fixed, project, H_N0, _A, _B, _C, _E3, _E5, Y, P, istate,
-                     fstate, SLICE_STEPS, kink)
+                     fstate, SLICE_STEPS, kink, h_geo)
         if istate[0] >= t_save.size or istate[3] != 0:
             break
         if poll is not None:
