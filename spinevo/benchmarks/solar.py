@@ -6,13 +6,15 @@ with the solar radiation torque of 32 facets (GOES-like layout with a 22-sided b
 facet count is the issue's ~30), the tabulated Sun, the GOES-8 graveyard orbit and Earth's shadow;
 their ratio; and the per-call cost of the compiled right-hand side with and without the torque, split
 into the dissipation law, the torque's geometry (Sun table, orbit, Earth's shadow) and its facet sum.
-Each run prints its momentum budget max |H_N - H_N(0) - int tau_N dt| / |H_N(0)|: the facet torque has
-a kink wherever a facet crosses the terminator (64 per rotation here), the step-size control of the
-order-8 method does not see them as a smooth error, and the budget (like the secular rates) is then
-set by the step size, not by rtol — the row at rtol 1e-8 with ``max_step`` = P/60 is the cheapest
-setting measured that closes the 1e-9 budget. The targets (issue 13): >= 1e4 rotations per
-wall-second with the torque (goal >= 5e4). Nothing is asserted: machines here are shared and noisy,
-the ratio is the robust figure.
+Each run prints its momentum budget max |H_N - H_N(0) - int tau_N dt| / |H_N(0)|. The facet torque has a
+kink wherever a facet crosses the terminator (64 per rotation here); the integrator steps the facets that
+may cross within a step on their smooth branch and carries their lit part (crossings located, integrated
+along the step) as a polynomial through the step's variational equations (``spinevo.evolve.full``), so
+the steps are the torque-free ones and the budget is the method's own H_N drift at the given rtol. For
+comparison: the same run at rtol 1e-8, the former treatment (plain DOP853 stages across the kinks,
+``full.KINK_SPLIT = False``), and each one's H_N change against a reference stepped at 1 s. The targets
+(issue 13): >= 1e4 rotations per wall-second with the torque and the budget <= 1e-9 (goal >= 5e4).
+Nothing is asserted: machines here are shared and noisy, the ratio is the robust figure.
 
 Averaged rows (``method = "averaged"`` with the same torque): its wall time over the same span and
 the full/averaged ratio, its cost per simulated year, and the 16-yr GOES-like history (the structure's
@@ -39,6 +41,7 @@ from spinevo.environment.solar import SolarTorqueModel, solar_torque_nb
 from spinevo.environment.srp import NO_SHADOW, srp_kernel_array, srp_torque_nb
 from spinevo.environment.sun import sun_table
 from spinevo.evolve import ExternalTorque, SolverSettings, evolve
+from spinevo.evolve import full
 from spinevo.evolve.kernels import EXT_SOLAR, spin_rhs_nb
 from spinevo.structure.goes import goes_like_satellite
 
@@ -125,48 +128,55 @@ def main(quick: bool = False) -> dict:
     print(f"  RHS per call: torque-free {rhs_free * 1e9:.0f} ns, with the solar torque {rhs_solar * 1e9:.0f} ns "
           f"({rhs_solar / rhs_free:.1f}x); of these, the dissipation law's P_d {parts[0] * 1e9:.0f} ns, the solar torque "
           f"{parts[1] * 1e9:.0f} ns (its facet sum {parts[2] * 1e9:.0f} ns, the rest the Sun table, orbit and Earth's "
-          f"shadow); 12 right-hand sides per step")
+          f"shadow; a step lit at both ends interpolates those in its stages); 12 right-hand sides per step")
     print(f"  torque-free : {free.stats['wall_s']:.2f} s wall, {free.stats['n_steps']} steps, "
           f"{free.stats['n_rotations']:.4g} rotations, {rate_free:.3g} rotations per wall-second (baseline)")
     print(f"  solar torque: {sol.stats['wall_s']:.2f} s wall, {sol.stats['n_steps']} steps, "
           f"{sol.stats['n_rotations']:.4g} rotations, {rate_sol:.3g} rotations per wall-second; "
           f"|dH_N|/|H| = {dH:.2e}, momentum budget {budget:.1e}")
     print(f"  ratio solar/torque-free (rotations per wall-second): {rate_sol / rate_free:.2f}; rejected steps: "
-          f"torque-free {free.stats['n_rejected']}, solar {sol.stats['n_rejected']} (each facet crossing the "
-          f"terminator is a kink in the torque that the order-8 error control resolves with small steps)")
+          f"torque-free {free.stats['n_rejected']}, solar {sol.stats['n_rejected']} (the facets that may cross their "
+          f"terminator in a step are stepped on their smooth branch, their lit part carried as a polynomial: the "
+          f"kinks no longer set the steps)")
     loose = SolverSettings(rtol=1e-8, save_every=3600.0)
     free8 = evolve(w0, q0, I_B, law, span, loose)
     r8f = free8.stats["n_rotations"] / free8.stats["wall_s"]
     sol8, r8s, b8 = _solar_run(w0, q0, I_B, law, span, loose, ext, H0)
+    # the former treatment (plain DOP853 stages across the kinks) and a fine-step reference
+    full.KINK_SPLIT = False
+    try:
+        plain, r_plain, b_plain = _solar_run(w0, q0, I_B, law, span, settings, ext, H0)
+        ref = evolve(w0, q0, I_B, law, span, SolverSettings(rtol=1e-12, save_every=3600.0, max_step=1.0),
+                     external_torque=ext)
+    finally:
+        full.KINK_SPLIT = True
+    dH_ref = ref.H_N[-1] - ref.H_N[0]
+    err = {name: float(np.linalg.norm(tr.H_N[-1] - ref.H_N[-1]) / np.linalg.norm(dH_ref))
+           for name, tr in (("default", sol), ("1e-8", sol8), ("plain", plain))}
     print(f"  at rtol 1e-8: torque-free {r8f:.3g}, solar {r8s:.3g} rotations per wall-second (ratio {r8s / r8f:.2f}), "
-          f"momentum budget {b8:.1e}")
-    dH_ref = sol.H_N[-1] - sol.H_N[0]
-    capped = {}
-    for rtol in (RTOL, 1e-8):
-        tr, rate, b = _solar_run(w0, q0, I_B, law, span, SolverSettings(rtol=rtol, save_every=3600.0,
-                                                                          max_step=SPIN_PERIOD / 60.0), ext, H0)
-        dH = tr.H_N[-1] - tr.H_N[0]
-        capped[rtol] = (rate, b)
-        print(f"  rtol {rtol:g}, max_step = P/60 (resolves the facet torque's kinks, see ExternalTorque.solar): "
-              f"{rate:.3g} rotations per wall-second (ratio to torque-free {rate / rate_free:.2f}), {tr.stats['n_steps']} "
-              f"steps, {tr.stats['n_rejected']} rejected, momentum budget {b:.1e} ({'closes' if b <= 1e-9 else 'does NOT close'}"
-              f" 1e-9); its H_N change differs from the rtol-{RTOL:g} default-step run's by "
-              f"{np.linalg.norm(dH - dH_ref) / np.linalg.norm(dH):.1e} (relative)")
-    rfs, _ = capped[RTOL]
-    rcs, bc = capped[1e-8]
-    print(f"  target >= 1e4 rotations/s (goal >= 5e4): {'met' if rate_sol >= 1e4 else 'NOT met'}"
-          f"{' (goal met)' if rate_sol >= 5e4 else ''}")
+          f"momentum budget {b8:.1e} ({'closes' if b8 <= 1e-9 else 'does NOT close'} 1e-9: the method's own H_N drift "
+          f"at this rtol)")
+    print(f"  plain stages across the kinks (the former treatment), rtol {RTOL:g}: {r_plain:.3g} rotations per "
+          f"wall-second, {plain.stats['n_steps']} steps, {plain.stats['n_rejected']} rejected, momentum budget "
+          f"{b_plain:.1e}")
+    print(f"  H_N(t_end) - H_N(0) against a reference stepped at 1 s (plain stages, rtol 1e-12, {ref.stats['n_steps']} "
+          f"steps): rtol {RTOL:g} {err['default']:.1e}, rtol 1e-8 {err['1e-8']:.1e}, plain stages {err['plain']:.1e} "
+          f"(relative to the change, {np.linalg.norm(dH_ref) / H0:.2e} |H|)")
+    print(f"  target >= 1e4 rotations/s with the budget <= 1e-9 (goal >= 5e4): "
+          f"{'met' if rate_sol >= 1e4 and budget <= 1e-9 else 'NOT met'}{' (goal met)' if rate_sol >= 5e4 else ''}"
+          f" at rtol {RTOL:g}; at rtol 1e-8 {r8s:.3g} rotations/s, budget {b8:.1e}")
     avg_rows = _averaged_rows(I_B, w0, q0, law, ext, span, sol, quick)
-    rows = [Row("solar", f"full integrator with the {model.facets.n}-facet torque, rtol {RTOL:g}", rate_sol, "rot/s",
-                "torque-free full integrator", rate_sol / rate_free, ">= 1e4 rot/s (goal 5e4)", rate_sol >= 1e4),
-            Row("solar", f"full integrator with the torque, rtol 1e-8, max_step P/60 (budget {bc:.0e})", rcs, "rot/s",
-                "torque-free full integrator", rcs / rate_free, ">= 1e4 rot/s (goal 5e4)", rcs >= 1e4),
+    rows = [Row("solar", f"full integrator with the {model.facets.n}-facet torque, rtol {RTOL:g} (budget {budget:.0e})",
+                rate_sol, "rot/s", "torque-free full integrator", rate_sol / rate_free, ">= 1e4 rot/s (goal 5e4)",
+                rate_sol >= 1e4 and budget <= 1e-9),
+            Row("solar", f"full integrator with the torque, rtol 1e-8 (budget {b8:.0e})", r8s, "rot/s",
+                "torque-free full integrator", r8s / rate_free, ">= 1e4 rot/s (goal 5e4)", r8s >= 1e4 and b8 <= 1e-9),
             Row("solar", "averaged integrator with the torque, cost per simulated year",
                 avg_rows["averaged_s_per_year"], "s", "full integrator (same span)", avg_rows["full_over_averaged"]),
             Row("solar", f"GOES-like history, {avg_rows['history_years']:g} yr, averaged", avg_rows["history_wall_s"], "s",
                 target="<= 5 s (goal 1 s)", met=None if quick else avg_rows["history_wall_s"] <= 5.0)]
-    return {"rate_free": rate_free, "rate_solar": rate_sol, "ratio": rate_sol / rate_free, "rate_solar_fine": rfs,
-            "rate_solar_cheap": rcs, "budget_cheap": bc, "rhs_parts_s": parts,
+    return {"rate_free": rate_free, "rate_solar": rate_sol, "ratio": rate_sol / rate_free, "rate_solar_1e8": r8s,
+            "budget_1e8": b8, "rate_plain": r_plain, "budget_plain": b_plain, "dH_err": err, "rhs_parts_s": parts,
             "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "budget": budget, **avg_rows, "rows": rows}
 
 

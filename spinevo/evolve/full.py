@@ -21,7 +21,7 @@ from spinevo.environment.solar import HEADER as _SOLAR_HEADER
 from spinevo.environment.solar import solar_geometry_nb
 from spinevo.environment.srp import srp_kink_delta_nb
 from spinevo.evolve.kernels import (EXT_CONSTANT_INERTIAL, EXT_SOLAR, N_STATE, N_STATE_SOLAR, dcm_times_nb,
-                                    NO_GEO, spin_rhs_nb, spin_rhs_split_nb)
+                                    NO_GEO, sink_torque_nb, spin_rhs_nb, spin_rhs_split_nb)
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
 from spinevo.rotations import quat_to_dcm
 
@@ -439,33 +439,46 @@ def _jww(w0, w1, w2, I0, I1, I2, v0, v1, v2):
             ((a0 * w1 - a1 * w0) + (h0 * v1 - h1 * v0)) / I2)
 
 
+@numba.njit(cache=True, inline="always")
+def _sink_rate(w0, w1, w2, I0, I1, I2, t0, t1, t2):
+    """delta = (tau_d x H)/|H|^2, the sink's rate in the kinematics (as spinevo.evolve.kernels.spin_rhs_nb)."""
+    h0, h1, h2 = I0 * w0, I1 * w1, I2 * w2
+    H2 = h0 * h0 + h1 * h1 + h2 * h2
+    if H2 <= 0.0:
+        return 0.0, 0.0, 0.0
+    return (t1 * h2 - t2 * h1) / H2, (t2 * h0 - t0 * h2) / H2, (t0 * h1 - t1 * h0) / H2
+
+
 @numba.njit(cache=True)
 def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
     """Add the step's response to the masked facets' torque, as its Legendre polynomial G (``gam``,
-    :func:`_kink_impulse`), to the accepted state ``y``: the same DOP853 step applied to the variational
-    equations of the free rigid body along the stages ``Ys`` (12, n),
+    :func:`_kink_impulse`), to the accepted state ``y``: the same DOP853 step applied to the difference
+    between the state moved by G and the stages ``Ys`` (12, n) with their derivatives ``K``,
 
-        d(delta omega)/dt = J_ww(omega) delta omega + I^-1 G(t),
-        d(delta q)/dt = 1/2 B(delta q) omega + 1/2 B(q) delta omega,   d(impulse)/dt = dcm_NB(q) G(t)
+        d(delta omega)/dt = f(omega + delta omega) - f(omega) + I^-1 G(t)     (f the torque-free Euler equations)
+        d(delta q)/dt = 1/2 B(q + delta q) a' - 1/2 B(q) a          (a, a' = omega + the sink's rate, each its own)
+        d(impulse)/dt = dcm_NB(q + delta q)(tau_B + G) - dcm_NB(q) tau_B        (tau_B the stage's torque, from K)
 
-    (the sink's and the smooth torque's own Jacobians are left out: O(torque^2) terms). G has the first
-    N_LEG moments of the lit-part torque g over the step, so the free flow's response to g - G is
-    O((|omega| h)^N_LEG) of the impulse, and a polynomial G is stepped at the method's order: the state,
-    its energy and the impulse move together as if G were in the stages.
+    plus the sink's torque difference at the stage's P_d. The differences are exact (f and the kinematics
+    are quadratic; the sink at fixed P_d keeps H_N for both states), with P_d and the smooth torque held at
+    the stage's values (their change with delta y, O(torque^2), is left out, alike in omega and in the
+    impulse: the H_N of the moved state and the impulse take the same increment). G has the
+    first N_LEG moments of the lit-part torque g over the step, so the free flow's response to g - G is
+    O((|omega| h)^N_LEG) of the impulse; a polynomial G is stepped at the method's order.
     """
     I0, I1, I2 = I_B[0], I_B[1], I_B[2]
     n = y.shape[0]
     for i in range(n):
         dY[i] = 0.0
-    d = np.empty(7)
+    d = np.empty(11)
     for st in range(12):
         # delta Y at this stage
-        for i in range(7):
+        for i in range(11):
             d[i] = 0.0
         for j in range(st):
             ha = h * A[st, j]
             if ha != 0.0:
-                for i in range(7):
+                for i in range(11):
                     d[i] += ha * dK[j, i]
         u = 2.0 * C[st] - 1.0
         g0 = 0.0
@@ -487,26 +500,39 @@ def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
             g2 += gam[m, 2] * pl
         w0, w1, w2 = Ys[st, 0], Ys[st, 1], Ys[st, 2]
         b0, b1, b2, b3 = Ys[st, 3], Ys[st, 4], Ys[st, 5], Ys[st, 6]
-        j0, j1, j2 = _jww(w0, w1, w2, I0, I1, I2, d[0], d[1], d[2])
-        dK[st, 0] = j0 + g0 / I0
-        dK[st, 1] = j1 + g1 / I1
-        dK[st, 2] = j2 + g2 / I2
         v0, v1, v2 = d[0], d[1], d[2]
         e0, e1, e2, e3 = d[3], d[4], d[5], d[6]
-        dK[st, 3] = 0.5 * (-e1 * w0 - e2 * w1 - e3 * w2) + 0.5 * (-b1 * v0 - b2 * v1 - b3 * v2)
-        dK[st, 4] = 0.5 * (e0 * w0 - e3 * w1 + e2 * w2) + 0.5 * (b0 * v0 - b3 * v1 + b2 * v2)
-        dK[st, 5] = 0.5 * (e3 * w0 + e0 * w1 - e1 * w2) + 0.5 * (b3 * v0 + b0 * v1 - b1 * v2)
-        dK[st, 6] = 0.5 * (-e2 * w0 + e1 * w1 + e0 * w2) + 0.5 * (-b2 * v0 + b1 * v1 + b0 * v2)
+        j0, j1, j2 = _jww(w0 + 0.5 * v0, w1 + 0.5 * v1, w2 + 0.5 * v2, I0, I1, I2, v0, v1, v2)
+        # the sink at the stage's power P_d (K[7]) for omega and for omega + delta omega: its torque and its
+        # rate in the kinematics keep H_N fixed for either (spinevo.evolve.kernels)
+        Pd = K[st, 7]
+        sa0, sa1, sa2 = sink_torque_nb(w0, w1, w2, I0, I1, I2, Pd)
+        sb0, sb1, sb2 = sink_torque_nb(w0 + v0, w1 + v1, w2 + v2, I0, I1, I2, Pd)
+        da0, da1, da2 = _sink_rate(w0, w1, w2, I0, I1, I2, sa0, sa1, sa2)
+        db0, db1, db2 = _sink_rate(w0 + v0, w1 + v1, w2 + v2, I0, I1, I2, sb0, sb1, sb2)
+        dK[st, 0] = j0 + (g0 + sb0 - sa0) / I0
+        dK[st, 1] = j1 + (g1 + sb1 - sa1) / I1
+        dK[st, 2] = j2 + (g2 + sb2 - sa2) / I2
+        # 1/2 B(q + dq) a' - 1/2 B(q) a = 1/2 B(dq) a' + 1/2 B(q)(a' - a), a = omega + the sink's rate
+        x0, x1, x2 = v0 + db0 - da0, v1 + db1 - da1, v2 + db2 - da2
+        a0, a1, a2 = w0 + da0 + x0, w1 + da1 + x1, w2 + da2 + x2
+        dK[st, 3] = 0.5 * (-e1 * a0 - e2 * a1 - e3 * a2) + 0.5 * (-b1 * x0 - b2 * x1 - b3 * x2)
+        dK[st, 4] = 0.5 * (e0 * a0 - e3 * a1 + e2 * a2) + 0.5 * (b0 * x0 - b3 * x1 + b2 * x2)
+        dK[st, 5] = 0.5 * (e3 * a0 + e0 * a1 - e1 * a2) + 0.5 * (b3 * x0 + b0 * x1 - b1 * x2)
+        dK[st, 6] = 0.5 * (-e2 * a0 + e1 * a1 + e0 * a2) + 0.5 * (-b2 * x0 + b1 * x1 + b0 * x2)
+        qq = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
+        # impulse rate: dcm_NB(q + dq)(tau_B + G)/|q + dq|^2 - K[8:11], tau_B = dcm_BN(q) K[8:11] / |q|^2
+        t0, t1, t2 = dcm_times_nb(b0, b1, b2, b3, (K[st, 8], K[st, 9], K[st, 10]))
+        c0, c1, c2, c3 = b0 + e0, b1 + e1, b2 + e2, b3 + e3
+        cc = c0 * c0 + c1 * c1 + c2 * c2 + c3 * c3
+        r0, r1, r2 = dcm_times_nb(c0, -c1, -c2, -c3, (t0 / qq + g0, t1 / qq + g1, t2 / qq + g2))
+        dK[st, 8] = r0 / cc - K[st, 8]
+        dK[st, 9] = r1 / cc - K[st, 9]
+        dK[st, 10] = r2 / cc - K[st, 10]
         hb = h * B[st]
         if hb != 0.0:
-            for i in range(7):
+            for i in range(11):
                 dY[i] += hb * dK[st, i]
-            # impulse: dcm_NB(q) G for the unit quaternion along q
-            qq = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
-            c0, c1, c2 = dcm_times_nb(b0, -b1, -b2, -b3, (g0, g1, g2))
-            dY[8] += hb * c0 / qq
-            dY[9] += hb * c1 / qq
-            dY[10] += hb * c2 / qq
     for i in range(7):
         y[i] += dY[i]
     for i in range(8, 11):
@@ -563,7 +589,7 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     wk = np.empty(_WK)
     gam = np.zeros((N_LEG, 3))
     Ys = np.empty((12, n))
-    dK = np.empty((12, 7))
+    dK = np.zeros((12, 11))
     dYk = np.empty(n)
     fresh = True
     if kink:
