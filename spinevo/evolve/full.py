@@ -1,7 +1,9 @@
 """Full integrator: every rotation resolved by a compiled adaptive DOP853 (order 8).
 
 The whole step loop (stages, error control, step-aligned output at the save times, quaternion
-re-normalisation) runs in one numba function with one compiled signature, cached on disk. The cache
+re-normalisation) runs in one numba function with one compiled signature, cached on disk. With the
+solar torque (without self-shadowing) it also steps the facets' terminator kinks: see
+:func:`_dop853_spin` and :data:`KINK_SPLIT`. The cache
 embeds the right-hand side (spinevo.evolve.kernels) and the solar torque it calls
 (spinevo.environment) but is keyed on this file only: after editing those, clear
 ``spinevo/**/__pycache__/*.nbi`` (or touch this file).

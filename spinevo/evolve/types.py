@@ -118,11 +118,16 @@ class ExternalTorque:
     def solar(cls, model) -> "ExternalTorque":
         """The solar radiation torque of ``model`` (a SolarTorqueModel), in the full integrator's RHS.
 
-        The facet torque has kinks where facets cross the terminator; the step control, driven by
-        the torque-free part of omega, under-resolves them when the torque is a small perturbation
-        (measured: secular rate ~1e-3 off at rtol 1e-12 with ~12 steps per rotation). For secular
-        (YORP) rates better than that, set ``SolverSettings.max_step`` to ~1/60 of the rotation
-        period (then ~2e-5; see ``tests/environment/test_averaging.py``).
+        The facet torque has kinks where facets cross the terminator. Without self-shadowing the
+        full integrator steps them exactly (``spinevo.evolve.full``: the facets that may cross within a
+        step on their smooth branch in the stages, their lit part located, integrated along the step
+        and carried through the step's variational equations), so the steps are the torque-free ones
+        and the error is the tolerance's (measured on ``spinevo bench solar``'s 32-facet tumbler over
+        2 days at rtol 1e-10: H_N change within 2e-6 of a 1-s-step reference, momentum budget 6e-10).
+        With self-shadowing (a table with kinks on every cell edge) the plain stages step them: the
+        step control, driven by the torque-free part of omega, then under-resolves them when the
+        torque is a small perturbation (secular rate ~1e-3 off at ~12 steps per rotation); set
+        ``SolverSettings.max_step`` to ~1/60 of the rotation period there (then ~2e-5).
         """
         return cls(2, (0.0, 0.0, 0.0), model)
 

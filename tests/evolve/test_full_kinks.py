@@ -47,7 +47,7 @@ def test_split_branches_add_up_to_the_facet_torque():
         for k in range(facets.n):
             if fac[k, :3] @ s > 0.0:
                 split += 4.5e-6 * np.array(srp_kink_delta_nb(fac, k, *s))
-        scale = 4.5e-6 * facets.total_area * 5.0
+        scale = 4.5e-6 * facets.total_area() * 5.0
         assert_allclose(split, ref, rtol=0, atol=1e-13 * scale)
         assert np.array_equal(np.array(srp_torque_split_nb(fac, *s, 4.5e-6, zeros)), ref)
 
