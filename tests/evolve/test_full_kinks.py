@@ -64,9 +64,9 @@ def _budget(tr):
 
 
 def test_momentum_budget_closes_at_the_default_settings(bench_case):
-    """Default rtol 1e-10 and step control: |H_N - H_N(0) - int tau_N dt| <= 1e-9 |H| (measured 2e-10 over
-    half a day, 6e-10 over 2 days: the method's own H_N drift at this rtol; the plain stages gave ~1e-8
-    here, 4.5e-8 over 2 days), with the torque-free run's step count (the kinks no longer set the steps)."""
+    """Default rtol 1e-10 and step control: |H_N - H_N(0) - int tau_N dt| <= 1e-9 |H| (measured 3e-10 over
+    half a day, 6e-10 over 2 days; the plain stages gave 1.9e-8 here, 4.5e-8 over 2 days), with the
+    torque-free run's step count (the kinks no longer set the steps)."""
     I_B, w0, q0, law, ext = bench_case
     settings = SolverSettings(rtol=1e-10, save_every=1800.0)
     tr = evolve(w0, q0, I_B, law, DAYS * 86400.0, settings, external_torque=ext)
@@ -79,8 +79,8 @@ def test_momentum_budget_closes_at_the_default_settings(bench_case):
 
 def test_secular_change_matches_a_fine_step_reference(bench_case, monkeypatch):
     """H_N(t_end) - H_N(0) within 2e-5 of a reference stepped at 1 s across the kinks (plain stages, kink error
-    ~(1 s / 25 s)^2 of the default's; measured: 3e-6 here, the plain stages at the default steps 1e-4),
-    and |H|, T within 1e-7 of the reference's (measured ~2e-8; the plain stages 1.6e-7, 3e-7)."""
+    ~(1 s / 25 s)^2 of the default steps'; measured: 3e-7 here, the plain stages at the default steps 5.6e-5),
+    and |H|, T within 1e-7 of the reference's (measured 1e-9, 2e-9; the plain stages 2.1e-7, 4.1e-7)."""
     I_B, w0, q0, law, ext = bench_case
     span = DAYS * 86400.0
     tr = evolve(w0, q0, I_B, law, span, SolverSettings(rtol=1e-10, save_every=span), external_torque=ext)
