@@ -11,7 +11,8 @@ kink wherever a facet crosses the terminator (64 per rotation here); the integra
 may cross within a step on their smooth branch and carries their lit part (crossings located, integrated
 along the step) as a polynomial through the step's variational equations (``spinevo.evolve.full``), so
 the steps are the torque-free ones and the budget is the method's own H_N drift at the given rtol. For
-comparison: the same run at rtol 1e-8, the former treatment (plain DOP853 stages across the kinks,
+comparison: the same run at rtol 3e-11 and 1e-8 with the torque-free run's own (unprojected) H_N drift
+at each rtol, which the budgets equal, the former treatment (plain DOP853 stages across the kinks,
 ``full.KINK_SPLIT = False``), and each one's H_N change against a reference stepped at 1 s. The targets
 (issue 13): >= 1e4 rotations per wall-second with the torque and the budget <= 1e-9 (goal >= 5e4).
 Nothing is asserted: machines here are shared and noisy, the ratio is the robust figure.
@@ -142,6 +143,12 @@ def main(quick: bool = False) -> dict:
     free8 = evolve(w0, q0, I_B, law, span, loose)
     r8f = free8.stats["n_rotations"] / free8.stats["wall_s"]
     sol8, r8s, b8 = _solar_run(w0, q0, I_B, law, span, loose, ext, H0)
+    # the budget's floor: the torque-free run's own H_N drift, unprojected, at the same rtol
+    drift = {}
+    for rt in (RTOL, 3e-11, 1e-8):
+        fr = evolve(w0, q0, I_B, law, span, SolverSettings(rtol=rt, save_every=3600.0, project_invariants=False))
+        drift[rt] = float(np.linalg.norm(fr.H_N - fr.H_N[0], axis=1).max() / H0)
+    fine, r_fine, b_fine = _solar_run(w0, q0, I_B, law, span, SolverSettings(rtol=3e-11, save_every=3600.0), ext, H0)
     # the former treatment (plain DOP853 stages across the kinks) and a fine-step reference
     full.KINK_SPLIT = False
     try:
@@ -152,23 +159,32 @@ def main(quick: bool = False) -> dict:
         full.KINK_SPLIT = True
     dH_ref = ref.H_N[-1] - ref.H_N[0]
     err = {name: float(np.linalg.norm(tr.H_N[-1] - ref.H_N[-1]) / np.linalg.norm(dH_ref))
-           for name, tr in (("default", sol), ("1e-8", sol8), ("plain", plain))}
+           for name, tr in (("default", sol), ("3e-11", fine), ("1e-8", sol8), ("plain", plain))}
     print(f"  at rtol 1e-8: torque-free {r8f:.3g}, solar {r8s:.3g} rotations per wall-second (ratio {r8s / r8f:.2f}), "
           f"momentum budget {b8:.1e} ({'closes' if b8 <= 1e-9 else 'does NOT close'} 1e-9: the method's own H_N drift "
           f"at this rtol)")
+    print(f"  at rtol 3e-11: solar {r_fine:.3g} rotations per wall-second (ratio to the rtol-{RTOL:g} torque-free run "
+          f"{r_fine / rate_free:.2f}), {fine.stats['n_steps']} steps, momentum budget {b_fine:.1e}")
+    print(f"  the torque-free run's own H_N drift (unprojected) at rtol {RTOL:g} / 3e-11 / 1e-8: {drift[RTOL]:.1e} / "
+          f"{drift[3e-11]:.1e} / {drift[1e-8]:.1e} (the solar runs' budgets: {budget:.1e} / {b_fine:.1e} / {b8:.1e})")
     print(f"  plain stages across the kinks (the former treatment), rtol {RTOL:g}: {r_plain:.3g} rotations per "
           f"wall-second, {plain.stats['n_steps']} steps, {plain.stats['n_rejected']} rejected, momentum budget "
           f"{b_plain:.1e}")
     print(f"  H_N(t_end) - H_N(0) against a reference stepped at 1 s (plain stages, rtol 1e-12, {ref.stats['n_steps']} "
-          f"steps): rtol {RTOL:g} {err['default']:.1e}, rtol 1e-8 {err['1e-8']:.1e}, plain stages {err['plain']:.1e} "
+          f"steps): rtol {RTOL:g} {err['default']:.1e}, 3e-11 {err['3e-11']:.1e}, 1e-8 {err['1e-8']:.1e}, plain stages "
+          f"{err['plain']:.1e} "
           f"(relative to the change, {np.linalg.norm(dH_ref) / H0:.2e} |H|)")
     print(f"  target >= 1e4 rotations/s with the budget <= 1e-9 (goal >= 5e4): "
           f"{'met' if rate_sol >= 1e4 and budget <= 1e-9 else 'NOT met'}{' (goal met)' if rate_sol >= 5e4 else ''}"
-          f" at rtol {RTOL:g}; at rtol 1e-8 {r8s:.3g} rotations/s, budget {b8:.1e}")
+          f" at rtol {RTOL:g}; at rtol 3e-11 {r_fine:.3g} rotations/s, budget {b_fine:.1e}; at rtol 1e-8 {r8s:.3g}, "
+          f"budget {b8:.1e}")
     avg_rows = _averaged_rows(I_B, w0, q0, law, ext, span, sol, quick)
     rows = [Row("solar", f"full integrator with the {model.facets.n}-facet torque, rtol {RTOL:g} (budget {budget:.0e})",
                 rate_sol, "rot/s", "torque-free full integrator", rate_sol / rate_free, ">= 1e4 rot/s (goal 5e4)",
                 rate_sol >= 1e4 and budget <= 1e-9),
+            Row("solar", f"full integrator with the torque, rtol 3e-11 (budget {b_fine:.0e})", r_fine, "rot/s",
+                "torque-free full integrator", r_fine / rate_free, ">= 1e4 rot/s (goal 5e4)",
+                r_fine >= 1e4 and b_fine <= 1e-9),
             Row("solar", f"full integrator with the torque, rtol 1e-8 (budget {b8:.0e})", r8s, "rot/s",
                 "torque-free full integrator", r8s / rate_free, ">= 1e4 rot/s (goal 5e4)", r8s >= 1e4 and b8 <= 1e-9),
             Row("solar", "averaged integrator with the torque, cost per simulated year",
@@ -176,7 +192,7 @@ def main(quick: bool = False) -> dict:
             Row("solar", f"GOES-like history, {avg_rows['history_years']:g} yr, averaged", avg_rows["history_wall_s"], "s",
                 target="<= 5 s (goal 1 s)", met=None if quick else avg_rows["history_wall_s"] <= 5.0)]
     return {"rate_free": rate_free, "rate_solar": rate_sol, "ratio": rate_sol / rate_free, "rate_solar_1e8": r8s,
-            "budget_1e8": b8, "rate_plain": r_plain, "budget_plain": b_plain, "dH_err": err, "rhs_parts_s": parts,
+            "budget_1e8": b8, "rate_solar_3e11": r_fine, "budget_3e11": b_fine, "drift_free": drift, "rate_plain": r_plain, "budget_plain": b_plain, "dH_err": err, "rhs_parts_s": parts,
             "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "budget": budget, **avg_rows, "rows": rows}
 
 
