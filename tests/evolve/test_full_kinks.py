@@ -65,7 +65,8 @@ def _budget(tr):
 
 def test_momentum_budget_closes_at_the_default_settings(bench_case):
     """Default rtol 1e-10 and step control: |H_N - H_N(0) - int tau_N dt| <= 1e-9 |H| (measured 3e-10 over
-    half a day, 6e-10 over 2 days; the plain stages gave 1.9e-8 here, 4.5e-8 over 2 days), with the
+    half a day; over 2 days 1.7e-9, the torque-free run's own unprojected H_N drift at this rtol; the plain
+    stages gave 1.9e-8 here, 4.5e-8 over 2 days), with the
     torque-free run's step count (the kinks no longer set the steps)."""
     I_B, w0, q0, law, ext = bench_case
     settings = SolverSettings(rtol=1e-10, save_every=1800.0)
