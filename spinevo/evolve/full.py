@@ -472,15 +472,15 @@ def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
     n = y.shape[0]
     for i in range(n):
         dY[i] = 0.0
-    d = np.empty(11)
+    d = np.empty(7)
     for st in range(12):
-        # delta Y at this stage
-        for i in range(11):
+        # delta Y at this stage (omega and q: the impulse feeds nothing back)
+        for i in range(7):
             d[i] = 0.0
         for j in range(st):
             ha = h * A[st, j]
             if ha != 0.0:
-                for i in range(11):
+                for i in range(7):
                     d[i] += ha * dK[j, i]
         u = 2.0 * C[st] - 1.0
         g0 = 0.0
@@ -522,19 +522,19 @@ def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
         dK[st, 4] = 0.5 * (e0 * a0 - e3 * a1 + e2 * a2) + 0.5 * (b0 * x0 - b3 * x1 + b2 * x2)
         dK[st, 5] = 0.5 * (e3 * a0 + e0 * a1 - e1 * a2) + 0.5 * (b3 * x0 + b0 * x1 - b1 * x2)
         dK[st, 6] = 0.5 * (-e2 * a0 + e1 * a1 + e0 * a2) + 0.5 * (-b2 * x0 + b1 * x1 + b0 * x2)
-        qq = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
-        # impulse rate: dcm_NB(q + dq)(tau_B + G)/|q + dq|^2 - K[8:11], tau_B = dcm_BN(q) K[8:11] / |q|^2
-        t0, t1, t2 = dcm_times_nb(b0, b1, b2, b3, (K[st, 8], K[st, 9], K[st, 10]))
-        c0, c1, c2, c3 = b0 + e0, b1 + e1, b2 + e2, b3 + e3
-        cc = c0 * c0 + c1 * c1 + c2 * c2 + c3 * c3
-        r0, r1, r2 = dcm_times_nb(c0, -c1, -c2, -c3, (t0 / qq + g0, t1 / qq + g1, t2 / qq + g2))
-        dK[st, 8] = r0 / cc - K[st, 8]
-        dK[st, 9] = r1 / cc - K[st, 9]
-        dK[st, 10] = r2 / cc - K[st, 10]
         hb = h * B[st]
         if hb != 0.0:
-            for i in range(11):
+            for i in range(7):
                 dY[i] += hb * dK[st, i]
+            # impulse rate: dcm_NB(q + dq)(tau_B + G)/|q + dq|^2 - K[8:11], tau_B = dcm_BN(q) K[8:11] / |q|^2
+            qq = b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3
+            t0, t1, t2 = dcm_times_nb(b0, b1, b2, b3, (K[st, 8], K[st, 9], K[st, 10]))
+            c0, c1, c2, c3 = b0 + e0, b1 + e1, b2 + e2, b3 + e3
+            cc = c0 * c0 + c1 * c1 + c2 * c2 + c3 * c3
+            r0, r1, r2 = dcm_times_nb(c0, -c1, -c2, -c3, (t0 / qq + g0, t1 / qq + g1, t2 / qq + g2))
+            dY[8] += hb * (r0 / cc - K[st, 8])
+            dY[9] += hb * (r1 / cc - K[st, 9])
+            dY[10] += hb * (r2 / cc - K[st, 10])
     for i in range(7):
         y[i] += dY[i]
     for i in range(8, 11):
@@ -591,7 +591,7 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     wk = np.empty(_WK)
     gam = np.zeros((N_LEG, 3))
     Ys = np.empty((12, n))
-    dK = np.zeros((12, 11))
+    dK = np.zeros((12, 7))
     dYk = np.empty(n)
     fresh = True
     if kink:
