@@ -231,15 +231,17 @@ def _qmul_w(b, w0, w1, w2, Q, row, f, add=False):
 #: Legendre moments of the masked facets' lit-part torque carried into the step (:func:`_kink_response`)
 N_LEG = 5
 
-#: shared nodes of the masked facets' quadrature: 8 Gauss-Legendre nodes u_j on [-1, 1] (x = (u + 1)/2 on the
-#: step) and the monomial coefficients of their Lagrange basis, L_j(u) = sum_m _LAG[m, j] u^m. A smooth
-#: function of x sampled there is interpolated by a degree-7 polynomial: for the facet terms, functions of the
-#: attitude varying on the scale |omega| h, the interpolation error is ~2 (|omega| h / 4)^8 / 8! (4e-10 at
-#: |omega| h = 0.5 rad).
-_NU, _NW = np.polynomial.legendre.leggauss(8)
+#: shared nodes of the masked facets' quadrature: N_NODES Gauss-Legendre nodes u_j on [-1, 1] (x = (u + 1)/2 on
+#: the step) and the monomial coefficients of their Lagrange basis, L_j(u) = sum_m _LAG[m, j] u^m. A smooth
+#: function of x sampled there is interpolated by a polynomial of degree N_NODES - 1: for the facet terms,
+#: functions of the attitude varying on the scale |omega| h, the relative interpolation error is
+#: ~2 (|omega| h / 4)^6 / 6! (1e-8 at |omega| h = 0.5 rad) of a lit-part impulse that is itself <~1e-6 |H|
+#: per step (the bench's tumbler): ~1e-14 |H| per step.
+N_NODES = 6
+_NU, _NW = np.polynomial.legendre.leggauss(N_NODES)
 #: work-array size of :func:`_kink_impulse`
-_WK = 16 + 8 * 8 + 3 * 8 + 5 * 8 + 4
-_LAG = np.ascontiguousarray(np.linalg.inv(np.vander(_NU, 8, increasing=True)))
+_WK = 16 + 8 * N_NODES + 3 * N_NODES + 5 * N_NODES + 4
+_LAG = np.ascontiguousarray(np.linalg.inv(np.vander(_NU, N_NODES, increasing=True)))
 
 
 @numba.njit(cache=True, inline="always")
@@ -287,8 +289,8 @@ def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out, wk):
 
     The attitude on the step is the quintic Hermite interpolant of the end states and their first two
     derivatives (:func:`_herm_q`; q' from the stages at the start ``qda``, omega' from ``wda`` and, at the end,
-    torque-free), evaluated on the 8 shared nodes :data:`_NU`. Per masked facet, mu_k and the smooth branch
-    Delta_k are interpolated through the nodes (degree 7); the lit parts are where mu_k is positive (sign
+    torque-free), evaluated on the N_NODES shared nodes :data:`_NU`. Per masked facet, mu_k and the smooth
+    branch Delta_k are interpolated through the nodes; the lit parts are where mu_k is positive (sign
     changes bracketed on the nodes and the step's exact ends, located on mu_k's interpolant by
     :func:`_poly_root`), and Delta_k's interpolant is integrated over them exactly (times P_m, interpolated
     with it; a facet lit at every node and both ends by the Gauss-Legendre rule). ``wk``: a work array of
