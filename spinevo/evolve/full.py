@@ -795,7 +795,8 @@ def _geometry_step(model) -> float:
     """Longest step [s] over which the full integrator's stages take the Sun direction and pressure linear in
     time between the step's ends (when both are outside Earth's shadow; else they are evaluated per stage).
 
-    Two bounds: the interpolation error h^2/8 |s_N''| stays below 1e-9 (rad, and relative in P), with
+    Two bounds: the interpolation error h^2/8 |s_N''| stays below 1e-9 rad (twice that, relative, in
+    P ~ 1/|d|^2; measured at the GOES-8 graveyard orbit's bound, 65 s: 7.5e-10 rad, 1.5e-9), with
     |s_N''| <= (GM / r_p^2) / (0.98 au) the satellite's largest acceleration seen from the Sun (the Sun's
     own apparent motion, ~4e-14 rad/s^2, is below it for any Earth orbit); and the step is at most half
     the shortest crossing of Earth's penumbra, ~(2 R_sun / au) r_p / v_p (a step lit at both ends then

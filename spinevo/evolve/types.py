@@ -123,7 +123,7 @@ class ExternalTorque:
         step on their smooth branch in the stages, their lit part located, integrated along the step
         and carried through the step's variational equations), so the steps are the torque-free ones
         and the error is the tolerance's (measured on ``spinevo bench solar``'s 32-facet tumbler over
-        2 days at rtol 1e-10: H_N change within 1.4e-7 of a 1-s-step reference, momentum budget 1.7e-9,
+        2 days at rtol 1e-10: H_N change within 1.3e-7 of a 1-s-step reference, momentum budget 1.7e-9,
         the torque-free run's own unprojected H_N drift at that rtol).
         With self-shadowing (a table with kinks on every cell edge) the plain stages step them: the
         step control, driven by the torque-free part of omega, then under-resolves them when the
