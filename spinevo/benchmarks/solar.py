@@ -15,7 +15,8 @@ comparison: the same run at rtol 3e-11 and 1e-8 with the torque-free run's own (
 at each rtol, which the budgets equal, the former treatment (plain DOP853 stages across the kinks,
 ``full.KINK_SPLIT = False``), and each one's H_N change against a reference stepped at 1 s. The targets
 (issue 13): >= 1e4 rotations per wall-second with the torque and the budget <= 1e-9 (goal >= 5e4).
-Nothing is asserted: machines here are shared and noisy, the ratio is the robust figure.
+Each timed full run is the fastest of :data:`REPEATS`. Nothing is asserted: machines here are shared and
+noisy, the ratio is the robust figure.
 
 Averaged rows (``method = "averaged"`` with the same torque): its wall time over the same span and
 the full/averaged ratio, its cost per simulated year, and the 16-yr GOES-like history (the structure's
@@ -116,8 +117,8 @@ def main(quick: bool = False) -> dict:
     rhs_free, rhs_solar, parts = best["free"], best["solar"], [best[0], best[1], best[2]]
 
     span = days * 86400.0
-    free = evolve(w0, q0, I_B, law, span, settings)
-    sol = evolve(w0, q0, I_B, law, span, settings, external_torque=ext)
+    free = _best(w0, q0, I_B, law, span, settings)
+    sol = _best(w0, q0, I_B, law, span, settings, ext)
     rate_free = free.stats["n_rotations"] / free.stats["wall_s"]
     rate_sol = sol.stats["n_rotations"] / sol.stats["wall_s"]
     H0 = np.linalg.norm(sol.H_N[0])
@@ -140,7 +141,7 @@ def main(quick: bool = False) -> dict:
           f"terminator in a step are stepped on their smooth branch, their lit part carried as a polynomial: the "
           f"kinks no longer set the steps)")
     loose = SolverSettings(rtol=1e-8, save_every=3600.0)
-    free8 = evolve(w0, q0, I_B, law, span, loose)
+    free8 = _best(w0, q0, I_B, law, span, loose)
     r8f = free8.stats["n_rotations"] / free8.stats["wall_s"]
     sol8, r8s, b8 = _solar_run(w0, q0, I_B, law, span, loose, ext, H0)
     # the budget's floor: the torque-free run's own H_N drift, unprojected, at the same rtol
@@ -196,9 +197,19 @@ def main(quick: bool = False) -> dict:
             "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "budget": budget, **avg_rows, "rows": rows}
 
 
+#: repetitions of each timed full run (the fastest counts: a shared machine's load inflates single timings)
+REPEATS = 3
+
+
+def _best(w0, q0, I_B, law, span, settings, ext=None):
+    """The run of :data:`REPEATS` identical ones with the least wall time (the results are bit-identical)."""
+    runs = [evolve(w0, q0, I_B, law, span, settings, external_torque=ext) for _ in range(REPEATS)]
+    return min(runs, key=lambda tr: tr.stats["wall_s"])
+
+
 def _solar_run(w0, q0, I_B, law, span, settings, ext, H0):
     """One full run with the torque: the trajectory, rotations per wall-second and the momentum budget."""
-    tr = evolve(w0, q0, I_B, law, span, settings, external_torque=ext)
+    tr = _best(w0, q0, I_B, law, span, settings, ext)
     budget = float(np.linalg.norm(tr.H_N - tr.H_N[0] - tr.impulse_N, axis=1).max() / H0)
     return tr, tr.stats["n_rotations"] / tr.stats["wall_s"], budget
 
