@@ -410,34 +410,9 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
     # significant residual line that is not a harmonic sends the analysis to the tumbler search
     res = _MATCH / span
     n_h = k_best * nterms
-    f_top_h = min(f_hi, (_H_MAX + 0.5) * f_fund)
-    unexplained = False
-    grown = False
-    for _ in range(3):
-        resid_u = y - _series(t, f_fund, coef_u, n_h)
-        # the residual's rms below 1e-4 of the light curve's range is rounding, not a line
-        if math.sqrt(float(np.mean(resid_u ** 2))) < 1e-4 * float(np.ptp(y)):
-            break
-        f_res, fap_res = _strongest(t, resid_u, dy, f_lo, f_top_h, df, backend, with_fap=True)
-        if fap_res > _FAP:
-            break
-        c = _combination(f_res, (f_fund, 0.0), res + 0.5 * df, _H_MAX)
-        if c is None or abs(c[0]) <= n_h:
-            unexplained = c is None
-            break
-        # a harmonic beyond the series: take at once every harmonic whose amplitude is significant
-        # (> 4 σ_amp, σ_amp = sqrt(2 χ²_red / Σw) of a linear fit, and > 1e-3 of the largest)
-        j_max = max(min(_H_MAX, int(f_hi / f_fund)), abs(c[0]))
-        chi2_all, coef_all = _linear_fit(t, y, dy, f_fund * np.arange(1, j_max + 1))
-        amps = np.hypot(coef_all[1:j_max + 1], coef_all[j_max + 1:])
-        s_amp = math.sqrt(2 * chi2_all / max(n - 2 * j_max - 1, 1) / float(np.sum(1 / dy ** 2)))
-        sig = np.flatnonzero(amps > max(4 * s_amp, 1e-3 * float(amps.max())))
-        n_h, grown = max(n_h, abs(c[0]), int(sig.max()) + 1 if sig.size else 0), True
-        coef_u = _linear_fit(t, y, dy, f_fund * np.arange(1, n_h + 1))[1]
+    f_fund, f_fund_err, chi2_u, coef_u, n_h, unexplained, grown = _grow_series(
+        t, y, dy, f_fund, f_fund_err, chi2_u, coef_u, n_h, f_lo, f_hi, df, backend, known, res)
     if grown:
-        g, g_err, chi2_u, coef_u = _fourier_fit(t, y, dy, np.arange(1, n_h + 1, dtype=float)[:, None], [f_fund],
-                                                known)
-        f_fund, f_fund_err = float(g[0]), float(g_err[0])
         bic_u = _bic(chi2_u, chi2_ref, n, 2 * n_h + 2, known)
         f_rot = f_fund / 2 if rule else f_fund
         f_rot_err = f_fund_err / 2 if rule else f_fund_err
@@ -669,6 +644,48 @@ def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=20):
     scale = max(chi2_floor / dof, 1.0) if known_sigma else chi2_floor / dof
     g_err = np.sqrt(np.abs(np.diag(cov)) * scale)
     return g, g_err, chi2, coef
+
+
+def _grow_series(t, y, dy, f_fund, f_fund_err, chi2_u, coef_u, n_h, f_lo, f_hi, df, backend, known, res):
+    """Extend a single-period series by the significant higher harmonics of its fundamental.
+
+    Residual lines that are harmonics beyond the series (sharp glints) add every harmonic whose
+    amplitude is significant, then the whole series is refitted (its fundamental too); the loop
+    stops at the first significant residual line that is not a harmonic (``unexplained``: the
+    tumbler search follows) or when nothing significant is left.
+
+    Returns (f_fund, f_fund_err, chi2, coef, n_h, unexplained, grown).
+    """
+    n = t.size
+    f_top_h = min(f_hi, (_H_MAX + 0.5) * f_fund)
+    unexplained = False
+    grown = False
+    for _ in range(3):
+        resid_u = y - _series(t, f_fund, coef_u, n_h)
+        # the residual's rms below 1e-4 of the light curve's range is rounding, not a line
+        if math.sqrt(float(np.mean(resid_u ** 2))) < 1e-4 * float(np.ptp(y)):
+            break
+        f_res, fap_res = _strongest(t, resid_u, dy, f_lo, f_top_h, df, backend, with_fap=True)
+        if fap_res > _FAP:
+            break
+        c = _combination(f_res, (f_fund, 0.0), res + 0.5 * df, _H_MAX)
+        if c is None or abs(c[0]) <= n_h:
+            unexplained = c is None
+            break
+        # a harmonic beyond the series: take at once every harmonic whose amplitude is significant
+        # (> 4 σ_amp, σ_amp = sqrt(2 χ²_red / Σw) of a linear fit, and > 1e-3 of the largest)
+        j_max = max(min(_H_MAX, int(f_hi / f_fund)), abs(c[0]))
+        chi2_all, coef_all = _linear_fit(t, y, dy, f_fund * np.arange(1, j_max + 1))
+        amps = np.hypot(coef_all[1:j_max + 1], coef_all[j_max + 1:])
+        s_amp = math.sqrt(2 * chi2_all / max(n - 2 * j_max - 1, 1) / float(np.sum(1 / dy ** 2)))
+        sig = np.flatnonzero(amps > max(4 * s_amp, 1e-3 * float(amps.max())))
+        n_h, grown = max(n_h, abs(c[0]), int(sig.max()) + 1 if sig.size else 0), True
+        coef_u = _linear_fit(t, y, dy, f_fund * np.arange(1, n_h + 1))[1]
+    if grown:
+        g, g_err, chi2_u, coef_u = _fourier_fit(t, y, dy, np.arange(1, n_h + 1, dtype=float)[:, None], [f_fund],
+                                                known)
+        f_fund, f_fund_err = float(g[0]), float(g_err[0])
+    return f_fund, f_fund_err, chi2_u, coef_u, n_h, unexplained, grown
 
 
 def _harmonic_fit(t, y, dy, f0, nterms, df, known_sigma):
