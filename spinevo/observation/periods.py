@@ -5,12 +5,16 @@ photometry, a test signal — and returns a frozen :class:`PeriodAnalysis` that 
 period it reports. It does what light-curve observers do:
 
 * **Uniform rotator.** A single-term Lomb–Scargle periodogram finds the strongest line f_dom
-  (the dominant light-curve period). Harmonic series with fundamental f_dom/k, k = 1, 2, 4 (the
-  periods P/2, P, 2P of the double-peaked reading), each with ``k m`` harmonics so that all reach
-  the same highest frequency ``m f_dom`` (nested models), are started from astropy's multi-term
+  (the dominant light-curve period). Harmonic series with fundamental f_dom/k, k = 1, ..., 6, each
+  with ``k m`` harmonics so that all reach the same highest frequency ``m f_dom`` (each contains the
+  k = 1 series, and k = 4, 6 contain k = 2, 3), are started from astropy's multi-term
   ``LombScargle`` (``nterms = k m >= 2``) and refined by least squares; the lowest Bayesian
   information criterion (BIC) picks the fundamental period (the harmonic-ambiguity check: a
-  significant χ² drop at twice the period means the halves of the light curve differ). Then the
+  significant χ² drop at k times the period means the k parts of a rotation differ). k = 1, 2, 4
+  are the periods P/2, P, 2P of the double-peaked reading; k = 3, 5, 6 let the strongest line be the
+  3rd, 5th or 6th harmonic of the rotation (three or five similar glints or faces per turn, or a
+  double-peaked three-fold body), which no series with k = 1, 2, 4 explains (a three-fold glint
+  pattern was read as a tumbler with P1 = P/9, P2 = P). Then the
   **double-peaked rule**: a rotating elongated or flat body shows two maxima per rotation, so if
   the fitted light curve shows one maximum per fundamental period, the rotation period is taken
   as twice it (``double_peaked_rule`` says that the rule, not the data, chose the factor 2); two
@@ -25,7 +29,18 @@ period it reports. It does what light-curve observers do:
   pair, built from the lines, their halves and their differences, that explains the most line
   power as n1 f1 + n2 f2 with |n1|, |n2| <= 4 (the simplest integers winning ties), refined by a
   least-squares fit of the two-period Fourier series of order 3 in (f1, f2) to the light curve.
-  This is the two-period analysis of Pravec et al. (2005): a tumbler's light curve is a Fourier
+  **Commensurate pairs are one period**: when the fitted f1 : f2 = p : q within their errors
+  (|q f1 − p f2| <= 3 sqrt((q σ1)² + (p σ2)²), coprime p >= q, p <= 12), the two-period series is a
+  harmonic series of f0 = f1/p = f2/q, i.e. the light curve repeats with the single period 1/f0 — a
+  uniform rotator whose strongest line is a harmonic beyond the f_dom/k series (seven glints per turn
+  gave the pair P/6, P/5). No two-period model exists then (ΔBIC NaN); the single-period series at f0,
+  with harmonics up to the highest line (and extended as above), replaces the uniform model when its
+  BIC is lower. The 3σ test, not the frequency resolution, decides: two frequencies close to 3 : 1
+  whose lines are resolved over the span (f1 = 3 f2 + 1/span, 1 % noise) stay a tumbler, and the
+  chance that an incommensurate pair lands within 3σ of one of the ~0.3 p_max² ratios p/q per unit
+  ratio is ~2 σ_ratio p_max², small for σ_ratio = σ_f / f2 of a resolved line. A fit that drives f2
+  below half the lowest searched frequency (the night's trend taken as a line) is no two-period
+  solution either. This is the two-period analysis of Pravec et al. (2005): a tumbler's light curve is a Fourier
   series in two frequencies 1/P1, 1/P2, which are small-integer combinations of the precession
   and rotation frequencies 1/P_φ, 1/P_ψ; which combination, the light curve alone does not say
   (observers decide it with a physical model): :meth:`PeriodAnalysis.relation` expresses every
@@ -33,7 +48,8 @@ period it reports. It does what light-curve observers do:
 * **Classification** (stated criterion): tumbling when the two-period model beats the best
   single-period harmonic series by ΔBIC = BIC_uniform − BIC_tumbling > 10 ("very strong"
   evidence, Kass & Raftery 1995); uniform otherwise, including when every detected line is a
-  harmonic of the single period (no two-period model exists, ΔBIC reported as NaN) — unless, with
+  harmonic of the single period or the two frequencies found are commensurate (no two-period model
+  exists, ΔBIC reported as NaN) — unless, with
   known errors (``sigma``), that single-period fit is rejected: reduced χ² above 1 + 5 sqrt(2/dof)
   (five standard deviations of a right model's χ²). Then the classification is "undetermined"
   with status ``"poor_fit"``: neither model explains the light curve (e.g. a tumbler whose lines
@@ -87,7 +103,8 @@ BACKENDS = ("auto", "astropy", "nifty-ls")
 TUMBLING_DELTA_BIC = 10.0
 _N_MAX = 4          # largest |n1|, |n2| of a line's combination n1 f1 + n2 f2
 _TUMBLER_ORDER = 3  # order of the two-period Fourier series (terms j f1 + k f2 with |j|, k <= 3)
-_SUBHARMONICS = (1, 2, 4)  # f_dom / k tried in the ambiguity check: periods P_dom, 2 P_dom, 4 P_dom (P/2, P, 2P)
+_SUBHARMONICS = (1, 2, 3, 4, 5, 6)  # f_dom / k tried: the dominant line as the k-th harmonic of the period
+_COMMENSURATE_MAX = 12  # largest p of a ratio f1 : f2 = p : q (within 3σ) that makes two frequencies one period's harmonics
 _FAP = 1e-3         # false-alarm probability below which a line is significant
 _MIN_CYCLES = 2.0   # cycles of a reported period the span must hold
 _H_MAX = 40         # highest harmonic of a single period the uniform model may need (sharp glints)
@@ -168,7 +185,7 @@ class PeriodAnalysis:
         True when the factor 2 between the fundamental and the rotation period was set by the
         double-peaked rule (one maximum per fundamental period), not by the data.
     subharmonic_chi2 : tuple of (int, float, float)
-        ``(k, chi2, BIC)`` of the nested models with fundamental f_dom / k.
+        ``(k, chi2, BIC)`` of the models with fundamental f_dom / k, k = 1, ..., 6.
     periods, periods_err : tuple of 2 float
         (P1, P2) = (1/f1, 1/f2), P1 <= P2, and errors, s (NaN for a uniform rotator).
     lines : tuple of Line
@@ -430,7 +447,28 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
         (f1, f2), (e1, e2), chi2_t, p_t = _two_period_fit(t, y, dy, *pair[0], _TUMBLER_ORDER, res, known)
         if f2 > f1:
             f1, f2, e1, e2 = f2, f1, e2, e1
-        delta_bic = bic_u - _bic(chi2_t, chi2_ref, n, p_t, known)
+        common = _common_fundamental(f1, e1, f2, e2, _COMMENSURATE_MAX)
+        if f2 < 0.5 * f_lo:  # the fit drove the slower frequency below the searched band: a trend, not a period
+            pair = None
+        elif common is not None:
+            # f1 : f2 = p : q within the errors: one period's harmonics, not two periods. The single-period
+            # series at the common fundamental f1 / p (harmonics up to the highest line) replaces the
+            # uniform model when its BIC is lower; no two-period model exists (ΔBIC NaN)
+            pair = None
+            f0, e0 = common[0], common[1]
+            n0 = min(_H_MAX, max([common[2]] + [int(round(f / f0)) for f, _, _ in lines]))
+            g, g_err, chi2_0, coef_0 = _fourier_fit(t, y, dy, np.arange(1, n0 + 1, dtype=float)[:, None], [f0],
+                                                    known)
+            f0, e0, chi2_0, coef_0, n0, _, _ = _grow_series(t, y, dy, float(g[0]), float(g_err[0]), chi2_0, coef_0,
+                                                            n0, f_lo, f_hi, df, backend, known, res)
+            bic_0 = _bic(chi2_0, chi2_ref, n, 2 * n0 + 2, known)
+            if bic_0 < bic_u:
+                f_fund, f_fund_err, chi2_u, coef_u, n_h, bic_u = f0, e0, chi2_0, coef_0, n0, bic_0
+                rule = _maxima_per_cycle(coef_u, n_h) <= 1
+                f_rot = f_fund / 2 if rule else f_fund
+                f_rot_err = f_fund_err / 2 if rule else f_fund_err
+        else:
+            delta_bic = bic_u - _bic(chi2_t, chi2_ref, n, p_t, known)
     tumbling = pair is not None and delta_bic > TUMBLING_DELTA_BIC
 
     if tumbling:
@@ -473,7 +511,8 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
 
 
 _CRITERION = (f"tumbling if a two-period Fourier model (order {_TUMBLER_ORDER}) beats the best single-period "
-              f"multi-harmonic model by ΔBIC > {TUMBLING_DELTA_BIC:g}")
+              f"multi-harmonic model by ΔBIC > {TUMBLING_DELTA_BIC:g}, its two frequencies not in a ratio p : q "
+              f"(p <= {_COMMENSURATE_MAX}) within 3 sigma")
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -777,10 +816,14 @@ def _linear_fit(t, y, dy, freqs):
 def _normal_solve(X, b):
     import scipy.linalg
 
-    try:  # normal equations: columns of O(1) sinusoids at resolved frequencies are well conditioned
-        with np.errstate(all="ignore"):
+    import warnings
+
+    try:  # normal equations: columns of O(1) sinusoids at resolved frequencies are well conditioned; an
+        # ill-conditioned system (harmonics of a fundamental below 1/span) goes to the rank-revealing solve
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("error", scipy.linalg.LinAlgWarning)
             return scipy.linalg.solve(X.T @ X, X.T @ b, assume_a="pos", check_finite=False)
-    except (np.linalg.LinAlgError, ValueError):
+    except (np.linalg.LinAlgError, ValueError, scipy.linalg.LinAlgWarning):
         return scipy.linalg.lstsq(X, b, lapack_driver="gelsy")[0]
 
 
@@ -920,6 +963,27 @@ def _two_frequencies(lines, res):
     if f2 > f1:
         f1, f2, e1, e2 = f2, f1, e2, e1
     return (f1, f2), (e1, e2)
+
+
+def _common_fundamental(f1, e1, f2, e2, n_max):
+    """The common fundamental of two frequencies in a small-integer ratio within their errors.
+
+    Returns ``(f0, σ0, p, q)`` for the coprime p >= q, p <= ``n_max``, of smallest p + q with
+    |q f1 − p f2| <= 3 sqrt((q σ1)² + (p σ2)²) (f1 >= f2), f0 the weighted mean of f1/p and f2/q and
+    σ0 its error; None when no such ratio exists.
+    """
+    e1, e2 = max(e1, 1e-15 * f1), max(e2, 1e-15 * f2)  # a noise-free fit's zero error: rounding sets the scale
+    best = None
+    for p in range(1, n_max + 1):
+        for q in range(1, p + 1):
+            if math.gcd(p, q) == 1 and abs(q * f1 - p * f2) <= 3.0 * math.hypot(q * e1, p * e2):
+                if best is None or p + q < sum(best):
+                    best = (p, q)
+    if best is None:
+        return None
+    p, q = best
+    w1, w2 = (p / e1) ** 2, (q / e2) ** 2  # f1/p has error σ1/p, f2/q has σ2/q
+    return (w1 * f1 / p + w2 * f2 / q) / (w1 + w2), 1.0 / math.sqrt(w1 + w2), p, q
 
 
 def _nearly_rational(g1, g2, res):

@@ -76,6 +76,56 @@ def test_sharp_glints_stay_uniform():
     np.testing.assert_allclose(r.fundamental_period, P, rtol=1e-6)
 
 
+def glints(t, P, heights, sharpness=8, base=0.1):
+    """Glints of unequal heights spread evenly over a rotation of period P (one per face of a
+    len(heights)-fold body): the light curve's strongest line is the len(heights)-th harmonic."""
+    y = np.full_like(t, base)
+    for k, h in enumerate(heights):
+        y = y + h * np.clip(np.cos(2 * np.pi * (t / P - k / len(heights))), 0, None) ** sharpness
+    return y
+
+
+def test_three_fold_glints_are_one_period_with_the_third_harmonic_dominant():
+    """Three unequal glints per turn: strongest line P/3, weaker lines P, P/2 (the glints differ). The
+    period is P from the data (f_dom/3 series), not the rule, and the curve is uniform (noise-free: 1e-6
+    relative, as above); read with f_dom/k, k = 1, 2, 4 only, it came out tumbling (P1 = P/9, P2 = P)."""
+    r = analyze_periods(T4H, glints(T4H, 1500.0, [1.0, 0.8, 0.6]))
+    assert (r.classification, r.status, r.harmonic, r.double_peaked_rule) == ("uniform", "ok", 3, False), r.summary()
+    np.testing.assert_allclose([r.period, r.dominant_period], [1500.0, 500.0], rtol=1e-6)
+    assert all(ln.n1 is not None and ln.n2 == 0 for ln in r.lines), r.summary()
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.01])
+def test_seven_fold_glints_whose_two_period_fit_is_commensurate_are_uniform(noise):
+    """Seven unequal sharp glints per turn: the dominant line is the 7th harmonic (beyond the f_dom/k,
+    k <= 6, series), so a residual line sends the analysis to the two-period search, whose fitted pair
+    is in a 6 : 5 ratio within its errors (before the commensurability test: tumbling, P1 = P/6,
+    P2 = P/5). One period: uniform, P within 4 σ_P (noise-free: within 1e-6 relative)."""
+    y = glints(T4H, 1500.0, [1.0, 0.9, 0.75, 0.95, 0.8, 0.7, 0.85], sharpness=40)
+    s = np.full_like(y, noise * float(np.mean(y))) if noise else None
+    r = analyze_periods(T4H, y + s * np.random.default_rng(5).normal(size=y.size) if noise else y, s)
+    assert (r.classification, r.status, r.harmonic) == ("uniform", "ok", 7) and math.isnan(r.delta_bic), r.summary()
+    assert abs(r.period - 1500.0) <= (4 * r.period_err if noise else 1e-6 * 1500.0), r.summary()
+
+
+@pytest.mark.parametrize("beats", [1.0, 2.0])
+def test_a_tumbler_near_three_to_one_is_still_tumbling(beats):
+    """f1 = 3 f2 + beats/span (1 % noise): the lines f1, 3 f2 are resolved over the span (one or two beat
+    cycles), so the pair is not commensurate within its errors and stays a tumbler; both periods within
+    4 σ of the truth (4σ: a 6e-5 two-sided chance of a false failure each)."""
+    span = 8 * 3600.0
+    t = np.arange(0.0, span, 5.0)
+    f2 = 1 / 1500.0
+    f1 = 3 * f2 + beats / span
+    y = (1 + 0.3 * np.cos(2 * np.pi * f1 * t) + 0.15 * np.cos(2 * np.pi * f2 * t + 0.4)
+         + 0.08 * np.cos(2 * np.pi * (f1 + f2) * t + 1.0) + 0.05 * np.cos(2 * np.pi * (f1 - f2) * t + 2.0))
+    s = np.full_like(y, 0.01)
+    r = analyze_periods(t, y + s * np.random.default_rng(11).normal(size=t.size), s)
+    assert r.classification == "tumbling" and r.status == "ok" and r.delta_bic > TUMBLING_DELTA_BIC, r.summary()
+    for P, e, truth in zip(r.periods, r.periods_err, (1 / f1, 1 / f2)):
+        assert abs(P - truth) <= 4 * e, r.summary()
+
+
 @pytest.mark.parametrize("noise", [0.01, 0.02])
 def test_noise_and_nightly_gaps_period_within_its_error(noise):
     """1–2 % noise, two 6-h nights: |P − P_true| <= 4 σ_P (σ_P from the χ² curvature; 4σ: a 6e-5
