@@ -76,7 +76,7 @@ from spinevo.errors import SpinevoError
 __all__ = ["ObservationRow", "read_observations", "compare", "summarize", "run_compare",
            "default_observations", "CompareRow", "SPIN_STATES", "CARRIED_STATES", "PERIOD_KINDS", "SITES",
            "DEFAULT_SITE", "INTERVAL_SAMPLES", "GOES8_TIMELINE", "EXAMPLE_OBSERVATIONS", "NIGHT_SEARCH_S",
-           "NIGHT_SEARCH_CADENCE_S"]
+           "NIGHT_SEARCH_CADENCE_S", "AUTO_DETREND_CYCLES"]
 
 #: Spin states that are compared with the simulation.
 SPIN_STATES = ("uniform", "tumbling", "SAM", "LAM", "uniform_to_tumbling_transition",
@@ -326,6 +326,10 @@ def _run_epoch(result):
     return ds, d, float(t.min()), float(t.max())
 
 
+#: cycles of the longest period in play from which :func:`compare` divides out the night's trend by
+#: default (a degree-2 fit in ln flux then takes at most ~1/N of the amplitude of an N-cycle line: 2 % at 50)
+AUTO_DETREND_CYCLES = 50
+
 #: longest half-width [s] of the search for a date's night (half the 73-d longitude drift cycle of
 #: GOES-8's graveyard orbit: any site sees it within that), and the search's sampling [s]
 NIGHT_SEARCH_S, NIGHT_SEARCH_CADENCE_S = 36.5 * 86400.0, 900.0
@@ -500,7 +504,7 @@ def _residual(sim, sim_err, obs, obs_err):
 
 def compare(result, observations, *, simulate=None, duration_s: float | None = None,
             cadence_s: float | None = None, seed: int = 0, outside: str = "error",
-            detrend: int = 0) -> list[CompareRow]:
+            detrend: int | None = None) -> list[CompareRow]:
     """Simulate the light curve at each observed epoch and site, extract its periods, compare.
 
     Parameters
@@ -525,12 +529,17 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
         row carried with the reason "outside the run" and the run's span, status and message (a
         run that ended early, e.g. with a validity status, compared on what it covers;
         :func:`summarize` counts them).
-    detrend : int
+    detrend : int, optional
         Degree of the ln-flux trend divided out of each simulated light curve before the period
         analysis (``analyze_periods(..., detrend=detrend)``): the nightly phase-angle trend of a
-        ground site, which observers remove the same way. Default 0 (the flux as it is): the trend
-        is fitted before the analysis, not with it, and over a few cycles it takes part of the
-        signal (see :func:`spinevo.observation.periods.analyze_periods`).
+        ground site, which observers remove the same way. Default (None): degree 2 for a light curve
+        that holds at least :data:`AUTO_DETREND_CYCLES` cycles of the longest period in play (the
+        one that sizes the window: observed, or the run's P_φ, P_ψ at the epoch), 0 (the flux as it
+        is) below: the trend is fitted before the analysis, not with it, and over a few cycles it
+        takes part of the signal (see :func:`spinevo.observation.periods.analyze_periods`), while
+        over many the night's trend left in is read as a slow line, which the two-period model
+        takes as the beat of a second period (the GOES-8 history's 2016 and 2017 nights, 370 and 530
+        cycles of P_ψ in 4 h, came out tumbling with f1 = 3 f2 + 0.76/span, f1 = 2 f2 + 1.0/span).
 
     Returns
     -------
@@ -598,7 +607,8 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
             if int(keep.sum()) < _MIN_VISIBLE:  # below the horizon, in daylight or in Earth's shadow
                 cells.append((e, None, reg, (math.nan,) * 4, f"not_visible ({int(keep.sum())} samples)"))
                 continue
-            a = analyze_periods(np.asarray(lc["time"].values, dtype=float)[keep], flux[keep], sig, detrend=detrend)
+            deg = detrend if detrend is not None else (2 if dur >= AUTO_DETREND_CYCLES * longest else 0)
+            a = analyze_periods(np.asarray(lc["time"].values, dtype=float)[keep], flux[keep], sig, detrend=deg)
             cells.append((e, a, reg, _sim_periods(obs, a, P_phi, P_psi), a.status))
         seen = [c for c in cells if c[1] is not None and c[1].status == "ok"]
         if len(seen) < len(cells):  # an epoch without a usable light curve: no verdict on the row
@@ -722,7 +732,7 @@ def default_observations(result) -> Path:
 
 
 def run_compare(result_path, observations_path=None, out_dir=None, *, simulate=None,
-                outside: str = "error", detrend: int = 0) -> tuple[Path, Path, list]:
+                outside: str = "error", detrend: int | None = None) -> tuple[Path, Path, list]:
     """What ``spinevo compare`` does: load, :func:`compare`, write ``compare.csv`` and ``compare.png``.
 
     ``observations_path`` defaults to :func:`default_observations` (the GOES-8 timeline for the

@@ -5,16 +5,16 @@ photometry, a test signal — and returns a frozen :class:`PeriodAnalysis` that 
 period it reports. It does what light-curve observers do:
 
 * **Uniform rotator.** A single-term Lomb–Scargle periodogram finds the strongest line f_dom
-  (the dominant light-curve period). Harmonic series with fundamental f_dom/k, k = 1, ..., 6, each
-  with ``k m`` harmonics so that all reach the same highest frequency ``m f_dom`` (each contains the
-  k = 1 series, and k = 4, 6 contain k = 2, 3), are started from astropy's multi-term
+  (the dominant light-curve period). Harmonic series with fundamental f_dom/k, k = 1, 2, 4 (the
+  periods P/2, P, 2P of the double-peaked reading), each with ``k m`` harmonics so that all reach
+  the same highest frequency ``m f_dom`` (nested models), are started from astropy's multi-term
   ``LombScargle`` (``nterms = k m >= 2``) and refined by least squares; the lowest Bayesian
   information criterion (BIC) picks the fundamental period (the harmonic-ambiguity check: a
-  significant χ² drop at k times the period means the k parts of a rotation differ). k = 1, 2, 4
-  are the periods P/2, P, 2P of the double-peaked reading; k = 3, 5, 6 let the strongest line be the
-  3rd, 5th or 6th harmonic of the rotation (three or five similar glints or faces per turn, or a
-  double-peaked three-fold body), which no series with k = 1, 2, 4 explains (a three-fold glint
-  pattern was read as a tumbler with P1 = P/9, P2 = P). Then the
+  significant χ² drop at twice the period means the halves of the light curve differ). A strongest
+  line at another harmonic of the rotation (the 3rd of a three-fold glint pattern) is found through
+  the commensurability test of the tumbler search below: more candidates k here (3, 5, 6 were tried)
+  let the denser combs of f_dom/k read nearly commensurate tumblers of a 4-h window (P_φ/P_ψ near
+  5 : 2, ~10 cycles) as uniform. Then the
   **double-peaked rule**: a rotating elongated or flat body shows two maxima per rotation, so if
   the fitted light curve shows one maximum per fundamental period, the rotation period is taken
   as twice it (``double_peaked_rule`` says that the rule, not the data, chose the factor 2); two
@@ -30,21 +30,27 @@ period it reports. It does what light-curve observers do:
   power as n1 f1 + n2 f2 with |n1|, |n2| <= 4 (the simplest integers winning ties), refined by a
   least-squares fit of the two-period Fourier series of order 3 in (f1, f2) to the light curve.
   **Commensurate pairs are one period**: when the fitted f1 : f2 = p : q within their errors
-  (|q f1 − p f2| <= 3 sqrt((q σ1)² + (p σ2)²), coprime p >= q, p <= 12), the two-period series is a
-  harmonic series of f0 = f1/p = f2/q, i.e. the light curve repeats with the single period 1/f0 — a
-  uniform rotator whose strongest line is a harmonic beyond the f_dom/k series (seven glints per turn
-  gave the pair P/6, P/5). No two-period model exists then (ΔBIC NaN); the single-period series at f0,
-  with harmonics up to the highest line (and extended as above), replaces the uniform model when its
-  BIC is lower. The 3σ test, not the frequency resolution, decides: two frequencies close to 3 : 1
-  whose lines are resolved over the span (f1 = 3 f2 + 1/span, 1 % noise) stay a tumbler, and the
-  chance that an incommensurate pair lands within 3σ of one of the ~0.3 p_max² ratios p/q per unit
-  ratio is ~2 σ_ratio p_max², small for σ_ratio = σ_f / f2 of a resolved line. A fit that drives f2
+  (|q f1 − p f2| <= 3 sqrt((q σ1)² + (p σ2)²), coprime p >= q, p <= 12) and the common fundamental
+  f0 = f1/p = f2/q holds at least two cycles in the span, the two-period series is a harmonic series
+  of f0 whose terms coincide in pairs, i.e. the light curve repeats with the single period 1/f0 — a
+  uniform rotator whose strongest line is not its 1st, 2nd or 4th harmonic (three glints per turn
+  gave the pair P/9, P; seven gave P/6, P/5; the GOES-8 history's 2015 night, detrended, 10.79 s
+  and 21.57 s). No two-period model exists then (ΔBIC NaN): the BIC would reward the duplicated
+  terms for fitting the night's slow amplitude changes (it did, by ΔBIC > 10, in that night). The
+  single-period series at f0, with harmonics up to the highest line (extended as above), replaces
+  the uniform model when its BIC is lower. The 3σ test, not the frequency resolution, decides: two
+  frequencies close to 3 : 1 whose lines are resolved over the span (f1 = 3 f2 + 1/span, 1 % noise)
+  stay a tumbler. An incommensurate pair lands within 3σ of one of the ratios p/q with chance ~6 σ_r
+  times the number of such ratios per unit ratio (σ_r the ratio's error): small for resolved lines,
+  not for a slow frequency seen for a few cycles (a SAM with P2 = 4377 ± 19 s over 4 h fell within
+  3σ of 11 : 2), which the two-cycle condition on f0 excludes (f0 = 1/8769 s there); with known
+  errors, a wrong single period is still rejected by the reduced χ² below. A fit that drives f2
   below half the lowest searched frequency (the night's trend taken as a line) is no two-period
-  solution either. This is the two-period analysis of Pravec et al. (2005): a tumbler's light curve is a Fourier
-  series in two frequencies 1/P1, 1/P2, which are small-integer combinations of the precession
-  and rotation frequencies 1/P_φ, 1/P_ψ; which combination, the light curve alone does not say
-  (observers decide it with a physical model): :meth:`PeriodAnalysis.relation` expresses every
-  line and 1/P1, 1/P2 in a given (P_φ, P_ψ).
+  solution either. This is the two-period analysis of Pravec et al. (2005): a tumbler's light
+  curve is a Fourier series in two frequencies 1/P1, 1/P2, which are small-integer combinations
+  of the precession and rotation frequencies 1/P_φ, 1/P_ψ; which combination, the light curve
+  alone does not say (observers decide it with a physical model): :meth:`PeriodAnalysis.relation`
+  expresses every line and 1/P1, 1/P2 in a given (P_φ, P_ψ).
 * **Classification** (stated criterion): tumbling when the two-period model beats the best
   single-period harmonic series by ΔBIC = BIC_uniform − BIC_tumbling > 10 ("very strong"
   evidence, Kass & Raftery 1995); uniform otherwise, including when every detected line is a
@@ -103,7 +109,7 @@ BACKENDS = ("auto", "astropy", "nifty-ls")
 TUMBLING_DELTA_BIC = 10.0
 _N_MAX = 4          # largest |n1|, |n2| of a line's combination n1 f1 + n2 f2
 _TUMBLER_ORDER = 3  # order of the two-period Fourier series (terms j f1 + k f2 with |j|, k <= 3)
-_SUBHARMONICS = (1, 2, 3, 4, 5, 6)  # f_dom / k tried: the dominant line as the k-th harmonic of the period
+_SUBHARMONICS = (1, 2, 4)  # f_dom / k tried in the ambiguity check: periods P_dom, 2 P_dom, 4 P_dom (P/2, P, 2P)
 _COMMENSURATE_MAX = 12  # largest p of a ratio f1 : f2 = p : q (within 3σ) that makes two frequencies one period's harmonics
 _FAP = 1e-3         # false-alarm probability below which a line is significant
 _MIN_CYCLES = 2.0   # cycles of a reported period the span must hold
@@ -185,7 +191,7 @@ class PeriodAnalysis:
         True when the factor 2 between the fundamental and the rotation period was set by the
         double-peaked rule (one maximum per fundamental period), not by the data.
     subharmonic_chi2 : tuple of (int, float, float)
-        ``(k, chi2, BIC)`` of the models with fundamental f_dom / k, k = 1, ..., 6.
+        ``(k, chi2, BIC)`` of the nested models with fundamental f_dom / k.
     periods, periods_err : tuple of 2 float
         (P1, P2) = (1/f1, 1/f2), P1 <= P2, and errors, s (NaN for a uniform rotator).
     lines : tuple of Line
@@ -448,12 +454,15 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
         if f2 > f1:
             f1, f2, e1, e2 = f2, f1, e2, e1
         common = _common_fundamental(f1, e1, f2, e2, _COMMENSURATE_MAX)
+        bic_t = _bic(chi2_t, chi2_ref, n, p_t, known)
         if f2 < 0.5 * f_lo:  # the fit drove the slower frequency below the searched band: a trend, not a period
             pair = None
-        elif common is not None:
-            # f1 : f2 = p : q within the errors: one period's harmonics, not two periods. The single-period
-            # series at the common fundamental f1 / p (harmonics up to the highest line) replaces the
-            # uniform model when its BIC is lower; no two-period model exists (ΔBIC NaN)
+        elif common is not None and common[0] >= _MIN_CYCLES / span:
+            # f1 : f2 = p : q within the errors, and f0 = f1 / p holds two cycles: one period's harmonics, not
+            # two periods (the two-period series' terms coincide in pairs, and the BIC would reward the
+            # duplicates for fitting the night's slow amplitude changes). The single-period series at f0
+            # (harmonics up to the highest line, extended as above) replaces the uniform model when its BIC is
+            # lower; no two-period model exists (ΔBIC NaN)
             pair = None
             f0, e0 = common[0], common[1]
             n0 = min(_H_MAX, max([common[2]] + [int(round(f / f0)) for f, _, _ in lines]))
@@ -468,7 +477,7 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
                 f_rot = f_fund / 2 if rule else f_fund
                 f_rot_err = f_fund_err / 2 if rule else f_fund_err
         else:
-            delta_bic = bic_u - _bic(chi2_t, chi2_ref, n, p_t, known)
+            delta_bic = bic_u - bic_t
     tumbling = pair is not None and delta_bic > TUMBLING_DELTA_BIC
 
     if tumbling:

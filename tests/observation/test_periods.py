@@ -86,9 +86,10 @@ def glints(t, P, heights, sharpness=8, base=0.1):
 
 
 def test_three_fold_glints_are_one_period_with_the_third_harmonic_dominant():
-    """Three unequal glints per turn: strongest line P/3, weaker lines P, P/2 (the glints differ). The
-    period is P from the data (f_dom/3 series), not the rule, and the curve is uniform (noise-free: 1e-6
-    relative, as above); read with f_dom/k, k = 1, 2, 4 only, it came out tumbling (P1 = P/9, P2 = P)."""
+    """Three unequal glints per turn: strongest line P/3, weaker lines P, P/2 (the glints differ), which
+    no f_dom/k series (k = 1, 2, 4) explains. The two-period fit's pair is P/9, P, commensurate within its
+    errors: one period P (noise-free: 1e-6 relative, as above), from the data, not the rule; before the
+    commensurability test it came out tumbling (P1 = P/9, P2 = P)."""
     r = analyze_periods(T4H, glints(T4H, 1500.0, [1.0, 0.8, 0.6]))
     assert (r.classification, r.status, r.harmonic, r.double_peaked_rule) == ("uniform", "ok", 3, False), r.summary()
     np.testing.assert_allclose([r.period, r.dominant_period], [1500.0, 500.0], rtol=1e-6)
@@ -97,10 +98,10 @@ def test_three_fold_glints_are_one_period_with_the_third_harmonic_dominant():
 
 @pytest.mark.parametrize("noise", [0.0, 0.01])
 def test_seven_fold_glints_whose_two_period_fit_is_commensurate_are_uniform(noise):
-    """Seven unequal sharp glints per turn: the dominant line is the 7th harmonic (beyond the f_dom/k,
-    k <= 6, series), so a residual line sends the analysis to the two-period search, whose fitted pair
-    is in a 6 : 5 ratio within its errors (before the commensurability test: tumbling, P1 = P/6,
-    P2 = P/5). One period: uniform, P within 4 σ_P (noise-free: within 1e-6 relative)."""
+    """Seven unequal sharp glints per turn: the dominant line is the 7th harmonic, so a residual line
+    sends the analysis to the two-period search, whose fitted pair is in a 6 : 5 ratio within its errors
+    (before the commensurability test: tumbling, P1 = P/6, P2 = P/5). One period: uniform, P within
+    4 σ_P (noise-free: within 1e-6 relative)."""
     y = glints(T4H, 1500.0, [1.0, 0.9, 0.75, 0.95, 0.8, 0.7, 0.85], sharpness=40)
     s = np.full_like(y, noise * float(np.mean(y))) if noise else None
     r = analyze_periods(T4H, y + s * np.random.default_rng(5).normal(size=y.size) if noise else y, s)
