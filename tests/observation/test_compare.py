@@ -286,3 +286,32 @@ def test_a_date_is_compared_in_its_night(tmp_path):
                              datetime(2010, 3, 1, 20, 0, tzinfo=timezone.utc)), rows[0].epoch
     assert rows[0].status == "ok" and rows[0].agreement == "yes"
     assert rows[1].epoch == datetime(2010, 3, 1, 12, 0, tzinfo=timezone.utc) and rows[1].status.startswith("not_visible")
+
+
+def simulate_fast_with_night_trend(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s=0.0, noise=None,
+                                   seed=0):
+    """A 43-s uniform rotator (lines at P and P/2) whose flux a night's phase function multiplies: ten times
+    fainter towards both ends of the window (exp of a quadratic in t), 0.5 % noise."""
+    t = np.arange(0.0, duration_s, cadence_s)
+    T = float(duration_s)
+    flux = ((1 + 0.05 * np.cos(2 * np.pi * t / 43.0) + 0.3 * np.cos(4 * np.pi * t / 43.0 + 0.3))
+            * 10 ** (-((t - T / 2) / (T / 2)) ** 2))
+    sigma = 0.005 * flux
+    flux = flux + sigma * np.random.default_rng(seed).normal(size=t.size)
+    return xr.Dataset({"flux": ("time", flux), "sigma": ("time", sigma), "visible": ("time", np.ones(t.size, bool))},
+                      coords={"time": t})
+
+
+def test_the_night_trend_of_a_many_cycle_window_is_divided_out_by_default(tmp_path):
+    """335 cycles of a 43-s rotation in 4 h (>= AUTO_DETREND_CYCLES of the longest period in play): by
+    default the ln-flux trend is divided out and the rotation is recovered within 4σ (4σ: a 6e-5 chance
+    of a false failure); with the flux as it is (detrend=0) the trend is read as a line of about one cycle
+    per span and the row gets no verdict."""
+    tab = _table(tmp_path, "epoch,state,period1_s,period1_err_s,period_kind,duration_s,cadence_s\n"
+                           "2010-02-01T00:00Z,uniform,43.0,0.01,synodic_rotation,14400,1\n")
+    res = _result([0.0, 0.0, 2 * np.pi / 43.0])
+    row = cmp.compare(res, tab, simulate=simulate_fast_with_night_trend)[0]
+    assert (row.status, row.sim_state, row.agreement, row.analysis.detrend) == ("ok", "uniform", "yes", 2)
+    assert abs(row.residual1_sigma) < 4, row.analysis.summary()
+    raw = cmp.compare(res, tab, simulate=simulate_fast_with_night_trend, detrend=0)[0]
+    assert raw.agreement == "undetermined" and raw.status != "ok", raw.analysis.summary()
