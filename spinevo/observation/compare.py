@@ -5,6 +5,8 @@ the light curve is simulated from the result (``simulate``, by default L's
 :func:`spinevo.observation.lightcurve.light_curve_at`), its periods are extracted with
 :func:`spinevo.observation.periods.analyze_periods`, and these are set against the observed
 state and periods: residuals in σ where numbers exist, regime agreement where only states exist.
+A window that holds at least :data:`AUTO_DETREND_CYCLES` cycles of the longest period in play has
+its night's ln-flux trend divided out first, as observers reduce a night (``compare(detrend=...)``).
 
 Observation table (CSV, one header line; lines starting with ``#`` are comments)
 --------------------------------------------------------------------------------
