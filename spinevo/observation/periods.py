@@ -38,7 +38,9 @@ period it reports. It does what light-curve observers do:
   and 21.57 s). No two-period model exists then (ΔBIC NaN): the BIC would reward the duplicated
   terms for fitting the night's slow amplitude changes (it did, by ΔBIC > 10, in that night). The
   single-period series at f0, with harmonics up to the highest line (extended as above), replaces
-  the uniform model when its BIC is lower. The 3σ test, not the frequency resolution, decides: two
+  the uniform model when its BIC is lower. When no pair exists (every candidate pair nearly
+  rational: lines at P, P/2, P/3, P/4 with P/3 strongest), the strongest line and the strongest line
+  that is no harmonic of the single period are tested in the same way. The 3σ test, not the frequency resolution, decides: two
   frequencies close to 3 : 1 whose lines are resolved over the span (f1 = 3 f2 + 1/span, 1 % noise)
   stay a tumbler. An incommensurate pair lands within 3σ of one of the ratios p/q with chance ~6 σ_r
   times the number of such ratios per unit ratio (σ_r the ratio's error): small for resolved lines,
@@ -448,6 +450,7 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
     else:
         lines = _lines_of_series(f_fund, coef_u, n_h, f_fund_err)
     delta_bic = math.nan
+    common = None
     pair = _two_frequencies(lines, res) if unexplained else None  # all lines harmonics: no second frequency
     if pair is not None:
         (f1, f2), (e1, e2), chi2_t, p_t = _two_period_fit(t, y, dy, *pair[0], _TUMBLER_ORDER, res, known)
@@ -456,7 +459,7 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
         common = _common_fundamental(f1, e1, f2, e2, _COMMENSURATE_MAX)
         bic_t = _bic(chi2_t, chi2_ref, n, p_t, known)
         if f2 < 0.5 * f_lo:  # the fit drove the slower frequency below the searched band: a trend, not a period
-            pair = None
+            pair, common = None, None
         elif common is not None and common[0] >= _MIN_CYCLES / span:
             # f1 : f2 = p : q within the errors, and f0 = f1 / p holds two cycles: one period's harmonics, not
             # two periods (the two-period series' terms coincide in pairs, and the BIC would reward the
@@ -464,20 +467,23 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
             # (harmonics up to the highest line, extended as above) replaces the uniform model when its BIC is
             # lower; no two-period model exists (ΔBIC NaN)
             pair = None
-            f0, e0 = common[0], common[1]
-            n0 = min(_H_MAX, max([common[2]] + [int(round(f / f0)) for f, _, _ in lines]))
-            g, g_err, chi2_0, coef_0 = _fourier_fit(t, y, dy, np.arange(1, n0 + 1, dtype=float)[:, None], [f0],
-                                                    known)
-            f0, e0, chi2_0, coef_0, n0, _, _ = _grow_series(t, y, dy, float(g[0]), float(g_err[0]), chi2_0, coef_0,
-                                                            n0, f_lo, f_hi, df, backend, known, res)
-            bic_0 = _bic(chi2_0, chi2_ref, n, 2 * n0 + 2, known)
-            if bic_0 < bic_u:
-                f_fund, f_fund_err, chi2_u, coef_u, n_h, bic_u = f0, e0, chi2_0, coef_0, n0, bic_0
-                rule = _maxima_per_cycle(coef_u, n_h) <= 1
-                f_rot = f_fund / 2 if rule else f_fund
-                f_rot_err = f_fund_err / 2 if rule else f_fund_err
         else:
             delta_bic = bic_u - bic_t
+    elif unexplained:  # every candidate pair is nearly rational: the strongest line and the strongest unexplained
+        # one are then tested in the same way (lines at P, P/2, P/3, P/4 with P/3 strongest gave no pair)
+        other = next((ln for ln in lines[1:] if _combination(ln[0], (f_fund, 0.0), res + 3 * ln[1], _H_MAX) is None),
+                     None)
+        if other is not None:
+            (f1, e1, _), (f2, e2, _) = sorted([lines[0], other], reverse=True)
+            common = _common_fundamental(f1, e1, f2, e2, _COMMENSURATE_MAX)
+    if pair is None and common is not None and common[0] >= _MIN_CYCLES / span:
+        f0, e0, chi2_0, coef_0, n0 = _series_at(t, y, dy, common, lines, f_lo, f_hi, df, backend, known, res)
+        bic_0 = _bic(chi2_0, chi2_ref, n, 2 * n0 + 2, known)
+        if bic_0 < bic_u:
+            f_fund, f_fund_err, chi2_u, coef_u, n_h, bic_u = f0, e0, chi2_0, coef_0, n0, bic_0
+            rule = _maxima_per_cycle(coef_u, n_h) <= 1
+            f_rot = f_fund / 2 if rule else f_fund
+            f_rot_err = f_fund_err / 2 if rule else f_fund_err
     tumbling = pair is not None and delta_bic > TUMBLING_DELTA_BIC
 
     if tumbling:
@@ -993,6 +999,19 @@ def _common_fundamental(f1, e1, f2, e2, n_max):
     p, q = best
     w1, w2 = (p / e1) ** 2, (q / e2) ** 2  # f1/p has error σ1/p, f2/q has σ2/q
     return (w1 * f1 / p + w2 * f2 / q) / (w1 + w2), 1.0 / math.sqrt(w1 + w2), p, q
+
+
+def _series_at(t, y, dy, common, lines, f_lo, f_hi, df, backend, known, res):
+    """The single-period series at a common fundamental ``common = (f0, σ0, p, q)``: harmonics up to
+    the highest line (at least p), fitted with its fundamental, then extended by :func:`_grow_series`.
+
+    Returns (f0, σ0, χ², coef, number of harmonics)."""
+    f0 = common[0]
+    n0 = min(_H_MAX, max([common[2]] + [int(round(f / f0)) for f, _, _ in lines]))
+    g, g_err, chi2_0, coef_0 = _fourier_fit(t, y, dy, np.arange(1, n0 + 1, dtype=float)[:, None], [f0], known)
+    f0, e0, chi2_0, coef_0, n0, _, _ = _grow_series(t, y, dy, float(g[0]), float(g_err[0]), chi2_0, coef_0, n0,
+                                                    f_lo, f_hi, df, backend, known, res)
+    return f0, e0, chi2_0, coef_0, n0
 
 
 def _nearly_rational(g1, g2, res):

@@ -96,6 +96,20 @@ def test_three_fold_glints_are_one_period_with_the_third_harmonic_dominant():
     assert all(ln.n1 is not None and ln.n2 == 0 for ln in r.lines), r.summary()
 
 
+
+@pytest.mark.parametrize("noise", [0.0, 0.01])
+def test_a_smooth_curve_whose_third_harmonic_is_strongest_is_one_period(noise):
+    """Lines at P, P/2, P/3 (strongest), P/4 of one period: every candidate pair of the two-period search
+    is nearly rational, so no pair exists; the strongest line and the strongest unexplained one (P/3, P)
+    are 3 : 1 within their errors: uniform, period P, harmonic 3, P within 4 σ_P (noise-free: 1e-6
+    relative). Before: uniform with P = 1000 s and lines left unexplained (noise-free), poor_fit (1 %)."""
+    y = harmonics(T4H, 1500.0, [0.04, 0.03, 0.3, 0.02])
+    s = np.full_like(y, noise) if noise else None
+    r = analyze_periods(T4H, y + s * np.random.default_rng(1).normal(size=y.size) if noise else y, s)
+    assert (r.classification, r.status, r.harmonic) == ("uniform", "ok", 3), r.summary()
+    assert abs(r.period - 1500.0) <= (4 * r.period_err if noise else 1e-6 * 1500.0), r.summary()
+    assert all(ln.n1 is not None for ln in r.lines), r.summary()
+
 @pytest.mark.parametrize("noise", [0.0, 0.01])
 def test_seven_fold_glints_whose_two_period_fit_is_commensurate_are_uniform(noise):
     """Seven unequal sharp glints per turn: the dominant line is the 7th harmonic, so a residual line
