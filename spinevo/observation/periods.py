@@ -10,7 +10,11 @@ period it reports. It does what light-curve observers do:
   the same highest frequency ``m f_dom`` (nested models), are started from astropy's multi-term
   ``LombScargle`` (``nterms = k m >= 2``) and refined by least squares; the lowest Bayesian
   information criterion (BIC) picks the fundamental period (the harmonic-ambiguity check: a
-  significant χ² drop at twice the period means the halves of the light curve differ). Then the
+  significant χ² drop at twice the period means the halves of the light curve differ). A strongest
+  line at another harmonic of the rotation (the 3rd of a three-fold glint pattern) is found through
+  the commensurability test of the tumbler search below: more candidates k here (3, 5, 6 were tried)
+  let the denser combs of f_dom/k read nearly commensurate tumblers of a 4-h window (P_φ/P_ψ near
+  5 : 2, ~10 cycles) as uniform. Then the
   **double-peaked rule**: a rotating elongated or flat body shows two maxima per rotation, so if
   the fitted light curve shows one maximum per fundamental period, the rotation period is taken
   as twice it (``double_peaked_rule`` says that the rule, not the data, chose the factor 2); two
@@ -25,15 +29,35 @@ period it reports. It does what light-curve observers do:
   pair, built from the lines, their halves and their differences, that explains the most line
   power as n1 f1 + n2 f2 with |n1|, |n2| <= 4 (the simplest integers winning ties), refined by a
   least-squares fit of the two-period Fourier series of order 3 in (f1, f2) to the light curve.
-  This is the two-period analysis of Pravec et al. (2005): a tumbler's light curve is a Fourier
-  series in two frequencies 1/P1, 1/P2, which are small-integer combinations of the precession
-  and rotation frequencies 1/P_φ, 1/P_ψ; which combination, the light curve alone does not say
-  (observers decide it with a physical model): :meth:`PeriodAnalysis.relation` expresses every
-  line and 1/P1, 1/P2 in a given (P_φ, P_ψ).
+  **Commensurate pairs are one period**: when the fitted f1 : f2 = p : q within their errors
+  (|q f1 − p f2| <= 3 sqrt((q σ1)² + (p σ2)²), coprime p >= q, p <= 12) and the common fundamental
+  f0 = f1/p = f2/q holds at least two cycles in the span, the two-period series is a harmonic series
+  of f0 whose terms coincide in pairs, i.e. the light curve repeats with the single period 1/f0 — a
+  uniform rotator whose strongest line is not its 1st, 2nd or 4th harmonic (three glints per turn
+  gave the pair P/9, P; seven gave P/6, P/5; the GOES-8 history's 2015 night, detrended, 10.79 s
+  and 21.57 s). No two-period model exists then (ΔBIC NaN): the BIC would reward the duplicated
+  terms for fitting the night's slow amplitude changes (it did, by ΔBIC > 10, in that night). The
+  single-period series at f0, with harmonics up to the highest line (extended as above), replaces
+  the uniform model when its BIC is lower. When no pair exists (every candidate pair nearly
+  rational: lines at P, P/2, P/3, P/4 with P/3 strongest), the strongest line and the strongest line
+  that is no harmonic of the single period are tested in the same way. The 3σ test, not the frequency resolution, decides: two
+  frequencies close to 3 : 1 whose lines are resolved over the span (f1 = 3 f2 + 1/span, 1 % noise)
+  stay a tumbler. An incommensurate pair lands within 3σ of one of the ratios p/q with chance ~6 σ_r
+  times the number of such ratios per unit ratio (σ_r the ratio's error): small for resolved lines,
+  not for a slow frequency seen for a few cycles (a SAM with P2 = 4377 ± 19 s over 4 h fell within
+  3σ of 11 : 2), which the two-cycle condition on f0 excludes (f0 = 1/8769 s there); with known
+  errors, a wrong single period is still rejected by the reduced χ² below. A fit that drives f2
+  below half the lowest searched frequency (the night's trend taken as a line) is no two-period
+  solution either. This is the two-period analysis of Pravec et al. (2005): a tumbler's light
+  curve is a Fourier series in two frequencies 1/P1, 1/P2, which are small-integer combinations
+  of the precession and rotation frequencies 1/P_φ, 1/P_ψ; which combination, the light curve
+  alone does not say (observers decide it with a physical model): :meth:`PeriodAnalysis.relation`
+  expresses every line and 1/P1, 1/P2 in a given (P_φ, P_ψ).
 * **Classification** (stated criterion): tumbling when the two-period model beats the best
   single-period harmonic series by ΔBIC = BIC_uniform − BIC_tumbling > 10 ("very strong"
   evidence, Kass & Raftery 1995); uniform otherwise, including when every detected line is a
-  harmonic of the single period (no two-period model exists, ΔBIC reported as NaN) — unless, with
+  harmonic of the single period or the two frequencies found are commensurate (no two-period model
+  exists, ΔBIC reported as NaN) — unless, with
   known errors (``sigma``), that single-period fit is rejected: reduced χ² above 1 + 5 sqrt(2/dof)
   (five standard deviations of a right model's χ²). Then the classification is "undetermined"
   with status ``"poor_fit"``: neither model explains the light curve (e.g. a tumbler whose lines
@@ -88,6 +112,7 @@ TUMBLING_DELTA_BIC = 10.0
 _N_MAX = 4          # largest |n1|, |n2| of a line's combination n1 f1 + n2 f2
 _TUMBLER_ORDER = 3  # order of the two-period Fourier series (terms j f1 + k f2 with |j|, k <= 3)
 _SUBHARMONICS = (1, 2, 4)  # f_dom / k tried in the ambiguity check: periods P_dom, 2 P_dom, 4 P_dom (P/2, P, 2P)
+_COMMENSURATE_MAX = 12  # largest p of a ratio f1 : f2 = p : q (within 3σ) that makes two frequencies one period's harmonics
 _FAP = 1e-3         # false-alarm probability below which a line is significant
 _MIN_CYCLES = 2.0   # cycles of a reported period the span must hold
 _H_MAX = 40         # highest harmonic of a single period the uniform model may need (sharp glints)
@@ -410,34 +435,9 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
     # significant residual line that is not a harmonic sends the analysis to the tumbler search
     res = _MATCH / span
     n_h = k_best * nterms
-    f_top_h = min(f_hi, (_H_MAX + 0.5) * f_fund)
-    unexplained = False
-    grown = False
-    for _ in range(3):
-        resid_u = y - _series(t, f_fund, coef_u, n_h)
-        # the residual's rms below 1e-4 of the light curve's range is rounding, not a line
-        if math.sqrt(float(np.mean(resid_u ** 2))) < 1e-4 * float(np.ptp(y)):
-            break
-        f_res, fap_res = _strongest(t, resid_u, dy, f_lo, f_top_h, df, backend, with_fap=True)
-        if fap_res > _FAP:
-            break
-        c = _combination(f_res, (f_fund, 0.0), res + 0.5 * df, _H_MAX)
-        if c is None or abs(c[0]) <= n_h:
-            unexplained = c is None
-            break
-        # a harmonic beyond the series: take at once every harmonic whose amplitude is significant
-        # (> 4 σ_amp, σ_amp = sqrt(2 χ²_red / Σw) of a linear fit, and > 1e-3 of the largest)
-        j_max = max(min(_H_MAX, int(f_hi / f_fund)), abs(c[0]))
-        chi2_all, coef_all = _linear_fit(t, y, dy, f_fund * np.arange(1, j_max + 1))
-        amps = np.hypot(coef_all[1:j_max + 1], coef_all[j_max + 1:])
-        s_amp = math.sqrt(2 * chi2_all / max(n - 2 * j_max - 1, 1) / float(np.sum(1 / dy ** 2)))
-        sig = np.flatnonzero(amps > max(4 * s_amp, 1e-3 * float(amps.max())))
-        n_h, grown = max(n_h, abs(c[0]), int(sig.max()) + 1 if sig.size else 0), True
-        coef_u = _linear_fit(t, y, dy, f_fund * np.arange(1, n_h + 1))[1]
+    f_fund, f_fund_err, chi2_u, coef_u, n_h, unexplained, grown = _grow_series(
+        t, y, dy, f_fund, f_fund_err, chi2_u, coef_u, n_h, f_lo, f_hi, df, backend, known, res)
     if grown:
-        g, g_err, chi2_u, coef_u = _fourier_fit(t, y, dy, np.arange(1, n_h + 1, dtype=float)[:, None], [f_fund],
-                                                known)
-        f_fund, f_fund_err = float(g[0]), float(g_err[0])
         bic_u = _bic(chi2_u, chi2_ref, n, 2 * n_h + 2, known)
         f_rot = f_fund / 2 if rule else f_fund
         f_rot_err = f_fund_err / 2 if rule else f_fund_err
@@ -450,12 +450,40 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
     else:
         lines = _lines_of_series(f_fund, coef_u, n_h, f_fund_err)
     delta_bic = math.nan
+    common = None
     pair = _two_frequencies(lines, res) if unexplained else None  # all lines harmonics: no second frequency
     if pair is not None:
         (f1, f2), (e1, e2), chi2_t, p_t = _two_period_fit(t, y, dy, *pair[0], _TUMBLER_ORDER, res, known)
         if f2 > f1:
             f1, f2, e1, e2 = f2, f1, e2, e1
-        delta_bic = bic_u - _bic(chi2_t, chi2_ref, n, p_t, known)
+        common = _common_fundamental(f1, e1, f2, e2, _COMMENSURATE_MAX)
+        bic_t = _bic(chi2_t, chi2_ref, n, p_t, known)
+        if f2 < 0.5 * f_lo:  # the fit drove the slower frequency below the searched band: a trend, not a period
+            pair, common = None, None
+        elif common is not None and common[0] >= _MIN_CYCLES / span:
+            # f1 : f2 = p : q within the errors, and f0 = f1 / p holds two cycles: one period's harmonics, not
+            # two periods (the two-period series' terms coincide in pairs, and the BIC would reward the
+            # duplicates for fitting the night's slow amplitude changes). The single-period series at f0
+            # (harmonics up to the highest line, extended as above) replaces the uniform model when its BIC is
+            # lower; no two-period model exists (ΔBIC NaN)
+            pair = None
+        else:
+            delta_bic = bic_u - bic_t
+    elif unexplained:  # every candidate pair is nearly rational: the strongest line and the strongest unexplained
+        # one are then tested in the same way (lines at P, P/2, P/3, P/4 with P/3 strongest gave no pair)
+        other = next((ln for ln in lines[1:] if _combination(ln[0], (f_fund, 0.0), res + 3 * ln[1], _H_MAX) is None),
+                     None)
+        if other is not None:
+            (f1, e1, _), (f2, e2, _) = sorted([lines[0], other], reverse=True)
+            common = _common_fundamental(f1, e1, f2, e2, _COMMENSURATE_MAX)
+    if pair is None and common is not None and common[0] >= _MIN_CYCLES / span:
+        f0, e0, chi2_0, coef_0, n0 = _series_at(t, y, dy, common, lines, f_lo, f_hi, df, backend, known, res)
+        bic_0 = _bic(chi2_0, chi2_ref, n, 2 * n0 + 2, known)
+        if bic_0 < bic_u:
+            f_fund, f_fund_err, chi2_u, coef_u, n_h, bic_u = f0, e0, chi2_0, coef_0, n0, bic_0
+            rule = _maxima_per_cycle(coef_u, n_h) <= 1
+            f_rot = f_fund / 2 if rule else f_fund
+            f_rot_err = f_fund_err / 2 if rule else f_fund_err
     tumbling = pair is not None and delta_bic > TUMBLING_DELTA_BIC
 
     if tumbling:
@@ -498,7 +526,8 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
 
 
 _CRITERION = (f"tumbling if a two-period Fourier model (order {_TUMBLER_ORDER}) beats the best single-period "
-              f"multi-harmonic model by ΔBIC > {TUMBLING_DELTA_BIC:g}")
+              f"multi-harmonic model by ΔBIC > {TUMBLING_DELTA_BIC:g}, its two frequencies not in a ratio p : q "
+              f"(p <= {_COMMENSURATE_MAX}) within 3 sigma")
 
 
 # ----------------------------------------------------------------------------- helpers
@@ -671,6 +700,48 @@ def _fourier_fit(t, y, dy, C, g0, known_sigma, max_nfev=20):
     return g, g_err, chi2, coef
 
 
+def _grow_series(t, y, dy, f_fund, f_fund_err, chi2_u, coef_u, n_h, f_lo, f_hi, df, backend, known, res):
+    """Extend a single-period series by the significant higher harmonics of its fundamental.
+
+    Residual lines that are harmonics beyond the series (sharp glints) add every harmonic whose
+    amplitude is significant, then the whole series is refitted (its fundamental too); the loop
+    stops at the first significant residual line that is not a harmonic (``unexplained``: the
+    tumbler search follows) or when nothing significant is left.
+
+    Returns (f_fund, f_fund_err, chi2, coef, n_h, unexplained, grown).
+    """
+    n = t.size
+    f_top_h = min(f_hi, (_H_MAX + 0.5) * f_fund)
+    unexplained = False
+    grown = False
+    for _ in range(3):
+        resid_u = y - _series(t, f_fund, coef_u, n_h)
+        # the residual's rms below 1e-4 of the light curve's range is rounding, not a line
+        if math.sqrt(float(np.mean(resid_u ** 2))) < 1e-4 * float(np.ptp(y)):
+            break
+        f_res, fap_res = _strongest(t, resid_u, dy, f_lo, f_top_h, df, backend, with_fap=True)
+        if fap_res > _FAP:
+            break
+        c = _combination(f_res, (f_fund, 0.0), res + 0.5 * df, _H_MAX)
+        if c is None or abs(c[0]) <= n_h:
+            unexplained = c is None
+            break
+        # a harmonic beyond the series: take at once every harmonic whose amplitude is significant
+        # (> 4 σ_amp, σ_amp = sqrt(2 χ²_red / Σw) of a linear fit, and > 1e-3 of the largest)
+        j_max = max(min(_H_MAX, int(f_hi / f_fund)), abs(c[0]))
+        chi2_all, coef_all = _linear_fit(t, y, dy, f_fund * np.arange(1, j_max + 1))
+        amps = np.hypot(coef_all[1:j_max + 1], coef_all[j_max + 1:])
+        s_amp = math.sqrt(2 * chi2_all / max(n - 2 * j_max - 1, 1) / float(np.sum(1 / dy ** 2)))
+        sig = np.flatnonzero(amps > max(4 * s_amp, 1e-3 * float(amps.max())))
+        n_h, grown = max(n_h, abs(c[0]), int(sig.max()) + 1 if sig.size else 0), True
+        coef_u = _linear_fit(t, y, dy, f_fund * np.arange(1, n_h + 1))[1]
+    if grown:
+        g, g_err, chi2_u, coef_u = _fourier_fit(t, y, dy, np.arange(1, n_h + 1, dtype=float)[:, None], [f_fund],
+                                                known)
+        f_fund, f_fund_err = float(g[0]), float(g_err[0])
+    return f_fund, f_fund_err, chi2_u, coef_u, n_h, unexplained, grown
+
+
 def _harmonic_fit(t, y, dy, f0, nterms, df, known_sigma):
     """Best fundamental near f0 of an ``nterms``-harmonic series: start from astropy's multi-term
     periodogram on a local grid (± df), refine by :func:`_fourier_fit`. Returns (f, σ_f, χ², coef)."""
@@ -760,10 +831,14 @@ def _linear_fit(t, y, dy, freqs):
 def _normal_solve(X, b):
     import scipy.linalg
 
-    try:  # normal equations: columns of O(1) sinusoids at resolved frequencies are well conditioned
-        with np.errstate(all="ignore"):
+    import warnings
+
+    try:  # normal equations: columns of O(1) sinusoids at resolved frequencies are well conditioned; an
+        # ill-conditioned system (harmonics of a fundamental below 1/span) goes to the rank-revealing solve
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("error", scipy.linalg.LinAlgWarning)
             return scipy.linalg.solve(X.T @ X, X.T @ b, assume_a="pos", check_finite=False)
-    except (np.linalg.LinAlgError, ValueError):
+    except (np.linalg.LinAlgError, ValueError, scipy.linalg.LinAlgWarning):
         return scipy.linalg.lstsq(X, b, lapack_driver="gelsy")[0]
 
 
@@ -903,6 +978,40 @@ def _two_frequencies(lines, res):
     if f2 > f1:
         f1, f2, e1, e2 = f2, f1, e2, e1
     return (f1, f2), (e1, e2)
+
+
+def _common_fundamental(f1, e1, f2, e2, n_max):
+    """The common fundamental of two frequencies in a small-integer ratio within their errors.
+
+    Returns ``(f0, σ0, p, q)`` for the coprime p >= q, p <= ``n_max``, of smallest p + q with
+    |q f1 − p f2| <= 3 sqrt((q σ1)² + (p σ2)²) (f1 >= f2), f0 the weighted mean of f1/p and f2/q and
+    σ0 its error; None when no such ratio exists.
+    """
+    e1, e2 = max(e1, 1e-15 * f1), max(e2, 1e-15 * f2)  # a noise-free fit's zero error: rounding sets the scale
+    best = None
+    for p in range(1, n_max + 1):
+        for q in range(1, p + 1):
+            if math.gcd(p, q) == 1 and abs(q * f1 - p * f2) <= 3.0 * math.hypot(q * e1, p * e2):
+                if best is None or p + q < sum(best):
+                    best = (p, q)
+    if best is None:
+        return None
+    p, q = best
+    w1, w2 = (p / e1) ** 2, (q / e2) ** 2  # f1/p has error σ1/p, f2/q has σ2/q
+    return (w1 * f1 / p + w2 * f2 / q) / (w1 + w2), 1.0 / math.sqrt(w1 + w2), p, q
+
+
+def _series_at(t, y, dy, common, lines, f_lo, f_hi, df, backend, known, res):
+    """The single-period series at a common fundamental ``common = (f0, σ0, p, q)``: harmonics up to
+    the highest line (at least p), fitted with its fundamental, then extended by :func:`_grow_series`.
+
+    Returns (f0, σ0, χ², coef, number of harmonics)."""
+    f0 = common[0]
+    n0 = min(_H_MAX, max([common[2]] + [int(round(f / f0)) for f, _, _ in lines]))
+    g, g_err, chi2_0, coef_0 = _fourier_fit(t, y, dy, np.arange(1, n0 + 1, dtype=float)[:, None], [f0], known)
+    f0, e0, chi2_0, coef_0, n0, _, _ = _grow_series(t, y, dy, float(g[0]), float(g_err[0]), chi2_0, coef_0, n0,
+                                                    f_lo, f_hi, df, backend, known, res)
+    return f0, e0, chi2_0, coef_0, n0
 
 
 def _nearly_rational(g1, g2, res):
