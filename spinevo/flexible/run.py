@@ -38,7 +38,7 @@ mode) or ``CARDAN_ANGLE_LIMIT``, the tree layout beyond ``CARDAN_ANGLE_LIMIT`` o
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import exudyn as exu
 import numpy as np
@@ -55,7 +55,8 @@ from spinevo.flexible.tree_record import tree_record
 from spinevo.rotations import from_exudyn_rotation_matrix, to_exudyn_rotation_matrix
 
 __all__ = ["FlexibleRun", "run_flexible", "mechanical_energy", "ledger_status", "energy_floor_status",
-           "validity_status", "FINITE_MIN_YIELD", "MODAL_ANGLE_LIMIT", "MODAL_SPIN_RATIO_LIMIT", "CARDAN_ANGLE_LIMIT"]
+           "validity_status", "FINITE_MIN_YIELD",
+           "SettledStart", "settle_finite_start", "FINITE_SETTLE_GAMMA", "MODAL_ANGLE_LIMIT", "MODAL_SPIN_RATIO_LIMIT", "CARDAN_ANGLE_LIMIT"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -253,6 +254,109 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
     initial = {} if initial is None else initial
     if settings.hinge == "tree":
         return _run_tree(reduced, dcm_BS, R_NS, dcm_BS.T @ omega_B, float(t_end), n_steps, stride, settings, initial)
+    settle = None
+    if settings.hinge == "finite" and settings.settle > 0:
+        settle = settle_finite_start(reduced, omega_B, q_BN, initial, settings)
+        if settle.status in ("solver", "energy"):
+            return replace(settle.run, message=f"settling pre-run of the finite layout: {settle.run.message}")
+        omega_B, initial = settle.omega_B, settle.initial
+        dcm_BS, R_NS = _attitude_S(reduced.structure, settle.q_BN)
+    run, _ = _solve(reduced, dcm_BS, R_NS, omega_B, float(t_end), n_steps, dt, stride, settings, initial,
+                    settled=settle)
+    return run
+
+
+FINITE_SETTLE_GAMMA = 0.51
+"""Newmark gamma of the finite layout's settling pre-run (``FlexibleSettings.settle``; beta = (gamma + 1/2)^2 / 4).
+Above 1/2 the trapezoidal rule damps a mode of frequency w at the rate ~ (gamma - 1/2) w^2 dt / 2 (and one with
+w dt >> 1 within a few hundred steps) while it shifts a slow quasi-static response by only ~ (gamma - 1/2) dt
+times its rate: 0.01 keeps that shift ~1e-11 rad on the GOES-like hinge (rates ~3e-8 rad/s at dt = 0.05 s)."""
+
+@dataclass(frozen=True, eq=False)
+class SettledStart:
+    """The state a finite-layout run starts from after its settling pre-run (:func:`settle_finite_start`).
+
+    Attributes
+    ----------
+    omega_B : (3,) bus angular velocity in B at the end of the pre-run [rad/s]
+    q_BN : (4,) attitude of B then (scalar-first)
+    initial : dict
+        ``{"q", "qd", "z"}``: hinge angles and elastic coordinates, their rates, Bouc–Wen states then.
+    t_settle : float
+        Simulated length of the pre-run [s].
+    wall_time : float [s]
+    status : str
+        The pre-run's :class:`FlexibleRun` status ("ledger" is possible: the numerical damping drains
+        energy outside the accounts; after "solver" or "energy" the state is not a start).
+    run : FlexibleRun
+        The pre-run itself.
+    """
+
+    omega_B: np.ndarray
+    q_BN: np.ndarray
+    initial: dict
+    t_settle: float
+    wall_time: float
+    status: str
+    run: FlexibleRun
+
+
+def settle_finite_start(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), initial=None,
+                        settings: FlexibleSettings | None = None, periods: float | None = None) -> SettledStart:
+    """Settle a finite-layout start onto the finite model's own steady motion (``FlexibleSettings.settle``).
+
+    A start taken from another model — e.g. :func:`spinevo.appendage.quasistatic.quasi_static_initial`,
+    which lacks the finite hinge's centrifugal stiffening — sits slightly off the finite model's
+    equilibrium (on the GOES-like wing hinge by ~4e-10 rad) and so starts free vibrations of its hinge
+    and elastic modes that nothing damps (rho_inf = 1); a sharply yielding Bouc–Wen hinge dissipates at
+    first order in their amplitude (:mod:`spinevo.flexible.finite`, "Sharp yielding"). This runs the same
+    finite model from that start for ``periods`` body-rate periods with the committed Bouc–Wen law and
+    the trapezoidal rule's Newmark gamma raised to :data:`FINITE_SETTLE_GAMMA`, which damps those
+    vibrations (and lets z settle on the finite model's own hysteresis loop), and returns the state at
+    its end — bus rates and attitude included: the same tumble (|H_N| and the energy change by the
+    dissipation, ~1e-7 relative per GOES-like period), whose phase the flexible model sets (~0.03 s
+    after one rigid period on the GOES-like satellite).
+
+    Parameters
+    ----------
+    reduced, omega_B, q_BN, initial : as :func:`run_flexible`
+    settings : FlexibleSettings
+        The run's settings (``hinge="finite"``); its ``dt``, Newton settings and callback are used.
+    periods : int, optional
+        Length of the pre-run in whole body-rate periods (:func:`spinevo.appendage.quasistatic.body_rate_period`),
+        so that it ends near the phase it started from; default ``settings.settle``.
+
+    Returns
+    -------
+    SettledStart
+    """
+    from spinevo.appendage.quasistatic import body_rate_period
+
+    settings = FlexibleSettings(hinge="finite") if settings is None else settings
+    check(settings.hinge == "finite", "settings.hinge", settings.hinge, "'finite' (the settling pre-run is "
+          "the finite layout's start)")
+    periods = settings.settle if periods is None else periods
+    check(isinstance(periods, int) and periods >= 1, "periods", periods, "a whole number of body-rate periods >= 1")
+    omega_B = np.asarray(omega_B, dtype=float)
+    t_settle = float(periods) * body_rate_period(reduced.structure, omega_B)
+    n_steps = max(1, int(round(t_settle / settings.dt)))
+    dt = t_settle / n_steps
+    dcm_BS, R_NS = _attitude_S(reduced.structure, q_BN)
+    run, system = _solve(reduced, dcm_BS, R_NS, omega_B, t_settle, n_steps, dt, n_steps, settings,
+                         {} if initial is None else initial, newmark_gamma=FINITE_SETTLE_GAMMA)
+    bus, panels, th, thd = system.read_state()
+    start = {"q": [np.concatenate([t, p[4]]) for t, p in zip(th, panels)],
+             "qd": [np.concatenate([t, p[5]]) for t, p in zip(thd, panels)], "z": list(system.bank.z)}
+    return SettledStart(omega_B=dcm_BS @ bus[3], q_BN=from_exudyn_rotation_matrix(bus[1] @ dcm_BS.T),
+                        initial=start, t_settle=t_settle, wall_time=run.wall_time, status=run.status,
+                        run=run)
+
+
+def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings, initial, *, newmark_gamma=None,
+           settled=None):
+    """The Exudyn solve of :func:`run_flexible` (modal and finite layouts): (FlexibleRun, system).
+    ``newmark_gamma``: the finite layout's Newmark gamma (settling pre-run; default 1/2, the trapezoidal
+    rule); ``settled``: the :class:`SettledStart` the run starts from, if any (for the validity guard)."""
     finite = settings.hinge == "finite"
     if finite:
         system = build_finite_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
@@ -316,6 +420,9 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
     if finite:
         ss.timeIntegration.generalizedAlpha.useNewmark = True
         ss.timeIntegration.generalizedAlpha.useIndex2Constraints = True
+        if newmark_gamma is not None:
+            ss.timeIntegration.generalizedAlpha.newmarkGamma = newmark_gamma
+            ss.timeIntegration.generalizedAlpha.newmarkBeta = 0.25 * (newmark_gamma + 0.5) ** 2
         # modified Newton (Jacobian reused across steps): 4x cheaper per step on the hub + plate
         # case (92 vs 352 us) with the same converged state (energies agree to 1e-9 relative)
         ss.timeIntegration.newton.useModifiedNewton = True
@@ -376,10 +483,14 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
         guard = validity_status(settings.hinge, run["omega_B"], run["hinge_angles"],
                                 reduced.first_appendage_frequency, first_elastic,
                                 [fa.n_hinge for fa in system.finite.appendages] if finite else None,
-                                min_yield=min(yields) if yields else None)
+                                min_yield=min(yields) if yields else None,
+                                settled=settled is not None)
         if guard is not None:
             status, message = guard[0], guard[1] + ("" if status == "ok" else f" (also: {message})")
-    return FlexibleRun(status=status, message=message, **run)
+    if settled is not None:
+        message += (f" (started after a {settled.t_settle:.6g}-s settling pre-run, {settled.wall_time:.3g} s wall, "
+                    f"not in wall_time)")
+    return FlexibleRun(status=status, message=message, **run), system
 
 
 def _node_slices(system, finite: bool) -> dict:
@@ -579,7 +690,8 @@ in between, so the limit is set well above the failing case."""
 
 
 def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
-                    first_elastic: float | None = None, n_hinge=None, min_yield: float | None = None):
+                    first_elastic: float | None = None, n_hinge=None, min_yield: float | None = None,
+                    settled: bool = False):
     """Status "validity" (with the limit and the remedy) for a run outside its model's range.
 
     Parameters
@@ -595,6 +707,8 @@ def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
         Hinge axes per appendage (finite layout), to find the second Cardan angles.
     min_yield : float, optional
         Smallest Bouc–Wen yield scale u_y of the run's hinges [rad] (None: no hysteresis).
+    settled : bool
+        Whether the run started after a settling pre-run (``FlexibleSettings.settle``).
 
     Returns
     -------
@@ -604,7 +718,8 @@ def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
     -----
     modal: max |theta| <= MODAL_ANGLE_LIMIT and max |omega| / hinge_frequency <= MODAL_SPIN_RATIO_LIMIT;
     finite: max |omega| / first_elastic <= FINITE_SPIN_RATIO_LIMIT (the panel's own modes carry no
-    geometric stiffness), |theta_2| <= CARDAN_ANGLE_LIMIT and u_y >= FINITE_MIN_YIELD.
+    geometric stiffness), |theta_2| <= CARDAN_ANGLE_LIMIT and u_y >= FINITE_MIN_YIELD unless the run
+    started from a settled state.
     """
     w = float(np.max(np.linalg.norm(np.asarray(omega_B, dtype=float), axis=1)))
     u = np.asarray(hinge_angles, dtype=float)
@@ -620,11 +735,12 @@ def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,
                                 f"the modal hinge's limit {MODAL_SPIN_RATIO_LIMIT} (no centrifugal stiffening: "
                                 f"the hinge stiffness is off by ~ratio^2): use FlexibleSettings(hinge='finite')")
         return None
-    if min_yield is not None and min_yield < FINITE_MIN_YIELD:
+    if min_yield is not None and min_yield < FINITE_MIN_YIELD and not settled:
         return "validity", (f"Bouc–Wen yield scale u_y = {min_yield:.3g} rad is below the finite hinge layout's "
-                            f"validated limit {FINITE_MIN_YIELD:g} rad (a start-up free vibration of the hinge "
-                            f"drives Bouc-Wen shakedown, E_diss off by up to 3x): use FlexibleSettings(hinge='modal') "
-                            f"for sharply yielding hinges at small angle and slow spin")
+                            f"validated limit {FINITE_MIN_YIELD:g} rad without a settled start (a start-up free "
+                            f"vibration of the hinge drives Bouc-Wen shakedown, E_diss off by up to 3x): use "
+                            f"FlexibleSettings(hinge='finite', settle=1), or hinge='modal' for sharply yielding "
+                            f"hinges at small angle and slow spin")
     if first_elastic is not None and np.isfinite(first_elastic):
         ratio = w / first_elastic
         if ratio > FINITE_SPIN_RATIO_LIMIT:

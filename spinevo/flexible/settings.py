@@ -71,6 +71,15 @@ class FlexibleSettings:
         without constraints, so it runs with the explicit RK44/RK67 (required) at large steps (the
         fastest accurate layout where it applies); rigid appendages and linear spring–damper hinges
         only.
+    settle : int
+        Finite layout only: whole body-rate periods of a settling pre-run before the run
+        (:func:`spinevo.flexible.run.settle_finite_start`; default 0, start as given). The pre-run
+        integrates the same model from the given start with Newmark gamma 0.51 (damping the free
+        vibrations a start from another model leaves, ~1e-10 rad from the quasi-static start) and the
+        run starts from its end state, bus rates and attitude included (the same tumble, phase set by the
+        flexible model). Needed for sharply yielding Bouc–Wen hinges (u_y below
+        ``spinevo.flexible.run.FINITE_MIN_YIELD``), whose E_diss is first order in such a vibration: the
+        GOES-like period's E_diss moves from +45..+98 % to within 0.5 % of the reference with 1.
     """
 
     solver: str = "GA"
@@ -84,6 +93,7 @@ class FlexibleSettings:
     newton_tolerance: float = 1e-10
     step_reduction: bool = True
     hinge: str = "modal"
+    settle: int = 0
 
     def __post_init__(self) -> None:
         check(self.solver in SOLVERS, "FlexibleSettings.solver", self.solver, f"one of {SOLVERS}")
@@ -105,5 +115,9 @@ class FlexibleSettings:
             check(self.solver in ("RK44", "RK67"), "FlexibleSettings.solver", self.solver,
                   "'RK44' or 'RK67' with hinge='tree' (its minimal coordinates are an ODE without constraints, "
                   "integrated explicitly at large steps; GA's second order loses that advantage)")
+        check(isinstance(self.settle, int) and not isinstance(self.settle, bool) and self.settle >= 0,
+              "FlexibleSettings.settle", self.settle, "a whole number of body-rate periods >= 0")
+        check(self.settle == 0 or self.hinge == "finite", "FlexibleSettings.settle", self.settle,
+              "0 unless hinge='finite' (the settling pre-run is the finite layout's start)")
         check(self.joint_callback in ("symbolic", "python"), "FlexibleSettings.joint_callback",
               self.joint_callback, "'symbolic' or 'python'")
