@@ -313,9 +313,10 @@ def settle_finite_start(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0,
     finite model from that start for ``periods`` body-rate periods with the committed Bouc–Wen law and
     the trapezoidal rule's Newmark gamma raised to :data:`FINITE_SETTLE_GAMMA`, which damps those
     vibrations (and lets z settle on the finite model's own hysteresis loop), and returns the state at
-    its end — bus rates and attitude included: the same tumble (|H_N| and the energy change by the
-    dissipation, ~1e-7 relative per GOES-like period), whose phase the flexible model sets (~0.03 s
-    after one rigid period on the GOES-like satellite).
+    its end — bus rates and attitude included: the same tumble to within the momentum bound of a run
+    (the damped step does not conserve H_N exactly: over one GOES-like period |H_N| drops by 2.1e-5 and
+    T by 4.2e-5 relative, both with 1 and 6 modes per appendage), at a phase the flexible model sets
+    (its tumble period differs from the rigid body's: omega_B ends ~1e-4 relative from where it started).
 
     Parameters
     ----------

@@ -1,0 +1,76 @@
+"""The finite layout's settled start (FlexibleSettings(hinge="finite", settle=n)): a start taken from the
+quasi-static model leaves a free vibration of the finite model's hinges (its equilibrium lacks the finite
+hinge's centrifugal stiffening); the settling pre-run removes it (issue 11)."""
+
+import numpy as np
+import pytest
+
+from spinevo.appendage.model import reduce_satellite
+from spinevo.appendage.quasistatic import body_rate_period, quasi_static_initial
+from spinevo.errors import ParameterError
+from spinevo.flexible import FlexibleSettings, run_flexible
+from spinevo.flexible.run import FINITE_MIN_YIELD, settle_finite_start, validity_status
+from spinevo.hysteresis.boucwen import BoucWen
+from spinevo.structure.goes import goes_like_satellite
+from spinevo.structure.satellite import JointLaw
+
+AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
+W_GOES = 2 * np.pi / 600.0 * AXIS
+WINDOW = 80  # steps (4 s at dt = 0.05 s) of each cubic fit: the tumble (time scale P / 2 pi ~ 400 s) leaves < 1e-12 rad
+VIBRATION_BOUND = 2e-11  # rad: 10x below the quasi-static start's 2.0e-10, 5x above the settled start's 3.7e-12
+
+
+def free_vibration(t, u, window=WINDOW):
+    """rms [rad] of u minus a cubic fitted over each ``window`` consecutive samples: the part of the hinge
+    motion faster than ~1/(window dt) (the start-up free vibration), without the slow tumble response."""
+    r = []
+    for a in range(0, t.size - window + 1, window):
+        tt = t[a:a + window] - t[a]
+        c = np.polynomial.polynomial.polyfit(tt, u[a:a + window], 3)
+        r.append(u[a:a + window] - np.polynomial.polynomial.polyval(tt, c))
+    return float(np.sqrt(np.mean(np.concatenate(r) ** 2)))
+
+
+@pytest.fixture(scope="module")
+def goes1():
+    """GOES-like satellite, 1 clamped mode per appendage, its sharply yielding Bouc–Wen hinge (u_y = 1e-5 rad)."""
+    red = reduce_satellite(goes_like_satellite(n_modes=1, joint=JointLaw(k=0.0, bouc_wen=BoucWen.seed(5.0, k=2000.0,
+                                                                                                      u_y=1e-5))))
+    return red, quasi_static_initial(red, W_GOES, transient=1)
+
+
+def test_settled_start_removes_the_startup_vibration(goes1):
+    """From the quasi-static start the wing's first hinge axis vibrates by 2.0e-10 rad rms (its equilibrium in
+    the finite model sits ~4e-10 rad away); after one settling body-rate period 3.7e-12 rad, the same tumble."""
+    red, init = goes1
+    st = FlexibleSettings(hinge="finite", dt=0.05, newton_tolerance=1e-8)
+    start = settle_finite_start(red, W_GOES, initial=init, settings=st, periods=1)
+    assert start.t_settle == pytest.approx(body_rate_period(red.structure, W_GOES), rel=1e-12)
+    runs = {name: run_flexible(red, w, q, t_end=20.0, initial=ini, settings=st, save_every=0.05)
+            for name, w, q, ini in (("quasi-static", W_GOES, (1.0, 0.0, 0.0, 0.0), init),
+                                    ("settled", start.omega_B, start.q_BN, start.initial))}
+    a = {name: free_vibration(r.t, r.hinge_angles[:, 0]) for name, r in runs.items()}
+    assert a["quasi-static"] > VIBRATION_BOUND, a  # the defect the settled start removes
+    assert a["settled"] < VIBRATION_BOUND, a
+    q, s = runs["quasi-static"], runs["settled"]
+    # the same tumble: over the pre-run |H_N| and T move within the bound a run itself must keep |H_N| to
+    # (momentum_tolerance 1e-4; the damped Lie-group step does not conserve H_N exactly: measured 2.1e-5)
+    dH = abs(np.linalg.norm(s.H_N[0]) / np.linalg.norm(q.H_N[0]) - 1.0)
+    dT = abs(s.kinetic[0] / q.kinetic[0] - 1.0)
+    print(f"pre-run: |H_N| changed by {dH:.2e}, T by {dT:.2e}; vibration {a}")
+    assert dH <= st.momentum_tolerance and dT <= 2 * st.momentum_tolerance  # T ~ H^2
+
+
+def test_settle_setting_and_guard():
+    """settle: whole periods, finite layout only; a settled start lifts the small-yield guard."""
+    with pytest.raises(ParameterError, match="settle"):
+        FlexibleSettings(settle=1)
+    with pytest.raises(ParameterError, match="settle"):
+        FlexibleSettings(hinge="finite", settle=1.5)
+    with pytest.raises(ParameterError, match="settle"):
+        FlexibleSettings(hinge="finite", settle=-1)
+    args = ("finite", np.zeros((5, 3)), np.zeros((5, 1)), 0.01)
+    kw = dict(first_elastic=np.inf, n_hinge=[1], min_yield=0.5 * FINITE_MIN_YIELD)
+    st = validity_status(*args, **kw)
+    assert st is not None and "settle=1" in st[1]
+    assert validity_status(*args, **kw, settled=True) is None
