@@ -21,12 +21,17 @@ where the modal hinge leaves its validity range (status "validity") and the fini
 that case also the kinematic-tree hinge (``hinge="tree"``: minimal coordinates, explicit RK67 at
 dt = 0.25 s, rigid panels and linear hinges only), and its recording cost: saving every 0.1 s
 against the bare integration (sensors off), the issue's <= 10 % bar.
+Without ``--quick`` also the finite hinge's start-up vibration and E_diss over four round-off-level
+perturbed starts, from the quasi-static and from the settled start (:func:`finite_start_spread`).
 Each row: wall time, x real time, status, ledger / E_diss, E_diss. The finite/modal wall ratio of the
 GOES-like rows is printed (same process), and a last line checks issue 11's bar for the finite hinge on
 the GOES-like period: >= 300x real time with the ledger <= 5 % of E_diss, E_diss within 5 % of the
-reference and status "ok". That hinge (Bouc–Wen u_y = 1e-5 rad) is below the finite layout's
-validated yield scale (``spinevo.flexible.run.FINITE_MIN_YIELD``), so the run's status is "validity"
-and the bar is not met whatever its speed (why: :mod:`spinevo.flexible.finite`, "Sharp yielding").
+reference and status "ok", for two starts. From the quasi-static start that hinge (Bouc–Wen u_y = 1e-5
+rad) is below the finite layout's validated yield scale (``spinevo.flexible.run.FINITE_MIN_YIELD``), so
+the run's status is "validity" and the bar is not met whatever its speed (why: :mod:`spinevo.flexible.finite`,
+"Sharp yielding"); the second row starts from the finite model's settled state
+(``FlexibleSettings(settle=1)``: one body-rate period, 2428 s, of damped pre-run first, whose wall time is
+printed apart and is not in the row's x real time).
 
 Verdict (issue 3 target: one 600-s period of the GOES-like satellite in <= 2 s wall with the
 energy ledger closing): a setting meets it only if its wall time is <= 2 s AND
@@ -96,6 +101,50 @@ def _callbacks(label, structure, omega_B, t_end, dt, repeats):
     return out
 
 
+def free_vibration(t, u, window: int = 80) -> float:
+    """rms [rad] of a hinge-angle series ``u`` (at the times ``t``, every step) minus a cubic fitted over each
+    ``window`` consecutive samples: the hinge motion faster than ~1/(window dt) — a start-up free vibration —
+    without the slow tumble response (4-s windows at dt = 0.05 s: the GOES-like tumble, time scale
+    P / 2 pi ~ 400 s, leaves < 1e-12 rad)."""
+    r = []
+    for a in range(0, t.size - window + 1, window):
+        tt = t[a:a + window] - t[a]
+        c = np.polynomial.polynomial.polyfit(tt, u[a:a + window], 3)
+        r.append(u[a:a + window] - np.polynomial.polynomial.polyval(tt, c))
+    return float(np.sqrt(np.mean(np.concatenate(r) ** 2)))
+
+
+def finite_start_spread(red, init, omega_B, E_ref: float, t_end: float = 600.0,
+                        offsets=(0.0, 1e-15, -2e-15, 3e-15)) -> dict:
+    """Issue 11: the finite hinge's start-up vibration and E_diss over ``t_end`` from the quasi-static start
+    ``init`` and from the settled start (:func:`spinevo.flexible.run.settle_finite_start`, one body-rate
+    period), each for starts whose first hinge angle differs by ``offsets`` [rad] (round-off level), GA
+    dt = 0.05 s, Newton tolerance 1e-8; printed against ``E_ref`` [J]. Returns {start: (vibration rms per
+    hinge over 20 s [rad], E_diss per offset [J])}."""
+    from spinevo.flexible.run import settle_finite_start
+
+    st = FlexibleSettings(hinge="finite", dt=0.05, newton_tolerance=1e-8)
+    s1 = settle_finite_start(red, omega_B, initial=init, settings=st, periods=1)
+    print(f"settling pre-run: {s1.t_settle:.1f} s simulated, {s1.wall_time:.1f} s wall", flush=True)
+    out = {}
+    for name, w, q, ini in (("quasi-static", omega_B, (1.0, 0.0, 0.0, 0.0), init),
+                            ("settled", s1.omega_B, s1.q_BN, s1.initial)):
+        r = run_flexible(red, w, q, t_end=20.0, initial=ini, settings=st, save_every=st.dt)
+        vib = [free_vibration(r.t, r.hinge_angles[:, j]) for j in range(r.hinge_angles.shape[1])]
+        E = []
+        for eps in offsets:
+            qq = [a.copy() for a in ini["q"]]
+            qq[0][0] += eps
+            E.append(run_flexible(red, w, q, t_end=t_end, initial=dict(ini, q=qq), settings=st).E_diss[-1])
+        E = np.array(E)
+        print(f"finite hinge from the {name} start: hinge vibration rms {', '.join(f'{v:.2e}' for v in vib)} rad; "
+              f"E_diss over {len(offsets)} starts {E.min():.4e}..{E.max():.4e} J ({E.min() / E_ref - 1:+.1%}.."
+              f"{E.max() / E_ref - 1:+.1%}, mean {E.mean() / E_ref - 1:+.1%}, spread {np.ptp(E) / E.mean():.1%})",
+              flush=True)
+        out[name] = (np.array(vib), E)
+    return out
+
+
 def hub_and_plate(k: float = 0.5, c: float = 1.0) -> SatelliteStructure:
     """Issue 11's case: 500-kg box hub (1 x 1.2 x 0.8 m), 50-kg rigid 2 m x 1 m plate hinged about y
     at the hub's +x face (one beam of a 1 m x 0.02 m section, density 1250 kg/m^3)."""
@@ -115,6 +164,11 @@ def _hinge_layouts(cases, w_goes, t_goes, repeats):
         out[("goes", hinge)] = r = _best(red, w_goes, t_goes, FlexibleSettings(hinge=hinge, dt=0.05,
                                                                                newton_tolerance=1e-8), init, repeats)
         _row(f"GOES-like GA 6 modes dt=0.05 {hinge}", r, t_goes)
+    # the finite hinge from its settled start (one body-rate period of settling pre-run, timed apart)
+    out[("goes", "finite settled")] = r = _best(red, w_goes, t_goes, FlexibleSettings(
+        hinge="finite", dt=0.05, newton_tolerance=1e-8, settle=1), init, 1)
+    _row("GOES-like GA 6 modes dt=0.05 finite settle=1", r, t_goes)
+    print(f"  settling pre-run: {r.message.rsplit('(started after a ', 1)[-1].rstrip(')')}", flush=True)
     print(f"GOES-like finite/modal hinge wall ratio (same process) = "
           f"{out[('goes', 'finite')].wall_time / out[('goes', 'modal')].wall_time:.2f}", flush=True)
     s = hub_and_plate()
@@ -255,13 +309,20 @@ def main(quick: bool = False, peer: bool = False) -> dict:
     print(f"(wall times are best of {repeats} on a shared machine; load average now "
           f"{os.getloadavg()[0]:.1f}: rerun when idle before quoting a margin)", flush=True)
     results["target_met"] = any(verdicts)
-    fin = results["hinge_layouts"][("goes", "finite")]
-    w_f, dE_f = 600.0 / fin.wall_time, fin.E_diss[-1] / E_ref - 1.0
-    print(f"finite-hinge GOES-like period (issue 11: >= 300x real time, ledger <= {LEDGER_BOUND:.0%}, E_diss within "
-          f"5 %): {w_f:.0f}x real time, ledger {fin.ledger_over_dissipation():.2e} E_diss, E_diss vs reference "
-          f"{dE_f:+.1%}, status {fin.status} -> {'met' if w_f >= 300.0 and fin.ok else 'NOT met'} (the sharply yielding "
-          f"GOES hinge is outside the finite layout's validated range, FINITE_MIN_YIELD: its E_diss follows a "
-          f"start-up free vibration of ~1e-10 rad and changes by tens of % under round-off)", flush=True)
+    if not quick:
+        results["finite_start"] = finite_start_spread(*cases[6], w_goes, E_ref, t_goes)
+    for key, why in (("finite", "from the quasi-static start the sharply yielding GOES hinge is outside the finite "
+                                "layout's validated range, FINITE_MIN_YIELD: its E_diss follows a start-up free "
+                                "vibration of ~1e-10 rad and changes by tens of % under round-off"),
+                     ("finite settled", "settle=1: one body-rate period of settling pre-run first, its wall time "
+                                        "not in the x real time")):
+        fin = results["hinge_layouts"][("goes", key)]
+        w_f, dE_f = 600.0 / fin.wall_time, fin.E_diss[-1] / E_ref - 1.0
+        led_f = fin.ledger_over_dissipation()
+        ok_f = w_f >= 300.0 and led_f <= LEDGER_BOUND and abs(dE_f) <= 0.05 and fin.ok
+        print(f"{key}-hinge GOES-like period (issue 11: >= 300x real time, ledger <= {LEDGER_BOUND:.0%}, E_diss "
+              f"within 5 %): {w_f:.0f}x real time, ledger {led_f:.2e} E_diss, E_diss vs reference {dE_f:+.1%}, "
+              f"status {fin.status} -> {'met' if ok_f else 'NOT met'} ({why})", flush=True)
     rows = []
     for (n_modes, run), ok in zip(candidates, verdicts):
         st = run.settings

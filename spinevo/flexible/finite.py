@@ -53,9 +53,26 @@ dissipates at *first* order in the amplitude of such a vibration: each reversal 
 toward 0 by ~2 beta (|z|/u_y) a, releasing stored hysteretic energy, so the undamped vibration persists
 while it drains the tumble. (Cost: the law's kink at the committed angle takes ~2.4 modified-Newton
 iterations per step over a linear hinge, 9.1 against 6.7, contraction ~0.46 on the hinge direction
-whenever the kept Jacobian holds the other branch's slope; whatever the start.) Hence runs with u_y < ``FINITE_MIN_YIELD`` get status
-"validity" (:mod:`spinevo.flexible.run`); such hinges at small angle and slow spin belong to the modal
-layout, whose start matches its own linear equilibrium (free vibration ~3e-11 rad).
+whenever the kept Jacobian holds the other branch's slope; whatever the start.) Only a vibration whose
+rate a w exceeds the hinge's slow (tumble-driven, ~3e-8 rad/s) rate reverses the motion, so it is the
+fast hinge mode that matters: the 0.15–0.6 Hz hinge modes, started at 1–3e-10 rad too, reverse nothing.
+
+Settled start. ``FlexibleSettings(hinge="finite", settle=n)`` (:func:`spinevo.flexible.run.settle_finite_start`)
+first runs the same finite model from the given start for n whole body-rate periods with the trapezoidal
+rule's Newmark gamma raised to 0.51, which damps the free vibrations (a mode with w dt >> 1 within a few
+hundred steps, slower ones at the rate ~0.005 w^2 dt), while the committed Bouc–Wen law lets z settle on
+the finite model's own loop, and the run starts from the end state (bus rates and attitude included:
+the same tumble, |H_N| -1.9e-5 and T -3.8e-5 relative over the GOES-like period, at a phase the flexible
+model sets). Measured on the GOES-like period, 6 modes, dt = 0.05 s, Newton tolerance 1e-8, from the
+quasi-static start (:func:`spinevo.benchmarks.flexible.finite_start_spread`, run by ``spinevo bench
+flexible``): the high-passed (4-s cubic windows) hinge vibration 1.4e-10, 3.0e-11, 5.6e-11, 2.0e-11 rad rms
+-> 4.5e-12, 2.8e-12, 4.0e-12, 3.3e-12 rad; E_diss over four starts differing by <= 3e-15 rad on the first
+hinge angle: 1.63–2.26e-8 J (+46..+103 %, spread 32 %) -> 1.121–1.132e-8 J (+0.3..+1.3 %, mean +0.8 %, spread 1.0 %) against the converged reference 1.1175e-8 J.
+Cost: one GOES-like body-rate period (2428 s, 48 600 steps) of pre-run, ~40–65 s wall on this machine.
+Without a settled start runs with u_y < ``FINITE_MIN_YIELD`` get status "validity"
+(:mod:`spinevo.flexible.run`); with it the guard is lifted (validated on the GOES-like case only); such
+hinges at small angle and slow spin can also use the modal layout, whose start matches its own linear
+equilibrium (free vibration ~3e-11 rad).
 
 References
 ----------

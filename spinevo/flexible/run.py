@@ -314,8 +314,8 @@ def settle_finite_start(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0,
     the trapezoidal rule's Newmark gamma raised to :data:`FINITE_SETTLE_GAMMA`, which damps those
     vibrations (and lets z settle on the finite model's own hysteresis loop), and returns the state at
     its end — bus rates and attitude included: the same tumble to within the momentum bound of a run
-    (the damped step does not conserve H_N exactly: over one GOES-like period |H_N| drops by 2.1e-5 and
-    T by 4.2e-5 relative, both with 1 and 6 modes per appendage), at a phase the flexible model sets
+    (the damped step does not conserve H_N exactly: over one GOES-like period |H_N| drops by 1.9e-5 and
+    T by 3.8e-5 relative with 6 modes per appendage, 2.1e-5 and 4.2e-5 with 1), at a phase the flexible model sets
     (its tumble period differs from the rigid body's: omega_B ends ~1e-4 relative from where it started).
 
     Parameters
@@ -687,7 +687,8 @@ sensitive to round-off (30 % between two equivalent formulas for the committed a
 free vibration of the wing's hinge, excited by the quasi-static start (which lacks the finite model's
 centrifugal stiffening), drives first-order Bouc–Wen shakedown (:mod:`spinevo.flexible.finite`, "Sharp
 yielding"). Checked fine at u_y = 0.2 rad (symbolic = Python force, ledger 1e-4 of E_diss); not characterised
-in between, so the limit is set well above the failing case."""
+in between, so the limit is set well above the failing case. A run from a settled start (``FlexibleSettings.settle``)
+is exempt: there the GOES-like E_diss is within 1.3 % of the reference over round-off-level perturbed starts."""
 
 
 def validity_status(hinge: str, omega_B, hinge_angles, hinge_frequency: float,

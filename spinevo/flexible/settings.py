@@ -79,7 +79,8 @@ class FlexibleSettings:
         run starts from its end state, bus rates and attitude included (the same tumble, phase set by the
         flexible model). Needed for sharply yielding Bouc–Wen hinges (u_y below
         ``spinevo.flexible.run.FINITE_MIN_YIELD``), whose E_diss is first order in such a vibration: the
-        GOES-like period's E_diss moves from +45..+98 % to within 0.5 % of the reference with 1.
+        GOES-like period's E_diss over round-off-level perturbed starts moves from +46..+103 % of the
+        reference to +0.3..+1.3 % with ``settle=1``, at the cost of one body-rate period of pre-run.
     """
 
     solver: str = "GA"

@@ -7,6 +7,7 @@ import pytest
 
 from spinevo.appendage.model import reduce_satellite
 from spinevo.appendage.quasistatic import body_rate_period, quasi_static_initial
+from spinevo.benchmarks.flexible import free_vibration
 from spinevo.errors import ParameterError
 from spinevo.flexible import FlexibleSettings, run_flexible
 from spinevo.flexible.run import FINITE_MIN_YIELD, settle_finite_start, validity_status
@@ -16,19 +17,7 @@ from spinevo.structure.satellite import JointLaw
 
 AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
 W_GOES = 2 * np.pi / 600.0 * AXIS
-WINDOW = 80  # steps (4 s at dt = 0.05 s) of each cubic fit: the tumble (time scale P / 2 pi ~ 400 s) leaves < 1e-12 rad
 VIBRATION_BOUND = 2e-11  # rad: 10x below the quasi-static start's 2.0e-10, 5x above the settled start's 3.7e-12
-
-
-def free_vibration(t, u, window=WINDOW):
-    """rms [rad] of u minus a cubic fitted over each ``window`` consecutive samples: the part of the hinge
-    motion faster than ~1/(window dt) (the start-up free vibration), without the slow tumble response."""
-    r = []
-    for a in range(0, t.size - window + 1, window):
-        tt = t[a:a + window] - t[a]
-        c = np.polynomial.polynomial.polyfit(tt, u[a:a + window], 3)
-        r.append(u[a:a + window] - np.polynomial.polynomial.polyval(tt, c))
-    return float(np.sqrt(np.mean(np.concatenate(r) ** 2)))
 
 
 @pytest.fixture(scope="module")
