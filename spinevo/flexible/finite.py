@@ -67,7 +67,10 @@ model sets). Measured on the GOES-like period, 6 modes, dt = 0.05 s, Newton tole
 quasi-static start (:func:`spinevo.benchmarks.flexible.finite_start_spread`, run by ``spinevo bench
 flexible``): the high-passed (4-s cubic windows) hinge vibration 1.4e-10, 3.0e-11, 5.6e-11, 2.0e-11 rad rms
 -> 4.5e-12, 2.8e-12, 4.0e-12, 3.3e-12 rad; E_diss over four starts differing by <= 3e-15 rad on the first
-hinge angle: 1.63–2.26e-8 J (+46..+103 %, spread 32 %) -> 1.121–1.132e-8 J (+0.3..+1.3 %, mean +0.8 %, spread 1.0 %) against the converged reference 1.1175e-8 J.
+hinge angle: 1.63–2.26e-8 J (+46..+103 %, spread 32 %) -> 1.121–1.132e-8 J (+0.3..+1.3 %, mean +0.8 %,
+spread 1.0 %) against the converged reference 1.1175e-8 J; that run's status is "ok" (ledger 4.8 % of E_diss,
+close under the 5 % bound: its absolute size, 5.4e-10 J against 3.5–3.6e-10 J from the quasi-static start, is
+integration error of the same order, the ratio high because E_diss is the smaller).
 Cost: one GOES-like body-rate period (2428 s, 48 600 steps) of pre-run, ~40–65 s wall on this machine.
 Without a settled start runs with u_y < ``FINITE_MIN_YIELD`` get status "validity"
 (:mod:`spinevo.flexible.run`); with it the guard is lifted (validated on the GOES-like case only); such

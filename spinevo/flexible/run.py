@@ -55,8 +55,8 @@ from spinevo.flexible.tree_record import tree_record
 from spinevo.rotations import from_exudyn_rotation_matrix, to_exudyn_rotation_matrix
 
 __all__ = ["FlexibleRun", "run_flexible", "mechanical_energy", "ledger_status", "energy_floor_status",
-           "validity_status", "FINITE_MIN_YIELD",
-           "SettledStart", "settle_finite_start", "FINITE_SETTLE_GAMMA", "MODAL_ANGLE_LIMIT", "MODAL_SPIN_RATIO_LIMIT", "CARDAN_ANGLE_LIMIT"]
+           "validity_status", "FINITE_MIN_YIELD", "SettledStart", "settle_finite_start", "FINITE_SETTLE_GAMMA",
+           "MODAL_ANGLE_LIMIT", "MODAL_SPIN_RATIO_LIMIT", "CARDAN_ANGLE_LIMIT"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -269,8 +269,10 @@ def run_flexible(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), 
 FINITE_SETTLE_GAMMA = 0.51
 """Newmark gamma of the finite layout's settling pre-run (``FlexibleSettings.settle``; beta = (gamma + 1/2)^2 / 4).
 Above 1/2 the trapezoidal rule damps a mode of frequency w at the rate ~ (gamma - 1/2) w^2 dt / 2 (and one with
-w dt >> 1 within a few hundred steps) while it shifts a slow quasi-static response by only ~ (gamma - 1/2) dt
-times its rate: 0.01 keeps that shift ~1e-11 rad on the GOES-like hinge (rates ~3e-8 rad/s at dt = 0.05 s)."""
+w dt >> 1 by 100x within ~260 steps: per-step factor 0.983 at w dt = 5.3, the GOES-like 17-Hz mode) while it
+shifts a slow quasi-static response by only ~ (gamma - 1/2) dt times its rate: 0.01 keeps that shift ~1e-11 rad
+on the GOES-like hinge (rates ~3e-8 rad/s at dt = 0.05 s)."""
+
 
 @dataclass(frozen=True, eq=False)
 class SettledStart:
@@ -302,7 +304,7 @@ class SettledStart:
 
 
 def settle_finite_start(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0, 0.0), initial=None,
-                        settings: FlexibleSettings | None = None, periods: float | None = None) -> SettledStart:
+                        settings: FlexibleSettings | None = None, periods: int | None = None) -> SettledStart:
     """Settle a finite-layout start onto the finite model's own steady motion (``FlexibleSettings.settle``).
 
     A start taken from another model — e.g. :func:`spinevo.appendage.quasistatic.quasi_static_initial`,
@@ -315,8 +317,9 @@ def settle_finite_start(reduced: ReducedSatellite, omega_B, q_BN=(1.0, 0.0, 0.0,
     vibrations (and lets z settle on the finite model's own hysteresis loop), and returns the state at
     its end — bus rates and attitude included: the same tumble to within the momentum bound of a run
     (the damped step does not conserve H_N exactly: over one GOES-like period |H_N| drops by 1.9e-5 and
-    T by 3.8e-5 relative with 6 modes per appendage, 2.1e-5 and 4.2e-5 with 1), at a phase the flexible model sets
-    (its tumble period differs from the rigid body's: omega_B ends ~1e-4 relative from where it started).
+    T by 3.8e-5 relative with 6 modes per appendage, 2.1e-5 and 4.2e-5 with 1), at a phase the flexible
+    model sets (its tumble period differs from the rigid body's: omega_B ends ~1e-4 relative from where it
+    started).
 
     Parameters
     ----------
