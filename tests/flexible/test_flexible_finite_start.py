@@ -14,6 +14,7 @@ from spinevo.flexible.run import FINITE_MIN_YIELD, settle_finite_start, validity
 from spinevo.hysteresis.boucwen import BoucWen
 from spinevo.structure.goes import goes_like_satellite
 from spinevo.structure.satellite import JointLaw
+from test_flexible_finite_hinge import B_rates, hub_and_plate
 
 AXIS = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
 W_GOES = 2 * np.pi / 600.0 * AXIS
@@ -63,3 +64,21 @@ def test_settle_setting_and_guard():
     st = validity_status(*args, **kw)
     assert st is not None and "settle=1" in st[1]
     assert validity_status(*args, **kw, settled=True) is None
+
+
+def test_run_flexible_starts_from_the_settled_state():
+    """settle=1 in run_flexible = settle_finite_start then a run from its end state (same numbers: the same
+    computation), and the run says so; the unsettled run from the same start is flagged by the small-yield guard."""
+    bw = BoucWen.seed(5.0, k=2.0, u_y=0.2 * FINITE_MIN_YIELD)
+    s = hub_and_plate(k=0.5, c=0.0, axes=("y",), bw=bw)
+    red = reduce_satellite(s)
+    w = B_rates(s, [0.0, 0.01, 0.3])
+    init = {"q": [np.array([0.01])], "qd": [np.zeros(1)]}
+    st = FlexibleSettings(hinge="finite", dt=0.05, settle=1)
+    start = settle_finite_start(red, w, initial=init, settings=st)
+    run = run_flexible(red, w, t_end=10.0, initial=init, settings=st)
+    assert "settling pre-run" in run.message and "yield" not in run.message, run.message
+    np.testing.assert_allclose(run.omega_B[0], start.omega_B, rtol=1e-9)  # built from the same state
+    np.testing.assert_allclose(run.hinge_angles[0], start.initial["q"][0][:1], rtol=1e-9, atol=1e-15)
+    plain = run_flexible(red, w, t_end=10.0, initial=init, settings=FlexibleSettings(hinge="finite", dt=0.05))
+    assert plain.status == "validity" and "yield" in plain.message
