@@ -32,7 +32,9 @@ configuration) fails with status "energy". A run outside its layout's validity r
 ``MODAL_ANGLE_LIMIT`` or ``MODAL_SPIN_RATIO_LIMIT`` (use ``hinge="finite"``), the finite layout
 beyond ``spinevo.flexible.finite.FINITE_SPIN_RATIO_LIMIT`` (spin / first clamped-root elastic
 mode) or ``CARDAN_ANGLE_LIMIT``, the tree layout beyond ``CARDAN_ANGLE_LIMIT`` or
-``spinevo.flexible.tree.TREE_ANGLE_LIMIT`` (its hub's Tait–Bryan base angles).
+``spinevo.flexible.tree.TREE_ANGLE_LIMIT`` (its hub's Tait–Bryan base angles). The finite layout's
+Bouc–Wen yield-scale limit ``FINITE_MIN_YIELD`` does not apply to a run from a settled start
+(``FlexibleSettings.settle``, :func:`settle_finite_start`).
 """
 
 from __future__ import annotations
