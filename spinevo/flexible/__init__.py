@@ -21,6 +21,6 @@ from spinevo.flexible.run import FlexibleRun, SettledStart, run_flexible, settle
 from spinevo.flexible.settings import FlexibleSettings
 from spinevo.flexible.tree import TreeExudynSystem, build_tree_system
 
-__all__ = ["FlexibleSettings", "FlexibleRun", "run_flexible", "SettledStart", "settle_finite_start", "ExudynSystem", "build_system",
-           "FiniteExudynSystem", "build_finite_system", "TreeExudynSystem", "build_tree_system",
+__all__ = ["FlexibleSettings", "FlexibleRun", "run_flexible", "SettledStart", "settle_finite_start", "ExudynSystem",
+           "build_system", "FiniteExudynSystem", "build_finite_system", "TreeExudynSystem", "build_tree_system",
            "dissipated_power", "prescribed_hinge_cycles"]
