@@ -250,30 +250,35 @@ def _sun_body_nb(b0, b1, b2, b3, s0, s1, s2):
 @numba.njit(cache=True)
 def solar_torque_nb(t, b0, b1, b2, b3, p):
     """Body-frame solar torque [N m] as a tuple at time t [s], attitude q_BN = (b0..b3), parameters ``p``."""
+    fac, u0, u1, u2, P = _facets_and_sun_nb(t, b0, b1, b2, b3, p)
+    if P == 0.0:
+        return 0.0, 0.0, 0.0
+    # the shadow table is the array's tail: of length 0 (every facet lit) without self-shadowing
+    return srp_torque_nb(fac, u0, u1, u2, P, p[int(p[12]):])
+
+
+@numba.njit(cache=True, inline="always")
+def _facets_and_sun_nb(t, b0, b1, b2, b3, p):
+    """The facet array of ``p``, the body-frame Sun direction and the pressure times the lit fraction
+    of the Sun's disc at time t (pressure 0, direction 0 in Earth's umbra)."""
     n = int(p[0])
     nc = int(p[10])
     fac = p[HEADER:HEADER + nc * n].reshape((n, nc))
     s0, s1, s2, P, nu = solar_geometry_nb(t, p)
     P *= nu
     if P == 0.0:
-        return 0.0, 0.0, 0.0
+        return fac, 0.0, 0.0, 0.0, 0.0
     u0, u1, u2 = _sun_body_nb(b0, b1, b2, b3, s0, s1, s2)
-    # the shadow table is the array's tail: of length 0 (every facet lit) without self-shadowing
-    return srp_torque_nb(fac, u0, u1, u2, P, p[int(p[12]):])
+    return fac, u0, u1, u2, P
 
 
 @numba.njit(cache=True)
 def solar_torque_split_nb(t, b0, b1, b2, b3, p, mask):
     """:func:`solar_torque_nb` with the facets where ``mask[k] != 0`` on their smooth dark-side branch
     (:func:`spinevo.environment.srp.srp_torque_split_nb`; a model without self-shadowing)."""
-    n = int(p[0])
-    nc = int(p[10])
-    fac = p[HEADER:HEADER + nc * n].reshape((n, nc))
-    s0, s1, s2, P, nu = solar_geometry_nb(t, p)
-    P *= nu
+    fac, u0, u1, u2, P = _facets_and_sun_nb(t, b0, b1, b2, b3, p)
     if P == 0.0:
         return 0.0, 0.0, 0.0
-    u0, u1, u2 = _sun_body_nb(b0, b1, b2, b3, s0, s1, s2)
     return srp_torque_split_nb(fac, u0, u1, u2, P, mask)
 
 

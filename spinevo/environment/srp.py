@@ -167,32 +167,43 @@ def srp_torque_nb(fac, s0, s1, s2, P, sh):
     r00 = r01 = r10 = r11 = 0
     if shadowed:
         w00, w01, w10, w11, r00, r01, r10, r11 = _shadow_weights_nb(s0, s1, s2, sh)
-    a0 = 0.0
-    a1 = 0.0
-    a2 = 0.0
-    m0 = 0.0
-    m1 = 0.0
-    m2 = 0.0
+    a0 = a1 = a2 = m0 = m1 = m2 = 0.0  # the two sums: sum a_k c_k and sum b_k (c_k x n_k)
     for k in range(fac.shape[0]):
         mu = fac[k, 0] * s0 + fac[k, 1] * s1 + fac[k, 2] * s2
-        sg = 1.0
-        if mu <= 0.0:
-            if mu == 0.0 or fac[k, 3] == 0.0:
-                continue
-            sg = -1.0
-            mu = -mu
+        lit, cs, cn = _lit_coefficients_nb(fac, k, mu)
+        if not lit:
+            continue
         if shadowed:
-            mu_l = mu * (w00 * sh[r00 + k] + w01 * sh[r01 + k] + w10 * sh[r10 + k] + w11 * sh[r11 + k])
-        else:
-            mu_l = mu
-        cs = mu_l * fac[k, 7]
-        cn = sg * mu_l * (fac[k, 8] * mu + fac[k, 9] + sg * fac[k, 10])
-        a0 += cs * fac[k, 4]
-        a1 += cs * fac[k, 5]
-        a2 += cs * fac[k, 6]
-        m0 += cn * fac[k, 11]
-        m1 += cn * fac[k, 12]
-        m2 += cn * fac[k, 13]
+            f = w00 * sh[r00 + k] + w01 * sh[r01 + k] + w10 * sh[r10 + k] + w11 * sh[r11 + k]
+            cs *= f
+            cn *= f
+        a0, a1, a2, m0, m1, m2 = _accumulate_nb(fac, k, cs, cn, a0, a1, a2, m0, m1, m2)
+    return _torque_of_sums_nb(P, s0, s1, s2, a0, a1, a2, m0, m1, m2)
+
+
+@numba.njit(cache=True, inline="always")
+def _lit_coefficients_nb(fac, k, mu):
+    """(lit, a_k, b_k) per unit pressure of facet k at mu = n_k . s: its force is -(a_k s + b_k n_k);
+    unlit (False, 0, 0) at mu = 0 and on the back of a one-sided facet."""
+    sg = 1.0
+    if mu <= 0.0:
+        if mu == 0.0 or fac[k, 3] == 0.0:
+            return False, 0.0, 0.0
+        sg = -1.0
+        mu = -mu
+    return True, mu * fac[k, 7], sg * mu * (fac[k, 8] * mu + fac[k, 9] + sg * fac[k, 10])
+
+
+@numba.njit(cache=True, inline="always")
+def _accumulate_nb(fac, k, cs, cn, a0, a1, a2, m0, m1, m2):
+    """The two sums of :func:`srp_torque_nb` with facet k's (a_k, b_k) = (cs, cn) added."""
+    return (a0 + cs * fac[k, 4], a1 + cs * fac[k, 5], a2 + cs * fac[k, 6],
+            m0 + cn * fac[k, 11], m1 + cn * fac[k, 12], m2 + cn * fac[k, 13])
+
+
+@numba.njit(cache=True, inline="always")
+def _torque_of_sums_nb(P, s0, s1, s2, a0, a1, a2, m0, m1, m2):
+    """-P [(sum a_k c_k) x s + sum b_k (c_k x n_k)] as a tuple."""
     return -P * ((a1 * s2 - a2 * s1) + m0), -P * ((a2 * s0 - a0 * s2) + m1), -P * ((a0 * s1 - a1 * s0) + m2)
 
 
@@ -204,15 +215,11 @@ def srp_force_torque_nb(fac, s, P, out):
         out[i] = 0.0
     for k in range(fac.shape[0]):
         n0, n1, n2 = fac[k, 0], fac[k, 1], fac[k, 2]
-        mu = n0 * s[0] + n1 * s[1] + n2 * s[2]
-        sg = 1.0
-        if mu <= 0.0:
-            if mu == 0.0 or fac[k, 3] == 0.0:
-                continue
-            sg = -1.0
-            mu = -mu
-        cs = P * mu * fac[k, 7]
-        cn = sg * P * mu * (fac[k, 8] * mu + fac[k, 9] + sg * fac[k, 10])
+        lit, cs, cn = _lit_coefficients_nb(fac, k, n0 * s[0] + n1 * s[1] + n2 * s[2])
+        if not lit:
+            continue
+        cs *= P
+        cn *= P
         f0 = -(cs * s[0] + cn * n0)
         f1 = -(cs * s[1] + cn * n1)
         f2 = -(cs * s[2] + cn * n2)
@@ -237,12 +244,7 @@ def srp_torque_split_nb(fac, s0, s1, s2, P, mask):
     the full integrator can step a smooth right-hand side across the facet's terminator and add the
     [mu > 0] Delta part as an exact quadrature (spinevo.evolve.full).
     """
-    a0 = 0.0
-    a1 = 0.0
-    a2 = 0.0
-    m0 = 0.0
-    m1 = 0.0
-    m2 = 0.0
+    a0 = a1 = a2 = m0 = m1 = m2 = 0.0  # the two sums: sum a_k c_k and sum b_k (c_k x n_k)
     for k in range(fac.shape[0]):
         mu = fac[k, 0] * s0 + fac[k, 1] * s1 + fac[k, 2] * s2
         if mask[k] != 0.0:
@@ -252,21 +254,11 @@ def srp_torque_split_nb(fac, s0, s1, s2, P, mask):
             cs = -mu * fac[k, 7]
             cn = mu * (-fac[k, 8] * mu + fac[k, 9] - fac[k, 10])
         else:
-            sg = 1.0
-            if mu <= 0.0:
-                if mu == 0.0 or fac[k, 3] == 0.0:
-                    continue
-                sg = -1.0
-                mu = -mu
-            cs = mu * fac[k, 7]
-            cn = sg * mu * (fac[k, 8] * mu + fac[k, 9] + sg * fac[k, 10])
-        a0 += cs * fac[k, 4]
-        a1 += cs * fac[k, 5]
-        a2 += cs * fac[k, 6]
-        m0 += cn * fac[k, 11]
-        m1 += cn * fac[k, 12]
-        m2 += cn * fac[k, 13]
-    return -P * ((a1 * s2 - a2 * s1) + m0), -P * ((a2 * s0 - a0 * s2) + m1), -P * ((a0 * s1 - a1 * s0) + m2)
+            lit, cs, cn = _lit_coefficients_nb(fac, k, mu)
+            if not lit:
+                continue
+        a0, a1, a2, m0, m1, m2 = _accumulate_nb(fac, k, cs, cn, a0, a1, a2, m0, m1, m2)
+    return _torque_of_sums_nb(P, s0, s1, s2, a0, a1, a2, m0, m1, m2)
 
 
 @numba.njit(cache=True, inline="always")

@@ -419,19 +419,23 @@ def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out, wk):
         pm1 = 1.0
         pm = u
         for m in range(N_LEG):
-            if m == 0:
-                pl = 1.0
-            elif m == 1:
-                pl = u
-            else:
-                # Bonnet: m P_m = (2m - 1) u P_{m-1} - (m - 1) P_{m-2}
-                pl = ((2 * m - 1) * u * pm - (m - 1) * pm1) / m
-                pm1 = pm
-                pm = pl
+            pl, pm1, pm = _legendre_next(m, u, pm1, pm)
             f = (2 * m + 1) * pl
             out[m, 0] += f * acc[j, 0]
             out[m, 1] += f * acc[j, 1]
             out[m, 2] += f * acc[j, 2]
+
+
+@numba.njit(cache=True, inline="always")
+def _legendre_next(m, u, pm1, pm):
+    """(P_m(u), P_{m-1}(u), P_m(u)) for m = 0, 1, 2, ... in turn, from (P_{m-2}, P_{m-1}) = (pm1, pm)
+    (start with pm1 = 1, pm = u); Bonnet: m P_m = (2m - 1) u P_{m-1} - (m - 1) P_{m-2}."""
+    if m == 0:
+        return 1.0, pm1, pm
+    if m == 1:
+        return u, pm1, pm
+    pl = ((2 * m - 1) * u * pm - (m - 1) * pm1) / m
+    return pl, pm, pl
 
 
 @numba.njit(cache=True, inline="always")
@@ -491,14 +495,7 @@ def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
         pm1 = 1.0
         pm = u
         for m in range(gam.shape[0]):
-            if m == 0:
-                pl = 1.0
-            elif m == 1:
-                pl = u
-            else:
-                pl = ((2 * m - 1) * u * pm - (m - 1) * pm1) / m
-                pm1 = pm
-                pm = pl
+            pl, pm1, pm = _legendre_next(m, u, pm1, pm)
             g0 += gam[m, 0] * pl
             g1 += gam[m, 1] * pl
             g2 += gam[m, 2] * pl
