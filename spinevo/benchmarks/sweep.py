@@ -48,14 +48,16 @@ def _demo_base(folder: Path, horizon_h: float) -> Path:
     return base
 
 
-def _time_serial(grid, folder: Path) -> float:
-    from spinevo.sweep.engine import case_folder, run_case
+def _jobs(grid, folder: Path) -> list:
+    """The grid's cases as ``(scenario dict, digest, folder)`` arguments of ``run_case``."""
+    from spinevo.sweep.engine import case_folder
 
-    t0 = time.perf_counter()
-    for c in grid.cases:
-        rec = run_case(grid.scenario(c).to_dict(), c.digest, str(case_folder(folder, c)))
-        assert rec["status"] == "finished", rec["message"]
-    return time.perf_counter() - t0
+    return [(grid.scenario(c).to_dict(), c.digest, str(case_folder(folder, c))) for c in grid.cases]
+
+
+def _time_serial(grid, folder: Path) -> float:
+    """The grid's cases one after the other in this process; the wall time."""
+    return _run_cases(_jobs(grid, folder))
 
 
 def _run_cases(jobs) -> float:
@@ -74,9 +76,7 @@ def _time_plain_processes(grid, folder: Path) -> float:
     one (no Dask, no scheduling: case k to process k mod N), wall time until both are done."""
     import multiprocessing
 
-    from spinevo.sweep.engine import case_folder
-
-    jobs = [(grid.scenario(c).to_dict(), c.digest, str(case_folder(folder, c))) for c in grid.cases]
+    jobs = _jobs(grid, folder)
     t0 = time.perf_counter()
     with multiprocessing.get_context("fork").Pool(N_WORKERS) as pool:
         pool.map(_run_cases, [jobs[k::N_WORKERS] for k in range(N_WORKERS)], chunksize=1)

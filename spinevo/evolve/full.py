@@ -351,7 +351,6 @@ def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out, wk):
         n_pos += (ma > 0.0) + (mb > 0.0)
         if n_pos == 0:
             continue
-        c0, c1, c2 = fac[k, 4], fac[k, 5], fac[k, 6]
         if n_pos == nn + 2:
             # lit on the whole step: the interpolant's integral is the Gauss-Legendre rule
             for j in range(nn):
