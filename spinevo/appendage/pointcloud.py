@@ -11,8 +11,11 @@ point (xi, y, z) of an element moves as
 
 so the point displacements are ``T @ d`` for the beam DOFs d, and ``T^T diag(m) T`` is
 the consistent mass *including* the bending rotary inertia of the section, which the
-Euler–Bernoulli element omits (a relative difference ~ (b/L)^2/12, below 3e-4 for the
-seed strip). The modes are computed with this mass, so the reduced body is consistent.
+Euler–Bernoulli element omits (exactly the Rayleigh term rho I int N'^T N' dx; for the seed
+strip 5e-4 of the mass matrix's norm, and the first four frequencies move by < 5e-5). The
+modes are computed with this mass, so the reduced body is consistent. The cloud is built for
+all elements at once and its mass product is formed sparse (a point moves with its element's
+12 DOFs only).
 
 numpy only (no Exudyn import here).
 
@@ -58,29 +61,35 @@ class PointCloud:
     T: np.ndarray
 
     def mass_matrix(self) -> np.ndarray:
-        """Quadrature-equivalent consistent mass ``T^T diag(m) T``, shape (6n, 6n)."""
-        mm = np.repeat(self.masses, 3)
-        M = self.T.T @ (mm[:, None] * self.T)
+        """Quadrature-equivalent consistent mass ``T^T diag(m) T``, shape (6n, 6n).
+
+        Each point moves with the 12 DOFs of its element only, so the product is formed sparse
+        (a dense one costs ~30x more and, on a busy machine, multithreaded BLAS far more still)."""
+        from scipy import sparse
+
+        Ts = sparse.csr_array(self.T)
+        M = (Ts.T @ (Ts * np.repeat(self.masses, 3)[:, None])).toarray()
         return 0.5 * (M + M.T)
 
 
-def _local_shape_rows(xi: float, y: float, z: float, L: float) -> np.ndarray:
-    """(3, 12) map of local element DOFs to the local displacement of point (xi, y, z)."""
+def _local_shape_rows(xi: np.ndarray, y: np.ndarray, z: np.ndarray, L: np.ndarray) -> np.ndarray:
+    """(..., 3, 12) maps of local element DOFs to the local displacement of points (xi, y, z) of
+    elements of length L (all four broadcast against each other)."""
+    xi, y, z, L = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in (xi, y, z, L)))
     N1, N2 = 1 - 3 * xi**2 + 2 * xi**3, L * (xi - 2 * xi**2 + xi**3)
     N3, N4 = 3 * xi**2 - 2 * xi**3, L * (-xi**2 + xi**3)
     dN1, dN2 = (-6 * xi + 6 * xi**2) / L, 1 - 4 * xi + 3 * xi**2
     dN3, dN4 = (6 * xi - 6 * xi**2) / L, -2 * xi + 3 * xi**2
-    S = np.zeros((3, 12))
+    S = np.zeros(xi.shape + (3, 12))
     # v = N1 v1 + N2 thz1 + N3 v2 + N4 thz2 ; w = N1 w1 - N2 thy1 + N3 w2 - N4 thy2
-    v = np.zeros(12); v[[1, 5, 7, 11]] = [N1, N2, N3, N4]
-    dv = np.zeros(12); dv[[1, 5, 7, 11]] = [dN1, dN2, dN3, dN4]
-    w = np.zeros(12); w[[2, 4, 8, 10]] = [N1, -N2, N3, -N4]
-    dw = np.zeros(12); dw[[2, 4, 8, 10]] = [dN1, -dN2, dN3, -dN4]
-    u = np.zeros(12); u[[0, 6]] = [1 - xi, xi]
-    tx = np.zeros(12); tx[[3, 9]] = [1 - xi, xi]
-    S[0] = u - y * dv - z * dw
-    S[1] = v - z * tx
-    S[2] = w + y * tx
+    # u_x = u - y v' - z w',  u_y = v - z th_x,  u_z = w + y th_x
+    S[..., 0, 0], S[..., 0, 6] = 1 - xi, xi
+    S[..., 0, 1], S[..., 0, 5], S[..., 0, 7], S[..., 0, 11] = -y * dN1, -y * dN2, -y * dN3, -y * dN4
+    S[..., 0, 2], S[..., 0, 4], S[..., 0, 8], S[..., 0, 10] = -z * dN1, z * dN2, -z * dN3, z * dN4
+    S[..., 1, 1], S[..., 1, 5], S[..., 1, 7], S[..., 1, 11] = N1, N2, N3, N4
+    S[..., 1, 3], S[..., 1, 9] = -z * (1 - xi), -z * xi
+    S[..., 2, 2], S[..., 2, 4], S[..., 2, 8], S[..., 2, 10] = N1, -N2, N3, -N4
+    S[..., 2, 3], S[..., 2, 9] = y * (1 - xi), y * xi
     return S
 
 
@@ -94,35 +103,38 @@ def point_cloud(frame) -> PointCloud:
           "set", "None for a flexible appendage (point clouds carry no rotary node inertia)")
     nodes = np.asarray(frame.nodes, dtype=float)
     elements = np.asarray(frame.elements)
-    rotations = frame.element_rotations()
-    lengths = frame.element_lengths()
+    R = frame.element_rotations()                      # (m, 3, 3), rows: element axes
+    L = frame.element_lengths()                        # (m,)
     rho, A = frame.material.rho, frame.section.area
     hb, ht = 0.5 * frame.section.width * _G2, 0.5 * frame.section.thickness * _G2
-    n_dof = 6 * nodes.shape[0]
-    pos, mass, rows = [], [], []
-    for (i, j), R, L in zip(elements, rotations, lengths):
-        Te = np.kron(np.eye(4), R)
-        idx = np.r_[6 * i:6 * i + 6, 6 * j:6 * j + 6]
-        for g, wg in zip(_G4, _W4):
-            xi = 0.5 * (g + 1.0)
-            for y in (-hb, hb):
-                for z in (-ht, ht):
-                    S = R.T @ _local_shape_rows(xi, y, z, float(L)) @ Te
-                    row = np.zeros((3, n_dof))
-                    row[:, idx] = S
-                    rows.append(row)
-                    pos.append(nodes[i] + xi * (nodes[j] - nodes[i]) + y * R[1] + z * R[2])
-                    mass.append(rho * A * float(L) * 0.5 * wg * 0.25)
+    n_dof, m = 6 * nodes.shape[0], elements.shape[0]
+    # the 16 points of an element, in the order (axial Gauss point, y, z)
+    xi = np.repeat(0.5 * (_G4 + 1.0), 4)
+    y = np.tile(np.repeat([-hb, hb], 2), 4)
+    z = np.tile([-ht, ht], 8)
+    w = np.repeat(_W4, 4)
+    S_loc = _local_shape_rows(xi[None, :], y[None, :], z[None, :], L[:, None])     # (m, 16, 3, 12)
+    # global: R^T S_loc diag(R, R, R, R), i.e. R^T (3x3 block k of S_loc) R for each block k
+    S = np.einsum("eba,epbkc,ecd->epakd", R, S_loc.reshape(m, 16, 3, 4, 3), R).reshape(m, 16, 3, 12)
+    idx = np.concatenate([6 * elements[:, :1] + np.arange(6), 6 * elements[:, 1:] + np.arange(6)], axis=1)
+    T_el = np.zeros((m, 16, 3, n_dof))
+    T_el[np.arange(m)[:, None, None, None], np.arange(16)[None, :, None, None],
+         np.arange(3)[None, None, :, None], idx[:, None, None, :]] = S
+    a, b = nodes[elements[:, 0]], nodes[elements[:, 1]]
+    pos = [(a[:, None, :] + xi[None, :, None] * (b - a)[:, None, :] + y[None, :, None] * R[:, None, 1, :]
+            + z[None, :, None] * R[:, None, 2, :]).reshape(-1, 3)]
+    mass = [(rho * A * L[:, None] * 0.5 * w[None, :] * 0.25).ravel()]
+    rows = [T_el.reshape(-1, n_dof)]
     node_masses = getattr(frame, "node_masses", None)
     if node_masses is not None:
-        for n, m in enumerate(node_masses):
-            if m > 0:
+        for n, mn in enumerate(node_masses):
+            if mn > 0:
                 row = np.zeros((3, n_dof))
                 row[:, 6 * n:6 * n + 3] = np.eye(3)
                 rows.append(row)
-                pos.append(nodes[n].copy())
-                mass.append(float(m))
-    return PointCloud(positions=np.array(pos), masses=np.array(mass), T=np.vstack(rows))
+                pos.append(nodes[n][None, :].copy())
+                mass.append(np.array([float(mn)]))
+    return PointCloud(positions=np.concatenate(pos), masses=np.concatenate(mass), T=np.vstack(rows))
 
 
 def skew_columns(V: np.ndarray) -> np.ndarray:

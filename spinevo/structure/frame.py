@@ -225,11 +225,16 @@ class Frame:
         ndof = self.n_dof
         K = np.zeros((ndof, ndof))
         M = np.zeros((ndof, ndof))
+        same = {}  # elements of equal length and orientation (a uniform mesh) share their matrices
         for (i, j), L, R in zip(self.elements, self.element_lengths(), self._rotations):
-            Ke, Me = beam_element_matrices(float(L), self.material, self.section, orientation=R)
-            idx = np.r_[6 * i : 6 * i + 6, 6 * j : 6 * j + 6]
-            K[np.ix_(idx, idx)] += Ke
-            M[np.ix_(idx, idx)] += Me
+            key = (float(L), np.asarray(R, dtype=float).tobytes())
+            if key not in same:
+                same[key] = beam_element_matrices(float(L), self.material, self.section, orientation=R)
+            Ke, Me = same[key]
+            for a, ka in ((6 * i, 0), (6 * j, 6)):  # the four 6x6 blocks (node i, node j)
+                for b, kb in ((6 * i, 0), (6 * j, 6)):
+                    K[a : a + 6, b : b + 6] += Ke[ka : ka + 6, kb : kb + 6]
+                    M[a : a + 6, b : b + 6] += Me[ka : ka + 6, kb : kb + 6]
         if self.node_masses is not None:
             for i, m in enumerate(self.node_masses):
                 M[6 * i : 6 * i + 3, 6 * i : 6 * i + 3] += m * np.eye(3)
