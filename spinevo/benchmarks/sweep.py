@@ -14,11 +14,16 @@ Two measurements, each against a serial baseline run in the same process:
   timings each case records in its ``case.json``. Target (issue 15): >= 90 %. The same cases on two
   plain processes forked from the benchmark's (no Dask) give the machine's own ceiling: on this shared
   2-vCPU host two compute-bound processes slow each other by 0-35 % from one run to the next, with or
-  without Dask, and the sweep's efficiency is printed also as a fraction of that ceiling.
+  without Dask, and the sweep's efficiency is printed also as a fraction of that ceiling. The serial
+  run is repeated after the sweeps and the baseline is the mean of the two: they bracket the sweeps in
+  time, and their difference (printed; flagged above :data:`DRIFT_WARN`) says how far the machine's
+  own speed drifted meanwhile.
 * **Table.** The quasi-static Bouc–Wen table of the GOES-like satellite (the main job's table
   grid, ``table_points = 6``) built serially and on the same 2-worker cluster
   (:func:`spinevo.dissipation.table.build_table` with ``client``), then on 2 local processes
-  forked from this one (``build_table(workers=2)``, what ``spinevo run`` uses). Target: >= 1.8x.
+  forked from this one (``build_table(workers=2)``, what ``spinevo run`` uses), each in
+  :data:`TABLE_ROUNDS` rounds of serial and parallel alternating; the median round's speed-up is the
+  figure and every round's is printed. Target: >= 1.8x.
 
 Run: ``spinevo bench sweep [--quick]`` (quick: 2-s cases, a coarser table grid).
 """
@@ -38,6 +43,10 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 SWEEP_TARGET = 0.90
 TABLE_TARGET = 1.8
 N_WORKERS = 2
+#: serial baselines further apart than this (before/after the sweeps) are flagged as a drifting machine
+DRIFT_WARN = 0.10
+#: rounds of the table builds (serial and parallel alternating); the speed-up is the median round's
+TABLE_ROUNDS = 3
 
 
 def _demo_base(folder: Path, horizon_h: float) -> Path:
@@ -228,12 +237,19 @@ def _sweep_rows(quick: bool, tmp: Path) -> dict:
         threads = _split_thread_cpu(threads0, client.run(_thread_cpu))
     assert not res.failed, res.failed
     hot = overhead_account(_records(grid, tmp / "sweep_warm"), serial_rec, t_start, t_end, N_WORKERS)
+    # the serial baseline once more after the sweeps: the machine's speed drifts over minutes on this
+    # shared host, and the two serial runs bracket the sweeps (the baseline is their mean)
+    serial_after = _time_serial(grid, tmp / "serial_after")
     load.append(os.getloadavg()[0])
-    return {"serial": serial, "plain": plain, "par": par, "warm": warm, "n": len(grid.cases), "cold": cold, "hot": hot,
+    return {"serial": 0.5 * (serial + serial_after), "serial_runs": (serial, serial_after), "plain": plain, "par": par, "warm": warm, "n": len(grid.cases), "cold": cold, "hot": hot,
             "load": load, "cold_cpu": cold_cpu, "threads": threads, "hot_cpu": cpu_account(_records(grid, tmp / "sweep_warm"), serial_rec)}
 
 
-def _table_rows(quick: bool) -> tuple[float, float, float, float, int]:
+def _table_rows(quick: bool) -> dict:
+    """The GOES-like table built serially and in parallel, :data:`TABLE_ROUNDS` rounds of the two
+    alternating (so that a drift of the machine's speed hits both alike), on 2 Dask workers beside
+    the running cluster, then on 2 forked local processes with the cluster closed; per round the
+    wall times and their ratio, and the tables compared."""
     from dask.distributed import Client
 
     from spinevo.dissipation.table import build_table
@@ -247,26 +263,35 @@ def _table_rows(quick: bool) -> tuple[float, float, float, float, int]:
     omega0, _ = scn.initial_state()
     H0 = float(np.linalg.norm(I_B * omega0))
     grid = table_grid(I_B, 3 if quick else scn.dissipation.table_points)
+
+    def timed(**kw):
+        t0 = time.perf_counter()
+        table = build_table(structure, [H0], grid, progress=None, **kw)
+        return time.perf_counter() - t0, table
+
+    dask_rounds, pool_rounds = [], []
     with local_cluster(N_WORKERS) as cluster, Client(cluster) as client:
         # warm the workers (imports, compiled kernels) on one node so both builds start warm
         build_table(structure, [H0], grid[:2], progress=None, client=client)
         build_table(structure, [H0], grid[:1], progress=None)
-        t0 = time.perf_counter()
-        serial = build_table(structure, [H0], grid, progress=None)
-        t_serial = time.perf_counter() - t0
-        t0 = time.perf_counter()
-        par = build_table(structure, [H0], grid, progress=None, client=client)
-        t_par = time.perf_counter() - t0
-    assert np.array_equal(serial.law.P_table, par.law.P_table), "the Dask table differs from the serial one"
+        for _ in range(TABLE_ROUNDS):
+            t_serial, serial = timed()
+            t_par, par = timed(client=client)
+            assert np.array_equal(serial.law.P_table, par.law.P_table), "the Dask table differs from the serial one"
+            dask_rounds.append((t_serial, t_par))
     # the processes' baseline is measured again once the cluster is gone: the same conditions for both
-    t0 = time.perf_counter()
-    build_table(structure, [H0], grid, progress=None)
-    t_serial_alone = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    pool = build_table(structure, [H0], grid, progress=None, workers=N_WORKERS)
-    t_pool = time.perf_counter() - t0
-    assert np.array_equal(serial.law.P_table, pool.law.P_table), "the local-process table differs from the serial one"
-    return t_serial, t_par, t_serial_alone, t_pool, grid.size
+    for _ in range(TABLE_ROUNDS):
+        t_serial, serial = timed()
+        t_pool, pool = timed(workers=N_WORKERS)
+        assert np.array_equal(serial.law.P_table, pool.law.P_table), "the local-process table differs from the serial one"
+        pool_rounds.append((t_serial, t_pool))
+    return {"dask": dask_rounds, "pool": pool_rounds, "n_nodes": grid.size}
+
+
+def _median_round(rounds) -> tuple[float, float, float]:
+    """(serial, parallel, speed-up) of the round whose speed-up is the median."""
+    s, p = sorted(rounds, key=lambda r: r[0] / r[1])[len(rounds) // 2]
+    return s, p, s / p
 
 
 def main(quick: bool = False) -> dict:
@@ -281,6 +306,11 @@ def main(quick: bool = False) -> dict:
     eff_warm = serial / (N_WORKERS * warm)
     over = (par - serial / N_WORKERS) / n
     over_warm = (warm - serial / N_WORKERS) / n
+    s1, s2 = m["serial_runs"]
+    drift = abs(s2 - s1) / serial
+    print(f"  serial baseline: {s1:.1f} s before the sweeps, {s2:.1f} s after ({drift:.0%} apart; the mean is the "
+          "baseline" + (", and the efficiencies below carry that uncertainty: the machine's speed drifted"
+                        if drift > DRIFT_WARN else "") + ")")
     print(f"  sweep of {n} cases: serial {serial:.1f} s ({serial / n:.1f} s per case), "
           f"{N_WORKERS} workers {par:.1f} s -> efficiency {eff:.0%} (target >= {SWEEP_TARGET:.0%}: "
           f"{'met' if eff >= SWEEP_TARGET else 'NOT met'}); overhead {over:.2f} s per case "
@@ -302,13 +332,18 @@ def main(quick: bool = False) -> dict:
           f"{eff / eff_plain:.0%} of it cold, {eff_warm / eff_plain:.0%} warm (two cases at once cost each other what "
           "the machine's shared core resources take, with or without Dask)")
     print(f"  1-min load average {m['load'][0]:.2f} before the serial run, {m['load'][1]:.2f} after the sweeps")
-    t_s, t_p, t_s2, t_l, n_nodes = _table_rows(quick)
+    tab = _table_rows(quick)
     load_table = os.getloadavg()[0]
-    sp, sp_l = t_s / t_p, t_s2 / t_l
-    print(f"  GOES-like table, {n_nodes} nodes: serial {t_s:.1f} s beside the idle cluster, {N_WORKERS} Dask workers "
-          f"{t_p:.1f} s -> speed-up {sp:.2f}x (target >= {TABLE_TARGET}x: {'met' if sp >= TABLE_TARGET else 'NOT met'}); "
-          f"serial {t_s2:.1f} s with the cluster closed, {N_WORKERS} local processes (build_table(workers=...), forked) "
-          f"{t_l:.1f} s -> {sp_l:.2f}x; tables identical (1-min load average {load_table:.2f} after)")
+    n_nodes = tab["n_nodes"]
+    t_s, t_p, sp = _median_round(tab["dask"])
+    t_s2, t_l, sp_l = _median_round(tab["pool"])
+    spread = lambda rounds: ", ".join(f"{a / b:.2f}x" for a, b in rounds)  # noqa: E731
+    print(f"  GOES-like table, {n_nodes} nodes, {TABLE_ROUNDS} rounds of serial and parallel builds alternating "
+          f"(the median round's figures): serial {t_s:.1f} s beside the idle cluster, {N_WORKERS} Dask workers "
+          f"{t_p:.1f} s -> speed-up {sp:.2f}x (target >= {TABLE_TARGET}x: {'met' if sp >= TABLE_TARGET else 'NOT met'}; "
+          f"rounds {spread(tab['dask'])}); serial {t_s2:.1f} s with the cluster closed, {N_WORKERS} local processes "
+          f"(build_table(workers=...), forked) {t_l:.1f} s -> {sp_l:.2f}x (rounds {spread(tab['pool'])}); tables "
+          f"identical (1-min load average {load_table:.2f} after)")
     judged = serial / n >= 0.8 * 10.0  # cases sized to 10 s +- 20 %: the target's condition
     rows = [Row("sweep", f"sweep of {n} cases ({serial / n:.1f} s each), {N_WORKERS} workers, cluster start-up included",
                 eff * 100.0, "% efficiency", "serial in this process", serial / par,
@@ -322,4 +357,5 @@ def main(quick: bool = False) -> dict:
                 "serial build in this process", sp, f">= {TABLE_TARGET}x", sp >= TABLE_TARGET),
             Row("sweep", f"the same on {N_WORKERS} local processes (forked, no Dask)", t_l, "s",
                 "serial build in this process, cluster closed", sp_l, f">= {TABLE_TARGET}x", sp_l >= TABLE_TARGET)]
-    return {"rows": rows, "efficiency": eff, "efficiency_plain": eff_plain, "table_speedup": sp, "table_speedup_processes": sp_l}
+    return {"rows": rows, "efficiency": eff, "efficiency_plain": eff_plain, "table_speedup": sp,
+            "table_speedup_processes": sp_l, "serial_runs": m["serial_runs"], "table_rounds": tab}
