@@ -43,8 +43,17 @@ MANIFEST = "sweep.json"
 #: likewise polls every 1 ms when ``gilknocker`` is installed. Neither is needed to run a sweep.
 #: Workers of an existing scheduler take them from their own configuration, e.g.
 #: ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False dask worker ...``.
+#: The periodic housekeeping of Dask's servers is slowed too: the event-loop tick (default 20 ms),
+#: the system monitor (500 ms, the dashboard's CPU/memory plots) and the memory monitor (100 ms,
+#: memory-limit enforcement) woke the client's process (scheduler and nannies) and every worker
+#: hundreds of times a second: a 2-worker cluster holding two idle 20-s tasks spent 0.66-0.87 CPU s
+#: in the client's process and 0.30-0.44 in each worker (together ~7 % of a core, taken from the
+#: cases on a 2-core machine); with 500 ms / 5 s / 1 s, 0.15-0.18 and 0.05-0.07.
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
-                 "distributed.admin.system-monitor.gil.enabled": False}
+                 "distributed.admin.system-monitor.gil.enabled": False,
+                 "distributed.admin.tick.interval": "500ms",
+                 "distributed.admin.system-monitor.interval": "5s",
+                 "distributed.worker.memory.monitor-interval": "1s"}
 
 
 def case_folder(out_dir, case: SweepCase) -> Path:
@@ -184,7 +193,7 @@ class _Bar:
 def local_cluster(n_workers: int):
     """A ``dask.distributed.LocalCluster`` for spinevo work: ``n_workers`` processes (Exudyn holds
     the GIL) of one thread, bound to 127.0.0.1 (dashboard too, on a free port), quiet logs,
-    :data:`WORKER_CONFIG` (no statistical profiler), and workers that leave Ctrl-C to the client
+    :data:`WORKER_CONFIG` (no statistical profiler, slower housekeeping), and workers that leave Ctrl-C to the client
     (:mod:`spinevo.sweep.worker`)."""
     import copy
 
@@ -195,9 +204,11 @@ def local_cluster(n_workers: int):
     # start, a restarted one too (a nanny keeps only a shallow copy of the global configuration)
     config = copy.deepcopy(dask.config.config)
     dask.config.set(WORKER_CONFIG, config=config)
-    return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-                        preload=["spinevo.sweep.worker"], config=config)
+    # the scheduler and the nannies live in this process and read their intervals when created
+    with dask.config.set(WORKER_CONFIG):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                            dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
+                            preload=["spinevo.sweep.worker"], config=config)
 
 
 @contextlib.contextmanager

@@ -194,3 +194,19 @@ def test_local_workers_run_without_the_statistical_profiler(client):
     the GIL from a case or a table node (it cost the table nodes ~15 % CPU in a worker)."""
     info = client.run(_profiling)
     assert len(info) == 2 and all(v == (False, []) for v in info.values()), info
+
+
+def _housekeeping(dask_worker) -> dict:
+    return {k: dask_worker.periodic_callbacks[k].callback_time for k in ("tick", "monitor", "memory_monitor")}
+
+
+def test_local_cluster_housekeeping_runs_at_the_slower_intervals(client):
+    """The local cluster's workers and its scheduler (in this process) run Dask's event-loop tick,
+    system monitor and memory monitor at WORKER_CONFIG's intervals (500 ms, 5 s, 1 s, in ms here),
+    not the defaults (20 ms, 500 ms, 100 ms) that cost ~7 % of a core on an idle 2-worker cluster."""
+    info = client.run(_housekeeping)
+    assert len(info) == 2 and all(v == {"tick": 500, "monitor": 5000, "memory_monitor": 1000}
+                                  for v in info.values()), info
+    sched = client.run_on_scheduler(lambda dask_scheduler: {k: dask_scheduler.periodic_callbacks[k].callback_time
+                                                            for k in ("tick", "monitor")})
+    assert sched == {"tick": 500, "monitor": 5000}, sched
