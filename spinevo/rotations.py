@@ -33,10 +33,14 @@ References
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from spinevo.errors import check
+
+if TYPE_CHECKING:  # scipy.spatial costs ~0.4 s to import: only the scipy adapters need it
+    from scipy.spatial.transform import Rotation
 
 __all__ = [
     "quat_to_dcm",
@@ -274,6 +278,8 @@ def to_scipy(q_BN) -> Rotation:
         ``rot.apply(v_B) == v_N``.
     """
     q = quat_normalise(q_BN)
+    from scipy.spatial.transform import Rotation
+
     return Rotation.from_quat(q[..., [1, 2, 3, 0]])
 
 
@@ -289,6 +295,8 @@ def from_scipy(rot: Rotation) -> np.ndarray:
     -------
     q_BN : ndarray, shape (4,) or (N, 4)
     """
+    from scipy.spatial.transform import Rotation
+
     check(isinstance(rot, Rotation), "rot", type(rot).__name__, "a scipy.spatial.transform.Rotation")
     xyzw = np.asarray(rot.as_quat(), dtype=float)
     q = xyzw[..., [3, 0, 1, 2]]

@@ -59,7 +59,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from spinevo.errors import ParameterError, check
 from spinevo.structure.frame import Frame
@@ -191,6 +190,8 @@ def _wing(p: GoesParameters, y0: float) -> tuple[Frame, int, tuple]:
 def wing_rotation(array_angle: float) -> np.ndarray:
     """Rotation matrix (3, 3) of the wing about the structure +y axis by ``array_angle`` [rad]
     (right-handed: the reference cell normal +z turns to (sin a, 0, cos a))."""
+    from scipy.spatial.transform import Rotation  # imported here: scipy.spatial costs ~0.4 s
+
     return Rotation.from_rotvec([0.0, float(array_angle), 0.0]).as_matrix()
 
 
