@@ -186,7 +186,8 @@ class PeriodAnalysis:
         Period of the strongest single-harmonic line (``lightcurve_dominant``) and its error, s.
     harmonic : int
         The dominant line is this harmonic of the rotation frequency (uniform; 2 for a
-        double-peaked light curve), 0 for a tumbler.
+        double-peaked light curve); 0 for a tumbler, and 0 when the dominant line is a trend
+        (``dominant_kind == "trend"``), never a harmonic number rounded from a trend.
     fundamental_period : float
         Fundamental period of the single-period model chosen by the χ²/BIC comparison, s.
     double_peaked_rule : bool
@@ -206,6 +207,14 @@ class PeriodAnalysis:
         Periodogram back end of the single-term searches.
     detrend : int
         Degree of the polynomial trend removed before the analysis (0: none).
+    dominant_kind : str
+        What the dominant (strongest) line is: ``"harmonic"`` (of the rotation, uniform),
+        ``"combination"`` (tumbler: n1 f1 + n2 f2), ``"trend"`` (fewer than two cycles in the span,
+        or below half the rotation frequency: no harmonic of the rotation; ``harmonic`` is 0) or
+        ``"none"`` (no signal).
+    trend_amplitude : float
+        Semi-amplitude of the divided-out trend (``detrend``) in the units of the detrended flux, 0
+        without; :attr:`trend_dominates` when it exceeds the strongest line's amplitude.
     """
 
     status: str
@@ -232,6 +241,33 @@ class PeriodAnalysis:
     backend: str = "astropy"
     bisector_rate: float = field(default=0.0)
     detrend: int = 0
+    dominant_kind: str = "harmonic"
+    trend_amplitude: float = 0.0
+
+    @property
+    def trend_dominates(self) -> bool:
+        """True when the divided-out trend's semi-amplitude exceeds the strongest line's: the light curve's
+        strongest variation was the trend (harmonic 0), not a line of the rotation."""
+        return bool(self.lines) and self.trend_amplitude > self.lines[0].amplitude
+
+    def dominant_label(self) -> str:
+        """What the strongest component is, in words: ``"harmonic 2"``, ``"combination 2f1 - f2"``, or
+        ``"trend (harmonic 0)"`` — a line of fewer than two cycles or below the rotation's harmonics, or
+        the divided-out trend when it is stronger than every line (then the strongest line follows)."""
+        if self.dominant_kind == "none" or not self.lines:
+            return "none"
+        if self.dominant_kind == "trend":
+            return f"trend (harmonic 0): a line of {self.dominant_period:.5g} s"
+        line = (f"harmonic {self.harmonic}" if self.dominant_kind == "harmonic"
+                else f"combination {self.lines[0].label()}")
+        if self.trend_dominates:
+            return (f"trend (harmonic 0): the divided-out degree-{self.detrend} trend, "
+                    f"{self.trend_amplitude / self.lines[0].amplitude:.3g} x the strongest line ({line})")
+        return line
+
+    def strongest_periodic_line(self):
+        """The strongest line holding at least two cycles in the span (a trend line skipped), or None."""
+        return next((ln for ln in self.lines if ln.frequency * self.span >= _MIN_CYCLES), None)
 
     @property
     def rotation_period(self) -> float:
@@ -308,11 +344,14 @@ class PeriodAnalysis:
         out.append(f"  criterion: {self.criterion}; ΔBIC = {self.delta_bic:.4g}, residual fraction after the "
                    f"best single-period fit = {self.residual_fraction_uniform:.3g}")
         out.append(f"  dominant line (lightcurve_dominant, {self.frame}): "
-                   f"{fmt(self.dominant_period, self.dominant_period_err)}")
+                   f"{fmt(self.dominant_period, self.dominant_period_err)}; strongest component: "
+                   f"{self.dominant_label()}")
         if self.period_kind == "rotation":
             rule = " (factor 2 from the double-peaked rule)" if self.double_peaked_rule else ""
+            what = ("a trend (harmonic 0), not a harmonic of the rotation" if self.dominant_kind == "trend"
+                    else f"harmonic {self.harmonic}")
             out.append(f"  reported: {self.frame} rotation period {fmt(self.period, self.period_err)}; the "
-                       f"dominant line is harmonic {self.harmonic}{rule}")
+                       f"dominant line is {what}{rule}")
         elif self.period_kind == "P1":
             out.append(f"  reported: {self.frame} two-period solution P1 = {fmt(self.periods[0], self.periods_err[0])}"
                        f", P2 = {fmt(self.periods[1], self.periods_err[1])} (combinations of 1/P_phi, 1/P_psi)")
@@ -390,8 +429,9 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
     span = float(t.max())
     n = t.size
     dt = np.diff(np.sort(t))
+    trend_amp = 0.0
     if detrend:
-        y, dy = _divide_trend(t, y, dy, span, detrend)
+        y, dy, trend_amp = _divide_trend(t, y, dy, span, detrend)
     f_lo = (2.0 if detrend else 1.0) / span if f_min is None else float(f_min)
     f_hi = 0.5 / float(np.median(dt[dt > 0])) if f_max is None else float(f_max)
     check(math.isfinite(f_lo) and f_lo > 0, "f_min", f_min, "a positive frequency in Hz")
@@ -402,7 +442,8 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
     chi2_ref = float(np.sum(w * (y - np.sum(w * y) / np.sum(w)) ** 2))
     empty = dict(criterion=_CRITERION, delta_bic=math.nan, residual_fraction_uniform=1.0, frame="synodic",
                  subharmonic_chi2=(), periods=(math.nan, math.nan), periods_err=(math.nan, math.nan),
-                 n_samples=n, span=span, backend=backend, detrend=detrend)
+                 n_samples=n, span=span, backend=backend, detrend=detrend, dominant_kind="none",
+                 trend_amplitude=float(trend_amp))
     if chi2_ref <= 0:
         return PeriodAnalysis(status="no_signal", message="the light curve is constant", classification="undetermined",
                               period=math.nan, period_err=math.nan, period_kind="none", dominant_period=math.nan,
@@ -496,8 +537,15 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
         P, Perr = (math.nan, math.nan), (math.nan, math.nan)
         period, period_err, kind, longest = 1 / f_rot, f_rot_err / f_rot ** 2, "rotation", 1 / f_rot
     f_dom, f_dom_err = lines[0][0], lines[0][1]  # the strongest line of the joint fit (free of leakage)
-    if not tumbling:
-        harmonic = int(round(f_dom / f_rot))
+    # the strongest line is a trend, not a harmonic of the rotation, when it holds fewer than two cycles in the
+    # span (no period can be reported from it) or, for a uniform rotator, lies below half the rotation
+    # frequency (below the band of its harmonics): then harmonic 0, said explicitly (dominant_kind "trend")
+    if f_dom < _MIN_CYCLES / span or (not tumbling and f_dom < 0.5 * f_rot):
+        dominant_kind, harmonic = "trend", 0
+    elif tumbling:
+        dominant_kind, harmonic = "combination", 0
+    else:
+        dominant_kind, harmonic = "harmonic", int(round(f_dom / f_rot))
     line_objs = tuple(Line(float(f), float(e), float(a), None if c is None else int(c[0]),
                            None if c is None else int(c[1])) for (f, e, a), c in zip(lines, ids))
     status, message = "ok", ""
@@ -518,7 +566,8 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
         criterion=_CRITERION, delta_bic=float(delta_bic), residual_fraction_uniform=float(chi2_u / chi2_ref),
         period=float(period), period_err=float(period_err), period_kind=kind, frame="synodic",
         dominant_period=float(1 / f_dom), dominant_period_err=float(f_dom_err / f_dom ** 2),
-        harmonic=0 if tumbling else harmonic, fundamental_period=float(1 / f_fund),
+        harmonic=harmonic, dominant_kind=dominant_kind, trend_amplitude=float(trend_amp),
+        fundamental_period=float(1 / f_fund),
         double_peaked_rule=bool(rule and not tumbling),
         subharmonic_chi2=tuple((int(k), float(c), float(b)) for k, _, _, c, b, _ in sub),
         periods=tuple(float(x) for x in P), periods_err=tuple(float(x) for x in Perr), lines=line_objs,
@@ -567,7 +616,11 @@ def _divide_trend(t, y, dy, span, degree):
     V = np.polynomial.legendre.legvander(2.0 * t / span - 1.0, degree)
     c = np.linalg.lstsq(V[pos], np.log(y[pos]), rcond=None)[0]
     trend = np.exp(V @ c)
-    return y / trend, dy / trend
+    y_out = y / trend
+    # the trend's own variation in the units of the divided curve: y = trend x y_out, so the trend alone
+    # (y_out at its mean) moves the flux by mean(y_out) (trend - mean trend), i.e. relative to the mean trend
+    amp = 0.5 * float(np.ptp(trend)) / float(np.mean(trend)) * abs(float(np.mean(y_out)))
+    return y_out, dy / trend, amp
 
 
 def _single_power(t, y, dy, f_lo, df, nf, backend):

@@ -315,3 +315,23 @@ def test_the_night_trend_of_a_many_cycle_window_is_divided_out_by_default(tmp_pa
     assert abs(row.residual1_sigma) < 4, row.analysis.summary()
     raw = cmp.compare(res, tab, simulate=simulate_fast_with_night_trend, detrend=0)[0]
     assert raw.agreement == "undetermined" and raw.status != "ok", raw.analysis.summary()
+
+
+def test_a_trend_as_the_strongest_line_says_harmonic_0_in_the_table(tmp_path):
+    """The same night read as is: its strongest line is the trend (about one cycle per span), which the
+    table's sim_dominant says ("trend (harmonic 0)") instead of a harmonic number, and a
+    lightcurve_dominant row is compared with the strongest periodic line (the 21.5-s harmonic 2, the
+    stronger of the two; within 4 sigma of the 0.01-s error bar: a 6e-5 chance of a false failure),
+    not with the trend; divided out by default, the row says "harmonic 2"."""
+    tab = _table(tmp_path, "epoch,state,period1_s,period1_err_s,period_kind,duration_s,cadence_s\n"
+                           "2010-02-01T00:00Z,uniform,21.5,0.01,lightcurve_dominant,14400,1\n")
+    res = _result([0.0, 0.0, 2 * np.pi / 43.0])
+    raw = cmp.compare(res, tab, simulate=simulate_fast_with_night_trend, detrend=0)
+    assert (raw[0].analysis.dominant_kind, raw[0].analysis.harmonic) == ("trend", 0), raw[0].analysis.summary()
+    assert abs(raw[0].residual1_sigma) < 4, raw[0].analysis.summary()
+    cmp.write_table(raw, tmp_path / "raw.csv")
+    with open(tmp_path / "raw.csv", newline="") as fh:
+        assert next(csv.DictReader(fh))["sim_dominant"].startswith("trend (harmonic 0)")
+    cmp.write_table(cmp.compare(res, tab, simulate=simulate_fast_with_night_trend), tmp_path / "cmp.csv")
+    with open(tmp_path / "cmp.csv", newline="") as fh:
+        assert next(csv.DictReader(fh))["sim_dominant"].endswith("(harmonic 2)")

@@ -310,3 +310,30 @@ def test_a_tumbler_with_nearly_commensurate_lines_is_not_called_uniform(omega_B,
     assert r.classification != "uniform", r.summary()
     if r.classification == "undetermined":
         assert r.status == "poor_fit" and "reduced chi2" in r.message, r.summary()
+
+
+def test_a_trend_as_the_strongest_line_is_harmonic_0_not_a_harmonic_of_the_rotation():
+    """The night above read as is: its strongest line is the trend (57 ks, 0.76 cycles in the span). It
+    is no harmonic of the rotation, so the analysis says "trend" with harmonic 0 (before, the rounding
+    f_dom / f_rot of the trend-based 'rotation' gave harmonic 2). Divided out (``detrend=2``), the
+    strongest line is the rotation's 2nd harmonic, and the trend's own semi-amplitude is reported: it
+    equals (ptp(T)/2) / mean(T) x mean(y / T) for the exact trend T = 10^(-x^2) (the fitted trend is T up
+    to a constant, which cancels in its ratio to the line amplitude; 1e-3 relative: the quadratic fitted to
+    ln(flux) also takes the projection of ln y's 29 rotation cycles onto it, 3e-4 measured), so that the
+    trend dominating the light curve is said too."""
+    T = 12 * 3600.0
+    t = np.arange(0.0, T, 10.0)
+    trend = 10 ** (-((t - T / 2) / (T / 2)) ** 2)
+    y0 = ellipsoid(spin(1500.0, t))
+    raw = analyze_periods(t, y0 * trend)
+    assert (raw.dominant_kind, raw.harmonic) == ("trend", 0), raw.summary()
+    assert raw.dominant_period * 2 > raw.span and "trend (harmonic 0)" in raw.summary()
+    assert raw.dominant_label().startswith("trend (harmonic 0)")
+    r = analyze_periods(t, y0 * trend, detrend=2)
+    plain = analyze_periods(t, y0)
+    assert (r.dominant_kind, r.harmonic, plain.trend_amplitude, plain.trend_dominates) == ("harmonic", 2, 0.0, False)
+    expected = 0.5 * np.ptp(trend) / np.mean(trend) * np.mean(y0) / plain.lines[0].amplitude
+    np.testing.assert_allclose(r.trend_amplitude / r.lines[0].amplitude, expected, rtol=1e-3)
+    assert r.trend_dominates and r.dominant_label().startswith("trend (harmonic 0): the divided-out degree-2 trend")
+    assert "(harmonic 2)" in r.dominant_label()
+    assert plain.dominant_label() == "harmonic 2"
