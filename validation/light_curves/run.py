@@ -283,6 +283,11 @@ def claim_round_trip_tumbler(fast: bool, out: Path) -> dict:
                    f"{0.01 * P_psi:.6f},P_phi,{night['duration_s']:g},{night['cadence_s']:g},round trip\n")
     # the night's phase-angle trend (phase 17-113 deg) divided out, as an observer reduces a night
     row = next(r for r in cmp.compare(res, tab, detrend=2) if r.compared)
+    from spinevo.observation.lightcurve import light_curve_at
+
+    lc = light_curve_at(res, night["start"].rstrip("Z"), site=night["site"], duration_s=night["duration_s"],
+                        cadence_s=night["cadence_s"])
+    diagnosis = _tumbler_diagnosis(res, night, P_phi, P_psi, lc, out)
     ok = (res.status == "ok" and row.agreement == "yes" and abs(row.residual1_sigma) <= 3.0
           and abs(row.residual2_sigma) <= 3.0)
     a = row.analysis
@@ -298,7 +303,134 @@ def claim_round_trip_tumbler(fast: bool, out: Path) -> dict:
             "lines": [{"period_s": 1 / f, "amplitude": ln.amplitude, "label": ln.label(), "n_phi_n_psi": c}
                       for (f, c), ln in zip(rel["lines"], a.lines)] if a is not None else [],
             "near_resonances": [{"p": p, "q": q, "beat_h": 1 / d / 3600 if d > 0 else float("inf")}
-                                for d, p, q in beats]}
+                                for d, p, q in beats], "diagnosis": diagnosis}
+
+
+class _HeldOrbit:
+    """An orbit whose satellite stays at its position at ``t_hold`` (the other attributes delegated): with
+    the geocentre as observer and the Sun moving 0.5 deg in 12 h, the Sun-object-observer directions are
+    held fixed while the attitude runs as in the night (the diagnosis of :func:`claim_round_trip_tumbler`)."""
+
+    def __init__(self, orbit, t_hold: float):
+        self._orbit, self._t_hold = orbit, float(t_hold)
+
+    def __getattr__(self, name):
+        return getattr(self._orbit, name)
+
+    def position(self, t):
+        r = np.asarray(self._orbit.position(np.atleast_1d(self._t_hold)), float).reshape(1, 3)
+        return np.repeat(r, np.size(t), axis=0)
+
+
+def _detrended_fits(t, flux):
+    """The light curve with its ln-flux quadratic divided out (as ``detrend=2``), and the tools to fit it:
+    returns (chi2(freqs): chi2 of a linear fit of a constant and sinusoids at ``freqs``, bic(chi2, p),
+    chi2 of a constant, N, span, detrended flux)."""
+    t = np.asarray(t, float) - float(np.min(t))
+    y = np.asarray(flux, float)
+    span, n = float(t.max()), t.size
+    pos = y > 0
+    V = np.polynomial.legendre.legvander(2 * t / span - 1, 2)
+    y = y / np.exp(V @ np.linalg.lstsq(V[pos], np.log(y[pos]), rcond=None)[0])
+
+    def chi2(freqs):
+        th = 2 * np.pi * np.outer(t, freqs)
+        X = np.concatenate([np.ones((n, 1)), np.sin(th), np.cos(th)], axis=1)
+        r = y - X @ np.linalg.lstsq(X, y, rcond=None)[0]
+        return float(r @ r)
+
+    def bic(c, p):
+        return n * math.log(c / n) + p * math.log(n)
+
+    c0 = float(np.sum((y - y.mean()) ** 2))
+    return chi2, bic, c0, n, span, y
+
+
+def _sidebands(t, flux, f_s0, f_phi, n_comb=44, m_max=3):
+    """Does the light curve carry power at the tumbler's sidebands j f_s + m f_phi (|m| <= m_max) beyond the
+    single-period comb j f_s (j <= n_comb, up to the 10-s cadence's Nyquist frequency)? f_s (the body-rate
+    combination 1/P_phi + 1/P_psi as seen) is the comb's best fundamental on a grid of +-0.4 % around
+    ``f_s0``, f_phi the run's precession frequency (the truth: an observer's guess could not do better).
+    Returns the residual fractions (chi2 / chi2 of a constant) of both linear fits and
+    Delta BIC = BIC_comb - BIC_lattice (> 10: the sidebands are detected)."""
+    chi2, bic, c0, n, span, _ = _detrended_fits(t, flux)
+    grid = f_s0 * np.linspace(0.996, 1.004, 161)
+    combs = [chi2(f * np.arange(1, n_comb + 1)) for f in grid]
+    i = int(np.argmin(combs))
+    f_s, c_comb = float(grid[i]), combs[i]
+    freqs = []
+    for j in range(n_comb + 1):
+        for m in range(-m_max, m_max + 1):
+            f = j * f_s + m * f_phi
+            if 0.5 / span < f < 0.5 / float(np.median(np.diff(np.sort(t)))) and all(abs(f - g) > 0.3 / span
+                                                                                   for g in freqs):
+                freqs.append(f)
+    c_lat = chi2(np.array(freqs))
+    return {"comb_period_s": 1 / f_s, "residual_fraction_comb": c_comb / c0, "residual_fraction_lattice": c_lat / c0,
+            "n_lattice_lines": len(freqs),
+            "delta_bic_comb_minus_lattice": bic(c_comb, 2 * n_comb + 1) - bic(c_lat, 2 * len(freqs) + 1)}
+
+
+def _tumbler_diagnosis(res, night, P_phi, P_psi, lc_moving, out: Path) -> dict:
+    """The tumbler night's light curve against the same attitude seen with the geometry held fixed.
+
+    (1) Held geometry: the satellite held at its mid-window position and seen from the geocentre (the Sun
+    moves 0.5 deg), so that the Sun and observer directions are fixed in inertial space while the attitude
+    runs exactly as in the night: the light curve is then a stationary function of the two torque-free
+    phases, and :func:`analyze_periods` (the same call as compare's) is run on it. (2) The sidebands
+    j f_s + m f_phi of both light curves (:func:`_sidebands`). (3) The glints' timing: epochs of the maxima
+    above 5x the median of the detrended flux, and their phase in the comb period (O - C)."""
+    from spinevo.observation.lightcurve import light_curve_at, observation_orbit, _result_scenario
+    from spinevo.observation.periods import analyze_periods
+
+    t_mid = float(lc_moving.time.values[0] + 0.5 * night["duration_s"])
+    orbit = _HeldOrbit(observation_orbit(_result_scenario(res)), t_mid)
+    lc_held = light_curve_at(res, night["start"].rstrip("Z"), site="geocenter", duration_s=night["duration_s"],
+                             cadence_s=night["cadence_s"], orbit=orbit)
+    keep = np.isfinite(lc_moving.flux.values) & lc_moving.visible.values.astype(bool)
+    t = lc_moving.time.values[keep]
+    f_mov, f_held = lc_moving.flux.values[keep], lc_held.flux.values[keep]
+    a = analyze_periods(t, f_held, detrend=2)
+    rel = a.relation(P_phi, P_psi)
+    f_s0 = 1 / P_phi + 1 / P_psi
+    side = {"moving": _sidebands(t, f_mov, f_s0, 1 / P_phi), "held": _sidebands(t, f_held, f_s0, 1 / P_phi)}
+    # glint timing (moving night): maxima of the detrended flux and their phase in the comb period
+    from scipy.signal import find_peaks
+
+    y_det = _detrended_fits(t, f_mov)[5]
+    pk, _ = find_peaks(y_det, height=5 * float(np.median(y_det)), distance=3)
+    P_comb = side["moving"]["comb_period_s"]
+    phase = ((t[pk] - t[0]) / P_comb) % 1.0
+    fig, ax = plt.subplots(3, 1, figsize=(11, 9))
+    y_held = _detrended_fits(t, f_held)[5]
+    ax[0].plot((t - t[0]) / 3600, y_det, lw=0.5, label="the night (phase 17-113 deg)")
+    ax[0].plot((t - t[0]) / 3600, -y_held, lw=0.5, label="held geometry (negated)")
+    ax[0].set(xlabel="time from 01:20 UTC [h]", ylabel="flux / ln-quadratic trend",
+              title=f"LAM tumbler, P_phi = {P_phi:.1f} s, P_psi = {P_psi:.1f} s")
+    ax[0].legend(fontsize=7)
+    from astropy.timeseries import LombScargle
+
+    span = float(t[-1] - t[0])
+    fr = np.arange(3.5 * f_s0, 4.5 * f_s0, 0.05 / span)
+    for y, lab in ((y_det, "the night"), (y_held, "held geometry")):
+        ax[1].semilogy(fr * 1e3, LombScargle(t, y).power(fr), lw=0.6, label=lab)
+    for m in range(-3, 4):
+        ax[1].axvline((4 * f_s0 + m / P_phi) * 1e3, color="k" if m == 0 else "r", lw=0.5, ls=":")
+    ax[1].set(xlabel="frequency [mHz]; dotted: 4 (1/P_phi + 1/P_psi) + m / P_phi, |m| <= 3", ylabel="LS power",
+              title="around the strongest line: sidebands of the precession")
+    ax[1].legend(fontsize=7)
+    ax[2].scatter((t[pk] - t[0]) / 3600, phase, s=np.clip(y_det[pk], 5, 60))
+    ax[2].set(xlabel="glint epoch [h]", ylabel=f"phase in {P_comb:.2f} s",
+              title="glint timing (O - C against the comb period; marker size: glint height)")
+    fig.tight_layout()
+    fig.savefig(out / "round_trip_tumbler.png", dpi=100)
+    plt.close(fig)
+    return {"held_geometry": {"phase_angle_deg": float(np.degrees(np.nanmean(lc_held.phase_angle.values))),
+                              "classification": a.classification, "status": a.status, "delta_bic": a.delta_bic,
+                              "periods": list(a.periods), "f1_n_phi_n_psi": rel["f1"], "f2_n_phi_n_psi": rel["f2"],
+                              "residual_fraction_uniform": a.residual_fraction_uniform},
+            "sidebands": side, "n_glints": int(pk.size),
+            "glint_phases": [float(x) for x in phase], "glint_epochs_s": [float(x) for x in t[pk] - t[0]]}
 
 
 #: the claims run by :func:`main`, in order: name -> function(fast, out) -> dict with "pass"
