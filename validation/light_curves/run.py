@@ -28,7 +28,10 @@ Claims (each a function in :data:`CLAIMS`, returning a dict with ``pass`` and it
    dynamical (P_phi, P_psi) in the table, 1 % error bars; both residuals within 3 sigma and the
    regime agreed. It FAILS: the GOES-like tumbler's light curve is a glint comb at one combination
    frequency and the analysis classifies it uniform (``spinevo validate light-curves`` reports it,
-   with the lines and their identification; source.md has the diagnosis).
+   with the lines and their identification). Its diagnosis (:func:`_tumbler_diagnosis`, figure
+   ``round_trip_tumbler.png``) shows that the night's light curve does not carry the precession:
+   even at the run's exact 1/P_phi the sidebands of the comb do not beat it, while the same attitude
+   with the Sun-object-observer geometry held fixed does and is classified tumbling (source.md).
 
 The period-recovery claims of the period analysis (``validation/light_curves/periods_claims.py``,
 synthetic light curves with known truth) run with these (:func:`_periods_claims`).
@@ -262,13 +265,19 @@ def claim_round_trip_tumbler(fast: bool, out: Path) -> dict:
     (P_phi, P_psi) with 1 % error bars; the analysis divides out the night's phase-angle trend
     (``detrend=2``: 12 h hold ~37 turns). Claim: both residuals <= 3 sigma and the regime agrees
     (full mode only). It FAILS (see source.md): the GOES-like body's light curve is a glint comb at
-    the harmonics of 1/P_phi + 1/P_psi (the flat panels flash once per turn of the body rate),
-    smeared by the moving phase-angle bisector, and the period analysis calls it uniform.
+    the harmonics of 1/P_phi + 1/P_psi (four glints per turn of the body rate), and the period
+    analysis calls it uniform. The precession shows only in which glints appear (bursts), and the
+    Sun-object-observer geometry turns through the night (the satellite-to-site direction by ~180 deg
+    in inertial space), so that envelope is not periodic: the night's light curve holds no power at the
+    precession sidebands beyond the comb, even at the run's exact frequencies (``diagnosis``). The
+    same attitude seen with the geometry held fixed is classified tumbling. This is the observation's
+    limit, not the analysis's; the night, the body and the thresholds are not tuned to pass.
 
     The figures returned say why: the dominant and fundamental periods, the residual fraction of the
     single-period fit, ΔBIC, and each detected line with its (n_phi, n_psi) in the run's (P_phi,
-    P_psi) (:meth:`PeriodAnalysis.relation`), and the lowest-order near-resonances p/P_phi - q/P_psi
-    with their beat periods."""
+    P_psi) (:meth:`PeriodAnalysis.relation`), the lowest-order near-resonances p/P_phi - q/P_psi
+    with their beat periods, and ``diagnosis`` (:func:`_tumbler_diagnosis`: the held-geometry
+    analysis, the sideband fits of both light curves, the glint epochs and phases)."""
     from spinevo.observation import compare as cmp
 
     night = TUMBLER_NIGHT
