@@ -76,7 +76,11 @@ phase-angle-bisector correction (Harris et al. 1984) for a uniform rotator.
 
 Trend: ``detrend = d`` divides the flux by exp of a degree-d polynomial fitted to ln(flux), the
 nightly phase-angle trend of a ground-based light curve (which otherwise is the strongest line,
-at about one cycle per span); the lines searched then start at two cycles per span.
+at about one cycle per span); the lines searched then start at two cycles per span. A trend is
+never reported as a harmonic of the rotation: when the strongest line holds fewer than two cycles
+in the span, or (uniform) lies below half the rotation frequency, ``dominant_kind`` is ``"trend"``
+and ``harmonic`` 0; the divided-out trend's semi-amplitude is ``trend_amplitude``, and
+:meth:`PeriodAnalysis.dominant_label` says "trend (harmonic 0)" when it exceeds every line's.
 
 Validity: a reported period needs at least two cycles in the light curve's span; below that
 the status is ``"short_span"`` with a message naming the span and the period. No significant
@@ -183,7 +187,8 @@ class PeriodAnalysis:
         ``"synodic"`` (apparent, as the light curve repeats) or ``"sidereal"`` (after
         :meth:`to_sidereal`).
     dominant_period, dominant_period_err : float
-        Period of the strongest single-harmonic line (``lightcurve_dominant``) and its error, s.
+        Period of the strongest single-harmonic line (``lightcurve_dominant``) and its error, s
+        (a trend's when ``dominant_kind`` is ``"trend"``; :meth:`strongest_periodic_line` skips it).
     harmonic : int
         The dominant line is this harmonic of the rotation frequency (uniform; 2 for a
         double-peaked light curve); 0 for a tumbler, and 0 when the dominant line is a trend
