@@ -37,7 +37,8 @@ column             required  meaning
 rotator, after the double-peaked rule), ``lightcurve_dominant`` (period1 is the strongest
 single-harmonic line; when the simulated light curve's strongest line is a trend, fewer than two
 cycles in the window or below the rotation's harmonics, the strongest periodic line is compared,
-and the output's ``sim_dominant`` says ``trend (harmonic 0)``), ``P1`` (period1, period2 are a two-period Fourier solution P1, P2; each is
+and the output's ``sim_dominant`` says ``trend (harmonic 0)``), ``P1`` (period1, period2 are a
+two-period Fourier solution P1, P2; each is
 compared with the small-integer combination |n1 f1 + n2 f2|, |n| <= 2, of the simulated solution
 nearest to it, since a two-period solution is defined up to such a change of basis, Pravec et
 al. 2005), ``P_phi`` / ``P_psi`` (period1 is the precession / rotation period, period2 the other
@@ -636,7 +637,8 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
 
 # ----------------------------------------------------------------------------- writing
 _CSV_COLUMNS = ("row", "epoch", "epoch_compared_utc", "observed_state", "compared", "sim_state", "sim_regime",
-                "period_kind", "sim_dominant", "obs_period1_s", "obs_period1_err_s", "sim_period1_s", "sim_period1_err_s",
+                "period_kind", "sim_dominant", "obs_period1_s", "obs_period1_err_s", "sim_period1_s",
+                "sim_period1_err_s",
                 "residual1_sigma", "obs_period2_s", "obs_period2_err_s", "sim_period2_s", "sim_period2_err_s",
                 "residual2_sigma", "regime_agreement", "analysis_status", "site", "source", "note")
 
@@ -655,7 +657,8 @@ def write_table(rows: list[CompareRow], path) -> Path:
             o = r.obs
             w.writerow([o.row, o.epoch_text, r.epoch.strftime("%Y-%m-%dT%H:%M:%SZ"), o.state,
                         "yes" if r.compared else f"no ({r.reason})", r.sim_state, r.sim_regime, o.period_kind,
-                        r.analysis.dominant_label() if r.analysis is not None else "", _num(o.period1), _num(o.period1_err), _num(r.sim_period1), _num(r.sim_period1_err),
+                        r.analysis.dominant_label() if r.analysis is not None else "", _num(o.period1),
+                        _num(o.period1_err), _num(r.sim_period1), _num(r.sim_period1_err),
                         _num(r.residual1_sigma), _num(o.period2), _num(o.period2_err), _num(r.sim_period2),
                         _num(r.sim_period2_err), _num(r.residual2_sigma), r.agreement, r.status, o.site,
                         o.source, o.note])

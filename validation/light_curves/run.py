@@ -359,7 +359,9 @@ def _sidebands(t, flux, f_s0, f_phi, n_comb=44, m_max=3, n_grid=161):
     """Does the light curve carry power at the tumbler's sidebands j f_s + m f_phi (|m| <= m_max) beyond the
     single-period comb j f_s (j <= n_comb, up to the 10-s cadence's Nyquist frequency)? f_s (the body-rate
     combination 1/P_phi + 1/P_psi as seen) is the comb's best fundamental on a grid of ``n_grid`` points
-    over +-0.4 % around ``f_s0`` (0.005 % apart: 1/60 of a resolution element of the 12-h night), f_phi the run's precession frequency (the truth: an observer's guess could not do better).
+    over +-0.4 % around ``f_s0`` (161 points: 0.005 % apart, a tenth of 1/(44 span), the resolution of the
+    44th harmonic in f_s over the 12-h night), f_phi
+    the run's precession frequency (the truth: an observer's guess could not do better).
     Returns the residual fractions (chi2 / chi2 of a constant) of both linear fits and
     Delta BIC = BIC_comb - BIC_lattice (> 10: the sidebands are detected)."""
     chi2, bic, c0, n, span, _ = _detrended_fits(t, flux)
