@@ -89,6 +89,9 @@ class FlexibleRun:
         the hinge layout's range: :func:`validity_status`)
     message : str (names the failed bound)
     wall_time : float [s]; steps : int
+    newton_iterations, jacobians : int
+        Exudyn's Newton iterations and Jacobian computations over the run (implicit solver; 0 for the
+        explicit ones and the tree layout).
     """
 
     t: np.ndarray
@@ -111,6 +114,8 @@ class FlexibleRun:
     wall_time: float
     steps: int
     settings: FlexibleSettings = field(default_factory=FlexibleSettings)
+    newton_iterations: int = 0
+    jacobians: int = 0
 
     @property
     def ok(self) -> bool:
@@ -447,6 +452,8 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
         mbs.SolveDynamic(ss, solverType=_SOLVER_TYPES[settings.solver])
     except Exception as exc:  # Exudyn raises plain RuntimeError/ValueError on Newton failure
         status, message = "solver", f"Exudyn solver failed after {counter[0]} steps: {exc}"
+    solver_it = mbs.sys["dynamicSolver"].it if "dynamicSolver" in mbs.sys else None
+    newton = (0, 0) if solver_it is None else (int(solver_it.newtonStepsCount), int(solver_it.newtonJacobiCount))
     if (clock["t_prev"] < t_end - 1e-6 * dt) and status == "ok":
         status, message = "solver", f"solver stopped at t = {clock['t_prev']:.6g} s of {t_end:.6g} s"
     ns = buf.n
@@ -474,7 +481,8 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
         modal = tuple(out["q"])
     run = dict(t=t_s, omega_B=out["w"] @ dcm_BS.T, q_BN=q_out, H_N=H, energy=E, kinetic=out["T"],
                elastic=out["elastic"], joint=jt, E_diss=Ed, E_visc=Ev, W_h=Wh, ledger=ledger,
-               hinge_angles=u_s, z=z_s, modal=modal, wall_time=wall, steps=counter[0], settings=settings)
+               hinge_angles=u_s, z=z_s, modal=modal, wall_time=wall, steps=counter[0], settings=settings,
+               newton_iterations=newton[0], jacobians=newton[1])
     if status == "ok":
         status, message = ledger_status(ledger, E, Ed[-1] + Ev[-1], H, settings, dt,
                                         dissipative=bank_is_dissipative(bank))
