@@ -23,8 +23,11 @@ dt = 0.25 s, rigid panels and linear hinges only), and its recording cost: savin
 against the bare integration (sensors off), the issue's <= 10 % bar.
 Without ``--quick`` also the finite hinge's start-up vibration and E_diss over four round-off-level
 perturbed starts, from the quasi-static and from the settled start (:func:`finite_start_spread`).
-Each row: wall time, x real time, status, ledger / E_diss, E_diss. The finite/modal wall ratio of the
-GOES-like rows is printed (same process), and a last line checks issue 11's bar for the finite hinge on
+Each row: wall time, x real time, status, ledger / E_diss, E_diss, and for the implicit solver Exudyn's Newton
+iterations per step and Jacobian count (:attr:`spinevo.flexible.run.FlexibleRun.newton_iterations`; where the
+finite hinge's time goes and what was tried to cut it: :mod:`spinevo.flexible.finite`, "Speed"). The
+finite/modal wall ratio of the GOES-like rows is printed (same process), and a last line checks issue 11's bar
+for the finite hinge on
 the GOES-like period: >= 300x real time with the ledger <= 5 % of E_diss, E_diss within 5 % of the
 reference and status "ok", for two starts. From the quasi-static start that hinge (Bouc–Wen u_y = 1e-5
 rad) is below the finite layout's validated yield scale (``spinevo.flexible.run.FINITE_MIN_YIELD``), so
@@ -74,9 +77,11 @@ def _goes(n_modes):
 
 def _row(label, run, t_end):
     loss = run.E_diss[-1] + run.E_visc[-1]
+    newton = (f"  Newton {run.newton_iterations / max(run.steps, 1):.2f} it/step, {run.jacobians} Jacobians"
+              if run.newton_iterations else "")
     print(f"{label:34s} {run.wall_time / t_end * 1e3:8.3f} ms wall/sim-s ({t_end / run.wall_time:6.0f}x real time)  "
           f"status={run.status:7s} ledger={run.ledger_drift():.1e} E0 = {run.ledger_over_dissipation():.1e} E_diss  "
-          f"E_diss={loss:.4e} J", flush=True)
+          f"E_diss={loss:.4e} J{newton}", flush=True)
 
 
 def _best(red, omega_B, t_end, settings, init, repeats):

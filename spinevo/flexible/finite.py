@@ -77,6 +77,42 @@ Without a settled start runs with u_y < ``FINITE_MIN_YIELD`` get status "validit
 hinges at small angle and slow spin can also use the modal layout, whose start matches its own linear
 equilibrium (free vibration ~3e-11 rad).
 
+Speed (issue 11's bar: the GOES-like 600-s period >= 300x real time with the ledger <= 5 % of E_diss and E_diss
+within 5 % of the reference; not met: 155-190x measured on this shared 2-core machine). Profile of that run (settled
+start, 6 modes, GA dt = 0.05 s, Newton tolerance 1e-8): 30 ODE2 coordinates (bus and two appendage nodes 3 x 6,
+modal 2 x 6) and 12 algebraic equations (two ``ObjectJointGeneric`` of 6, 8 of them active); 12 000 steps,
+136 788 Newton iterations (11.4 per step), 38 Jacobians. Exudyn's timers (``show.computationTime``): ODE2 right-hand
+side 40 %, mass matrix 28 %, reaction forces 10 %, algebraic equations 9 %, Newton increment 5 %, Python (the
+per-step hinge read, commit and saves, ~25 us per step) 4.8 %, Jacobians 0.25 %; py-spy inside the solve: the
+hinge connectors 22 % (their symbolic Bouc–Wen torque 14 %), the FFRF mass matrix 17 % and right-hand side 16 %.
+One iteration costs ~26 us of CPU, one numerical Jacobian ~280 us (~10 iterations). So the count of Newton
+iterations is the lever, and it is set by the Bouc–Wen kink: Exudyn's forward-difference Jacobian perturbs each coordinate by
+``relativeEpsilon`` (1e-7) x max(|q|, 0.01), on the node rotations ~1e-7 rad, far beyond a step's hinge increment
+(1e-11..5e-10 rad), so its columns take the loading or unloading slope (1 - |z|/u_y or 1 + 9 |z|/u_y here)
+by the side their perturbation moves the hinge to, and even full Newton converges only linearly (0.43 per
+iteration, 11 per step); with ``relativeEpsilon`` 1e-12 full Newton takes 3 (quadratic). Tried, measured, not
+kept (iterations per step; E_diss against the converged reference; ledger / E_diss):
+
+* ``relativeEpsilon`` 1e-12: 9.7 (1.17x faster, same process); from the settled start -1.6, -0.4, +6.0, +0.6 %
+  over four round-off-level perturbed starts (against +0.3..+1.3 % with 1e-7): one of four beyond the 5 % bar.
+  What remains at 9.7: from ~120 to ~480 s the wings' first hinge axes sit at a turning point of their slow
+  motion and the ~4e-12 rad vibration reverses their increment in ~78 % of the steps, so a kept Jacobian holds
+  the other side's slope (contraction 0.46, just under Exudyn's ``modifiedNewtonContractivity`` 0.5); asking for
+  a fresh one there (contractivity 0.2-0.4, ``maxModifiedNewtonIterations`` 8-12) costs more in Jacobians
+  (4 000-9 000; 36 000-91 000 with 1e-7) than it saves, and a refresh on a schedule (every 5, 20, 80 steps
+  through ``mbs.solverSignalJacobianUpdate``) raised the iterations (9.4, 12.1, 12.4 per step).
+* Newton tolerance 1e-7 / 1e-6 (9.4 / 6.7 per step): E_diss +25 % / +99 % (with ``relativeEpsilon`` 1e-12,
+  tolerance 1e-7: -0.1..+5.6 % over three starts); 1e-10: +55 %, 7 194 Jacobians.
+* dt = 0.1 s (6000 steps): ledger 14-18 % of E_diss; GA's energy error of the tumble (~3e-9 E(0) at 0.05 s,
+  ~5e-10 J, already ~5 % of this case's E_diss) grows as dt^2.
+* 3, 2, 1 modes per appendage (each from its own settled start): ledger 5.0, 6.0, 5.3 %, E_diss +1.0, -2.8,
+  -2.7 % (6 modes: 4.8 %, +0.3 %); 9.6 and 7.0 iterations per step with 3 and 2.
+* ``lieGroupSimplifiedKinematicRelations``: 9.1 per step (with 1e-12), E_diss -3.6 %. The per-step Python
+  (4.8 %) is not worth compiling further.
+
+Left: an iteration that handles the kink (a one-sided or analytic hinge Jacobian, Exudyn's
+``SetSystemJacobianUserFunction``), or a scheme with a smaller energy error per step so that the step can grow.
+
 References
 ----------
 .. [1] T. R. Kane, R. R. Ryan, A. K. Banerjee, "Dynamics of a cantilever beam attached to a moving
