@@ -417,7 +417,7 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
         clock["t_prev"] = t
         u_now, ud_now = hinge_now()
         bank.commit(u_now, ud_now, h)
-        counter[0] += 1
+        counter[0] += h > 0.0  # Exudyn also calls the post-step once at t = 0 (h = 0): not a step
         if t >= clock["next"] - 1e-6 * dt or t >= t_end - 1e-6 * dt:
             if buf.n < buf.t.size:
                 buf.add(t, bank, u_now, last["q"], last["qd"])

@@ -20,8 +20,10 @@ def test_newton_counts_are_those_of_the_run():
     runs = [run_flexible(red, w, t_end=10.0, initial=init, settings=st) for _ in range(2)]
     for r in runs:
         assert r.ok, r.message
+        assert r.steps == 200  # 10 s / 0.05 s: Exudyn's post-step call at t = 0 is not a step
         assert r.newton_iterations >= 200  # 10 s / 0.05 s steps, each at least one iteration
         assert 1 <= r.jacobians <= r.newton_iterations
     assert (runs[1].newton_iterations, runs[1].jacobians) == (runs[0].newton_iterations, runs[0].jacobians)
     rk = run_flexible(red, w, t_end=10.0, initial=init, settings=FlexibleSettings(solver="RK44", dt=0.01))
     assert (rk.newton_iterations, rk.jacobians) == (0, 0)
+    assert rk.steps == 1000
