@@ -129,18 +129,18 @@ def nutation_angle_nb(w0, w1, w2, I0, I1, I2):
     Imin = min(I0, min(I1, I2))
     Iint = I0 + I1 + I2 - Imax - Imin
     tol = 1e-12 * Imax
-    th_major = _angle_from_axis_group(h0, h1, h2, I0, I1, I2, Imax, tol)
-    # I_d - I_int = sum I_i (I_i - I_int) w_i^2 / 2T, free of cancellation
+    # I_d - I_int = sum I_i (I_i - I_int) w_i^2 / 2T, free of cancellation; only the angle the regime needs is
+    # computed (each is an arctan2, most of this function's cost inside the full integrator's right-hand side)
     if I0 * (I0 - Iint) * w0 * w0 + I1 * (I1 - Iint) * w1 * w1 + I2 * (I2 - Iint) * w2 * w2 >= 0.0:
-        return th_major
+        return _angle_from_axis_group(h0, h1, h2, I0, I1, I2, Imax, tol)
     th_minor = _angle_from_axis_group(h0, h1, h2, I0, I1, I2, Imin, tol)
     if Imax - Iint <= tol:
         # prolate axisymmetric: LAM orbits end at transverse (major-axis) spin
-        return min(th_minor, th_major)
+        return min(th_minor, _angle_from_axis_group(h0, h1, h2, I0, I1, I2, Imax, tol))
     return th_minor
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _interp_index(grid, x):
     n = grid.shape[0]
     if x <= grid[0]:
@@ -177,7 +177,7 @@ def _end_exponent(d1, d2, p1, p2):
     return p if p > 0.0 else 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _row_power(P_table, i, Id_grid, j, Id):
     """P of table row i at I_d inside cell j (Id_grid[j] <= Id <= Id_grid[j + 1]).
 
@@ -203,7 +203,7 @@ def _row_power(P_table, i, Id_grid, j, Id):
     return _lerp_pos(a, b, fj)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def table_power_nb(H, Id, H_grid, Id_grid, P_table):
     """P(H, I_d) from a table (the rules of :class:`TabulatedLaw`, Notes).
 
@@ -250,7 +250,7 @@ def slosh_power_nb(c, w0, w1, w2, I0, I1, I2):
     return c * (x0 * x0 + x1 * x1 + x2 * x2) / H2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def law_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2):
     """Compiled P_d (W) at body rate (w0, w1, w2) rad/s for a law given by its :class:`LawSpec`."""
     if kind >= KIND_PLUS_SLOSH:  # a base law plus the fuel-slosh sink (coupling: the last parameter)
@@ -260,7 +260,7 @@ def law_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2)
     return _base_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _base_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2):
     if kind == KIND_SLOSH:
         return slosh_power_nb(params[0], w0, w1, w2, I0, I1, I2)

@@ -314,7 +314,7 @@ def shadow_fraction(r_sat, r_sun) -> np.ndarray:
     return out[0] if np.asarray(r_sat).ndim == 1 else out
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def kepler_position_nb(orb, t):
     """Position [m] as a tuple at time t [s] from :meth:`KeplerOrbit.kernel_array`."""
     a, e, M0, n = orb[0], orb[1], orb[2], orb[3]

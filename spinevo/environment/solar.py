@@ -210,7 +210,7 @@ class SolarTorqueModel:
         return np.ascontiguousarray(np.concatenate([head, fac, orb, tab, shd]))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def solar_geometry_nb(t, p):
     """Unit Sun direction from the satellite in N, the pressure without Earth's shadow [N/m^2] and the
     lit fraction nu (1 outside Earth's shadow, 0 in umbra) at time t [s], as a tuple (s0, s1, s2, P, nu)."""
@@ -247,7 +247,7 @@ def _sun_body_nb(b0, b1, b2, b3, s0, s1, s2):
     return u0, u1, u2
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def solar_torque_nb(t, b0, b1, b2, b3, p):
     """Body-frame solar torque [N m] as a tuple at time t [s], attitude q_BN = (b0..b3), parameters ``p``."""
     fac, u0, u1, u2, P = _facets_and_sun_nb(t, b0, b1, b2, b3, p)
@@ -272,7 +272,7 @@ def _facets_and_sun_nb(t, b0, b1, b2, b3, p):
     return fac, u0, u1, u2, P
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def solar_torque_split_nb(t, b0, b1, b2, b3, p, mask):
     """:func:`solar_torque_nb` with the facets where ``mask[k] != 0`` on their smooth dark-side branch
     (:func:`spinevo.environment.srp.srp_torque_split_nb`; a model without self-shadowing)."""
@@ -282,7 +282,7 @@ def solar_torque_split_nb(t, b0, b1, b2, b3, p, mask):
     return srp_torque_split_nb(fac, u0, u1, u2, P, mask)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def solar_torque_split_at_nb(b0, b1, b2, b3, p, mask, s0, s1, s2, P):
     """:func:`solar_torque_split_nb` for a given unit Sun direction s_N and pressure P [N/m^2] (Earth's shadow
     included): the full integrator interpolates them over a step (spinevo.evolve.full)."""

@@ -150,7 +150,7 @@ def _shadow_weights_nb(s0, s1, s2, sh):
             3 + (i * npp + j) * nf, 3 + (i * npp + j1) * nf, 3 + ((i + 1) * npp + j) * nf, 3 + ((i + 1) * npp + j1) * nf)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def srp_torque_nb(fac, s0, s1, s2, P, sh):
     """Torque about the centre of mass [N m] as a tuple, for a unit Sun direction s (body frame).
 
@@ -232,7 +232,7 @@ def srp_force_torque_nb(fac, s, P, out):
         out[5] += c0 * f1 - c1 * f0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def srp_torque_split_nb(fac, s0, s1, s2, P, mask):
     """Torque [N m] as :func:`srp_torque_nb` (no self-shadowing), with the facets where ``mask[k] != 0``
     reduced to the smooth branch that holds on their dark side.

@@ -151,7 +151,7 @@ def sun_table(epoch_utc: str, duration_s: float, *, step_s: float = 86400.0, mar
     return SunTable(str(t_ep.isot), float(t_rel[0]), float(step_s), np.ascontiguousarray(r), np.ascontiguousarray(v))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def sun_position_nb(tab, t):
     """Sun position [m] as a tuple at time t [s] from :meth:`SunTable.kernel_array` (clamped to the table)."""
     t0 = tab[0]

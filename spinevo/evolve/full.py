@@ -38,7 +38,7 @@ _E5 = np.ascontiguousarray(_tab.E5)
 STATUS = {0: "ok", 1: "max_steps", 2: "error"}
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _project_invariants(y, H_N_exact, I_B):
     """Restore |H_B| = |H_N| at fixed T (omega) and the direction of H_N (tilting q).
 
@@ -120,7 +120,7 @@ def _kink_margin(wh):
     return 0.0 * wh + 1e-12
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _kink_predict(fac, y, I_B, s0, s1, s2, h, mask):
     """Mask the facets whose mu = n . s_B may reach 0 within the next step of length h; returns their count.
 
@@ -186,7 +186,7 @@ def _herm_q(x, h, qa, qb, Q):
     return r0 / qn, r1 / qn, r2 / qn, r3 / qn
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _kink_sun(x, t, h, qa, qb, Q, g, p):
     """Attitude, body-frame Sun direction and pressure (with Earth's shadow) at t + x h on the step.
 
@@ -252,7 +252,7 @@ def _poly_u(a, u):
     return r
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _poly_root(a, ua, ub, pa, pb):
     """The u in [ua, ub] where the polynomial ``a`` (monomial coefficients) changes sign, given its signs
     pa, pb at the ends: Newton from the secant point, kept in the bracket (bisection when it leaves it), to
@@ -281,7 +281,7 @@ def _poly_root(a, ua, ub, pa, pb):
     return ur
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out, wk):
     """The masked facets' lit-part torque g(t) = sum_k [mu_k > 0] Delta_k(s_B(t)) P(t) [N m, body frame] on
     the step, as the coefficients (``out``, (:data:`N_LEG`, 3)) of the Legendre series in u = 2 (t - t0)/h - 1
@@ -456,8 +456,8 @@ def _sink_rate(w0, w1, w2, I0, I1, I2, t0, t1, t2):
     return (t1 * h2 - t2 * h1) / H2, (t2 * h0 - t0 * h2) / H2, (t0 * h1 - t1 * h0) / H2
 
 
-@numba.njit(cache=True)
-def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
+@numba.njit(cache=True, _nrt=False)
+def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY, d):
     """Add the step's response to the masked facets' torque, as its Legendre polynomial G (``gam``,
     :func:`_kink_impulse`), to the accepted state ``y``: the same DOP853 step applied to the difference
     between the state moved by G and the stages ``Ys`` (12, n) with their derivatives ``K``,
@@ -471,13 +471,12 @@ def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
     the stage's values (their change with delta y, O(torque^2), is left out, alike in omega and in the
     impulse: the H_N of the moved state and the impulse take the same increment). G has the
     first N_LEG moments of the lit-part torque g over the step, so the free flow's response to g - G is
-    O((|omega| h)^N_LEG) of the impulse; a polynomial G is stepped at the method's order.
+    O((|omega| h)^N_LEG) of the impulse; a polynomial G is stepped at the method's order. ``d`` (7,): work.
     """
     I0, I1, I2 = I_B[0], I_B[1], I_B[2]
     n = y.shape[0]
     for i in range(n):
         dY[i] = 0.0
-    d = np.empty(7)
     for st in range(12):
         # delta Y at this stage (omega and q: the impulse feeds nothing back)
         for i in range(7):
@@ -591,6 +590,7 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     Ys = np.empty((12, n))
     dK = np.zeros((12, 7))
     dYk = np.empty(n)
+    dst = np.empty(7)
     fresh = True
     if kink:
         g[0], g[1], g[2], g[3], g[4] = solar_geometry_nb(t, ext_params)
@@ -718,7 +718,7 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             y[i] /= qn
         if kink:
             _kink_impulse(kfac, mask, y0, y, K[0, 3:7], K[0, 0:3], I_B, t, h_use, g, ext_params, gam, wk)
-            _kink_response(y, Ys, K, h_use, A, B, C, I_B, gam, dK, dYk)
+            _kink_response(y, Ys, K, h_use, A, B, C, I_B, gam, dK, dYk, dst)
             qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
             for i in range(3, 7):
                 y[i] /= qn

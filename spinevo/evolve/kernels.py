@@ -37,7 +37,7 @@ N_STATE = 8
 N_STATE_SOLAR = 11
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def dcm_times_nb(b0, b1, b2, b3, v_N):
     """dcm_BN(q) v_N as a tuple, for a unit scalar-first quaternion q_BN = (b0, b1, b2, b3)."""
     o0 = (b0 * b0 + b1 * b1 - b2 * b2 - b3 * b3) * v_N[0] + 2.0 * (b1 * b2 + b0 * b3) * v_N[1] \
@@ -71,14 +71,14 @@ NO_MASK = np.zeros(0)
 NO_GEO = np.zeros(5)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy):
     """Write dy/dt (8,) of the spin state y (8,) at time t (s) into ``dy``; returns P_d (W)."""
     return spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy, NO_MASK,
                              NO_GEO)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy, mask, geo):
     """:func:`spin_rhs_nb` with the solar torque's facets where ``mask[k] != 0`` on their smooth branch
     (:func:`spinevo.environment.solar.solar_torque_split_nb`); ``mask`` of length 0: every facet whole.
