@@ -37,13 +37,13 @@ from spinevo.environment.facets import FacetModel
 from spinevo.environment.orbit import KeplerOrbit, TleOrbit, kepler_position_nb, shadow_fraction, shadow_fraction_nb
 from spinevo.environment.shadowing import ShadowTable
 from spinevo.environment.srp import (AU, P_1AU, SRP_COLS, srp_force_torque, srp_kernel_array, srp_torque_nb,
-                                    srp_torque_split_nb)
+                                    srp_torque_poly_nb, srp_torque_split_nb)
 from spinevo.environment.sun import SunTable, sun_position_nb
 from spinevo.errors import check
 from spinevo.rotations import quat_to_dcm
 
 __all__ = ["SolarTorqueModel", "solar_torque_nb", "solar_torque_split_nb", "solar_torque_split_at_nb",
-           "solar_geometry_nb", "HEADER"]
+           "solar_torque_poly_nb", "solar_torque_poly_at_nb", "solar_geometry_nb", "HEADER"]
 
 #: length of the header of :meth:`SolarTorqueModel.kernel_params`
 HEADER = 13
@@ -293,3 +293,21 @@ def solar_torque_split_at_nb(b0, b1, b2, b3, p, mask, s0, s1, s2, P):
     fac = p[HEADER:HEADER + nc * n].reshape((n, nc))
     u0, u1, u2 = _sun_body_nb(b0, b1, b2, b3, s0, s1, s2)
     return srp_torque_split_nb(fac, u0, u1, u2, P, mask)
+
+
+@numba.njit(cache=True, _nrt=False)
+def solar_torque_poly_nb(t, b0, b1, b2, b3, p, cf):
+    """:func:`solar_torque_nb` with the facets held on the branches of the polynomial ``cf``
+    (:func:`spinevo.environment.srp.srp_branch_poly_nb`; a model without self-shadowing)."""
+    s0, s1, s2, P, nu = solar_geometry_nb(t, p)
+    return solar_torque_poly_at_nb(b0, b1, b2, b3, cf, s0, s1, s2, P * nu)
+
+
+@numba.njit(cache=True, inline="always")
+def solar_torque_poly_at_nb(b0, b1, b2, b3, cf, s0, s1, s2, P):
+    """:func:`solar_torque_poly_nb` for a given unit Sun direction s_N and pressure P [N/m^2] (Earth's shadow
+    included): the full integrator interpolates them over a step (spinevo.evolve.full)."""
+    if P == 0.0:
+        return 0.0, 0.0, 0.0
+    u0, u1, u2 = _sun_body_nb(b0, b1, b2, b3, s0, s1, s2)
+    return srp_torque_poly_nb(cf, u0, u1, u2, P)

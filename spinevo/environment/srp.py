@@ -34,7 +34,7 @@ import numpy as np
 
 __all__ = ["SOLAR_IRRADIANCE_1AU", "SPEED_OF_LIGHT", "AU", "P_1AU", "SRP_COLS", "NO_SHADOW", "solar_pressure",
            "srp_force_torque", "srp_kernel_array", "srp_force_torque_nb", "srp_torque_nb",
-           "srp_torque_split_nb", "srp_kink_delta_nb"]
+           "srp_torque_split_nb", "srp_kink_delta_nb", "N_POLY", "srp_branch_poly_nb", "srp_torque_poly_nb"]
 
 #: nominal total solar irradiance at 1 au [W/m^2] (IAU 2015 Resolution B3)
 SOLAR_IRRADIANCE_1AU = 1361.0
@@ -275,3 +275,97 @@ def srp_kink_delta_nb(fac, k, s0, s1, s2):
     c0, c1, c2 = cs * fac[k, 4], cs * fac[k, 5], cs * fac[k, 6]
     return (-((c1 * s2 - c2 * s1) + cn * fac[k, 11]), -((c2 * s0 - c0 * s2) + cn * fac[k, 12]),
             -((c0 * s1 - c1 * s0) + cn * fac[k, 13]))
+
+
+#: length of the coefficient array of :func:`srp_branch_poly_nb`
+N_POLY = 36
+
+
+@numba.njit(cache=True, _nrt=False)
+def srp_branch_poly_nb(fac, s0, s1, s2, mask, cf):
+    """The facet sum of :func:`srp_torque_split_nb` with every facet held on one branch, as the coefficients
+    ``cf`` (:data:`N_POLY`,) of a polynomial in the Sun direction (:func:`srp_torque_poly_nb`).
+
+    A facet with ``mask[k] != 0`` is on its dark-side branch Phi^- as in :func:`srp_torque_split_nb`; any
+    other is on the branch of its side of the terminator at the unit direction s (front lit, back lit, or
+    dark). On each branch a facet's coefficients are polynomials in mu = n_k . s: with sigma = +1 (front),
+    -1 (back; the dark-side branch of a two-sided facet) or 0 (dark), a_k = sigma col7 mu and
+    b_k = sigma col8 mu^2 + (col9 + sigma col10) mu, so the torque per unit pressure is
+
+        -tau / P = (Ma s') x s' + Ml s' + (s'^T Q_i s')_i,
+        Ma = sum sigma col7 c_k n_k^T,  Ml = sum (col9 + sigma col10) l_k n_k^T,  Q_i = sum sigma col8 l_k,i n_k n_k^T
+
+    (l_k = c_k x n_k). For every s' at which no unmasked facet has crossed its terminator from its side at s,
+    this is the facet sum itself (equal to rounding); the full integrator builds it once per step
+    (spinevo.evolve.full), whose unmasked facets keep their side over the step. Layout of ``cf``: Ma (9,
+    row-major), Ml (9), then per component i the upper triangle of Q_i (00, 01, 02, 11, 12, 22; off-diagonal
+    entries doubled).
+    """
+    for i in range(N_POLY):
+        cf[i] = 0.0
+    for k in range(fac.shape[0]):
+        n0, n1, n2 = fac[k, 0], fac[k, 1], fac[k, 2]
+        if mask[k] != 0.0:
+            if fac[k, 3] == 0.0:
+                continue
+            sg = -1.0
+        else:
+            mu = n0 * s0 + n1 * s1 + n2 * s2
+            if mu > 0.0:
+                sg = 1.0
+            elif mu < 0.0 and fac[k, 3] != 0.0:
+                sg = -1.0
+            else:
+                continue
+        ca = sg * fac[k, 7]
+        cl = fac[k, 9] + sg * fac[k, 10]
+        cq = sg * fac[k, 8]
+        c0, c1, c2 = ca * fac[k, 4], ca * fac[k, 5], ca * fac[k, 6]
+        l0, l1, l2 = fac[k, 11], fac[k, 12], fac[k, 13]
+        cf[0] += c0 * n0
+        cf[1] += c0 * n1
+        cf[2] += c0 * n2
+        cf[3] += c1 * n0
+        cf[4] += c1 * n1
+        cf[5] += c1 * n2
+        cf[6] += c2 * n0
+        cf[7] += c2 * n1
+        cf[8] += c2 * n2
+        m0, m1, m2 = cl * l0, cl * l1, cl * l2
+        cf[9] += m0 * n0
+        cf[10] += m0 * n1
+        cf[11] += m0 * n2
+        cf[12] += m1 * n0
+        cf[13] += m1 * n1
+        cf[14] += m1 * n2
+        cf[15] += m2 * n0
+        cf[16] += m2 * n1
+        cf[17] += m2 * n2
+        q00, q01, q02 = n0 * n0, 2.0 * n0 * n1, 2.0 * n0 * n2
+        q11, q12, q22 = n1 * n1, 2.0 * n1 * n2, n2 * n2
+        for i in range(3):
+            w = cq * fac[k, 11 + i]
+            o = 18 + 6 * i
+            cf[o] += w * q00
+            cf[o + 1] += w * q01
+            cf[o + 2] += w * q02
+            cf[o + 3] += w * q11
+            cf[o + 4] += w * q12
+            cf[o + 5] += w * q22
+
+
+@numba.njit(cache=True, inline="always")
+def srp_torque_poly_nb(cf, s0, s1, s2, P):
+    """Torque [N m] as a tuple of the branch polynomial ``cf`` (:func:`srp_branch_poly_nb`) at the unit
+    direction s (body frame) and pressure P [N/m^2]."""
+    a0 = cf[0] * s0 + cf[1] * s1 + cf[2] * s2
+    a1 = cf[3] * s0 + cf[4] * s1 + cf[5] * s2
+    a2 = cf[6] * s0 + cf[7] * s1 + cf[8] * s2
+    x00, x01, x02, x11, x12, x22 = s0 * s0, s0 * s1, s0 * s2, s1 * s1, s1 * s2, s2 * s2
+    r0 = cf[9] * s0 + cf[10] * s1 + cf[11] * s2 + (cf[18] * x00 + cf[19] * x01 + cf[20] * x02 + cf[21] * x11
+                                                  + cf[22] * x12 + cf[23] * x22)
+    r1 = cf[12] * s0 + cf[13] * s1 + cf[14] * s2 + (cf[24] * x00 + cf[25] * x01 + cf[26] * x02 + cf[27] * x11
+                                                   + cf[28] * x12 + cf[29] * x22)
+    r2 = cf[15] * s0 + cf[16] * s1 + cf[17] * s2 + (cf[30] * x00 + cf[31] * x01 + cf[32] * x02 + cf[33] * x11
+                                                   + cf[34] * x12 + cf[35] * x22)
+    return _torque_of_sums_nb(P, s0, s1, s2, a0, a1, a2, r0, r1, r2)

@@ -21,7 +21,7 @@ from spinevo.evolve import tableau as _tab
 from spinevo.dissipation.laws import law_power_nb
 from spinevo.environment.solar import HEADER as _SOLAR_HEADER
 from spinevo.environment.solar import solar_geometry_nb
-from spinevo.environment.srp import srp_kink_delta_nb
+from spinevo.environment.srp import N_POLY, srp_branch_poly_nb, srp_kink_delta_nb
 from spinevo.evolve.kernels import (EXT_CONSTANT_INERTIAL, EXT_SOLAR, N_STATE, N_STATE_SOLAR, dcm_times_nb,
                                     NO_GEO, sink_torque_nb, spin_rhs_nb, spin_rhs_split_nb)
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
@@ -582,6 +582,7 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     kfac = ext_params[_SOLAR_HEADER:_SOLAR_HEADER + n_fac * int(ext_params[10]) if kink else 0].reshape(
         (n_fac, int(ext_params[10]) if kink else 1))
     mask = np.zeros(n_fac)
+    cf = np.zeros(N_POLY if kink else 0)
     g = np.empty(10)
     y0 = np.empty(n)
     geo = np.zeros(5)
@@ -616,7 +617,10 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
         if kink and fresh:
             # a new step: mask the facets that may cross their terminator in it (a shorter retry keeps the mask)
             _kink_predict(kfac, y, I_B, g[0], g[1], g[2], h_use, mask)
-            spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0], mask,
+            # the step's facet sum as one polynomial in s_B: each unmasked facet on its side at the start
+            u0, u1, u2 = _sun_B(y[3], y[4], y[5], y[6], g[0], g[1], g[2])
+            srp_branch_poly_nb(kfac, u0, u1, u2, mask, cf)
+            spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0], cf,
                               NO_GEO)
             fresh = False
         interp = False
@@ -651,7 +655,7 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
                 else:
                     geo[4] = 0.0
             spin_rhs_split_nb(t + C[s] * h_use, ytmp, I_B, kind, params, H_grid, Id_grid, P_table,
-                              ext_kind, ext_params, K[s], mask, geo)
+                              ext_kind, ext_params, K[s], cf, geo)
         for i in range(n):
             ynew[i] = y[i]
             err5[i] = 0.0
@@ -704,8 +708,9 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             if missed:
                 # an unmasked facet crossed its terminator: redo the step with it masked
                 n_rej += 1
+                srp_branch_poly_nb(kfac, ua0, ua1, ua2, mask, cf)
                 spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0],
-                                  mask, NO_GEO)
+                                  cf, NO_GEO)
                 continue
         # accept
         if kink:

@@ -24,7 +24,7 @@ import numba
 import numpy as np
 
 from spinevo.dissipation.laws import law_power_nb
-from spinevo.environment.solar import solar_torque_nb, solar_torque_split_at_nb, solar_torque_split_nb
+from spinevo.environment.solar import solar_torque_nb, solar_torque_poly_at_nb, solar_torque_poly_nb
 from spinevo.evolve.sink import PRINCIPAL_TOL
 
 #: external-torque kind codes (see :class:`spinevo.evolve.types.ExternalTorque`)
@@ -66,24 +66,26 @@ def sink_torque_nb(w0, w1, w2, I0, I1, I2, P):
     return -mu * (h1 * c2 - h2 * c1), -mu * (h2 * c0 - h0 * c2), -mu * (h0 * c1 - h1 * c0)
 
 
-#: no facet masked, and the Sun's geometry evaluated at t (:func:`spin_rhs_split_nb`)
-NO_MASK = np.zeros(0)
+#: no branch polynomial (every facet's torque with its kink), and the Sun's geometry evaluated at t
+#: (:func:`spin_rhs_split_nb`)
+NO_POLY = np.zeros(0)
 NO_GEO = np.zeros(5)
 
 
 @numba.njit(cache=True, _nrt=False)
 def spin_rhs_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy):
     """Write dy/dt (8,) of the spin state y (8,) at time t (s) into ``dy``; returns P_d (W)."""
-    return spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy, NO_MASK,
+    return spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy, NO_POLY,
                              NO_GEO)
 
 
 @numba.njit(cache=True, _nrt=False)
-def spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy, mask, geo):
-    """:func:`spin_rhs_nb` with the solar torque's facets where ``mask[k] != 0`` on their smooth branch
-    (:func:`spinevo.environment.solar.solar_torque_split_nb`); ``mask`` of length 0: every facet whole.
-    With a mask and ``geo[4] != 0``, the Sun direction (N) and pressure are ``geo[0:4]`` instead of their
-    values at t (the full integrator interpolates them over a step)."""
+def spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy, cf, geo):
+    """:func:`spin_rhs_nb` with the solar torque's facets held on the branches of the step's polynomial ``cf``
+    (:func:`spinevo.environment.srp.srp_branch_poly_nb`: the facets masked for the step on their smooth
+    branch, the others on their side of the terminator at the step's start); ``cf`` of length 0: every
+    facet whole, with its kink. With ``cf`` and ``geo[4] != 0``, the Sun direction (N) and pressure are
+    ``geo[0:4]`` instead of their values at t (the full integrator interpolates them over a step)."""
     w0, w1, w2 = y[0], y[1], y[2]
     I0, I1, I2 = I_B[0], I_B[1], I_B[2]
     P = law_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2)
@@ -109,11 +111,10 @@ def spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     elif ext_kind == EXT_SOLAR:
         # numba's on-disk cache of this file embeds solar_torque_nb and does not see edits to the
         # environment modules: after changing them, clear spinevo/**/__pycache__/*.nbi (or touch this file)
-        if mask.shape[0] > 0 and geo[4] != 0.0:
-            te0, te1, te2 = solar_torque_split_at_nb(y[3], y[4], y[5], y[6], ext_params, mask, geo[0], geo[1], geo[2],
-                                                     geo[3])
-        elif mask.shape[0] > 0:
-            te0, te1, te2 = solar_torque_split_nb(t, y[3], y[4], y[5], y[6], ext_params, mask)
+        if cf.shape[0] > 0 and geo[4] != 0.0:
+            te0, te1, te2 = solar_torque_poly_at_nb(y[3], y[4], y[5], y[6], cf, geo[0], geo[1], geo[2], geo[3])
+        elif cf.shape[0] > 0:
+            te0, te1, te2 = solar_torque_poly_nb(t, y[3], y[4], y[5], y[6], ext_params, cf)
         else:
             te0, te1, te2 = solar_torque_nb(t, y[3], y[4], y[5], y[6], ext_params)
         if dy.shape[0] > N_STATE:

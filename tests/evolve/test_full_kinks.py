@@ -22,7 +22,8 @@ from spinevo.benchmarks.solar import setup
 from spinevo.environment.bodies import plate
 from spinevo.environment.facets import FacetModel
 from spinevo.environment.optics import Optical
-from spinevo.environment.srp import NO_SHADOW, srp_kernel_array, srp_kink_delta_nb, srp_torque_nb, srp_torque_split_nb
+from spinevo.environment.srp import (N_POLY, NO_SHADOW, srp_branch_poly_nb, srp_kernel_array, srp_kink_delta_nb, srp_torque_nb,
+                                    srp_torque_poly_nb, srp_torque_split_nb)
 from spinevo.evolve import ExternalTorque, SolverSettings, evolve
 
 DAYS = 0.5
@@ -50,6 +51,47 @@ def test_split_branches_add_up_to_the_facet_torque():
         scale = 4.5e-6 * facets.total_area() * 5.0
         assert_allclose(split, ref, rtol=0, atol=1e-13 * scale)
         assert np.array_equal(np.array(srp_torque_split_nb(fac, *s, 4.5e-6, zeros)), ref)
+
+
+def test_branch_polynomial_is_the_split_facet_sum_while_no_unmasked_facet_changes_side():
+    """The step's branch polynomial (srp_branch_poly_nb, built at s) equals srp_torque_split_nb at every s' on
+    whose every unmasked facet is on the same side of its terminator as at s (to roundoff, 1e-13 of the torque
+    scale: the same sums in another order), for one- and two-sided facets and random masks; where an unmasked
+    facet has changed side it is that facet's branch continued, i.e. differs from the facet sum by its kink part."""
+    _, _, _, _, model = setup(1.0)
+    sail = plate([0.3, -0.5, 0.8], 4.0, Optical(0.6, 0.2, 0.8), center=(1.0, 2.0, -0.5), emis_back=0.3,
+                 two_sided=True, n_split=2)
+    facets = FacetModel.concatenate([model.facets, sail])
+    fac = srp_kernel_array(facets)
+    scale = 4.5e-6 * facets.total_area() * 5.0
+    rng = np.random.default_rng(5)
+    cf = np.zeros(N_POLY)
+    n_same = n_crossed = 0
+    for _ in range(300):
+        s = rng.normal(size=3)
+        s /= np.linalg.norm(s)
+        mask = (rng.random(facets.n) < 0.3).astype(float)
+        srp_branch_poly_nb(fac, *s, mask, cf)
+        s2 = s + 0.3 * rng.normal(size=3)
+        s2 /= np.linalg.norm(s2)
+        side, side2 = np.sign(fac[:, :3] @ s), np.sign(fac[:, :3] @ s2)
+        poly = np.array(srp_torque_poly_nb(cf, *s2, 4.5e-6))
+        split = np.array(srp_torque_split_nb(fac, *s2, 4.5e-6, mask))
+        assert_allclose(np.array(srp_torque_poly_nb(cf, *s, 4.5e-6)),
+                        np.array(srp_torque_split_nb(fac, *s, 4.5e-6, mask)), rtol=0, atol=1e-13 * scale)
+        crossed = (mask == 0.0) & (side != side2)
+        if not crossed.any():
+            n_same += 1
+            assert_allclose(poly, split, rtol=0, atol=1e-13 * scale)
+            continue
+        n_crossed += 1
+        # each crossed facet: its branch at s continued, minus the one at s2 (one-sided: Phi^- = 0)
+        cont = split.copy()
+        for k in np.flatnonzero(crossed):
+            d = 4.5e-6 * np.array(srp_kink_delta_nb(fac, k, *s2))
+            cont += d if side[k] > 0 else -d
+        assert_allclose(poly, cont, rtol=0, atol=1e-13 * scale)
+    assert n_same > 20 and n_crossed > 20
 
 
 @pytest.fixture(scope="module")
