@@ -37,6 +37,9 @@ _E5 = np.ascontiguousarray(_tab.E5)
 
 STATUS = {0: "ok", 1: "max_steps", 2: "error"}
 
+#: the leading states the right-hand side reads (omega_BN_B, q_BN): the stages are formed for these only
+N_DYN = 7
+
 
 @numba.njit(cache=True, _nrt=False)
 def _project_invariants(y, H_N_exact, I_B):
@@ -539,9 +542,29 @@ def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY, d):
 
 
 @numba.njit(cache=True)
+def _work_size(n, n_fac):
+    """Entries of :func:`_dop853_core`'s work array for a state of n entries and n_fac kink facets."""
+    return 30 * n + 3 + n_fac + N_POLY + 10 + 5 + _WK + 3 * N_LEG + 12 * 7 + 7
+
+
+@numba.njit(cache=True)
 def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params,
                  rtol, atol_vec, max_step, max_steps, fixed, project, H_N0, A, B, C, E3, E5,
                  Y, P_out, istate, fstate, slice_steps, kink, h_geo):
+    """:func:`_dop853_core` with its work array (allocated here, once per call: the core allocates nothing and
+    is compiled without numba's reference counting, which would cost atomic operations on every array view
+    of its stages)."""
+    n_fac = int(ext_params[0]) if kink else 0
+    work = np.zeros(_work_size(y.shape[0], n_fac))
+    _dop853_core(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, rtol, atol_vec,
+                 max_step, max_steps, fixed, project, H_N0, A, B, C, E3, E5, Y, P_out, istate, fstate, slice_steps,
+                 kink, h_geo, work)
+
+
+@numba.njit(cache=True, _nrt=False)
+def _dop853_core(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params,
+                 rtol, atol_vec, max_step, max_steps, fixed, project, H_N0, A, B, C, E3, E5,
+                 Y, P_out, istate, fstate, slice_steps, kink, h_geo, work):
     """Advance the integration by at most ``slice_steps`` accepted steps (resumable).
 
     The whole integrator state lives in the caller's arrays, so calling again continues exactly
@@ -562,12 +585,22 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     """
     n = y.shape[0]
     ns = t_save.shape[0]
-    K = np.empty((12, n))
-    ytmp = np.empty(n)
-    ynew = np.empty(n)
-    err5 = np.empty(n)
-    err3 = np.empty(n)
-    H_N_exact = H_N0.copy()
+    # the work arrays, zeroed by the caller (:func:`_work_size`)
+    K = work[0:12 * n].reshape((12, n))
+    Ys = work[12 * n:24 * n].reshape((12, n))
+    ytmp = work[24 * n:25 * n]
+    for i in range(n):
+        ytmp[i] = y[i]   # entries N_DYN: (E_diss, impulse) are never read by the right-hand side
+    ynew = work[25 * n:26 * n]
+    err5 = work[26 * n:27 * n]
+    err3 = work[27 * n:28 * n]
+    y0 = work[28 * n:29 * n]
+    dYk = work[29 * n:30 * n]
+    o = 30 * n
+    H_N_exact = work[o:o + 3]
+    for i in range(3):
+        H_N_exact[i] = H_N0[i]
+    o += 3
     isave = istate[0]
     n_steps = istate[1]
     n_rej = istate[2]
@@ -581,17 +614,19 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     n_fac = int(ext_params[0]) if kink else 0
     kfac = ext_params[_SOLAR_HEADER:_SOLAR_HEADER + n_fac * int(ext_params[10]) if kink else 0].reshape(
         (n_fac, int(ext_params[10]) if kink else 1))
-    mask = np.zeros(n_fac)
-    cf = np.zeros(N_POLY if kink else 0)
-    g = np.empty(10)
-    y0 = np.empty(n)
-    geo = np.zeros(5)
-    wk = np.empty(_WK)
-    gam = np.zeros((N_LEG, 3))
-    Ys = np.empty((12, n))
-    dK = np.zeros((12, 7))
-    dYk = np.empty(n)
-    dst = np.empty(7)
+    mask = work[o:o + n_fac]
+    o += n_fac
+    cf = work[o:o + (N_POLY if kink else 0)]
+    o += N_POLY
+    g = work[o:o + 10]
+    geo = work[o + 10:o + 15]
+    o += 15
+    wk = work[o:o + _WK]
+    o += _WK
+    gam = work[o:o + 3 * N_LEG].reshape((N_LEG, 3))
+    o += 3 * N_LEG
+    dK = work[o:o + 84].reshape((12, 7))
+    dst = work[o + 84:o + 91]
     fresh = True
     if kink:
         g[0], g[1], g[2], g[3], g[4] = solar_geometry_nb(t, ext_params)
@@ -633,15 +668,16 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             for i in range(n):
                 Ys[0, i] = y[i]
         for s in range(1, 12):
-            for i in range(n):
+            # the stages need omega and q only (the right-hand side reads nothing else)
+            for i in range(N_DYN):
                 ytmp[i] = y[i]
             for j in range(s):
                 ha = h_use * A[s, j]
                 if ha != 0.0:
-                    for i in range(n):
+                    for i in range(N_DYN):
                         ytmp[i] += ha * K[j, i]
             if kink:
-                for i in range(n):
+                for i in range(N_DYN):
                     Ys[s, i] = ytmp[i]
                 if interp:
                     x = C[s]
@@ -656,6 +692,7 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
                     geo[4] = 0.0
             spin_rhs_split_nb(t + C[s] * h_use, ytmp, I_B, kind, params, H_grid, Id_grid, P_table,
                               ext_kind, ext_params, K[s], cf, geo)
+        n_ctrl = min(n, N_STATE)
         for i in range(n):
             ynew[i] = y[i]
             err5[i] = 0.0
@@ -664,18 +701,19 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             hb = h_use * B[j]
             e5j = E5[j]
             e3j = E3[j]
-            for i in range(n):
+            for i in range(n_ctrl):
                 kji = K[j, i]
                 ynew[i] += hb * kji
                 err5[i] += e5j * kji
                 err3[i] += e3j * kji
+            for i in range(n_ctrl, n):
+                ynew[i] += hb * K[j, i]
         errn = 0.0
         if not fixed:
             e5 = 0.0
             e3 = 0.0
             # error control on the spin state and E_diss only: the solar run's impulse states (8:11) are a
             # quadrature that feeds nothing back (held to an absolute tolerance they would set the steps)
-            n_ctrl = min(n, N_STATE)
             for i in range(n_ctrl):
                 sc = atol_vec[i] + rtol * max(abs(y[i]), abs(ynew[i]))
                 e5 += (err5[i] / sc) ** 2
