@@ -5,16 +5,20 @@ GOES-like body over the same span, torque-free (the baseline, measured in the sa
 with the solar radiation torque of 32 facets (GOES-like layout with a 22-sided boom prism, so the
 facet count is the issue's ~30), the tabulated Sun, the GOES-8 graveyard orbit and Earth's shadow;
 their ratio; and the per-call cost of the compiled right-hand side with and without the torque, split
-into the dissipation law, the torque's geometry (Sun table, orbit, Earth's shadow) and its facet sum.
+into the dissipation law, the torque's geometry (Sun table, orbit, Earth's shadow) and its facet sum, and
+the cost of the right-hand side the integrator's stages call (the step's facet sum as one polynomial in
+the Sun direction, built once per step: ``spinevo.environment.srp.srp_branch_poly_nb``).
 Each run prints its momentum budget max |H_N - H_N(0) - int tau_N dt| / |H_N(0)|. The facet torque has a
 kink wherever a facet crosses the terminator (64 per rotation here); the integrator steps the facets that
 may cross within a step on their smooth branch and carries their lit part (crossings located, integrated
 along the step) as a polynomial through the step's variational equations (``spinevo.evolve.full``), so
-the steps are the torque-free ones and the budget is the method's own H_N drift at the given rtol. For
-comparison: the same run at rtol 3e-11 and 1e-8 with the torque-free run's own (unprojected) H_N drift
-at each rtol, which the budgets equal, the former treatment (plain DOP853 stages across the kinks,
-``full.KINK_SPLIT = False``), and each one's H_N change against a reference stepped at 1 s. The targets
-(issue 13): >= 1e4 rotations per wall-second with the torque and the budget <= 1e-9 (goal >= 5e4).
+the steps are the torque-free ones and the budget is the method's own H_N drift at the given rtol. The
+main rows use :data:`RTOL` = 3e-12, the tolerance at which that drift stays below 1e-9 over the full
+bench's 20 days (the default 1e-10 gives ~1e-8 there). For comparison: the same run at the default rtol
+1e-10 and at 1e-8, with the torque-free run's own (unprojected) H_N drift at each rtol, which the budgets
+equal, the former treatment (plain DOP853 stages across the kinks, ``full.KINK_SPLIT = False``, rtol 1e-10),
+and each one's H_N change against a reference stepped at 1 s, an independent check of the budget's H_N. The
+targets (issue 13): >= 1e4 rotations per wall-second with the torque and the budget <= 1e-9 (goal >= 5e4).
 Each timed full run is the fastest of :data:`REPEATS`. Nothing is asserted: machines here are shared and
 noisy, the ratio is the robust figure.
 
@@ -40,15 +44,21 @@ from spinevo.environment.facets import facets_from_structure, goes_layout
 from spinevo.dissipation.laws import law_power_nb
 from spinevo.environment.orbit import KeplerOrbit
 from spinevo.environment.solar import SolarTorqueModel, solar_torque_nb
-from spinevo.environment.srp import NO_SHADOW, srp_kernel_array, srp_torque_nb
+from spinevo.environment.solar import solar_geometry_nb
+from spinevo.environment.srp import N_POLY, NO_SHADOW, srp_branch_poly_nb, srp_kernel_array, srp_torque_nb
 from spinevo.environment.sun import sun_table
 from spinevo.evolve import ExternalTorque, SolverSettings, evolve
 from spinevo.evolve import full
-from spinevo.evolve.kernels import EXT_SOLAR, spin_rhs_nb
+from spinevo.evolve.kernels import EXT_SOLAR, spin_rhs_nb, spin_rhs_split_nb
+from spinevo.rotations import quat_to_dcm
 from spinevo.structure.goes import goes_like_satellite
 
 SPIN_PERIOD = 300.0
-RTOL = 1e-10
+#: the main rows' rtol: the torque-free H_N drift, which the momentum budget equals, stays below 1e-9 over 20 d
+#: (measured 5.4e-10; 1.4e-8 at the default 1e-10, 7.8e-10 at 5e-12)
+RTOL = 3e-12
+#: SolverSettings' default rtol, printed beside
+RTOL_DEFAULT = 1e-10
 EPOCH = "2005-03-10T00:00:00"
 
 
@@ -57,6 +67,17 @@ def _rhs_loop(n, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_p
     acc = 0.0
     for i in range(n):
         acc += spin_rhs_nb(float(i), y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, dy)
+    return acc
+
+
+@numba.njit(cache=True)
+def _stage_rhs_loop(n, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_params, dy, cf, geo):
+    """n calls of the right-hand side as the full integrator's stages call it: the step's branch polynomial
+    ``cf`` and the Sun direction and pressure ``geo`` interpolated over the step."""
+    acc = 0.0
+    for i in range(n):
+        acc += spin_rhs_split_nb(float(i), y, I_B, kind, params, H_grid, Id_grid, P_table, EXT_SOLAR, ext_params, dy,
+                                 cf, geo)
     return acc
 
 
@@ -103,10 +124,16 @@ def main(quick: bool = False) -> dict:
     dy8, dy11 = np.empty(8), np.empty(11)
     args = (I_B, spec.kind, spec.params, spec.H_grid, spec.Id_grid, spec.P_table)
     fac = srp_kernel_array(model.facets)
+    # the stages' right-hand side: the branch polynomial at the initial attitude, the geometry at t = 0
+    cf = np.zeros(N_POLY)
+    s0, s1, s2, P_sun, nu = solar_geometry_nb(0.0, p_solar)
+    srp_branch_poly_nb(fac, *(quat_to_dcm(q0) @ np.array([s0, s1, s2])), np.zeros(model.facets.n), cf)
+    geo = np.array([s0, s1, s2, P_sun * nu, 1.0])
     n_calls = 20_000 if quick else 200_000
     # per-call costs: the fastest of 6 interleaved rounds (a shared machine's load inflates single timings)
     calls = {"free": lambda n: _rhs_loop(n, y8, *args, 0, np.zeros(3), dy8),
              "solar": lambda n: _rhs_loop(n, y11, *args, EXT_SOLAR, p_solar, dy11),
+             "stage": lambda n: _stage_rhs_loop(n, y11, *args, p_solar, dy11, cf, geo),
              **{part: (lambda n, part=part: _parts_loop(n, part, y8, *args, p_solar, fac)) for part in (0, 1, 2)}}
     best = {k: math.inf for k in calls}
     for _ in range(6):                 # the first round also compiles / loads the cache (discarded by min)
@@ -115,6 +142,7 @@ def main(quick: bool = False) -> dict:
             f(n_calls)
             best[k] = min(best[k], (time.perf_counter() - t0) / n_calls)
     rhs_free, rhs_solar, parts = best["free"], best["solar"], [best[0], best[1], best[2]]
+    rhs_stage = best["stage"]
 
     span = days * 86400.0
     free = _best(w0, q0, I_B, law, span, settings)
@@ -130,7 +158,9 @@ def main(quick: bool = False) -> dict:
     print(f"  RHS per call: torque-free {rhs_free * 1e9:.0f} ns, with the solar torque {rhs_solar * 1e9:.0f} ns "
           f"({rhs_solar / rhs_free:.1f}x); of these, the dissipation law's P_d {parts[0] * 1e9:.0f} ns, the solar torque "
           f"{parts[1] * 1e9:.0f} ns (its facet sum {parts[2] * 1e9:.0f} ns, the rest the Sun table, orbit and Earth's "
-          f"shadow; a step lit at both ends interpolates those in its stages); 12 right-hand sides per step")
+          f"shadow); the integrator's stages call it with the step's facet sum as one polynomial in the Sun direction "
+          f"(built once per step) and the Sun interpolated over the step: {rhs_stage * 1e9:.0f} ns; 12 right-hand sides "
+          f"per step")
     print(f"  torque-free : {free.stats['wall_s']:.2f} s wall, {free.stats['n_steps']} steps, "
           f"{free.stats['n_rotations']:.4g} rotations, {rate_free:.3g} rotations per wall-second (baseline)")
     print(f"  solar torque: {sol.stats['wall_s']:.2f} s wall, {sol.stats['n_steps']} steps, "
@@ -146,45 +176,49 @@ def main(quick: bool = False) -> dict:
     sol8, r8s, b8 = _solar_run(w0, q0, I_B, law, span, loose, ext, H0)
     # the budget's floor: the torque-free run's own H_N drift, unprojected, at the same rtol
     drift = {}
-    for rt in (RTOL, 3e-11, 1e-8):
+    for rt in (RTOL, RTOL_DEFAULT, 1e-8):
         fr = evolve(w0, q0, I_B, law, span, SolverSettings(rtol=rt, save_every=3600.0, project_invariants=False))
         drift[rt] = float(np.linalg.norm(fr.H_N - fr.H_N[0], axis=1).max() / H0)
-    fine, r_fine, b_fine = _solar_run(w0, q0, I_B, law, span, SolverSettings(rtol=3e-11, save_every=3600.0), ext, H0)
+    default = SolverSettings(rtol=RTOL_DEFAULT, save_every=3600.0)
+    free_d = _best(w0, q0, I_B, law, span, default)
+    rdf = free_d.stats["n_rotations"] / free_d.stats["wall_s"]
+    fine, r_fine, b_fine = _solar_run(w0, q0, I_B, law, span, default, ext, H0)
     # the former treatment (plain DOP853 stages across the kinks) and a fine-step reference
     full.KINK_SPLIT = False
     try:
-        plain, r_plain, b_plain = _solar_run(w0, q0, I_B, law, span, settings, ext, H0)
+        plain, r_plain, b_plain = _solar_run(w0, q0, I_B, law, span, default, ext, H0)
         ref = evolve(w0, q0, I_B, law, span, SolverSettings(rtol=1e-12, save_every=3600.0, max_step=1.0),
                      external_torque=ext)
     finally:
         full.KINK_SPLIT = True
     dH_ref = ref.H_N[-1] - ref.H_N[0]
     err = {name: float(np.linalg.norm(tr.H_N[-1] - ref.H_N[-1]) / np.linalg.norm(dH_ref))
-           for name, tr in (("default", sol), ("3e-11", fine), ("1e-8", sol8), ("plain", plain))}
+           for name, tr in (("main", sol), ("default", fine), ("1e-8", sol8), ("plain", plain))}
     print(f"  at rtol 1e-8: torque-free {r8f:.3g}, solar {r8s:.3g} rotations per wall-second (ratio {r8s / r8f:.2f}), "
           f"momentum budget {b8:.1e} ({'closes' if b8 <= 1e-9 else 'does NOT close'} 1e-9: the method's own H_N drift "
           f"at this rtol)")
-    print(f"  at rtol 3e-11: solar {r_fine:.3g} rotations per wall-second (ratio to the rtol-{RTOL:g} torque-free run "
-          f"{r_fine / rate_free:.2f}), {fine.stats['n_steps']} steps, momentum budget {b_fine:.1e}")
-    print(f"  the torque-free run's own H_N drift (unprojected) at rtol {RTOL:g} / 3e-11 / 1e-8: {drift[RTOL]:.1e} / "
-          f"{drift[3e-11]:.1e} / {drift[1e-8]:.1e} (the solar runs' budgets: {budget:.1e} / {b_fine:.1e} / {b8:.1e})")
-    print(f"  plain stages across the kinks (the former treatment), rtol {RTOL:g}: {r_plain:.3g} rotations per "
+    print(f"  at the default rtol {RTOL_DEFAULT:g}: torque-free {rdf:.3g}, solar {r_fine:.3g} rotations per wall-second "
+          f"(ratio {r_fine / rdf:.2f}), {fine.stats['n_steps']} steps, momentum budget {b_fine:.1e}")
+    print(f"  the torque-free run's own H_N drift (unprojected) at rtol {RTOL:g} / {RTOL_DEFAULT:g} / 1e-8: "
+          f"{drift[RTOL]:.1e} / {drift[RTOL_DEFAULT]:.1e} / {drift[1e-8]:.1e} (the solar runs' budgets: {budget:.1e} / "
+          f"{b_fine:.1e} / {b8:.1e})")
+    print(f"  plain stages across the kinks (the former treatment), rtol {RTOL_DEFAULT:g}: {r_plain:.3g} rotations per "
           f"wall-second, {plain.stats['n_steps']} steps, {plain.stats['n_rejected']} rejected, momentum budget "
           f"{b_plain:.1e}")
     print(f"  H_N(t_end) - H_N(0) against a reference stepped at 1 s (plain stages, rtol 1e-12, {ref.stats['n_steps']} "
-          f"steps): rtol {RTOL:g} {err['default']:.1e}, 3e-11 {err['3e-11']:.1e}, 1e-8 {err['1e-8']:.1e}, plain stages "
-          f"{err['plain']:.1e} "
+          f"steps): rtol {RTOL:g} {err['main']:.1e}, {RTOL_DEFAULT:g} {err['default']:.1e}, 1e-8 {err['1e-8']:.1e}, "
+          f"plain stages {err['plain']:.1e} "
           f"(relative to the change, {np.linalg.norm(dH_ref) / H0:.2e} |H|)")
     print(f"  target >= 1e4 rotations/s with the budget <= 1e-9 (goal >= 5e4): "
           f"{'met' if rate_sol >= 1e4 and budget <= 1e-9 else 'NOT met'}{' (goal met)' if rate_sol >= 5e4 else ''}"
-          f" at rtol {RTOL:g}; at rtol 3e-11 {r_fine:.3g} rotations/s, budget {b_fine:.1e}; at rtol 1e-8 {r8s:.3g}, "
-          f"budget {b8:.1e}")
+          f" at rtol {RTOL:g}; at rtol {RTOL_DEFAULT:g} {r_fine:.3g} rotations/s, budget {b_fine:.1e}; at rtol 1e-8 "
+          f"{r8s:.3g}, budget {b8:.1e}")
     avg_rows = _averaged_rows(I_B, w0, q0, law, ext, span, sol, quick)
     rows = [Row("solar", f"full integrator with the {model.facets.n}-facet torque, rtol {RTOL:g} (budget {budget:.0e})",
                 rate_sol, "rot/s", "torque-free full integrator", rate_sol / rate_free, ">= 1e4 rot/s (goal 5e4)",
                 rate_sol >= 1e4 and budget <= 1e-9),
-            Row("solar", f"full integrator with the torque, rtol 3e-11 (budget {b_fine:.0e})", r_fine, "rot/s",
-                "torque-free full integrator", r_fine / rate_free, ">= 1e4 rot/s (goal 5e4)",
+            Row("solar", f"full integrator with the torque, rtol {RTOL_DEFAULT:g} (budget {b_fine:.0e})", r_fine, "rot/s",
+                "torque-free full integrator", r_fine / rdf, ">= 1e4 rot/s (goal 5e4)",
                 r_fine >= 1e4 and b_fine <= 1e-9),
             Row("solar", f"full integrator with the torque, rtol 1e-8 (budget {b8:.0e})", r8s, "rot/s",
                 "torque-free full integrator", r8s / rate_free, ">= 1e4 rot/s (goal 5e4)", r8s >= 1e4 and b8 <= 1e-9),
@@ -193,8 +227,10 @@ def main(quick: bool = False) -> dict:
             Row("solar", f"GOES-like history, {avg_rows['history_years']:g} yr, averaged", avg_rows["history_wall_s"], "s",
                 target="<= 5 s (goal 1 s)", met=None if quick else avg_rows["history_wall_s"] <= 5.0)]
     return {"rate_free": rate_free, "rate_solar": rate_sol, "ratio": rate_sol / rate_free, "rate_solar_1e8": r8s,
-            "budget_1e8": b8, "rate_solar_3e11": r_fine, "budget_3e11": b_fine, "drift_free": drift, "rate_plain": r_plain, "budget_plain": b_plain, "dH_err": err, "rhs_parts_s": parts,
-            "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "budget": budget, **avg_rows, "rows": rows}
+            "budget_1e8": b8, "rate_free_default": rdf, "rate_solar_default": r_fine, "budget_default": b_fine,
+            "drift_free": drift, "rate_plain": r_plain, "budget_plain": b_plain, "dH_err": err, "rhs_parts_s": parts,
+            "rhs_free_s": rhs_free, "rhs_solar_s": rhs_solar, "rhs_stage_s": rhs_stage, "budget": budget, **avg_rows,
+            "rows": rows}
 
 
 #: repetitions of each timed full run (the fastest counts: a shared machine's load inflates single timings)
@@ -236,7 +272,7 @@ def goes_history_law(I_B, H0: float) -> TabulatedLaw:
 
 def _averaged_rows(I_B, w0, q0, law, ext, span, sol, quick):
     """The averaged integrator's rows: cost per simulated year, full/averaged ratio, the 16-yr GOES-like history."""
-    avg_set = SolverSettings(method="averaged", rtol=RTOL, save_every=3600.0)
+    avg_set = SolverSettings(method="averaged", rtol=RTOL_DEFAULT, save_every=3600.0)
     t0 = time.perf_counter()
     warm = evolve(w0, q0, I_B, law, 3600.0, avg_set, external_torque=ext)   # compile/load, table from cache or built
     first = time.perf_counter() - t0
@@ -250,7 +286,7 @@ def _averaged_rows(I_B, w0, q0, law, ext, span, sol, quick):
           f"its file exists)")
     m = ext.model
     ext_yr = ExternalTorque.solar(SolarTorqueModel(m.facets, sun=sun_table(EPOCH, yr), orbit=m.orbit))
-    one = evolve(w0, q0, I_B, law, yr, SolverSettings(method="averaged", rtol=RTOL, save_every=86400.0),
+    one = evolve(w0, q0, I_B, law, yr, SolverSettings(method="averaged", rtol=RTOL_DEFAULT, save_every=86400.0),
                  external_torque=ext_yr)
     per_yr = one.stats["wall_s"]
     print(f"  averaged cost per simulated year: {per_yr:.3f} s wall (1 yr, daily saves, status {one.status}); the full "
