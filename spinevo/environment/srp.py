@@ -297,7 +297,8 @@ def srp_branch_poly_nb(fac, s0, s1, s2, mask, cf):
 
     (l_k = c_k x n_k). For every s' at which no unmasked facet has crossed its terminator from its side at s,
     this is the facet sum itself (equal to rounding); the full integrator builds it once per step
-    (spinevo.evolve.full), whose unmasked facets keep their side over the step. Layout of ``cf``: Ma (9,
+    (spinevo.evolve.full), whose unmasked facets are those predicted to keep their side over the step
+    (and checked at its end: a step across whose end a facet changed side is redone with it masked). Layout of ``cf``: Ma (9,
     row-major), Ml (9), then per component i the upper triangle of Q_i (00, 01, 02, 11, 12, 22; off-diagonal
     entries doubled).
     """

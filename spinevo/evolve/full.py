@@ -3,7 +3,11 @@
 The whole step loop (stages, error control, step-aligned output at the save times, quaternion
 re-normalisation) runs in one numba function with one compiled signature, cached on disk. With the
 solar torque (without self-shadowing) it also steps the facets' terminator kinks: see
-:func:`_dop853_spin` and :data:`KINK_SPLIT`. The cache
+:func:`_dop853_core` and :data:`KINK_SPLIT`; its stages evaluate the step's facet sum as one polynomial
+in the Sun direction (:func:`spinevo.environment.srp.srp_branch_poly_nb`, built once per step). The
+loop and the kernels it calls allocate nothing and are compiled with ``_nrt=False``: without numba's
+reference counting, which costs atomic operations for every array argument of a non-inlined call
+(numba passes such flags on to the callees it compiles for a caller). The cache
 embeds the right-hand side (spinevo.evolve.kernels) and the solar torque it calls
 (spinevo.environment) but is keyed on this file only: after editing those, clear
 ``spinevo/**/__pycache__/*.nbi`` (or touch this file).
@@ -576,9 +580,11 @@ def _dop853_core(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
 
     ``kink`` (the solar torque without self-shadowing): before each step the facets that may cross
     their terminator within it are masked (:func:`_kink_predict`); the stages see their smooth
-    branch only (:func:`spinevo.evolve.kernels.spin_rhs_split_nb`), so the step's error estimate and
-    order are those of a smooth right-hand side; a step after which an unmasked facet's mu has
-    changed sign is redone with it masked (counted as rejected). An accepted step then adds the
+    branch only, and every other facet on its side at the step's start, as one polynomial in the Sun
+    direction built once per step (:func:`spinevo.environment.srp.srp_branch_poly_nb`,
+    :func:`spinevo.evolve.kernels.spin_rhs_split_nb`), so the step's error estimate and order are those
+    of a smooth right-hand side; a step after which an unmasked facet's mu has changed sign is redone with
+    it masked (counted as rejected). An accepted step then adds the
     masked facets' lit part: located and integrated along the step (:func:`_kink_impulse`) into a
     polynomial in time with its first moments, whose effect the same step carries through the
     variational equations (:func:`_kink_response`) into omega, q and the impulse (8:11).
@@ -859,7 +865,7 @@ def _geometry_step(model) -> float:
     return float(min(h_curv, h_pen, 400.0))
 
 
-#: Step the solar torque's terminator kinks exactly (see :func:`_dop853_spin`); False: the plain DOP853
+#: Step the solar torque's terminator kinks exactly (see :func:`_dop853_core`); False: the plain DOP853
 #: stages across them (for comparisons: the kinks then set the error, see ExternalTorque.solar).
 KINK_SPLIT = True
 
