@@ -221,7 +221,7 @@ def main(quick: bool = False) -> dict:
                 "torque-free full integrator", r_fine / rdf, ">= 1e4 rot/s (goal 5e4)",
                 r_fine >= 1e4 and b_fine <= 1e-9),
             Row("solar", f"full integrator with the torque, rtol 1e-8 (budget {b8:.0e})", r8s, "rot/s",
-                "torque-free full integrator", r8s / rate_free, ">= 1e4 rot/s (goal 5e4)", r8s >= 1e4 and b8 <= 1e-9),
+                "torque-free full integrator", r8s / r8f, ">= 1e4 rot/s (goal 5e4)", r8s >= 1e4 and b8 <= 1e-9),
             Row("solar", "averaged integrator with the torque, cost per simulated year",
                 avg_rows["averaged_s_per_year"], "s", "full integrator (same span)", avg_rows["full_over_averaged"]),
             Row("solar", f"GOES-like history, {avg_rows['history_years']:g} yr, averaged", avg_rows["history_wall_s"], "s",
