@@ -87,7 +87,7 @@ def _check_inertia(I_B) -> np.ndarray:
 # compiled kernels (scalar, allocation-free)
 # ----------------------------------------------------------------------------------------------
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def _angle_from_axis_group(h0, h1, h2, I0, I1, I2, Iref, tol):
     """Angle (rad) of H from the principal axis (or plane of equal axes) with inertia Iref."""
     par = 0.0
@@ -107,7 +107,7 @@ def _angle_from_axis_group(h0, h1, h2, I0, I1, I2, Iref, tol):
     return np.arctan2(np.sqrt(perp), np.sqrt(par))
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def nutation_angle_nb(w0, w1, w2, I0, I1, I2):
     """Nutation angle (rad) used by the analytic laws; zero at minor- and major-axis spin.
 
@@ -250,6 +250,8 @@ def slosh_power_nb(c, w0, w1, w2, I0, I1, I2):
     return c * (x0 * x0 + x1 * x1 + x2 * x2) / H2
 
 
+# law_power_nb's own helpers (_base_power_nb, nutation_angle_nb, _angle_from_axis_group) are inlined into it:
+# three call levels cost ~25 of its ~65 ns in the full integrator's right-hand side (spinevo bench solar)
 @numba.njit(cache=True, _nrt=False)
 def law_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2):
     """Compiled P_d (W) at body rate (w0, w1, w2) rad/s for a law given by its :class:`LawSpec`."""
@@ -260,7 +262,7 @@ def law_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2)
     return _base_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, _nrt=False, inline="always")
 def _base_power_nb(kind, params, H_grid, Id_grid, P_table, w0, w1, w2, I0, I1, I2):
     if kind == KIND_SLOSH:
         return slosh_power_nb(params[0], w0, w1, w2, I0, I1, I2)
