@@ -3,7 +3,11 @@
 The whole step loop (stages, error control, step-aligned output at the save times, quaternion
 re-normalisation) runs in one numba function with one compiled signature, cached on disk. With the
 solar torque (without self-shadowing) it also steps the facets' terminator kinks: see
-:func:`_dop853_spin` and :data:`KINK_SPLIT`. The cache
+:func:`_dop853_core` and :data:`KINK_SPLIT`; its stages evaluate the step's facet sum as one polynomial
+in the Sun direction (:func:`spinevo.environment.srp.srp_branch_poly_nb`, built once per step). The
+loop and the kernels it calls allocate nothing and are compiled with ``_nrt=False``: without numba's
+reference counting, which costs atomic operations for every array argument of a non-inlined call
+(numba passes such flags on to the callees it compiles for a caller). The cache
 embeds the right-hand side (spinevo.evolve.kernels) and the solar torque it calls
 (spinevo.environment) but is keyed on this file only: after editing those, clear
 ``spinevo/**/__pycache__/*.nbi`` (or touch this file).
@@ -21,7 +25,7 @@ from spinevo.evolve import tableau as _tab
 from spinevo.dissipation.laws import law_power_nb
 from spinevo.environment.solar import HEADER as _SOLAR_HEADER
 from spinevo.environment.solar import solar_geometry_nb
-from spinevo.environment.srp import srp_kink_delta_nb
+from spinevo.environment.srp import N_POLY, srp_branch_poly_nb, srp_kink_delta_nb
 from spinevo.evolve.kernels import (EXT_CONSTANT_INERTIAL, EXT_SOLAR, N_STATE, N_STATE_SOLAR, dcm_times_nb,
                                     NO_GEO, sink_torque_nb, spin_rhs_nb, spin_rhs_split_nb)
 from spinevo.evolve.types import ExternalTorque, SolverSettings, Trajectory
@@ -37,8 +41,11 @@ _E5 = np.ascontiguousarray(_tab.E5)
 
 STATUS = {0: "ok", 1: "max_steps", 2: "error"}
 
+#: the leading states the right-hand side reads (omega_BN_B, q_BN): the stages are formed for these only
+N_DYN = 7
 
-@numba.njit(cache=True)
+
+@numba.njit(cache=True, _nrt=False)
 def _project_invariants(y, H_N_exact, I_B):
     """Restore |H_B| = |H_N| at fixed T (omega) and the direction of H_N (tilting q).
 
@@ -120,7 +127,7 @@ def _kink_margin(wh):
     return 0.0 * wh + 1e-12
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _kink_predict(fac, y, I_B, s0, s1, s2, h, mask):
     """Mask the facets whose mu = n . s_B may reach 0 within the next step of length h; returns their count.
 
@@ -186,7 +193,7 @@ def _herm_q(x, h, qa, qb, Q):
     return r0 / qn, r1 / qn, r2 / qn, r3 / qn
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _kink_sun(x, t, h, qa, qb, Q, g, p):
     """Attitude, body-frame Sun direction and pressure (with Earth's shadow) at t + x h on the step.
 
@@ -252,7 +259,7 @@ def _poly_u(a, u):
     return r
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _poly_root(a, ua, ub, pa, pb):
     """The u in [ua, ub] where the polynomial ``a`` (monomial coefficients) changes sign, given its signs
     pa, pb at the ends: Newton from the secant point, kept in the bracket (bisection when it leaves it), to
@@ -281,7 +288,7 @@ def _poly_root(a, ua, ub, pa, pb):
     return ur
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, _nrt=False)
 def _kink_impulse(fac, mask, ya, yb, qda, wda, I_B, t, h, g, p, out, wk):
     """The masked facets' lit-part torque g(t) = sum_k [mu_k > 0] Delta_k(s_B(t)) P(t) [N m, body frame] on
     the step, as the coefficients (``out``, (:data:`N_LEG`, 3)) of the Legendre series in u = 2 (t - t0)/h - 1
@@ -456,8 +463,8 @@ def _sink_rate(w0, w1, w2, I0, I1, I2, t0, t1, t2):
     return (t1 * h2 - t2 * h1) / H2, (t2 * h0 - t0 * h2) / H2, (t0 * h1 - t1 * h0) / H2
 
 
-@numba.njit(cache=True)
-def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
+@numba.njit(cache=True, _nrt=False)
+def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY, d):
     """Add the step's response to the masked facets' torque, as its Legendre polynomial G (``gam``,
     :func:`_kink_impulse`), to the accepted state ``y``: the same DOP853 step applied to the difference
     between the state moved by G and the stages ``Ys`` (12, n) with their derivatives ``K``,
@@ -471,13 +478,12 @@ def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
     the stage's values (their change with delta y, O(torque^2), is left out, alike in omega and in the
     impulse: the H_N of the moved state and the impulse take the same increment). G has the
     first N_LEG moments of the lit-part torque g over the step, so the free flow's response to g - G is
-    O((|omega| h)^N_LEG) of the impulse; a polynomial G is stepped at the method's order.
+    O((|omega| h)^N_LEG) of the impulse; a polynomial G is stepped at the method's order. ``d`` (7,): work.
     """
     I0, I1, I2 = I_B[0], I_B[1], I_B[2]
     n = y.shape[0]
     for i in range(n):
         dY[i] = 0.0
-    d = np.empty(7)
     for st in range(12):
         # delta Y at this stage (omega and q: the impulse feeds nothing back)
         for i in range(7):
@@ -540,9 +546,29 @@ def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY):
 
 
 @numba.njit(cache=True)
+def _work_size(n, n_fac):
+    """Entries of :func:`_dop853_core`'s work array for a state of n entries and n_fac kink facets."""
+    return 30 * n + 3 + n_fac + N_POLY + 10 + 5 + _WK + 3 * N_LEG + 12 * 7 + 7
+
+
+@numba.njit(cache=True)
 def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params,
                  rtol, atol_vec, max_step, max_steps, fixed, project, H_N0, A, B, C, E3, E5,
                  Y, P_out, istate, fstate, slice_steps, kink, h_geo):
+    """:func:`_dop853_core` with its work array (allocated here, once per call: the core allocates nothing and
+    is compiled without numba's reference counting, which would cost atomic operations on every array view
+    of its stages)."""
+    n_fac = int(ext_params[0]) if kink else 0
+    work = np.zeros(_work_size(y.shape[0], n_fac))
+    _dop853_core(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, rtol, atol_vec,
+                 max_step, max_steps, fixed, project, H_N0, A, B, C, E3, E5, Y, P_out, istate, fstate, slice_steps,
+                 kink, h_geo, work)
+
+
+@numba.njit(cache=True, _nrt=False)
+def _dop853_core(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params,
+                 rtol, atol_vec, max_step, max_steps, fixed, project, H_N0, A, B, C, E3, E5,
+                 Y, P_out, istate, fstate, slice_steps, kink, h_geo, work):
     """Advance the integration by at most ``slice_steps`` accepted steps (resumable).
 
     The whole integrator state lives in the caller's arrays, so calling again continues exactly
@@ -554,21 +580,33 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
 
     ``kink`` (the solar torque without self-shadowing): before each step the facets that may cross
     their terminator within it are masked (:func:`_kink_predict`); the stages see their smooth
-    branch only (:func:`spinevo.evolve.kernels.spin_rhs_split_nb`), so the step's error estimate and
-    order are those of a smooth right-hand side; a step after which an unmasked facet's mu has
-    changed sign is redone with it masked (counted as rejected). An accepted step then adds the
+    branch only, and every other facet on its side at the step's start, as one polynomial in the Sun
+    direction built once per step (:func:`spinevo.environment.srp.srp_branch_poly_nb`,
+    :func:`spinevo.evolve.kernels.spin_rhs_split_nb`), so the step's error estimate and order are those
+    of a smooth right-hand side; a step after which an unmasked facet's mu has changed sign is redone with
+    it masked (counted as rejected). An accepted step then adds the
     masked facets' lit part: located and integrated along the step (:func:`_kink_impulse`) into a
     polynomial in time with its first moments, whose effect the same step carries through the
     variational equations (:func:`_kink_response`) into omega, q and the impulse (8:11).
     """
     n = y.shape[0]
     ns = t_save.shape[0]
-    K = np.empty((12, n))
-    ytmp = np.empty(n)
-    ynew = np.empty(n)
-    err5 = np.empty(n)
-    err3 = np.empty(n)
-    H_N_exact = H_N0.copy()
+    # the work arrays, zeroed by the caller (:func:`_work_size`)
+    K = work[0:12 * n].reshape((12, n))
+    Ys = work[12 * n:24 * n].reshape((12, n))
+    ytmp = work[24 * n:25 * n]
+    for i in range(n):
+        ytmp[i] = y[i]   # entries N_DYN: (E_diss, impulse) are never read by the right-hand side
+    ynew = work[25 * n:26 * n]
+    err5 = work[26 * n:27 * n]
+    err3 = work[27 * n:28 * n]
+    y0 = work[28 * n:29 * n]
+    dYk = work[29 * n:30 * n]
+    o = 30 * n
+    H_N_exact = work[o:o + 3]
+    for i in range(3):
+        H_N_exact[i] = H_N0[i]
+    o += 3
     isave = istate[0]
     n_steps = istate[1]
     n_rej = istate[2]
@@ -582,15 +620,19 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     n_fac = int(ext_params[0]) if kink else 0
     kfac = ext_params[_SOLAR_HEADER:_SOLAR_HEADER + n_fac * int(ext_params[10]) if kink else 0].reshape(
         (n_fac, int(ext_params[10]) if kink else 1))
-    mask = np.zeros(n_fac)
-    g = np.empty(10)
-    y0 = np.empty(n)
-    geo = np.zeros(5)
-    wk = np.empty(_WK)
-    gam = np.zeros((N_LEG, 3))
-    Ys = np.empty((12, n))
-    dK = np.zeros((12, 7))
-    dYk = np.empty(n)
+    mask = work[o:o + n_fac]
+    o += n_fac
+    cf = work[o:o + (N_POLY if kink else 0)]
+    o += N_POLY
+    g = work[o:o + 10]
+    geo = work[o + 10:o + 15]
+    o += 15
+    wk = work[o:o + _WK]
+    o += _WK
+    gam = work[o:o + 3 * N_LEG].reshape((N_LEG, 3))
+    o += 3 * N_LEG
+    dK = work[o:o + 84].reshape((12, 7))
+    dst = work[o + 84:o + 91]
     fresh = True
     if kink:
         g[0], g[1], g[2], g[3], g[4] = solar_geometry_nb(t, ext_params)
@@ -616,7 +658,10 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
         if kink and fresh:
             # a new step: mask the facets that may cross their terminator in it (a shorter retry keeps the mask)
             _kink_predict(kfac, y, I_B, g[0], g[1], g[2], h_use, mask)
-            spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0], mask,
+            # the step's facet sum as one polynomial in s_B: each unmasked facet on its side at the start
+            u0, u1, u2 = _sun_B(y[3], y[4], y[5], y[6], g[0], g[1], g[2])
+            srp_branch_poly_nb(kfac, u0, u1, u2, mask, cf)
+            spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0], cf,
                               NO_GEO)
             fresh = False
         interp = False
@@ -629,15 +674,16 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             for i in range(n):
                 Ys[0, i] = y[i]
         for s in range(1, 12):
-            for i in range(n):
+            # the stages need omega and q only (the right-hand side reads nothing else)
+            for i in range(N_DYN):
                 ytmp[i] = y[i]
             for j in range(s):
                 ha = h_use * A[s, j]
                 if ha != 0.0:
-                    for i in range(n):
+                    for i in range(N_DYN):
                         ytmp[i] += ha * K[j, i]
             if kink:
-                for i in range(n):
+                for i in range(N_DYN):
                     Ys[s, i] = ytmp[i]
                 if interp:
                     x = C[s]
@@ -651,7 +697,8 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
                 else:
                     geo[4] = 0.0
             spin_rhs_split_nb(t + C[s] * h_use, ytmp, I_B, kind, params, H_grid, Id_grid, P_table,
-                              ext_kind, ext_params, K[s], mask, geo)
+                              ext_kind, ext_params, K[s], cf, geo)
+        n_ctrl = min(n, N_STATE)
         for i in range(n):
             ynew[i] = y[i]
             err5[i] = 0.0
@@ -660,18 +707,19 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             hb = h_use * B[j]
             e5j = E5[j]
             e3j = E3[j]
-            for i in range(n):
+            for i in range(n_ctrl):
                 kji = K[j, i]
                 ynew[i] += hb * kji
                 err5[i] += e5j * kji
                 err3[i] += e3j * kji
+            for i in range(n_ctrl, n):
+                ynew[i] += hb * K[j, i]
         errn = 0.0
         if not fixed:
             e5 = 0.0
             e3 = 0.0
             # error control on the spin state and E_diss only: the solar run's impulse states (8:11) are a
             # quadrature that feeds nothing back (held to an absolute tolerance they would set the steps)
-            n_ctrl = min(n, N_STATE)
             for i in range(n_ctrl):
                 sc = atol_vec[i] + rtol * max(abs(y[i]), abs(ynew[i]))
                 e5 += (err5[i] / sc) ** 2
@@ -704,8 +752,9 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             if missed:
                 # an unmasked facet crossed its terminator: redo the step with it masked
                 n_rej += 1
+                srp_branch_poly_nb(kfac, ua0, ua1, ua2, mask, cf)
                 spin_rhs_split_nb(t, y, I_B, kind, params, H_grid, Id_grid, P_table, ext_kind, ext_params, K[0],
-                                  mask, NO_GEO)
+                                  cf, NO_GEO)
                 continue
         # accept
         if kink:
@@ -718,7 +767,7 @@ def _dop853_spin(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
             y[i] /= qn
         if kink:
             _kink_impulse(kfac, mask, y0, y, K[0, 3:7], K[0, 0:3], I_B, t, h_use, g, ext_params, gam, wk)
-            _kink_response(y, Ys, K, h_use, A, B, C, I_B, gam, dK, dYk)
+            _kink_response(y, Ys, K, h_use, A, B, C, I_B, gam, dK, dYk, dst)
             qn = np.sqrt(y[3] * y[3] + y[4] * y[4] + y[5] * y[5] + y[6] * y[6])
             for i in range(3, 7):
                 y[i] /= qn
@@ -816,7 +865,7 @@ def _geometry_step(model) -> float:
     return float(min(h_curv, h_pen, 400.0))
 
 
-#: Step the solar torque's terminator kinks exactly (see :func:`_dop853_spin`); False: the plain DOP853
+#: Step the solar torque's terminator kinks exactly (see :func:`_dop853_core`); False: the plain DOP853
 #: stages across them (for comparisons: the kinks then set the error, see ExternalTorque.solar).
 KINK_SPLIT = True
 
