@@ -122,8 +122,10 @@ def _sun_B(q0, q1, q2, q3, s0, s1, s2):
 
 @numba.njit(cache=True, inline="always")
 def _kink_margin(wh):
-    """Bound on |mu - its 2nd-order Taylor polynomial| over a step of body-rate angle wh = |omega| h [rad]:
-    the third derivative of mu is ~|omega|^3 (torque-free, |omega'| <~ |omega|^2), doubled."""
+    """Margin added to the second-order prediction of mu over a step of body-rate angle wh = |omega| h [rad]:
+    a constant 1e-12 (round-off), whatever wh. The prediction's own third-order error, ~wh^3, is not
+    covered: a facet whose crossing it misses is caught by the end-of-step check, which redoes the step
+    with that facet masked (``wh`` stays an argument so that a wh-dependent margin can replace this)."""
     return 0.0 * wh + 1e-12
 
 
