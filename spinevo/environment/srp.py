@@ -281,6 +281,20 @@ def srp_kink_delta_nb(fac, k, s0, s1, s2):
 N_POLY = 36
 
 
+@numba.njit(cache=True, inline="always")
+def _add_outer_nb(cf, o, a0, a1, a2, n0, n1, n2):
+    """cf[o:o + 9] += the outer product a n^T, row-major."""
+    cf[o] += a0 * n0
+    cf[o + 1] += a0 * n1
+    cf[o + 2] += a0 * n2
+    cf[o + 3] += a1 * n0
+    cf[o + 4] += a1 * n1
+    cf[o + 5] += a1 * n2
+    cf[o + 6] += a2 * n0
+    cf[o + 7] += a2 * n1
+    cf[o + 8] += a2 * n2
+
+
 @numba.njit(cache=True, _nrt=False)
 def srp_branch_poly_nb(fac, s0, s1, s2, mask, cf):
     """The facet sum of :func:`srp_torque_split_nb` with every facet held on one branch, as the coefficients
@@ -323,25 +337,8 @@ def srp_branch_poly_nb(fac, s0, s1, s2, mask, cf):
         cq = sg * fac[k, 8]
         c0, c1, c2 = ca * fac[k, 4], ca * fac[k, 5], ca * fac[k, 6]
         l0, l1, l2 = fac[k, 11], fac[k, 12], fac[k, 13]
-        cf[0] += c0 * n0
-        cf[1] += c0 * n1
-        cf[2] += c0 * n2
-        cf[3] += c1 * n0
-        cf[4] += c1 * n1
-        cf[5] += c1 * n2
-        cf[6] += c2 * n0
-        cf[7] += c2 * n1
-        cf[8] += c2 * n2
-        m0, m1, m2 = cl * l0, cl * l1, cl * l2
-        cf[9] += m0 * n0
-        cf[10] += m0 * n1
-        cf[11] += m0 * n2
-        cf[12] += m1 * n0
-        cf[13] += m1 * n1
-        cf[14] += m1 * n2
-        cf[15] += m2 * n0
-        cf[16] += m2 * n1
-        cf[17] += m2 * n2
+        _add_outer_nb(cf, 0, c0, c1, c2, n0, n1, n2)
+        _add_outer_nb(cf, 9, cl * l0, cl * l1, cl * l2, n0, n1, n2)
         q00, q01, q02 = n0 * n0, 2.0 * n0 * n1, 2.0 * n0 * n2
         q11, q12, q22 = n1 * n1, 2.0 * n1 * n2, n2 * n2
         for i in range(3):
