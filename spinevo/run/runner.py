@@ -428,19 +428,25 @@ def _one_chunk(session: _Session, k: int) -> None:
     if spans:  # the hybrid method's full stretches [s from the epoch], kept with the chunk's file
         piece = Result(piece.dataset.assign_attrs(full_method_spans_s=np.asarray(spans, float).ravel()),
                        piece.status, piece.message, piece.provenance)
+    failed = piece.status != "ok" or not complete
     with cleanup_phase():  # files are written whole: an interrupt waits for the next safe point
         piece.save(plan.out_dir / "chunks" / f"chunk_{k:05d}.nc", chunk=True)
-    state.results.append(piece)
-    if piece.status != "ok" or not complete:
+        if failed:  # the failed chunk ends the partial result
+            state.results.append(piece)
+    if failed:
         raise _ChunkFailed(piece.status, f"chunk {k} ({t_a:.6g} s to {ts[b]:.6g} s): {piece.message}")
-    state.omega = np.asarray(traj.omega_BN_B[-1], dtype=float)
-    state.q = np.asarray(traj.q_BN[-1], dtype=float)
-    state.E0 = float(piece.dataset["E_diss"].values[-1])
-    if "impulse_N" in piece.dataset:
-        state.impulse0 = np.asarray(piece.dataset["impulse_N"].values[-1], dtype=float)
+    omega = np.asarray(traj.omega_BN_B[-1], dtype=float)
+    q = np.asarray(traj.q_BN[-1], dtype=float)
+    E0 = float(piece.dataset["E_diss"].values[-1])
+    # the checkpoint, then the chunk joins the results, in one phase that Ctrl-C cannot split: an
+    # interrupt between the two left an interrupted result.nc one chunk ahead of the checkpoint
     with cleanup_phase():
         Checkpoint(str(plan.scenario.digest), plan.spc, plan.n, k + 1, float(ts[b]),
-                   tuple(map(float, state.omega)), tuple(map(float, state.q)), state.E0).save(plan.ckpt_path)
+                   tuple(map(float, omega)), tuple(map(float, q)), E0).save(plan.ckpt_path)
+        state.results.append(piece)
+        state.omega, state.q, state.E0 = omega, q, E0
+        if "impulse_N" in piece.dataset:
+            state.impulse0 = np.asarray(piece.dataset["impulse_N"].values[-1], dtype=float)
         if k + 1 < plan.n:
             session.partial.maybe_write(state.results, plan.out_dir, k + 1, plan.n, plan.geometry)
     raise_if_interrupted()  # the chunk is whole and checkpointed: the right moment to stop

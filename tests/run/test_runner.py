@@ -362,12 +362,13 @@ def test_bouc_wen_table_build_is_announced_before_it_starts(monkeypatch, tmp_pat
 
 
 def test_progress_is_reported_inside_a_long_chunk(tmp_path):
-    """A chunk of ~0.5 M compiled steps (spin period 60 ms, 2 h of the demo in two chunks) reports
-    its progress while it runs (about once a second of wall time), not only when it ends: at least
-    one within-chunk update lies strictly inside a chunk's time span."""
+    """A chunk of ~1 M compiled steps (spin period 60 ms, 4 h of the demo in two chunks; ~2 s of wall
+    each at the full integrator's ~5e4 rotations per second, 2 h chunks took < 1 s) reports its
+    progress while it runs (about once a second of wall time), not only when it ends: at least one
+    within-chunk update lies strictly inside a chunk's time span."""
     sc = tmp_path / "fast.toml"
     sc.write_text(f'extends = "{DEMO.as_posix()}"\n[initial]\nspin_period_min = 1e-3\n'
-                  "[solver]\nhorizon_h = 2.0\nsave_every_min = 60.0\n[output]\nplots = false\n")
+                  "[solver]\nhorizon_h = 4.0\nsave_every_min = 120.0\n[output]\nplots = false\n")
     seen = []
     runner.run_scenario(sc, tmp_path / "out", progress=seen.append, summary=False)
     inside = [p for p in seen if p.within_chunk]
@@ -375,4 +376,4 @@ def test_progress_is_reported_inside_a_long_chunk(tmp_path):
     assert [p.chunk for p in done] == [0, 1]
     assert inside, "no progress update inside a chunk"
     for p in inside:
-        assert 3600.0 * p.chunk < p.t < 3600.0 * (p.chunk + 1)
+        assert 7200.0 * p.chunk < p.t < 7200.0 * (p.chunk + 1)
