@@ -37,13 +37,13 @@ from spinevo.environment.facets import FacetModel
 from spinevo.environment.orbit import KeplerOrbit, TleOrbit, kepler_position_nb, shadow_fraction, shadow_fraction_nb
 from spinevo.environment.shadowing import ShadowTable
 from spinevo.environment.srp import (AU, P_1AU, SRP_COLS, srp_force_torque, srp_kernel_array, srp_torque_nb,
-                                    srp_torque_poly_nb, srp_torque_split_nb)
+                                    srp_torque_poly_nb)
 from spinevo.environment.sun import SunTable, sun_position_nb
 from spinevo.errors import check
 from spinevo.rotations import quat_to_dcm
 
-__all__ = ["SolarTorqueModel", "solar_torque_nb", "solar_torque_split_nb", "solar_torque_split_at_nb",
-           "solar_torque_poly_nb", "solar_torque_poly_at_nb", "solar_geometry_nb", "HEADER"]
+__all__ = ["SolarTorqueModel", "solar_torque_nb", "solar_torque_poly_nb", "solar_torque_poly_at_nb", "solar_geometry_nb",
+           "HEADER"]
 
 #: length of the header of :meth:`SolarTorqueModel.kernel_params`
 HEADER = 13
@@ -250,49 +250,16 @@ def _sun_body_nb(b0, b1, b2, b3, s0, s1, s2):
 @numba.njit(cache=True, _nrt=False)
 def solar_torque_nb(t, b0, b1, b2, b3, p):
     """Body-frame solar torque [N m] as a tuple at time t [s], attitude q_BN = (b0..b3), parameters ``p``."""
-    fac, u0, u1, u2, P = _facets_and_sun_nb(t, b0, b1, b2, b3, p)
-    if P == 0.0:
-        return 0.0, 0.0, 0.0
-    # the shadow table is the array's tail: of length 0 (every facet lit) without self-shadowing
-    return srp_torque_nb(fac, u0, u1, u2, P, p[int(p[12]):])
-
-
-@numba.njit(cache=True, inline="always")
-def _facets_and_sun_nb(t, b0, b1, b2, b3, p):
-    """The facet array of ``p``, the body-frame Sun direction and the pressure times the lit fraction
-    of the Sun's disc at time t (pressure 0, direction 0 in Earth's umbra)."""
     n = int(p[0])
     nc = int(p[10])
     fac = p[HEADER:HEADER + nc * n].reshape((n, nc))
     s0, s1, s2, P, nu = solar_geometry_nb(t, p)
     P *= nu
     if P == 0.0:
-        return fac, 0.0, 0.0, 0.0, 0.0
-    u0, u1, u2 = _sun_body_nb(b0, b1, b2, b3, s0, s1, s2)
-    return fac, u0, u1, u2, P
-
-
-@numba.njit(cache=True, _nrt=False)
-def solar_torque_split_nb(t, b0, b1, b2, b3, p, mask):
-    """:func:`solar_torque_nb` with the facets where ``mask[k] != 0`` on their smooth dark-side branch
-    (:func:`spinevo.environment.srp.srp_torque_split_nb`; a model without self-shadowing)."""
-    fac, u0, u1, u2, P = _facets_and_sun_nb(t, b0, b1, b2, b3, p)
-    if P == 0.0:
         return 0.0, 0.0, 0.0
-    return srp_torque_split_nb(fac, u0, u1, u2, P, mask)
-
-
-@numba.njit(cache=True, _nrt=False)
-def solar_torque_split_at_nb(b0, b1, b2, b3, p, mask, s0, s1, s2, P):
-    """:func:`solar_torque_split_nb` for a given unit Sun direction s_N and pressure P [N/m^2] (Earth's shadow
-    included): the full integrator interpolates them over a step (spinevo.evolve.full)."""
-    if P == 0.0:
-        return 0.0, 0.0, 0.0
-    n = int(p[0])
-    nc = int(p[10])
-    fac = p[HEADER:HEADER + nc * n].reshape((n, nc))
     u0, u1, u2 = _sun_body_nb(b0, b1, b2, b3, s0, s1, s2)
-    return srp_torque_split_nb(fac, u0, u1, u2, P, mask)
+    # the shadow table is the array's tail: of length 0 (every facet lit) without self-shadowing
+    return srp_torque_nb(fac, u0, u1, u2, P, p[int(p[12]):])
 
 
 @numba.njit(cache=True, _nrt=False)

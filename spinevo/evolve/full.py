@@ -550,7 +550,7 @@ def _kink_response(y, Ys, K, h, A, B, C, I_B, gam, dK, dY, d):
 @numba.njit(cache=True)
 def _work_size(n, n_fac):
     """Entries of :func:`_dop853_core`'s work array for a state of n entries and n_fac kink facets."""
-    return 30 * n + 3 + n_fac + N_POLY + 10 + 5 + _WK + 3 * N_LEG + 12 * 7 + 7
+    return 30 * n + 3 + n_fac + N_POLY + 10 + 5 + _WK + 3 * N_LEG + 12 * N_DYN + N_DYN
 
 
 @numba.njit(cache=True)
@@ -633,8 +633,8 @@ def _dop853_core(y, t_save, I_B, kind, params, H_grid, Id_grid, P_table, ext_kin
     o += _WK
     gam = work[o:o + 3 * N_LEG].reshape((N_LEG, 3))
     o += 3 * N_LEG
-    dK = work[o:o + 84].reshape((12, 7))
-    dst = work[o + 84:o + 91]
+    dK = work[o:o + 12 * N_DYN].reshape((12, N_DYN))
+    dst = work[o + 12 * N_DYN:o + 13 * N_DYN]
     fresh = True
     if kink:
         g[0], g[1], g[2], g[3], g[4] = solar_geometry_nb(t, ext_params)

@@ -22,8 +22,7 @@ import spinevo.evolve.kernels as kernels
 
 HOT = [laws.law_power_nb, laws._base_power_nb, laws.table_power_nb, laws._row_power, laws._interp_index,
        kernels.spin_rhs_nb, kernels.spin_rhs_split_nb, kernels.dcm_times_nb,
-       solar.solar_geometry_nb, solar.solar_torque_nb, solar.solar_torque_split_nb, solar.solar_torque_split_at_nb,
-       solar.solar_torque_poly_nb, srp.srp_torque_nb, srp.srp_torque_split_nb, srp.srp_branch_poly_nb,
+       solar.solar_geometry_nb, solar.solar_torque_nb, solar.solar_torque_poly_nb, srp.srp_torque_nb, srp.srp_torque_split_nb, srp.srp_branch_poly_nb,
        sun.sun_position_nb, orbit.kepler_position_nb,
        full._dop853_core, full._kink_predict, full._kink_impulse, full._kink_response, full._kink_sun,
        full._poly_root, full._project_invariants]

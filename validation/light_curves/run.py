@@ -331,16 +331,21 @@ class _HeldOrbit:
         return np.repeat(r, np.size(t), axis=0)
 
 
-def _detrended_fits(t, flux):
-    """The light curve with its ln-flux quadratic divided out (as ``detrend=2``), and the tools to fit it:
-    returns (chi2(freqs): chi2 of a linear fit of a constant and sinusoids at ``freqs``, bic(chi2, p),
-    chi2 of a constant, N, span, detrended flux)."""
+def _detrended(t, flux):
+    """The light curve with its ln-flux quadratic divided out, as ``analyze_periods(detrend=2)`` does
+    (:func:`spinevo.observation.periods._divide_trend`)."""
+    from spinevo.observation.periods import _divide_trend
+
     t = np.asarray(t, float) - float(np.min(t))
     y = np.asarray(flux, float)
+    return _divide_trend(t, y, np.ones_like(y), float(t.max()), 2)[0]
+
+
+def _detrended_fits(t, y):
+    """The tools to fit a detrended light curve ``y`` (:func:`_detrended`): returns (chi2(freqs): chi2 of a
+    linear fit of a constant and sinusoids at ``freqs``, bic(chi2, p), chi2 of a constant, N, span)."""
+    t = np.asarray(t, float) - float(np.min(t))
     span, n = float(t.max()), t.size
-    pos = y > 0
-    V = np.polynomial.legendre.legvander(2 * t / span - 1, 2)
-    y = y / np.exp(V @ np.linalg.lstsq(V[pos], np.log(y[pos]), rcond=None)[0])
 
     def chi2(freqs):
         th = 2 * np.pi * np.outer(t, freqs)
@@ -352,7 +357,7 @@ def _detrended_fits(t, flux):
         return n * math.log(c / n) + p * math.log(n)
 
     c0 = float(np.sum((y - y.mean()) ** 2))
-    return chi2, bic, c0, n, span, y
+    return chi2, bic, c0, n, span
 
 
 def _sidebands(t, flux, f_s0, f_phi, n_comb=44, m_max=3, n_grid=161):
@@ -364,7 +369,7 @@ def _sidebands(t, flux, f_s0, f_phi, n_comb=44, m_max=3, n_grid=161):
     the run's precession frequency (the truth: an observer's guess could not do better).
     Returns the residual fractions (chi2 / chi2 of a constant) of both linear fits and
     Delta BIC = BIC_comb - BIC_lattice (> 10: the sidebands are detected)."""
-    chi2, bic, c0, n, span, _ = _detrended_fits(t, flux)
+    chi2, bic, c0, n, span = _detrended_fits(t, _detrended(t, flux))
     grid = f_s0 * np.linspace(0.996, 1.004, n_grid)
     combs = [chi2(f * np.arange(1, n_comb + 1)) for f in grid]
     i = int(np.argmin(combs))
@@ -405,15 +410,14 @@ def _tumbler_diagnosis(res, night, P_phi, P_psi, lc_moving, out: Path) -> dict:
     rel = a.relation(P_phi, P_psi)
     f_s0 = 1 / P_phi + 1 / P_psi
     side = {"moving": _sidebands(t, f_mov, f_s0, 1 / P_phi), "held": _sidebands(t, f_held, f_s0, 1 / P_phi)}
+    y_det, y_held = _detrended(t, f_mov), _detrended(t, f_held)
     # glint timing (moving night): maxima of the detrended flux and their phase in the comb period
     from scipy.signal import find_peaks
 
-    y_det = _detrended_fits(t, f_mov)[5]
     pk, _ = find_peaks(y_det, height=5 * float(np.median(y_det)), distance=3)
     P_comb = side["moving"]["comb_period_s"]
     phase = ((t[pk] - t[0]) / P_comb) % 1.0
     fig, ax = plt.subplots(3, 1, figsize=(11, 9))
-    y_held = _detrended_fits(t, f_held)[5]
     ax[0].plot((t - t[0]) / 3600, y_det, lw=0.5, label="the night (phase 17-113 deg)")
     ax[0].plot((t - t[0]) / 3600, -y_held, lw=0.5, label="held geometry (negated)")
     ax[0].set(xlabel="time from 01:20 UTC [h]", ylabel="flux / ln-quadratic trend",
