@@ -3,7 +3,8 @@
 Two measurements, each against a serial baseline run in the same process:
 
 * **Sweep.** Eight cases of the demo tumbler (full integrator, rtol 1e-12, a horizon sized by probe runs
-  so that one case takes 10 s +- 20 % on this machine) run one after the other through
+  so that one case takes 13 s +- 20 % on this machine: the target is for cases >= 10 s, and the probes'
+  estimate drifts with the host's speed) run one after the other through
   :func:`spinevo.sweep.engine.run_case`, then as a sweep on a fresh local cluster of 2 worker
   processes (:func:`spinevo.sweep.run_sweep`). Efficiency = serial wall / (2 x sweep wall); the
   sweep wall includes the cluster start-up and each worker's first import, which is what a user
@@ -46,7 +47,7 @@ N_WORKERS = 2
 #: serial baselines further apart than this (before/after the sweeps) are flagged as a drifting machine
 DRIFT_WARN = 0.10
 #: rounds of the table builds (serial and parallel alternating); the speed-up is the median round's
-TABLE_ROUNDS = 3
+TABLE_ROUNDS = 5
 
 
 def _demo_base(folder: Path, horizon_h: float) -> Path:
@@ -200,7 +201,7 @@ def _sweep_rows(quick: bool, tmp: Path) -> dict:
     # size the horizon: the grid's own cases run at two horizons (after the relaxation, which takes
     # ~2 h, a case's wall grows linearly with the number of rotations), a line through the two mean
     # walls gives the horizon whose mean wall is the target
-    target = 2.0 if quick else 10.0
+    target = 2.0 if quick else 13.0
     keys = {"keys": {"initial.nutation_deg": [52.0, 55.0, 58.0, 61.0, 64.0, 67.0, 70.0, 73.0]}}
     walls = []
     for h in (24.0, 240.0):

@@ -485,22 +485,59 @@ def _longest_first(todo, I_B) -> list:
     return sorted(todo, key=lambda g: (round(_axis_distance(I_B, g[3]), 9), 0 if g[3] >= I_int else 1))
 
 
-def _nodes_on_dask(client, reduced, options, todo, place) -> None:
+def _guided_groups(order: list, n_workers: int) -> list[list]:
+    """``order`` cut into consecutive groups for ``n_workers``: each group takes 1/(2 n_workers) of the
+    nodes still left (at least one), so the groups shrink to single nodes at the end (guided
+    self-scheduling, Polychronopoulos & Kuck 1987, with a factor 2 for the uneven node costs).
+
+    One Dask task costs the client's process (scheduler and client share it on a local cluster)
+    ~5-10 ms of CPU, which on a 2-core machine is taken from the workers: 32 single-node tasks of
+    the GOES-like table cost it 0.3 s of CPU in a ~2-s build. Guided groups make 10 tasks of 32 nodes
+    while the last ones stay single nodes, so no worker idles behind a long last task."""
+    groups, k, n = [], 0, len(order)
+    while k < n:
+        size = max(1, math.ceil((n - k) / (2 * max(n_workers, 1))))
+        groups.append(order[k:k + size])
+        k += size
+    return groups
+
+
+def _node_group(reduced, items, options, node_dir=None) -> list:
+    """Worker side of :func:`_nodes_on_dask`: ``node_power`` for each (i, j, H, I_d) of ``items``, each
+    kept in ``node_dir`` as soon as it is computed when the worker can write there (a local cluster:
+    an interrupt then loses no finished node; the client keeps them too as they arrive)."""
+    out = []
+    for i, j, H, Id in items:
+        node = node_power(reduced, H, Id, options)
+        if node_dir is not None:
+            try:
+                _save_node(node_dir, H, Id, node)
+            except OSError:
+                pass  # not this machine's folder (a remote worker): the client keeps the node on arrival
+        out.append((i, j, H, Id, node))
+    return out
+
+
+def _nodes_on_dask(client, reduced, options, todo, place, node_dir=None) -> None:
     """Run ``node_power`` for each (i, j, H, I_d) of ``todo`` as Dask tasks; ``place`` each result
     as it arrives (a Ctrl-C cancels the rest; what was placed is kept).
 
-    The reduced model goes to every worker once (``scatter``); tasks are submitted longest first
-    (:func:`_longest_first`) with decreasing priority, so the scheduler hands them out in that order.
+    The reduced model goes to every worker once (``scatter``); the nodes, ordered longest first
+    (:func:`_longest_first`), go out in :func:`_guided_groups` with decreasing priority, so the
+    scheduler hands them out in that order.
     """
     from dask.distributed import as_completed
 
     red = client.scatter(reduced, broadcast=True)
     order = _longest_first(todo, np.asarray(reduced.structure.principal_inertia()[0], dtype=float))
-    futs = {client.submit(node_power, red, H, Id, options, pure=False, priority=len(order) - k): (i, j, H, Id)
-            for k, (i, j, H, Id) in enumerate(order)}
+    groups = _guided_groups(order, len(client.scheduler_info()["workers"]))
+    futs = {client.submit(_node_group, red, g, options, None if node_dir is None else str(node_dir), pure=False,
+                          priority=len(groups) - k): g for k, g in enumerate(groups)}
     try:
         for fut in as_completed(list(futs)):
-            place(*futs.pop(fut), fut.result())
+            futs.pop(fut)
+            for item in fut.result():
+                place(*item)
     finally:
         if futs:
             client.cancel(list(futs))
@@ -563,7 +600,8 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
         True where the run's |H| can change (external torques): refuses a one-row ``H_grid``.
     client : dask.distributed.Client, optional
         Compute the nodes as tasks on this client's workers (nodes are independent; the reduced
-        model is sent to the workers once). Default: one after the other in this process.
+        model is sent to the workers once; the nodes go out longest first in shrinking groups,
+        :func:`_guided_groups`). Default: one after the other in this process.
     workers : int, optional
         Without ``client``: compute the nodes on this many local processes (forked from this one
         on Linux, so they start with everything loaded; nodes handed out longest first). None or
@@ -629,7 +667,7 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
 
     if client is not None:
         if todo:
-            _nodes_on_dask(client, reduced, options, todo, place)
+            _nodes_on_dask(client, reduced, options, todo, place, node_dir)
     elif pool and len(todo) > 1:
         _nodes_on_processes(workers, reduced, options, todo, place)
     else:

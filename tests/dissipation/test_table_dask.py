@@ -42,6 +42,35 @@ def test_table_on_dask_equals_the_serial_table(case, client):
     assert "2 Dask workers" in log.getvalue() and f"[{grid.size}/{grid.size}]" in log.getvalue()
 
 
+def test_a_dask_build_keeps_every_node_and_a_rerun_reads_them(case, client, tmp_path):
+    """Nodes go out in groups (fewer tasks); each node is still kept in node_dir (by the worker as
+    it finishes, and by the client as it arrives), so a second build computes nothing."""
+    s, H, grid = case
+    par = build_table(s, [H], grid, OPT, progress=None, client=client, node_dir=tmp_path)
+    assert len(list(tmp_path.glob("*.json"))) == grid.size
+    log = io.StringIO()
+    again = build_table(s, [H], grid, OPT, progress=log, client=client, node_dir=tmp_path)
+    assert f"{grid.size} of {grid.size} nodes from" in log.getvalue()
+    np.testing.assert_array_equal(again.law.P_table, par.law.P_table)
+
+
+@pytest.mark.parametrize("n, workers", [(1, 2), (2, 2), (5, 1), (32, 2), (33, 2), (100, 4), (7, 16)])
+def test_guided_groups_cover_the_order_and_shrink_to_single_nodes(n, workers):
+    """The groups are the order cut into consecutive pieces (every node once, longest-first kept),
+    none larger than 1/(2 workers) of what is left when it is handed out (so the work still to hand
+    out always exceeds what one worker holds), non-increasing, ending in a single node; 32 nodes on
+    2 workers make 10 tasks instead of 32."""
+    order = list(range(n))
+    groups = dt_mod._guided_groups(order, workers)
+    assert [x for g in groups for x in g] == order
+    sizes = [len(g) for g in groups]
+    left = n - np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    assert all(1 <= sz <= max(1, math.ceil(r / (2 * workers))) for sz, r in zip(sizes, left))
+    assert sizes == sorted(sizes, reverse=True) and sizes[-1] == 1
+    if (n, workers) == (32, 2):
+        assert len(groups) == 10
+
+
 def test_an_interrupted_build_resumes_from_its_kept_nodes(case, tmp_path, monkeypatch):
     """The third node raises (as a Ctrl-C would): the first two are kept; the rerun computes only
     the missing nodes and gives the table of an uninterrupted build."""
