@@ -528,7 +528,10 @@ def _nodes_on_dask(client, reduced, options, todo, place, node_dir=None) -> None
     """
     from dask.distributed import as_completed
 
-    red = client.scatter(reduced, broadcast=True)
+    # a key of its own (hash=False): a content-hashed key is the same for the same model, and a build
+    # started while the previous one's release of it is in flight lost its data ("lost dependencies")
+    # or waited forever (distributed 2026.11)
+    red = client.scatter(reduced, broadcast=True, hash=False)
     order = _longest_first(todo, np.asarray(reduced.structure.principal_inertia()[0], dtype=float))
     groups = _guided_groups(order, len(client.scheduler_info()["workers"]))
     futs = {client.submit(_node_group, red, g, options, None if node_dir is None else str(node_dir), pure=False,

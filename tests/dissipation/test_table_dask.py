@@ -54,6 +54,26 @@ def test_a_dask_build_keeps_every_node_and_a_rerun_reads_them(case, client, tmp_
     np.testing.assert_array_equal(again.law.P_table, par.law.P_table)
 
 
+def test_builds_back_to_back_on_one_client_do_not_hang(case, client):
+    """Two Dask builds of the same model, the second started as the first returns: with Dask's
+    default content-hashed scatter the second reuses the key whose release is still in flight and
+    waits forever (seen with distributed 2026.11: ``client.scatter(x, broadcast=True)`` twice in a
+    row); each build's scatter has a key of its own. 60 s is ~100x what the two builds take."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from spinevo.appendage.model import reduce_satellite
+
+    s, H, grid = case
+    red = reduce_satellite(s)
+    todo = [(0, 0, H, float(grid[0]))]
+    got = []
+    with ThreadPoolExecutor(1) as ex:
+        fut = ex.submit(lambda: [dt_mod._nodes_on_dask(client, red, OPT, todo, lambda *a: got.append(a))
+                                 for _ in range(3)])
+        fut.result(timeout=60)
+    assert len(got) == 3 and got[0][4] == got[1][4] == got[2][4]
+
+
 @pytest.mark.parametrize("n, workers", [(1, 2), (2, 2), (5, 1), (32, 2), (33, 2), (100, 4), (7, 16)])
 def test_guided_groups_cover_the_order_and_shrink_to_single_nodes(n, workers):
     """The groups are the order cut into consecutive pieces (every node once, longest-first kept),
