@@ -306,6 +306,7 @@ class CompareRow:
     agreement: str = "n/a"
     status: str = ""
     analysis: object = field(default=None, repr=False)
+    basis: object = None  # DynamicalPeriods of a P_phi / P_psi row (the fundamentals' basis), else None
 
 
 def _default_simulate():
@@ -444,49 +445,51 @@ def _dynamics_at(ds, t):
     return reg, P_phi, P_psi
 
 
-def _nearest_combination(f_target, f1, f2, n_max=2, halves=False):
-    """|n1 f1 + n2 f2| / d (|n| <= n_max, not both 0; d = 1, or 1 and 2 with ``halves``) nearest to
-    f_target, as (f, n1 / d, n2 / d)."""
+def _nearest_combination(f_target, f1, f2, n_max=2):
+    """|n1 f1 + n2 f2| (|n| <= n_max, not both 0) nearest to f_target, as (f, n1, n2)."""
     best = None
-    for d in ((1, 2) if halves else (1,)):
-        for n1 in range(-n_max, n_max + 1):
-            for n2 in range(-n_max, n_max + 1):
-                f = abs(n1 * f1 + n2 * f2) / d
-                if f > 0 and (best is None or abs(f - f_target) < abs(best[0] - f_target)):
-                    best = (f, n1 / d, n2 / d)
+    for n1 in range(-n_max, n_max + 1):
+        for n2 in range(-n_max, n_max + 1):
+            f = abs(n1 * f1 + n2 * f2)
+            if f > 0 and (best is None or abs(f - f_target) < abs(best[0] - f_target)):
+                best = (f, n1, n2)
     return best
 
 
 def _sim_periods(obs: ObservationRow, a, P_phi_dyn, P_psi_dyn):
-    """Simulated (period1, err1, period2, err2) of the kind the observation reports."""
+    """Simulated (period1, err1, period2, err2) of the kind the observation reports, and the basis
+    (:class:`spinevo.observation.periods.DynamicalPeriods`) of a P_phi / P_psi row (None otherwise)."""
     nan = math.nan
     kind = obs.period_kind
     if kind == "lightcurve_dominant":
         if a.dominant_kind != "trend":
-            return a.dominant_period, a.dominant_period_err, nan, nan
+            return (a.dominant_period, a.dominant_period_err, nan, nan), None
         ln = a.strongest_periodic_line()  # an observer reports a period, not the night's trend
-        return (nan, nan, nan, nan) if ln is None else (1 / ln.frequency, ln.frequency_err / ln.frequency ** 2,
-                                                        nan, nan)
+        return ((nan, nan, nan, nan) if ln is None else (1 / ln.frequency, ln.frequency_err / ln.frequency ** 2,
+                                                         nan, nan)), None
     if kind == "synodic_rotation":
-        return (a.period, a.period_err, nan, nan) if a.period_kind == "rotation" else (nan, nan, nan, nan)
+        return ((a.period, a.period_err, nan, nan) if a.period_kind == "rotation" else (nan, nan, nan, nan)), None
+    if kind in ("P_phi", "P_psi"):
+        if not (math.isfinite(P_phi_dyn) and math.isfinite(P_psi_dyn) and P_phi_dyn > 0 and P_psi_dyn > 0):
+            return (nan, nan, nan, nan), None
+        d = a.dynamical_periods(P_phi_dyn, P_psi_dyn)
+        if d.status != "ok":
+            return (nan, nan, nan, nan), d
+        phi, psi = (d.P_phi, d.P_phi_err), (d.P_psi, d.P_psi_err)
+        return ((*phi, *psi) if kind == "P_phi" else (*psi, *phi)), d
     if a.period_kind != "P1":
-        return nan, nan, nan, nan
+        return (nan, nan, nan, nan), None
     (P1, P2), (E1, E2) = a.periods, a.periods_err
     f1, f2 = 1 / P1, 1 / P2
-    if kind == "P1":
-        targets = [1 / obs.period1, 1 / obs.period2 if math.isfinite(obs.period2) else nan]
-    else:
-        fphi, fpsi = 1 / P_phi_dyn, 1 / P_psi_dyn
-        targets = [fphi, fpsi] if kind == "P_phi" else [fpsi, fphi]
     out = []
-    for ft in targets:
+    for ft in (1 / obs.period1, 1 / obs.period2 if math.isfinite(obs.period2) else nan):
         if not math.isfinite(ft):
             out += [nan, nan]
             continue
-        f, n1, n2 = _nearest_combination(ft, f1, f2, halves=kind != "P1")
+        f, n1, n2 = _nearest_combination(ft, f1, f2)
         ef = math.hypot(n1 * E1 * f1 ** 2, n2 * E2 * f2 ** 2)  # σ_f of each basis frequency is σ_P f²
         out += [1 / f, ef / f ** 2]
-    return tuple(out)
+    return tuple(out), None
 
 
 def _agreement(state, sim_states, sim_regimes):
@@ -614,30 +617,30 @@ def compare(result, observations, *, simulate=None, duration_s: float | None = N
             if sig is not None and not np.all(sig > 0):
                 sig = None  # a noise-free light curve: the analysis takes its errors from the residuals
             if int(keep.sum()) < _MIN_VISIBLE:  # below the horizon, in daylight or in Earth's shadow
-                cells.append((e, None, reg, (math.nan,) * 4, f"not_visible ({int(keep.sum())} samples)"))
+                cells.append((e, None, reg, (math.nan,) * 4, None, f"not_visible ({int(keep.sum())} samples)"))
                 continue
             deg = detrend if detrend is not None else (2 if dur >= AUTO_DETREND_CYCLES * longest else 0)
             a = analyze_periods(np.asarray(lc["time"].values, dtype=float)[keep], flux[keep], sig, detrend=deg)
-            cells.append((e, a, reg, _sim_periods(obs, a, P_phi, P_psi), a.status))
+            cells.append((e, a, reg, *_sim_periods(obs, a, P_phi, P_psi), a.status))
         seen = [c for c in cells if c[1] is not None and c[1].status == "ok"]
         if len(seen) < len(cells):  # an epoch without a usable light curve: no verdict on the row
             agree = "undetermined"
         else:
             agree = "yes" if _agreement(obs.state, [c[1].classification for c in seen],
                                         [c[2] for c in seen]) else "no"
-        for e, a, reg, sp, status in cells:
+        for e, a, reg, sp, basis, status in cells:
             out.append(CompareRow(
                 obs=obs, epoch=e, compared=True, sim_state=a.classification if a is not None else "",
                 sim_regime=reg, sim_period1=sp[0], sim_period1_err=sp[1], sim_period2=sp[2], sim_period2_err=sp[3],
                 residual1_sigma=_residual(sp[0], sp[1], obs.period1, obs.period1_err),
                 residual2_sigma=_residual(sp[2], sp[3], obs.period2, obs.period2_err),
-                agreement=agree, status=status, analysis=a))
+                agreement=agree, status=status, analysis=a, basis=basis))
     return out
 
 
 # ----------------------------------------------------------------------------- writing
 _CSV_COLUMNS = ("row", "epoch", "epoch_compared_utc", "observed_state", "compared", "sim_state", "sim_regime",
-                "period_kind", "sim_dominant", "obs_period1_s", "obs_period1_err_s", "sim_period1_s",
+                "period_kind", "sim_dominant", "sim_basis", "obs_period1_s", "obs_period1_err_s", "sim_period1_s",
                 "sim_period1_err_s",
                 "residual1_sigma", "obs_period2_s", "obs_period2_err_s", "sim_period2_s", "sim_period2_err_s",
                 "residual2_sigma", "regime_agreement", "analysis_status", "site", "source", "note")
@@ -657,7 +660,8 @@ def write_table(rows: list[CompareRow], path) -> Path:
             o = r.obs
             w.writerow([o.row, o.epoch_text, r.epoch.strftime("%Y-%m-%dT%H:%M:%SZ"), o.state,
                         "yes" if r.compared else f"no ({r.reason})", r.sim_state, r.sim_regime, o.period_kind,
-                        r.analysis.dominant_label() if r.analysis is not None else "", _num(o.period1),
+                        r.analysis.dominant_label() if r.analysis is not None else "",
+                        r.basis.label() if r.basis is not None else "", _num(o.period1),
                         _num(o.period1_err), _num(r.sim_period1), _num(r.sim_period1_err),
                         _num(r.residual1_sigma), _num(o.period2), _num(o.period2_err), _num(r.sim_period2),
                         _num(r.sim_period2_err), _num(r.residual2_sigma), r.agreement, r.status, o.site,

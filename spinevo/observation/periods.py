@@ -106,7 +106,8 @@ import numpy as np
 
 from spinevo.errors import ParameterError, check
 
-__all__ = ["analyze_periods", "PeriodAnalysis", "Line", "BACKENDS", "TUMBLING_DELTA_BIC"]
+__all__ = ["analyze_periods", "PeriodAnalysis", "Line", "BACKENDS", "TUMBLING_DELTA_BIC", "DynamicalPeriods",
+           "basis_match", "basis_chance", "BASIS_N_MAX", "BASIS_SIGMAS", "BASIS_CHANCE_MAX"]
 
 #: Periodogram back ends for the single-term searches (the multi-term fits always use astropy):
 #: "auto" is nifty-ls when that optional package is installed, astropy otherwise.
@@ -123,6 +124,14 @@ _H_MAX = 40         # highest harmonic of a single period the uniform model may 
 _MATCH = 0.2        # a line matches a combination within _MATCH / span + 3 σ_f (a fifth of a resolution element)
 _POOR_FIT_SIGMAS = 5.0  # with known errors, a single-period fit whose reduced χ² exceeds 1 by this many of its
                         # standard deviations sqrt(2/dof) is rejected (a 3e-7 chance for a right model)
+#: Largest |a|, |b| of a fundamental's combination a/P_φ + b/P_ψ in :func:`basis_match` (the order bound;
+#: the same as the lines' |n1|, |n2| <= 4 in (f1, f2)): see :func:`basis_chance` for why 4.
+BASIS_N_MAX = 4
+#: A fundamental matches a lattice member a/P_φ + b/P_ψ within this many of its 1-σ errors.
+BASIS_SIGMAS = 3.0
+#: Largest look-elsewhere chance (:func:`basis_chance`) at which a basis match is accepted: above it,
+#: unrelated frequencies would match as often as 1 in 100, and the match says nothing.
+BASIS_CHANCE_MAX = 0.01
 
 
 @dataclass(frozen=True)
@@ -157,6 +166,49 @@ class Line:
                 parts.append(f"{sign}{'' if abs(n) == 1 else abs(n)}{name}" if not parts
                              else f" {sign} {'' if abs(n) == 1 else abs(n)}{name}")
         return "".join(parts) or "0"
+
+
+@dataclass(frozen=True)
+class DynamicalPeriods:
+    """(P_φ, P_ψ) solved from a two-period solution (f1, f2) in an integer basis (:func:`basis_match`).
+
+    Attributes
+    ----------
+    status : str
+        ``"ok"``; ``"no_match"`` (no basis of order <= ``n_max`` within ``n_sigma`` errors of both
+        fundamentals), ``"ambiguous"`` (a match, but unrelated frequencies would match as often as
+        ``chance`` > :data:`BASIS_CHANCE_MAX`: the error bars are too wide for the order bound) or
+        ``"not_tumbling"`` (no two-period solution); periods are NaN unless ``"ok"``.
+    message : str
+        Why, when the status is not ``"ok"``, with the remedy.
+    P_phi, P_phi_err, P_psi, P_psi_err : float
+        Precession and rotation periods solved from (f1, f2) and their propagated 1-σ errors, s.
+    matrix : tuple or None
+        ``((a1, b1), (a2, b2))``: f1 = a1/P_φ + b1/P_ψ, f2 = a2/P_φ + b2/P_ψ (the reference's basis);
+        also given for ``"ambiguous"``.
+    z : tuple of 2 float
+        (f_i − a_i/P_φ − b_i/P_ψ) / σ_i of the match at the reference (P_φ, P_ψ) (NaN without one).
+    chance : float
+        Look-elsewhere probability that an unrelated pair of frequencies with these errors matches some
+        basis of this order (:func:`basis_chance`).
+    """
+
+    status: str
+    message: str
+    P_phi: float = math.nan
+    P_phi_err: float = math.nan
+    P_psi: float = math.nan
+    P_psi_err: float = math.nan
+    matrix: tuple | None = None
+    z: tuple = (math.nan, math.nan)
+    chance: float = math.nan
+
+    def label(self) -> str:
+        """The basis in words, e.g. ``f1 = 4/P_phi + 4/P_psi, f2 = 2/P_phi (chance 1.3e-04)``."""
+        if self.matrix is None:
+            return self.status
+        text = ", ".join(f"{name} = {_combo_text(a, b)}" for name, (a, b) in zip(("f1", "f2"), self.matrix))
+        return text + f" (chance {self.chance:.2g})" + ("" if self.status == "ok" else f": {self.status}")
 
 
 @dataclass(frozen=True)
@@ -310,6 +362,18 @@ class PeriodAnalysis:
                 f12[i] = _combination(1 / P, basis, res + 3 * e / P ** 2, n_max)
         return {"lines": out, "f1": f12[0], "f2": f12[1],
                 "all_explained": all(c is not None for _, c in out)}
+
+    def dynamical_periods(self, P_phi: float, P_psi: float, *, n_max: int = BASIS_N_MAX,
+                          n_sigma: float = BASIS_SIGMAS) -> DynamicalPeriods:
+        """(P_φ, P_ψ) from this two-period solution, in the integer basis that relates its fundamentals
+        to a reference (P_φ, P_ψ), e.g. the dynamics' (:func:`basis_match`; status ``"not_tumbling"``
+        without a two-period solution)."""
+        if self.period_kind != "P1":
+            return DynamicalPeriods("not_tumbling", f"the analysis reports {self.period_kind!r}, not a two-period "
+                                    "solution: no (P_phi, P_psi) to solve")
+        (P1, P2), (E1, E2) = self.periods, self.periods_err
+        return basis_match((1 / P1, 1 / P2), (E1 / P1 ** 2, E2 / P2 ** 2), P_phi, P_psi, n_max=n_max,
+                           n_sigma=n_sigma)
 
     def to_sidereal(self, bisector_rate: float) -> "PeriodAnalysis":
         """The same analysis with the rotation period converted from synodic to sidereal.
@@ -582,6 +646,154 @@ def analyze_periods(t, flux, sigma=None, *, f_min: float | None = None, f_max: f
 _CRITERION = (f"tumbling if a two-period Fourier model (order {_TUMBLER_ORDER}) beats the best single-period "
               f"multi-harmonic model by ΔBIC > {TUMBLING_DELTA_BIC:g}, its two frequencies not in a ratio p : q "
               f"(p <= {_COMMENSURATE_MAX}) within 3 sigma")
+
+
+# ----------------------------------------------------------------------------- the (P_φ, P_ψ) basis
+def _lattice(f_phi, f_psi, n_max):
+    """The positive members a f_φ + b f_ψ (|a|, |b| <= n_max) as arrays (a, b, frequency)."""
+    a, b = _grid(n_max, True)
+    f = a * f_phi + b * f_psi
+    keep = f > 0
+    return a[keep], b[keep], f[keep]
+
+
+def basis_chance(f_err, P_phi: float, P_psi: float, *, n_max: int = BASIS_N_MAX,
+                 n_sigma: float = BASIS_SIGMAS) -> float:
+    """Look-elsewhere probability that unrelated frequencies with errors ``f_err`` match a basis.
+
+    Parameters
+    ----------
+    f_err : sequence of float
+        1-σ errors of the fundamentals, Hz (two for a pair; one gives the single-frequency chance).
+    P_phi, P_psi : float
+        The reference periods, s.
+    n_max, n_sigma : as in :func:`basis_match`.
+
+    Returns
+    -------
+    float
+        The product over the fundamentals of p(σ_i): the chance that a frequency drawn uniformly over
+        (0, f_top], f_top = n_max (1/P_φ + 1/P_ψ) the lattice's highest member, lies within n_sigma σ_i of
+        some member a/P_φ + b/P_ψ (|a|, |b| <= n_max). It overestimates the chance of a match slightly: a
+        match also needs the two members independent (det ≠ 0); the test in
+        ``tests/observation/test_basis.py`` measures it by Monte Carlo.
+
+    Notes
+    -----
+    p(σ) = |∪ [ℓ − n_sigma σ, ℓ + n_sigma σ] ∩ (0, f_top]| / f_top over the ~2 n_max² positive members ℓ:
+    about 4 n_max² n_sigma σ / f_top = 4 n_max n_sigma σ / (1/P_φ + 1/P_ψ) while the windows do not overlap,
+    so the pair's chance grows as n_max²: the price of a higher order bound. Measured for the GOES-like
+    LAM tumbler of ``validation/light_curves`` (P_φ = 3808.5 s, P_ψ = 1169.1 s) at the errors of its
+    12-h light curve with the geometry held fixed (σ_f = 1.43e-7, 3.09e-7 Hz): 1.6e-5 at order 1,
+    1.2e-4 at 4, 4.1e-4 at 8; with errors ten times larger, 1.2 % at order 4 and 3.6 % at 8. The bound 4
+    of :data:`BASIS_N_MAX` is the lowest that holds that body's basis (its four glints per turn put
+    the strongest line at 4/P_φ + 4/P_ψ, and f2 = 2/P_φ); higher orders buy no case in hand and
+    raise the chance as n_max².
+    """
+    f_phi, f_psi = 1.0 / float(P_phi), 1.0 / float(P_psi)
+    _, _, lat = _lattice(f_phi, f_psi, n_max)
+    lat = np.unique(lat)
+    top = n_max * (f_phi + f_psi)
+    prob = 1.0
+    for e in f_err:
+        w = n_sigma * float(e)
+        lo, hi = np.clip(lat - w, 0.0, top), np.clip(lat + w, 0.0, top)
+        covered, end = 0.0, 0.0
+        for a, b in zip(lo, hi):  # sorted: the union of the windows
+            a = max(a, end)
+            if b > a:
+                covered += b - a
+                end = b
+        prob *= covered / top
+    return float(prob)
+
+
+def _combo_text(a, b):
+    terms = []
+    for n, p in ((a, "P_phi"), (b, "P_psi")):
+        if n:
+            sign = ("-" if n < 0 else "") if not terms else ("- " if n < 0 else "+ ")
+            terms.append(f"{sign}{abs(n)}/{p}")
+    return " ".join(terms)
+
+
+def basis_match(f, f_err, P_phi: float, P_psi: float, *, n_max: int = BASIS_N_MAX,
+                n_sigma: float = BASIS_SIGMAS) -> DynamicalPeriods:
+    """(P_φ, P_ψ) from two fundamental frequencies in the integer basis that relates them to a reference.
+
+    A torque-free tumbler's light curve is a periodic function of its two phases (precession and
+    rotation), so each fundamental (f1, f2) of its two-period solution is an integer combination
+    f_i = a_i/P_φ + b_i/P_ψ of the same (P_φ, P_ψ): f = M (1/P_φ, 1/P_ψ), M = [[a1, b1], [a2, b2]] an
+    integer matrix with det M ≠ 0 (observers state their solutions so, Pravec et al. 2005). M is the
+    simplest (least Σ|a_i| + |b_i|, then least χ²) with |a_i|, |b_i| <= ``n_max`` and
+    |f_i − a_i/P_φ − b_i/P_ψ| <= ``n_sigma`` σ_i at the reference (P_φ, P_ψ) (e.g. the run's
+    dynamics); the periods are then solved from the measured frequencies, (1/P_φ, 1/P_ψ) = M⁻¹ f, with
+    the covariance M⁻¹ diag(σ1², σ2²) M⁻ᵀ (the fundamentals' covariance taken diagonal) and
+    σ_P = σ_(1/P) P². With M known the solved periods carry the measurement, not the reference.
+
+    Parameters
+    ----------
+    f, f_err : sequence of 2 float
+        The fundamentals and their 1-σ errors, Hz.
+    P_phi, P_psi : float
+        The reference precession and rotation periods, s.
+    n_max : int
+        The order bound: largest |a_i|, |b_i| (default :data:`BASIS_N_MAX`).
+    n_sigma : float
+        Match tolerance in errors (default :data:`BASIS_SIGMAS`).
+
+    Returns
+    -------
+    DynamicalPeriods
+        Status ``"ok"``, ``"no_match"`` or ``"ambiguous"`` (the match's look-elsewhere chance,
+        :func:`basis_chance`, above :data:`BASIS_CHANCE_MAX`).
+    """
+    check(P_phi > 0 and math.isfinite(P_phi), "P_phi", P_phi, "a positive finite period in s")
+    check(P_psi > 0 and math.isfinite(P_psi), "P_psi", P_psi, "a positive finite period in s")
+    check(isinstance(n_max, int) and n_max >= 1, "n_max", n_max, "an integer >= 1")
+    check(math.isfinite(n_sigma) and n_sigma > 0, "n_sigma", n_sigma, "a positive number of errors")
+    f, f_err = np.asarray(f, float).reshape(-1), np.asarray(f_err, float).reshape(-1)
+    check(f.size == 2 and np.all(np.isfinite(f)) and np.all(f > 0), "f", f, "two positive frequencies in Hz")
+    check(f_err.size == 2 and np.all(np.isfinite(f_err)) and np.all(f_err >= 0), "f_err", f_err,
+          "two finite errors >= 0 in Hz")
+    f_phi, f_psi = 1.0 / P_phi, 1.0 / P_psi
+    a, b, lat = _lattice(f_phi, f_psi, n_max)
+    err = np.maximum(f_err, 1e-12 * f)  # a noise-free fit's zero error: rounding sets the scale
+    z = (f[:, None] - lat[None, :]) / err[:, None]                  # (2, members)
+    chance = basis_chance(err, P_phi, P_psi, n_max=n_max, n_sigma=n_sigma)
+    i1, i2 = (np.flatnonzero(np.abs(z[k]) <= n_sigma) for k in (0, 1))
+    best = None
+    for j in i1:
+        for k in i2:
+            if a[j] * b[k] - b[j] * a[k] == 0:
+                continue
+            key = (int(abs(a[j]) + abs(b[j]) + abs(a[k]) + abs(b[k])), float(z[0, j] ** 2 + z[1, k] ** 2))
+            if best is None or key < best[0]:
+                best = (key, j, k)
+    if best is None:
+        near = [float(np.min(np.abs(z[k]))) for k in (0, 1)]
+        return DynamicalPeriods("no_match", f"no basis f = M (1/P_phi, 1/P_psi) with |a|, |b| <= {n_max} within "
+                                f"{n_sigma:g} sigma of both fundamentals (the nearest members lie {near[0]:.3g} and "
+                                f"{near[1]:.3g} sigma away; P_phi = {P_phi:.6g} s, P_psi = {P_psi:.6g} s): the light "
+                                "curve's fundamentals are not those of this tumbler", chance=chance)
+    _, j, k = best
+    M = np.array([[a[j], b[j]], [a[k], b[k]]], dtype=float)
+    matrix = ((int(a[j]), int(b[j])), (int(a[k]), int(b[k])))
+    zz = (float(z[0, j]), float(z[1, k]))
+    if chance > BASIS_CHANCE_MAX:
+        return DynamicalPeriods("ambiguous", f"the basis {matrix} matches, but unrelated frequencies with these "
+                                f"errors would match some basis of order <= {n_max} with chance {chance:.2g} "
+                                f"(> {BASIS_CHANCE_MAX:g}): a longer or less noisy light curve narrows the "
+                                "fundamentals", matrix=matrix, z=zz, chance=chance)
+    Minv = np.linalg.inv(M)
+    x = Minv @ f
+    cov = Minv @ np.diag(f_err ** 2) @ Minv.T
+    if not np.all(x > 0):
+        return DynamicalPeriods("no_match", f"the basis {matrix} gives a non-positive frequency {x.tolist()} Hz",
+                                matrix=matrix, z=zz, chance=chance)
+    P = 1.0 / x
+    Perr = np.sqrt(np.diag(cov)) * P ** 2
+    return DynamicalPeriods("ok", "", float(P[0]), float(Perr[0]), float(P[1]), float(Perr[1]), matrix, zz, chance)
 
 
 # ----------------------------------------------------------------------------- helpers
