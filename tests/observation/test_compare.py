@@ -215,6 +215,61 @@ def test_round_trip_tumbler_P_phi_P_psi_and_P1_P2(tmp_path):
     assert rows[0].sim_regime == "SAM"
 
 
+def simulate_glint_basis(result, epoch_utc, *, site, duration_s, cadence_s, exposure_s=0.0, noise=None, seed=0):
+    """A tumbler light curve whose fundamentals are f1 = 4/P_φ + 4/P_ψ and f2 = 2/P_φ of the run's dynamics
+    (the GOES-like body's basis, four glints per turn): a two-period Fourier series in (f1, f2), 1 % noise."""
+    ds = result.dataset
+    i = int(np.argmin(np.abs(ds.time.values - _seconds(epoch_utc))))
+    f_phi, f_psi = 1 / float(ds.period_precession.values[i]), 1 / float(ds.period_omega.values[i])
+    f1, f2 = 4 * f_phi + 4 * f_psi, 2 * f_phi
+    t = np.arange(0.0, duration_s, cadence_s)
+    flux = (3 + np.cos(2 * np.pi * f1 * t) + 0.5 * np.cos(4 * np.pi * f1 * t + 0.4) + 0.6 * np.cos(2 * np.pi * f2 * t)
+            + 0.4 * np.cos(2 * np.pi * (f1 + f2) * t + 1.0) + 0.3 * np.cos(2 * np.pi * (f1 - f2) * t + 2.0))
+    sigma = np.full_like(t, 0.03)
+    flux = flux + sigma * np.random.default_rng(seed).normal(size=t.size)
+    return xr.Dataset({"flux": ("time", flux), "sigma": ("time", sigma)}, coords={"time": t})
+
+
+@pytest.mark.parametrize("kind", ["P_phi", "P_psi"])
+def test_a_tumbler_whose_basis_is_not_unimodular_is_compared_in_it(tmp_path, kind):
+    """Fundamentals (4, 4), (2, 0) in (1/P_φ, 1/P_ψ) (det −8): 1/P_ψ = f1/4 − f2/2 lies outside the former
+    |n1 f1 + n2 f2| / d (|n|, d <= 2). compare identifies the basis at the run's dynamics, solves (P_φ, P_ψ)
+    from the fitted fundamentals and meets the table's (P_φ, P_ψ) within 3σ (observed σ 0.1 %); the
+    basis is written in words."""
+    w = np.array([0.5, 0.3, 1.0])
+    w = w * TorqueFreeMotion.from_state(w, I_B).P_psi / 1500.0
+    res = _result(w)
+    P_phi, P_psi = float(res.dataset.period_precession[0]), float(res.dataset.period_omega[0])
+    obs = (P_phi, P_psi) if kind == "P_phi" else (P_psi, P_phi)
+    text = ("epoch,state,period1_s,period1_err_s,period2_s,period2_err_s,period_kind,duration_s,cadence_s\n"
+            f"2010-03-01T00:00:00Z,tumbling,{obs[0]:.6f},{1e-3 * obs[0]:.6f},{obs[1]:.6f},{1e-3 * obs[1]:.6f},"
+            f"{kind},14400,5\n")
+    (row,) = cmp.compare(res, _table(tmp_path, text), simulate=simulate_glint_basis)
+    assert row.sim_state == "tumbling" and row.agreement == "yes", row.analysis.summary()
+    assert row.basis.matrix == ((4, 4), (2, 0)), row.basis
+    assert abs(row.residual1_sigma) <= 3 and abs(row.residual2_sigma) <= 3, (row.residual1_sigma, row.residual2_sigma)
+    cmp.write_table([row], tmp_path / "cmp.csv")
+    with open(tmp_path / "cmp.csv", newline="") as fh:
+        assert next(csv.DictReader(fh))["sim_basis"].startswith("f1 = 4/P_phi + 4/P_psi, f2 = 2/P_phi (chance")
+
+
+def test_a_light_curve_of_another_tumbler_gets_no_dynamical_periods(tmp_path):
+    """The same light curve compared with a run whose dynamics are 7 % slower: no basis of order 4
+    matches, the row's periods and residuals are empty (not a spurious member), the basis says why."""
+    w = np.array([0.5, 0.3, 1.0])
+    w = w * TorqueFreeMotion.from_state(w, I_B).P_psi / 1500.0
+    res = _result(w)
+
+    def other(result, epoch_utc, **kw):
+        return simulate_glint_basis(_result(w * 1.07), epoch_utc, **kw)
+
+    text = ("epoch,state,period1_s,period2_s,period_kind,duration_s,cadence_s\n"
+            "2010-03-01T00:00:00Z,tumbling,600,1500,P_phi,14400,5\n")
+    (row,) = cmp.compare(res, _table(tmp_path, text), simulate=other)
+    assert row.sim_state == "tumbling" and row.basis.status == "no_match", row.basis
+    assert math.isnan(row.sim_period1) and math.isnan(row.residual1_sigma) and math.isnan(row.residual2_sigma)
+
+
 def test_regime_disagreement_is_reported(tmp_path):
     p = _table(tmp_path, "epoch,state,duration_s,cadence_s\n2010-03-01T00:00Z,tumbling,14400,10\n")
     (row,) = cmp.compare(_result([0.0, 0.0, 2 * np.pi / 1500]), p, simulate=simulate_uniform)
