@@ -315,6 +315,101 @@ def claim_round_trip_tumbler(fast: bool, out: Path) -> dict:
                                 for d, p, q in beats], "diagnosis": diagnosis}
 
 
+def _former_mapping(f1, f2, f_target):
+    """compare's mapping before the basis (for the record in the claim's output): the combination
+    |n1 f1 + n2 f2| / d (|n| <= 2, d = 1, 2) nearest to ``f_target``, as a period [s]."""
+    return 1 / min((abs(n1 * f1 + n2 * f2) / d for d in (1, 2) for n1 in range(-2, 3) for n2 in range(-2, 3)
+                    if n1 or n2), key=lambda f: abs(f - f_target))
+
+
+def claim_round_trip_tumbler_held(fast: bool, out: Path) -> dict:
+    """The tumbler round trip where the observation can carry the precession: the same run as
+    :func:`claim_round_trip_tumbler` (the scenario's LAM start, nutation 75 deg), its light curve simulated
+    by ``compare`` with the Sun-object-observer geometry held fixed (:class:`_HeldOrbit`: the satellite held
+    at its position at the middle of the night claim's window, 07:20 UTC, and seen from the geocentre:
+    phase angle 23 deg, no eclipse; the diagnosis's geometry), from 01:20 UTC for 12 h (fast mode: the first
+    6 h of the same light curve), 10-s cadence, the flux as it is (no trend to divide out). The table holds
+    the run's dynamical (P_phi, P_psi) with 1 % error bars, state LAM. ``compare`` analyses the light curve
+    with :func:`analyze_periods`, identifies the integer basis of its two fundamentals at the run's
+    (P_phi, P_psi) within 3 sigma of their errors (:func:`spinevo.observation.periods.basis_match`) and
+    solves (P_phi, P_psi) from them. Claim: the light curve is classified tumbling (agreement with LAM)
+    and both residuals are within 3 sigma. It fails if the analysis misses the tumbling, if its
+    fundamentals are no order-4 basis of the run's frequencies within 3 sigma, or if the solved periods
+    miss the run's; with compare's former mapping (|n1 f1 + n2 f2| / d, |n| <= 2, d <= 2) the P_psi
+    residual is -18 sigma (``former_mapping``). Full mode adds ``geometry_scan``: the 12-h light curve
+    with the geometry held at 0, 3, 6, 9 and 12 h into the window (phase 70, 28, 23, 65, 108 deg),
+    analysed as compare does; it is reported, not part of the pass (source.md)."""
+    from spinevo.observation import compare as cmp
+    from spinevo.observation.lightcurve import _result_scenario, light_curve_at, observation_orbit
+
+    night = TUMBLER_NIGHT
+    res = _round_trip_run(out / "round_trip_tumbler_held", night["nutation_deg"], night["run_epoch"])
+    ds = res.dataset
+    t_start = 4800.0  # the window's start, s after the run's epoch (01:20 UTC)
+    i = int(np.argmin(np.abs(ds.time.values - t_start)))
+    P_phi, P_psi = float(ds.period_precession.values[i]), float(ds.period_omega.values[i])
+    duration = 6 * 3600.0 if fast else night["duration_s"]
+    orbit = _HeldOrbit(observation_orbit(_result_scenario(res)), t_start + 0.5 * night["duration_s"])
+
+    def held(result, epoch_utc, **kw):
+        return light_curve_at(result, epoch_utc, orbit=orbit, **kw)
+
+    tab = out / "round_trip_tumbler_held.csv"
+    tab.write_text("epoch,site,state,period1_s,period1_err_s,period2_s,period2_err_s,period_kind,duration_s,"
+                   "cadence_s,source\n"
+                   f"{night['start']},geocenter,LAM,{P_phi:.6f},{0.01 * P_phi:.6f},{P_psi:.6f},{0.01 * P_psi:.6f},"
+                   f"P_phi,{duration:g},{night['cadence_s']:g},round trip (held geometry)\n")
+    row = next(r for r in cmp.compare(res, tab, simulate=held) if r.compared)
+    ok = (res.status == "ok" and row.agreement == "yes" and abs(row.residual1_sigma) <= 3.0
+          and abs(row.residual2_sigma) <= 3.0)
+    a, b = row.analysis, row.basis
+    former = {}
+    if a is not None and a.period_kind == "P1":
+        f1, f2 = 1 / a.periods[0], 1 / a.periods[1]
+        for name, P, P_obs in (("P_phi", _former_mapping(f1, f2, 1 / P_phi), P_phi),
+                               ("P_psi", _former_mapping(f1, f2, 1 / P_psi), P_psi)):
+            former[name] = {"period_s": P, "residual_sigma": (P - P_obs) / (0.01 * P_obs)}
+    return {"pass": bool(ok), "P_phi": P_phi, "P_psi": P_psi, "duration_s": duration,
+            "recovered": [row.sim_period1, row.sim_period2], "recovered_err": [row.sim_period1_err, row.sim_period2_err],
+            "residual_sigma": [row.residual1_sigma, row.residual2_sigma], "sim_state": row.sim_state,
+            "sim_regime": row.sim_regime, "agreement": row.agreement, "analysis_status": row.status,
+            "delta_bic": getattr(a, "delta_bic", float("nan")),
+            "periods": list(getattr(a, "periods", [])), "periods_err": list(getattr(a, "periods_err", [])),
+            "basis": b.label() if b is not None else "", "basis_z": list(b.z) if b is not None else [],
+            "basis_chance": b.chance if b is not None else float("nan"),
+            "phase_angle_deg": _held_phase_deg(res, night, orbit), "former_mapping": former,
+            **({} if fast else {"geometry_scan": _geometry_scan(res, night, t_start, P_phi, P_psi)})}
+
+
+def _geometry_scan(res, night, t_start, P_phi, P_psi):
+    """The 12-h light curve with the geometry held at 0, 3, 6, 9, 12 h into the window, analysed as
+    ``compare`` does (the flux as it is, :meth:`PeriodAnalysis.dynamical_periods` at the run's periods)."""
+    from spinevo.observation.lightcurve import _result_scenario, light_curve_at, observation_orbit
+    from spinevo.observation.periods import analyze_periods
+
+    scan = []
+    for hours in (0.0, 3.0, 6.0, 9.0, 12.0):
+        orbit = _HeldOrbit(observation_orbit(_result_scenario(res)), t_start + 3600.0 * hours)
+        lc = light_curve_at(res, night["start"].rstrip("Z"), site="geocenter", duration_s=night["duration_s"],
+                            cadence_s=night["cadence_s"], orbit=orbit)
+        keep = np.isfinite(lc.flux.values) & lc.visible.values.astype(bool)
+        a = analyze_periods(lc.time.values[keep], lc.flux.values[keep])
+        d = a.dynamical_periods(P_phi, P_psi)
+        scan.append({"hold_h": hours, "phase_angle_deg": float(np.degrees(np.nanmean(lc.phase_angle.values))),
+                     "classification": a.classification, "delta_bic": a.delta_bic, "basis": d.label(),
+                     "P_phi": d.P_phi, "P_phi_err": d.P_phi_err, "P_psi": d.P_psi, "P_psi_err": d.P_psi_err})
+    return scan
+
+
+def _held_phase_deg(res, night, orbit):
+    """The held geometry's phase angle [deg] (one sample: it does not change)."""
+    from spinevo.observation.lightcurve import light_curve_at
+
+    lc = light_curve_at(res, night["start"].rstrip("Z"), site="geocenter", duration_s=60.0, cadence_s=30.0,
+                        orbit=orbit)
+    return float(np.degrees(np.nanmean(lc.phase_angle.values)))
+
+
 class _HeldOrbit:
     """An orbit whose satellite stays at its position at ``t_hold`` (the other attributes delegated): with
     the geocentre as observer and the Sun moving 0.5 deg in 12 h, the Sun-object-observer directions are
@@ -454,6 +549,7 @@ CLAIMS = {
     "flat_plate": claim_flat_plate,
     "synodic": claim_synodic,
     "round_trip_uniform": claim_round_trip_uniform,
+    "round_trip_tumbler_held": claim_round_trip_tumbler_held,
 }
 #: claims of the full run only (a 12-h tumbler light curve)
 FULL_ONLY = {"round_trip_tumbler": claim_round_trip_tumbler}
