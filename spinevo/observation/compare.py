@@ -42,11 +42,20 @@ two-period Fourier solution P1, P2; each is
 compared with the small-integer combination |n1 f1 + n2 f2|, |n| <= 2, of the simulated solution
 nearest to it, since a two-period solution is defined up to such a change of basis, Pravec et
 al. 2005), ``P_phi`` / ``P_psi`` (period1 is the precession / rotation period, period2 the other
-one; the simulated value is the combination |n1 f1 + n2 f2| / d (|n| <= 2, d = 1 or 2) of the
-simulated solution nearest to the dynamics' 1/P_φ, 1/P_ψ of the run at that epoch: the light curve
-gives the lattice of lines, the dynamics picks its member, as an observer's physical model does;
-d = 2 because a body that looks the same after a half turn shows only even multiples of a
-frequency, the tumbler's form of the double-peaked rule).
+one). For these the simulated light curve's two fundamentals (f1, f2) are related to the run's own
+dynamics at that epoch by an integer basis, f_i = a_i/P_φ + b_i/P_ψ (a torque-free tumbler's light
+curve is periodic in both phases; observers state their solutions so, Pravec et al. 2005): the
+simplest matrix [[a1, b1], [a2, b2]], det ≠ 0, |a|, |b| <= 4, with both fundamentals within 3σ of
+the run's lattice is identified, and (P_φ, P_ψ) are solved from the fitted (f1, f2) through its
+inverse with the errors propagated (:func:`spinevo.observation.periods.basis_match`; e.g. the
+GOES-like body's four glints per turn give f1 = 4/P_φ + 4/P_ψ, f2 = 2/P_φ, so 1/P_ψ = f1/4 − f2/2).
+The light curve gives the lattice, the dynamics picks the basis, as an observer's physical model
+does. No basis within 3σ, or one that unrelated frequencies with these errors would match with a
+chance above 1 % (:func:`spinevo.observation.periods.basis_chance`, a look-elsewhere estimate), gives
+no simulated periods and no residuals; the output's ``sim_basis`` says which basis was used, its
+chance, or why none. The fundamentals are apparent frequencies: the run's dynamics are sidereal,
+so a synodic drift of the lines beyond 3σ (a geometry turning through the window) also leaves the
+basis unidentified.
 
 Epochs: a single instant is compared there; an interval (or a date naming a day, month or year)
 is compared at its midpoint, except the interval states ``uniform_to_tumbling_transition``,

@@ -52,7 +52,11 @@ period it reports. It does what light-curve observers do:
   curve is a Fourier series in two frequencies 1/P1, 1/P2, which are small-integer combinations
   of the precession and rotation frequencies 1/P_φ, 1/P_ψ; which combination, the light curve
   alone does not say (observers decide it with a physical model): :meth:`PeriodAnalysis.relation`
-  expresses every line and 1/P1, 1/P2 in a given (P_φ, P_ψ).
+  expresses every line and 1/P1, 1/P2 in a given (P_φ, P_ψ), and
+  :meth:`PeriodAnalysis.dynamical_periods` (:func:`basis_match`) identifies the integer basis
+  (1/P1, 1/P2) = M (1/P_φ, 1/P_ψ) at a reference (P_φ, P_ψ) within 3σ and solves (P_φ, P_ψ) from the
+  fitted fundamentals, with propagated errors and the look-elsewhere chance of a match
+  (:func:`basis_chance`; refused above 1 %).
 * **Classification** (stated criterion): tumbling when the two-period model beats the best
   single-period harmonic series by ΔBIC = BIC_uniform − BIC_tumbling > 10 ("very strong"
   evidence, Kass & Raftery 1995); uniform otherwise, including when every detected line is a

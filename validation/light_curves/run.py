@@ -32,6 +32,13 @@ Claims (each a function in :data:`CLAIMS`, returning a dict with ``pass`` and it
    ``round_trip_tumbler.png``) shows that the night's light curve does not carry the precession:
    even at the run's exact 1/P_phi the sidebands of the comb do not beat it, while the same attitude
    with the Sun-object-observer geometry held fixed does and is classified tumbling (source.md).
+6. Round trip, the same tumbler with the geometry held fixed (:func:`claim_round_trip_tumbler_held`, fast
+   mode too): the light curve simulated by ``compare`` (``simulate=`` with :class:`_HeldOrbit`, the
+   geocentre as observer), the table holding the run's (P_phi, P_psi) with 1 % error bars, state LAM:
+   classified tumbling, the fundamentals' basis f1 = 4/P_phi + 4/P_psi, f2 = 2/P_phi identified within
+   3 sigma at the run's periods, and (P_phi, P_psi) solved from it within 3 sigma of the table
+   (:func:`spinevo.observation.periods.basis_match`). Claims 5 and 6 together: the chain recovers a
+   tumbler when the light curve carries it; the GEO night from Anderson Mesa does not.
 
 The period-recovery claims of the period analysis (``validation/light_curves/periods_claims.py``,
 synthetic light curves with known truth) run with these (:func:`_periods_claims`).
@@ -270,7 +277,8 @@ def claim_round_trip_tumbler(fast: bool, out: Path) -> dict:
     Sun-object-observer geometry turns through the night (the satellite-to-site direction by ~180 deg
     in inertial space), so that envelope is not periodic: the night's light curve holds no power at the
     precession sidebands beyond the comb, even at the run's exact frequencies (``diagnosis``). The
-    same attitude seen with the geometry held fixed is classified tumbling. This is the observation's
+    same attitude seen with the geometry held fixed is classified tumbling, and its round trip through
+    ``compare`` passes (:func:`claim_round_trip_tumbler_held`). This is the observation's
     limit, not the analysis's; the night, the body and the thresholds are not tuned to pass.
 
     The figures returned say why: the dominant and fundamental periods, the residual fraction of the
