@@ -335,8 +335,8 @@ def claim_round_trip_tumbler_held(fast: bool, out: Path) -> dict:
     :func:`claim_round_trip_tumbler` (the scenario's LAM start, nutation 75 deg), its light curve simulated
     by ``compare`` with the Sun-object-observer geometry held fixed (:class:`_HeldOrbit`: the satellite held
     at its position at the middle of the night claim's window, 07:20 UTC, and seen from the geocentre:
-    phase angle 23 deg, no eclipse; the diagnosis's geometry), from 01:20 UTC for 12 h (fast mode: the first
-    6 h of the same light curve), 10-s cadence, the flux as it is (no trend to divide out). The table holds
+    phase angle 23 deg, no eclipse; the diagnosis's geometry), from 01:20 UTC for 12 h (fast mode: 6 h, the
+    geometry held at the same instant), 10-s cadence, the flux as it is (no trend to divide out). The table holds
     the run's dynamical (P_phi, P_psi) with 1 % error bars, state LAM. ``compare`` analyses the light curve
     with :func:`analyze_periods`, identifies the integer basis of its two fundamentals at the run's
     (P_phi, P_psi) within 3 sigma of their errors (:func:`spinevo.observation.periods.basis_match`) and
@@ -378,7 +378,8 @@ def claim_round_trip_tumbler_held(fast: bool, out: Path) -> dict:
                                ("P_psi", _former_mapping(f1, f2, 1 / P_psi), P_psi)):
             former[name] = {"period_s": P, "residual_sigma": (P - P_obs) / (0.01 * P_obs)}
     return {"pass": bool(ok), "P_phi": P_phi, "P_psi": P_psi, "duration_s": duration,
-            "recovered": [row.sim_period1, row.sim_period2], "recovered_err": [row.sim_period1_err, row.sim_period2_err],
+            "recovered": [row.sim_period1, row.sim_period2],
+            "recovered_err": [row.sim_period1_err, row.sim_period2_err],
             "residual_sigma": [row.residual1_sigma, row.residual2_sigma], "sim_state": row.sim_state,
             "sim_regime": row.sim_regime, "agreement": row.agreement, "analysis_status": row.status,
             "delta_bic": getattr(a, "delta_bic", float("nan")),
@@ -410,7 +411,7 @@ def _geometry_scan(res, night, t_start, P_phi, P_psi):
 
 
 def _held_phase_deg(res, night, orbit):
-    """The held geometry's phase angle [deg] (one sample: it does not change)."""
+    """The held geometry's phase angle [deg] over the window's first minute (the Sun moves 0.5 deg in 12 h)."""
     from spinevo.observation.lightcurve import light_curve_at
 
     lc = light_curve_at(res, night["start"].rstrip("Z"), site="geocenter", duration_s=60.0, cadence_s=30.0,
