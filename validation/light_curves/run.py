@@ -313,6 +313,7 @@ def claim_round_trip_tumbler(fast: bool, out: Path) -> dict:
     return {"pass": bool(ok), "P_phi": P_phi, "P_psi": P_psi, "recovered": [row.sim_period1, row.sim_period2],
             "residual_sigma": [row.residual1_sigma, row.residual2_sigma], "sim_state": row.sim_state,
             "agreement": row.agreement, "analysis_status": row.status, "observation": night,
+            "basis": row.basis.label() if row.basis is not None else "",
             "dominant_period": getattr(a, "dominant_period", float("nan")),
             "fundamental_period": getattr(a, "fundamental_period", float("nan")),
             "residual_fraction_uniform": getattr(a, "residual_fraction_uniform", float("nan")),
