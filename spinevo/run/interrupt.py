@@ -39,6 +39,8 @@ _state = {"count": 0, "cleanup": False, "depth": 0, "redelivery": False, "watchi
 
 #: how often the re-delivery watcher looks whether the main thread's import is over [s]
 IMPORT_POLL_S = 0.02
+#: how long the watcher waits for the handler to take a re-delivered interrupt before it sends it again [s]
+REDELIVERY_RETRY_S = 0.05
 _BOOTSTRAP = "<frozen importlib._bootstrap"
 #: path parts of the packages inside which an interrupt is deferred (the JIT compiler and its cache)
 _JIT_PARTS = tuple(f"{os.sep}{name}{os.sep}" for name in ("numba", "llvmlite"))
@@ -83,6 +85,15 @@ def _redeliver_after_import(guard: int) -> None:
     if _state["guard"] == guard:  # still the same run: the handler decides what to do with it
         _state["redelivery"] = True
         signal.pthread_kill(main, signal.SIGINT)  # a real signal: it also wakes a sleeping main thread
+    # A signal that lands after the main thread's last check for signals and before it enters a
+    # blocking call (it released the GIL for ``time.sleep`` or a lock wait, and that is when this
+    # thread got it) is run only when that call returns, seconds later (seen 1 in 4 times on a loaded
+    # machine). Until the handler has taken it, send it again: the main thread is in the call now, and
+    # signals not yet handled coalesce into one handler call, so it is not counted twice.
+    while _state["guard"] == guard and _state["redelivery"]:
+        time.sleep(REDELIVERY_RETRY_S)
+        if _state["guard"] == guard and _state["redelivery"]:
+            signal.pthread_kill(main, signal.SIGINT)
 
 
 def _handler(signum, frame):
