@@ -333,7 +333,8 @@ class FiniteExudynSystem:
 
 
 def build_finite_system(reduced: ReducedSatellite, omega_S, R_NS, joint_callback: str = "symbolic",
-                        q0=None, qd0=None, z0=None, finite: FiniteSatellite | None = None) -> FiniteExudynSystem:
+                        q0=None, qd0=None, z0=None, finite: FiniteSatellite | None = None,
+                        branch: str = "exact") -> FiniteExudynSystem:
     """Assemble the free-floating system with finite-rotation hinges.
 
     Parameters
@@ -353,6 +354,8 @@ def build_finite_system(reduced: ReducedSatellite, omega_S, R_NS, joint_callback
         Initial Bouc–Wen states per hinge axis.
     finite : FiniteSatellite, optional
         :func:`spinevo.appendage.finite.finite_layout` of ``reduced`` (computed if None).
+    branch : {"exact", "fixed"}
+        In-step Bouc–Wen law of the hinges (:class:`spinevo.flexible.joints.HingeBank`).
 
     Notes
     -----
@@ -434,7 +437,7 @@ def build_finite_system(reduced: ReducedSatellite, omega_S, R_NS, joint_callback
                                    c=app.joint.c, bw=bw))
             index.append((k, j))
         app_hinges.append(hs)
-    bank = HingeBank(specs, z0=z0)
+    bank = HingeBank(specs, z0=z0, branch=branch)
     bank.set_initial(np.array([thetas[a][j] for a, j in index]), np.array([thetads[a][j] for a, j in index]))
     o_conn, conns = [], []
     for k, fa in enumerate(finite.appendages):

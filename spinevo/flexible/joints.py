@@ -45,9 +45,21 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from spinevo.errors import check
 from spinevo.hysteresis.boucwen import admissibility_violation
-from spinevo.hysteresis.n1 import increment_n1, work_n1
+from spinevo.hysteresis.n1 import _branch, _branch_work, _crossing, increment_n1, work_n1
 
-__all__ = ["HingeSpec", "HingeBank", "symbolic_increment", "cardan_torque_function"]
+__all__ = ["HingeSpec", "HingeBank", "symbolic_increment", "symbolic_fixed_increment", "increment_fixed",
+           "work_fixed", "cardan_torque_function", "BRANCHES", "FIXED_BRANCH_REACH"]
+
+BRANCHES = ("exact", "fixed")
+"""In-step Bouc–Wen laws: "exact" picks the loading/unloading branch by the sign of the step's increment
+(exact n = 1 Bouc–Wen, a kink at du = 0); "fixed" keeps the branch chosen at the step's start (smooth in du;
+module docstring)."""
+
+FIXED_BRANCH_REACH = 0.25
+"""How far the fixed-branch law follows its branch backwards: while max(beta + gamma, beta - gamma, 1) |v|
+<= this (v = s du / u_y, the scaled increment against the chosen direction s), i.e. while the branch's tangent
+A - c y has moved by <= e^0.25 - 1 = 28 % of its start value; a step that reverses further continues on the exact law
+from there (so an unresolved reversal cannot run z off the loop; :func:`increment_fixed`)."""
 
 
 def _branch_sym(esym, y0, v, A, c):
@@ -81,6 +93,104 @@ def symbolic_increment(esym, z0, du, A: float, beta: float, gamma: float, u_y: f
     return s * y * u_y
 
 
+def _reach(beta: float, gamma: float) -> float:
+    """Scaled backward reach v_b of the fixed-branch law (:data:`FIXED_BRANCH_REACH`)."""
+    return FIXED_BRANCH_REACH / max(beta + gamma, beta - gamma, 1.0)
+
+
+def _fixed_y_sym(esym, y0, v, A, c1, c2):
+    """Symbolic y(v) on the branch fixed by the step's direction (y0 >= 0: c1; y0 < 0: c2 up to the
+    crossing of 0, then c1), for v of either sign."""
+    R = esym.Real
+    y_neg = esym.min(y0, R(0.0))
+    if c2 == 0.0:
+        vstar = -y_neg * (1.0 / A)
+    else:
+        vstar = esym.log(1.0 - y_neg * (c2 / A)) * (1.0 / c2)
+    pos = _branch_sym(esym, y0, v, A, c1)
+    neg = esym.IfThenElse(v <= vstar, _branch_sym(esym, y0, v, A, c2),
+                          _branch_sym(esym, R(0.0), esym.max(v - vstar, R(0.0)), A, c1))
+    return esym.IfThenElse(y0 >= R(0.0), pos, neg)
+
+
+def symbolic_fixed_increment(esym, z0, du, s, A: float, beta: float, gamma: float, u_y: float):
+    """Symbolic fixed-branch n = 1 increment: the closed form of :func:`increment_fixed`.
+
+    ``z0``, ``du`` and the branch direction ``s`` (+-1) are symbolic expressions. Smooth in ``du`` for
+    s du / u_y >= -v_b (:data:`FIXED_BRANCH_REACH`); beyond, the exact law (:func:`symbolic_increment`)
+    from the state at -v_b. Every ``IfThenElse`` side stays finite (arguments clipped to their side's
+    range).
+    """
+    R = esym.Real
+    c1, c2 = beta + gamma, beta - gamma
+    vb = _reach(beta, gamma)
+    v = s * du * (1.0 / u_y)
+    y0 = s * z0 * (1.0 / u_y)
+    z_in = s * _fixed_y_sym(esym, y0, esym.max(v, R(-vb)), A, c1, c2) * u_y
+    z_cap = s * _fixed_y_sym(esym, y0, R(-vb), A, c1, c2) * u_y
+    z_out = symbolic_increment(esym, z_cap, s * esym.min(v + vb, R(0.0)) * u_y, A, beta, gamma, u_y)
+    return esym.IfThenElse(v >= R(-vb), z_in, z_out)
+
+
+@numba.njit(cache=True)
+def _fixed_y(y0, v, A, c1, c2):
+    """y(v) on the branch fixed by the direction (v of either sign)."""
+    if y0 >= 0.0:
+        return _branch(y0, v, A, c1)
+    vstar = _crossing(y0, A, c2)
+    if v <= vstar:
+        return _branch(y0, v, A, c2)
+    return _branch(0.0, v - vstar, A, c1)
+
+
+@numba.njit(cache=True)
+def _fixed_w(y0, v, A, c1, c2):
+    """Integral of y over [0, v] along :func:`_fixed_y` (v of either sign)."""
+    if y0 >= 0.0:
+        return _branch_work(y0, v, A, c1)
+    vstar = _crossing(y0, A, c2)
+    if v <= vstar:
+        return _branch_work(y0, v, A, c2)
+    return _branch_work(y0, vstar, A, c2) + _branch_work(0.0, v - vstar, A, c1)
+
+
+@numba.njit(cache=True)
+def increment_fixed(z0, du, s, A, beta, gamma, u_y):
+    """z after a change ``du`` of u on the Bouc–Wen branch of direction ``s`` (+-1), n = 1 (scalar, compiled).
+
+    The fixed-branch law: with v = s du / u_y and y = s z / u_y, y follows dy/dv = A - (beta + gamma) y
+    (y >= 0) or A - (beta - gamma) y (y < 0) in closed form for either sign of v — the exact law
+    (:func:`spinevo.hysteresis.n1.increment_n1`) when sign(du) = s, its smooth continuation
+    backwards otherwise, as far as v = -v_b (v_b = FIXED_BRANCH_REACH / max(beta + gamma, beta - gamma, 1));
+    beyond that, the exact law from the state at -v_b. Parameters as :func:`increment_n1`.
+    """
+    c1 = beta + gamma
+    c2 = beta - gamma
+    vb = FIXED_BRANCH_REACH / max(c1, c2, 1.0)
+    v = s * du / u_y
+    y0 = s * z0 / u_y
+    if v >= -vb:
+        return s * u_y * _fixed_y(y0, v, A, c1, c2)
+    z_cap = s * u_y * _fixed_y(y0, -vb, A, c1, c2)
+    return increment_n1(z_cap, du + s * vb * u_y, A, beta, gamma, u_y)
+
+
+@numba.njit(cache=True)
+def work_fixed(z0, du, s, A, beta, gamma, u_y):
+    """Integral of z du along :func:`increment_fixed` (units of u^2): the absorbed work of the
+    fixed-branch law is ``(1 - a) k work_fixed(...)``. z is a function of u alone within the step, so
+    the integral is that of the in-step force whatever path u takes inside the step."""
+    c1 = beta + gamma
+    c2 = beta - gamma
+    vb = FIXED_BRANCH_REACH / max(c1, c2, 1.0)
+    v = s * du / u_y
+    y0 = s * z0 / u_y
+    if v >= -vb:
+        return u_y * u_y * _fixed_w(y0, v, A, c1, c2)
+    z_cap = s * u_y * _fixed_y(y0, -vb, A, c1, c2)
+    return u_y * u_y * _fixed_w(y0, -vb, A, c1, c2) + work_n1(z_cap, du + s * vb * u_y, A, beta, gamma, u_y)
+
+
 @dataclass(frozen=True)
 class HingeSpec:
     """One hinge axis in the assembled system (indices into Exudyn and the state)."""
@@ -94,20 +204,35 @@ class HingeSpec:
 
 
 @numba.njit(cache=True)
-def _commit_kernel(z, u_p, ud_p, u, ud, dt, has_bw, A, beta, gamma, u_y, kh, c):
-    """One accepted step of all hinges: advances z, u_p, ud_p in place; returns (dW_h, dE_diss, dE_visc).
+def _commit_kernel(z, u_p, ud_p, sb, u, ud, dt, has_bw, A, beta, gamma, u_y, kh, c, fixed):
+    """One accepted step of all hinges: advances z, u_p, ud_p (and the branch directions sb) in place;
+    returns (dW_h, dE_diss, dE_visc, dE_branch).
 
-    Per hinge the same sums as :func:`spinevo.hysteresis.n1.dissipated_increment` (the exact n = 1
-    increment) and the trapezoidal viscous account 1/2 c (u'_p^2 + u'^2) dt."""
+    Per hinge the same sums as :func:`spinevo.hysteresis.n1.dissipated_increment` (``fixed`` False: the
+    exact n = 1 increment; True: :func:`increment_fixed` / :func:`work_fixed` on the branch sb[i] the step
+    was solved with, then sb[i] = sign of the rate at the step's end, the next step's branch) and the
+    trapezoidal viscous account 1/2 c (u'_p^2 + u'^2) dt. dE_branch: on the fixed-branch steps whose
+    increment went against their branch, |dE_diss - the exact law's dE_diss of the same increment|."""
     dW = 0.0
     dE = 0.0
     dV = 0.0
+    dX = 0.0
     for i in range(z.shape[0]):
         if has_bw[i]:
             z0 = z[i]
             du = u[i] - u_p[i]
-            z1 = increment_n1(z0, du, A[i], beta[i], gamma[i], u_y[i])
-            w = kh[i] * work_n1(z0, du, A[i], beta[i], gamma[i], u_y[i])
+            if fixed:
+                si = sb[i]
+                z1 = increment_fixed(z0, du, si, A[i], beta[i], gamma[i], u_y[i])
+                w = kh[i] * work_fixed(z0, du, si, A[i], beta[i], gamma[i], u_y[i])
+                if si * du < 0.0:
+                    ze = increment_n1(z0, du, A[i], beta[i], gamma[i], u_y[i])
+                    we = kh[i] * work_n1(z0, du, A[i], beta[i], gamma[i], u_y[i])
+                    dX += abs(w - we - kh[i] * (z1 * z1 - ze * ze) / (2.0 * A[i]))
+                sb[i] = 1.0 if ud[i] >= 0.0 else -1.0
+            else:
+                z1 = increment_n1(z0, du, A[i], beta[i], gamma[i], u_y[i])
+                w = kh[i] * work_n1(z0, du, A[i], beta[i], gamma[i], u_y[i])
             z[i] = z1
             dW += w
             dE += w - kh[i] * (z1 * z1 - z0 * z0) / (2.0 * A[i])
@@ -115,7 +240,7 @@ def _commit_kernel(z, u_p, ud_p, u, ud, dt, has_bw, A, beta, gamma, u_y, kh, c):
             dV += 0.5 * c[i] * (ud_p[i] * ud_p[i] + ud[i] * ud[i]) * dt
         u_p[i] = u[i]
         ud_p[i] = ud[i]
-    return dW, dE, dV
+    return dW, dE, dV, dX
 
 
 class HingeBank:
@@ -123,17 +248,35 @@ class HingeBank:
 
     Mutable by design (it *is* the solver's path-dependent state); one per run, never
     shared between runs.
+
+    Parameters
+    ----------
+    specs : sequence of HingeSpec
+    z0 : sequence of float, optional
+        Initial Bouc–Wen states [rad] (default 0).
+    branch : {"exact", "fixed"}
+        In-step law (:data:`BRANCHES`): the exact n = 1 increment, or the fixed-branch one (branch
+        direction per hinge chosen from the sign of its rate at the start of each step; the forces and
+        :meth:`commit` use the same one). ``E_branch`` [J] sums, over the fixed-branch steps whose
+        increment went against their branch, |dE_diss - the exact law's dE_diss of that increment|
+        (0 with "exact").
     """
 
-    def __init__(self, specs, z0=None):
+    def __init__(self, specs, z0=None, branch: str = "exact"):
+        check(branch in BRANCHES, "branch", branch, f"one of {BRANCHES}")
         self.specs = tuple(specs)
+        self.branch = branch
         n = len(self.specs)
         self.z = np.zeros(n) if z0 is None else np.array(z0, dtype=float)
         self.u = np.zeros(n)
         self.udot = np.zeros(n)
+        self.s = np.ones(n)  # branch direction of the next step (fixed-branch law)
         self.W_h = 0.0
         self.E_diss = 0.0
         self.E_visc = 0.0
+        self.E_branch = 0.0
+        self.n_flips = 0
+        self._flipped = np.zeros(n, dtype=np.bool_)
         self._tag = uuid.uuid4().hex[:10]
         self._sym_refs = []
         # per-hinge law parameters as arrays for the compiled commit (one call per step for all hinges)
@@ -143,7 +286,7 @@ class HingeBank:
                           for name in ("A", "beta", "gamma", "u_y"))
         self._kh = np.array([(1.0 - b.a) * b.k if b is not None else 0.0 for b in bws], dtype=float)
         self._c = np.array([s.c for s in self.specs], dtype=float)
-        self._sym_names = ()  # (hinge, z name, u name) of the symbolic variables, once created
+        self._sym_names = ()  # (hinge, z name, u name, s name) of the symbolic variables, once created
 
     # ------------------------------------------------------------------ energy
     def joint_potential(self, u: np.ndarray, z: np.ndarray) -> float:
@@ -156,73 +299,105 @@ class HingeBank:
         return V
 
     def set_initial(self, u: np.ndarray, udot: np.ndarray) -> None:
+        """Committed hinge angles and rates at the start (and the first step's branch directions)."""
         self.u = np.array(u, dtype=float)
         self.udot = np.array(udot, dtype=float)
+        self.s = np.where(self.udot >= 0.0, 1.0, -1.0)
+        self._set_symbolic()
 
     def commit(self, u: np.ndarray, udot: np.ndarray, dt: float) -> None:
         """Advance committed states and energy accounts over one accepted step (one compiled call for all
-        hinges, then the symbolic forces' committed (z, u) variables)."""
+        hinges, then the symbolic forces' committed (z, u, s) variables)."""
         A, beta, gamma, u_y = self._law
-        dW, dE, dV = _commit_kernel(self.z, self.u, self.udot, np.asarray(u, dtype=float),
-                                    np.asarray(udot, dtype=float), float(dt), self._has_bw, A, beta, gamma, u_y,
-                                    self._kh, self._c)
+        dW, dE, dV, dX = _commit_kernel(self.z, self.u, self.udot, self.s, np.asarray(u, dtype=float),
+                                        np.asarray(udot, dtype=float), float(dt), self._has_bw, A, beta, gamma,
+                                        u_y, self._kh, self._c, self.branch == "fixed")
         self.W_h += dW
         self.E_diss += dE
         self.E_visc += dV
+        self.E_branch += dX
+        self._flipped[:] = False
+        self._set_symbolic()
+
+    def check_branch(self, u: np.ndarray) -> int:
+        """After Newton converged on a step (fixed-branch law): flip the branch of every Bouc–Wen hinge whose
+        increment u - u_p went against it (once per hinge and step) and return how many flipped (0: the step
+        is consistent, its law the exact one; > 0: solve the step again)."""
+        bad = self._has_bw & ~self._flipped & (self.s * (np.asarray(u, dtype=float) - self.u) < 0.0)
+        n = int(np.count_nonzero(bad))
+        if n:
+            self.s[bad] = -self.s[bad]
+            self._flipped |= bad
+            self.n_flips += n
+            self._set_symbolic()
+        return n
+
+    def _set_symbolic(self) -> None:
         if self._sym_names:
             Set = exu.symbolic.variables.Set
-            z, up = self.z, self.u
-            for i, zn, un in self._sym_names:
+            z, up, sb = self.z, self.u, self.s
+            for i, zn, un, sn in self._sym_names:
                 Set(zn, float(z[i]))
                 Set(un, float(up[i]))
+                Set(sn, float(sb[i]))
 
     # ------------------------------------------------------------------ force laws
     def _var(self, i: int, what: str) -> str:
         return f"spinevo_{self._tag}_{what}{i}"
 
-    def symbolic_variables(self, i: int) -> tuple[str, str]:
-        """Names of hinge ``i``'s committed (z, u) as exudyn.symbolic variables, created or set to
-        the bank's current values (the symbolic forces read them; :meth:`commit` updates them)."""
+    def symbolic_variables(self, i: int) -> tuple[str, str, str]:
+        """Names of hinge ``i``'s committed (z, u, s) as exudyn.symbolic variables (s: the branch direction
+        of the fixed-branch law), created or set to the bank's current values (the symbolic forces read
+        them; :meth:`commit` updates them)."""
         esym = exu.symbolic
         names = []
-        for what, val in (("z", self.z[i]), ("u", self.u[i])):
+        for what, val in (("z", self.z[i]), ("u", self.u[i]), ("s", self.s[i])):
             name = self._var(i, what)
             if esym.variables.Exists(name):
                 esym.variables.Set(name, float(val))
             else:
                 esym.variables.Add(name, float(val))
             names.append(name)
-        if all(j != i for j, _, _ in self._sym_names):
-            self._sym_names = self._sym_names + ((i, names[0], names[1]),)
-        return names[0], names[1]
+        if all(j != i for j, _, _, _ in self._sym_names):
+            self._sym_names = self._sym_names + ((i, names[0], names[1], names[2]),)
+        return names[0], names[1], names[2]
+
+    def z_now(self, i: int, u: float) -> float:
+        """Hinge ``i``'s in-step z at angle ``u`` from the committed state (the bank's law; compiled)."""
+        bw = self.specs[i].bw
+        if self.branch == "fixed":
+            return increment_fixed(self.z[i], u - self.u[i], self.s[i], bw.A, bw.beta, bw.gamma, bw.u_y)
+        return increment_n1(self.z[i], u - self.u[i], bw.A, bw.beta, bw.gamma, bw.u_y)
+
+    def z_symbolic(self, i: int, u):
+        """Hinge ``i``'s in-step z at the symbolic angle ``u`` from the committed variables (the bank's law)."""
+        esym = exu.symbolic
+        bw = self.specs[i].bw
+        zn, un, sn = self.symbolic_variables(i)
+        du = u - esym.variables[un]
+        if self.branch == "fixed":
+            return symbolic_fixed_increment(esym, esym.variables[zn], du, esym.variables[sn], bw.A, bw.beta,
+                                            bw.gamma, bw.u_y)
+        return symbolic_increment(esym, esym.variables[zn], du, bw.A, bw.beta, bw.gamma, bw.u_y)
 
     def python_force(self, i: int):
         """Python spring-force callback of hinge ``i`` (reads the committed state)."""
-        s = self.specs[i]
-        bw = s.bw
+        bw = self.specs[i].bw
         kh = (1.0 - bw.a) * bw.k
-        A, beta, gamma, u_y = bw.A, bw.beta, bw.gamma, bw.u_y
 
         def force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-            z = increment_n1(self.z[i], displacement - self.u[i], A, beta, gamma, u_y)
-            return stiffness * displacement + damping * velocity + kh * z
+            return stiffness * displacement + damping * velocity + kh * self.z_now(i, displacement)
 
         return force
 
     def symbolic_force(self, mbs, i: int):
         """Symbolic spring-force user function of hinge ``i`` (kept alive by the bank)."""
-        esym = exu.symbolic
-        s = self.specs[i]
-        bw = s.bw
+        bw = self.specs[i].bw
         kh = (1.0 - bw.a) * bw.k
-        zname, uname = self.symbolic_variables(i)
-        A, beta, gamma, u_y = bw.A, bw.beta, bw.gamma, bw.u_y
 
         def make():
             def force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-                z = symbolic_increment(esym, esym.variables[zname],
-                                       displacement - esym.variables[uname], A, beta, gamma, u_y)
-                return stiffness * displacement + damping * velocity + kh * z
+                return stiffness * displacement + damping * velocity + kh * self.z_symbolic(i, displacement)
             return force
 
         f = CreateSymbolicUserFunction(mbs, make(), "springForceUserFunction",
@@ -281,10 +456,7 @@ def cardan_torque_function(bank: HingeBank, mbs, hinges, callback: str = "symbol
                    damping, rotJ0, rotJ1, offset):
             th1 = rotation[0]
             w = angularVelocity
-            zs = []
-            for i, s, th in zip(hinges, specs, (rotation[0], rotation[1])):
-                zs.append(0.0 if s.bw is None else increment_n1(bank.z[i], th - bank.u[i], s.bw.A, s.bw.beta,
-                                                                  s.bw.gamma, s.bw.u_y))
+            zs = [0.0 if s.bw is None else bank.z_now(i, th) for i, s, th in zip(hinges, specs, rotation[:2])]
             M1 = _hinge_moment(specs[0], th1, w[0], zs[0])
             if not two:
                 return [0.0, 0.0, 0.0, M1, 0.0, 0.0]
@@ -294,25 +466,13 @@ def cardan_torque_function(bank: HingeBank, mbs, hinges, callback: str = "symbol
         return torque
 
     esym = exu.symbolic
-    names = []
-    for i, s in zip(hinges, specs):
-        if s.bw is None:
-            names.append(None)
-            continue
-        names.append(bank.symbolic_variables(i))
 
     def make():
         def torque(mbs_, t, itemNumber, displacement, rotation, velocity, angularVelocity, stiffness, damping,
                    rotJ0, rotJ1, offset):
             R = esym.Real
             th = [rotation[0], rotation[1]]
-            zs = []
-            for s, nm, thj in zip(specs, names, th):
-                if nm is None:
-                    zs.append(R(0.0))
-                else:
-                    zs.append(symbolic_increment(esym, esym.variables[nm[0]], thj - esym.variables[nm[1]],
-                                                 s.bw.A, s.bw.beta, s.bw.gamma, s.bw.u_y))
+            zs = [R(0.0) if s.bw is None else bank.z_symbolic(i, thj) for i, s, thj in zip(hinges, specs, th)]
             M1 = _hinge_moment(specs[0], th[0], angularVelocity[0], zs[0])
             if not two:
                 return [R(0.0), R(0.0), R(0.0), M1, R(0.0), R(0.0)]

@@ -109,7 +109,7 @@ def add_ffrf_body(mbs, frame_node: int, modal_node: int, positions, masses, Psi,
 
 
 def build_system(reduced: ReducedSatellite, omega_S: np.ndarray, R_NS: np.ndarray,
-                 joint_callback: str = "symbolic", q0=None, qd0=None, z0=None) -> ExudynSystem:
+                 joint_callback: str = "symbolic", q0=None, qd0=None, z0=None, branch: str = "exact") -> ExudynSystem:
     """Assemble the free-floating system.
 
     Parameters
@@ -124,6 +124,8 @@ def build_system(reduced: ReducedSatellite, omega_S: np.ndarray, R_NS: np.ndarra
         Initial reduced coordinates and rates of each appendage (default 0).
     z0 : sequence of float, optional
         Initial Bouc–Wen states, one per hinge axis in appendage/axis order.
+    branch : {"exact", "fixed"}
+        In-step Bouc–Wen law of the hinges (:class:`spinevo.flexible.joints.HingeBank`).
 
     Notes
     -----
@@ -169,7 +171,7 @@ def build_system(reduced: ReducedSatellite, omega_S: np.ndarray, R_NS: np.ndarra
             specs.append(HingeSpec(appendage=k, axis=j, node=nm, k_el=app.joint.elastic_stiffness,
                                    c=app.joint.c, bw=bw))
             index.append((k, j))
-    bank = HingeBank(specs, z0=z0)
+    bank = HingeBank(specs, z0=z0, branch=branch)
     u_init = np.array([float(q0[a][j]) if q0 is not None else 0.0 for a, j in index])
     ud_init = np.array([float(qd0[a][j]) if qd0 is not None else 0.0 for a, j in index])
     bank.set_initial(u_init, ud_init)

@@ -55,8 +55,8 @@ class PrescribedCycles:
 
 def prescribed_hinge_cycles(joint, amplitude: float, period: float, n_cycles: int = 3,
                             steps_per_cycle: int = 400, settings: FlexibleSettings | None = None,
-                            mass: float = 1e-3) -> PrescribedCycles:
-    """Drive one hinge with u = X sin(2 pi t / P) for ``n_cycles`` periods.
+                            mass: float = 1e-3, phase: float = 0.0) -> PrescribedCycles:
+    """Drive one hinge with u = X sin(2 pi t / P + phase) for ``n_cycles`` periods.
 
     Parameters
     ----------
@@ -69,10 +69,13 @@ def prescribed_hinge_cycles(joint, amplitude: float, period: float, n_cycles: in
     steps_per_cycle : int
         Multiple of 4, so the peaks are sampled exactly.
     settings : FlexibleSettings
-        Only ``solver`` ("GA"), ``spectral_radius`` and ``joint_callback`` are used.
+        Only ``solver`` ("GA"), ``spectral_radius``, ``joint_callback`` and ``branch`` (the in-step
+        Bouc–Wen law, default "exact" here) are used.
     mass : float
         Inertia of the driven coordinate [kg m^2] (its kinetic energy is periodic and
         drops out of the cycle work).
+    phase : float
+        Phase of the sinusoid [rad] (0: the peaks fall on samples; otherwise a step straddles each peak).
     """
     settings = FlexibleSettings() if settings is None else settings
     check(amplitude > 0 and np.isfinite(amplitude), "amplitude", amplitude, "X > 0 rad")
@@ -86,16 +89,17 @@ def prescribed_hinge_cycles(joint, amplitude: float, period: float, n_cycles: in
         check_bouc_wen_for_solver(bw, "joint")
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
+    u0, ud0 = amplitude * np.sin(phase), amplitude * 2 * np.pi / period * np.cos(phase)
     n_q = mbs.AddNode(NodeGenericODE2(numberOfODE2Coordinates=1, referenceCoordinates=[0.0],
-                                      initialCoordinates=[0.0],
-                                      initialCoordinates_t=[amplitude * 2 * np.pi / period]))
+                                      initialCoordinates=[u0], initialCoordinates_t=[ud0]))
     mbs.AddObject(ObjectGenericODE2(nodeNumbers=[n_q], massMatrix=np.array([[mass]]),
                                     stiffnessMatrix=np.zeros((1, 1))))
     n_g = mbs.AddNode(NodePointGround())
     m_g = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_g, coordinate=0))
     m_q = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=n_q, coordinate=0))
     spec = HingeSpec(appendage=0, axis=0, node=n_q, k_el=joint.elastic_stiffness, c=joint.c, bw=bw)
-    bank = HingeBank([spec])
+    bank = HingeBank([spec], branch=settings.branch)
+    bank.set_initial(np.array([u0]), np.array([ud0]))
     kwargs = {}
     if bw is not None:
         kwargs["springForceUserFunction"] = (bank.symbolic_force(mbs, 0) if settings.joint_callback == "symbolic"
@@ -105,14 +109,14 @@ def prescribed_hinge_cycles(joint, amplitude: float, period: float, n_cycles: in
     w = 2 * np.pi / period
 
     def offset(mbs_, t, itemNumber, lOffset):
-        return amplitude * np.sin(w * t)
+        return amplitude * np.sin(w * t + phase)
 
     o_drive = mbs.AddObject(ObjectConnectorCoordinate(markerNumbers=[m_g, m_q], offsetUserFunction=offset))
     mbs.Assemble()
     n_steps = n_cycles * steps_per_cycle
     dt = period / steps_per_cycle
     OV = exu.OutputVariableType
-    rec = {"t": [0.0], "u": [0.0], "f": [0.0], "ed": [0.0], "wh": [0.0]}
+    rec = {"t": [0.0], "u": [u0], "f": [0.0], "ed": [0.0], "wh": [0.0]}
 
     def post_step(mbs_, t):
         u = float(mbs_.GetNodeOutput(n_q, OV.Coordinates))
@@ -129,6 +133,15 @@ def prescribed_hinge_cycles(joint, amplitude: float, period: float, n_cycles: in
 
     mbs.SetPostStepUserFunction(post_step)
     ss = _simulation_settings(settings, n_cycles * period, n_steps)
+    if settings.bouc_wen_branch == "checked" and bw is not None:
+        # as run_flexible: a step whose converged increment went against its branch is solved again
+        def post_newton(mbs_, t):
+            u = float(mbs_.GetNodeOutput(n_q, OV.Coordinates))
+            return [2.0 if bank.check_branch(np.array([u])) else 0.0, -1.0]
+
+        mbs.SetPostNewtonUserFunction(post_newton)
+        ss.timeIntegration.discontinuous.iterationTolerance = 1.0
+        ss.timeIntegration.discontinuous.maxIterations = 3
     mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     rec["f"][0] = rec["f"][1]
     return PrescribedCycles(t=np.array(rec["t"]), u=np.array(rec["u"]), force=np.array(rec["f"]),

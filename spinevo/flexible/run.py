@@ -371,10 +371,12 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
     finite = settings.hinge == "finite"
     if finite:
         system = build_finite_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
-                                     q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
+                                     q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"),
+                                     branch=settings.branch)
     else:
         system = build_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
-                              q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
+                              q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"),
+                              branch=settings.branch)
     mbs, bank = system.mbs, system.bank
     # per save: the system's ODE2 vectors and the hinge bank's accounts copied into preallocated rows;
     # the invariants are computed over all saves after the solve
@@ -427,7 +429,18 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
 
     buf.add(0.0, bank, hinge_now()[0], sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t())
     mbs.SetPostStepUserFunction(post_step)
+    correct = settings.bouc_wen_branch == "checked" and any(sp.bw is not None for sp in bank.specs)
+    if correct:
+        # "checked": after Newton converged, a hinge whose increment went against its fixed branch flips it
+        # and the step is solved again (Exudyn's discontinuous iteration: error 2 > tolerance 1)
+        def post_newton(mbs_, t):
+            u_now = hinge_now()[0]
+            return [2.0 if bank.check_branch(u_now) else 0.0, -1.0]
+        mbs.SetPostNewtonUserFunction(post_newton)
     ss = _simulation_settings(settings, float(t_end), n_steps)
+    if correct:
+        ss.timeIntegration.discontinuous.iterationTolerance = 1.0
+        ss.timeIntegration.discontinuous.maxIterations = 3
     if finite:
         ss.timeIntegration.generalizedAlpha.useNewmark = True
         ss.timeIntegration.generalizedAlpha.useIndex2Constraints = True

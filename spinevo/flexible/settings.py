@@ -81,6 +81,15 @@ class FlexibleSettings:
         ``spinevo.flexible.run.FINITE_MIN_YIELD``), whose E_diss is first order in such a vibration: the
         GOES-like period's E_diss over round-off-level perturbed starts moves from +46..+103 % of the
         reference to +0.3..+1.3 % with ``settle=1``, at the cost of one body-rate period of pre-run.
+    bouc_wen_branch : {"exact", "fixed", "checked"}
+        In-step Bouc–Wen law (:mod:`spinevo.flexible.joints`). "exact" (default): the exact n = 1
+        increment from the committed state, whose loading/unloading branch follows the sign of the in-step
+        increment (a kink at the committed angle). "fixed": the branch is chosen once per step from the sign
+        of the hinge rate at the step's start and kept inside it (smooth for Newton; not exact Bouc–Wen on
+        steps whose increment goes against that rate). "checked": "fixed", and a step whose converged
+        increment went against its branch is solved again on the other one (exact Bouc–Wen; one Python
+        call per step). Measured on the GOES-like period neither is faster than "exact"
+        (:mod:`spinevo.flexible.finite`, "Speed"); they are kept as the measured alternatives.
     """
 
     solver: str = "GA"
@@ -95,6 +104,13 @@ class FlexibleSettings:
     step_reduction: bool = True
     hinge: str = "modal"
     settle: int = 0
+    bouc_wen_branch: str = "exact"
+
+    @property
+    def branch(self) -> str:
+        """The hinge bank's in-step law (:class:`spinevo.flexible.joints.HingeBank`): "fixed" for
+        ``bouc_wen_branch`` "fixed" or "checked", else "exact"."""
+        return "exact" if self.bouc_wen_branch == "exact" else "fixed"
 
     def __post_init__(self) -> None:
         check(self.solver in SOLVERS, "FlexibleSettings.solver", self.solver, f"one of {SOLVERS}")
@@ -122,3 +138,5 @@ class FlexibleSettings:
               "0 unless hinge='finite' (the settling pre-run is the finite layout's start)")
         check(self.joint_callback in ("symbolic", "python"), "FlexibleSettings.joint_callback",
               self.joint_callback, "'symbolic' or 'python'")
+        check(self.bouc_wen_branch in ("exact", "fixed", "checked"), "FlexibleSettings.bouc_wen_branch",
+              self.bouc_wen_branch, "'exact', 'fixed' or 'checked'")
