@@ -22,19 +22,23 @@ that case also the kinematic-tree hinge (``hinge="tree"``: minimal coordinates, 
 dt = 0.25 s, rigid panels and linear hinges only), and its recording cost: saving every 0.1 s
 against the bare integration (sensors off), the issue's <= 10 % bar.
 Without ``--quick`` also the finite hinge's start-up vibration and E_diss over four round-off-level
-perturbed starts, from the quasi-static and from the settled start (:func:`finite_start_spread`).
+perturbed starts, from the quasi-static and from the settled start, the latter also with the fast settings
+``FINITE_FAST``, and the in-step Bouc–Wen laws (exact / fixed / checked branch) side by side in Newton iterations
+per step and E_diss (:func:`finite_start_spread`).
 Each row: wall time, x real time, status, ledger / E_diss, E_diss, and for the implicit solver Exudyn's Newton
 iterations per step and Jacobian count (:attr:`spinevo.flexible.run.FlexibleRun.newton_iterations`; where the
 finite hinge's time goes and what was tried to cut it: :mod:`spinevo.flexible.finite`, "Speed"). The
 finite/modal wall ratio of the GOES-like rows is printed (same process), and a last line checks issue 11's bar
 for the finite hinge on
 the GOES-like period: >= 300x real time with the ledger <= 5 % of E_diss, E_diss within 5 % of the
-reference and status "ok", for two starts. From the quasi-static start that hinge (Bouc–Wen u_y = 1e-5
+reference and status "ok", for three rows. From the quasi-static start that hinge (Bouc–Wen u_y = 1e-5
 rad) is below the finite layout's validated yield scale (``spinevo.flexible.run.FINITE_MIN_YIELD``), so
 the run's status is "validity" and the bar is not met whatever its speed (why: :mod:`spinevo.flexible.finite`,
 "Sharp yielding"); the second row starts from the finite model's settled state
 (``FlexibleSettings(settle=1)``: one body-rate period, 2428 s, of damped pre-run first, whose wall time is
-printed apart and is not in the row's x real time).
+printed apart and is not in the row's x real time), and the third from its own settled start with the fast
+settings ``FINITE_FAST`` (generalized-alpha rho_inf 0.95, index-3 constraints, 1e-12 Jacobian step: 1.6x fewer
+Newton iterations, :mod:`spinevo.flexible.finite`, "Speed").
 
 Verdict (issue 3 target: one 600-s period of the GOES-like satellite in <= 2 s wall with the
 energy ledger closing): a setting meets it only if its wall time is <= 2 s AND
@@ -69,6 +73,10 @@ LEDGER_BOUND = FlexibleSettings().dissipation_tolerance  # 5 % of E_diss
 WALL_TARGET = 2.0  # s per 600-s period (issue 3)
 TREE_DT = 0.25  # RK67 step of the tree layout on the hub + plate (E_diss within ~1e-7 of the reference)
 RECORDING_TARGET = 0.10  # issue 11: recording <= 10 % of the integration cost at a 0.1-s cadence
+FINITE_FAST = dict(spectral_radius=0.95, jacobian_epsilon=1e-12)
+"""The finite hinge's fast settings on the GOES-like period (:mod:`spinevo.flexible.finite`, "Speed"): generalized-alpha
+rho_inf 0.95 with index-3 constraints (damps the unresolved hinge mode whose ~4e-12 rad chatter reverses the Bouc–Wen
+increment) and a 1e-12 relative Jacobian step (columns on the state's own Bouc–Wen branch)."""
 
 
 def _goes(n_modes):
@@ -124,29 +132,43 @@ def finite_start_spread(red, init, omega_B, E_ref: float, t_end: float = 600.0,
     """Issue 11: the finite hinge's start-up vibration and E_diss over ``t_end`` from the quasi-static start
     ``init`` and from the settled start (:func:`spinevo.flexible.run.settle_finite_start`, one body-rate
     period), each for starts whose first hinge angle differs by ``offsets`` [rad] (round-off level), GA
-    dt = 0.05 s, Newton tolerance 1e-8; printed against ``E_ref`` [J]. Returns {start: (vibration rms per
-    hinge over 20 s [rad], E_diss per offset [J])}."""
+    dt = 0.05 s, Newton tolerance 1e-8 (the trapezoidal rule; from the settled start also with the fast
+    settings ``FINITE_FAST``); printed against ``E_ref`` [J]. Then, from the settled start, the in-step
+    Bouc–Wen laws (``FlexibleSettings.bouc_wen_branch``: exact, fixed, checked) side by side: Newton
+    iterations per step and E_diss. Returns {start: (vibration rms per hinge over 20 s [rad], E_diss per
+    offset [J])} and {"branch": {law: FlexibleRun}}."""
     from spinevo.flexible.run import settle_finite_start
 
     st = FlexibleSettings(hinge="finite", dt=0.05, newton_tolerance=1e-8)
+    fast = FlexibleSettings(hinge="finite", dt=0.05, newton_tolerance=1e-8, **FINITE_FAST)
     s1 = settle_finite_start(red, omega_B, initial=init, settings=st, periods=1)
     print(f"settling pre-run: {s1.t_settle:.1f} s simulated, {s1.wall_time:.1f} s wall", flush=True)
     out = {}
-    for name, w, q, ini in (("quasi-static", omega_B, (1.0, 0.0, 0.0, 0.0), init),
-                            ("settled", s1.omega_B, s1.q_BN, s1.initial)):
-        r = run_flexible(red, w, q, t_end=20.0, initial=ini, settings=st, save_every=st.dt)
+    for name, w, q, ini, sti in (("quasi-static", omega_B, (1.0, 0.0, 0.0, 0.0), init, st),
+                                 ("settled", s1.omega_B, s1.q_BN, s1.initial, st),
+                                 ("settled, fast settings", s1.omega_B, s1.q_BN, s1.initial, fast)):
+        r = run_flexible(red, w, q, t_end=20.0, initial=ini, settings=sti, save_every=st.dt)
         vib = [free_vibration(r.t, r.hinge_angles[:, j]) for j in range(r.hinge_angles.shape[1])]
         E = []
         for eps in offsets:
             qq = [a.copy() for a in ini["q"]]
             qq[0][0] += eps
-            E.append(run_flexible(red, w, q, t_end=t_end, initial=dict(ini, q=qq), settings=st).E_diss[-1])
+            E.append(run_flexible(red, w, q, t_end=t_end, initial=dict(ini, q=qq), settings=sti).E_diss[-1])
         E = np.array(E)
         print(f"finite hinge from the {name} start: hinge vibration rms {', '.join(f'{v:.2e}' for v in vib)} rad; "
               f"E_diss over {len(offsets)} starts {E.min():.4e}..{E.max():.4e} J ({E.min() / E_ref - 1:+.1%}.."
               f"{E.max() / E_ref - 1:+.1%}, mean {E.mean() / E_ref - 1:+.1%}, spread {np.ptp(E) / E.mean():.1%})",
               flush=True)
         out[name] = (np.array(vib), E)
+    out["branch"] = {}
+    for law in ("exact", "fixed", "checked"):
+        out["branch"][law] = r = run_flexible(red, s1.omega_B, s1.q_BN, t_end=t_end, initial=s1.initial,
+                                              settings=FlexibleSettings(hinge="finite", dt=0.05, newton_tolerance=1e-8,
+                                                                        bouc_wen_branch=law))
+        print(f"finite hinge from the settled start, bouc_wen_branch={law}: Newton "
+              f"{r.newton_iterations / r.steps:.2f} it/step, {r.jacobians} Jacobians, {t_end / r.wall_time:.0f}x real "
+              f"time, E_diss {r.E_diss[-1] / E_ref - 1:+.1%} vs reference, ledger {r.ledger_over_dissipation():.2e} "
+              f"E_diss", flush=True)
     return out
 
 
@@ -169,13 +191,18 @@ def _hinge_layouts(cases, w_goes, t_goes, repeats):
         out[("goes", hinge)] = r = _best(red, w_goes, t_goes, FlexibleSettings(hinge=hinge, dt=0.05,
                                                                                newton_tolerance=1e-8), init, repeats)
         _row(f"GOES-like GA 6 modes dt=0.05 {hinge}", r, t_goes)
-    # the finite hinge from its settled start (one body-rate period of settling pre-run, timed apart)
-    out[("goes", "finite settled")] = r = _best(red, w_goes, t_goes, FlexibleSettings(
-        hinge="finite", dt=0.05, newton_tolerance=1e-8, settle=1), init, 1)
-    _row("GOES-like GA 6 modes dt=0.05 finite settle=1", r, t_goes)
-    print(f"  settling pre-run: {r.message.rsplit('(started after a ', 1)[-1].rstrip(')')}", flush=True)
-    print(f"GOES-like finite/modal hinge wall ratio (same process) = "
-          f"{out[('goes', 'finite')].wall_time / out[('goes', 'modal')].wall_time:.2f}", flush=True)
+    # the finite hinge from its settled start (one body-rate period of settling pre-run, timed apart), with the
+    # trapezoidal rule and with the fast settings (FINITE_FAST: generalized-alpha, 1e-12 Jacobian step)
+    for key, extra, label in (("finite settled", {}, "finite settle=1"),
+                              ("finite settled fast", FINITE_FAST, "finite settle=1 fast")):
+        out[("goes", key)] = r = _best(red, w_goes, t_goes, FlexibleSettings(
+            hinge="finite", dt=0.05, newton_tolerance=1e-8, settle=1, **extra), init, 1)
+        _row(f"GOES-like GA 6 modes dt=0.05 {label}", r, t_goes)
+        print(f"  settling pre-run: {r.message.rsplit('(started after a ', 1)[-1].rstrip(')')}", flush=True)
+    modal = out[("goes", "modal")].wall_time
+    print("GOES-like finite/modal hinge wall ratio (same process) = "
+          + ", ".join(f"{out[('goes', k)].wall_time / modal:.2f} ({k})"
+                      for k in ("finite", "finite settled", "finite settled fast")), flush=True)
     s = hub_and_plate()
     red = reduce_satellite(s)
     _, dcm_BS = s.principal_inertia()
@@ -320,7 +347,8 @@ def main(quick: bool = False, peer: bool = False) -> dict:
                                 "layout's validated range, FINITE_MIN_YIELD: its E_diss follows a start-up free "
                                 "vibration of ~1e-10 rad and changes by tens of % under round-off"),
                      ("finite settled", "settle=1: one body-rate period of settling pre-run first, its wall time "
-                                        "not in the x real time")):
+                                        "not in the x real time"),
+                     ("finite settled fast", f"settle=1 and {FINITE_FAST}")):
         fin = results["hinge_layouts"][("goes", key)]
         w_f, dE_f = 600.0 / fin.wall_time, fin.E_diss[-1] / E_ref - 1.0
         led_f = fin.ledger_over_dissipation()

@@ -442,11 +442,19 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
         ss.timeIntegration.discontinuous.iterationTolerance = 1.0
         ss.timeIntegration.discontinuous.maxIterations = 3
     if finite:
-        ss.timeIntegration.generalizedAlpha.useNewmark = True
-        ss.timeIntegration.generalizedAlpha.useIndex2Constraints = True
-        if newmark_gamma is not None:
-            ss.timeIntegration.generalizedAlpha.newmarkGamma = newmark_gamma
-            ss.timeIntegration.generalizedAlpha.newmarkBeta = 0.25 * (newmark_gamma + 0.5) ** 2
+        ga = ss.timeIntegration.generalizedAlpha
+        if newmark_gamma is not None or settings.spectral_radius == 1.0:
+            # the trapezoidal rule (or the settling pre-run's damped Newmark) with index-2 constraints
+            ga.useNewmark = True
+            ga.useIndex2Constraints = True
+            if newmark_gamma is not None:
+                ga.newmarkGamma = newmark_gamma
+                ga.newmarkBeta = 0.25 * (newmark_gamma + 0.5) ** 2
+        else:
+            # rho_inf < 1: Chung-Hulbert generalized-alpha with index-3 constraints (Exudyn's index-2 path
+            # fails with it: "DYNAMIC SOLVER FAILED" on the GOES-like period)
+            ga.useNewmark = False
+            ga.useIndex2Constraints = False
         # modified Newton (Jacobian reused across steps): 4x cheaper per step on the hub + plate
         # case (92 vs 352 us) with the same converged state (energies agree to 1e-9 relative)
         ss.timeIntegration.newton.useModifiedNewton = True
@@ -459,6 +467,8 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
             # hinge swinging 30 deg: 7.7 iterations and 1200 Jacobians per 600 s with 8, 13.1 and 290 with
             # 20, 1.5x slower)
             ss.timeIntegration.newton.maxModifiedNewtonIterations = FINITE_MODIFIED_NEWTON_ITERATIONS
+    if settings.jacobian_epsilon is not None:
+        ss.timeIntegration.newton.numericalDifferentiation.relativeEpsilon = settings.jacobian_epsilon
     status, message = "ok", ""
     wall = time.perf_counter()
     try:

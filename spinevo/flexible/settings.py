@@ -29,7 +29,12 @@ class FlexibleSettings:
         Fixed step [s].
     spectral_radius : float
         Generalized-alpha rho_inf. 1.0 = no numerical damping (never Exudyn's default
-        0.9, which damps the appendage modes and fakes dissipation).
+        0.9 in the modal layout, which damps the appendage modes and fakes dissipation). With
+        ``hinge="finite"``, rho_inf < 1 switches from the trapezoidal rule to Chung–Hulbert
+        generalized-alpha with index-3 constraints, which damps the modes the step does not resolve
+        (omega dt >> 1) and leaves the slow response (omega dt << 1) all but untouched: on the
+        GOES-like period the fast settings (:mod:`spinevo.flexible.finite`, "Speed"); the energy it
+        removes shows in the ledger, which bounds it as any integration error.
     ledger_tolerance : float
         A run fails (status "ledger") when max_t |E(0) - E(t) - E_diss(t) - E_visc(t)|
         exceeds ``ledger_tolerance * E(0)`` (energy conservation; the only ledger bound of
@@ -65,8 +70,8 @@ class FlexibleSettings:
         "validity" outside). "finite": every appendage on its own node, joined by a revolute or
         Cardan joint, exact at any hinge angle (:mod:`spinevo.flexible.finite`). The joints are
         constraints: "finite" needs ``solver="GA"``, which it runs as the trapezoidal (Newmark
-        beta = 1/4, gamma = 1/2) scheme with index-2 constraints, free of numerical damping, so
-        ``spectral_radius`` must stay 1.0. "tree": hub and rigid appendages as one minimal-coordinate
+        beta = 1/4, gamma = 1/2) scheme with index-2 constraints, free of numerical damping, at
+        ``spectral_radius`` 1.0 (default), as generalized-alpha with index-3 constraints below. "tree": hub and rigid appendages as one minimal-coordinate
         kinematic tree (:mod:`spinevo.flexible.tree`), exact at any hinge angle like "finite" but
         without constraints, so it runs with the explicit RK44/RK67 (required) at large steps (the
         fastest accurate layout where it applies); rigid appendages and linear spring–damper hinges
@@ -81,6 +86,12 @@ class FlexibleSettings:
         ``spinevo.flexible.run.FINITE_MIN_YIELD``), whose E_diss is first order in such a vibration: the
         GOES-like period's E_diss over round-off-level perturbed starts moves from +46..+103 % of the
         reference to +0.3..+1.3 % with ``settle=1``, at the cost of one body-rate period of pre-run.
+    jacobian_epsilon : float or None
+        Relative step of Exudyn's forward-difference Newton Jacobian (``numericalDifferentiation.relativeEpsilon``;
+        None: Exudyn's 1e-7). A Bouc–Wen hinge whose per-step increment is far below the step Exudyn perturbs
+        by (1e-7 x max(|q|, 0.01), ~1e-7 rad on node rotations, against ~1e-11 rad per step on the GOES-like
+        hinge) gets Jacobian columns with whichever branch slope the perturbation lands on; 1e-12 keeps them
+        on the state's own side (:mod:`spinevo.flexible.finite`, "Speed").
     bouc_wen_branch : {"exact", "fixed", "checked"}
         In-step Bouc–Wen law (:mod:`spinevo.flexible.joints`). "exact" (default): the exact n = 1
         increment from the committed state, whose loading/unloading branch follows the sign of the in-step
@@ -105,6 +116,7 @@ class FlexibleSettings:
     hinge: str = "modal"
     settle: int = 0
     bouc_wen_branch: str = "exact"
+    jacobian_epsilon: float | None = None
 
     @property
     def branch(self) -> str:
@@ -126,8 +138,6 @@ class FlexibleSettings:
             check(self.solver == "GA", "FlexibleSettings.solver", self.solver,
                   "'GA' with hinge='finite' (its joints are algebraic constraints, which the explicit "
                   "RK44/RK67 solvers cannot integrate; use hinge='modal' for an explicit reference run)")
-            check(self.spectral_radius == 1.0, "FlexibleSettings.spectral_radius", self.spectral_radius,
-                  "1.0 with hinge='finite' (it integrates with the undamped trapezoidal scheme)")
         if self.hinge == "tree":
             check(self.solver in ("RK44", "RK67"), "FlexibleSettings.solver", self.solver,
                   "'RK44' or 'RK67' with hinge='tree' (its minimal coordinates are an ODE without constraints, "
@@ -138,5 +148,9 @@ class FlexibleSettings:
               "0 unless hinge='finite' (the settling pre-run is the finite layout's start)")
         check(self.joint_callback in ("symbolic", "python"), "FlexibleSettings.joint_callback",
               self.joint_callback, "'symbolic' or 'python'")
+        if self.jacobian_epsilon is not None:
+            check(isinstance(self.jacobian_epsilon, (int, float)) and 0.0 < self.jacobian_epsilon < 1e-3,
+                  "FlexibleSettings.jacobian_epsilon", self.jacobian_epsilon,
+                  "None (Exudyn's 1e-7) or a relative difference step in (0, 1e-3)")
         check(self.bouc_wen_branch in ("exact", "fixed", "checked"), "FlexibleSettings.bouc_wen_branch",
               self.bouc_wen_branch, "'exact', 'fixed' or 'checked'")

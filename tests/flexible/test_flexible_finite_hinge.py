@@ -78,8 +78,8 @@ def test_finite_layout_refuses_what_it_cannot_represent():
         finite_layout(reduce_satellite(hub_and_plate(axes=("x", "y", "z"))))
     with pytest.raises(ParameterError, match="constraints"):
         FlexibleSettings(hinge="finite", solver="RK44")
-    with pytest.raises(ParameterError, match="spectral_radius"):
-        FlexibleSettings(hinge="finite", spectral_radius=0.9)
+    with pytest.raises(ParameterError, match="jacobian_epsilon"):
+        FlexibleSettings(hinge="finite", jacobian_epsilon=0.1)
     with pytest.raises(ParameterError, match="hinge"):
         FlexibleSettings(hinge="exact")
 
