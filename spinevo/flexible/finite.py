@@ -23,7 +23,9 @@ alternative): see :func:`spinevo.flexible.joints.cardan_torque_function`.
 
 Solver. The joints are algebraic constraints, so this layout needs Exudyn's implicit
 generalized-alpha solver; the explicit Lie-group RK44/RK67 (which integrate ODE2 systems without
-such constraints) are refused by :func:`run_flexible` with a clear error.
+such constraints) are refused by :func:`run_flexible` with a clear error. At ``spectral_radius`` 1 (default)
+it runs as the undamped trapezoidal rule with index-2 constraints; below 1 as Chung–Hulbert generalized-alpha
+with index-3 constraints, which damps the modes the step does not resolve (see "Speed").
 
 Stiffening. With the hinge rotation exact, the centrifugal stiffening of the rigid-panel-on-hinge
 motion (effective hinge stiffness k + J (w_z^2 - w_x^2) rather than the linear model's
@@ -78,20 +80,58 @@ hinges at small angle and slow spin can also use the modal layout, whose start m
 equilibrium (free vibration ~3e-11 rad).
 
 Speed (issue 11's bar: the GOES-like 600-s period >= 300x real time with the ledger <= 5 % of E_diss and E_diss
-within 5 % of the reference; not met: 155-190x measured on this shared 2-core machine). Profile of that run (settled
+within 5 % of the reference). Default settings (trapezoidal rule): 155-190x measured on this shared 2-core machine,
+1.4-1.7x the modal hinge's run in the same process. Profile of that run (settled
 start, 6 modes, GA dt = 0.05 s, Newton tolerance 1e-8): 30 ODE2 coordinates (bus and two appendage nodes 3 x 6,
 modal 2 x 6) and 12 algebraic equations (two ``ObjectJointGeneric`` of 6, 8 of them active); 12 000 steps,
 136 788 Newton iterations (11.4 per step), 38 Jacobians. Exudyn's timers (``show.computationTime``): ODE2 right-hand
 side 40 %, mass matrix 28 %, reaction forces 10 %, algebraic equations 9 %, Newton increment 5 %, Python (the
 per-step hinge read, commit and saves, ~25 us per step) 4.8 %, Jacobians 0.25 %; py-spy inside the solve: the
 hinge connectors 22 % (their symbolic Bouc–Wen torque 14 %), the FFRF mass matrix 17 % and right-hand side 16 %.
-One iteration costs ~26 us of CPU, one numerical Jacobian ~280 us (~10 iterations). So the count of Newton
-iterations is the lever, and it is set by the Bouc–Wen kink: Exudyn's forward-difference Jacobian perturbs each coordinate by
+One iteration costs ~26-30 us of CPU, one numerical Jacobian ~280 us (~10 iterations). So the count of Newton
+iterations is the lever. Exudyn's forward-difference Jacobian perturbs each coordinate by
 ``relativeEpsilon`` (1e-7) x max(|q|, 0.01), on the node rotations ~1e-7 rad, far beyond a step's hinge increment
 (1e-11..5e-10 rad), so its columns take the loading or unloading slope (1 - |z|/u_y or 1 + 9 |z|/u_y here)
 by the side their perturbation moves the hinge to, and even full Newton converges only linearly (0.43 per
-iteration, 11 per step); with ``relativeEpsilon`` 1e-12 full Newton takes 3 (quadratic). Tried, measured, not
-kept (iterations per step; E_diss against the converged reference; ledger / E_diss):
+iteration, 11 per step); with ``relativeEpsilon`` 1e-12 full Newton takes 3 (quadratic).
+
+Where the iterations go (issue 11, the same settled start; CPU seconds of the 600-s solve, one process, this host
+loaded 2-3x). The per-step count is bimodal: 7-9 on most steps, 16-17 on 23 % of them, all within 0-480 s, and
+99.6 % of those are steps on which the wing's first hinge moves down — onto its soft Bouc–Wen branch (z ~ -0.33
+u_y: tangent 1 - |z|/u_y ~ 0.67 against 1 + 9 |z|/u_y ~ 4 upwards) while the kept Jacobian holds the stiff slope,
+a contraction ~0.34 per iteration. The same structure with linear hinges (k = 1700 or 5000 N m/rad, quasi-static
+start) takes 6.5 per step: the floor any treatment of the Bouc–Wen branch can reach. Measured, in-step laws
+(``FlexibleSettings.bouc_wen_branch``, :mod:`spinevo.flexible.joints`; Newton iterations per step, Jacobians,
+E_diss against the converged reference):
+
+* "exact" (default): 11.40, 38, -1.1 %.
+* "fixed" (branch from the sign of the hinge rate at the step's start, smooth in the step): 11.25, 130, +30 %.
+  The ~4e-12 rad chatter of the hinge near the turning points of its slow motion makes the start rate a poor
+  predictor (on the first hinge the branch flips on 23-35 % of the steps, and 10 % of them go against it), and on
+  such a step the branch's backward continuation dissipates -c_s y^2 |dv| instead of the exact law's
+  +c_-s y^2 |dv|: the law error (``HingeBank.E_branch``) is 10 % of E_diss over the first 200 s. With the branch
+  from the last increment instead the law runs away (z to -1.6 u_y, E_diss +231 %).
+* "checked" (fixed, and a step whose converged increment went against its branch is solved again on the other
+  one, through Exudyn's post-Newton iteration): exact Bouc–Wen (law error 1e-15 J), 14.6, 171 (4 922 re-solves).
+
+So the kink is not what costs: a smooth in-step law still switches tangent between successive steps wherever the
+chatter reverses the increment, and one kept Jacobian serves only one of the two slopes. What removes the 17-iteration
+steps is removing the chatter: the unresolved highest hinge mode (omega dt ~ 5) that the trapezoidal rule keeps
+undamped. ``spectral_radius`` < 1 (Chung–Hulbert generalized-alpha, index-3 constraints; Exudyn's index-2 path fails
+with it) damps it: rho_inf 0.99 / 0.95 / 0.8 / 0.6: 9.36 / 9.38 / 9.42 / 9.55 per step, none at 16-17, E_diss -2.6 /
+-3.6 / -3.6 / -3.6 %, ledger 2.9 / 3.1 / 3.7 / 6.7 % of E_diss. With the damped chatter the Jacobian step of 1e-12
+(``FlexibleSettings.jacobian_epsilon``) no longer costs robustness: rho_inf 0.95 and 1e-12 (the bench's
+``FINITE_FAST``): 7.0-7.2 per step, 63-68 Jacobians, E_diss -3.57..-3.59 % over four starts differing by <= 3e-15
+rad (spread 0.02 %, against 1.0 % with the trapezoidal rule), ledger 1.6-1.9 % of E_diss; CPU 2.3-2.6 s against
+4.0-4.1 s (1.6x) and the modal run's 2.9 s (0.8-0.9x of its time). rho_inf 0.8 with 1e-12: 6.9 per step, the
+same E_diss, ledger 2.3-2.6 %. Why that is not the default: E_diss sits 3.6 % below the reference (2.5 % below the
+trapezoidal rule's: the chatter's shakedown dissipation, which the damping removes), and this sharply yielding case
+is not converged in dt with either scheme (dt = 0.025 s from the same start: +8.0 % with rho_inf 0.95 and 1e-12,
++46 % with the trapezoidal rule, whose start is not settled for that step); from the quasi-static start (rho_inf
+0.9, 1e-12, no settling) -4.4..-4.8 %, too close to the 5 % bar, so the settled start stays.
+
+Tried, measured, not kept with the trapezoidal rule (iterations per step; E_diss against the converged reference;
+ledger / E_diss):
 
 * ``relativeEpsilon`` 1e-12: 9.7 (1.17x faster, same process); from the settled start -1.6, -0.4, +6.0, +0.6 %
   over four round-off-level perturbed starts (against +0.3..+1.3 % with 1e-7): one of four beyond the 5 % bar.
@@ -102,7 +142,8 @@ kept (iterations per step; E_diss against the converged reference; ledger / E_di
   (4 000-9 000; 36 000-91 000 with 1e-7) than it saves, and a refresh on a schedule (every 5, 20, 80 steps
   through ``mbs.solverSignalJacobianUpdate``) raised the iterations (9.4, 12.1, 12.4 per step).
 * Newton tolerance 1e-7 / 1e-6 (9.4 / 6.7 per step): E_diss +25 % / +99 % (with ``relativeEpsilon`` 1e-12,
-  tolerance 1e-7: -0.1..+5.6 % over three starts); 1e-10: +55 %, 7 194 Jacobians.
+  tolerance 1e-7: -0.1..+5.6 % over three starts); 1e-10: +55 %, 7 194 Jacobians. (With rho_inf 0.9: 7.5 / 5.9
+  per step, ledger 19 % / 290 % of E_diss.)
 * dt = 0.1 s (6000 steps): ledger 14-18 % of E_diss; GA's energy error of the tumble (~3e-9 E(0) at 0.05 s,
   ~5e-10 J, already ~5 % of this case's E_diss) grows as dt^2.
 * 3, 2, 1 modes per appendage (each from its own settled start): ledger 5.0, 6.0, 5.3 %, E_diss +1.0, -2.8,
@@ -110,8 +151,10 @@ kept (iterations per step; E_diss against the converged reference; ledger / E_di
 * ``lieGroupSimplifiedKinematicRelations``: 9.1 per step (with 1e-12), E_diss -3.6 %. The per-step Python
   (4.8 %) is not worth compiling further.
 
-Left: an iteration that handles the kink (a one-sided or analytic hinge Jacobian, Exudyn's
-``SetSystemJacobianUserFunction``), or a scheme with a smaller energy error per step so that the step can grow.
+Left: with ``FINITE_FAST`` at 7 iterations per step the finite run costs about what the modal one does, so the bar
+now needs what the modal row needs (>= 300x on a quiet host: 211-322x measured for it); below that, the cost per
+iteration (FFRF mass matrix and right-hand side ~45 %, the symbolic Bouc–Wen torque 14 %) and a scheme whose
+E_diss converges in dt on this case.
 
 References
 ----------

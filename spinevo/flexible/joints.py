@@ -20,6 +20,22 @@ Energy bookkeeping per step (exact for the monotonic increment du = u - u_p):
 so dE_diss/dt = (1-a) k_bw u_y/A |z/u_y|^2 (beta |u'| + gamma u' sign z) >= 0 for
 beta >= |gamma|, and over a closed cycle E_diss equals the loop area.
 
+In-step laws (``HingeBank(branch=...)``, ``FlexibleSettings.bouc_wen_branch``). "exact" (default) is the
+above: the branch (loading or unloading) follows the sign of u - u_p, so the force has a kink at the committed
+angle. "fixed" chooses the branch direction s once per step, from the sign of the hinge rate at the step's start
+(committed like z_p and u_p, as a symbolic variable), and keeps it inside the step: with v = s (u - u_p) / u_y and
+y = s z / u_y, y follows dy/dv = A - (beta + gamma) y (y >= 0) or A - (beta - gamma) y (y < 0) for v of either sign
+(:func:`increment_fixed`), smooth in u. It is *not* exact Bouc–Wen on a step whose increment goes against s:
+there the branch's backward continuation dissipates (1-a) k_bw u_y^2 c_s y^2 dv / A < 0 instead of the reversed
+branch's positive amount, a first-order error in that step's backward increment (``HingeBank.E_branch`` sums it
+against the exact law of the same increment). The backward continuation stops at
+c |v| = :data:`FIXED_BRANCH_REACH`; a step that reverses further continues on the exact law from there. The commit
+uses the same law, and since z is a function of u alone inside the step the committed work int z du is the work
+the in-step force did, so force and energy account agree whatever path u takes within the step. "checked" (run
+level) is "fixed" with a post-Newton test: a hinge whose converged increment went against its branch flips it
+and the step is solved again, so every accepted step is on its own branch and the law is exact Bouc–Wen.
+Measured on the GOES-like period neither is faster than "exact" (:mod:`spinevo.flexible.finite`, "Speed").
+
 Two implementations of the in-step force: a Python callback (calls the compiled
 :func:`spinevo.hysteresis.boucwen.increment_n1`) and an ``exudyn.symbolic`` expression (the same
 closed form as an expression tree evaluated in C++; checked against ``increment_n1`` in

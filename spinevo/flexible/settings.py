@@ -34,7 +34,9 @@ class FlexibleSettings:
         generalized-alpha with index-3 constraints, which damps the modes the step does not resolve
         (omega dt >> 1) and leaves the slow response (omega dt << 1) all but untouched: on the
         GOES-like period the fast settings (:mod:`spinevo.flexible.finite`, "Speed"); the energy it
-        removes shows in the ledger, which bounds it as any integration error.
+        removes shows in the ledger, which bounds it as any integration error. Used with
+        ``newton_tolerance`` 1e-8 (the bench's): at the default 1e-10 one test run (hub + stiff plate, the
+        vibration damped away) stopped with "SolveDynamic terminated" after 4.4 of 5 s.
     ledger_tolerance : float
         A run fails (status "ledger") when max_t |E(0) - E(t) - E_diss(t) - E_visc(t)|
         exceeds ``ledger_tolerance * E(0)`` (energy conservation; the only ledger bound of

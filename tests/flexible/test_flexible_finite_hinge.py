@@ -290,3 +290,28 @@ def test_hinge_state_equals_the_connector_outputs(axes):
     ss.solution.file.write = False
     mbs.SolveDynamic(ss)
     assert np.all(np.abs(compare() - q0[0][:nh]) > 1e-3)  # the hinge really moved
+
+
+def test_generalized_alpha_damps_only_the_unresolved_hinge_mode():
+    """spectral_radius < 1 on the finite layout (generalized-alpha, index-3 constraints): a stiff hinge vibration the
+    step does not resolve (omega dt = 5) is damped away and exactly its energy leaves the ledger, while the slow spin
+    keeps its energy; the trapezoidal rule (rho_inf = 1) keeps the vibration. Rigid plate, hinge omega = 100 rad/s
+    (k = J omega^2 about the hinge), spin 0.01 rad/s, 1e-4 rad initial hinge angle, dt = 0.05 s, 100 steps."""
+    J = 50.0 * 2.0**2 / 3.0  # the plate's moment about its hinge line [kg m^2]
+    k, th0 = J * 100.0**2, 1e-4
+    s = hub_and_plate(k=k)
+    red = reduce_satellite(s)
+    V0 = 0.5 * k * th0**2  # the vibration's energy (its centrifugal part, J w^2 th0^2 / 2, is 1e-8 of it)
+    out = {}
+    for rho in (1.0, 0.8):
+        r = run_flexible(red, B_rates(s, [0.0, 0.0, 0.01]), t_end=5.0, initial={"q": [np.array([th0])],
+                         "qd": [np.array([0.0])]}, save_every=0.05,
+                         settings=FlexibleSettings(hinge="finite", dt=0.05, spectral_radius=rho, newton_tolerance=1e-8))
+        assert r.t[-1] == pytest.approx(5.0), r.message
+        out[rho] = (np.max(np.abs(r.hinge_angles[-20:, 0])) / th0, r.ledger[-1] / V0)
+    amp1, lost1 = out[1.0]
+    amp08, lost08 = out[0.8]
+    assert amp1 > 0.9 and abs(lost1) < 1e-3  # undamped (measured 0.9999, ledger -9e-5 V0: its energy error)
+    # rho_inf 0.8 at omega dt = 5: amplitude x ~0.95 per step, measured 0.007 of it after 100 steps
+    assert amp08 < 0.02
+    assert lost08 == pytest.approx(1.0, abs=2e-3)  # what left is the vibration's energy (measured 0.99999)
