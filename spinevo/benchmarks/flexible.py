@@ -37,8 +37,8 @@ the run's status is "validity" and the bar is not met whatever its speed (why: :
 "Sharp yielding"); the second row starts from the finite model's settled state
 (``FlexibleSettings(settle=1)``: one body-rate period, 2428 s, of damped pre-run first, whose wall time is
 printed apart and is not in the row's x real time), and the third from its own settled start with the fast
-settings ``FINITE_FAST`` (generalized-alpha rho_inf 0.95, index-3 constraints, 1e-12 Jacobian step: 1.6x fewer
-Newton iterations, :mod:`spinevo.flexible.finite`, "Speed").
+settings ``FINITE_FAST`` (generalized-alpha rho_inf 0.95, index-3 constraints, 1e-12 Jacobian step, Jacobian
+rebuilt after 5 iterations: 2.2x fewer Newton iterations, :mod:`spinevo.flexible.finite`, "Speed").
 
 Verdict (issue 3 target: one 600-s period of the GOES-like satellite in <= 2 s wall with the
 energy ledger closing): a setting meets it only if its wall time is <= 2 s AND
@@ -73,10 +73,11 @@ LEDGER_BOUND = FlexibleSettings().dissipation_tolerance  # 5 % of E_diss
 WALL_TARGET = 2.0  # s per 600-s period (issue 3)
 TREE_DT = 0.25  # RK67 step of the tree layout on the hub + plate (E_diss within ~1e-7 of the reference)
 RECORDING_TARGET = 0.10  # issue 11: recording <= 10 % of the integration cost at a 0.1-s cadence
-FINITE_FAST = dict(spectral_radius=0.95, jacobian_epsilon=1e-12)
+FINITE_FAST = dict(spectral_radius=0.95, jacobian_epsilon=1e-12, modified_newton_iterations=5)
 """The finite hinge's fast settings on the GOES-like period (:mod:`spinevo.flexible.finite`, "Speed"): generalized-alpha
 rho_inf 0.95 with index-3 constraints (damps the unresolved hinge mode whose ~4e-12 rad chatter reverses the Bouc–Wen
-increment) and a 1e-12 relative Jacobian step (columns on the state's own Bouc–Wen branch)."""
+increment), a 1e-12 relative Jacobian step (columns on the state's own Bouc–Wen branch) and a Jacobian rebuilt after
+5 modified-Newton iterations of a step (worth it once the Jacobian is the step's own)."""
 
 
 def _goes(n_modes):

@@ -467,6 +467,8 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
             # hinge swinging 30 deg: 7.7 iterations and 1200 Jacobians per 600 s with 8, 13.1 and 290 with
             # 20, 1.5x slower)
             ss.timeIntegration.newton.maxModifiedNewtonIterations = FINITE_MODIFIED_NEWTON_ITERATIONS
+    if settings.modified_newton_iterations is not None:
+        ss.timeIntegration.newton.maxModifiedNewtonIterations = settings.modified_newton_iterations
     if settings.jacobian_epsilon is not None:
         ss.timeIntegration.newton.numericalDifferentiation.relativeEpsilon = settings.jacobian_epsilon
     status, message = "ok", ""

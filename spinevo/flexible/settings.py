@@ -94,6 +94,12 @@ class FlexibleSettings:
         by (1e-7 x max(|q|, 0.01), ~1e-7 rad on node rotations, against ~1e-11 rad per step on the GOES-like
         hinge) gets Jacobian columns with whichever branch slope the perturbation lands on; 1e-12 keeps them
         on the state's own side (:mod:`spinevo.flexible.finite`, "Speed").
+    modified_newton_iterations : int or None
+        Newton iterations of a step on the kept Jacobian before it is rebuilt (Exudyn's
+        ``maxModifiedNewtonIterations``). None: the layout's default (Exudyn's 8; 20 for the finite layout
+        with a Bouc–Wen hinge, ``spinevo.flexible.run.FINITE_MODIFIED_NEWTON_ITERATIONS``). A small value pays
+        where a fresh Jacobian is accurate for the step, as with ``jacobian_epsilon`` 1e-12 on the GOES-like
+        period (5: 5.1 iterations and 299 Jacobians per 600 s against 7.0 and 65 with 20).
     bouc_wen_branch : {"exact", "fixed", "checked"}
         In-step Bouc–Wen law (:mod:`spinevo.flexible.joints`). "exact" (default): the exact n = 1
         increment from the committed state, whose loading/unloading branch follows the sign of the in-step
@@ -119,6 +125,7 @@ class FlexibleSettings:
     settle: int = 0
     bouc_wen_branch: str = "exact"
     jacobian_epsilon: float | None = None
+    modified_newton_iterations: int | None = None
 
     @property
     def branch(self) -> str:
@@ -154,5 +161,10 @@ class FlexibleSettings:
             check(isinstance(self.jacobian_epsilon, (int, float)) and 0.0 < self.jacobian_epsilon < 1e-3,
                   "FlexibleSettings.jacobian_epsilon", self.jacobian_epsilon,
                   "None (Exudyn's 1e-7) or a relative difference step in (0, 1e-3)")
+        if self.modified_newton_iterations is not None:
+            n = self.modified_newton_iterations
+            check(isinstance(n, int) and not isinstance(n, bool) and 1 <= n <= 20,
+                  "FlexibleSettings.modified_newton_iterations", n,
+                  "None (the layout's default) or a whole number in [1, 20] (below Newton's 25 iterations per step)")
         check(self.bouc_wen_branch in ("exact", "fixed", "checked"), "FlexibleSettings.bouc_wen_branch",
               self.bouc_wen_branch, "'exact', 'fixed' or 'checked'")
