@@ -124,7 +124,15 @@ with it) damps it: rho_inf 0.99 / 0.95 / 0.8 / 0.6: 9.36 / 9.38 / 9.42 / 9.55 pe
 ``FINITE_FAST``): 7.0-7.2 per step, 63-68 Jacobians, E_diss -3.57..-3.59 % over four starts differing by <= 3e-15
 rad (spread 0.02 %, against 1.0 % with the trapezoidal rule), ledger 1.6-1.9 % of E_diss; CPU 2.3-2.6 s against
 4.0-4.1 s (1.6x) and the modal run's 2.9 s (0.8-0.9x of its time). rho_inf 0.8 with 1e-12: 6.9 per step, the
-same E_diss, ledger 2.3-2.6 %. Why that is not the default: E_diss sits 3.6 % below the reference (2.5 % below the
+same E_diss, ledger 2.3-2.6 %. Once a fresh Jacobian is the step's own (1e-12), rebuilding it early pays
+(``FlexibleSettings.modified_newton_iterations``; per step, Jacobians per 600 s, wall on a 2x-loaded host):
+20: 7.02, 65, 2.27 s; 12: 7.02, 65; 8: 6.45, 117; 6: 5.46, 226, 2.28 s; 5: 5.12, 299, 1.85 s; 4: 4.43, 507, 2.18 s;
+3: 3.91, 1104, 1.99 s (with 1e-7 instead, 8: 16 301 Jacobians). ``FINITE_FAST`` of the bench = rho_inf 0.95, 1e-12,
+5: over four perturbed settled starts 5.11-5.14 per step, 279-344 Jacobians, 1.74-1.92 s wall (313-345x), E_diss
+-3.57..-3.59 %, ledger 2.2-2.5 % of E_diss; from the quasi-static start (no settling) 4.6-4.8 per step but
+3 800-5 300 Jacobians, E_diss -1.7..-0.3 % (the start-up vibration decays at ~0.998 per step at omega dt ~ 5).
+A two-exponential form of the symbolic exact law (instead of six exponential calls) changed nothing measurable.
+Why that is not the default: E_diss sits 3.6 % below the reference (2.5 % below the
 trapezoidal rule's: the chatter's shakedown dissipation, which the damping removes), and this sharply yielding case
 is not converged in dt with either scheme (dt = 0.025 s from the same start: +8.0 % with rho_inf 0.95 and 1e-12,
 +46 % with the trapezoidal rule, whose start is not settled for that step); from the quasi-static start (rho_inf
@@ -151,10 +159,9 @@ ledger / E_diss):
 * ``lieGroupSimplifiedKinematicRelations``: 9.1 per step (with 1e-12), E_diss -3.6 %. The per-step Python
   (4.8 %) is not worth compiling further.
 
-Left: with ``FINITE_FAST`` at 7 iterations per step the finite run costs about what the modal one does, so the bar
-now needs what the modal row needs (>= 300x on a quiet host: 211-322x measured for it); below that, the cost per
-iteration (FFRF mass matrix and right-hand side ~45 %, the symbolic Bouc–Wen torque 14 %) and a scheme whose
-E_diss converges in dt on this case.
+Left: a scheme whose E_diss converges in dt on this case (so that the fast settings can be the default), and the
+cost per iteration (FFRF mass matrix and right-hand side ~45 %, the symbolic Bouc–Wen torque 14 %) toward the
+issue's 1000x goal.
 
 References
 ----------
