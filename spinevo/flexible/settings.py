@@ -73,11 +73,11 @@ class FlexibleSettings:
         Cardan joint, exact at any hinge angle (:mod:`spinevo.flexible.finite`). The joints are
         constraints: "finite" needs ``solver="GA"``, which it runs as the trapezoidal (Newmark
         beta = 1/4, gamma = 1/2) scheme with index-2 constraints, free of numerical damping, at
-        ``spectral_radius`` 1.0 (default), as generalized-alpha with index-3 constraints below. "tree": hub and rigid appendages as one minimal-coordinate
-        kinematic tree (:mod:`spinevo.flexible.tree`), exact at any hinge angle like "finite" but
-        without constraints, so it runs with the explicit RK44/RK67 (required) at large steps (the
-        fastest accurate layout where it applies); rigid appendages and linear spring–damper hinges
-        only.
+        ``spectral_radius`` 1.0 (default), as generalized-alpha with index-3 constraints below.
+        "tree": hub and rigid appendages as one minimal-coordinate kinematic tree
+        (:mod:`spinevo.flexible.tree`), exact at any hinge angle like "finite" but without constraints,
+        so it runs with the explicit RK44/RK67 (required) at large steps (the fastest accurate layout
+        where it applies); rigid appendages and linear spring–damper hinges only.
     settle : int
         Finite layout only: whole body-rate periods of a settling pre-run before the run
         (:func:`spinevo.flexible.run.settle_finite_start`; default 0, start as given). The pre-run
