@@ -315,3 +315,20 @@ def test_generalized_alpha_damps_only_the_unresolved_hinge_mode():
     # rho_inf 0.8 at omega dt = 5: amplitude x ~0.95 per step, measured 0.007 of it after 100 steps
     assert amp08 < 0.02
     assert lost08 == pytest.approx(1.0, abs=2e-3)  # what left is the vibration's energy (measured 0.99999)
+
+
+def test_newton_settings_change_the_cost_not_the_solution():
+    """jacobian_epsilon and modified_newton_iterations reach Exudyn (more Jacobians with a rebuild after 2 iterations)
+    and leave the converged motion as it was: the plate swinging 0.5 rad on its soft hinge, 400 steps."""
+    s = hub_and_plate(k=0.5)
+    red = reduce_satellite(s)
+    runs = [run_flexible(red, B_rates(s, [0.05, 0.1, 0.3]), t_end=20.0, initial={"q": [np.array([0.5])]},
+                         settings=FlexibleSettings(hinge="finite", dt=0.05, newton_tolerance=1e-10, **kw))
+            for kw in ({}, dict(jacobian_epsilon=1e-10, modified_newton_iterations=2))]
+    assert all(r.ok for r in runs), [r.message for r in runs]
+    assert runs[1].jacobians > 2 * runs[0].jacobians
+    # both converge each step to the relative Newton tolerance 1e-10 from different iterates: the two motions differ
+    # by Newton residue carried over 400 steps (measured 9e-10 rad, 2.4e-9 of E), far below the scheme's own
+    # energy error (7e-6 E(0)); 10x margins
+    assert_allclose(runs[1].hinge_angles, runs[0].hinge_angles, rtol=0, atol=1e-8)
+    assert_allclose(runs[1].energy, runs[0].energy, rtol=3e-8)
