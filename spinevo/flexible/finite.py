@@ -127,11 +127,15 @@ rad (spread 0.02 %, against 1.0 % with the trapezoidal rule), ledger 1.6-1.9 % o
 same E_diss, ledger 2.3-2.6 %. Once a fresh Jacobian is the step's own (1e-12), rebuilding it early pays
 (``FlexibleSettings.modified_newton_iterations``; per step, Jacobians per 600 s, wall on a 2x-loaded host):
 20: 7.02, 65, 2.27 s; 12: 7.02, 65; 8: 6.45, 117; 6: 5.46, 226, 2.28 s; 5: 5.12, 299, 1.85 s; 4: 4.43, 507, 2.18 s;
-3: 3.91, 1104, 1.99 s (with 1e-7 instead, 8: 16 301 Jacobians). ``FINITE_FAST`` of the bench = rho_inf 0.95, 1e-12,
+3: 3.91, 1104, 1.99 s (with 1e-7 instead, 8: 16 301 Jacobians; with the trapezoidal rule, 1e-12 and 5: 5.67 per
+step but 9 400-9 500 Jacobians, 4.3-4.4 s, E_diss -0.7..+0.2 % over four perturbed starts — the chatter, undamped,
+keeps tripping the contractivity test). ``FINITE_FAST`` of the bench = rho_inf 0.95, 1e-12,
 5: over four perturbed settled starts 5.11-5.14 per step, 279-344 Jacobians, 1.74-1.92 s wall (313-345x), E_diss
 -3.57..-3.59 %, ledger 2.2-2.5 % of E_diss; from the quasi-static start (no settling) 4.6-4.8 per step but
 3 800-5 300 Jacobians, E_diss -1.7..-0.3 % (the start-up vibration decays at ~0.998 per step at omega dt ~ 5).
 A two-exponential form of the symbolic exact law (instead of six exponential calls) changed nothing measurable.
+On a large-yield finite hinge (hub + plate, u_y = 0.2 rad, Cardan angles ~0.5 rad, dt = 0.02 s, 100 s) the fast
+settings give the same E_diss to 1e-6 relative, ledger 7.7e-5 of E_diss, 5.4 iterations per step against 9.3.
 Why that is not the default: E_diss sits 3.6 % below the reference (2.5 % below the
 trapezoidal rule's: the chatter's shakedown dissipation, which the damping removes), and this sharply yielding case
 is not converged in dt with either scheme (dt = 0.025 s from the same start: +8.0 % with rho_inf 0.95 and 1e-12,
