@@ -133,6 +133,9 @@ keeps tripping the contractivity test). ``FINITE_FAST`` of the bench = rho_inf 0
 5: over four perturbed settled starts 5.11-5.14 per step, 279-344 Jacobians, 1.74-1.92 s wall (313-345x), E_diss
 -3.57..-3.59 %, ledger 2.2-2.5 % of E_diss; from the quasi-static start (no settling) 4.6-4.8 per step but
 3 800-5 300 Jacobians, E_diss -1.7..-0.3 % (the start-up vibration decays at ~0.998 per step at omega dt ~ 5).
+With 1e-12 and 5 at rho_inf 0.99 / 0.9 (two starts each): 5.0-5.1 per step, 1 300-2 100 / 260-280 Jacobians,
+E_diss -3.4..-3.5 % / -3.62 %: the offset from the trapezoidal rule does not scale with the damping, it is the
+chatter's removal.
 A two-exponential form of the symbolic exact law (instead of six exponential calls) changed nothing measurable.
 On a large-yield finite hinge (hub + plate, u_y = 0.2 rad, Cardan angles ~0.5 rad, dt = 0.02 s, 100 s) the fast
 settings give the same E_diss to 1e-6 relative, ledger 7.7e-5 of E_diss, 5.4 iterations per step against 9.3.
