@@ -135,7 +135,9 @@ keeps tripping the contractivity test). ``FINITE_FAST`` of the bench = rho_inf 0
 3 800-5 300 Jacobians, E_diss -1.7..-0.3 % (the start-up vibration decays at ~0.998 per step at omega dt ~ 5).
 With 1e-12 and 5 at rho_inf 0.99 / 0.9 (two starts each): 5.0-5.1 per step, 1 300-2 100 / 260-280 Jacobians,
 E_diss -3.4..-3.5 % / -3.62 %: the offset from the trapezoidal rule does not scale with the damping, it is the
-chatter's removal.
+chatter's removal. The same Newton settings speed the settling pre-run (Newmark gamma 0.51, which damps the
+chatter too): ~7 s wall for the GOES-like body-rate period instead of ~42 s, in the two bench runs of 08:02 and
+08:05 UTC.
 A two-exponential form of the symbolic exact law (instead of six exponential calls) changed nothing measurable.
 On a large-yield finite hinge (hub + plate, u_y = 0.2 rad, Cardan angles ~0.5 rad, dt = 0.02 s, 100 s) the fast
 settings give the same E_diss to 1e-6 relative, ledger 7.7e-5 of E_diss, 5.4 iterations per step against 9.3.
