@@ -81,7 +81,10 @@ equilibrium (free vibration ~3e-11 rad).
 
 Speed (issue 11's bar: the GOES-like 600-s period >= 300x real time with the ledger <= 5 % of E_diss and E_diss
 within 5 % of the reference). Default settings (trapezoidal rule): 155-190x measured on this shared 2-core machine,
-1.4-1.7x the modal hinge's run in the same process. Profile of that run (settled
+1.4-1.7x the modal hinge's run in the same process: not met. Met with the fast settings of the bench
+(``spinevo.benchmarks.flexible.FINITE_FAST``: ``spectral_radius=0.95, jacobian_epsilon=1e-12,
+modified_newton_iterations=5``, settled start): 343x real time in both ``spinevo bench flexible --quick`` runs of
+08:02 and 08:05 UTC, 0.96x / 1.03x the modal row's wall time, ledger 1.6 % of E_diss, E_diss -3.6 % (below). Profile of that run (settled
 start, 6 modes, GA dt = 0.05 s, Newton tolerance 1e-8): 30 ODE2 coordinates (bus and two appendage nodes 3 x 6,
 modal 2 x 6) and 12 algebraic equations (two ``ObjectJointGeneric`` of 6, 8 of them active); 12 000 steps,
 136 788 Newton iterations (11.4 per step), 38 Jacobians. Exudyn's timers (``show.computationTime``): ODE2 right-hand
