@@ -371,10 +371,12 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
     finite = settings.hinge == "finite"
     if finite:
         system = build_finite_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
-                                     q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
+                                     q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"),
+                                     branch=settings.branch)
     else:
         system = build_system(reduced, dcm_BS.T @ omega_B, R_NS, settings.joint_callback,
-                              q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"))
+                              q0=initial.get("q"), qd0=initial.get("qd"), z0=initial.get("z"),
+                              branch=settings.branch)
     mbs, bank = system.mbs, system.bank
     # per save: the system's ODE2 vectors and the hinge bank's accounts copied into preallocated rows;
     # the invariants are computed over all saves after the solve
@@ -427,13 +429,32 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
 
     buf.add(0.0, bank, hinge_now()[0], sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t())
     mbs.SetPostStepUserFunction(post_step)
+    correct = settings.bouc_wen_branch == "checked" and any(sp.bw is not None for sp in bank.specs)
+    if correct:
+        # "checked": after Newton converged, a hinge whose increment went against its fixed branch flips it
+        # and the step is solved again (Exudyn's discontinuous iteration: error 2 > tolerance 1)
+        def post_newton(mbs_, t):
+            u_now = hinge_now()[0]
+            return [2.0 if bank.check_branch(u_now) else 0.0, -1.0]
+        mbs.SetPostNewtonUserFunction(post_newton)
     ss = _simulation_settings(settings, float(t_end), n_steps)
+    if correct:
+        ss.timeIntegration.discontinuous.iterationTolerance = 1.0
+        ss.timeIntegration.discontinuous.maxIterations = 3
     if finite:
-        ss.timeIntegration.generalizedAlpha.useNewmark = True
-        ss.timeIntegration.generalizedAlpha.useIndex2Constraints = True
-        if newmark_gamma is not None:
-            ss.timeIntegration.generalizedAlpha.newmarkGamma = newmark_gamma
-            ss.timeIntegration.generalizedAlpha.newmarkBeta = 0.25 * (newmark_gamma + 0.5) ** 2
+        ga = ss.timeIntegration.generalizedAlpha
+        if newmark_gamma is not None or settings.spectral_radius == 1.0:
+            # the trapezoidal rule (or the settling pre-run's damped Newmark) with index-2 constraints
+            ga.useNewmark = True
+            ga.useIndex2Constraints = True
+            if newmark_gamma is not None:
+                ga.newmarkGamma = newmark_gamma
+                ga.newmarkBeta = 0.25 * (newmark_gamma + 0.5) ** 2
+        else:
+            # rho_inf < 1: Chung-Hulbert generalized-alpha with index-3 constraints (Exudyn's index-2 path
+            # fails with it: "DYNAMIC SOLVER FAILED" on the GOES-like period)
+            ga.useNewmark = False
+            ga.useIndex2Constraints = False
         # modified Newton (Jacobian reused across steps): 4x cheaper per step on the hub + plate
         # case (92 vs 352 us) with the same converged state (energies agree to 1e-9 relative)
         ss.timeIntegration.newton.useModifiedNewton = True
@@ -446,6 +467,10 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
             # hinge swinging 30 deg: 7.7 iterations and 1200 Jacobians per 600 s with 8, 13.1 and 290 with
             # 20, 1.5x slower)
             ss.timeIntegration.newton.maxModifiedNewtonIterations = FINITE_MODIFIED_NEWTON_ITERATIONS
+    if settings.modified_newton_iterations is not None:
+        ss.timeIntegration.newton.maxModifiedNewtonIterations = settings.modified_newton_iterations
+    if settings.jacobian_epsilon is not None:
+        ss.timeIntegration.newton.numericalDifferentiation.relativeEpsilon = settings.jacobian_epsilon
     status, message = "ok", ""
     wall = time.perf_counter()
     try:

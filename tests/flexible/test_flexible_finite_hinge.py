@@ -78,8 +78,8 @@ def test_finite_layout_refuses_what_it_cannot_represent():
         finite_layout(reduce_satellite(hub_and_plate(axes=("x", "y", "z"))))
     with pytest.raises(ParameterError, match="constraints"):
         FlexibleSettings(hinge="finite", solver="RK44")
-    with pytest.raises(ParameterError, match="spectral_radius"):
-        FlexibleSettings(hinge="finite", spectral_radius=0.9)
+    with pytest.raises(ParameterError, match="jacobian_epsilon"):
+        FlexibleSettings(hinge="finite", jacobian_epsilon=0.1)
     with pytest.raises(ParameterError, match="hinge"):
         FlexibleSettings(hinge="exact")
 
@@ -290,3 +290,45 @@ def test_hinge_state_equals_the_connector_outputs(axes):
     ss.solution.file.write = False
     mbs.SolveDynamic(ss)
     assert np.all(np.abs(compare() - q0[0][:nh]) > 1e-3)  # the hinge really moved
+
+
+def test_generalized_alpha_damps_only_the_unresolved_hinge_mode():
+    """spectral_radius < 1 on the finite layout (generalized-alpha, index-3 constraints): a stiff hinge vibration the
+    step does not resolve (omega dt = 5) is damped away and exactly its energy leaves the ledger, while the slow spin
+    keeps its energy; the trapezoidal rule (rho_inf = 1) keeps the vibration. Rigid plate, hinge omega = 100 rad/s
+    (k = J omega^2 about the hinge), spin 0.01 rad/s, 1e-4 rad initial hinge angle, dt = 0.05 s, 100 steps."""
+    J = 50.0 * 2.0**2 / 3.0  # the plate's moment about its hinge line [kg m^2]
+    k, th0 = J * 100.0**2, 1e-4
+    s = hub_and_plate(k=k)
+    red = reduce_satellite(s)
+    V0 = 0.5 * k * th0**2  # the vibration's energy (its centrifugal part, J w^2 th0^2 / 2, is 1e-8 of it)
+    out = {}
+    for rho in (1.0, 0.8):
+        r = run_flexible(red, B_rates(s, [0.0, 0.0, 0.01]), t_end=5.0, initial={"q": [np.array([th0])],
+                         "qd": [np.array([0.0])]}, save_every=0.05,
+                         settings=FlexibleSettings(hinge="finite", dt=0.05, spectral_radius=rho, newton_tolerance=1e-8))
+        assert r.t[-1] == pytest.approx(5.0), r.message
+        out[rho] = (np.max(np.abs(r.hinge_angles[-20:, 0])) / th0, r.ledger[-1] / V0)
+    amp1, lost1 = out[1.0]
+    amp08, lost08 = out[0.8]
+    assert amp1 > 0.9 and abs(lost1) < 1e-3  # undamped (measured 0.9999, ledger -9e-5 V0: its energy error)
+    # rho_inf 0.8 at omega dt = 5: amplitude x ~0.95 per step, measured 0.007 of it after 100 steps
+    assert amp08 < 0.02
+    assert lost08 == pytest.approx(1.0, abs=2e-3)  # what left is the vibration's energy (measured 0.99999)
+
+
+def test_newton_settings_change_the_cost_not_the_solution():
+    """jacobian_epsilon and modified_newton_iterations reach Exudyn (more Jacobians with a rebuild after 2 iterations)
+    and leave the converged motion as it was: the plate swinging 0.5 rad on its soft hinge, 400 steps."""
+    s = hub_and_plate(k=0.5)
+    red = reduce_satellite(s)
+    runs = [run_flexible(red, B_rates(s, [0.05, 0.1, 0.3]), t_end=20.0, initial={"q": [np.array([0.5])]},
+                         settings=FlexibleSettings(hinge="finite", dt=0.05, newton_tolerance=1e-10, **kw))
+            for kw in ({}, dict(jacobian_epsilon=1e-10, modified_newton_iterations=2))]
+    assert all(r.ok for r in runs), [r.message for r in runs]
+    assert runs[1].jacobians > 2 * runs[0].jacobians
+    # both converge each step to the relative Newton tolerance 1e-10 from different iterates: the two motions differ
+    # by Newton residue carried over 400 steps (measured 9e-10 rad, 2.4e-9 of E), far below the scheme's own
+    # energy error (7e-6 E(0)); 10x margins
+    assert_allclose(runs[1].hinge_angles, runs[0].hinge_angles, rtol=0, atol=1e-8)
+    assert_allclose(runs[1].energy, runs[0].energy, rtol=3e-8)
