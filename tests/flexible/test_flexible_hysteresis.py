@@ -135,16 +135,19 @@ def test_ga_ledger_converges_second_order(hysteretic):
 def test_fast_relaxation_regime_reaches_major_axis_spin():
     """Loop-closure regime (issue 4 item 5): seed asymmetric, hinge BW k = 0.5 N m/rad,
     beta = 20, u_y = 1e-2 rad, 10-s tumble: I_d = H^2/2T climbs to the major moment within
-    one simulated hour (measured tau ~ 600 s), with the ledger closed."""
+    one simulated hour (measured tau ~ 600 s), with the ledger closed. The body rate is 0.39 of
+    the first mode's frequency, beyond the modal hinge's validity range (status "validity": its
+    missing spin stiffening), so the run uses the finite-rotation hinge, at dt = 0.025 s (its GA
+    ledger is second order: 1.6e-3 of E_diss at 0.05 s, 4.0e-4 at 0.025 s)."""
     s = seed_satellite("asymmetric", JointLaw(k=0.0, bouc_wen=BoucWen.seed(20.0, k=0.5, u_y=1e-2)), n_modes=2)
     w = 2 * np.pi / 10.0 * AXIS
     I, _ = s.principal_inertia()
     red = reduce_satellite(s)
-    run = run_flexible(red, w, t_end=3600.0, settings=FlexibleSettings(dt=0.05, ledger_tolerance=1e-3,
+    run = run_flexible(red, w, t_end=3600.0, settings=FlexibleSettings(dt=0.025, hinge="finite", ledger_tolerance=1e-3,
                                                                        momentum_tolerance=1e-3),
                        save_every=30.0, initial=quasi_static_initial(red, w, transient=1))
     assert run.ok, run.message
     I_d = run.dynamic_inertia
     assert I_d[0] < I[2] - 0.05 * (I[2] - I[1])  # starts as a genuine tumble
     assert I_d[-1] > I[2] * (1 - 1e-3)  # ends at major-axis spin (deformed I_max can exceed I[2])
-    assert np.max(np.abs(run.ledger)) < 1e-3 * run.E_diss[-1]  # measured 4e-5
+    assert np.max(np.abs(run.ledger)) < 1e-3 * run.E_diss[-1]  # measured 4.0e-4 (modal hinge, out of its range: 4e-5)
