@@ -93,20 +93,11 @@ def symbolic_increment(esym, z0, du, A: float, beta: float, gamma: float, u_y: f
     finite for every input (the crossing uses min(y0, 0)).
     """
     R = esym.Real
-    c1, c2 = beta + gamma, beta - gamma
     s = esym.IfThenElse(du >= R(0.0), R(1.0), R(-1.0))
     v = esym.abs(du) * (1.0 / u_y)
     y0 = s * z0 * (1.0 / u_y)
-    y_neg = esym.min(y0, R(0.0))
-    if c2 == 0.0:
-        vstar = -y_neg * (1.0 / A)
-    else:
-        vstar = esym.log(1.0 - y_neg * (c2 / A)) * (1.0 / c2)
-    pos = _branch_sym(esym, y0, v, A, c1)
-    neg = esym.IfThenElse(v <= vstar, _branch_sym(esym, y0, v, A, c2),
-                          _branch_sym(esym, R(0.0), esym.max(v - vstar, R(0.0)), A, c1))
-    y = esym.IfThenElse(y0 >= R(0.0), pos, neg)
-    return s * y * u_y
+    # the exact law is the fixed-branch one with the branch taken from the increment itself (v >= 0)
+    return s * _fixed_y_sym(esym, y0, v, A, beta + gamma, beta - gamma) * u_y
 
 
 def _reach(beta: float, gamma: float) -> float:
