@@ -339,14 +339,27 @@ class HingeBank:
             self._set_symbolic()
         return n
 
+    def install_branch_check(self, mbs, simulation_settings, angles) -> None:
+        """The "checked" law (:class:`spinevo.flexible.settings.FlexibleSettings`): after Newton converged on
+        a step, :meth:`check_branch` at the hinge angles ``angles()`` and, when a branch flipped, the step
+        solved again (Exudyn's discontinuous iteration: error 2 > tolerance 1, at most 3 solves)."""
+        def post_newton(mbs_, t):
+            return [2.0 if self.check_branch(angles()) else 0.0, -1.0]
+
+        mbs.SetPostNewtonUserFunction(post_newton)
+        simulation_settings.timeIntegration.discontinuous.iterationTolerance = 1.0
+        simulation_settings.timeIntegration.discontinuous.maxIterations = 3
+
     def _set_symbolic(self) -> None:
         if self._sym_names:
             Set = exu.symbolic.variables.Set
             z, up, sb = self.z, self.u, self.s
+            fixed = self.branch == "fixed"  # only the fixed-branch law reads s (a set costs ~1 us per step)
             for i, zn, un, sn in self._sym_names:
                 Set(zn, float(z[i]))
                 Set(un, float(up[i]))
-                Set(sn, float(sb[i]))
+                if fixed:
+                    Set(sn, float(sb[i]))
 
     # ------------------------------------------------------------------ force laws
     def _var(self, i: int, what: str) -> str:

@@ -134,14 +134,7 @@ def prescribed_hinge_cycles(joint, amplitude: float, period: float, n_cycles: in
     mbs.SetPostStepUserFunction(post_step)
     ss = _simulation_settings(settings, n_cycles * period, n_steps)
     if settings.bouc_wen_branch == "checked" and bw is not None:
-        # as run_flexible: a step whose converged increment went against its branch is solved again
-        def post_newton(mbs_, t):
-            u = float(mbs_.GetNodeOutput(n_q, OV.Coordinates))
-            return [2.0 if bank.check_branch(np.array([u])) else 0.0, -1.0]
-
-        mbs.SetPostNewtonUserFunction(post_newton)
-        ss.timeIntegration.discontinuous.iterationTolerance = 1.0
-        ss.timeIntegration.discontinuous.maxIterations = 3
+        bank.install_branch_check(mbs, ss, lambda: np.array([float(mbs.GetNodeOutput(n_q, OV.Coordinates))]))
     mbs.SolveDynamic(ss, solverType=exu.DynamicSolverType.GeneralizedAlpha)
     rec["f"][0] = rec["f"][1]
     return PrescribedCycles(t=np.array(rec["t"]), u=np.array(rec["u"]), force=np.array(rec["f"]),

@@ -429,18 +429,9 @@ def _solve(reduced, dcm_BS, R_NS, omega_B, t_end, n_steps, dt, stride, settings,
 
     buf.add(0.0, bank, hinge_now()[0], sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t())
     mbs.SetPostStepUserFunction(post_step)
-    correct = settings.bouc_wen_branch == "checked" and any(sp.bw is not None for sp in bank.specs)
-    if correct:
-        # "checked": after Newton converged, a hinge whose increment went against its fixed branch flips it
-        # and the step is solved again (Exudyn's discontinuous iteration: error 2 > tolerance 1)
-        def post_newton(mbs_, t):
-            u_now = hinge_now()[0]
-            return [2.0 if bank.check_branch(u_now) else 0.0, -1.0]
-        mbs.SetPostNewtonUserFunction(post_newton)
     ss = _simulation_settings(settings, float(t_end), n_steps)
-    if correct:
-        ss.timeIntegration.discontinuous.iterationTolerance = 1.0
-        ss.timeIntegration.discontinuous.maxIterations = 3
+    if settings.bouc_wen_branch == "checked" and any(sp.bw is not None for sp in bank.specs):
+        bank.install_branch_check(mbs, ss, lambda: hinge_now()[0])
     if finite:
         ga = ss.timeIntegration.generalizedAlpha
         if newmark_gamma is not None or settings.spectral_radius == 1.0:
