@@ -502,7 +502,7 @@ def _guided_groups(order: list, n_workers: int) -> list[list]:
     return groups
 
 
-def _node_group(reduced, items, options, node_dir=None) -> list:
+def _node_group(items, reduced, options, node_dir=None) -> list:
     """Worker side of :func:`_nodes_on_dask`: ``node_power`` for each (i, j, H, I_d) of ``items``, each
     kept in ``node_dir`` as soon as it is computed when the worker can write there (a local cluster:
     an interrupt then loses no finished node; the client keeps them too as they arrive)."""
@@ -518,13 +518,32 @@ def _node_group(reduced, items, options, node_dir=None) -> list:
     return out
 
 
+def _submit_in_order(client, func, items, name: str, **kwargs) -> list:
+    """``func(item, **kwargs)`` for each of ``items`` as Dask tasks, submitted as one graph
+    (``client.map``), keyed ``<name>-<8 hex digits of this call>-<index>``: one task group, which the
+    scheduler queues (more tasks than twice the cluster's threads, few dependencies) and hands out
+    in the items' order to the first free worker. The futures, in the items' order."""
+    import uuid
+
+    call = uuid.uuid4().hex[:8]
+    return client.map(func, items, key=[f"{name}-{call}-{k}" for k in range(len(items))], pure=False, **kwargs)
+
+
 def _nodes_on_dask(client, reduced, options, todo, place, node_dir=None) -> None:
     """Run ``node_power`` for each (i, j, H, I_d) of ``todo`` as Dask tasks; ``place`` each result
     as it arrives (a Ctrl-C cancels the rest; what was placed is kept).
 
     The reduced model goes to every worker once (``scatter``); the nodes, ordered longest first
-    (:func:`_longest_first`), go out in :func:`_guided_groups` with decreasing priority, so the
-    scheduler hands them out in that order.
+    (:func:`_longest_first`), go out in :func:`_guided_groups`, submitted as one graph
+    (``client.map``: the scheduler's priority is the groups' order). In one graph the groups form
+    one task group from the start, which the scheduler counts as root-ish (more tasks than twice
+    the cluster's threads, one dependency) and keeps queued, handing the next to the first worker
+    that is free: greedy list scheduling. Submitted one by one (``client.submit``), the first
+    groups reached the scheduler while their group was still too small to be queued and were
+    spread over the workers at once; a worker then held the third-largest group behind the
+    largest while the other worked through the small ones and idled (GOES-like table, 2 workers:
+    the workers ended 0.2-0.6 s apart in 2-s builds). The local cluster's worker saturation 1.0
+    (:data:`spinevo.sweep.engine.WORKER_CONFIG`) sends a worker one task at a time.
     """
     from dask.distributed import as_completed
 
@@ -534,16 +553,17 @@ def _nodes_on_dask(client, reduced, options, todo, place, node_dir=None) -> None
     red = client.scatter(reduced, broadcast=True, hash=False)
     order = _longest_first(todo, np.asarray(reduced.structure.principal_inertia()[0], dtype=float))
     groups = _guided_groups(order, len(client.scheduler_info()["workers"]))
-    futs = {client.submit(_node_group, red, g, options, None if node_dir is None else str(node_dir), pure=False,
-                          priority=len(groups) - k): g for k, g in enumerate(groups)}
+    futs = _submit_in_order(client, _node_group, groups, "spinevo-table-nodes", reduced=red, options=options,
+                            node_dir=None if node_dir is None else str(node_dir))
+    pending = set(futs)
     try:
-        for fut in as_completed(list(futs)):
-            futs.pop(fut)
+        for fut in as_completed(futs):
+            pending.discard(fut)
             for item in fut.result():
                 place(*item)
     finally:
-        if futs:
-            client.cancel(list(futs))
+        if pending:
+            client.cancel(list(pending))
 
 
 _POOL_MODEL = {}

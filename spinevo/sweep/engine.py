@@ -49,11 +49,16 @@ MANIFEST = "sweep.json"
 #: hundreds of times a second: a 2-worker cluster holding two idle 20-s tasks spent 0.66-0.87 CPU s
 #: in the client's process and 0.30-0.44 in each worker (together ~7 % of a core, taken from the
 #: cases on a 2-core machine); with 500 ms / 5 s / 1 s, 0.15-0.18 and 0.05-0.07.
+#: The scheduler sends a one-thread worker one queued task at a time (worker saturation 1.0; Dask's
+#: default 1.1 rounds up to two), so that no task waits behind a running one while another worker
+#: is free: the last table groups and sweep cases go to whichever worker finishes first. An existing
+#: scheduler takes it from its own configuration (``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=1.0``).
 WORKER_CONFIG = {"distributed.worker.profile.enabled": False,
                  "distributed.admin.system-monitor.gil.enabled": False,
                  "distributed.admin.tick.interval": "500ms",
                  "distributed.admin.system-monitor.interval": "5s",
-                 "distributed.worker.memory.monitor-interval": "1s"}
+                 "distributed.worker.memory.monitor-interval": "1s",
+                 "distributed.scheduler.worker-saturation": 1.0}
 
 
 def case_folder(out_dir, case: SweepCase) -> Path:
@@ -335,13 +340,16 @@ def _run_cases(client, grid: SweepGrid, todo, out_dir: Path, allow_long: bool, b
 
     from spinevo.run.interrupt import cleanup_phase, interrupted
 
-    futures, pending = {}, {}
-    for c in todo:
-        scn = grid.scenario(c)
-        fut = client.submit(run_case, scn.to_dict(), c.digest, str(case_folder(out_dir, c)), allow_long,
-                            key=f"spinevo-case-{c.digest[:16]}-{uuid.uuid4().hex[:8]}", pure=False)
-        futures[fut.key] = c
-        pending[fut.key] = fut
+    # one graph (client.map): the cases form one task group from the start, which the scheduler
+    # queues and hands out one at a time to the first free worker (worker saturation 1.0 on the
+    # local cluster), in the cases' order; submitted one by one, the first cases were spread over
+    # the workers at once, two to a worker, before their group was large enough to be queued
+    # (see spinevo.dissipation.table._nodes_on_dask)
+    keys = [f"spinevo-case-{c.digest[:16]}-{uuid.uuid4().hex[:8]}" for c in todo]
+    futs = client.map(run_case, [grid.scenario(c).to_dict() for c in todo], [c.digest for c in todo],
+                      [str(case_folder(out_dir, c)) for c in todo], [allow_long] * len(todo), key=keys, pure=False)
+    futures = {fut.key: c for fut, c in zip(futs, todo)}
+    pending = {fut.key: fut for fut in futs}
     k = 0
     try:
         while pending:

@@ -74,6 +74,33 @@ def test_builds_back_to_back_on_one_client_do_not_hang(case, client):
     assert len(got) == 3 and got[0][4] == got[1][4] == got[2][4]
 
 
+def test_tasks_go_out_in_order_to_whichever_worker_is_free(client):
+    """Greedy list scheduling (how the table's groups and a sweep's cases are submitted): the
+    scheduler holds the tasks and hands the next one to the first worker that finishes, so they
+    start in their order. Submitted one by one, the first four went out at once, two to a worker
+    (their task group was still too small to be queued): here the second worker, done with task 1
+    at 0.3 s, would start task 3 while task 2 waited behind task 0 until 0.5 s. Six tasks sleep
+    (longest first, like the groups); greedy in order they start at 0, 0, 0.3, 0.5, 0.6, 0.75 s,
+    so a start may precede its predecessor's only within 0.05 s (the scheduling latency, a few ms
+    here) where they tie at 0."""
+    import time
+
+    from dask.distributed import get_task_stream
+
+    sleeps = [0.5, 0.3, 0.3, 0.25, 0.2, 0.2]
+    with get_task_stream(client) as ts:
+        client.gather(dt_mod._submit_in_order(client, time.sleep, sleeps, "spinevo-test-sleep"))
+    starts = {}
+    for rec in ts.data:
+        if rec["key"].startswith("spinevo-test-sleep"):
+            starts[int(rec["key"].rsplit("-", 1)[1])] = min(s["start"] for s in rec["startstops"]
+                                                              if s["action"] == "compute")
+    assert sorted(starts) == list(range(len(sleeps)))
+    t = [starts[k] - starts[0] for k in range(len(sleeps))]
+    assert all(t[k + 1] >= t[k] - 0.05 for k in range(len(t) - 1)), t
+    assert t[2] > 0.25 and t[3] > 0.45, t  # task 2 waited for the first free worker, task 3 for the next
+
+
 @pytest.mark.parametrize("n, workers", [(1, 2), (2, 2), (5, 1), (32, 2), (33, 2), (100, 4), (7, 16)])
 def test_guided_groups_cover_the_order_and_shrink_to_single_nodes(n, workers):
     """The groups are the order cut into consecutive pieces (every node once, longest-first kept),
