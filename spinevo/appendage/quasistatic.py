@@ -18,7 +18,7 @@ from scipy.integrate import solve_ivp
 
 from spinevo.appendage.model import ReducedSatellite, reduce_satellite
 from spinevo.errors import ParameterError, check
-from spinevo.hysteresis.n1 import dissipated_increment, increment_n1
+from spinevo.hysteresis.n1 import dissipated_n1_array, increment_n1
 from spinevo.rigid.euler import euler_rhs
 from spinevo.rigid.torquefree import TorqueFreeMotion
 
@@ -283,8 +283,8 @@ def quasi_static_response(reduced: ReducedSatellite, omega_B, t_end: float, step
         for j in range(nh):
             du = np.diff(u[:, j])
             if bw is not None:
-                for i in range(n):
-                    E[i + 1] += dissipated_increment(bw, z[i, j], du[i])[2]
+                E[1:] += dissipated_n1_array(np.ascontiguousarray(z[:-1, j]), du, bw.A, bw.beta, bw.gamma, bw.u_y,
+                                             (1.0 - bw.a) * bw.k)
             if law.c > 0:
                 E[1:] += law.c * du**2 / dt
             us.append(u[:, j])

@@ -3,7 +3,7 @@
 Two measurements, each against a serial baseline run in the same process:
 
 * **Sweep.** Eight cases of the demo tumbler (full integrator, rtol 1e-12, a horizon sized by probe runs
-  so that one case takes 13 s +- 20 % on this machine: the target is for cases >= 10 s, and the probes'
+  so that one case takes 15 s on this machine: the target is for cases >= 10 s, and the probes'
   estimate drifts with the host's speed) run one after the other through
   :func:`spinevo.sweep.engine.run_case`, then as a sweep on a fresh local cluster of 2 worker
   processes (:func:`spinevo.sweep.run_sweep`). Efficiency = serial wall / (2 x sweep wall); the
@@ -20,7 +20,8 @@ Two measurements, each against a serial baseline run in the same process:
   time, and their difference (printed; flagged above :data:`DRIFT_WARN`) says how far the machine's
   own speed drifted meanwhile.
 * **Table.** The quasi-static Bouc–Wen table of the GOES-like satellite (the main job's table
-  grid, ``table_points = 6``) built serially and on the same 2-worker cluster
+  grid, ``table_points = 6``: 32 nodes on one |H| row; then the same grid on the 3 |H| rows a
+  solar-torque run of that scenario covers, 96 nodes) built serially and on a 2-worker cluster
   (:func:`spinevo.dissipation.table.build_table` with ``client``), then on 2 local processes
   forked from this one (``build_table(workers=2)``, what ``spinevo run`` uses), each in
   :data:`TABLE_ROUNDS` rounds of serial and parallel alternating; the median round's speed-up is the
@@ -201,7 +202,7 @@ def _sweep_rows(quick: bool, tmp: Path) -> dict:
     # size the horizon: the grid's own cases run at two horizons (after the relaxation, which takes
     # ~2 h, a case's wall grows linearly with the number of rotations), a line through the two mean
     # walls gives the horizon whose mean wall is the target
-    target = 2.0 if quick else 13.0
+    target = 2.0 if quick else 15.0
     keys = {"keys": {"initial.nutation_deg": [52.0, 55.0, 58.0, 61.0, 64.0, 67.0, 70.0, 73.0]}}
     walls = []
     for h in (24.0, 240.0):
@@ -246,35 +247,45 @@ def _sweep_rows(quick: bool, tmp: Path) -> dict:
             "load": load, "cold_cpu": cold_cpu, "threads": threads, "hot_cpu": cpu_account(_records(grid, tmp / "sweep_warm"), serial_rec)}
 
 
-def _table_rows(quick: bool) -> dict:
-    """The GOES-like table built serially and in parallel, :data:`TABLE_ROUNDS` rounds of the two
-    alternating (so that a drift of the machine's speed hits both alike), on 2 Dask workers beside
-    the running cluster, then on 2 forked local processes with the cluster closed; per round the
-    wall times and their ratio, and the tables compared."""
-    from dask.distributed import Client
-
-    from spinevo.dissipation.table import build_table
-    from spinevo.run.assembly import table_grid
+def _goes_table_case(quick: bool, rows: int = 1):
+    """(structure, |H| rows, I_d grid) of the GOES-like table: the main job's (``rows = 1``: one row at
+    the initial |H|), or with the 3 |H| rows a solar-torque run of the same scenario covers (H0/3,
+    H0, 3 H0: ``environment.solar.H_factor`` 3, :func:`spinevo.run.assembly.solar_H_range`)."""
+    from spinevo.run.assembly import SOLAR_H_ROWS, table_grid, table_H_grid
     from spinevo.scenario import load_scenario
-    from spinevo.sweep.engine import local_cluster
 
     scn = load_scenario(SCENARIOS / "goes8_detumble.toml")
     structure = scn.structure()
     I_B = np.asarray(structure.principal_inertia()[0], dtype=float)
     omega0, _ = scn.initial_state()
     H0 = float(np.linalg.norm(I_B * omega0))
-    grid = table_grid(I_B, 3 if quick else scn.dissipation.table_points)
+    H_grid = table_H_grid(H0, None if rows == 1 else (H0 / 3.0, 3.0 * H0), SOLAR_H_ROWS)
+    return structure, H_grid, table_grid(I_B, 3 if quick else scn.dissipation.table_points)
+
+
+def _table_rows(quick: bool, rows: int = 1) -> dict:
+    """The GOES-like table (:func:`_goes_table_case`) built serially and in parallel,
+    :data:`TABLE_ROUNDS` rounds of the two alternating (so that a drift of the machine's speed hits
+    both alike), on 2 Dask workers beside the running cluster, then on 2 forked local processes with
+    the cluster closed; per round the wall times and their ratio, and the tables compared."""
+    from dask.distributed import Client
+
+    from spinevo.dissipation.table import build_table
+    from spinevo.sweep.engine import local_cluster
+
+    structure, H_grid, grid = _goes_table_case(quick, rows)
+    varying = H_grid.size > 1
 
     def timed(**kw):
         t0 = time.perf_counter()
-        table = build_table(structure, [H0], grid, progress=None, **kw)
+        table = build_table(structure, H_grid, grid, progress=None, varying_H=varying, **kw)
         return time.perf_counter() - t0, table
 
     dask_rounds, pool_rounds = [], []
     with local_cluster(N_WORKERS) as cluster, Client(cluster) as client:
         # warm the workers (imports, compiled kernels) on one node so both builds start warm
-        build_table(structure, [H0], grid[:2], progress=None, client=client)
-        build_table(structure, [H0], grid[:1], progress=None)
+        build_table(structure, H_grid[:1], grid[:2], progress=None, client=client)
+        build_table(structure, H_grid[:1], grid[:1], progress=None)
         for _ in range(TABLE_ROUNDS):
             t_serial, serial = timed()
             t_par, par = timed(client=client)
@@ -286,7 +297,7 @@ def _table_rows(quick: bool) -> dict:
         t_pool, pool = timed(workers=N_WORKERS)
         assert np.array_equal(serial.law.P_table, pool.law.P_table), "the local-process table differs from the serial one"
         pool_rounds.append((t_serial, t_pool))
-    return {"dask": dask_rounds, "pool": pool_rounds, "n_nodes": grid.size}
+    return {"dask": dask_rounds, "pool": pool_rounds, "n_nodes": H_grid.size * grid.size, "rows": H_grid.size}
 
 
 def _median_round(rounds) -> tuple[float, float, float]:
@@ -333,19 +344,27 @@ def main(quick: bool = False) -> dict:
           f"{eff / eff_plain:.0%} of it cold, {eff_warm / eff_plain:.0%} warm (two cases at once cost each other what "
           "the machine's shared core resources take, with or without Dask)")
     print(f"  1-min load average {m['load'][0]:.2f} before the serial run, {m['load'][1]:.2f} after the sweeps")
-    tab = _table_rows(quick)
-    load_table = os.getloadavg()[0]
-    n_nodes = tab["n_nodes"]
-    t_s, t_p, sp = _median_round(tab["dask"])
-    t_s2, t_l, sp_l = _median_round(tab["pool"])
+    tables = {rows: _table_rows(quick, rows) for rows in (1, 3)}
     spread = lambda rounds: ", ".join(f"{a / b:.2f}x" for a, b in rounds)  # noqa: E731
-    print(f"  GOES-like table, {n_nodes} nodes, {TABLE_ROUNDS} rounds of serial and parallel builds alternating "
-          f"(the median round's figures): serial {t_s:.1f} s beside the idle cluster, {N_WORKERS} Dask workers "
-          f"{t_p:.1f} s -> speed-up {sp:.2f}x (target >= {TABLE_TARGET}x: {'met' if sp >= TABLE_TARGET else 'NOT met'}; "
-          f"rounds {spread(tab['dask'])}); serial {t_s2:.1f} s with the cluster closed, {N_WORKERS} local processes "
-          f"(build_table(workers=...), forked) {t_l:.1f} s -> {sp_l:.2f}x (rounds {spread(tab['pool'])}); tables "
-          f"identical (1-min load average {load_table:.2f} after)")
-    judged = serial / n >= 0.8 * 10.0  # cases sized to 10 s +- 20 %: the target's condition
+    table_rows = []
+    for rows, tab in tables.items():
+        n_nodes = tab["n_nodes"]
+        t_s, t_p, sp = _median_round(tab["dask"])
+        t_s2, t_l, sp_l = _median_round(tab["pool"])
+        what = ("GOES-like table (the main job's)" if rows == 1 else
+                f"GOES-like table with the {tab['rows']} |H| rows of a solar-torque run")
+        print(f"  {what}, {n_nodes} nodes, {TABLE_ROUNDS} rounds of serial and parallel builds alternating "
+              f"(the median round's figures): serial {t_s:.2f} s beside the idle cluster, {N_WORKERS} Dask workers "
+              f"{t_p:.2f} s -> speed-up {sp:.2f}x (target >= {TABLE_TARGET}x: {'met' if sp >= TABLE_TARGET else 'NOT met'}; "
+              f"rounds {spread(tab['dask'])}); serial {t_s2:.2f} s with the cluster closed, {N_WORKERS} local processes "
+              f"(build_table(workers=...), forked) {t_l:.2f} s -> {sp_l:.2f}x (rounds {spread(tab['pool'])}); tables "
+              f"identical (1-min load average {os.getloadavg()[0]:.2f} after)")
+        table_rows += [Row("sweep", f"{what} build, {n_nodes} nodes, {N_WORKERS} workers", t_p, "s",
+                           "serial build in this process", sp, f">= {TABLE_TARGET}x", sp >= TABLE_TARGET),
+                       Row("sweep", f"the same on {N_WORKERS} local processes (forked, no Dask)", t_l, "s",
+                           "serial build in this process, cluster closed", sp_l, f">= {TABLE_TARGET}x",
+                           sp_l >= TABLE_TARGET)]
+    judged = serial / n >= 10.0  # the target's condition (cases sized to 15 s: the host's speed drifts)
     rows = [Row("sweep", f"sweep of {n} cases ({serial / n:.1f} s each), {N_WORKERS} workers, cluster start-up included",
                 eff * 100.0, "% efficiency", "serial in this process", serial / par,
                 f">= {SWEEP_TARGET:.0%} for cases >= 10 s", eff >= SWEEP_TARGET if judged else None),
@@ -353,10 +372,10 @@ def main(quick: bool = False) -> dict:
                 "serial in this process", serial / warm, f">= {SWEEP_TARGET:.0%} for cases >= 10 s",
                 eff_warm >= SWEEP_TARGET if judged else None),
             Row("sweep", f"the same cases on {N_WORKERS} plain forked processes (no Dask): the machine's ceiling",
-                eff_plain * 100.0, "% efficiency", "serial in this process", serial / m["plain"], "", None),
-            Row("sweep", f"GOES-like table build, {n_nodes} nodes, {N_WORKERS} workers", t_p, "s",
-                "serial build in this process", sp, f">= {TABLE_TARGET}x", sp >= TABLE_TARGET),
-            Row("sweep", f"the same on {N_WORKERS} local processes (forked, no Dask)", t_l, "s",
-                "serial build in this process, cluster closed", sp_l, f">= {TABLE_TARGET}x", sp_l >= TABLE_TARGET)]
-    return {"rows": rows, "efficiency": eff, "efficiency_plain": eff_plain, "table_speedup": sp,
-            "table_speedup_processes": sp_l, "serial_runs": m["serial_runs"], "table_rounds": tab}
+                eff_plain * 100.0, "% efficiency", "serial in this process", serial / m["plain"], "", None)]
+    rows += table_rows
+    main_table = tables[1]
+    return {"rows": rows, "efficiency": eff, "efficiency_plain": eff_plain,
+            "table_speedup": _median_round(main_table["dask"])[2],
+            "table_speedup_processes": _median_round(main_table["pool"])[2], "serial_runs": m["serial_runs"],
+            "table_rounds": main_table, "tables": tables}

@@ -46,6 +46,7 @@ Only functions import :mod:`spinevo.flexible` (and so Exudyn); the module itself
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
@@ -566,6 +567,18 @@ def _nodes_on_dask(client, reduced, options, todo, place, node_dir=None) -> None
             client.cancel(list(pending))
 
 
+def _one_blas_thread():
+    """BLAS held to one thread in this process (a context manager, :mod:`threadpoolctl`) while the
+    nodes are computed elsewhere. OpenBLAS's threads spin for a while after each call: the model
+    reduction's and the result handling's spinning took 0.06 CPU s per GOES-like build from the two
+    cores the workers compute on (0.14 s for this process in all, of a 0.77-s Dask build), and
+    forked children inherit two-thread BLAS each. Dask's worker processes start with
+    ``OPENBLAS_NUM_THREADS=1`` already (the nanny's environment)."""
+    from threadpoolctl import threadpool_limits
+
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 _POOL_MODEL = {}
 
 
@@ -574,6 +587,7 @@ def _pool_init(reduced) -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the parent's business (it stops the pool)
+    _one_blas_thread()  # each process one core (forked ones inherit the parent's limit; spawned ones not)
     _POOL_MODEL["reduced"] = reduced
 
 
@@ -654,7 +668,6 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
           "strictly increasing values > 0 kg m^2/s")
     check(bool(np.all(np.diff(Id_grid) > 0)) and bool(np.all((Id_grid > I_B[0]) & (Id_grid < I_B[2]))),
           "Id_grid", Id_grid, f"strictly increasing values inside ({I_B[0]}, {I_B[2]}) kg m^2")
-    reduced = reduce_satellite(structure)  # once; every node runs on this one reduced model
     shape = (H_grid.size, Id_grid.size)
     P, sig, rat, ntr = (np.zeros(shape) for _ in range(4))
     conv = np.ones(shape, dtype=bool)
@@ -688,14 +701,17 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
                 f"(shakedown {node.transient} cycles{'' if node.converged else ', NOT converged'}, "
                 f"f/f_mode={node.frequency_ratio:.3f})  {el:.0f} s, ~{left:.0f} s left", progress)
 
-    if client is not None:
-        if todo:
-            _nodes_on_dask(client, reduced, options, todo, place, node_dir)
-    elif pool and len(todo) > 1:
-        _nodes_on_processes(workers, reduced, options, todo, place)
-    else:
-        for i, j, H, Id in todo:
-            place(i, j, H, Id, node_power(reduced, H, Id, options))
+    parallel = (client is not None and bool(todo)) or (pool and len(todo) > 1)
+    with _one_blas_thread() if parallel else contextlib.nullcontext():
+        reduced = reduce_satellite(structure)  # once; every node runs on this one reduced model
+        if client is not None:
+            if todo:
+                _nodes_on_dask(client, reduced, options, todo, place, node_dir)
+        elif pool and len(todo) > 1:
+            _nodes_on_processes(workers, reduced, options, todo, place)
+        else:
+            for i, j, H, Id in todo:
+                place(i, j, H, Id, node_power(reduced, H, Id, options))
     nodes = [found[(i, j)] for i, j, _, _ in grid]
     for (i, j, _, _), node in zip(grid, nodes):
         P[i, j], sig[i, j], rat[i, j], ntr[i, j], conv[i, j] = (node.P_d, node.sigma, node.frequency_ratio,

@@ -151,6 +151,25 @@ def _response_n1(u, z0, A, beta, gamma, u_y):
     return z
 
 
+@numba.njit(cache=True)
+def _dissipated_n1(z0, du, A, beta, gamma, u_y, kh):
+    """(z1, W_h, dE_diss) of one monotonic increment (see :func:`dissipated_increment`); ``kh`` = (1 - a) k."""
+    z1 = increment_n1(z0, du, A, beta, gamma, u_y)
+    w = kh * work_n1(z0, du, A, beta, gamma, u_y)
+    return z1, w, w - kh * (z1 * z1 - z0 * z0) / (2.0 * A)
+
+
+@numba.njit(cache=True)
+def dissipated_n1_array(z0, du, A, beta, gamma, u_y, kh):
+    """dE_diss of :func:`dissipated_increment` over 1-D float arrays ``z0``, ``du`` of equal length
+    (compiled loop; ``kh`` = (1 - a) k): the quasi-static response's energy account, which a
+    per-sample Python call made ~60 % of a table node's wall time."""
+    out = np.empty(z0.shape[0])
+    for i in range(z0.shape[0]):
+        out[i] = _dissipated_n1(z0[i], du[i], A, beta, gamma, u_y, kh)[2]
+    return out
+
+
 def dissipated_increment(bw, z0: float, du: float) -> tuple[float, float, float]:
     """Exact (z1, W_h, dE_diss) of a monotonic hinge increment for n = 1.
 
@@ -164,7 +183,4 @@ def dissipated_increment(bw, z0: float, du: float) -> tuple[float, float, float]
         Dissipated energy W_h - Delta V_z [J] (V_z = (1 - a) k z^2/(2 A)), >= 0 up to round-off
         when beta >= |gamma| (the hinges' condition; negative on unloading otherwise).
     """
-    z1 = increment_n1(z0, du, bw.A, bw.beta, bw.gamma, bw.u_y)
-    kh = (1.0 - bw.a) * bw.k
-    w = kh * work_n1(z0, du, bw.A, bw.beta, bw.gamma, bw.u_y)
-    return z1, w, w - kh * (z1 * z1 - z0 * z0) / (2.0 * bw.A)
+    return _dissipated_n1(z0, du, bw.A, bw.beta, bw.gamma, bw.u_y, (1.0 - bw.a) * bw.k)

@@ -401,3 +401,26 @@ def test_loop_area_inscribed_polygon(m):
     X, Y = 0.3, 2.5
     exact = 0.5 * m * X * Y * math.sin(2.0 * math.pi / m)
     assert_allclose(loop_area(X * np.cos(t), -Y * np.sin(t)), exact, rtol=1e-13)  # rounding
+
+
+@settings(max_examples=40)
+@given(bw=admissible_models(n=1.0), path=path_lists)
+def test_compiled_energy_account_matches_the_increment_by_increment_one(bw, path):
+    """``dissipated_n1_array`` (the quasi-static response's compiled account) gives each increment's
+    dE_diss of ``dissipated_increment`` bit for bit (the same arithmetic in one compiled loop), and
+    its sum over a path that ends where it started equals the work put in minus the stored
+    hysteretic energy's change (the ledger, to round-off of the sum)."""
+    from spinevo.hysteresis.n1 import dissipated_increment, dissipated_n1_array
+
+    u = np.concatenate([random_path(path, bw.u_y), [0.0]])
+    u = np.concatenate([[0.0], u])
+    z = bw.response(u, 0.0)
+    du = np.diff(u)
+    kh = (1.0 - bw.a) * bw.k
+    d = dissipated_n1_array(z[:-1].copy(), du, bw.A, bw.beta, bw.gamma, bw.u_y, kh)
+    ref = np.array([dissipated_increment(bw, z[i], du[i])[2] for i in range(du.size)])
+    np.testing.assert_array_equal(d, ref)
+    W = sum(dissipated_increment(bw, z[i], du[i])[1] for i in range(du.size))
+    dV = kh * (z[-1] ** 2 - z[0] ** 2) / (2.0 * bw.A)
+    scale = kh * bw.z_max ** 2 / bw.A * du.size
+    assert abs(d.sum() - (W - dV)) <= 1e-13 * scale  # ~10 terms of magnitude <= scale/size: round-off
