@@ -46,18 +46,37 @@ def _coords(grid: SweepGrid) -> dict:
     return {k: np.asarray(grid.values[k]) for k in grid.keys}
 
 
+#: the variables of a case's result.nc the time series are made of
+_SERIES_VARIABLES = ("time", "I_d", "I_B", "omega_BN_B")
+
+
+def _case_series(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(time, I_d / I_max, |omega|) of one case's ``result.nc``.
+
+    Read from its HDF5 datasets (a netCDF-4 variable is one; these four are plain floats, stored
+    unpacked): ~1 ms a case, where :meth:`spinevo.result.Result.load` decodes every variable of the
+    file (~50-100 ms; the stacking of 8 bench-sized cases took 1.6 s after the last case had
+    finished). A file that is not HDF5 (netCDF-3) goes through ``Result.load``."""
+    import h5py
+
+    from spinevo.result import Result
+
+    try:
+        with h5py.File(path, "r") as h:
+            t, I_d, I_B, w = (h[name][...] for name in _SERIES_VARIABLES)
+    except (OSError, KeyError):
+        ds = Result.load(path).dataset
+        t, I_d, I_B, w = (ds[name].values for name in _SERIES_VARIABLES)
+    return t, I_d / float(np.max(I_B)), np.linalg.norm(w, axis=1)
+
+
 def _series(grid: SweepGrid, out_dir: Path, finished: dict):
     """(time, {name: array over dims + time}) when all finished cases share a time grid, else None."""
-    from spinevo.result import Result
     from spinevo.sweep.engine import case_folder
 
     if not finished:
         return None
-    loaded = {}
-    for n, c in finished.items():
-        ds = Result.load(case_folder(out_dir, c) / "result.nc").dataset
-        loaded[n] = (ds["time"].values, ds["I_d"].values / float(np.max(ds["I_B"].values)),
-                     np.linalg.norm(ds["omega_BN_B"].values, axis=1))
+    loaded = {n: _case_series(case_folder(out_dir, c) / "result.nc") for n, c in finished.items()}
     times = [v[0] for v in loaded.values()]
     t = times[0]
     if any(x.shape != t.shape or not np.array_equal(x, t) for x in times):

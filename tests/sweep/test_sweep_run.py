@@ -74,6 +74,14 @@ def test_every_case_runs_and_matches_a_serial_run(files, reference, tmp_path):
         assert ds[name].values[c.index] == pytest.approx(s[name], rel=1e-12), name
     np.testing.assert_array_equal(ds["I_d_ratio_t"].values[c.index],
                                   serial.dataset["I_d"].values / serial.dataset["I_B"].values.max())
+    np.testing.assert_array_equal(ds["omega_norm_t"].values[c.index],
+                                  np.linalg.norm(serial.dataset["omega_BN_B"].values, axis=1))
+    # the stack reads the series straight from the HDF5 file; a netCDF-3 file goes through Result.load
+    from spinevo.sweep.stack import _case_series
+
+    nc3 = serial.save(tmp_path / "netcdf3.nc", chunk=True)
+    for a, b in zip(_case_series(case_folder(out, c) / "result.nc"), _case_series(nc3)):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_faster_dissipation_relaxes_further(reference):
