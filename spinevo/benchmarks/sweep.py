@@ -352,7 +352,7 @@ def main(quick: bool = False) -> dict:
         t_s, t_p, sp = _median_round(tab["dask"])
         t_s2, t_l, sp_l = _median_round(tab["pool"])
         what = ("GOES-like table (the main job's)" if rows == 1 else
-                f"GOES-like table with the {tab['rows']} |H| rows of a solar-torque run")
+                f"GOES-like table with the {tab['rows']} H rows of a solar-torque run")
         print(f"  {what}, {n_nodes} nodes, {TABLE_ROUNDS} rounds of serial and parallel builds alternating "
               f"(the median round's figures): serial {t_s:.2f} s beside the idle cluster, {N_WORKERS} Dask workers "
               f"{t_p:.2f} s -> speed-up {sp:.2f}x (target >= {TABLE_TARGET}x: {'met' if sp >= TABLE_TARGET else 'NOT met'}; "
