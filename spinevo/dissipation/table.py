@@ -519,34 +519,18 @@ def _node_group(items, reduced, options, node_dir=None) -> list:
     return out
 
 
-def _submit_in_order(client, func, items, name: str, **kwargs) -> list:
-    """``func(item, **kwargs)`` for each of ``items`` as Dask tasks, submitted as one graph
-    (``client.map``), keyed ``<name>-<8 hex digits of this call>-<index>``: one task group, which the
-    scheduler queues (more tasks than twice the cluster's threads, few dependencies) and hands out
-    in the items' order to the first free worker. The futures, in the items' order."""
-    import uuid
-
-    call = uuid.uuid4().hex[:8]
-    return client.map(func, items, key=[f"{name}-{call}-{k}" for k in range(len(items))], pure=False, **kwargs)
-
-
 def _nodes_on_dask(client, reduced, options, todo, place, node_dir=None) -> None:
     """Run ``node_power`` for each (i, j, H, I_d) of ``todo`` as Dask tasks; ``place`` each result
     as it arrives (a Ctrl-C cancels the rest; what was placed is kept).
 
     The reduced model goes to every worker once (``scatter``); the nodes, ordered longest first
-    (:func:`_longest_first`), go out in :func:`_guided_groups`, submitted as one graph
-    (``client.map``: the scheduler's priority is the groups' order). In one graph the groups form
-    one task group from the start, which the scheduler counts as root-ish (more tasks than twice
-    the cluster's threads, one dependency) and keeps queued, handing the next to the first worker
-    that is free: greedy list scheduling. Submitted one by one (``client.submit``), the first
-    groups reached the scheduler while their group was still too small to be queued and were
-    spread over the workers at once; a worker then held the third-largest group behind the
-    largest while the other worked through the small ones and idled (GOES-like table, 2 workers:
-    the workers ended 0.2-0.6 s apart in 2-s builds). The local cluster's worker saturation 1.0
-    (:data:`spinevo.sweep.engine.WORKER_CONFIG`) sends a worker one task at a time.
+    (:func:`_longest_first`), go out in :func:`_guided_groups`, submitted as one graph that the
+    scheduler hands out in that order to whichever worker is free
+    (:func:`spinevo.sweep.engine.submit_in_order`).
     """
     from dask.distributed import as_completed
+
+    from spinevo.sweep.engine import submit_in_order
 
     # a key of its own (hash=False): a content-hashed key is the same for the same model, and a build
     # started while the previous one's release of it is in flight lost its data ("lost dependencies")
@@ -554,8 +538,8 @@ def _nodes_on_dask(client, reduced, options, todo, place, node_dir=None) -> None
     red = client.scatter(reduced, broadcast=True, hash=False)
     order = _longest_first(todo, np.asarray(reduced.structure.principal_inertia()[0], dtype=float))
     groups = _guided_groups(order, len(client.scheduler_info()["workers"]))
-    futs = _submit_in_order(client, _node_group, groups, "spinevo-table-nodes", reduced=red, options=options,
-                            node_dir=None if node_dir is None else str(node_dir))
+    futs = submit_in_order(client, _node_group, groups, name="spinevo-table-nodes", reduced=red, options=options,
+                           node_dir=None if node_dir is None else str(node_dir))
     pending = set(futs)
     try:
         for fut in as_completed(futs):
@@ -701,13 +685,12 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
                 f"(shakedown {node.transient} cycles{'' if node.converged else ', NOT converged'}, "
                 f"f/f_mode={node.frequency_ratio:.3f})  {el:.0f} s, ~{left:.0f} s left", progress)
 
-    parallel = (client is not None and bool(todo)) or (pool and len(todo) > 1)
-    with _one_blas_thread() if parallel else contextlib.nullcontext():
+    where = "dask" if client is not None and todo else "processes" if pool and len(todo) > 1 else "here"
+    with _one_blas_thread() if where != "here" else contextlib.nullcontext():
         reduced = reduce_satellite(structure)  # once; every node runs on this one reduced model
-        if client is not None:
-            if todo:
-                _nodes_on_dask(client, reduced, options, todo, place, node_dir)
-        elif pool and len(todo) > 1:
+        if where == "dask":
+            _nodes_on_dask(client, reduced, options, todo, place, node_dir)
+        elif where == "processes":
             _nodes_on_processes(workers, reduced, options, todo, place)
         else:
             for i, j, H, Id in todo:

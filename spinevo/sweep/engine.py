@@ -30,7 +30,8 @@ from spinevo.errors import SpinevoError
 from spinevo.files import atomic_write_text
 from spinevo.sweep.grid import SweepCase, SweepGrid, grid_from_dict, load_grid
 
-__all__ = ["SweepResult", "run_sweep", "run_case", "case_folder", "local_cluster", "CASE_FILE", "WORKER_CONFIG"]
+__all__ = ["SweepResult", "run_sweep", "run_case", "case_folder", "local_cluster", "submit_in_order", "CASE_FILE",
+           "WORKER_CONFIG"]
 
 CASE_FILE = "case.json"
 MANIFEST = "sweep.json"
@@ -327,6 +328,28 @@ def run_sweep(base, grid, out_dir, client=None, *, workers: int | None = None, s
                        failed=failed_all, wall_s=time.perf_counter() - wall)
 
 
+def submit_in_order(client, func, *iterables, name: str, **kwargs) -> list:
+    """``func(*args, **kwargs)`` for each tuple of ``iterables`` (lists of equal length) as Dask tasks,
+    submitted as one graph (``client.map``) and keyed ``<name>-<8 hex digits of this call>-<index>``;
+    the futures, in order.
+
+    In one graph the tasks form one task group from the start, which the scheduler counts as
+    root-ish (more tasks than twice the cluster's threads, few dependencies) and keeps queued,
+    handing the next to the first worker that is free, in order: greedy list scheduling (one task
+    at a time with the local cluster's worker saturation 1.0, :data:`WORKER_CONFIG`). Submitted one
+    by one (``client.submit``), the first tasks reached the scheduler while their group was still
+    too small to be queued and were spread over the workers at once, two to a worker: a GOES-like
+    table's worker held the third-largest group behind the largest while the other worked through
+    the small ones and idled (the workers ended 0.2-0.6 s apart in 2-s builds), and a sweep's case
+    could wait behind another while a worker was free. Used for the table's node groups
+    (:func:`spinevo.dissipation.table.build_table`) and a sweep's cases."""
+    import uuid
+
+    call = uuid.uuid4().hex[:8]
+    keys = [f"{name}-{call}-{k}" for k in range(len(iterables[0]))]
+    return client.map(func, *iterables, key=keys, pure=False, **kwargs)
+
+
 def _run_cases(client, grid: SweepGrid, todo, out_dir: Path, allow_long: bool, bar: _Bar, ran, failed) -> None:
     """Submit ``todo`` and collect as they finish; a lost worker's case is recorded as failed.
 
@@ -334,20 +357,12 @@ def _run_cases(client, grid: SweepGrid, todo, out_dir: Path, allow_long: bool, b
     an interrupt never lands inside Dask's own event-loop machinery: at the next poll nothing more
     is started, the pending cases are cancelled and :class:`KeyboardInterrupt` is raised here.
     """
-    import uuid
-
     from dask.distributed import wait
 
     from spinevo.run.interrupt import cleanup_phase, interrupted
 
-    # one graph (client.map): the cases form one task group from the start, which the scheduler
-    # queues and hands out one at a time to the first free worker (worker saturation 1.0 on the
-    # local cluster), in the cases' order; submitted one by one, the first cases were spread over
-    # the workers at once, two to a worker, before their group was large enough to be queued
-    # (see spinevo.dissipation.table._nodes_on_dask)
-    keys = [f"spinevo-case-{c.digest[:16]}-{uuid.uuid4().hex[:8]}" for c in todo]
-    futs = client.map(run_case, [grid.scenario(c).to_dict() for c in todo], [c.digest for c in todo],
-                      [str(case_folder(out_dir, c)) for c in todo], [allow_long] * len(todo), key=keys, pure=False)
+    futs = submit_in_order(client, run_case, [grid.scenario(c).to_dict() for c in todo], [c.digest for c in todo],
+                           [str(case_folder(out_dir, c)) for c in todo], [allow_long] * len(todo), name="spinevo-case")
     futures = {fut.key: c for fut, c in zip(futs, todo)}
     pending = {fut.key: fut for fut in futs}
     k = 0

@@ -158,9 +158,13 @@ def _panel(ax, fig, ds, name, dims, held, scale, label, fmt):
         fig.colorbar(m, ax=ax, label=label)
         if z.size <= 64:
             for (iy, ix), v in np.ndenumerate(z):
+                if np.isfinite(v):  # white on dark cells, black on light ones (the cell colour's luma)
+                    r, g, b, _ = m.cmap(m.norm(v))
+                    color = "w" if 0.299 * r + 0.587 * g + 0.114 * b < 0.5 else "k"
+                else:
+                    color = "0.3"
                 ax.text(x[ix], y[iy], format(v, fmt) if np.isfinite(v) else "-", ha="center", va="center",
-                        fontsize=9, color="w" if np.isfinite(v) and norm is not None and v < np.sqrt(
-                            finite.min() * finite.max()) else ("k" if np.isfinite(v) else "0.3"))
+                        fontsize=9, color=color)
         ax.set_xticks(x, [f"{v:.4g}" for v in xv])
         ax.set_yticks(y, [f"{v:.4g}" for v in yv])
         ax.set_xlabel(dims[0])

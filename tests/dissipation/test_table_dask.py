@@ -87,9 +87,11 @@ def test_tasks_go_out_in_order_to_whichever_worker_is_free(client):
 
     from dask.distributed import get_task_stream
 
+    from spinevo.sweep.engine import submit_in_order
+
     sleeps = [0.5, 0.3, 0.3, 0.25, 0.2, 0.2]
     with get_task_stream(client) as ts:
-        client.gather(dt_mod._submit_in_order(client, time.sleep, sleeps, "spinevo-test-sleep"))
+        client.gather(submit_in_order(client, time.sleep, sleeps, name="spinevo-test-sleep"))
     starts = {}
     for rec in ts.data:
         if rec["key"].startswith("spinevo-test-sleep"):

@@ -412,8 +412,7 @@ def test_compiled_energy_account_matches_the_increment_by_increment_one(bw, path
     hysteretic energy's change (the ledger, to round-off of the sum)."""
     from spinevo.hysteresis.n1 import dissipated_increment, dissipated_n1_array
 
-    u = np.concatenate([random_path(path, bw.u_y), [0.0]])
-    u = np.concatenate([[0.0], u])
+    u = np.concatenate([[0.0], random_path(path, bw.u_y), [0.0]])  # a closed path from and back to 0
     z = bw.response(u, 0.0)
     du = np.diff(u)
     kh = (1.0 - bw.a) * bw.k
