@@ -57,6 +57,9 @@ tests) inside a compiled right-hand side. What goes in and what is left out:
   Sun's motion over that period are compared with :data:`VALIDITY_EPS` (at up to :data:`MAX_CHECKS`
   saves spread evenly over the run, as are the resonance checks); beyond it the run gets status
   ``"outside_validity"`` and a message naming the cause and the remedy (``method = "full"``).
+  The run also stops, with that status, where :data:`STALL_STEPS` steps in a row fall below one
+  rotation (:class:`_StallEvent`): where the flows of both regimes drive I_d onto the separatrix
+  the averaged state is held there and the measure, which watches |H| and T, stays small.
 
 The representative state at a save time is the branch's state at phase u = 0 (on the run's branch:
 a restart from it continues the same orbit) and the attitude mapping H_N onto it.
@@ -252,6 +255,12 @@ RESONANCE_TOL = 2e-3
 _YEAR = 365.25 * 86400.0
 #: the validity and resonance checks run at up to this many save times, evenly spread
 MAX_CHECKS = 200
+#: the averaged solar run stops (outside its validity) after this many steps in a row shorter than a
+#: rotation (:class:`_StallEvent`; the longest such run in the GOES-8 history scenario and four
+#: calibration cases that are not held was 4 steps, at chunk starts, measured 2026-12-18)
+STALL_STEPS = 200
+#: a stalled state this close to I_int (a fraction of I_max - I_min) is reported held on the separatrix
+SEPARATRIX_BAND = 1e-3
 
 
 def lit_fraction_table(model, t_lo: float, t_hi: float, n_window: int = 120) -> np.ndarray:
@@ -459,6 +468,52 @@ def _first_per_episode(times, labels):
     return out
 
 
+#: what the validity measure's cause index names
+_WHY = ("the solar torque changes |H|", "the torque's power and the dissipation change T", "the Sun moves")
+
+
+class _StallEvent:
+    """A terminal ``solve_ivp`` event: fires at the end of the :data:`STALL_STEPS`-th step in a row
+    shorter than one rotation (pi |H|/T) and shorter than half ``max_step`` (steps held short by the
+    error control, not by the cap).
+
+    An averaged solution that needs steps shorter than the rotation it averages over has left the
+    averaging, whatever the validity measure says. It happens at the separatrix, where spin about
+    the intermediate axis leaves I_d unchanged: under the solar torque the averaged flows of both
+    regimes can drive I_d towards I_int, and the state is then held there while every step that
+    reaches across meets the rates' kink and is cut down (a GOES-8 calibration case with weak slosh
+    advanced ~1 s of model time per step and did not finish in hours; the validity measure stayed
+    below its limit there, as |H| and T change slowly).
+
+    ``solve_ivp`` (scipy <= 1.17 at least) evaluates each event once at the start and once at the end
+    of every accepted step, and during root finding only events that changed sign: the count reads
+    those calls. Once it has fired the event is ``t - t_fired`` (zero at that step's end, where the
+    root is found).
+    """
+
+    terminal = True
+    direction = 0.0
+
+    def __init__(self, max_step: float):
+        self.cap = 0.5 * float(max_step)
+        self.count, self.t_prev, self.fired, self.period, self.longest = 0, None, None, float("nan"), 0
+
+    def __call__(self, t, y):
+        if self.fired is not None:
+            return t - self.fired
+        if self.t_prev is not None:
+            H2 = y[1] * y[1] + y[2] * y[2] + y[3] * y[3]
+            period = np.pi * np.sqrt(H2) / y[0]
+            h = t - self.t_prev
+            self.count = self.count + 1 if 0.0 < h < min(period, self.cap) else 0
+            self.period, self.longest = period, max(self.longest, self.count)
+        self.t_prev = t
+        if self.count >= STALL_STEPS:
+            self.fired = t
+            return 0.0
+        return -1.0
+
+
 def _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings: SolverSettings, model, wall,
                               stop_at_limit: float | None = None) -> Trajectory:
     """Averaged evolution under the solar radiation torque of ``model`` (see :func:`integrate_averaged`).
@@ -525,11 +580,12 @@ def _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings: Solve
 
     limit.terminal = True
     triaxial = I1 < I2 < I3
-    events = ([separatrix] if triaxial else []) + ([limit] if stop_at_limit is not None else [])
+    stall = _StallEvent(settings.max_step)
+    events = ([separatrix] if triaxial else []) + ([limit] if stop_at_limit is not None else []) + [stall]
     y0 = np.concatenate([[T0], H_N0, [0.0]])
     scale = np.array([T0, *([np.linalg.norm(H_N0)] * 3), T0])
     sol = solve_ivp(rhs, (t_save[0], t_save[-1]), y0, method="DOP853", t_eval=t_save, rtol=settings.rtol,
-                    atol=settings.atol * scale, max_step=settings.max_step, events=events or None)
+                    atol=settings.atol * scale, max_step=settings.max_step, events=events)
     Y = sol.y.T
     n = Y.shape[0]
     H2 = np.sum(Y[:, 1:4] ** 2, axis=1)
@@ -565,17 +621,34 @@ def _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings: Solve
                     res_lab.append(f"{q_}:{p_}")
                     break
     q = representative_attitude(Y[:, 1:4], I_B * omega)
-    crossings = [float(x) for x in sol.t_events[0]] if triaxial and sol.t_events is not None else []
-    limit_t = float(sol.t_events[-1][0]) if stop_at_limit is not None and sol.status == 1 and len(sol.t_events[-1]) else None
+    crossings = [float(x) for x in sol.t_events[0]] if triaxial else []
+    k_lim = events.index(limit) if stop_at_limit is not None else None
+    limit_t = float(sol.t_events[k_lim][0]) if k_lim is not None and len(sol.t_events[k_lim]) else None
+    stall_t = float(sol.t_events[-1][0]) if len(sol.t_events[-1]) else None
     resonances = _first_per_episode(res_t, res_lab)
     notes = []
-    status = "ok" if sol.status == 0 else "error"
+    status = "ok" if sol.status in (0, 1) else "error"
     message = "reached t_end" if status == "ok" else str(sol.message)
     bad = np.nonzero(eps > VALIDITY_EPS)[0]
-    if limit_t is not None:
-        _, c_lim, slow_lim = validity(limit_t, sol.y_events[-1][0], True)
-        why = ("the solar torque changes |H|", "the torque's power and the dissipation change T",
-               "the Sun moves")[c_lim]
+    if stall_t is not None:
+        ys = sol.y_events[-1][0]
+        I_ds = (ys[1] ** 2 + ys[2] ** 2 + ys[3] ** 2) / (2.0 * ys[0])
+        where = (f"I_d is {abs(I_ds - I2) / (I3 - I1):.1e} of I_max - I_min from I_int: the torque and the sink drive "
+                 "I_d towards the separatrix from both regimes and the averaged state is held there, so the average "
+                 "over a rotation no longer says where the body goes" if abs(I_ds - I2) < SEPARATRIX_BAND * (I3 - I1)
+                 else "the averaged rates change within a rotation")
+        if bad.size:  # the validity check names the cause at an earlier save
+            i = int(bad[0])
+            where = (f"{where}; at t = {t_save[i]:.6g} s, over the slowest fast period ({slow_at[i]:.4g} s), "
+                     f"{_WHY[cause[i]]} by {eps[i]:.3g} of itself (limit {VALIDITY_EPS})")
+        status = "outside_validity"
+        limit_t = stall_t  # the hybrid method hands over here as at the validity limit
+        message = (f"the averaged solar torque stalled at t = {stall_t:.6g} s: {STALL_STEPS} steps in a row shorter "
+                   f"than a rotation ({stall.period:.4g} s) — {where} (the saves after it are not computed); "
+                   "use method = 'hybrid' (full-method stretches there) or method = 'full'")
+    elif limit_t is not None:
+        _, c_lim, slow_lim = validity(limit_t, sol.y_events[k_lim][0], True)
+        why = _WHY[c_lim]
         status = "outside_validity"
         message = (f"the averaged solar torque reached the validity measure {stop_at_limit:g} at t = {limit_t:.6g} s: "
                    f"over the slowest fast period ({slow_lim:.4g} s) {why} by that fraction of itself; stopped there "
@@ -583,8 +656,7 @@ def _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings: Solve
     elif status == "ok" and bad.size:
         i = int(bad[0])
         status = "outside_validity"
-        why = ("the solar torque changes |H|", "the torque's power and the dissipation change T",
-               "the Sun moves")[cause[i]]
+        why = _WHY[cause[i]]
         message = (f"the averaged solar torque is outside its validity at t = {t_save[i]:.6g} s: over the slowest fast "
                    f"period ({slow_at[i]:.4g} s) {why} by {eps[i]:.3g} of itself (limit {VALIDITY_EPS}: the "
                    f"averaging needs slow changes against the rotation); use method = 'full' there")
@@ -601,6 +673,7 @@ def _integrate_averaged_solar(omega0_B, q0_BN, I_B, law, t_save, settings: Solve
     stats = {"n_steps": int(sol.nfev // 12), "n_rhs": int(n_rhs[0]), "n_rejected": -1, "n_rotations": turns,
              "wall_s": time.perf_counter() - wall, "method": "averaged", "branch_sign": sign,
              "separatrix_crossings": crossings, "near_resonances": resonances, "max_validity_eps": float(eps.max()),
-             "table_digest": table.digest, "table_s": t_build, "lit_table_s": t_lit, "limit_t": limit_t}
+             "table_digest": table.digest, "table_s": t_build, "lit_table_s": t_lit, "limit_t": limit_t,
+             "short_steps": stall.longest}
     return Trajectory(t=t_save[:n].copy(), omega_BN_B=omega, q_BN=q, P_d=P, E_diss=Y[:, 4].copy(),
                       H_N=Y[:, 1:4].copy(), I_B=I_B, status=status, message=message, stats=stats)

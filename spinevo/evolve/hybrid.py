@@ -15,7 +15,8 @@ Rules, in order:
   (:func:`spinevo.evolve.averaged.averaging_validity`) at :data:`HANDOVER_EPS`, below the averaged
   method's own limit :data:`~spinevo.evolve.averaged.VALIDITY_EPS`;
   the last save before the event is the hand-over state (a save of the averaged run is within
-  validity by construction).
+  validity by construction). A stretch that stalls (steps below a rotation, the averaged state held
+  on the separatrix: :class:`spinevo.evolve.averaged._StallEvent`) hands over the same way.
 * **Full stretches** start from that state. The averaged state is a representative point of the
   torque-free orbit (elliptic phase u = 0, the attitude mapping H_N onto it): the hand-over keeps
   H_N, T and the branch, not the rotation phase, which the averaged run never had. Each full
