@@ -61,7 +61,7 @@ from exudyn.advancedUtilities import CreateSymbolicUserFunction
 
 from spinevo.errors import check
 from spinevo.hysteresis.boucwen import admissibility_violation
-from spinevo.hysteresis.n1 import _branch, _branch_work, _crossing, increment_n1, work_n1
+from spinevo.hysteresis.n1 import branch_state, branch_work, branch_crossing, increment_n1, work_n1
 
 __all__ = ["HingeSpec", "HingeBank", "symbolic_increment", "symbolic_fixed_increment", "increment_fixed",
            "work_fixed", "cardan_torque_function", "BRANCHES", "FIXED_BRANCH_REACH"]
@@ -143,22 +143,22 @@ def symbolic_fixed_increment(esym, z0, du, s, A: float, beta: float, gamma: floa
 def _fixed_y(y0, v, A, c1, c2):
     """y(v) on the branch fixed by the direction (v of either sign)."""
     if y0 >= 0.0:
-        return _branch(y0, v, A, c1)
-    vstar = _crossing(y0, A, c2)
+        return branch_state(y0, v, A, c1)
+    vstar = branch_crossing(y0, A, c2)
     if v <= vstar:
-        return _branch(y0, v, A, c2)
-    return _branch(0.0, v - vstar, A, c1)
+        return branch_state(y0, v, A, c2)
+    return branch_state(0.0, v - vstar, A, c1)
 
 
 @numba.njit(cache=True)
 def _fixed_w(y0, v, A, c1, c2):
     """Integral of y over [0, v] along :func:`_fixed_y` (v of either sign)."""
     if y0 >= 0.0:
-        return _branch_work(y0, v, A, c1)
-    vstar = _crossing(y0, A, c2)
+        return branch_work(y0, v, A, c1)
+    vstar = branch_crossing(y0, A, c2)
     if v <= vstar:
-        return _branch_work(y0, v, A, c2)
-    return _branch_work(y0, vstar, A, c2) + _branch_work(0.0, v - vstar, A, c1)
+        return branch_work(y0, v, A, c2)
+    return branch_work(y0, vstar, A, c2) + branch_work(0.0, v - vstar, A, c1)
 
 
 @numba.njit(cache=True)

@@ -1,5 +1,9 @@
 """Bouc–Wen with n = 1 in closed form: the exact state increment and absorbed work of a monotone
-displacement step (numba), the response to a sampled path, and the dissipated part of a hinge step."""
+displacement step (numba), the response to a sampled path, and the dissipated part of a hinge step.
+
+The solutions on one branch of the law (:func:`branch_state`, :func:`branch_work`,
+:func:`branch_crossing`) are public: the in-step laws of :mod:`spinevo.flexible.joints` follow the
+same branches."""
 
 from __future__ import annotations
 
@@ -27,7 +31,7 @@ def _q(x):
 
 
 @numba.njit(cache=True)
-def _crossing(y0, A, c):
+def branch_crossing(y0, A, c):
     """v at which y reaches 0 on the branch dy/dv = A - c y from y0 < 0.
 
     c = beta - gamma; c < 0 (beta < gamma) needs 1 + y0 c/A > 0, i.e. |y0| below the repelling
@@ -40,13 +44,13 @@ def _crossing(y0, A, c):
 
 
 @numba.njit(cache=True)
-def _branch(y0, v, A, c):
+def branch_state(y0, v, A, c):
     """y(v) on dy/dv = A - c y."""
     return y0 * math.exp(-c * v) + A * v * _h(c * v)
 
 
 @numba.njit(cache=True)
-def _branch_work(y0, v, A, c):
+def branch_work(y0, v, A, c):
     """Integral of y over [0, v] on dy/dv = A - c y."""
     return y0 * v * _h(c * v) + A * v * v * _q(c * v)
 
@@ -86,13 +90,13 @@ def increment_n1(z0, du, A, beta, gamma, u_y):
     c1 = beta + gamma
     c2 = beta - gamma
     if y0 >= 0.0:
-        y = _branch(y0, v, A, c1)
+        y = branch_state(y0, v, A, c1)
     else:
-        vstar = _crossing(y0, A, c2)
+        vstar = branch_crossing(y0, A, c2)
         if v <= vstar:
-            y = _branch(y0, v, A, c2)
+            y = branch_state(y0, v, A, c2)
         else:
-            y = _branch(0.0, v - vstar, A, c1)
+            y = branch_state(0.0, v - vstar, A, c1)
     return s * y * u_y
 
 
@@ -115,13 +119,13 @@ def work_n1(z0, du, A, beta, gamma, u_y):
     c1 = beta + gamma
     c2 = beta - gamma
     if y0 >= 0.0:
-        w = _branch_work(y0, v, A, c1)
+        w = branch_work(y0, v, A, c1)
     else:
-        vstar = _crossing(y0, A, c2)
+        vstar = branch_crossing(y0, A, c2)
         if v <= vstar:
-            w = _branch_work(y0, v, A, c2)
+            w = branch_work(y0, v, A, c2)
         else:
-            w = _branch_work(y0, vstar, A, c2) + _branch_work(0.0, v - vstar, A, c1)
+            w = branch_work(y0, vstar, A, c2) + branch_work(0.0, v - vstar, A, c1)
     return u_y * u_y * w
 
 
