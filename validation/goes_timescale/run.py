@@ -65,8 +65,8 @@ yield, the energy to lose like I_max): reported, not asserted.
 
 Fast mode (under pytest): k = 2 N m/rad only, two yield angles, a coarse table; claim 2 only; and
 the spread at 0 and 90 deg cant on the same coarse table, claims 4 and 5 for those two cases.
-Run: ``spinevo validate goes-timescale [--fast]`` (full: 16 + 8 cases, ~20 min on 2 idle cores;
-fast ~2 min: 141 s measured on a shared, loaded machine).
+Run: ``spinevo validate goes-timescale [--fast]`` (full: 16 + 8 cases, 77 s on this 2-core machine
+with empty caches, 2026-12-18, since the compiled table energy account; it was ~20 min before).
 """
 
 from __future__ import annotations
@@ -253,7 +253,7 @@ def _spread_lines(fast: bool) -> dict:
     """One-at-a-time lines around DEFAULT: {line name: (swept key, values other than the default)}."""
     if fast:
         return {"cant": (ANGLE_KEY, [90.0])}
-    # 8 tables of 32 nodes: ~8 min per pair of cases on 2 idle cores (~11 min on a shared one)
+    # 8 tables of 32 nodes, ~1 s each since the compiled energy account; the runs dominate
     return {"cant": (ANGLE_KEY, [22.5, 45.0, 90.0]),
             "boom": (BOOM_KEY, [7.0, 13.0]),
             "aspect": (ASPECT_KEY, [0.85, 1.07])}
