@@ -42,7 +42,8 @@ Claims (each can fail; a failure is the model's answer, reported as it came out)
   rotation (the hybrid method runs full stretches) while the positive sense spins up throughout;
 * full mode: some case reproduces each feature, and some case reproduces all three (the region).
 
-Run: ``spinevo validate goes8-calibration [--fast]`` (full: 96 cases, ~15 min on 2 idle cores).
+Run: ``spinevo validate goes8-calibration [--fast]`` (full: 96 cases, 4 min 35 s on this 2-core machine
+with empty caches, 2026-12-18).
 Writes REPORT.md, calibration.png (the feature map over the grid and the best cases' histories
 beside the timeline) and summary.json into the output folder; the full run copies REPORT.md and
 calibration.png here.
