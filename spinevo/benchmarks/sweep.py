@@ -273,29 +273,35 @@ def _table_rows(quick: bool, rows: int = 1) -> dict:
     from spinevo.dissipation.table import build_table
     from spinevo.sweep.engine import local_cluster
 
+    from spinevo.run.assembly import table_options
+
     structure, H_grid, grid = _goes_table_case(quick, rows)
     varying = H_grid.size > 1
+    options = table_options()  # the main job's nodes: equivalent labels, the hinges' geometric stiffness
 
     def timed(**kw):
         t0 = time.perf_counter()
-        table = build_table(structure, H_grid, grid, progress=None, varying_H=varying, **kw)
+        table = build_table(structure, H_grid, grid, options, progress=None, varying_H=varying, **kw)
         return time.perf_counter() - t0, table
+
+    def same(a, b) -> bool:
+        return all(np.array_equal(getattr(a.law, k), getattr(b.law, k)) for k in ("P_table", "H_grid", "Id_grid"))
 
     dask_rounds, pool_rounds = [], []
     with local_cluster(N_WORKERS) as cluster, Client(cluster) as client:
         # warm the workers (imports, compiled kernels) on one node so both builds start warm
-        build_table(structure, H_grid[:1], grid[:2], progress=None, client=client)
-        build_table(structure, H_grid[:1], grid[:1], progress=None)
+        build_table(structure, H_grid[:1], grid[:2], options, progress=None, client=client)
+        build_table(structure, H_grid[:1], grid[:1], options, progress=None)
         for _ in range(TABLE_ROUNDS):
             t_serial, serial = timed()
             t_par, par = timed(client=client)
-            assert np.array_equal(serial.law.P_table, par.law.P_table), "the Dask table differs from the serial one"
+            assert same(serial, par), "the Dask table differs from the serial one"
             dask_rounds.append((t_serial, t_par))
     # the processes' baseline is measured again once the cluster is gone: the same conditions for both
     for _ in range(TABLE_ROUNDS):
         t_serial, serial = timed()
         t_pool, pool = timed(workers=N_WORKERS)
-        assert np.array_equal(serial.law.P_table, pool.law.P_table), "the local-process table differs from the serial one"
+        assert same(serial, pool), "the local-process table differs from the serial one"
         pool_rounds.append((t_serial, t_pool))
     return {"dask": dask_rounds, "pool": pool_rounds, "n_nodes": H_grid.size * grid.size, "rows": H_grid.size}
 

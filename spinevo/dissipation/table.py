@@ -519,15 +519,19 @@ def _node_group(items, reduced, options, node_dir=None) -> list:
     return out
 
 
-def _nodes_on_dask(client, reduced, options, todo, place, node_dir=None) -> None:
+def _nodes_on_dask(client, reduced, options, todo, place, node_dir=None, map_H=None):
     """Run ``node_power`` for each (i, j, H, I_d) of ``todo`` as Dask tasks; ``place`` each result
-    as it arrives (a Ctrl-C cancels the rest; what was placed is kept).
+    as it arrives (a Ctrl-C cancels the rest; what was placed is kept). With ``map_H`` the
+    rigid-equivalent map at those |H| (:func:`equivalent_rigid_map`) is a task too, the first to go
+    out; returns it (None without ``map_H``).
 
     The reduced model goes to every worker once (``scatter``); the nodes, ordered longest first
     (:func:`_longest_first`), go out in :func:`_guided_groups`, submitted as one graph that the
     scheduler hands out in that order to whichever worker is free
     (:func:`spinevo.sweep.engine.submit_in_order`).
     """
+    import uuid
+
     from dask.distributed import as_completed
 
     from spinevo.sweep.engine import submit_in_order
@@ -536,19 +540,26 @@ def _nodes_on_dask(client, reduced, options, todo, place, node_dir=None) -> None
     # started while the previous one's release of it is in flight lost its data ("lost dependencies")
     # or waited forever (distributed 2026.11)
     red = client.scatter(reduced, broadcast=True, hash=False)
+    map_fut = None if map_H is None else client.submit(equivalent_rigid_map, red, map_H, pure=False, priority=1,
+                                                       key=f"spinevo-table-map-{uuid.uuid4().hex[:8]}")
     order = _longest_first(todo, np.asarray(reduced.structure.principal_inertia()[0], dtype=float))
     groups = _guided_groups(order, len(client.scheduler_info()["workers"]))
     futs = submit_in_order(client, _node_group, groups, name="spinevo-table-nodes", reduced=red, options=options,
                            node_dir=None if node_dir is None else str(node_dir))
-    pending = set(futs)
+    pending = set(futs) | ({map_fut} if map_fut is not None else set())
+    emap = None
     try:
-        for fut in as_completed(futs):
+        for fut in as_completed(list(pending)):
             pending.discard(fut)
+            if fut is map_fut:
+                emap = fut.result()
+                continue
             for item in fut.result():
                 place(*item)
     finally:
         if pending:
             client.cancel(list(pending))
+    return emap
 
 
 def _one_blas_thread():
@@ -579,9 +590,14 @@ def _pool_node(H: float, Id: float, options) -> NodePower:
     return node_power(_POOL_MODEL["reduced"], H, Id, options)
 
 
-def _nodes_on_processes(workers: int, reduced, options, todo, place) -> None:
+def _pool_map(H_values):
+    return equivalent_rigid_map(_POOL_MODEL["reduced"], H_values)
+
+
+def _nodes_on_processes(workers: int, reduced, options, todo, place, map_H=None):
     """Run the nodes of ``todo`` on ``workers`` local processes, longest first; ``place`` each result
-    as it arrives. Linux forks them from this process (they start in milliseconds with every module
+    as it arrives. With ``map_H`` the rigid-equivalent map at those |H| goes first; returns it (None
+    without). Linux forks them from this process (they start in milliseconds with every module
     and the reduced model already loaded); elsewhere they are spawned (the model is sent once each)."""
     import multiprocessing
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -591,12 +607,15 @@ def _nodes_on_processes(workers: int, reduced, options, todo, place) -> None:
     pool = ProcessPoolExecutor(max_workers=min(workers, len(order)), mp_context=multiprocessing.get_context(method),
                                initializer=_pool_init, initargs=(reduced,))
     try:
+        map_fut = None if map_H is None else pool.submit(_pool_map, map_H)
         futs = {pool.submit(_pool_node, H, Id, options): (i, j, H, Id) for i, j, H, Id in order}
-        pending = set(futs)
+        pending = set(futs) | ({map_fut} if map_fut is not None else set())
         while pending:
             done, pending = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
-                place(*futs[fut], fut.result())
+                if fut is not map_fut:
+                    place(*futs[fut], fut.result())
+        return None if map_fut is None else map_fut.result()
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
@@ -686,12 +705,16 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
                 f"f/f_mode={node.frequency_ratio:.3f})  {el:.0f} s, ~{left:.0f} s left", progress)
 
     where = "dask" if client is not None and todo else "processes" if pool and len(todo) > 1 else "here"
+    # the rigid-equivalent map is independent of the nodes: in parallel it is one more task (~0.1 s of a
+    # GOES-like table, which would otherwise follow the parallel part on one core)
+    map_H = H_grid if options.label == "equivalent" and where != "here" else None
+    emap = None
     with _one_blas_thread() if where != "here" else contextlib.nullcontext():
         reduced = reduce_satellite(structure)  # once; every node runs on this one reduced model
         if where == "dask":
-            _nodes_on_dask(client, reduced, options, todo, place, node_dir)
+            emap = _nodes_on_dask(client, reduced, options, todo, place, node_dir, map_H)
         elif where == "processes":
-            _nodes_on_processes(workers, reduced, options, todo, place)
+            emap = _nodes_on_processes(workers, reduced, options, todo, place, map_H)
         else:
             for i, j, H, Id in todo:
                 place(i, j, H, Id, node_power(reduced, H, Id, options))
@@ -700,9 +723,8 @@ def build_table(structure, H_grid, Id_grid=None, options: TableOptions | None = 
         P[i, j], sig[i, j], rat[i, j], ntr[i, j], conv[i, j] = (node.P_d, node.sigma, node.frequency_ratio,
                                                                 node.transient, node.converged)
     key = table_key(structure, H_grid, Id_grid, options)
-    emap = None
     if options.label == "equivalent":
-        emap = equivalent_rigid_map(reduced, H_grid)
+        emap = emap if emap is not None else equivalent_rigid_map(reduced, H_grid)
         law = _equivalent_law(nodes, P, emap, I_B, key)
     else:
         law = TabulatedLaw(H_grid, Id_grid, P, I_B, digest=key)

@@ -42,6 +42,27 @@ def test_table_on_dask_equals_the_serial_table(case, client):
     assert "2 Dask workers" in log.getvalue() and f"[{grid.size}/{grid.size}]" in log.getvalue()
 
 
+@pytest.mark.parametrize("where", ["dask", "processes"])
+def test_an_equivalent_labelled_table_in_parallel_equals_the_serial_one(case, client, where, monkeypatch):
+    """label = "equivalent" (the main job's tables): the rigid-equivalent map is one more task beside the
+    nodes; the law (its grid is the map's labels) and the map equal the serial build's bit for bit, and
+    the map was not computed again in this process."""
+    s, H, grid = case
+    opt = TableOptions(steps_per_cycle=200, label="equivalent")
+    serial = build_table(s, [H], grid, opt, progress=None)
+    here = []
+    real = dt_mod.equivalent_rigid_map
+    monkeypatch.setattr(dt_mod, "equivalent_rigid_map", lambda *a: here.append(1) or real(*a))
+    par = build_table(s, [H], grid, opt, progress=None, **({"client": client} if where == "dask" else {"workers": 2}))
+    for k in ("P_table", "H_grid", "Id_grid"):
+        np.testing.assert_array_equal(getattr(par.law, k), getattr(serial.law, k))
+    for k in ("H_major", "E_major", "H_int", "E_int"):
+        np.testing.assert_array_equal(getattr(par.rigid_map, k), getattr(serial.rigid_map, k))
+    # a call in the task (a pickled copy on a Dask worker, the inherited patch in a forked process)
+    # appends to that process's copy of the list: only a call in this process lands here
+    assert not here
+
+
 def test_a_dask_build_keeps_every_node_and_a_rerun_reads_them(case, client, tmp_path):
     """Nodes go out in groups (fewer tasks); each node is still kept in node_dir (by the worker as
     it finishes, and by the client as it arrives), so a second build computes nothing."""
