@@ -20,7 +20,8 @@ Two measurements, each against a serial baseline run in the same process:
   time, and their difference (printed; flagged above :data:`DRIFT_WARN`) says how far the machine's
   own speed drifted meanwhile.
 * **Table.** The quasi-static Bouc–Wen table of the GOES-like satellite (the main job's table
-  grid, ``table_points = 6``: 32 nodes on one |H| row; then the same grid on the 3 |H| rows a
+  grid and options, :func:`spinevo.run.assembly.table_options` — equivalent labels, the hinges'
+  geometric stiffness — ``table_points = 6``: 32 nodes on one |H| row; then the same grid on the 3 |H| rows a
   solar-torque run of that scenario covers, 96 nodes) built serially and on a 2-worker cluster
   (:func:`spinevo.dissipation.table.build_table` with ``client``), then on 2 local processes
   forked from this one (``build_table(workers=2)``, what ``spinevo run`` uses), each in

@@ -434,8 +434,8 @@ KEYS: tuple[Key, ...] = (
         "dissipation table over I_d; per regime (LAM, SAM) n nodes geometric toward the "
         "principal axis plus n Chebyshev nodes (up to 4 n nodes; spinevo.run.assembly."
         "table_grid), each a quasi-static Bouc-Wen solve of the structure run to its steady "
-        "(shaken-down) loop (spinevo.dissipation.table; 0.03-0.25 s each for the GOES-like model "
-        "on one core, 1.1 s for its 32 nodes); the table is "
+        "(shaken-down) loop (spinevo.dissipation.table; 0.09-0.19 s each for the GOES-like model "
+        "on one core with the hinges' geometric stiffness, ~3.5 s for its 32 nodes); the table is "
         "cached by structure digest under $SPINEVO_CACHE or ~/.cache/spinevo. A largest body rate "
         "of the initial tumble (over its torque-free orbit) above 0.1 of the first appendage mode "
         "is warned about (the quasi-static table's error grows like the square of that ratio).", minimum=2.0,
