@@ -72,7 +72,7 @@ def held_case():
 
 @pytest.mark.parametrize("method", ["averaged", "hybrid"])
 def test_goes8_held_on_the_separatrix(held_case, method):
-    """Averaged: stops within a day of the hold, status 'outside_validity', the message naming the
+    """Averaged: stops inside the 10-day span, status 'outside_validity', the message naming the
     separatrix and the remedy. Hybrid: hands over to the full method there and reaches the end."""
     import dataclasses
 
@@ -82,7 +82,7 @@ def test_goes8_held_on_the_separatrix(held_case, method):
                 t_save=ts, external_torque=ext)
     if method == "averaged":
         assert tr.status == "outside_validity" and "separatrix" in tr.message and "method = 'hybrid'" in tr.message
-        # held from ~1.7 d on (measured 402962 s; the saves after the stop are not computed)
+        # held from ~4.7 d on (the stop measured at 402962 s; the saves after it are not computed)
         assert 86400.0 < tr.stats["limit_t"] < 6 * 86400.0 and tr.t[-1] <= tr.stats["limit_t"]
     else:
         assert tr.status == "ok", tr.message
